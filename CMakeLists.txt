@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.18)
+project(hytrack VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HYTRACK_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(HYTRACK_BUILD_APPS "Build the hytrack command line" ON)
+
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense
+  sunnonlinsolfixedpoint)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# Public headers are included as "hytrack/<dir>/<file>.h" both in the build tree and once
+# installed; in the build tree that prefix is a link to the source root.
+set(HYTRACK_BUILD_INCLUDE_DIR ${CMAKE_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${HYTRACK_BUILD_INCLUDE_DIR})
+if(NOT EXISTS ${HYTRACK_BUILD_INCLUDE_DIR}/hytrack)
+  file(CREATE_LINK ${CMAKE_SOURCE_DIR} ${HYTRACK_BUILD_INCLUDE_DIR}/hytrack SYMBOLIC)
+endif()
+
+set(HYTRACK_WARNINGS -Wall -Wextra -Wpedantic)
+
+add_library(hytrack
+  solver/sundials_handles.cc
+  solver/simulator_options.cc
+  solver/hybrid_arc.cc
+  solver/simulation_result.cc
+  solver/hybrid_problem.cc
+  solver/hybrid_simulator.cc
+  models/validation.cc
+  models/force.cc
+  models/standard_force.cc
+  models/callable_force.cc
+  models/plant.cc
+  models/paper_feedforward.cc
+  models/paper_reference.cc
+  models/paper_example.cc
+  controllers/tracking_controller.cc
+  controllers/controller_gains.cc
+  controllers/pd_controller.cc
+  controllers/dissipative_tracking_controller.cc
+  controllers/controller_registry.cc
+  controllers/error_measures.cc
+  controllers/lyapunov.cc
+  controllers/lmi.cc
+)
+add_library(hytrack::hytrack ALIAS hytrack)
+target_include_directories(hytrack PUBLIC
+  $<BUILD_INTERFACE:${HYTRACK_BUILD_INCLUDE_DIR}>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(hytrack PUBLIC
+  SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
+  SUNDIALS::sunnonlinsolfixedpoint
+  Eigen3::Eigen)
+target_compile_options(hytrack PRIVATE ${HYTRACK_WARNINGS})
+set_target_properties(hytrack PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+if(HYTRACK_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+
+if(HYTRACK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()

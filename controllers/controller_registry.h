@@ -1,0 +1,45 @@
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hytrack/controllers/controller_gains.h"
+#include "hytrack/controllers/tracking_controller.h"
+
+namespace hytrack {
+
+/// Controllers selectable by name. Adding a law is one file pair plus one line in
+/// controller_registry.cc.
+class ControllerRegistry {
+ public:
+  using Factory = std::function<std::shared_ptr<const TrackingController>(const ControllerGains&)>;
+
+  /// The registry with the built-in laws: "pd", "ideal", "dissipative", "dissipative-printed".
+  static const ControllerRegistry& BuiltIn();
+
+  /// @throws std::invalid_argument for an unknown name (the message lists the known ones) or
+  ///         invalid gains.
+  std::shared_ptr<const TrackingController> Create(const std::string& name,
+                                                   const ControllerGains& gains) const;
+
+  bool Contains(const std::string& name) const;
+  /// Names in registration order.
+  std::vector<std::string> Names() const;
+  /// One-line description of a registered law.
+  std::string Description(const std::string& name) const;
+
+  void Register(const std::string& name, std::string description, Factory factory);
+
+ private:
+  struct Entry {
+    std::string name;
+    std::string description;
+    Factory factory;
+  };
+  const Entry* Find(const std::string& name) const;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace hytrack

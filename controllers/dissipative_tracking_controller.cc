@@ -1,0 +1,54 @@
+#include "hytrack/controllers/dissipative_tracking_controller.h"
+
+#include <utility>
+
+#include "hytrack/controllers/lyapunov.h"
+#include "hytrack/models/validation.h"
+
+namespace hytrack {
+
+DissipativeTrackingController::DissipativeTrackingController(const ControllerGains& gains,
+                                                             std::string name,
+                                                             ModeBFeedforward mode_b)
+    : gains_(gains), name_(std::move(name)), mode_b_(mode_b) {
+  ThrowIfInvalid(gains_);
+}
+
+void DissipativeTrackingController::SwitchingFunctions(double /*t*/, const State& r,
+                                                       const State& x, double* s) const {
+  const double eps = gains_.restitution;
+  const double va = LyapunovA(r, x, gains_.P);
+  s[0] = r(1);
+  s[1] = LyapunovB(r, x, gains_.P, eps) - va;
+  s[2] = LyapunovC(r, x, gains_.P, eps) - va;
+}
+
+int DissipativeTrackingController::ModeFromSigns(const int* signs) const {
+  // (12): ties V_a = V_b (or V_c) and r2 = 0 go to the first case, as printed.
+  if (signs[0] >= 0) return signs[1] >= 0 ? kModeA : kModeB;
+  return signs[2] >= 0 ? kModeA : kModeC;
+}
+
+bool DissipativeTrackingController::Watches(int i, const int* signs) const {
+  if (i == 0) return true;  // the sign of r2 always matters
+  return i == 1 ? signs[0] >= 0 : signs[0] < 0;
+}
+
+double DissipativeTrackingController::Control(double /*t*/, const State& r, const State& x,
+                                              const ModelTerms& terms, int mode) const {
+  const double eps = gains_.restitution;
+  const double reference_acceleration = terms.u_ff + terms.f_r;  // r̈ = f(t, r) + u_ff
+  switch (mode) {
+    case kModeB: {
+      // ë_b = ẍ + r̈/ε must equal −K e_b: the feedforward needs the factor 1/ε.
+      const double scale = mode_b_ == ModeBFeedforward::kCorrected ? 1.0 / eps : 1.0;
+      return -terms.f_x - scale * reference_acceleration - Feedback(x + r / eps);
+    }
+    case kModeC:
+      return -terms.f_x - eps * reference_acceleration - Feedback(x + eps * r);
+    default:
+      return -terms.f_x + reference_acceleration - Feedback(x - r);
+  }
+}
+
+}  // namespace hytrack

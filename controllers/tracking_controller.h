@@ -1,0 +1,57 @@
+#pragma once
+
+/// @file
+/// The interface every tracking law implements. A law may switch between modes (law (12) does);
+/// the simulator locks the mode inside each CVODE segment and locates the end of a mode as a root
+/// of the law's smooth switching functions, so Control() is smooth in (t, r, x) for a fixed mode.
+
+#include <string>
+
+#include "hytrack/models/force.h"
+
+namespace hytrack {
+
+/// The model terms a law may use, evaluated by the simulator with the segment's frozen force and
+/// feedforward pieces: f(t, r), f(t, x) and u_ff(t) of (7).
+struct ModelTerms {
+  double f_r = 0.0;   ///< f(t, r) [m/s^2]
+  double f_x = 0.0;   ///< f(t, x) [m/s^2]
+  double u_ff = 0.0;  ///< u_ff(t) [m/s^2]
+};
+
+class TrackingController {
+ public:
+  virtual ~TrackingController() = default;
+
+  /// The registry name, e.g. "dissipative".
+  virtual std::string Name() const = 0;
+
+  /// The restitution coefficient the law assumes (may differ from the plant's).
+  virtual double Restitution() const = 0;
+
+  /// Number of smooth switching functions s_i(t, r, x); 0 for a law without modes.
+  virtual int NumSwitchingFunctions() const { return 0; }
+
+  /// Writes s_0 … s_{n−1} at (t, r, x). Their signs determine the mode via ModeFromSigns().
+  virtual void SwitchingFunctions(double t, const State& r, const State& x, double* s) const;
+
+  /// The mode for the given signs (each +1 or −1; a value that is exactly zero counts as the
+  /// sign it takes just after the current time, see the simulator).
+  virtual int ModeFromSigns(const int* signs) const;
+
+  /// Whether s_i can end the current mode given the current signs; unwatched functions are
+  /// masked from CVODE's root finding so that they cause no restarts.
+  virtual bool Watches(int i, const int* signs) const;
+
+  /// The control input u(t, r, x) in mode `mode` [m/s^2].
+  virtual double Control(double t, const State& r, const State& x, const ModelTerms& terms,
+                         int mode) const = 0;
+
+  /// A short name of a mode for reports; the default is "a", "b", "c", … .
+  virtual std::string ModeName(int mode) const;
+
+  /// Convenience: the mode at (t, r, x), zero-valued switching functions counting as positive.
+  int SelectMode(double t, const State& r, const State& x) const;
+};
+
+}  // namespace hytrack

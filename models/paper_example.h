@@ -1,0 +1,30 @@
+#pragma once
+
+#include <memory>
+
+#include "hytrack/controllers/controller_gains.h"
+#include "hytrack/models/paper_feedforward.h"
+#include "hytrack/models/paper_reference.h"
+#include "hytrack/models/plant.h"
+
+namespace hytrack {
+
+/// The illustrative example of Section V: a bouncing ball f = −G with G = 10, ε = 1/2, the
+/// feedforward (14) with v = 5, the reference (15) starting at r(0, 0) = (0, v), the plant at
+/// x(0, 0) = (2, 10), gains (k_p, k_d) = (0.2, 0.4) and P = [[1.25, 1.25], [1.25, 3.75]].
+struct PaperExample {
+  BouncingBallParameters ball;
+  State x0 = State(2.0, 10.0);
+  ControllerGains gains;  ///< defaults are the paper's; restitution follows `ball`
+  double t_end = 30.0;
+
+  std::shared_ptr<const Plant> MakePlant() const;
+  std::shared_ptr<const PaperFeedforward> MakeFeedforward() const;
+  std::shared_ptr<const PaperReference> MakeReference() const;
+  /// r(0, 0) = (0, v): the reference leaves the constraint at t = 0.
+  State ReferenceStart() const { return State(0.0, ball.launch_speed); }
+  /// gains with the law's restitution set to the plant's.
+  ControllerGains MatchedGains() const;
+};
+
+}  // namespace hytrack

@@ -1,0 +1,49 @@
+#include "hytrack/models/validation.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace hytrack {
+namespace {
+
+std::string Format(double value) {
+  std::ostringstream s;
+  s.precision(17);
+  s << value;
+  return s.str();
+}
+
+}  // namespace
+
+bool Violation(const char* owner, const char* field, const std::string& value,
+               const std::string& rule, std::string* error) {
+  if (error != nullptr) {
+    *error = std::string(owner) + "::" + field + " = " + value + ". Violated constraint: " + rule +
+             ".";
+  }
+  return false;
+}
+
+bool CheckFinite(const char* owner, const char* field, double value, std::string* error) {
+  if (std::isfinite(value)) return true;
+  return Violation(owner, field, Format(value), std::string(field) + " is finite", error);
+}
+
+bool CheckPositive(const char* owner, const char* field, double value, std::string* error) {
+  if (std::isfinite(value) && value > 0.0) return true;
+  return Violation(owner, field, Format(value), std::string(field) + " > 0 and finite", error);
+}
+
+bool CheckNonNegative(const char* owner, const char* field, double value, std::string* error) {
+  if (std::isfinite(value) && value >= 0.0) return true;
+  return Violation(owner, field, Format(value), std::string(field) + " >= 0 and finite", error);
+}
+
+bool CheckInHalfOpen(const char* owner, const char* field, double value, double lo, double hi,
+                     std::string* error) {
+  if (std::isfinite(value) && value > lo && value <= hi) return true;
+  return Violation(owner, field, Format(value),
+                   Format(lo) + " < " + field + " <= " + Format(hi), error);
+}
+
+}  // namespace hytrack

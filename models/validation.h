@@ -1,0 +1,29 @@
+#pragma once
+
+/// @file
+/// The one validation path of every options and parameter struct: each check writes
+/// "Struct::field = value. Violated constraint: rule." and returns false when the rule fails.
+
+#include <stdexcept>
+#include <string>
+
+namespace hytrack {
+
+bool CheckFinite(const char* owner, const char* field, double value, std::string* error);
+bool CheckPositive(const char* owner, const char* field, double value, std::string* error);
+bool CheckNonNegative(const char* owner, const char* field, double value, std::string* error);
+/// lo < value ≤ hi.
+bool CheckInHalfOpen(const char* owner, const char* field, double value, double lo, double hi,
+                     std::string* error);
+/// Writes the standard message for an arbitrary rule and returns false.
+bool Violation(const char* owner, const char* field, const std::string& value,
+               const std::string& rule, std::string* error);
+
+/// Calls `parameters.IsValid(&error)` and throws std::invalid_argument(error) when it fails.
+template <typename Parameters>
+void ThrowIfInvalid(const Parameters& parameters) {
+  std::string error;
+  if (!parameters.IsValid(&error)) throw std::invalid_argument(error);
+}
+
+}  // namespace hytrack

@@ -1,0 +1,77 @@
+#include "hytrack/solver/hybrid_arc.h"
+
+namespace hytrack {
+
+std::string ToString(EventKind kind) {
+  switch (kind) {
+    case EventKind::kImpact: return "impact";
+    case EventKind::kModeSwitch: return "mode_switch";
+    case EventKind::kBreakpoint: return "breakpoint";
+    case EventKind::kZeno: return "zeno";
+    case EventKind::kStick: return "stick";
+    case EventKind::kLiftOff: return "lift_off";
+  }
+  return "unknown";
+}
+
+std::string ToString(EventCopy copy) {
+  switch (copy) {
+    case EventCopy::kNone: return "none";
+    case EventCopy::kReference: return "reference";
+    case EventCopy::kPlant: return "plant";
+    case EventCopy::kBoth: return "both";
+  }
+  return "unknown";
+}
+
+std::string ToString(SampleKind kind) {
+  switch (kind) {
+    case SampleKind::kGrid: return "grid";
+    case SampleKind::kPreJump: return "pre_jump";
+    case SampleKind::kPostJump: return "post_jump";
+    case SampleKind::kEnd: return "end";
+  }
+  return "unknown";
+}
+
+std::vector<double> HybridArc::ReferenceImpactTimes() const {
+  std::vector<double> times;
+  for (const HybridEvent& e : events) {
+    if (e.kind == EventKind::kImpact &&
+        (e.copy == EventCopy::kReference || e.copy == EventCopy::kBoth)) {
+      times.push_back(e.t);
+    }
+  }
+  return times;
+}
+
+std::vector<double> HybridArc::PlantImpactTimes() const {
+  std::vector<double> times;
+  for (const HybridEvent& e : events) {
+    if (e.kind == EventKind::kImpact &&
+        (e.copy == EventCopy::kPlant || e.copy == EventCopy::kBoth)) {
+      times.push_back(e.t);
+    }
+  }
+  return times;
+}
+
+std::vector<StickingInterval> HybridArc::StickingIntervals() const {
+  std::vector<StickingInterval> intervals;
+  for (const HybridEvent& e : events) {
+    if (e.kind == EventKind::kStick) {
+      intervals.push_back({e.value, -1.0});
+    } else if (e.kind == EventKind::kLiftOff && !intervals.empty() && intervals.back().open()) {
+      intervals.back().end = e.t;
+    }
+  }
+  return intervals;
+}
+
+long HybridArc::Count(EventKind kind) const {
+  long n = 0;
+  for (const HybridEvent& e : events) n += e.kind == kind ? 1 : 0;
+  return n;
+}
+
+}  // namespace hytrack

@@ -1,0 +1,85 @@
+#pragma once
+
+/// @file
+/// The recorded hybrid arc of the extended system (6): samples on the hybrid time domain and the
+/// event log.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hytrack/models/force.h"
+
+namespace hytrack {
+
+enum class SampleKind {
+  kGrid,      ///< on the user's uniform grid, from CVODE's dense output
+  kPreJump,   ///< (t, j) just before a jump
+  kPostJump,  ///< (t, j + 1) just after it
+  kEnd,       ///< the last point reached
+};
+
+/// One row of the hybrid arc at hybrid time (t, j_r, j_x).
+struct ArcSample {
+  double t = 0.0;
+  int j_r = 0;  ///< reference jumps so far
+  int j_x = 0;  ///< plant jumps so far
+  State r = State::Zero();
+  State x = State::Zero();
+  double u = 0.0;       ///< control input [m/s^2]
+  double lambda = 0.0;  ///< contact force (2) on the plant [m/s^2], nonzero only while stuck
+  int mode = 0;         ///< the controller's mode
+  SampleKind kind = SampleKind::kGrid;
+};
+
+enum class EventKind {
+  kImpact,      ///< jump (1b) of one or both copies
+  kModeSwitch,  ///< the controller's mode changed at a switching root
+  kBreakpoint,  ///< a time breakpoint of the force or feedforward
+  kZeno,        ///< impacts of the plant accumulate (value: accumulation time t∞)
+  kStick,       ///< the plant enters the constrained phase x = (0, 0) (value: start time)
+  kLiftOff,     ///< f + u turned positive: the plant leaves the constraint
+};
+
+enum class EventCopy { kNone, kReference, kPlant, kBoth };
+
+std::string ToString(EventKind kind);
+std::string ToString(EventCopy copy);
+std::string ToString(SampleKind kind);
+
+struct HybridEvent {
+  double t = 0.0;
+  EventKind kind = EventKind::kImpact;
+  EventCopy copy = EventCopy::kNone;
+  Eigen::Vector4d pre = Eigen::Vector4d::Zero();   ///< (r1, r2, x1, x2) before
+  Eigen::Vector4d post = Eigen::Vector4d::Zero();  ///< (r1, r2, x1, x2) after
+  int mode_before = 0;
+  int mode_after = 0;
+  int j_r = 0;  ///< counters after the event
+  int j_x = 0;
+  double value = 0.0;  ///< kind-specific, see EventKind
+};
+
+/// A time interval on which the plant rested on the constraint; end < 0 when it never lifted off.
+struct StickingInterval {
+  double start = 0.0;
+  double end = -1.0;
+  bool open() const { return end < 0.0; }
+};
+
+struct HybridArc {
+  std::vector<ArcSample> samples;
+  std::vector<HybridEvent> events;
+
+  /// Times of the impacts of the reference (copy = kReference or kBoth).
+  std::vector<double> ReferenceImpactTimes() const;
+  /// Times of the impacts of the plant.
+  std::vector<double> PlantImpactTimes() const;
+  /// Sticking intervals from the kStick / kLiftOff events; start is the accumulation time.
+  std::vector<StickingInterval> StickingIntervals() const;
+  /// Number of events of one kind.
+  long Count(EventKind kind) const;
+};
+
+}  // namespace hytrack

@@ -1,0 +1,54 @@
+#include "hytrack/solver/hybrid_problem.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "hytrack/models/validation.h"
+
+namespace hytrack {
+
+std::string ToString(ReferenceSource source) {
+  return source == ReferenceSource::kClosedForm ? "analytic" : "integrated";
+}
+
+ReferenceSource ParseReferenceSource(const std::string& text) {
+  if (text == "integrated") return ReferenceSource::kIntegrated;
+  if (text == "analytic" || text == "closed-form") return ReferenceSource::kClosedForm;
+  throw std::invalid_argument("reference = '" + text +
+                              "'. Violated constraint: reference is integrated or analytic.");
+}
+
+bool HybridProblem::IsValid(std::string* error) const {
+  const char* kStruct = "HybridProblem";
+  if (!plant) return Violation(kStruct, "plant", "null", "a plant is given", error);
+  if (!controller) return Violation(kStruct, "controller", "null", "a controller is given", error);
+  if (reference_source == ReferenceSource::kClosedForm && !closed_form_reference) {
+    return Violation(kStruct, "closed_form_reference", "null",
+                     "a closed form is given when reference_source is analytic", error);
+  }
+  if (!CheckFinite(kStruct, "t0", t0, error) || !CheckFinite(kStruct, "t_end", t_end, error) ||
+      !CheckFinite(kStruct, "x0[0]", x0(0), error) || !CheckFinite(kStruct, "x0[1]", x0(1), error) ||
+      !CheckFinite(kStruct, "r0[0]", r0(0), error) || !CheckFinite(kStruct, "r0[1]", r0(1), error)) {
+    return false;
+  }
+  if (!(t_end > t0)) {
+    std::ostringstream v;
+    v << t_end;
+    return Violation(kStruct, "t_end", v.str(), "t_end > t0", error);
+  }
+  if (x0(0) < 0.0) {
+    std::ostringstream v;
+    v << x0(0);
+    return Violation(kStruct, "x0[0]", v.str(), "x0[0] >= 0 (the plant starts in C or D)", error);
+  }
+  if (reference_source == ReferenceSource::kIntegrated && r0(0) < 0.0) {
+    std::ostringstream v;
+    v << r0(0);
+    return Violation(kStruct, "r0[0]", v.str(), "r0[0] >= 0 (the reference starts in C or D)",
+                     error);
+  }
+  return true;
+}
+
+}  // namespace hytrack

@@ -1,0 +1,699 @@
+#include "hytrack/solver/hybrid_simulator.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <cvode/cvode.h>
+#include <sundials/sundials_context.hpp>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include "hytrack/models/validation.h"
+#include "hytrack/solver/sundials_handles.h"
+
+namespace hytrack {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Root-function layout: fixed slots, unused ones masked with a constant 1.
+constexpr int kRootReference = 0;  // r1, decreasing: impact of the reference (6b)
+constexpr int kRootPlant = 1;      // x1, decreasing: impact of the plant (6c)
+constexpr int kRootLiftOff = 2;    // f + u while stuck, increasing: lift-off
+constexpr int kFirstSwitch = 3;    // controller switching functions, either direction
+
+// Times closer than this are the same event time (rounding of breakpoints and roots).
+double Coincidence(double t) { return 1e-12 * std::max(1.0, std::abs(t)); }
+
+std::string Where(double t, const State& r, const State& x) {
+  std::ostringstream s;
+  s.precision(12);
+  s << "t = " << t << ", r = (" << r(0) << ", " << r(1) << "), x = (" << x(0) << ", " << x(1)
+    << ")";
+  return s.str();
+}
+
+// One run of the simulator: owns the CVODE objects (declared in creation order, so destroyed in
+// reverse) and the hybrid state between segments.
+class SimulationRun {
+ public:
+  SimulationRun(const HybridProblem& problem, const SimulatorOptions& options)
+      : problem_(problem),
+        options_(options),
+        plant_(*problem.plant),
+        force_(plant_.force()),
+        feedforward_(problem.feedforward.get()),
+        controller_(*problem.controller),
+        closed_form_(problem.closed_form_reference.get()),
+        integrated_(problem.reference_source == ReferenceSource::kIntegrated),
+        n_(integrated_ ? 4 : 2),
+        num_switching_(controller_.NumSwitchingFunctions()),
+        num_roots_(kFirstSwitch + num_switching_),
+        s_(num_switching_),
+        signs_(num_switching_, 1),
+        watched_(num_switching_, 1),
+        roots_found_(num_roots_) {}
+
+  SimulationResult Run();
+
+  // CVODE callbacks.
+  static int RightHandSide(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data);
+  static int RootFunctions(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data);
+
+ private:
+  // Model evaluation with the segment's frozen pieces and mode.
+  void Unpack(double t, const double* y, State* r, State* x) const;
+  void Pack(const State& r, const State& x, double* y) const;
+  ModelTerms Terms(double t, const State& r, const State& x) const;
+  void Derivatives(double t, const State& r, const State& x, int mode, State* dr,
+                   State* dx) const;
+
+  void InitializeCvode();
+  void BeginSegment(const std::vector<int>* forced_signs = nullptr);
+  void FreezePieces();
+  int SelectMode(double t, const State& r, const State& x, double segment_end,
+                 std::vector<int>* signs) const;
+  void UpdateWatched();
+  void HandleRoots(double t);
+  void HandleStop(double t);
+  void ProcessStopAt(double t);
+  void ApplyImpacts(bool reference, bool plant);
+  void EnterSticking(double start_time);
+  bool AccumulationCriterion(double post_speed, double acceleration) const;
+  void CheckEventLimit();
+  void SampleGridUpTo(double t);
+  void Record(double t, const State& r, const State& x, int mode, SampleKind kind);
+  void LogEvent(EventKind kind, EventCopy copy, const State& r_pre, const State& x_pre,
+                int mode_before, double value);
+  void Fail(SimulationStatus status, const std::string& message);
+  void AccumulateStatistics();
+  double NextStopTime() const;
+
+  const HybridProblem& problem_;
+  const SimulatorOptions& options_;
+  const Plant& plant_;
+  const Force& force_;
+  const Force* feedforward_;
+  const TrackingController& controller_;
+  const ReferenceTrajectory* closed_form_;
+  const bool integrated_;
+  const int n_;
+  const int num_switching_;
+  const int num_roots_;
+
+  sundials::Context context_;
+  NVectorPtr y_;
+  NVectorPtr dky_;
+  CvodeMemory cvode_;
+  SunMatrixPtr matrix_;
+  SunLinearSolverPtr linear_solver_;
+  SunNonlinearSolverPtr nonlinear_solver_;
+  bool cvode_initialized_ = false;
+
+  // Hybrid state at the current event time; inside a segment the continuous state is in y_.
+  double t_ = 0.0;
+  State r_ = State::Zero();
+  State x_ = State::Zero();
+  int j_r_ = 0;
+  int j_x_ = 0;
+  int reference_interval_offset_ = 0;  // closed-form interval index at t0
+  bool stuck_ = false;
+  int mode_ = 0;
+  int force_piece_ = 0;
+  int feedforward_piece_ = 0;
+  double stop_time_ = 0.0;
+  mutable std::vector<double> s_;
+  std::vector<int> signs_;
+  std::vector<char> watched_;
+  std::vector<int> roots_found_;
+
+  long segments_ = 0;
+  long steps_ = 0;
+  long events_ = 0;
+  double chatter_window_start_ = -kInf;
+  int chatter_count_ = 0;
+  long next_grid_ = 0;
+  bool done_ = false;
+  std::string model_error_;
+  SimulationResult result_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Model evaluation
+
+void SimulationRun::Unpack(double t, const double* y, State* r, State* x) const {
+  if (integrated_) {
+    *r = State(y[0], y[1]);
+    *x = State(y[2], y[3]);
+  } else {
+    *r = closed_form_->Evaluate(t, j_r_ + reference_interval_offset_);
+    *x = State(y[0], y[1]);
+  }
+}
+
+void SimulationRun::Pack(const State& r, const State& x, double* y) const {
+  if (integrated_) {
+    y[0] = r(0);
+    y[1] = r(1);
+    y[2] = x(0);
+    y[3] = x(1);
+  } else {
+    y[0] = x(0);
+    y[1] = x(1);
+  }
+}
+
+ModelTerms SimulationRun::Terms(double t, const State& r, const State& x) const {
+  ModelTerms m;
+  m.f_r = force_.Value(t, r(0), r(1), force_piece_);
+  m.f_x = force_.Value(t, x(0), x(1), force_piece_);
+  m.u_ff = feedforward_ != nullptr ? feedforward_->Value(t, 0.0, 0.0, feedforward_piece_) : 0.0;
+  return m;
+}
+
+// F_ε of (7), with the plant frozen while it is stuck (λ = −(f + u) cancels the acceleration).
+void SimulationRun::Derivatives(double t, const State& r, const State& x, int mode, State* dr,
+                                State* dx) const {
+  const ModelTerms m = Terms(t, r, x);
+  const double u = controller_.Control(t, r, x, m, mode);
+  *dr = State(r(1), m.f_r + m.u_ff);
+  *dx = stuck_ ? State(0.0, 0.0) : State(x(1), m.f_x + u);
+}
+
+int SimulationRun::RightHandSide(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+  auto* run = static_cast<SimulationRun*>(user_data);
+  try {
+    const double* q = N_VGetArrayPointer(y);
+    double* dq = N_VGetArrayPointer(ydot);
+    State r, x, dr, dx;
+    run->Unpack(t, q, &r, &x);
+    run->Derivatives(t, r, x, run->mode_, &dr, &dx);
+    if (!dr.allFinite() || !dx.allFinite()) {
+      run->model_error_ = "the right-hand side is not finite at " + Where(t, r, x);
+      return -1;
+    }
+    if (run->integrated_) {
+      dq[0] = dr(0);
+      dq[1] = dr(1);
+      dq[2] = dx(0);
+      dq[3] = dx(1);
+    } else {
+      dq[0] = dx(0);
+      dq[1] = dx(1);
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    run->model_error_ = std::string("the model threw in the right-hand side: ") + e.what();
+    return -1;
+  }
+}
+
+int SimulationRun::RootFunctions(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data) {
+  auto* run = static_cast<SimulationRun*>(user_data);
+  try {
+    const double* q = N_VGetArrayPointer(y);
+    State r, x;
+    run->Unpack(t, q, &r, &x);
+    g[kRootReference] = run->integrated_ ? r(0) : 1.0;
+    g[kRootPlant] = run->stuck_ ? 1.0 : x(0);
+    if (run->stuck_) {
+      const ModelTerms m = run->Terms(t, r, x);
+      g[kRootLiftOff] = m.f_x + run->controller_.Control(t, r, x, m, run->mode_);
+    } else {
+      g[kRootLiftOff] = 1.0;
+    }
+    if (run->num_switching_ > 0) {
+      run->controller_.SwitchingFunctions(t, r, x, run->s_.data());
+      for (int i = 0; i < run->num_switching_; ++i) {
+        g[kFirstSwitch + i] = run->watched_[i] ? run->s_[i] : 1.0;
+      }
+    }
+    for (int i = 0; i < run->num_roots_; ++i) {
+      if (!std::isfinite(g[i])) {
+        run->model_error_ = "a root function is not finite at " + Where(t, r, x);
+        return -1;
+      }
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    run->model_error_ = std::string("the model threw in a root function: ") + e.what();
+    return -1;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// CVODE set-up and segments
+
+void SimulationRun::InitializeCvode() {
+  y_.reset(N_VNew_Serial(n_, context_));
+  dky_.reset(N_VNew_Serial(n_, context_));
+  if (!y_ || !dky_) throw std::runtime_error("N_VNew_Serial failed");
+  Pack(r_, x_, N_VGetArrayPointer(y_.get()));
+  const int lmm = options_.method == IntegrationMethod::kBdf ? CV_BDF : CV_ADAMS;
+  cvode_.reset(CVodeCreate(lmm, context_));
+  if (!cvode_) throw std::runtime_error("CVodeCreate failed");
+  void* mem = cvode_.get();
+  CheckCvode(CVodeInit(mem, &SimulationRun::RightHandSide, t_, y_.get()), "CVodeInit");
+  CheckCvode(CVodeSetUserData(mem, this), "CVodeSetUserData");
+  CheckCvode(CVodeSStolerances(mem, options_.rtol, options_.atol), "CVodeSStolerances");
+  if (options_.max_step > 0.0) CheckCvode(CVodeSetMaxStep(mem, options_.max_step), "CVodeSetMaxStep");
+  if (options_.min_step > 0.0) CheckCvode(CVodeSetMinStep(mem, options_.min_step), "CVodeSetMinStep");
+  CheckCvode(CVodeRootInit(mem, num_roots_, &SimulationRun::RootFunctions), "CVodeRootInit");
+  std::vector<int> directions(num_roots_, 0);
+  directions[kRootReference] = -1;
+  directions[kRootPlant] = -1;
+  directions[kRootLiftOff] = +1;
+  CheckCvode(CVodeSetRootDirection(mem, directions.data()), "CVodeSetRootDirection");
+  CheckCvode(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+  if (options_.method == IntegrationMethod::kBdf) {
+    matrix_.reset(SUNDenseMatrix(n_, n_, context_));
+    linear_solver_.reset(SUNLinSol_Dense(y_.get(), matrix_.get(), context_));
+    if (!matrix_ || !linear_solver_) throw std::runtime_error("dense linear solver creation failed");
+    CheckCvode(CVodeSetLinearSolver(mem, linear_solver_.get(), matrix_.get()),
+               "CVodeSetLinearSolver");
+  } else {
+    // Adams for non-stiff problems: functional (fixed-point) iteration, no Jacobian.
+    nonlinear_solver_.reset(SUNNonlinSol_FixedPoint(y_.get(), 0, context_));
+    if (!nonlinear_solver_) throw std::runtime_error("SUNNonlinSol_FixedPoint failed");
+    CheckCvode(CVodeSetNonlinearSolver(mem, nonlinear_solver_.get()), "CVodeSetNonlinearSolver");
+  }
+  cvode_initialized_ = true;
+}
+
+double SimulationRun::NextStopTime() const {
+  double stop = std::min(problem_.t_end, force_.NextBreakpoint(t_));
+  if (feedforward_ != nullptr) stop = std::min(stop, feedforward_->NextBreakpoint(t_));
+  if (!integrated_) stop = std::min(stop, closed_form_->ImpactTime(j_r_ + reference_interval_offset_));
+  return stop;
+}
+
+int SimulationRun::SelectMode(double t, const State& r, const State& x, double segment_end,
+                              std::vector<int>* signs) const {
+  if (num_switching_ == 0) return controller_.ModeFromSigns(nullptr);
+  controller_.SwitchingFunctions(t, r, x, s_.data());
+  bool any_zero = false;
+  for (int i = 0; i < num_switching_; ++i) {
+    (*signs)[i] = s_[i] >= 0.0 ? 1 : -1;
+    any_zero = any_zero || s_[i] == 0.0;
+  }
+  int mode = controller_.ModeFromSigns(signs->data());
+  if (any_zero) {
+    // A function exactly at zero takes the sign it has just after t along the flow in the
+    // tentative mode; CVODE would not report its crossing (zero roots at t0 are inactive).
+    State dr, dx;
+    Derivatives(t, r, x, mode, &dr, &dx);
+    const double h = std::min(1e-8 * std::max(1.0, std::abs(t)), 0.5 * (segment_end - t));
+    std::vector<double> ahead(num_switching_);
+    controller_.SwitchingFunctions(t + h, r + h * dr, x + h * dx, ahead.data());
+    for (int i = 0; i < num_switching_; ++i) {
+      if (s_[i] == 0.0 && ahead[i] < 0.0) (*signs)[i] = -1;
+    }
+    mode = controller_.ModeFromSigns(signs->data());
+  }
+  return mode;
+}
+
+void SimulationRun::UpdateWatched() {
+  for (int i = 0; i < num_switching_; ++i) watched_[i] = controller_.Watches(i, signs_.data());
+}
+
+void SimulationRun::FreezePieces() {
+  force_piece_ = force_.Piece(t_, force_.NextBreakpoint(t_));
+  if (feedforward_ != nullptr) {
+    feedforward_piece_ = feedforward_->Piece(t_, feedforward_->NextBreakpoint(t_));
+  }
+}
+
+void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
+  // Stops reached by the last return (a root may land on the stop time itself) or coinciding
+  // with the current time are processed here, without a CVODE call.
+  while (!done_) {
+    const double pending = segments_ > 0 ? stop_time_ : -kInf;
+    const double stop = pending - t_ <= Coincidence(t_) && pending > -kInf ? pending : NextStopTime();
+    if (stop - t_ > Coincidence(t_)) break;
+    t_ = std::max(t_, stop);
+    stop_time_ = -kInf;  // consumed
+    ProcessStopAt(t_);
+    forced_signs = nullptr;  // the state may have jumped: select from scratch
+  }
+  if (done_) return;
+  stop_time_ = NextStopTime();
+  FreezePieces();
+  if (forced_signs != nullptr) {
+    signs_ = *forced_signs;
+    mode_ = num_switching_ > 0 ? controller_.ModeFromSigns(signs_.data())
+                               : controller_.ModeFromSigns(nullptr);
+  } else {
+    mode_ = SelectMode(t_, r_, x_, stop_time_, &signs_);
+  }
+  UpdateWatched();
+
+  Pack(r_, x_, N_VGetArrayPointer(y_.get()));
+  void* mem = cvode_.get();
+  // Every segment restarts CVODE: the state may have jumped and the right-hand side changed.
+  AccumulateStatistics();
+  CheckCvode(CVodeReInit(mem, t_, y_.get()), "CVodeReInit");
+  if (segments_++ > 0) ++result_.stats.restarts;
+  CheckCvode(CVodeSetStopTime(mem, stop_time_), "CVodeSetStopTime");
+}
+
+void SimulationRun::AccumulateStatistics() {
+  void* mem = cvode_.get();
+  long steps = 0, rhs = 0, lin_rhs = 0, roots = 0, etf = 0, ncf = 0;
+  CVodeGetNumSteps(mem, &steps);
+  CVodeGetNumRhsEvals(mem, &rhs);
+  CVodeGetNumGEvals(mem, &roots);
+  CVodeGetNumErrTestFails(mem, &etf);
+  CVodeGetNumNonlinSolvConvFails(mem, &ncf);
+  if (options_.method == IntegrationMethod::kBdf) CVodeGetNumLinRhsEvals(mem, &lin_rhs);
+  SimulationStatistics& s = result_.stats;
+  s.steps += steps;
+  s.rhs_evals += rhs + lin_rhs;
+  s.root_evals += roots;
+  s.error_test_failures += etf;
+  s.nonlinear_convergence_failures += ncf;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Events
+
+bool SimulationRun::AccumulationCriterion(double post_speed, double acceleration) const {
+  return acceleration < 0.0 &&
+         post_speed * post_speed <= 2.0 * (-acceleration) * options_.zeno_height;
+}
+
+void SimulationRun::HandleRoots(double t) {
+  CheckCvode(CVodeGetRootInfo(cvode_.get(), roots_found_.data()), "CVodeGetRootInfo");
+  t_ = t;
+  Unpack(t_, N_VGetArrayPointer(y_.get()), &r_, &x_);
+  const bool reference_impact = integrated_ && roots_found_[kRootReference] < 0;
+  const bool plant_impact = !stuck_ && roots_found_[kRootPlant] < 0;
+  const bool lift_off = stuck_ && roots_found_[kRootLiftOff] > 0;
+
+  if (reference_impact || plant_impact) {
+    ApplyImpacts(reference_impact, plant_impact);
+    if (!done_) BeginSegment();
+    return;
+  }
+  if (lift_off) {
+    stuck_ = false;
+    LogEvent(EventKind::kLiftOff, EventCopy::kPlant, r_, x_, mode_, t_);
+    BeginSegment();
+    return;
+  }
+  bool fired = false;
+  std::vector<int> signs = signs_;
+  if (num_switching_ > 0) {
+    controller_.SwitchingFunctions(t_, r_, x_, s_.data());
+    for (int i = 0; i < num_switching_; ++i) {
+      const int found = roots_found_[kFirstSwitch + i];
+      if (found != 0) {
+        signs[i] = found > 0 ? 1 : -1;  // the sign it crossed to
+        fired = true;
+      } else {
+        signs[i] = s_[i] >= 0.0 ? 1 : -1;
+      }
+    }
+  }
+  if (!fired) return;  // nothing this run watches changed: continue the same segment
+  const int new_mode = controller_.ModeFromSigns(signs.data());
+  if (new_mode == mode_) {
+    signs_ = signs;
+    std::vector<char> before = watched_;
+    UpdateWatched();
+    if (before == watched_) return;  // same mode and same watched set: no restart needed
+    BeginSegment(&signs);
+    return;
+  }
+  const int old_mode = mode_;
+  mode_ = new_mode;
+  LogEvent(EventKind::kModeSwitch, EventCopy::kNone, r_, x_, old_mode, 0.0);
+  ++events_;
+  if (t_ - chatter_window_start_ > options_.chattering_window) {
+    chatter_window_start_ = t_;
+    chatter_count_ = 0;
+  }
+  if (++chatter_count_ > options_.chattering_switches) {
+    std::ostringstream m;
+    m << "chattering: more than " << options_.chattering_switches << " mode switches within "
+      << options_.chattering_window << " s, at " << Where(t_, r_, x_);
+    Fail(SimulationStatus::kChattering, m.str());
+    return;
+  }
+  CheckEventLimit();
+  if (!done_) BeginSegment(&signs);
+}
+
+void SimulationRun::HandleStop(double t) {
+  t_ = t;
+  Unpack(t_, N_VGetArrayPointer(y_.get()), &r_, &x_);
+  BeginSegment();  // processes the stop just reached
+}
+
+void SimulationRun::ProcessStopAt(double t) {
+  if (t >= problem_.t_end - Coincidence(problem_.t_end)) {
+    done_ = true;
+    result_.status = SimulationStatus::kReachedEnd;
+    return;
+  }
+  if (!integrated_ &&
+      std::abs(t - closed_form_->ImpactTime(j_r_ + reference_interval_offset_)) <= Coincidence(t)) {
+    ApplyImpacts(true, false);
+    if (done_) return;
+  }
+  const double before = t - 2.0 * Coincidence(t);
+  const bool force_break = std::abs(force_.NextBreakpoint(before) - t) <= Coincidence(t);
+  const bool ff_break =
+      feedforward_ != nullptr && std::abs(feedforward_->NextBreakpoint(before) - t) <= Coincidence(t);
+  if (force_break || ff_break) LogEvent(EventKind::kBreakpoint, EventCopy::kNone, r_, x_, mode_, t);
+}
+
+void SimulationRun::ApplyImpacts(bool reference, bool plant) {
+  const State r_pre = r_;
+  const State x_pre = x_;
+  const int mode_before = mode_;
+  Record(t_, r_, x_, mode_, SampleKind::kPreJump);
+  const double eps = plant_.restitution();
+  if (reference) {
+    if (integrated_) {
+      r_ = State(0.0, -eps * r_(1));  // (6b); x ∈ D means r1 = 0
+    } else {
+      r_ = closed_form_->Evaluate(t_, j_r_ + 1 + reference_interval_offset_);
+    }
+    ++j_r_;
+    if (integrated_ && closed_form_ != nullptr) {
+      const double exact = closed_form_->ImpactTime(j_r_ - 1 + reference_interval_offset_);
+      result_.reference_impact_drift =
+          std::max(result_.reference_impact_drift, std::abs(t_ - exact));
+    }
+  }
+  if (plant) {
+    x_ = State(0.0, -eps * x_(1));  // (6c)
+    ++j_x_;
+  }
+  std::vector<int> signs(num_switching_, 1);
+  mode_ = SelectMode(t_, r_, x_, NextStopTime(), &signs);
+  Record(t_, r_, x_, mode_, SampleKind::kPostJump);
+  const EventCopy copy = reference && plant ? EventCopy::kBoth
+                                            : (reference ? EventCopy::kReference : EventCopy::kPlant);
+  LogEvent(EventKind::kImpact, copy, r_pre, x_pre, mode_before, 0.0);
+  ++events_;
+
+  if (reference) {
+    const ModelTerms m = Terms(t_, r_, x_);
+    const double a = m.f_r + m.u_ff;
+    if (r_.norm() <= std::sqrt(options_.zeno_height) || AccumulationCriterion(r_(1), a)) {
+      Fail(SimulationStatus::kReferenceViolatesAssumption1,
+           "the reference's impacts accumulate or it reaches the origin (Assumption 1) at " +
+               Where(t_, r_, x_));
+      return;
+    }
+  }
+  if (plant) {
+    const ModelTerms m = Terms(t_, r_, x_);
+    const double accel = m.f_x + controller_.Control(t_, r_, x_, m, mode_);
+    if (AccumulationCriterion(x_(1), accel)) {
+      const double speed = x_(1);
+      const double t_inf = eps < 1.0 ? t_ + 2.0 * speed / (-accel * (1.0 - eps)) : t_;
+      LogEvent(EventKind::kZeno, EventCopy::kPlant, r_, x_, mode_, t_inf);
+      EnterSticking(t_inf);
+    }
+  }
+  CheckEventLimit();
+}
+
+void SimulationRun::EnterSticking(double start_time) {
+  const State x_pre = x_;
+  x_ = State(0.0, 0.0);
+  stuck_ = true;
+  LogEvent(EventKind::kStick, EventCopy::kPlant, r_, x_pre, mode_, start_time);
+}
+
+void SimulationRun::CheckEventLimit() {
+  if (!done_ && events_ > options_.max_events) {
+    Fail(SimulationStatus::kEventLimit,
+         "more than SimulatorOptions::max_events = " + std::to_string(options_.max_events) +
+             " impacts and mode switches, at " + Where(t_, r_, x_));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Recording
+
+void SimulationRun::Record(double t, const State& r, const State& x, int mode, SampleKind kind) {
+  ArcSample s;
+  s.t = t;
+  s.j_r = j_r_;
+  s.j_x = j_x_;
+  s.r = r;
+  s.x = x;
+  s.mode = mode;
+  const ModelTerms m = Terms(t, r, x);
+  s.u = controller_.Control(t, r, x, m, mode);
+  s.lambda = stuck_ ? std::max(0.0, -(m.f_x + s.u)) : 0.0;  // (2)
+  s.kind = kind;
+  result_.arc.samples.push_back(s);
+}
+
+void SimulationRun::LogEvent(EventKind kind, EventCopy copy, const State& r_pre,
+                             const State& x_pre, int mode_before, double value) {
+  HybridEvent e;
+  e.t = t_;
+  e.kind = kind;
+  e.copy = copy;
+  e.pre << r_pre, x_pre;
+  e.post << r_, x_;
+  e.mode_before = mode_before;
+  e.mode_after = mode_;
+  e.j_r = j_r_;
+  e.j_x = j_x_;
+  e.value = value;
+  result_.arc.events.push_back(e);
+}
+
+void SimulationRun::SampleGridUpTo(double t) {
+  if (options_.output_dt <= 0.0) return;
+  for (;;) {
+    const double tg = problem_.t0 + static_cast<double>(next_grid_) * options_.output_dt;
+    if (tg > t || tg > problem_.t_end + Coincidence(problem_.t_end)) return;
+    State r, x;
+    if (!cvode_initialized_) {
+      r = r_;
+      x = x_;
+    } else {
+      CheckCvode(CVodeGetDky(cvode_.get(), tg, 0, dky_.get()), "CVodeGetDky");
+      Unpack(tg, N_VGetArrayPointer(dky_.get()), &r, &x);
+    }
+    Record(tg, r, x, mode_, SampleKind::kGrid);
+    ++next_grid_;
+  }
+}
+
+void SimulationRun::Fail(SimulationStatus status, const std::string& message) {
+  done_ = true;
+  result_.status = status;
+  result_.message = message;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+SimulationResult SimulationRun::Run() {
+  const auto start = std::chrono::steady_clock::now();
+  t_ = problem_.t0;
+  x_ = problem_.x0;
+  if (closed_form_ != nullptr) reference_interval_offset_ = closed_form_->IntervalAt(t_);
+  r_ = integrated_ ? problem_.r0 : closed_form_->Evaluate(t_, reference_interval_offset_);
+  FreezePieces();
+  mode_ = SelectMode(t_, r_, x_, NextStopTime(), &signs_);
+  try {
+    if (x_.norm() == 0.0) {  // at rest on the constraint: stuck while f + u ≤ 0 (2)
+      const ModelTerms m = Terms(t_, r_, x_);
+      if (m.f_x + controller_.Control(t_, r_, x_, m, mode_) <= 0.0) EnterSticking(t_);
+    }
+    SampleGridUpTo(t_);  // the grid row at t0 is the initial state, before any jump at t0
+    InitializeCvode();
+    const bool reference_in_d = integrated_ && r_(0) == 0.0 && r_(1) < 0.0;
+    const bool plant_in_d = !stuck_ && x_(0) == 0.0 && x_(1) < 0.0;
+    if (integrated_ && r_.norm() == 0.0) {
+      Fail(SimulationStatus::kReferenceViolatesAssumption1,
+           "the reference starts at the origin (Assumption 1): " + Where(t_, r_, x_));
+    } else if (reference_in_d || plant_in_d) {
+      ApplyImpacts(reference_in_d, plant_in_d);
+    }
+    if (!done_) BeginSegment();
+    double tret = t_;
+    while (!done_) {
+      const int flag = CVode(cvode_.get(), problem_.t_end, y_.get(), &tret, CV_ONE_STEP);
+      if (flag < 0) {
+        double t_now = t_;
+        CVodeGetCurrentTime(cvode_.get(), &t_now);
+        t_ = std::max(t_, std::min(tret, t_now));
+        Unpack(t_, N_VGetArrayPointer(y_.get()), &r_, &x_);
+        if (!model_error_.empty()) {
+          Fail(SimulationStatus::kModelFailure, model_error_ + " (CVode: " + CvodeFlagName(flag) + ")");
+        } else {
+          Fail(SimulationStatus::kSolverFailure,
+               "CVode failed with " + CvodeFlagName(flag) + " at " + Where(t_, r_, x_));
+        }
+        break;
+      }
+      SampleGridUpTo(tret);  // the step was accepted: its dense output is valid
+      if (!model_error_.empty()) {
+        // SUNDIALS' fixed-point iteration treats a failing right-hand side as recoverable and
+        // would retry with ever smaller steps: a model that threw or gave NaN ends the run.
+        t_ = tret;
+        Unpack(t_, N_VGetArrayPointer(y_.get()), &r_, &x_);
+        Fail(SimulationStatus::kModelFailure, model_error_);
+        break;
+      }
+      if (++steps_ > options_.max_steps) {
+        t_ = tret;
+        Unpack(t_, N_VGetArrayPointer(y_.get()), &r_, &x_);
+        Fail(SimulationStatus::kSolverFailure,
+             "CV_TOO_MUCH_WORK: more than SimulatorOptions::max_steps = " +
+                 std::to_string(options_.max_steps) + " steps, at " + Where(t_, r_, x_));
+        break;
+      }
+      if (flag == CV_ROOT_RETURN) {
+        HandleRoots(tret);
+      } else if (flag == CV_TSTOP_RETURN) {
+        HandleStop(tret);
+      } else {
+        t_ = tret;
+      }
+    }
+    AccumulateStatistics();
+  } catch (const SundialsError& e) {
+    Fail(SimulationStatus::kSolverFailure, std::string(e.what()) + " at t = " + std::to_string(t_));
+  } catch (const std::exception& e) {
+    Fail(SimulationStatus::kModelFailure, std::string("the model threw: ") + e.what());
+  }
+  result_.end_time = t_;
+  if (result_.arc.samples.empty() || result_.arc.samples.back().t != t_) {
+    Record(t_, r_, x_, mode_, SampleKind::kEnd);
+  }
+  result_.stats.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return std::move(result_);
+}
+
+}  // namespace
+
+HybridSimulator::HybridSimulator(const SimulatorOptions& options) : options_(options) {
+  ThrowIfInvalid(options_);
+}
+
+SimulationResult HybridSimulator::Simulate(const HybridProblem& problem) const {
+  ThrowIfInvalid(problem);
+  SimulationRun run(problem, options_);
+  return run.Run();
+}
+
+}  // namespace hytrack

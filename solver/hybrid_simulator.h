@@ -1,0 +1,46 @@
+#pragma once
+
+#include "hytrack/solver/hybrid_problem.h"
+#include "hytrack/solver/simulation_result.h"
+#include "hytrack/solver/simulator_options.h"
+
+namespace hytrack {
+
+/// Integrates the closed-loop extended system (6) with SUNDIALS CVODE and records its hybrid arc.
+///
+/// State: q = (r1, r2, x1, x2) with an integrated reference, or x = (x1, x2) when the reference is
+/// a closed form. Each CVODE segment runs with a frozen hybrid mode: the controller's mode, the
+/// pieces of the force and feedforward, and whether the plant is stuck. A segment ends at
+///  - a root of r1 or x1 with CVodeSetRootDirection = decreasing (an impact, x ∈ D): the jump
+///    maps (6b) and/or (6c) are applied, both if both roots fired in the same return;
+///  - a root of a watched switching function of the controller (either direction): the mode is
+///    re-selected with the fired function taking the sign it crossed to;
+///  - a root of f(t, 0) + u turning positive while the plant is stuck: lift-off;
+///  - a stop time (CVodeSetStopTime): a time breakpoint of the force or feedforward, an impact
+///    of a closed-form reference, or t_end.
+/// It then restarts with CVodeReInit. Roots that are exactly zero at a restart are inactive until
+/// they move away from zero (CVODE's rule), so a copy leaving the constraint after its jump does
+/// not fire again; a switching function that is exactly zero at a restart takes the sign it has
+/// just after the restart along the flow.
+///
+/// Impact accumulation (Zeno) of the plant: see SimulatorOptions::zeno_height. The plant then rests
+/// at x = (0, 0) with contact force λ = max(0, −(f + u)) of (2) until f + u turns positive.
+/// Accumulation of the reference's impacts, or the reference at the origin, ends the run with
+/// kReferenceViolatesAssumption1.
+class HybridSimulator {
+ public:
+  /// @throws std::invalid_argument when `options` is not valid.
+  explicit HybridSimulator(const SimulatorOptions& options = SimulatorOptions());
+
+  /// Runs `problem`. Failures during the run are reported in the result's status, never thrown;
+  /// the arc then holds everything computed before the failure.
+  /// @throws std::invalid_argument when `problem` is not valid.
+  SimulationResult Simulate(const HybridProblem& problem) const;
+
+  const SimulatorOptions& options() const { return options_; }
+
+ private:
+  SimulatorOptions options_;
+};
+
+}  // namespace hytrack

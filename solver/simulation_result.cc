@@ -1,0 +1,28 @@
+#include "hytrack/solver/simulation_result.h"
+
+#include <sstream>
+
+namespace hytrack {
+
+std::string ToString(SimulationStatus status) {
+  switch (status) {
+    case SimulationStatus::kReachedEnd: return "reached_end";
+    case SimulationStatus::kReferenceViolatesAssumption1: return "reference_violates_assumption_1";
+    case SimulationStatus::kChattering: return "chattering";
+    case SimulationStatus::kEventLimit: return "event_limit";
+    case SimulationStatus::kSolverFailure: return "solver_failure";
+    case SimulationStatus::kModelFailure: return "model_failure";
+  }
+  return "unknown";
+}
+
+std::string SimulationResult::BriefReport() const {
+  std::ostringstream s;
+  s << ToString(status) << " at t = " << end_time << ": " << arc.ReferenceImpactTimes().size()
+    << " reference impacts, " << arc.PlantImpactTimes().size() << " plant impacts, "
+    << arc.Count(EventKind::kModeSwitch) << " mode switches, " << stats.steps << " steps";
+  if (!message.empty()) s << " (" << message << ")";
+  return s.str();
+}
+
+}  // namespace hytrack

@@ -1,0 +1,48 @@
+#pragma once
+
+#include <string>
+
+#include "hytrack/solver/hybrid_arc.h"
+
+namespace hytrack {
+
+enum class SimulationStatus {
+  kReachedEnd,                     ///< integrated up to t_end
+  kReferenceViolatesAssumption1,   ///< the reference accumulated impacts or reached the origin
+  kChattering,                     ///< too many mode switches without time progress
+  kEventLimit,                     ///< SimulatorOptions::max_events exceeded
+  kSolverFailure,                  ///< CVODE failed; the message carries its flag name
+  kModelFailure,                   ///< the force, feedforward or controller threw or gave NaN
+};
+
+std::string ToString(SimulationStatus status);
+
+/// Solver work, summed over all CVODE segments.
+struct SimulationStatistics {
+  long steps = 0;
+  long rhs_evals = 0;       ///< right-hand side evaluations, including for Jacobians
+  long root_evals = 0;      ///< root-function evaluations
+  long restarts = 0;        ///< CVodeReInit calls
+  long error_test_failures = 0;
+  long nonlinear_convergence_failures = 0;
+  double wall_seconds = 0.0;
+};
+
+/// Everything one run produced. Usable, and says so, even when the run stopped early: the arc
+/// holds what was computed up to `end_time`.
+struct SimulationResult {
+  SimulationStatus status = SimulationStatus::kReachedEnd;
+  std::string message;  ///< why the run ended, with the time and state where relevant
+  double end_time = 0.0;
+  HybridArc arc;
+  SimulationStatistics stats;
+  /// With an integrated reference and a closed form available: the largest |t_k − t_k^closed|
+  /// over the reference's impacts (its phase drift) [s]; negative when not measured.
+  double reference_impact_drift = -1.0;
+
+  bool ReachedEnd() const { return status == SimulationStatus::kReachedEnd; }
+  /// One line: status, end time, impacts, steps.
+  std::string BriefReport() const;
+};
+
+}  // namespace hytrack

@@ -1,0 +1,51 @@
+#pragma once
+
+#include <string>
+
+namespace hytrack {
+
+/// CVODE's linear multistep family.
+enum class IntegrationMethod {
+  kAdams,  ///< CV_ADAMS with fixed-point iteration: non-stiff problems (default).
+  kBdf,    ///< CV_BDF with Newton iteration and a dense direct linear solver: stiff problems.
+};
+
+std::string ToString(IntegrationMethod method);
+/// Parses "adams" or "bdf". @throws std::invalid_argument otherwise.
+IntegrationMethod ParseIntegrationMethod(const std::string& text);
+
+/// Options of HybridSimulator. Every field has its default here; IsValid() is the one check.
+struct SimulatorOptions {
+  IntegrationMethod method = IntegrationMethod::kAdams;
+  double rtol = 1e-10;  ///< CVODE relative tolerance, > 0
+  double atol = 1e-10;  ///< CVODE absolute tolerance for every component, > 0
+  /// Largest step CVODE may take [s]; 0 means no limit.
+  double max_step = 0.0;
+  /// Smallest step CVODE may take [s] (CVodeSetMinStep); 0 means CVODE's default.
+  double min_step = 0.0;
+  /// Largest number of CVODE steps in one run, > 0; past it the run ends with kSolverFailure
+  /// (CV_TOO_MUCH_WORK). The simulator steps with CV_ONE_STEP, so CVODE's own mxstep never acts.
+  long max_steps = 5000000;
+  /// Output grid spacing [s]: samples at t0 + k·output_dt from CVODE's dense output; 0 means
+  /// no grid (only the rows around jumps and the end points are recorded).
+  double output_dt = 0.0;
+  /// Largest number of impacts plus mode switches in one run, > 0; status kEventLimit past it.
+  long max_events = 100000;
+  /// Accumulation criterion: after an impact, if the acceleration at the constraint a = f + u
+  /// points into it (a < 0) and the next bounce would rise no higher than zeno_height
+  /// (v⁺²/(2|a|) ≤ zeno_height), the impacts are taken to accumulate [m], > 0. The accumulation
+  /// time of the remaining geometric series under constant a, t∞ = t + 2v⁺/(|a|(1 − ε)), is
+  /// recorded as the start of sticking. Why not a tiny threshold: CVODE locates an impact to
+  /// about atol in position, i.e. to atol/v in time, so ever smaller bounces are ever worse
+  /// resolved; extrapolating from a bounce that is still well resolved is more accurate (free
+  /// ball: t∞ to ~1e-10 with atol = 1e-12, against 8e-9 when bouncing down to 1e-9 m).
+  double zeno_height = 1e-6;
+  /// Chattering: more than chattering_switches mode switches within chattering_window of time.
+  int chattering_switches = 50;
+  double chattering_window = 1e-9;  ///< [s], > 0
+
+  /// False with "SimulatorOptions::field = value. Violated constraint: rule." on failure.
+  bool IsValid(std::string* error) const;
+};
+
+}  // namespace hytrack

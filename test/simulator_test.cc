@@ -1,0 +1,323 @@
+// Tests of the hybrid simulator against closed forms.
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "hytrack/controllers/dissipative_tracking_controller.h"
+#include "hytrack/models/callable_force.h"
+#include "hytrack/models/paper_example.h"
+#include "hytrack/models/standard_force.h"
+#include "hytrack/solver/hybrid_simulator.h"
+#include "test_doubles.h"
+
+namespace hytrack {
+namespace {
+
+using testing::BangBangController;
+using testing::HoverReference;
+using testing::ZeroController;
+
+constexpr double kG = 10.0;
+
+HybridProblem FreeBallProblem(double eps, State x0, double t_end) {
+  HybridProblem p;
+  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(kG)), eps);
+  p.controller = std::make_shared<ZeroController>();
+  p.reference_source = ReferenceSource::kClosedForm;
+  p.closed_form_reference = std::make_shared<HoverReference>();
+  p.x0 = x0;
+  p.t_end = t_end;
+  return p;
+}
+
+SimulatorOptions TightOptions() {
+  SimulatorOptions o;
+  o.rtol = 1e-12;
+  o.atol = 1e-12;
+  return o;
+}
+
+// A ball dropped from height h: first impact at t1 = sqrt(2h/G) with speed v1 = sqrt(2Gh); after
+// impact k its speed is ε^k v1 and the next impact follows 2 ε^k v1 / G later.
+TEST(HybridSimulator, FreeBallImpactTimesAndVelocityDecay) {
+  const double eps = 0.8, h = 1.0;
+  const HybridSimulator sim(TightOptions());
+  const SimulationResult res = sim.Simulate(FreeBallProblem(eps, State(h, 0.0), 3.0));
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  const double v1 = std::sqrt(2.0 * kG * h);
+  double t_expected = std::sqrt(2.0 * h / kG);
+  double speed = v1;
+  int k = 0;
+  for (const HybridEvent& e : res.arc.events) {
+    if (e.kind != EventKind::kImpact) continue;
+    ASSERT_EQ(e.copy, EventCopy::kPlant);
+    EXPECT_NEAR(e.t, t_expected, 1e-9) << "impact " << k;
+    EXPECT_NEAR(e.pre(3), -speed, 1e-9 * v1) << "pre-impact velocity " << k;
+    EXPECT_NEAR(e.post(3), eps * speed, 1e-9 * v1) << "post-impact velocity " << k;
+    EXPECT_EQ(e.j_x, k + 1);
+    speed *= eps;
+    t_expected += 2.0 * speed / kG;
+    ++k;
+  }
+  // 3 s hold impacts 1..n with t_n ≤ 3 < t_{n+1}.
+  EXPECT_GE(k, 4);
+  EXPECT_GT(t_expected, 3.0 - 1e-9);
+}
+
+TEST(HybridSimulator, FreeFlightBetweenImpactsOnTheGrid) {
+  SimulatorOptions o = TightOptions();
+  o.output_dt = 0.01;
+  const HybridSimulator sim(o);
+  const double h = 2.0;
+  const SimulationResult res = sim.Simulate(FreeBallProblem(0.5, State(h, 0.0), 0.6));
+  ASSERT_TRUE(res.ReachedEnd());
+  const double t1 = std::sqrt(2.0 * h / kG);  // 0.632 > 0.6: pure free fall
+  ASSERT_GT(t1, 0.6);
+  int grid_rows = 0;
+  for (const ArcSample& s : res.arc.samples) {
+    if (s.kind != SampleKind::kGrid) continue;
+    ++grid_rows;
+    EXPECT_NEAR(s.x(0), h - 0.5 * kG * s.t * s.t, 1e-10) << "t = " << s.t;
+    EXPECT_NEAR(s.x(1), -kG * s.t, 1e-10) << "t = " << s.t;
+  }
+  EXPECT_EQ(grid_rows, 61);
+}
+
+// Accumulation of a free ball launched upward at v0 from the ground at t0 = 0:
+// t∞ = t0 + 2 v0 / (G (1 − ε)).
+TEST(HybridSimulator, ZenoAccumulationTimeMatchesClosedForm) {
+  for (double eps : {0.5, 0.8}) {
+    const double v0 = 3.0;
+    const HybridSimulator sim(TightOptions());
+    const SimulationResult res = sim.Simulate(FreeBallProblem(eps, State(0.0, v0), 10.0));
+    ASSERT_TRUE(res.ReachedEnd()) << res.message;
+    const double t_inf = 2.0 * v0 / (kG * (1.0 - eps));
+    const auto intervals = res.arc.StickingIntervals();
+    ASSERT_EQ(intervals.size(), 1u);
+    EXPECT_NEAR(intervals[0].start, t_inf, 1e-9) << "eps = " << eps;
+    EXPECT_TRUE(intervals[0].open());
+    EXPECT_EQ(res.arc.Count(EventKind::kZeno), 1);
+    // At rest on the constraint after that, with contact force λ = G (2).
+    const ArcSample& last = res.arc.samples.back();
+    EXPECT_EQ(last.x(0), 0.0);
+    EXPECT_EQ(last.x(1), 0.0);
+    EXPECT_NEAR(last.lambda, kG, 1e-12);
+  }
+}
+
+// A ball at rest under f = −G + A t sticks (λ = G − A t ≥ 0) until t_l = G/A, then lifts off
+// and rises as x1 = A (t − t_l)³ / 6.
+TEST(HybridSimulator, StickAndLiftOffUnderARampForce) {
+  const double A = 4.0, t_lift = kG / A;
+  HybridProblem p = FreeBallProblem(0.5, State(0.0, 0.0), 3.5);
+  auto ramp = std::make_shared<CallableForce>([A](double t, double, double) { return -kG + A * t; });
+  p.plant = std::make_shared<Plant>(ramp, 0.5);
+  SimulatorOptions o = TightOptions();
+  o.output_dt = 0.05;
+  const SimulationResult res = HybridSimulator(o).Simulate(p);
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  const auto intervals = res.arc.StickingIntervals();
+  ASSERT_EQ(intervals.size(), 1u);
+  EXPECT_EQ(intervals[0].start, 0.0);
+  EXPECT_NEAR(intervals[0].end, t_lift, 1e-9);
+  for (const ArcSample& s : res.arc.samples) {
+    if (s.t < t_lift) {
+      EXPECT_EQ(s.x(0), 0.0);
+      EXPECT_NEAR(s.lambda, kG - A * s.t, 1e-9);
+    } else if (s.kind == SampleKind::kGrid) {
+      const double d = s.t - t_lift;
+      EXPECT_NEAR(s.x(0), A * d * d * d / 6.0, 1e-9) << "t = " << s.t;
+      EXPECT_NEAR(s.x(1), A * d * d / 2.0, 1e-9) << "t = " << s.t;
+    }
+  }
+}
+
+// Identical copies: x(0) = r(0) under law (12) gives u = u_ff, so both copies follow the same
+// solution, hit the constraint in the same CVODE root return and keep j_r = j_x.
+TEST(HybridSimulator, IdenticalCopiesImpactTogether) {
+  const PaperExample ex;
+  HybridProblem p;
+  p.plant = ex.MakePlant();
+  p.feedforward = ex.MakeFeedforward();
+  p.controller = std::make_shared<DissipativeTrackingController>(ex.MatchedGains());
+  p.r0 = ex.ReferenceStart();
+  p.x0 = ex.ReferenceStart();
+  p.t_end = 30.0;
+  SimulatorOptions o;
+  o.output_dt = 0.01;
+  const SimulationResult res = HybridSimulator(o).Simulate(p);
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  int impacts = 0;
+  for (const HybridEvent& e : res.arc.events) {
+    if (e.kind == EventKind::kImpact) {
+      EXPECT_EQ(e.copy, EventCopy::kBoth) << "t = " << e.t;
+      ++impacts;
+    }
+  }
+  EXPECT_EQ(impacts, 9);  // impacts near t = 3, 6, …, 27 (the one near 30 may drift past t_end)
+  for (const ArcSample& s : res.arc.samples) {
+    EXPECT_EQ(s.j_r, s.j_x);
+    EXPECT_EQ(s.x, s.r);
+  }
+}
+
+// The feedforward (14) switches at t = 3k + 2 and t = 3k (v = 5, ε = 1/2, G = 10): the simulator
+// stops exactly there.
+TEST(HybridSimulator, FeedforwardBreakpointsAreHitExactly) {
+  const PaperExample ex;
+  HybridProblem p;
+  p.plant = ex.MakePlant();
+  p.feedforward = ex.MakeFeedforward();
+  p.closed_form_reference = ex.MakeReference();
+  p.reference_source = ReferenceSource::kClosedForm;
+  p.controller = std::make_shared<DissipativeTrackingController>(ex.MatchedGains());
+  p.x0 = State(2.0, 10.0);
+  p.t_end = 12.0;
+  const SimulationResult res = HybridSimulator().Simulate(p);
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  std::vector<double> breaks;
+  for (const HybridEvent& e : res.arc.events) {
+    if (e.kind == EventKind::kBreakpoint) breaks.push_back(e.t);
+  }
+  const std::vector<double> expected = {2.0, 3.0, 5.0, 6.0, 8.0, 9.0, 11.0};
+  ASSERT_EQ(breaks.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(breaks[i], expected[i]);
+  // The closed-form reference jumps exactly at its impact times, counted in j_r.
+  const std::vector<double> ref = res.arc.ReferenceImpactTimes();
+  ASSERT_EQ(ref.size(), 3u);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(ref[k], 3.0 * (k + 1));
+}
+
+// Bang-bang u = +1 below x1 = 1 and −1 above, f = 0, from (0.5, 0): x1 reaches 1 at t = 1 with
+// speed 1, then returns every 2 s: switches at t = 1, 3, 5, … .
+TEST(HybridSimulator, ModeLockedBetweenSwitchingRoots) {
+  HybridProblem p = FreeBallProblem(0.5, State(0.5, 0.0), 8.0);
+  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForceParameters{}), 0.5);
+  p.controller = std::make_shared<BangBangController>(1.0, -1.0, +1.0);
+  SimulatorOptions o = TightOptions();
+  o.output_dt = 0.1;
+  const SimulationResult res = HybridSimulator(o).Simulate(p);
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  std::vector<double> switches;
+  for (const HybridEvent& e : res.arc.events) {
+    if (e.kind == EventKind::kModeSwitch) switches.push_back(e.t);
+  }
+  ASSERT_EQ(switches.size(), 4u);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(switches[k], 1.0 + 2.0 * k, 1e-9);
+  for (const ArcSample& s : res.arc.samples) {
+    if (s.kind != SampleKind::kGrid) continue;
+    if (s.t <= 1.0) {
+      EXPECT_NEAR(s.x(0), 0.5 + 0.5 * s.t * s.t, 1e-9);
+      EXPECT_EQ(s.mode, 1);
+    } else if (s.t > 1.0 + 1e-9 && s.t < 3.0 - 1e-9) {
+      const double d = s.t - 1.0;
+      EXPECT_NEAR(s.x(0), 1.0 + d - 0.5 * d * d, 1e-9);
+      EXPECT_EQ(s.mode, 0);
+    }
+  }
+}
+
+// u = −1 when x2 ≥ 0 and +1 when x2 < 0 slides on x2 = 0: switches pile up at one time.
+TEST(HybridSimulator, ChatteringIsDetected) {
+  HybridProblem p = FreeBallProblem(0.5, State(1.0, 0.5), 2.0);
+  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForceParameters{}), 0.5);
+  p.controller = std::make_shared<BangBangController>(0.0, -1.0, +1.0, /*on_velocity=*/true);
+  const SimulationResult res = HybridSimulator().Simulate(p);
+  EXPECT_EQ(res.status, SimulationStatus::kChattering);
+  EXPECT_NEAR(res.end_time, 0.5, 1e-6);  // x2 = 0.5 − t reaches 0 at t = 0.5
+  EXPECT_NE(res.message.find("chattering"), std::string::npos);
+}
+
+// The integrated reference against the closed form (15) over its first impacts.
+TEST(HybridSimulator, IntegratedReferenceMatchesClosedFormOverFirstImpacts) {
+  const PaperExample ex;
+  HybridProblem p;
+  p.plant = ex.MakePlant();
+  p.feedforward = ex.MakeFeedforward();
+  p.closed_form_reference = ex.MakeReference();
+  p.controller = std::make_shared<DissipativeTrackingController>(ex.MatchedGains());
+  p.r0 = ex.ReferenceStart();
+  p.x0 = State(2.0, 10.0);
+  p.t_end = 9.5;
+  SimulatorOptions o = TightOptions();
+  o.output_dt = 0.01;
+  const SimulationResult res = HybridSimulator(o).Simulate(p);
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  const std::vector<double> ref = res.arc.ReferenceImpactTimes();
+  ASSERT_EQ(ref.size(), 3u);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(ref[k], 3.0 * (k + 1), 1e-8);
+  EXPECT_LT(res.reference_impact_drift, 1e-8);
+  const auto closed = ex.MakeReference();
+  for (const ArcSample& s : res.arc.samples) {
+    if (s.kind != SampleKind::kGrid) continue;
+    const State rc = closed->Evaluate(s.t, s.j_r);
+    EXPECT_NEAR(s.r(0), rc(0), 1e-8) << "t = " << s.t;
+    EXPECT_NEAR(s.r(1), rc(1), 1e-7) << "t = " << s.t;
+  }
+}
+
+TEST(HybridSimulator, OptionsAreValidatedInOnePlace) {
+  SimulatorOptions o;
+  o.rtol = -1.0;
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("SimulatorOptions::rtol = -1"), std::string::npos) << error;
+  EXPECT_THROW(HybridSimulator{o}, std::invalid_argument);
+  SimulatorOptions defaults;
+  EXPECT_TRUE(defaults.IsValid(&error)) << error;
+  SimulatorOptions bad_events;
+  bad_events.max_events = 0;
+  EXPECT_FALSE(bad_events.IsValid(&error));
+  EXPECT_NE(error.find("max_events"), std::string::npos);
+}
+
+TEST(HybridSimulator, ProblemIsValidated) {
+  HybridProblem p = FreeBallProblem(0.5, State(-0.1, 0.0), 1.0);
+  std::string error;
+  EXPECT_FALSE(p.IsValid(&error));
+  EXPECT_NE(error.find("x0[0] = -0.1"), std::string::npos) << error;
+  EXPECT_THROW(HybridSimulator().Simulate(p), std::invalid_argument);
+}
+
+// A force that throws after t = 1: the run ends with kModelFailure and keeps the arc to t ≈ 1.
+TEST(HybridSimulator, ModelFailureKeepsThePartialArc) {
+  HybridProblem p = FreeBallProblem(0.5, State(100.0, 0.0), 3.0);
+  auto failing = std::make_shared<CallableForce>([](double t, double, double) {
+    if (t > 1.0) throw std::runtime_error("sensor lost");
+    return -kG;
+  });
+  p.plant = std::make_shared<Plant>(failing, 0.5);
+  SimulatorOptions o;
+  o.output_dt = 0.1;
+  const SimulationResult res = HybridSimulator(o).Simulate(p);
+  EXPECT_EQ(res.status, SimulationStatus::kModelFailure);
+  EXPECT_NE(res.message.find("sensor lost"), std::string::npos) << res.message;
+  EXPECT_GE(res.end_time, 0.9);
+  EXPECT_LE(res.end_time, 1.0 + 1e-9);
+  int grid_rows = 0;
+  for (const ArcSample& s : res.arc.samples) grid_rows += s.kind == SampleKind::kGrid ? 1 : 0;
+  EXPECT_GE(grid_rows, 10);  // t = 0, 0.1, …, 0.9 at least
+}
+
+// CVODE giving up (too much work) is a status with CVODE's flag name, not an exception.
+TEST(HybridSimulator, SolverFailureKeepsThePartialArc) {
+  HybridProblem p = FreeBallProblem(0.5, State(100.0, 0.0), 3.0);
+  auto wiggly = std::make_shared<CallableForce>(
+      [](double t, double, double) { return -kG + 1e3 * std::sin(1e4 * t); });
+  p.plant = std::make_shared<Plant>(wiggly, 0.5);
+  SimulatorOptions o = TightOptions();
+  o.max_steps = 2000;
+  o.output_dt = 1e-3;
+  const SimulationResult res = HybridSimulator(o).Simulate(p);
+  EXPECT_EQ(res.status, SimulationStatus::kSolverFailure);
+  EXPECT_NE(res.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << res.message;
+  EXPECT_GT(res.end_time, 0.0);
+  EXPECT_GT(res.arc.samples.size(), 10u);
+  EXPECT_EQ(res.stats.steps, 2000 + 1);  // the step that crossed the limit is kept
+}
+
+}  // namespace
+}  // namespace hytrack

@@ -1,0 +1,61 @@
+#pragma once
+
+// Small controllers and references with closed-form behaviour, for simulator tests.
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "hytrack/controllers/tracking_controller.h"
+#include "hytrack/models/reference_trajectory.h"
+
+namespace hytrack::testing {
+
+/// u = 0: the plant is a free bouncing ball under its force.
+class ZeroController final : public TrackingController {
+ public:
+  std::string Name() const override { return "zero"; }
+  double Restitution() const override { return 1.0; }
+  double Control(double, const State&, const State&, const ModelTerms&, int) const override {
+    return 0.0;
+  }
+};
+
+/// Bang-bang on a switching function: mode 0 (s ≥ 0) applies u0, mode 1 (s < 0) applies u1,
+/// with s = x1 − level (on_velocity = false) or s = x2 (on_velocity = true).
+class BangBangController final : public TrackingController {
+ public:
+  BangBangController(double level, double u0, double u1, bool on_velocity = false)
+      : level_(level), u0_(u0), u1_(u1), on_velocity_(on_velocity) {}
+  std::string Name() const override { return "bang-bang"; }
+  double Restitution() const override { return 1.0; }
+  int NumSwitchingFunctions() const override { return 1; }
+  void SwitchingFunctions(double, const State&, const State& x, double* s) const override {
+    s[0] = on_velocity_ ? x(1) : x(0) - level_;
+  }
+  int ModeFromSigns(const int* signs) const override { return signs[0] >= 0 ? 0 : 1; }
+  double Control(double, const State&, const State&, const ModelTerms&, int mode) const override {
+    return mode == 0 ? u0_ : u1_;
+  }
+
+ private:
+  double level_, u0_, u1_;
+  bool on_velocity_;
+};
+
+/// A reference that hovers at a fixed state and never impacts (not a solution of (3); used to
+/// test the plant copy alone).
+class HoverReference final : public ReferenceTrajectory {
+ public:
+  explicit HoverReference(State r = State(1.0, 0.0)) : r_(r) {}
+  State Evaluate(double, int) const override { return r_; }
+  double ImpactTime(int) const override { return std::numeric_limits<double>::infinity(); }
+  int IntervalAt(double) const override { return 0; }
+  std::string Describe() const override { return "hover"; }
+
+ private:
+  State r_;
+};
+
+}  // namespace hytrack::testing
