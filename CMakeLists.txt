@@ -48,6 +48,9 @@ add_library(hytrack
   controllers/error_measures.cc
   controllers/lyapunov.cc
   controllers/lmi.cc
+  controllers/tracking_evaluation.cc
+  scenario/scenario.cc
+  scenario/comparison.cc
 )
 add_library(hytrack::hytrack ALIAS hytrack)
 target_include_directories(hytrack PUBLIC

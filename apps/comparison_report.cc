@@ -1,0 +1,179 @@
+#include "comparison_report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "hytrack/solver/hybrid_arc.h"
+
+namespace hytrack::app {
+namespace {
+
+using nlohmann::json;
+
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json StateJson(const State& s) { return json::array({s(0), s(1)}); }
+
+json MatrixJson(const Eigen::Matrix2d& P) {
+  return json::array({json::array({P(0, 0), P(0, 1)}), json::array({P(1, 0), P(1, 1)})});
+}
+
+std::string Format(const char* fmt, double v) {
+  if (!std::isfinite(v)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+}  // namespace
+
+json ScenarioJson(const Scenario& s) {
+  json j;
+  j["name"] = s.name;
+  j["plant"] = {{"restitution", s.plant->restitution()}, {"force", s.plant->force().Describe()}};
+  j["feedforward"] = s.feedforward ? json(s.feedforward->Describe()) : json(nullptr);
+  j["reference"] = {{"source", ToString(s.reference_source)},
+                    {"r0", StateJson(s.r0)},
+                    {"closed_form", s.closed_form_reference
+                                        ? json(s.closed_form_reference->Describe())
+                                        : json(nullptr)}};
+  if (s.bouncing_ball) {
+    j["bouncing_ball"] = {{"G", s.bouncing_ball->gravity},
+                          {"epsilon", s.bouncing_ball->restitution},
+                          {"v", s.bouncing_ball->launch_speed}};
+  }
+  j["x0"] = StateJson(s.x0);
+  j["t0"] = s.t0;
+  j["t_end"] = s.t_end;
+  j["dt"] = s.solver.output_dt;
+  j["solver"] = {{"method", ToString(s.solver.method)},
+                 {"rtol", s.solver.rtol},
+                 {"atol", s.solver.atol},
+                 {"max_step", s.solver.max_step},
+                 {"min_step", s.solver.min_step},
+                 {"max_steps", s.solver.max_steps},
+                 {"max_events", s.solver.max_events},
+                 {"zeno_height", s.solver.zeno_height},
+                 {"chattering_switches", s.solver.chattering_switches},
+                 {"chattering_window", s.solver.chattering_window}};
+  json controllers = json::array();
+  for (const ControllerSpec& c : s.controllers) {
+    controllers.push_back({{"name", c.name},
+                           {"kp", c.gains.kp},
+                           {"kd", c.gains.kd},
+                           {"P", MatrixJson(c.gains.P)},
+                           {"epsilon", c.name == "ideal" ? 1.0 : c.gains.restitution}});
+  }
+  j["controllers"] = controllers;
+  j["evaluation_P"] = MatrixJson(s.evaluation_P);
+  return j;
+}
+
+json ControllerJson(const ControllerRun& run) {
+  const SimulationResult& r = run.result;
+  const TrackingEvaluation& e = run.evaluation;
+  json j;
+  j["name"] = run.spec.name;
+  j["status"] = ToString(r.status);
+  j["message"] = r.message;
+  j["end_time"] = r.end_time;
+  j["converged"] = e.converged;
+  j["reference_impacts"] = e.reference_impacts;
+  j["plant_impacts"] = e.plant_impacts;
+  json sticking = json::array();
+  for (const StickingInterval& s : e.sticking) {
+    sticking.push_back({{"start", s.start}, {"end", s.open() ? json(nullptr) : json(s.end)}});
+  }
+  j["sticking"] = sticking;
+  j["d_eps_initial"] = e.d_eps_initial;
+  j["d_eps_final"] = e.d_eps_final;
+  j["observed_rate"] = Number(e.observed_rate);
+  j["lyapunov_max_rise"] = {{"flow", Number(e.lyapunov_max_rise_flow)},
+                            {"jump", Number(e.lyapunov_max_rise_jump)}};
+  json mismatch = json::array();
+  for (const ImpactPair& p : e.impact_pairs) mismatch.push_back(Number(p.mismatch));
+  j["impact_mismatch"] = mismatch;
+  j["missed_impacts"] = e.missed_impacts;
+  j["extra_impacts"] = e.extra_impacts;
+  j["mode_switches"] = r.arc.Count(EventKind::kModeSwitch);
+  j["reference_impact_drift"] = r.reference_impact_drift >= 0.0 ? json(r.reference_impact_drift)
+                                                                : json(nullptr);
+  j["stats"] = {{"steps", r.stats.steps},
+                {"rhs_evals", r.stats.rhs_evals},
+                {"root_evals", r.stats.root_evals},
+                {"restarts", r.stats.restarts},
+                {"wall_seconds", r.stats.wall_seconds}};
+  j["narrative"] = e.Narrative(r);
+  return j;
+}
+
+json SummaryJson(const Scenario& scenario, const std::vector<ControllerRun>& runs) {
+  json j;
+  j["schema_version"] = 1;
+  j["scenario"] = ScenarioJson(scenario);
+  json controllers = json::array();
+  for (const ControllerRun& run : runs) controllers.push_back(ControllerJson(run));
+  j["controllers"] = controllers;
+  return j;
+}
+
+std::string ArcCsv(const ControllerRun& run) {
+  std::string out = std::string(kArcCsvHeader) + "\n";
+  const std::vector<ArcSample>& samples = run.result.arc.samples;
+  char line[512];
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const ArcSample& s = samples[k];
+    std::snprintf(line, sizeof line, "%.17g,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g\n",
+                  s.t, s.j_r, s.j_x, s.r(0), s.r(1), s.x(0), s.x(1), s.u, s.mode,
+                  run.evaluation.euclidean_error[k], run.evaluation.d_eps[k],
+                  run.evaluation.lyapunov[k]);
+    out += line;
+  }
+  return out;
+}
+
+std::string ComparisonTable(const std::vector<ControllerRun>& runs) {
+  std::ostringstream s;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-20s %-5s %-10s %-8s %-12s %-13s %-28s %-15s %-21s %7s %9s\n",
+                "controller", "conv", "d_eps end", "rate/s", "impacts r/x", "missed/extra",
+                "last mismatches [s]", "sticking", "V max rise flow/jump", "steps", "wall ms");
+  s << line;
+  for (const ControllerRun& run : runs) {
+    const TrackingEvaluation& e = run.evaluation;
+    std::string last;
+    int shown = 0;
+    for (auto it = e.impact_pairs.rbegin(); it != e.impact_pairs.rend() && shown < 3; ++it) {
+      if (!it->matched) continue;
+      last = Format("%.1e", it->mismatch) + (last.empty() ? "" : " ") + last;
+      ++shown;
+    }
+    if (last.empty()) last = "-";
+    std::string sticking = "-";
+    if (!e.sticking.empty()) {
+      const StickingInterval& st = e.sticking.back();
+      sticking = Format("%.3f", st.start) + ".." + (st.open() ? std::string("end") : Format("%.3f", st.end));
+      if (e.sticking.size() > 1) sticking += " (" + std::to_string(e.sticking.size()) + ")";
+    }
+    const std::string rises = Format("%+.1e", e.lyapunov_max_rise_flow) + " / " +
+                              Format("%+.1e", e.lyapunov_max_rise_jump);
+    const std::string impacts = std::to_string(e.reference_impacts.size()) + "/" +
+                                std::to_string(e.plant_impacts.size());
+    const std::string me = std::to_string(e.missed_impacts) + "/" + std::to_string(e.extra_impacts);
+    std::snprintf(line, sizeof line, "%-20s %-5s %-10s %-8s %-12s %-13s %-28s %-15s %-21s %7ld %9.2f\n",
+                  run.spec.name.c_str(), e.converged ? "yes" : "no",
+                  Format("%.2e", e.d_eps_final).c_str(), Format("%.3f", e.observed_rate).c_str(),
+                  impacts.c_str(), me.c_str(), last.c_str(), sticking.c_str(), rises.c_str(),
+                  run.result.stats.steps, 1e3 * run.result.stats.wall_seconds);
+    s << line;
+  }
+  s << "\n";
+  for (const ControllerRun& run : runs) {
+    s << run.spec.name << ": " << run.evaluation.Narrative(run.result) << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace hytrack::app

@@ -1,0 +1,140 @@
+#include "figure_writer.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "atomic_file.h"
+
+namespace hytrack::app {
+namespace {
+
+// Renders both formats; `outprefix` lets hytrack render to temporary names and rename.
+std::string Preamble(const std::string& figure, int width, int height) {
+  std::ostringstream s;
+  s << "# " << figure << ".gp: written by hytrack; rerun with `gnuplot " << figure << ".gp`.\n"
+    << "if (!exists(\"outprefix\")) outprefix = \"\"\n"
+    << "set datafile separator ','\n"
+    << "set grid\n"
+    << "do for [fmt in \"png svg\"] {\n"
+    << "  if (fmt eq \"png\") {\n"
+    << "    set terminal pngcairo size " << width << "," << height << " enhanced font \",10\"\n"
+    << "  } else {\n"
+    << "    set terminal svg size " << width << "," << height << " enhanced dynamic\n"
+    << "  }\n"
+    << "  set output outprefix.\"" << figure << ".\".fmt\n";
+  return s.str();
+}
+
+const ControllerRun* FigureTwoRun(const std::vector<ControllerRun>& runs) {
+  for (const ControllerRun& r : runs) {
+    if (r.spec.name == "dissipative") return &r;
+  }
+  return runs.empty() ? nullptr : &runs.back();
+}
+
+}  // namespace
+
+bool FigureWriter::GnuplotAvailable() {
+  return std::system("command -v gnuplot >/dev/null 2>&1") == 0;
+}
+
+std::string FigureWriter::Render(const std::string& figure) const {
+  const std::string prefix = ".tmp." + std::to_string(::getpid()) + ".";
+  const std::string cmd = "cd '" + dir_.string() + "' && gnuplot -e \"outprefix='" + prefix +
+                          "'\" " + figure + ".gp > /dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0) {
+    for (const char* fmt : {"png", "svg"}) std::filesystem::remove(dir_ / (prefix + figure + "." + fmt));
+    return "gnuplot failed on " + figure + ".gp; its data and script are in " + dir_.string() + "\n";
+  }
+  for (const char* fmt : {"png", "svg"}) {
+    std::filesystem::rename(dir_ / (prefix + figure + "." + fmt), dir_ / (figure + "." + fmt));
+  }
+  return "";
+}
+
+std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool render) const {
+  const ControllerRun* fig2 = FigureTwoRun(runs);
+  if (fig2 == nullptr) return "";
+  const std::string f2 = fig2->spec.name + ".csv";
+  const std::string title = "law '" + fig2->spec.name + "'";
+
+  std::ostringstream s2;
+  s2 << Preamble("fig2", 1000, 700)
+     << "  set multiplot layout 2,1 title \"Reference r and plant x under " << title << " (Figure 2)\"\n"
+     << "  set ylabel 'position'\n  unset xlabel\n"
+     << "  plot '" << f2 << "' skip 1 using 1:4 with lines lw 2 title 'r_1', '' skip 1 using 1:6 with lines lw 1.5 dt 2 title 'x_1'\n"
+     << "  set ylabel 'velocity'\n  set xlabel 't [s]'\n"
+     << "  plot '" << f2 << "' skip 1 using 1:5 with lines lw 2 title 'r_2', '' skip 1 using 1:7 with lines lw 1.5 dt 2 title 'x_2'\n"
+     << "  unset multiplot\n}\n";
+  WriteFileAtomically(dir_ / "fig2.gp", s2.str());
+
+  std::ostringstream s3;
+  s3 << Preamble("fig3", 1000, 700)
+     << "  set multiplot layout 2,1 title \"Tracking errors under " << title << " (Figure 3)\"\n"
+     << "  set logscale y\n  set format y '10^{%T}'\n  unset xlabel\n"
+     << "  set ylabel '|x - r|'\n"
+     << "  plot '" << f2 << "' skip 1 using 1:($10 > 0 ? $10 : 1/0) with lines lw 1.5 title 'a) |x - r|'\n"
+     << "  set ylabel 'd_{/Symbol e}(r, x)'\n  set xlabel 't [s]'\n"
+     << "  plot '" << f2 << "' skip 1 using 1:($11 > 0 ? $11 : 1/0) with lines lw 1.5 title 'b) d_{/Symbol e}'\n"
+     << "  unset multiplot\n  unset logscale y\n  set format y\n}\n";
+  WriteFileAtomically(dir_ / "fig3.gp", s3.str());
+
+  std::ostringstream sa;
+  sa << Preamble("d_eps_all", 1000, 500)
+     << "  set logscale y\n  set format y '10^{%T}'\n  set xlabel 't [s]'\n"
+     << "  set ylabel 'd_{/Symbol e}(r, x)'\n  set title 'd_{/Symbol e} of every controller'\n"
+     << "  plot ";
+  for (size_t i = 0; i < runs.size(); ++i) {
+    sa << (i ? ", \\\n       " : "") << "'" << runs[i].spec.name
+       << ".csv' skip 1 using 1:($11 > 0 ? $11 : 1/0) with lines lw 1.5 title '"
+       << runs[i].spec.name << "'";
+  }
+  sa << "\n  unset logscale y\n  set format y\n}\n";
+  WriteFileAtomically(dir_ / "d_eps_all.gp", sa.str());
+
+  // impact_times.csv: one row per impact of either copy, for the event plot, and the pairs.
+  std::ostringstream data;
+  data << "controller_index,controller,copy,t,mismatch\n";
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const TrackingEvaluation& e = runs[i].evaluation;
+    for (const ImpactPair& p : e.impact_pairs) {
+      data << i << "," << runs[i].spec.name << ",reference," << p.reference_time << ",";
+      if (std::isfinite(p.mismatch)) data << p.mismatch;
+      data << "\n";
+    }
+    for (double t : e.plant_impacts) data << i << "," << runs[i].spec.name << ",plant," << t << ",\n";
+  }
+  WriteFileAtomically(dir_ / "impact_times.csv", data.str());
+  std::ostringstream si;
+  si << Preamble("impact_times", 1000, 700)
+     << "  set multiplot layout 2,1 title 'Impact times: reference vs plant'\n"
+     << "  set ytics (";
+  for (size_t i = 0; i < runs.size(); ++i) si << (i ? ", " : "") << "'" << runs[i].spec.name << "' " << i;
+  si << ")\n  set yrange [-0.5:" << runs.size() - 0.5 << "]\n  unset xlabel\n"
+     << "  plot 'impact_times.csv' skip 1 using ((strcol(3) eq 'reference') ? $4 : 1/0):($1 + 0.15) with points pt 9 ps 1.2 title 'reference impacts', \\\n"
+     << "       '' skip 1 using ((strcol(3) eq 'plant') ? $4 : 1/0):($1 - 0.15) with points pt 7 ps 0.8 title 'plant impacts'\n"
+     << "  set ytics auto\n  set autoscale y\n  set logscale y\n  set format y '10^{%T}'\n"
+     << "  set xlabel 'reference impact time [s]'\n  set ylabel '|t_{plant} - t_{ref}| [s]'\n"
+     << "  plot ";
+  for (size_t i = 0; i < runs.size(); ++i) {
+    si << (i ? ", \\\n       " : "") << "'impact_times.csv' skip 1 using (($1 == " << i
+       << " && strcol(3) eq 'reference' && strlen(strcol(5)) > 0) ? $4 : 1/0):(abs($5) > 0 ? abs($5) : 1/0) with linespoints title '"
+       << runs[i].spec.name << "'";
+  }
+  si << "\n  unset multiplot\n  unset logscale y\n  set format y\n}\n";
+  WriteFileAtomically(dir_ / "impact_times.gp", si.str());
+
+  if (!render) return "";
+  if (!GnuplotAvailable()) {
+    return "gnuplot is not installed: figures not rendered (scripts and data are in " +
+           dir_.string() + "; apt-get install gnuplot-nox, then run gnuplot on each .gp)\n";
+  }
+  std::string notes;
+  for (const char* figure : {"fig2", "fig3", "d_eps_all", "impact_times"}) notes += Render(figure);
+  return notes;
+}
+
+}  // namespace hytrack::app

@@ -1,0 +1,35 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "hytrack/scenario/comparison.h"
+
+namespace hytrack::app {
+
+/// Writes the gnuplot scripts and data of the comparison figures into `dir` and, when gnuplot is
+/// installed, renders each as PNG and SVG:
+///  - fig2:         r and x (positions, velocities) under the dissipative law (Figure 2);
+///  - fig3:         |x − r| and d_ε over time on a log scale (Figure 3);
+///  - d_eps_all:    d_ε of every controller;
+///  - impact_times: the impact times of both copies and the impact-time mismatch.
+/// The scripts read the CSVs written beside them, so a user can restyle and rerun them with
+/// `gnuplot fig2.gp` in `dir`.
+class FigureWriter {
+ public:
+  explicit FigureWriter(std::filesystem::path dir) : dir_(std::move(dir)) {}
+
+  /// Returns a note for the user (e.g. that gnuplot is missing); empty when all went well.
+  /// @throws std::runtime_error when a file cannot be written.
+  std::string Write(const std::vector<ControllerRun>& runs, bool render) const;
+
+  /// True when `gnuplot` can be run.
+  static bool GnuplotAvailable();
+
+ private:
+  std::string Render(const std::string& figure) const;
+  std::filesystem::path dir_;
+};
+
+}  // namespace hytrack::app

@@ -1,0 +1,73 @@
+#pragma once
+
+/// @file
+/// What a run says about tracking: the error measures along the arc, impact matching between the
+/// copies, the behaviour of Theorem 2's V, convergence, and a sentence for people.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hytrack/solver/simulation_result.h"
+
+namespace hytrack {
+
+struct TrackingEvaluationOptions {
+  /// Converged when d_ε at the end ≤ converged_ratio · max(1, d_ε at the start) and the plant
+  /// is not stuck at the end, with the run having reached its end.
+  double converged_ratio = 1e-3;
+  /// The decay rate of d_ε is fitted (least squares on log d_ε) over grid rows with
+  /// t ≥ t0 + rate_fit_start · (t_end − t0).
+  double rate_fit_start = 0.5;
+  /// Relative rises of V are measured only where V ≥ lyapunov_floor · V(t0): below it V is at
+  /// the level of the integration error.
+  double lyapunov_floor = 1e-14;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// A reference impact and the plant impact nearest to it in time.
+struct ImpactPair {
+  double reference_time = 0.0;
+  double plant_time = 0.0;  ///< NaN when the plant never impacts
+  /// plant_time − reference_time [s]; NaN when there is no plant impact.
+  double mismatch = 0.0;
+  /// True when |mismatch| is below half the reference's interval to its neighbouring impacts.
+  bool matched = false;
+};
+
+struct TrackingEvaluation {
+  // Per arc sample, in the arc's order.
+  std::vector<double> euclidean_error;  ///< |x − r|
+  std::vector<double> d_eps;            ///< d_ε (5) with the plant's ε
+  std::vector<double> lyapunov;         ///< Theorem 2's V with the plant's ε and the given P
+
+  double d_eps_initial = 0.0;
+  double d_eps_final = 0.0;
+  double observed_rate = 0.0;  ///< fitted exponential decay rate of d_ε [1/s]; NaN if unfit
+  std::vector<double> reference_impacts;
+  std::vector<double> plant_impacts;
+  std::vector<ImpactPair> impact_pairs;  ///< one per reference impact
+  int missed_impacts = 0;  ///< reference impacts without a matched plant impact
+  int extra_impacts = 0;   ///< plant impacts matched to no reference impact
+  std::vector<StickingInterval> sticking;
+  /// Largest relative rise of V between consecutive samples of one flow interval,
+  /// max (V_{k+1} − V_k)/V_k; negative when V decreased everywhere.
+  double lyapunov_max_rise_flow = 0.0;
+  /// Largest relative rise of V across a jump, max (V⁺ − V⁻)/V⁻.
+  double lyapunov_max_rise_jump = 0.0;
+  bool converged = false;
+
+  /// One sentence saying what happened, e.g. that the plant came to rest at t = … .
+  std::string Narrative(const SimulationResult& result) const;
+};
+
+/// Evaluates `result` with the plant's restitution `epsilon` and the Lyapunov matrix `P`, so
+/// that every controller is measured with the same yardstick.
+/// @throws std::invalid_argument when `options` is not valid.
+TrackingEvaluation EvaluateTracking(const SimulationResult& result, double epsilon,
+                                    const Eigen::Matrix2d& P,
+                                    const TrackingEvaluationOptions& options = {});
+
+}  // namespace hytrack

@@ -1,0 +1,69 @@
+#include "hytrack/scenario/scenario.h"
+
+#include "hytrack/controllers/controller_registry.h"
+#include "hytrack/models/paper_example.h"
+#include "hytrack/models/validation.h"
+
+#include <utility>
+
+namespace hytrack {
+
+Scenario Scenario::Paper() {
+  const PaperExample ex;
+  Scenario s;
+  s.name = "paper";
+  s.plant = ex.MakePlant();
+  s.feedforward = ex.MakeFeedforward();
+  s.closed_form_reference = ex.MakeReference();
+  s.reference_source = ReferenceSource::kIntegrated;
+  s.r0 = ex.ReferenceStart();
+  s.x0 = ex.x0;
+  s.t_end = ex.t_end;
+  s.solver.output_dt = 0.01;
+  for (const char* name : {"pd", "ideal", "dissipative"}) s.controllers.push_back({name, ex.MatchedGains()});
+  s.evaluation_P = ex.gains.P;
+  s.bouncing_ball = ex.ball;
+  return s;
+}
+
+HybridProblem Scenario::Assemble(std::shared_ptr<const TrackingController> controller) const {
+  HybridProblem p;
+  p.plant = plant;
+  p.feedforward = feedforward;
+  p.closed_form_reference = closed_form_reference;
+  p.controller = std::move(controller);
+  p.reference_source = reference_source;
+  p.r0 = r0;
+  p.x0 = x0;
+  p.t0 = t0;
+  p.t_end = t_end;
+  return p;
+}
+
+HybridProblem Scenario::MakeProblem(const ControllerSpec& controller) const {
+  HybridProblem p =
+      Assemble(ControllerRegistry::BuiltIn().Create(controller.name, controller.gains));
+  ThrowIfInvalid(p);
+  return p;
+}
+
+bool Scenario::IsValid(std::string* error) const {
+  if (!solver.IsValid(error)) return false;
+  if (controllers.empty()) {
+    return Violation("Scenario", "controllers", "[]", "at least one controller", error);
+  }
+  const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
+  for (const ControllerSpec& c : controllers) {
+    if (!registry.Contains(c.name)) {
+      std::string known;
+      for (const std::string& k : registry.Names()) known += (known.empty() ? "" : ", ") + k;
+      return Violation("Scenario", "controllers.name", "'" + c.name + "'", "one of " + known,
+                       error);
+    }
+    if (!c.gains.IsValid(error)) return false;
+  }
+  const ControllerSpec& first = controllers.front();
+  return Assemble(registry.Create(first.name, first.gains)).IsValid(error);
+}
+
+}  // namespace hytrack

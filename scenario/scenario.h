@@ -1,0 +1,63 @@
+#pragma once
+
+/// @file
+/// A complete experiment: plant, reference, controllers, initial state, horizon and solver
+/// options. The `compare`, `simulate` and `sweep` commands and the Python module run Scenarios.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hytrack/controllers/controller_gains.h"
+#include "hytrack/models/paper_feedforward.h"
+#include "hytrack/models/plant.h"
+#include "hytrack/models/reference_trajectory.h"
+#include "hytrack/solver/hybrid_problem.h"
+#include "hytrack/solver/simulator_options.h"
+
+namespace hytrack {
+
+/// One controller of a scenario: a registry name and its parameters.
+struct ControllerSpec {
+  std::string name;        ///< "pd", "ideal", "dissipative", "dissipative-printed"
+  ControllerGains gains;   ///< k_p, k_d, P and the law's ε
+};
+
+struct Scenario {
+  std::string name = "paper";
+  std::shared_ptr<const Plant> plant;
+  std::shared_ptr<const Force> feedforward;                   ///< u_ff; null means 0
+  std::shared_ptr<const ReferenceTrajectory> closed_form_reference;  ///< optional
+  ReferenceSource reference_source = ReferenceSource::kIntegrated;
+  State r0 = State::Zero();
+  State x0 = State::Zero();
+  double t0 = 0.0;
+  double t_end = 30.0;
+  std::vector<ControllerSpec> controllers;
+  SimulatorOptions solver;
+  /// P of Theorem 2's V used to evaluate every controller (the same yardstick for all).
+  Eigen::Matrix2d evaluation_P = ControllerGains().P;
+  /// Set for the paper's bouncing ball (Section V): its parameters, for reports.
+  std::optional<BouncingBallParameters> bouncing_ball;
+
+  /// The paper's Section V scenario with all four registered laws' defaults: G = 10, ε = 1/2,
+  /// v = 5, x(0) = (2, 10), t ∈ [0, 30], dt = 0.01, (k_p, k_d) = (0.2, 0.4), the paper's P,
+  /// integrated reference, controllers pd, ideal, dissipative.
+  static Scenario Paper();
+
+  /// The closed-loop problem for one controller.
+  /// @throws std::invalid_argument when the controller is unknown or the problem invalid.
+  HybridProblem MakeProblem(const ControllerSpec& controller) const;
+
+  /// Checks everything a run needs (plant, controllers known and valid, solver options,
+  /// horizon, states, a closed form when the reference is analytic).
+  bool IsValid(std::string* error) const;
+
+ private:
+  HybridProblem Assemble(std::shared_ptr<const TrackingController> controller) const;
+};
+
+}  // namespace hytrack
