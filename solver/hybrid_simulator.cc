@@ -29,8 +29,13 @@ constexpr int kRootPlant = 1;      // x1, decreasing: impact of the plant (6c)
 constexpr int kRootLiftOff = 2;    // f + u while stuck, increasing: lift-off
 constexpr int kFirstSwitch = 3;    // controller switching functions, either direction
 
-// Times closer than this are the same event time (rounding of breakpoints and roots).
-double Coincidence(double t) { return 1e-12 * std::max(1.0, std::abs(t)); }
+// Times closer than this are the same event time: rounding of breakpoints computed as k·T + a.
+// Kept at a few dozen ulp so that merging a root with a nearby stop time never re-phases the
+// solution (a wider window would, e.g., snap the integrated reference back onto (14)'s period
+// and hide its phase drift).
+double Coincidence(double t) {
+  return 64.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t));
+}
 
 std::string Where(double t, const State& r, const State& x) {
   std::ostringstream s;

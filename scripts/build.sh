@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# Configures and builds hytrack (Release) into build/ with two jobs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j2

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Quick start 2: install, build, and run the whole test suite.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+scripts/build.sh
+ctest --test-dir build --output-on-failure -j2
