@@ -10,6 +10,7 @@ endif()
 
 option(HYTRACK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HYTRACK_BUILD_APPS "Build the hytrack command line" ON)
+option(HYTRACK_BUILD_BENCH "Build the hytrack-bench benchmarks" ON)
 
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense
   sunnonlinsolfixedpoint)
@@ -70,4 +71,8 @@ endif()
 if(HYTRACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+endif()
+
+if(HYTRACK_BUILD_BENCH)
+  add_subdirectory(bench)
 endif()

@@ -1,0 +1,131 @@
+// hytrack-bench: Google Benchmark suite. Speeds are compared as ratios against baselines measured
+// in the same run (BM_FreeFlightSegment for the solver's fixed cost, bench/scipy_baseline.py for
+// an event-loop SciPy implementation); no threshold is asserted anywhere.
+
+#include <memory>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "hytrack/controllers/controller_registry.h"
+#include "hytrack/models/paper_example.h"
+#include "hytrack/models/standard_force.h"
+#include "hytrack/scenario/scenario.h"
+#include "hytrack/solver/hybrid_simulator.h"
+
+namespace hytrack {
+namespace {
+
+class ZeroLaw final : public TrackingController {
+ public:
+  std::string Name() const override { return "zero"; }
+  double Restitution() const override { return 1.0; }
+  double Control(double, const State&, const State&, const ModelTerms&, int) const override {
+    return 0.0;
+  }
+};
+
+class Hover final : public ReferenceTrajectory {
+ public:
+  State Evaluate(double, int) const override { return State(1.0, 0.0); }
+  double ImpactTime(int) const override { return std::numeric_limits<double>::infinity(); }
+  int IntervalAt(double) const override { return 0; }
+  std::string Describe() const override { return "hover"; }
+};
+
+SimulatorOptions PaperOptions(double tol) {
+  SimulatorOptions o;
+  o.rtol = tol;
+  o.atol = tol;
+  o.output_dt = 0.0;  // no grid: only the rows around jumps
+  return o;
+}
+
+// One full closed-loop run of the paper scenario: 30 s, rtol = atol = 1e-10, integrated reference.
+void BM_PaperScenario(benchmark::State& state, const std::string& law) {
+  Scenario scenario = Scenario::Paper();
+  const ControllerSpec spec{law, scenario.controllers.front().gains};
+  const HybridProblem problem = scenario.MakeProblem(spec);
+  const HybridSimulator sim(PaperOptions(1e-10));
+  long impacts = 0;
+  for (auto _ : state) {
+    SimulationResult r = sim.Simulate(problem);
+    impacts = static_cast<long>(r.arc.PlantImpactTimes().size() + r.arc.ReferenceImpactTimes().size());
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["impacts"] = static_cast<double>(impacts);
+  state.counters["runs/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK_CAPTURE(BM_PaperScenario, pd, std::string("pd"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PaperScenario, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PaperScenario, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
+
+// The horizon scaling of the dissipative run (cost should be linear in the horizon).
+void BM_PaperScenarioHorizon(benchmark::State& state) {
+  Scenario scenario = Scenario::Paper();
+  scenario.t_end = static_cast<double>(state.range(0));
+  scenario.reference_source = ReferenceSource::kClosedForm;  // the integrated one drifts (README)
+  const HybridProblem problem = scenario.MakeProblem({"dissipative", scenario.controllers.front().gains});
+  const HybridSimulator sim(PaperOptions(1e-10));
+  for (auto _ : state) benchmark::DoNotOptimize(sim.Simulate(problem));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_PaperScenarioHorizon)->Arg(30)->Arg(60)->Arg(120)->Arg(240)->Complexity(benchmark::oN)->Unit(benchmark::kMicrosecond);
+
+// A free bouncing ball (ε = 0.9, 3 s of about 15 impacts): cost per impact.
+void BM_FreeBallPerImpact(benchmark::State& state) {
+  HybridProblem p;
+  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(10.0)), 0.9);
+  p.controller = std::make_shared<ZeroLaw>();
+  p.reference_source = ReferenceSource::kClosedForm;
+  p.closed_form_reference = std::make_shared<Hover>();
+  p.x0 = State(1.0, 0.0);
+  p.t_end = 3.0;
+  const HybridSimulator sim(PaperOptions(1e-10));
+  long impacts = 0;
+  for (auto _ : state) {
+    SimulationResult r = sim.Simulate(p);
+    impacts += static_cast<long>(r.arc.PlantImpactTimes().size());
+    benchmark::DoNotOptimize(r);
+  }
+  state.SetItemsProcessed(impacts);  // items/s = impacts per second
+}
+BENCHMARK(BM_FreeBallPerImpact)->Unit(benchmark::kMicrosecond);
+
+// Baseline measured in the same run: one impact-free segment of the same ball (set-up + one
+// CVODE segment). Ratios against it show what events cost beyond the solver's fixed cost.
+void BM_FreeFlightSegment(benchmark::State& state) {
+  HybridProblem p;
+  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(10.0)), 0.9);
+  p.controller = std::make_shared<ZeroLaw>();
+  p.reference_source = ReferenceSource::kClosedForm;
+  p.closed_form_reference = std::make_shared<Hover>();
+  p.x0 = State(100.0, 0.0);
+  p.t_end = 3.0;
+  const HybridSimulator sim(PaperOptions(1e-10));
+  for (auto _ : state) benchmark::DoNotOptimize(sim.Simulate(p));
+}
+BENCHMARK(BM_FreeFlightSegment)->Unit(benchmark::kMicrosecond);
+
+// Sweep throughput: the dissipative law from a 4 × 4 grid of initial states, one thread.
+void BM_SweepThroughput(benchmark::State& state) {
+  Scenario scenario = Scenario::Paper();
+  const HybridSimulator sim(PaperOptions(1e-10));
+  long runs = 0;
+  for (auto _ : state) {
+    for (int i = 0; i < 4; ++i) {
+      for (int k = 0; k < 4; ++k) {
+        scenario.x0 = State(0.5 * i, 2.0 + 2.0 * k);
+        benchmark::DoNotOptimize(sim.Simulate(scenario.MakeProblem({"dissipative", scenario.controllers.front().gains})));
+        ++runs;
+      }
+    }
+  }
+  state.SetItemsProcessed(runs);  // items/s = runs per second
+}
+BENCHMARK(BM_SweepThroughput)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace hytrack
+
+BENCHMARK_MAIN();
