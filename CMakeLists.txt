@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.18)
 project(hytrack VERSION 0.1.0 LANGUAGES CXX)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -56,7 +57,7 @@ add_library(hytrack
 add_library(hytrack::hytrack ALIAS hytrack)
 target_include_directories(hytrack PUBLIC
   $<BUILD_INTERFACE:${HYTRACK_BUILD_INCLUDE_DIR}>
-  $<INSTALL_INTERFACE:include>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(hytrack PUBLIC
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunnonlinsolfixedpoint
@@ -75,4 +76,27 @@ endif()
 
 if(HYTRACK_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+# ---- Installation: library, public headers and the CMake package hytrack::hytrack -------------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(hytrack PROPERTIES EXPORT_NAME hytrack)
+install(TARGETS hytrack EXPORT hytrackTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+foreach(dir solver models controllers scenario)
+  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hytrack/${dir}
+          FILES_MATCHING PATTERN "*.h")
+endforeach()
+set(HYTRACK_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hytrack)
+install(EXPORT hytrackTargets NAMESPACE hytrack:: DESTINATION ${HYTRACK_CMAKE_DIR})
+configure_package_config_file(cmake/hytrackConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/hytrackConfig.cmake INSTALL_DESTINATION ${HYTRACK_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/hytrackConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/hytrackConfig.cmake ${CMAKE_BINARY_DIR}/hytrackConfigVersion.cmake
+        DESTINATION ${HYTRACK_CMAKE_DIR})
+if(HYTRACK_BUILD_APPS)
+  install(TARGETS hytrack_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

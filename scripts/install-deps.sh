@@ -6,7 +6,7 @@ packages=(
   libsundials-dev libeigen3-dev
   libgtest-dev googletest libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libmuparser-dev
-  gnuplot-nox python3 python3-numpy python3-scipy
+  gnuplot-nox python3 python3-numpy python3-scipy valgrind
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Installs the built library to a temporary prefix, builds examples/minimal against it with
+# find_package(hytrack) only, and runs it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+prefix=$(mktemp -d)
+trap 'rm -rf "$prefix" build-minimal' EXIT
+cmake --install build --prefix "$prefix" > /dev/null
+cmake -S examples/minimal -B build-minimal -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build build-minimal -j2 > /dev/null
+./build-minimal/minimal
+echo "check-install: examples/minimal built against $prefix and ran"
