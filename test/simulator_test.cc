@@ -321,3 +321,51 @@ TEST(HybridSimulator, SolverFailureKeepsThePartialArc) {
 
 }  // namespace
 }  // namespace hytrack
+
+namespace hytrack {
+namespace {
+
+// An integrated reference without feedforward is a free ball: its impacts accumulate at
+// t∞ = t1 + 2 ε v1 / (G (1 − ε)) (dropped from h: t1 = √(2h/G), v1 = √(2Gh)), which violates
+// Assumption 1; the run stops there with that status.
+TEST(HybridSimulator, ReferenceAccumulationViolatesAssumptionOne) {
+  const double eps = 0.5, h = 1.0;
+  HybridProblem p;
+  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(kG)), eps);
+  p.controller = std::make_shared<ZeroController>();
+  p.r0 = State(h, 0.0);
+  p.x0 = State(5.0, 0.0);
+  p.t_end = 10.0;
+  const SimulationResult res = HybridSimulator(TightOptions()).Simulate(p);
+  EXPECT_EQ(res.status, SimulationStatus::kReferenceViolatesAssumption1);
+  const double t1 = std::sqrt(2.0 * h / kG), v1 = std::sqrt(2.0 * kG * h);
+  const double t_inf = t1 + 2.0 * eps * v1 / (kG * (1.0 - eps));
+  // It stops at the first bounce no higher than zeno_height, i.e. with speed ≤ √(2 G zeno_height),
+  // whose remaining series lasts at most 2√(2 G zeno_height) / (G (1 − ε)).
+  const double tail = 2.0 * std::sqrt(2.0 * kG * SimulatorOptions().zeno_height) / (kG * (1.0 - eps));
+  EXPECT_LT(res.end_time, t_inf);
+  EXPECT_GT(res.end_time, t_inf - tail);
+  EXPECT_NE(res.message.find("Assumption 1"), std::string::npos);
+}
+
+// The built-in spring f = −k (x1 − x_rest) from x(0) = (x_rest − a, 0) oscillates as
+// x1 = x_rest − a cos(√k t) and never reaches the constraint when a < x_rest.
+TEST(HybridSimulator, SpringForceMatchesHarmonicClosedForm) {
+  StandardForceParameters spring;
+  spring.stiffness = 4.0;
+  spring.rest_position = 2.0;
+  HybridProblem p = FreeBallProblem(0.5, State(1.0, 0.0), 6.0);
+  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(spring), 0.5);
+  SimulatorOptions o = TightOptions();
+  o.output_dt = 0.05;
+  const SimulationResult res = HybridSimulator(o).Simulate(p);
+  ASSERT_TRUE(res.ReachedEnd());
+  EXPECT_TRUE(res.arc.PlantImpactTimes().empty());
+  for (const ArcSample& s : res.arc.samples) {
+    EXPECT_NEAR(s.x(0), 2.0 - std::cos(2.0 * s.t), 1e-9) << "t = " << s.t;
+    EXPECT_NEAR(s.x(1), 2.0 * std::sin(2.0 * s.t), 1e-9) << "t = " << s.t;
+  }
+}
+
+}  // namespace
+}  // namespace hytrack
