@@ -2,6 +2,7 @@ find_package(benchmark REQUIRED)
 add_executable(hytrack_bench hytrack_bench.cc)
 set_target_properties(hytrack_bench PROPERTIES OUTPUT_NAME hytrack-bench)
 target_link_libraries(hytrack_bench PRIVATE hytrack benchmark::benchmark)
+target_include_directories(hytrack_bench PRIVATE ${CMAKE_SOURCE_DIR}/test)  # test_doubles.h
 target_compile_options(hytrack_bench PRIVATE ${HYTRACK_WARNINGS})
 
 # CI only checks that the benchmarks run (one short repetition); no speed is asserted.

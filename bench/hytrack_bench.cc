@@ -12,26 +12,13 @@
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/scenario.h"
 #include "hytrack/solver/hybrid_simulator.h"
+#include "test_doubles.h"
 
 namespace hytrack {
 namespace {
 
-class ZeroLaw final : public TrackingController {
- public:
-  std::string Name() const override { return "zero"; }
-  double Restitution() const override { return 1.0; }
-  double Control(double, const State&, const State&, const ModelTerms&, int) const override {
-    return 0.0;
-  }
-};
-
-class Hover final : public ReferenceTrajectory {
- public:
-  State Evaluate(double, int) const override { return State(1.0, 0.0); }
-  double ImpactTime(int) const override { return std::numeric_limits<double>::infinity(); }
-  int IntervalAt(double) const override { return 0; }
-  std::string Describe() const override { return "hover"; }
-};
+using testing::HoverReference;
+using testing::ZeroController;
 
 SimulatorOptions PaperOptions(double tol) {
   SimulatorOptions o;
@@ -76,9 +63,9 @@ BENCHMARK(BM_PaperScenarioHorizon)->Arg(30)->Arg(60)->Arg(120)->Arg(240)->Comple
 void BM_FreeBallPerImpact(benchmark::State& state) {
   HybridProblem p;
   p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(10.0)), 0.9);
-  p.controller = std::make_shared<ZeroLaw>();
+  p.controller = std::make_shared<ZeroController>();
   p.reference_source = ReferenceSource::kClosedForm;
-  p.closed_form_reference = std::make_shared<Hover>();
+  p.closed_form_reference = std::make_shared<HoverReference>();
   p.x0 = State(1.0, 0.0);
   p.t_end = 3.0;
   const HybridSimulator sim(PaperOptions(1e-10));
@@ -97,9 +84,9 @@ BENCHMARK(BM_FreeBallPerImpact)->Unit(benchmark::kMicrosecond);
 void BM_FreeFlightSegment(benchmark::State& state) {
   HybridProblem p;
   p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(10.0)), 0.9);
-  p.controller = std::make_shared<ZeroLaw>();
+  p.controller = std::make_shared<ZeroController>();
   p.reference_source = ReferenceSource::kClosedForm;
-  p.closed_form_reference = std::make_shared<Hover>();
+  p.closed_form_reference = std::make_shared<HoverReference>();
   p.x0 = State(100.0, 0.0);
   p.t_end = 3.0;
   const HybridSimulator sim(PaperOptions(1e-10));

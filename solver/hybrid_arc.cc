@@ -34,26 +34,26 @@ std::string ToString(SampleKind kind) {
   return "unknown";
 }
 
-std::vector<double> HybridArc::ReferenceImpactTimes() const {
+namespace {
+
+std::vector<double> ImpactTimesOf(const std::vector<HybridEvent>& events, EventCopy copy) {
   std::vector<double> times;
   for (const HybridEvent& e : events) {
-    if (e.kind == EventKind::kImpact &&
-        (e.copy == EventCopy::kReference || e.copy == EventCopy::kBoth)) {
+    if (e.kind == EventKind::kImpact && (e.copy == copy || e.copy == EventCopy::kBoth)) {
       times.push_back(e.t);
     }
   }
   return times;
 }
 
+}  // namespace
+
+std::vector<double> HybridArc::ReferenceImpactTimes() const {
+  return ImpactTimesOf(events, EventCopy::kReference);
+}
+
 std::vector<double> HybridArc::PlantImpactTimes() const {
-  std::vector<double> times;
-  for (const HybridEvent& e : events) {
-    if (e.kind == EventKind::kImpact &&
-        (e.copy == EventCopy::kPlant || e.copy == EventCopy::kBoth)) {
-      times.push_back(e.t);
-    }
-  }
-  return times;
+  return ImpactTimesOf(events, EventCopy::kPlant);
 }
 
 std::vector<StickingInterval> HybridArc::StickingIntervals() const {
