@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "hytrack/controllers/controller_registry.h"
 #include "hytrack/solver/hybrid_arc.h"
 
 namespace hytrack::app {
@@ -64,7 +65,7 @@ json ScenarioJson(const Scenario& s) {
                            {"kp", c.gains.kp},
                            {"kd", c.gains.kd},
                            {"P", MatrixJson(c.gains.P)},
-                           {"epsilon", c.name == "ideal" ? 1.0 : c.gains.restitution}});
+                           {"epsilon", ControllerRegistry::BuiltIn().Create(c.name, c.gains)->Restitution()}});
   }
   j["controllers"] = controllers;
   j["evaluation_P"] = MatrixJson(s.evaluation_P);

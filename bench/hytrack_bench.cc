@@ -59,15 +59,21 @@ void BM_PaperScenarioHorizon(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperScenarioHorizon)->Arg(30)->Arg(60)->Arg(120)->Arg(240)->Complexity(benchmark::oN)->Unit(benchmark::kMicrosecond);
 
-// A free bouncing ball (ε = 0.9, 3 s of about 15 impacts): cost per impact.
-void BM_FreeBallPerImpact(benchmark::State& state) {
+// A free ball (ε = 0.9, f = −10) dropped from `height` and run for 3 s.
+HybridProblem FreeBall(double height) {
   HybridProblem p;
   p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(10.0)), 0.9);
   p.controller = std::make_shared<ZeroController>();
   p.reference_source = ReferenceSource::kClosedForm;
   p.closed_form_reference = std::make_shared<HoverReference>();
-  p.x0 = State(1.0, 0.0);
+  p.x0 = State(height, 0.0);
   p.t_end = 3.0;
+  return p;
+}
+
+// Dropped from 1 m: impacts at 0.447 s and then every 2·0.9^k·4.47/10 s, 4 of them in 3 s.
+void BM_FreeBallPerImpact(benchmark::State& state) {
+  const HybridProblem p = FreeBall(1.0);
   const HybridSimulator sim(PaperOptions(1e-10));
   long impacts = 0;
   for (auto _ : state) {
@@ -82,13 +88,7 @@ BENCHMARK(BM_FreeBallPerImpact)->Unit(benchmark::kMicrosecond);
 // Baseline measured in the same run: one impact-free segment of the same ball (set-up + one
 // CVODE segment). Ratios against it show what events cost beyond the solver's fixed cost.
 void BM_FreeFlightSegment(benchmark::State& state) {
-  HybridProblem p;
-  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(10.0)), 0.9);
-  p.controller = std::make_shared<ZeroController>();
-  p.reference_source = ReferenceSource::kClosedForm;
-  p.closed_form_reference = std::make_shared<HoverReference>();
-  p.x0 = State(100.0, 0.0);
-  p.t_end = 3.0;
+  const HybridProblem p = FreeBall(100.0);  // falls 45 m in 3 s: no impact
   const HybridSimulator sim(PaperOptions(1e-10));
   for (auto _ : state) benchmark::DoNotOptimize(sim.Simulate(p));
 }

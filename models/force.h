@@ -37,9 +37,6 @@ class Force {
 
   /// One line for reports, e.g. "constant -10".
   virtual std::string Describe() const = 0;
-
-  /// Convenience: f evaluated on the piece active just after t.
-  double ValueAt(double t, const State& x) const;
 };
 
 }  // namespace hytrack

@@ -133,7 +133,7 @@ class SimulationRun {
   int mode_ = 0;
   int force_piece_ = 0;
   int feedforward_piece_ = 0;
-  double stop_time_ = 0.0;
+  double stop_time_ = kInf;  // the current segment's stop time; +inf when none is pending
   mutable std::vector<double> s_;
   std::vector<int> signs_;
   std::vector<char> watched_;
@@ -187,9 +187,8 @@ ModelTerms SimulationRun::Terms(double t, const State& r, const State& x) const 
 void SimulationRun::Derivatives(double t, const State& r, const State& x, int mode, State* dr,
                                 State* dx) const {
   const ModelTerms m = Terms(t, r, x);
-  const double u = controller_.Control(t, r, x, m, mode);
   *dr = State(r(1), m.f_r + m.u_ff);
-  *dx = stuck_ ? State(0.0, 0.0) : State(x(1), m.f_x + u);
+  *dx = stuck_ ? State(0.0, 0.0) : State(x(1), m.f_x + controller_.Control(t, r, x, m, mode));
 }
 
 int SimulationRun::RightHandSide(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
@@ -340,11 +339,10 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   // Stops reached by the last return (a root may land on the stop time itself) or coinciding
   // with the current time are processed here, without a CVODE call.
   while (!done_) {
-    const double pending = segments_ > 0 ? stop_time_ : -kInf;
-    const double stop = pending - t_ <= Coincidence(t_) && pending > -kInf ? pending : NextStopTime();
+    const double stop = stop_time_ - t_ <= Coincidence(t_) ? stop_time_ : NextStopTime();
     if (stop - t_ > Coincidence(t_)) break;
     t_ = std::max(t_, stop);
-    stop_time_ = -kInf;  // consumed
+    stop_time_ = kInf;  // consumed
     ProcessStopAt(t_);
     forced_signs = nullptr;  // the state may have jumped: select from scratch
   }
@@ -488,7 +486,7 @@ void SimulationRun::ApplyImpacts(bool reference, bool plant) {
   const double eps = plant_.restitution();
   if (reference) {
     if (integrated_) {
-      r_ = State(0.0, -eps * r_(1));  // (6b); x ∈ D means r1 = 0
+      r_ = plant_.Jump(State(0.0, r_(1)));  // (6b); r ∈ D means r1 = 0
     } else {
       r_ = closed_form_->Evaluate(t_, j_r_ + 1 + reference_interval_offset_);
     }
@@ -500,7 +498,7 @@ void SimulationRun::ApplyImpacts(bool reference, bool plant) {
     }
   }
   if (plant) {
-    x_ = State(0.0, -eps * x_(1));  // (6c)
+    x_ = plant_.Jump(State(0.0, x_(1)));  // (6c); x ∈ D means x1 = 0
     ++j_x_;
   }
   std::vector<int> signs(num_switching_, 1);
@@ -514,7 +512,9 @@ void SimulationRun::ApplyImpacts(bool reference, bool plant) {
   if (reference) {
     const ModelTerms m = Terms(t_, r_, x_);
     const double a = m.f_r + m.u_ff;
-    if (r_.norm() <= std::sqrt(options_.zeno_height) || AccumulationCriterion(r_(1), a)) {
+    // r2⁺ = 0 means the reference reached the origin; a tiny bounce under a < 0 means its
+    // impacts accumulate. Either contradicts inf |r| > 0 of Assumption 1.
+    if (r_(1) <= 0.0 || AccumulationCriterion(r_(1), a)) {
       Fail(SimulationStatus::kReferenceViolatesAssumption1,
            "the reference's impacts accumulate or it reaches the origin (Assumption 1) at " +
                Where(t_, r_, x_));

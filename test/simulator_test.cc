@@ -145,7 +145,7 @@ TEST(HybridSimulator, IdenticalCopiesImpactTogether) {
   p.controller = std::make_shared<DissipativeTrackingController>(ex.MatchedGains());
   p.r0 = ex.ReferenceStart();
   p.x0 = ex.ReferenceStart();
-  p.t_end = 30.0;
+  p.t_end = 28.5;  // between the impacts at 27 and 30: exactly 9 impacts, 3, 6, …, 27
   SimulatorOptions o;
   o.output_dt = 0.01;
   const SimulationResult res = HybridSimulator(o).Simulate(p);
@@ -157,7 +157,7 @@ TEST(HybridSimulator, IdenticalCopiesImpactTogether) {
       ++impacts;
     }
   }
-  EXPECT_EQ(impacts, 9);  // impacts near t = 3, 6, …, 27 (the one near 30 may drift past t_end)
+  EXPECT_EQ(impacts, 9);
   for (const ArcSample& s : res.arc.samples) {
     EXPECT_EQ(s.j_r, s.j_x);
     EXPECT_EQ(s.x, s.r);
