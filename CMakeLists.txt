@@ -16,6 +16,8 @@ option(HYTRACK_BUILD_BENCH "Build the hytrack-bench benchmarks" ON)
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense
   sunnonlinsolfixedpoint)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(muparser REQUIRED)
 
 # Public headers are included as "hytrack/<dir>/<file>.h" both in the build tree and once
 # installed; in the build tree that prefix is a link to the source root.
@@ -38,6 +40,7 @@ add_library(hytrack
   models/force.cc
   models/standard_force.cc
   models/callable_force.cc
+  models/expression_force.cc
   models/plant.cc
   models/paper_feedforward.cc
   models/paper_reference.cc
@@ -53,6 +56,7 @@ add_library(hytrack
   controllers/tracking_evaluation.cc
   scenario/scenario.cc
   scenario/comparison.cc
+  scenario/scenario_document.cc
 )
 add_library(hytrack::hytrack ALIAS hytrack)
 target_include_directories(hytrack PUBLIC
@@ -62,6 +66,7 @@ target_link_libraries(hytrack PUBLIC
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunnonlinsolfixedpoint
   Eigen3::Eigen)
+target_link_libraries(hytrack PRIVATE yaml-cpp muparser::muparser)
 target_compile_options(hytrack PRIVATE ${HYTRACK_WARNINGS})
 set_target_properties(hytrack PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

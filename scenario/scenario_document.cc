@@ -1,0 +1,634 @@
+#include "hytrack/scenario/scenario_document.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include <yaml-cpp/yaml.h>
+
+#include "hytrack/controllers/controller_registry.h"
+#include "hytrack/controllers/lmi.h"
+#include "hytrack/models/expression_force.h"
+#include "hytrack/models/paper_example.h"
+#include "hytrack/models/paper_feedforward.h"
+#include "hytrack/models/paper_reference.h"
+#include "hytrack/models/standard_force.h"
+
+namespace hytrack {
+
+struct ScenarioDocument::Impl {
+  std::string source;
+  std::string text;
+  YAML::Node root;
+};
+
+namespace {
+
+std::string FormatNumber(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", v);
+  return buffer;
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+// A node that holds a value (yaml-cpp's default-constructed node is a defined null).
+bool Present(const YAML::Node& node) { return node.IsDefined() && !node.IsNull(); }
+
+int LineOf(const YAML::Node& node) {
+  if (!node.IsDefined()) return 0;
+  const YAML::Mark mark = node.Mark();
+  return mark.is_null() ? 0 : mark.line + 1;
+}
+
+std::string TextOf(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "null";
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "a list";
+  return "a map";
+}
+
+// Builds a Scenario from the YAML tree and turns every problem into a ScenarioFileError that
+// names the key, its value, the rule and the line.
+class Builder {
+ public:
+  explicit Builder(const std::string& source) : source_(source) {}
+
+  [[noreturn]] void Fail(const YAML::Node& node, const std::string& key, const std::string& value,
+                         const std::string& rule) const {
+    const int line = LineOf(node);
+    std::ostringstream m;
+    m << source_ << ":";
+    if (line > 0) m << line << ":";
+    m << " " << key << " = " << value << ". Violated constraint: " << rule << ".";
+    if (line == 0 && node.IsDefined() && node.IsScalar()) m << " (set on the command line)";
+    throw ScenarioFileError(m.str(), key, line);
+  }
+
+  // Rewrites a library message "Owner::field = value. Violated constraint: rule." so that it
+  // names `key` and the line of `node` instead of the C++ field.
+  [[noreturn]] void Relocate(const std::string& message, const YAML::Node& node,
+                             const std::string& key) const {
+    static const std::regex kPattern(R"(^[A-Za-z_]+::[A-Za-z_0-9.\[\]]+ = (.*)\. Violated constraint: (.*?)\.?$)");
+    std::smatch match;
+    if (std::regex_match(message, match, kPattern)) Fail(node, key, match[1], match[2]);
+    Fail(node, key, TextOf(node), message);
+  }
+
+  double Number(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) Fail(node, key, TextOf(node), "a number");
+    double value = 0.0;
+    if (!YAML::convert<double>::decode(node, value)) Fail(node, key, TextOf(node), "a number");
+    if (!std::isfinite(value)) Fail(node, key, node.Scalar(), "finite");
+    return value;
+  }
+
+  long Integer(const YAML::Node& node, const std::string& key) const {
+    const double v = Number(node, key);
+    if (v != std::floor(v) || std::fabs(v) > 9.0e15) Fail(node, key, node.Scalar(), "an integer");
+    return static_cast<long>(v);
+  }
+
+  std::string Text(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) Fail(node, key, TextOf(node), "a string");
+    return node.Scalar();
+  }
+
+  State Pair(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsSequence() || node.size() != 2) Fail(node, key, TextOf(node), "a list [position, velocity]");
+    return State(Number(node[0], key + "[0]"), Number(node[1], key + "[1]"));
+  }
+
+  Eigen::Matrix2d Matrix(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsSequence() || node.size() != 2 || !node[0].IsSequence() || node[0].size() != 2 ||
+        !node[1].IsSequence() || node[1].size() != 2) {
+      Fail(node, key, TextOf(node), "a 2x2 matrix [[a, b], [c, d]]");
+    }
+    Eigen::Matrix2d m;
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) {
+        m(i, j) = Number(node[i][j], key + "[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+      }
+    }
+    return m;
+  }
+
+  // The keys of one map: Get() marks a key as known; Done() rejects the others.
+  class Fields {
+   public:
+    Fields(const Builder& b, const YAML::Node& node, std::string path)
+        : b_(b), node_(node), path_(std::move(path)) {
+      if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap()) {
+        b_.Fail(node_, path_.empty() ? "(document)" : path_, TextOf(node_), "a map of keys");
+      }
+    }
+    std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+    YAML::Node Get(const std::string& key) {
+      known_.insert(key);
+      if (!node_.IsDefined() || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+      const YAML::Node& map = node_;  // the const operator[] never inserts
+      const YAML::Node n = map[key];
+      return n.IsDefined() ? n : YAML::Node(YAML::NodeType::Undefined);
+    }
+    bool Has(const std::string& key) {
+      const YAML::Node n = Get(key);
+      return n.IsDefined() && !n.IsNull();
+    }
+    double Number(const std::string& key, double fallback) {
+      const YAML::Node n = Get(key);
+      return n.IsDefined() && !n.IsNull() ? b_.Number(n, Key(key)) : fallback;
+    }
+    std::string Text(const std::string& key, const std::string& fallback) {
+      const YAML::Node n = Get(key);
+      return n.IsDefined() && !n.IsNull() ? b_.Text(n, Key(key)) : fallback;
+    }
+    void Done() const {
+      if (!node_.IsDefined() || !node_.IsMap()) return;
+      for (const auto& item : node_) {
+        const std::string key = item.first.Scalar();
+        if (known_.count(key) == 0) {
+          std::vector<std::string> allowed(known_.begin(), known_.end());
+          b_.Fail(item.first, Key(key), TextOf(item.second), "a known key (" + Join(allowed) + ")");
+        }
+      }
+    }
+    const YAML::Node& node() const { return node_; }
+
+   private:
+    const Builder& b_;
+    YAML::Node node_;
+    std::string path_;
+    std::set<std::string> known_;
+  };
+
+  Scenario Build(const YAML::Node& root) {
+    Scenario s;
+    const PaperExample paper;
+    Fields top(*this, root, "");
+    s.name = top.Text("name", "scenario");
+    top.Get("description");
+
+    // constants: names usable in every expression.
+    {
+      const YAML::Node node = top.Get("constants");
+      Fields c(*this, node, "constants");
+      if (node.IsMap()) {
+        static const std::regex kName("^[A-Za-z_][A-Za-z_0-9]*$");
+        static const std::set<std::string> kReserved = {"t", "x1", "x2", "piece", "tau"};
+        for (const auto& item : node) {
+          const std::string name = item.first.Scalar();
+          const std::string key = "constants." + name;
+          if (!std::regex_match(name, kName)) Fail(item.first, key, "'" + name + "'", "an identifier");
+          if (kReserved.count(name)) Fail(item.first, key, "'" + name + "'", "not one of t, x1, x2, piece, tau");
+          constants_[name] = Number(item.second, key);
+          c.Get(name);
+        }
+      }
+    }
+
+    // plant
+    const YAML::Node plant_node = top.Get("plant");
+    Fields plant(*this, plant_node, "plant");
+    const double restitution = plant.Number("restitution", paper.ball.restitution);
+    if (!(restitution > 0.0 && restitution <= 1.0)) {
+      Fail(plant.Get("restitution"), "plant.restitution", FormatNumber(restitution), "0 < restitution <= 1");
+    }
+
+    // bouncing_ball: the parameters of the built-in example pieces (Section V).
+    const YAML::Node ball_node = top.Get("bouncing_ball");
+    Fields ball_fields(*this, ball_node, "bouncing_ball");
+    BouncingBallParameters ball;
+    ball.gravity = ball_fields.Number("gravity", paper.ball.gravity);
+    ball.restitution = ball_fields.Number("restitution", restitution);
+    ball.launch_speed = ball_fields.Number("launch_speed", paper.ball.launch_speed);
+    ball_fields.Done();
+    std::string error;
+    if (!ball.IsValid(&error)) Relocate(error, ball_node, "bouncing_ball");
+
+    std::shared_ptr<const Force> force;
+    if (plant.Has("force")) {
+      force = MakeForce(plant.Get("force"), "plant.force", /*feedforward=*/false, ball);
+    } else {
+      force = std::make_shared<StandardForce>(StandardForce::Gravity(ball.gravity));
+    }
+    plant.Done();
+    s.plant = std::make_shared<Plant>(force, restitution);
+    s.bouncing_ball = ball;
+
+    // reference
+    const YAML::Node ref_node = top.Get("reference");
+    Fields ref(*this, ref_node, "reference");
+    std::string feedforward_type = "bouncing_ball";
+    if (ref.Has("feedforward")) {
+      const YAML::Node ff = ref.Get("feedforward");
+      const YAML::Node type = ff.IsMap() ? ff["type"] : YAML::Node(YAML::NodeType::Undefined);
+      feedforward_type = type.IsDefined() && type.IsScalar() ? type.Scalar() : "expression";
+      s.feedforward = MakeForce(ff, "reference.feedforward", /*feedforward=*/true, ball);
+    } else {
+      s.feedforward = std::make_shared<PaperFeedforward>(ball);
+    }
+    const std::string closed_form =
+        ref.Text("closed_form", feedforward_type == "bouncing_ball" ? "bouncing_ball" : "none");
+    if (closed_form == "bouncing_ball") {
+      s.closed_form_reference = std::make_shared<PaperReference>(ball);
+    } else if (closed_form != "none") {
+      Fail(ref.Get("closed_form"), "reference.closed_form", "'" + closed_form + "'",
+           "one of none, bouncing_ball");
+    }
+    if (feedforward_type != "bouncing_ball" && closed_form == "bouncing_ball") {
+      // Allowed (a user may check a hand-written u_ff against (15)); `hytrack check` compares them.
+    }
+    const std::string source = ref.Text("source", "integrated");
+    try {
+      s.reference_source = ParseReferenceSource(source);
+    } catch (const std::invalid_argument&) {
+      Fail(ref.Get("source"), "reference.source", "'" + source + "'", "one of integrated, analytic");
+    }
+    if (s.reference_source == ReferenceSource::kClosedForm && !s.closed_form_reference) {
+      Fail(ref.Get("source"), "reference.source", "'analytic'",
+           "a closed form is given (reference.closed_form: bouncing_ball)");
+    }
+    s.t0 = top.Number("t0", 0.0);
+    if (ref.Has("r0")) {
+      s.r0 = Pair(ref.Get("r0"), "reference.r0");
+    } else if (s.closed_form_reference) {
+      s.r0 = s.closed_form_reference->Evaluate(s.t0, s.closed_form_reference->IntervalAt(s.t0));
+    } else {
+      Fail(ref_node, "reference.r0", "missing", "given when there is no closed-form reference");
+    }
+    ref.Done();
+
+    s.x0 = top.Has("x0") ? Pair(top.Get("x0"), "x0") : paper.x0;
+    s.t_end = top.Number("t_end", paper.t_end);
+
+    // solver
+    const YAML::Node solver_node = top.Get("solver");
+    Fields solver(*this, solver_node, "solver");
+    SimulatorOptions& o = s.solver;
+    const std::string method = solver.Text("method", "adams");
+    try {
+      o.method = ParseIntegrationMethod(method);
+    } catch (const std::invalid_argument&) {
+      Fail(solver.Get("method"), "solver.method", "'" + method + "'", "one of adams, bdf");
+    }
+    o.rtol = solver.Number("rtol", o.rtol);
+    o.atol = solver.Number("atol", o.atol);
+    o.max_step = solver.Number("max_step", o.max_step);
+    o.min_step = solver.Number("min_step", o.min_step);
+    o.output_dt = solver.Number("output_dt", 0.01);
+    o.zeno_height = solver.Number("zeno_height", o.zeno_height);
+    o.chattering_window = solver.Number("chattering_window", o.chattering_window);
+    if (solver.Has("max_steps")) o.max_steps = Integer(solver.Get("max_steps"), "solver.max_steps");
+    if (solver.Has("max_events")) o.max_events = Integer(solver.Get("max_events"), "solver.max_events");
+    if (solver.Has("chattering_switches")) {
+      o.chattering_switches =
+          static_cast<int>(Integer(solver.Get("chattering_switches"), "solver.chattering_switches"));
+    }
+    solver.Done();
+    if (!o.IsValid(&error)) {
+      const std::string field = FieldOf(error);
+      Relocate(error, solver.Get(field), "solver." + field);
+    }
+
+    // gains (shared defaults) and controllers
+    const YAML::Node gains_node = top.Get("gains");
+    Fields gains(*this, gains_node, "gains");
+    GainSource defaults;
+    defaults.Read(*this, gains, restitution);
+    gains.Done();
+
+    const YAML::Node list = top.Get("controllers");
+    if (list.IsDefined() && !list.IsNull()) {
+      if (!list.IsSequence() || list.size() == 0) {
+        Fail(list, "controllers", TextOf(list), "a non-empty list of names or maps");
+      }
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        s.controllers.push_back(MakeController(list[i], "controllers[" + std::to_string(i) + "]", defaults));
+      }
+    } else {
+      for (const char* name : {"pd", "ideal", "dissipative"}) {
+        s.controllers.push_back(MakeController(YAML::Node(std::string(name)), "controllers", defaults));
+      }
+    }
+
+    // evaluation: the yardstick P of Theorem 2's V for every controller.
+    const YAML::Node eval_node = top.Get("evaluation");
+    Fields eval(*this, eval_node, "evaluation");
+    s.evaluation_P = defaults.Resolve(*this, "gains").P;
+    if (eval.Has("P")) {
+      const YAML::Node p = eval.Get("P");
+      s.evaluation_P = p.IsScalar() && p.Scalar() == "synthesize"
+                           ? s.controllers.front().gains.P
+                           : Matrix(p, "evaluation.P");
+      ControllerGains check;
+      check.P = s.evaluation_P;
+      if (!check.IsValid(&error)) Relocate(error, p, "evaluation.P");
+    }
+    eval.Done();
+    top.Done();
+
+    // Whole-problem checks (x0 and r0 in C ∪ D, t_end > t0, finite states).
+    if (!s.IsValid(&error)) {
+      const std::string field = FieldOf(error);
+      if (field.rfind("r0", 0) == 0) Relocate(error, ref.Get("r0"), "reference.r0");
+      if (field.rfind("x0", 0) == 0) Relocate(error, top.Get("x0"), "x0");
+      if (field == "t_end" || field == "t0") Relocate(error, top.Get(field), field);
+      Relocate(error, root, "(scenario)");
+    }
+    return s;
+  }
+
+ private:
+  // Where each gain comes from: a value and the node (for the line) that set it.
+  struct GainSource {
+    double kp = 0.2, kd = 0.4, restitution = 0.5;
+    YAML::Node kp_node, kd_node, restitution_node, p_node, q_node;
+    std::string kp_key = "gains.kp", kd_key = "gains.kd", restitution_key = "gains.restitution",
+                p_key = "gains.P", q_key = "gains.Q";
+
+    void Read(const Builder& b, Fields& f, double default_restitution) {
+      restitution = default_restitution;
+      if (f.Has("kp")) { kp_node = f.Get("kp"); kp_key = f.Key("kp"); kp = b.Number(kp_node, kp_key); }
+      if (f.Has("kd")) { kd_node = f.Get("kd"); kd_key = f.Key("kd"); kd = b.Number(kd_node, kd_key); }
+      if (f.Has("restitution")) {
+        restitution_node = f.Get("restitution");
+        restitution_key = f.Key("restitution");
+        restitution = b.Number(restitution_node, restitution_key);
+      }
+      if (f.Has("P")) { p_node = f.Get("P"); p_key = f.Key("P"); }
+      if (f.Has("Q")) { q_node = f.Get("Q"); q_key = f.Key("Q"); }
+    }
+
+    // The gains, with P given, synthesized from Q (default I/2: the paper's P at (0.2, 0.4)) or
+    // the paper's P by default.
+    ControllerGains Resolve(const Builder& b, const std::string& owner) const {
+      ControllerGains g;
+      g.kp = kp;
+      g.kd = kd;
+      g.restitution = restitution;
+      std::string error;
+      ControllerGains probe = g;  // kp, kd, ε checked before they feed the synthesis
+      if (!probe.IsValid(&error)) {
+        const std::string field = FieldOf(error);
+        if (field == "kp") b.Relocate(error, kp_node, kp_key);
+        if (field == "kd") b.Relocate(error, kd_node, kd_key);
+        if (field == "restitution") b.Relocate(error, restitution_node, restitution_key);
+      }
+      const bool synthesize = Present(p_node) && p_node.IsScalar() && p_node.Scalar() == "synthesize";
+      if (synthesize) {
+        Eigen::Matrix2d Q = 0.5 * Eigen::Matrix2d::Identity();
+        if (Present(q_node)) Q = b.Matrix(q_node, q_key);
+        try {
+          g.P = SynthesizeLyapunovMatrix(g.kp, g.kd, Q);
+        } catch (const std::invalid_argument& e) {
+          b.Fail(Present(q_node) ? q_node : p_node, q_key, "the given Q", e.what());
+        }
+      } else if (Present(p_node)) {
+        g.P = b.Matrix(p_node, p_key);
+      }
+      if (!g.IsValid(&error)) b.Relocate(error, p_node, p_key);
+      (void)owner;
+      return g;
+    }
+  };
+
+  static std::string FieldOf(const std::string& message) {
+    static const std::regex kField(R"(^[A-Za-z_]+::([A-Za-z_0-9]+))");
+    std::smatch m;
+    return std::regex_search(message, m, kField) ? m[1].str() : std::string();
+  }
+
+  ControllerSpec MakeController(const YAML::Node& node, const std::string& key,
+                                const GainSource& defaults) const {
+    ControllerSpec spec;
+    GainSource own = defaults;
+    YAML::Node name_node = node;
+    if (node.IsScalar()) {
+      spec.name = node.Scalar();
+    } else if (node.IsMap()) {
+      Fields f(*this, node, key);
+      if (!f.Has("name")) Fail(node, key + ".name", "missing", "every controller has a name");
+      name_node = f.Get("name");
+      spec.name = Text(name_node, key + ".name");
+      own.Read(*this, f, defaults.restitution);
+      if (!f.Has("restitution")) {
+        own.restitution = defaults.restitution;
+        own.restitution_node = defaults.restitution_node;
+        own.restitution_key = defaults.restitution_key;
+      }
+      f.Done();
+    } else {
+      Fail(node, key, TextOf(node), "a controller name or a map with 'name'");
+    }
+    const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
+    if (!registry.Contains(spec.name)) {
+      Fail(name_node, key + ".name", "'" + spec.name + "'", "one of " + Join(registry.Names()));
+    }
+    spec.gains = own.Resolve(*this, key);
+    return spec;
+  }
+
+  std::shared_ptr<const Force> MakeForce(const YAML::Node& node, const std::string& key,
+                                         bool feedforward, const BouncingBallParameters& ball) const {
+    if (node.IsScalar()) {
+      double value = 0.0;
+      if (YAML::convert<double>::decode(node, value)) {
+        StandardForceParameters p;
+        p.constant = Number(node, key);
+        return std::make_shared<StandardForce>(p);
+      }
+      return MakeExpression(node, node, key, feedforward, {});
+    }
+    Fields f(*this, node, key);
+    const std::string type = f.Text("type", f.Has("expression") ? "expression" : "");
+    std::shared_ptr<const Force> force;
+    if (type == "standard") {
+      StandardForceParameters p;
+      p.constant = f.Number("constant", p.constant);
+      p.stiffness = f.Number("stiffness", p.stiffness);
+      p.rest_position = f.Number("rest_position", p.rest_position);
+      p.damping = f.Number("damping", p.damping);
+      p.amplitude = f.Number("amplitude", p.amplitude);
+      p.frequency = f.Number("frequency", p.frequency);
+      p.phase = f.Number("phase", p.phase);
+      std::string error;
+      if (!p.IsValid(&error)) {
+        const std::string field = FieldOf(error);
+        Relocate(error, f.Get(field), f.Key(field));
+      }
+      if (feedforward && (p.stiffness != 0.0 || p.damping != 0.0)) {
+        const char* field = p.stiffness != 0.0 ? "stiffness" : "damping";
+        Fail(f.Get(field), f.Key(field), FormatNumber(p.stiffness != 0.0 ? p.stiffness : p.damping),
+             "0 for a feedforward u_ff(t), which cannot depend on the state");
+      }
+      force = std::make_shared<StandardForce>(p);
+    } else if (type == "expression") {
+      if (!f.Has("expression")) Fail(node, f.Key("expression"), "missing", "given for type expression");
+      BreakpointSchedule schedule;
+      const YAML::Node times = f.Get("breakpoints");
+      if (times.IsDefined() && !times.IsNull()) {
+        if (!times.IsSequence()) Fail(times, f.Key("breakpoints"), TextOf(times), "a list of times");
+        for (std::size_t i = 0; i < times.size(); ++i) {
+          schedule.times.push_back(Number(times[i], f.Key("breakpoints") + "[" + std::to_string(i) + "]"));
+        }
+      }
+      schedule.period = f.Number("period", 0.0);
+      std::string error;
+      if (!schedule.IsValid(&error)) {
+        const std::string field = FieldOf(error);
+        Relocate(error, f.Get(field == "period" ? "period" : "breakpoints"),
+                 f.Key(field == "period" ? "period" : "breakpoints"));
+      }
+      force = MakeExpression(f.Get("expression"), node, f.Key("expression"), feedforward, schedule);
+    } else if (type == "bouncing_ball") {
+      if (!feedforward) Fail(f.Get("type"), f.Key("type"), "'bouncing_ball'", "a feedforward type (use standard for the plant)");
+      force = std::make_shared<PaperFeedforward>(ball);
+    } else if (type == "zero") {
+      force = std::make_shared<StandardForce>(StandardForceParameters{});
+    } else {
+      Fail(f.Get("type"), f.Key("type"), "'" + type + "'",
+           feedforward ? "one of standard, expression, bouncing_ball, zero"
+                       : "one of standard, expression, zero");
+    }
+    f.Done();
+    return force;
+  }
+
+  std::shared_ptr<const Force> MakeExpression(const YAML::Node& text_node, const YAML::Node& /*owner*/,
+                                              const std::string& key, bool feedforward,
+                                              const BreakpointSchedule& schedule) const {
+    const std::string text = Text(text_node, key);
+    std::shared_ptr<const ExpressionForce> e;
+    try {
+      e = std::make_shared<ExpressionForce>(text, constants_, schedule);
+    } catch (const std::invalid_argument& error) {
+      std::string why = error.what();
+      const std::string prefix = "expression '" + text + "' is invalid: ";
+      if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
+      Fail(text_node, key, "'" + text + "'", "a valid expression in t, x1, x2, piece, tau and the constants (" + why + ")");
+    }
+    if (feedforward && e->DependsOnState()) {
+      Fail(text_node, key, "'" + text + "'", "a feedforward u_ff(t) depends on t, piece, tau only (not x1, x2)");
+    }
+    return e;
+  }
+
+  const std::string& source_;
+  std::map<std::string, double> constants_;
+};
+
+// Applies one override to a clone of the document.
+void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::string& source) {
+  std::vector<std::string> parts;
+  std::stringstream ss(o.key);
+  for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+  auto fail = [&](const std::string& rule) {
+    throw ScenarioFileError(source + ": --set " + o.key + " = " + FormatNumber(o.value) +
+                                ". Violated constraint: " + rule + ".",
+                            o.key, 0);
+  };
+  if (parts.empty() || std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); })) {
+    fail("a dotted key such as gains.kp");
+  }
+  if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
+  const std::string value = FormatNumber(o.value);
+  if (parts[0] == "controllers") {
+    if (parts.size() != 2 && parts.size() != 3) fail("controllers.FIELD or controllers.NAME.FIELD");
+    YAML::Node list = root["controllers"];
+    if (!list.IsDefined() || list.IsNull()) {
+      list = YAML::Node(YAML::NodeType::Sequence);
+      for (const char* name : {"pd", "ideal", "dissipative"}) list.push_back(std::string(name));
+      root["controllers"] = list;
+    }
+    if (!list.IsSequence()) fail("controllers is a list");
+    bool found = false;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      YAML::Node c = list[i];
+      const std::string name = c.IsScalar() ? c.Scalar() : (c.IsMap() && c["name"] ? c["name"].Scalar() : "");
+      if (parts.size() == 3 && name != parts[1]) continue;
+      if (c.IsScalar()) {
+        YAML::Node m(YAML::NodeType::Map);
+        m["name"] = name;
+        list[i] = m;
+        c = list[i];
+      }
+      c[parts.back()] = value;
+      found = true;
+    }
+    if (!found) fail("a controller named '" + parts[1] + "' in the scenario");
+    return;
+  }
+  YAML::Node node = root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node next = node[parts[i]];
+    if (!next.IsDefined() || next.IsNull()) {
+      node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      next = node[parts[i]];
+    }
+    if (!next.IsMap()) fail("'" + parts[i] + "' is a map in the scenario (it is " + TextOf(next) + ")");
+    node = next;
+  }
+  node[parts.back()] = value;
+}
+
+}  // namespace
+
+ScenarioDocument::ScenarioDocument(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ScenarioDocument::ScenarioDocument(ScenarioDocument&&) noexcept = default;
+ScenarioDocument& ScenarioDocument::operator=(ScenarioDocument&&) noexcept = default;
+ScenarioDocument::~ScenarioDocument() = default;
+
+ScenarioDocument ScenarioDocument::FromFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioFileError(path + ": cannot be read (missing or not permitted)", "", 0);
+  std::stringstream text;
+  text << in.rdbuf();
+  return FromText(text.str(), path);
+}
+
+ScenarioDocument ScenarioDocument::FromText(const std::string& text, const std::string& source) {
+  auto impl = std::make_unique<Impl>();
+  impl->source = source;
+  impl->text = text;
+  try {
+    impl->root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
+    throw ScenarioFileError(source + ":" + std::to_string(line) + ": not valid YAML: " + e.msg, "", line);
+  }
+  return ScenarioDocument(std::move(impl));
+}
+
+Scenario ScenarioDocument::Build(const std::vector<ScenarioOverride>& overrides) const {
+  YAML::Node root = overrides.empty() ? impl_->root : YAML::Clone(impl_->root);
+  for (const ScenarioOverride& o : overrides) ApplyOverride(root, o, impl_->source);
+  try {
+    return Builder(impl_->source).Build(root);
+  } catch (const ScenarioFileError&) {
+    throw;
+  } catch (const YAML::Exception& e) {
+    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
+    throw ScenarioFileError(impl_->source + ":" + std::to_string(line) + ": " + e.msg, "", line);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioFileError(impl_->source + ": " + e.what(), "", 0);
+  }
+}
+
+const std::string& ScenarioDocument::source() const { return impl_->source; }
+
+ScenarioDocument ScenarioDocument::Copy() const { return FromText(impl_->text, impl_->source); }
+
+Scenario LoadScenarioFile(const std::string& path) { return ScenarioDocument::FromFile(path).Build(); }
+
+}  // namespace hytrack
