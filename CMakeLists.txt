@@ -57,6 +57,7 @@ add_library(hytrack
   scenario/scenario.cc
   scenario/comparison.cc
   scenario/scenario_document.cc
+  scenario/sweep.cc
 )
 add_library(hytrack::hytrack ALIAS hytrack)
 target_include_directories(hytrack PUBLIC
@@ -67,6 +68,8 @@ target_link_libraries(hytrack PUBLIC
   SUNDIALS::sunnonlinsolfixedpoint
   Eigen3::Eigen)
 target_link_libraries(hytrack PRIVATE yaml-cpp muparser::muparser)
+find_package(Threads REQUIRED)
+target_link_libraries(hytrack PUBLIC Threads::Threads)
 target_compile_options(hytrack PRIVATE ${HYTRACK_WARNINGS})
 set_target_properties(hytrack PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

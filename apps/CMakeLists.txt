@@ -1,15 +1,27 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(MPI COMPONENTS CXX QUIET)
+option(HYTRACK_WITH_MPI "Split `hytrack sweep` across MPI ranks (needs OpenMPI)" ${MPI_CXX_FOUND})
 
 add_library(hytrack_app STATIC
   atomic_file.cc
+  staged_directory.cc
+  scenario_input.cc
   comparison_report.cc
   figure_writer.cc
   compare_command.cc
+  simulate_command.cc
+  check_command.cc
+  sweep_command.cc
 )
 target_include_directories(hytrack_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hytrack_app PUBLIC hytrack CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(hytrack_app PRIVATE ${HYTRACK_WARNINGS})
+if(HYTRACK_WITH_MPI)
+  target_link_libraries(hytrack_app PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(hytrack_app PUBLIC HYTRACK_WITH_MPI)
+  message(STATUS "hytrack sweep: MPI enabled (${MPI_CXX_LIBRARY_VERSION_STRING})")
+endif()
 
 add_executable(hytrack_cli main.cc)
 set_target_properties(hytrack_cli PROPERTIES OUTPUT_NAME hytrack)

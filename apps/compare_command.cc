@@ -10,7 +10,8 @@
 #include "comparison_report.h"
 #include "figure_writer.h"
 #include "hytrack/controllers/controller_registry.h"
-#include "hytrack/scenario/comparison.h"
+#include "scenario_input.h"
+#include "staged_directory.h"
 
 namespace hytrack::app {
 
@@ -19,67 +20,100 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* o) {
       "compare",
       "Run every controller on the same scenario (default: the paper's Section V bouncing ball),\n"
       "print a comparison, write summary.json, one CSV per controller and Figures 2-3.");
-  cmd->add_option("--out", o->out, "output directory")->capture_default_str();
+  auto mark = [o](const char* name) {
+    return [o, name](const std::string&) { o->given.insert(name); };
+  };
+  cmd->add_option("--scenario", o->scenario, "YAML scenario file (default: the paper's example)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--set", o->sets, "KEY=VALUE: override a numeric scenario key (repeatable)");
+  cmd->add_option("--out", o->out, "output directory (replaced as a whole)")->capture_default_str();
   std::string names;
   for (const std::string& n : ControllerRegistry::BuiltIn().Names()) names += " " + n;
-  cmd->add_option("--controllers", o->controllers, "comma-separated laws, from:" + names)
-      ->delimiter(',')
-      ->capture_default_str();
-  cmd->add_option("--t-end", o->t_end, "horizon [s], > 0")->capture_default_str();
-  cmd->add_option("--dt", o->dt, "output grid step [s], > 0")->capture_default_str();
-  cmd->add_option("--rtol", o->rtol, "CVODE relative tolerance, > 0")->capture_default_str();
-  cmd->add_option("--atol", o->atol, "CVODE absolute tolerance, > 0")->capture_default_str();
+  cmd->add_option("--controllers", o->controllers,
+                  "comma-separated laws (default: the scenario's), from:" + names)
+      ->delimiter(',');
+  cmd->add_option("--t-end", o->t_end, "horizon [s], > t0")->capture_default_str()->each(mark("t_end"));
+  cmd->add_option("--dt", o->dt, "output grid step [s], > 0")->capture_default_str()->each(mark("dt"));
+  cmd->add_option("--rtol", o->rtol, "CVODE relative tolerance, > 0")->capture_default_str()->each(mark("rtol"));
+  cmd->add_option("--atol", o->atol, "CVODE absolute tolerance, > 0")->capture_default_str()->each(mark("atol"));
   cmd->add_option("--method", o->method, "CVODE method: adams (non-stiff) or bdf (stiff)")
-      ->capture_default_str();
+      ->capture_default_str()->each(mark("method"));
   cmd->add_option("--reference", o->reference,
                   "reference source: integrated (as in (6)) or analytic (closed form (15))")
-      ->capture_default_str();
+      ->capture_default_str()->each(mark("reference"));
   cmd->add_flag("--no-plots", o->no_plots, "write the figure scripts and data but do not render");
+  cmd->add_flag("--allow-unverified", o->allow_unverified,
+                "run laws whose P, k_p, k_d violate Theorem 2's conditions (with a warning)");
   return cmd;
 }
 
 int RunCompare(const CompareOptions& o) {
-  Scenario scenario = Scenario::Paper();
+  Scenario scenario;
   try {
-    scenario.t_end = o.t_end;
-    scenario.solver.output_dt = o.dt;
-    scenario.solver.rtol = o.rtol;
-    scenario.solver.atol = o.atol;
-    scenario.solver.method = ParseIntegrationMethod(o.method);
-    scenario.reference_source = ParseReferenceSource(o.reference);
-    const ControllerSpec base = scenario.controllers.front();
-    scenario.controllers.clear();
-    for (const std::string& name : o.controllers) scenario.controllers.push_back({name, base.gains});
+    scenario = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));
+    if (o.given.count("t_end")) scenario.t_end = o.t_end;
+    if (o.given.count("dt")) {
+      if (!(o.dt > 0.0)) {
+        throw std::invalid_argument("--dt = " + std::to_string(o.dt) + ". Violated constraint: dt > 0.");
+      }
+      scenario.solver.output_dt = o.dt;
+    }
+    if (o.given.count("rtol")) scenario.solver.rtol = o.rtol;
+    if (o.given.count("atol")) scenario.solver.atol = o.atol;
+    if (o.given.count("method")) scenario.solver.method = ParseIntegrationMethod(o.method);
+    if (o.given.count("reference")) scenario.reference_source = ParseReferenceSource(o.reference);
+    if (!o.controllers.empty()) {
+      const ControllerSpec base = scenario.controllers.front();
+      std::vector<ControllerSpec> chosen;
+      for (const std::string& name : o.controllers) {
+        ControllerSpec spec{name, base.gains};
+        for (const ControllerSpec& c : scenario.controllers) {
+          if (c.name == name) spec = c;
+        }
+        chosen.push_back(spec);
+      }
+      scenario.controllers = chosen;
+    }
     std::string error;
     if (!scenario.IsValid(&error)) throw std::invalid_argument(error);
-    if (!(o.dt > 0.0)) throw std::invalid_argument("--dt = " + std::to_string(o.dt) + ". Violated constraint: dt > 0.");
   } catch (const std::invalid_argument& e) {
     std::cerr << "hytrack compare: " << e.what() << "\n";
     return 2;
   }
+  if (!GateTheoremTwo(scenario, o.allow_unverified, "compare", std::cerr)) return 2;
+  return ReportRuns(scenario, RunComparison(scenario), o.out, !o.no_plots, "compare");
+}
 
-  const std::vector<ControllerRun> runs = RunComparison(scenario);
+int ReportRuns(const Scenario& scenario, const std::vector<ControllerRun>& runs,
+               const std::string& out, bool render, const std::string& command) {
   std::cout << "Scenario '" << scenario.name << "': t in [" << scenario.t0 << ", " << scenario.t_end
             << "], x(0) = (" << scenario.x0(0) << ", " << scenario.x0(1) << "), reference "
             << ToString(scenario.reference_source) << ", " << ToString(scenario.solver.method)
             << " rtol = " << scenario.solver.rtol << ", atol = " << scenario.solver.atol << "\n\n"
             << ComparisonTable(runs);
-
   try {
-    const std::filesystem::path dir(o.out);
-    std::filesystem::create_directories(dir);
+    StagedDirectory staged(out);
+    const std::filesystem::path& dir = staged.path();
     for (const ControllerRun& run : runs) WriteFileAtomically(dir / (run.spec.name + ".csv"), ArcCsv(run));
-    const std::string note = FigureWriter(dir).Write(runs, !o.no_plots);
+    std::string note = FigureWriter(dir).Write(runs, render);
+    for (std::size_t at; (at = note.find(dir.string())) != std::string::npos;) {
+      note.replace(at, dir.string().size(), staged.target().string());
+    }
     WriteFileAtomically(dir / "summary.json", SummaryJson(scenario, runs).dump(2) + "\n");
+    staged.Commit();
     if (!note.empty()) std::cerr << note;
-    std::cout << "\nwrote " << (dir / "summary.json").string() << ", " << runs.size()
-              << " CSV files and figures in " << dir.string() << "\n";
+    std::cout << "\nwrote " << (staged.target() / "summary.json").string() << ", " << runs.size()
+              << " CSV files and figures in " << staged.target().string() << "\n";
   } catch (const std::exception& e) {
-    std::cerr << "hytrack compare: " << e.what() << "\n";
+    std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 4;
   }
   for (const ControllerRun& run : runs) {
-    if (!run.result.ReachedEnd()) return 3;
+    if (!run.result.ReachedEnd()) {
+      std::cerr << "hytrack " << command << ": " << run.spec.name << " ended early: "
+                << run.result.message << " (the arc up to there is written)\n";
+      return 3;
+    }
   }
   return 0;
 }

@@ -1,7 +1,10 @@
 #pragma once
 
+#include <set>
 #include <string>
 #include <vector>
+
+#include "hytrack/scenario/comparison.h"
 
 namespace CLI {
 class App;
@@ -9,10 +12,13 @@ class App;
 
 namespace hytrack::app {
 
-/// Options of `hytrack compare`; defaults are the paper's Section V scenario.
+/// Options of `hytrack compare`. Without --scenario the scenario is the paper's Section V
+/// example; the other options, when given, replace the scenario's values.
 struct CompareOptions {
+  std::string scenario;                  ///< YAML scenario file; empty = embedded default
+  std::vector<std::string> sets;         ///< KEY=VALUE overrides of scenario keys
   std::string out = "out/compare";
-  std::vector<std::string> controllers = {"pd", "ideal", "dissipative"};
+  std::vector<std::string> controllers;  ///< empty = the scenario's (pd, ideal, dissipative)
   double t_end = 30.0;
   double dt = 0.01;
   double rtol = 1e-10;
@@ -20,6 +26,8 @@ struct CompareOptions {
   std::string method = "adams";
   std::string reference = "integrated";
   bool no_plots = false;
+  bool allow_unverified = false;
+  std::set<std::string> given;  ///< which of the options above were on the command line
 };
 
 /// Adds the `compare` subcommand to `app`; `options` must outlive the parse.
@@ -28,5 +36,11 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* options);
 /// Runs the comparison; returns the process exit code (0 ok, 2 bad input, 3 a run ended early,
 /// 4 output could not be written). Messages go to stderr, the table to stdout.
 int RunCompare(const CompareOptions& options);
+
+/// Prints the comparison table of `runs` and writes summary.json, one CSV per controller and the
+/// figures into the staged directory `out`; returns 0, 3 (a run ended early) or 4 (output not
+/// written). Shared by `compare` and `simulate`.
+int ReportRuns(const Scenario& scenario, const std::vector<ControllerRun>& runs,
+               const std::string& out, bool render, const std::string& command);
 
 }  // namespace hytrack::app

@@ -55,6 +55,30 @@ std::string FigureWriter::Render(const std::string& figure) const {
   return "";
 }
 
+std::string FigureWriter::WriteRegionOfAttraction(const std::vector<std::string>& controllers,
+                                                  bool render) const {
+  std::string note;
+  for (const std::string& c : controllers) {
+    const std::string figure = "roa_" + c;
+    std::ostringstream s;
+    s << Preamble(figure, 800, 650) << "  set datafile separator whitespace\n"
+      << "  unset grid\n"
+      << "  set title \"law '" << c << "': log_{10} d_{/Symbol e}(t_{end}) over the initial state "
+      << "(converged where d_{/Symbol e}(t_{end}) <= 10^{-3} max(1, d_{/Symbol e}(0)))\" font \",9\"\n"
+      << "  set xlabel 'x_1(0) [m]'\n  set ylabel 'x_2(0) [m/s]'\n"
+      << "  set cblabel 'log_{10} d_{/Symbol e}(t_{end})'\n"
+      << "  set palette rgbformulae 33,13,10\n"
+      << "  plot '" << figure << ".dat' using 1:2:3 with image notitle\n"
+      << "  set output\n}\n";
+    WriteFileAtomically(dir_ / (figure + ".gp"), s.str());
+    if (render && GnuplotAvailable()) note += Render(figure);
+  }
+  if (render && !GnuplotAvailable()) {
+    note += "gnuplot is not installed: the heat-map scripts and data are in " + dir_.string() + "\n";
+  }
+  return note;
+}
+
 std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool render) const {
   const ControllerRun* fig2 = FigureTwoRun(runs);
   if (fig2 == nullptr) return "";

@@ -13,7 +13,8 @@ namespace hytrack::app {
 ///  - fig2:         r and x (positions, velocities) under the dissipative law (Figure 2);
 ///  - fig3:         |x − r| and d_ε over time on a log scale (Figure 3);
 ///  - d_eps_all:    d_ε of every controller;
-///  - impact_times: the impact times of both copies and the impact-time mismatch.
+///  - impact_times: the impact times of both copies and the impact-time mismatch;
+///  - roa_<law>:    for sweeps, the region-of-attraction heat map of each law.
 /// The scripts read the CSVs written beside them, so a user can restyle and rerun them with
 /// `gnuplot fig2.gp` in `dir`.
 class FigureWriter {
@@ -23,6 +24,11 @@ class FigureWriter {
   /// Returns a note for the user (e.g. that gnuplot is missing); empty when all went well.
   /// @throws std::runtime_error when a file cannot be written.
   std::string Write(const std::vector<ControllerRun>& runs, bool render) const;
+
+  /// The region-of-attraction heat maps of a sweep: for each controller, log10 d_ε(t_end) over
+  /// (x1(0), x2(0)) from roa_<controller>.dat (written by the sweep) as roa_<controller>.png/svg.
+  /// @throws std::runtime_error when a file cannot be written.
+  std::string WriteRegionOfAttraction(const std::vector<std::string>& controllers, bool render) const;
 
   /// True when `gnuplot` can be run.
   static bool GnuplotAvailable();

@@ -4,7 +4,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include "check_command.h"
 #include "compare_command.h"
+#include "simulate_command.h"
+#include "sweep_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -12,7 +15,13 @@ int main(int argc, char** argv) {
       "and compare tracking controllers for them (Biemond et al., law (12))."};
   app.require_subcommand(1);
   hytrack::app::CompareOptions compare;
+  hytrack::app::SimulateOptions simulate;
+  hytrack::app::CheckOptions check;
+  hytrack::app::SweepCommandOptions sweep;
   CLI::App* compare_cmd = hytrack::app::AddCompareCommand(app, &compare);
+  CLI::App* simulate_cmd = hytrack::app::AddSimulateCommand(app, &simulate);
+  CLI::App* check_cmd = hytrack::app::AddCheckCommand(app, &check);
+  CLI::App* sweep_cmd = hytrack::app::AddSweepCommand(app, &sweep);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -20,6 +29,9 @@ int main(int argc, char** argv) {
   }
   try {
     if (compare_cmd->parsed()) return hytrack::app::RunCompare(compare);
+    if (simulate_cmd->parsed()) return hytrack::app::RunSimulate(simulate);
+    if (check_cmd->parsed()) return hytrack::app::RunCheck(check);
+    if (sweep_cmd->parsed()) return hytrack::app::RunSweepCommand(sweep);
   } catch (const std::exception& e) {
     std::cerr << "hytrack: " << e.what() << "\n";
     return 1;

@@ -47,6 +47,10 @@ class TrackingController {
   virtual double Control(double t, const State& r, const State& x, const ModelTerms& terms,
                          int mode) const = 0;
 
+  /// True for the laws (12) whose P, k_p, k_d must satisfy Theorem 2 (P = Pᵀ ≻ 0 and the
+  /// LMI (13)); the applications check those conditions before running such a law.
+  virtual bool RequiresTheoremTwo() const { return false; }
+
   /// A short name of a mode for reports; the default is "a", "b", "c", … .
   virtual std::string ModeName(int mode) const;
 

@@ -1,19 +1,25 @@
 #include "hytrack/models/validation.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 namespace hytrack {
 namespace {
 
-std::string Format(double value) {
-  std::ostringstream s;
-  s.precision(17);
-  s << value;
-  return s.str();
-}
+std::string Format(double value) { return FormatShortest(value); }
 
 }  // namespace
+
+std::string FormatShortest(double value) {
+  char buffer[32];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(buffer, sizeof buffer, "%.*g", precision, value);
+    if (std::strtod(buffer, nullptr) == value || !std::isfinite(value)) break;
+  }
+  return buffer;
+}
 
 bool Violation(const char* owner, const char* field, const std::string& value,
                const std::string& rule, std::string* error) {

@@ -9,6 +9,10 @@
 
 namespace hytrack {
 
+/// The shortest decimal text that reads back as exactly `value` (e.g. 0.2, not
+/// 0.20000000000000001); used in messages and in files.
+std::string FormatShortest(double value);
+
 bool CheckFinite(const char* owner, const char* field, double value, std::string* error);
 bool CheckPositive(const char* owner, const char* field, double value, std::string* error);
 bool CheckNonNegative(const char* owner, const char* field, double value, std::string* error);

@@ -18,6 +18,7 @@
 #include "hytrack/models/expression_force.h"
 #include "hytrack/models/paper_example.h"
 #include "hytrack/models/paper_feedforward.h"
+#include "hytrack/models/validation.h"
 #include "hytrack/models/paper_reference.h"
 #include "hytrack/models/standard_force.h"
 
@@ -31,11 +32,7 @@ struct ScenarioDocument::Impl {
 
 namespace {
 
-std::string FormatNumber(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", v);
-  return buffer;
-}
+std::string FormatNumber(double v) { return FormatShortest(v); }
 
 std::string Join(const std::vector<std::string>& items) {
   std::string out;
@@ -58,6 +55,9 @@ std::string TextOf(const YAML::Node& node) {
   if (node.IsSequence()) return "a list";
   return "a map";
 }
+
+// Note: yaml-cpp's Node::operator= writes through to the node referred to; rebinding a Node
+// variable to another node is reset(). Every rebinding below uses reset().
 
 // Builds a Scenario from the YAML tree and turns every problem into a ScenarioFileError that
 // names the key, its value, the rule and the line.
@@ -176,7 +176,7 @@ class Builder {
     Scenario s;
     const PaperExample paper;
     Fields top(*this, root, "");
-    s.name = top.Text("name", "scenario");
+    s.name = top.Text("name", "paper");
     top.Get("description");
 
     // constants: names usable in every expression.
@@ -359,15 +359,15 @@ class Builder {
 
     void Read(const Builder& b, Fields& f, double default_restitution) {
       restitution = default_restitution;
-      if (f.Has("kp")) { kp_node = f.Get("kp"); kp_key = f.Key("kp"); kp = b.Number(kp_node, kp_key); }
-      if (f.Has("kd")) { kd_node = f.Get("kd"); kd_key = f.Key("kd"); kd = b.Number(kd_node, kd_key); }
+      if (f.Has("kp")) { kp_node.reset(f.Get("kp")); kp_key = f.Key("kp"); kp = b.Number(kp_node, kp_key); }
+      if (f.Has("kd")) { kd_node.reset(f.Get("kd")); kd_key = f.Key("kd"); kd = b.Number(kd_node, kd_key); }
       if (f.Has("restitution")) {
-        restitution_node = f.Get("restitution");
+        restitution_node.reset(f.Get("restitution"));
         restitution_key = f.Key("restitution");
         restitution = b.Number(restitution_node, restitution_key);
       }
-      if (f.Has("P")) { p_node = f.Get("P"); p_key = f.Key("P"); }
-      if (f.Has("Q")) { q_node = f.Get("Q"); q_key = f.Key("Q"); }
+      if (f.Has("P")) { p_node.reset(f.Get("P")); p_key = f.Key("P"); }
+      if (f.Has("Q")) { q_node.reset(f.Get("Q")); q_key = f.Key("Q"); }
     }
 
     // The gains, with P given, synthesized from Q (default I/2: the paper's P at (0.2, 0.4)) or
@@ -419,12 +419,12 @@ class Builder {
     } else if (node.IsMap()) {
       Fields f(*this, node, key);
       if (!f.Has("name")) Fail(node, key + ".name", "missing", "every controller has a name");
-      name_node = f.Get("name");
+      name_node.reset(f.Get("name"));
       spec.name = Text(name_node, key + ".name");
       own.Read(*this, f, defaults.restitution);
       if (!f.Has("restitution")) {
         own.restitution = defaults.restitution;
-        own.restitution_node = defaults.restitution_node;
+        own.restitution_node.reset(defaults.restitution_node);
         own.restitution_key = defaults.restitution_key;
       }
       f.Done();
@@ -541,13 +541,24 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
   if (parts.empty() || std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); })) {
     fail("a dotted key such as gains.kp");
   }
-  if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) root.reset(YAML::Node(YAML::NodeType::Map));
   const std::string value = FormatNumber(o.value);
+  if (o.key == "x1_0" || o.key == "x2_0") {  // the components of x0, as the sweep names them
+    YAML::Node x0 = root["x0"];
+    if (!Present(x0)) {
+      const State d = PaperExample().x0;
+      root["x0"] = std::vector<std::string>{FormatNumber(d(0)), FormatNumber(d(1))};
+      x0.reset(root["x0"]);
+    }
+    if (!x0.IsSequence() || x0.size() != 2) fail("x0 is a list [position, velocity] in the scenario");
+    x0[o.key == "x1_0" ? 0 : 1] = value;
+    return;
+  }
   if (parts[0] == "controllers") {
     if (parts.size() != 2 && parts.size() != 3) fail("controllers.FIELD or controllers.NAME.FIELD");
     YAML::Node list = root["controllers"];
     if (!list.IsDefined() || list.IsNull()) {
-      list = YAML::Node(YAML::NodeType::Sequence);
+      list.reset(YAML::Node(YAML::NodeType::Sequence));
       for (const char* name : {"pd", "ideal", "dissipative"}) list.push_back(std::string(name));
       root["controllers"] = list;
     }
@@ -561,7 +572,7 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
         YAML::Node m(YAML::NodeType::Map);
         m["name"] = name;
         list[i] = m;
-        c = list[i];
+        c.reset(list[i]);
       }
       c[parts.back()] = value;
       found = true;
@@ -574,10 +585,10 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
     YAML::Node next = node[parts[i]];
     if (!next.IsDefined() || next.IsNull()) {
       node[parts[i]] = YAML::Node(YAML::NodeType::Map);
-      next = node[parts[i]];
+      next.reset(node[parts[i]]);
     }
     if (!next.IsMap()) fail("'" + parts[i] + "' is a map in the scenario (it is " + TextOf(next) + ")");
-    node = next;
+    node.reset(next);
   }
   node[parts.back()] = value;
 }

@@ -32,7 +32,7 @@ class ScenarioFileError : public std::invalid_argument {
 
 /// One numeric value that replaces (or adds) a key of the document, e.g. {"gains.kp", 0.3}.
 /// Keys are dotted paths; "controllers.NAME.FIELD" addresses the controller named NAME, and
-/// "controllers.FIELD" every controller given as a map.
+/// "controllers.FIELD" every controller; "x1_0" and "x2_0" are the components of x0.
 struct ScenarioOverride {
   std::string key;
   double value = 0.0;

@@ -30,6 +30,7 @@ std::string ToString(SampleKind kind) {
     case SampleKind::kPreJump: return "pre_jump";
     case SampleKind::kPostJump: return "post_jump";
     case SampleKind::kEnd: return "end";
+    case SampleKind::kStart: return "start";
   }
   return "unknown";
 }

@@ -18,6 +18,7 @@ enum class SampleKind {
   kPreJump,   ///< (t, j) just before a jump
   kPostJump,  ///< (t, j + 1) just after it
   kEnd,       ///< the last point reached
+  kStart,     ///< the initial point, recorded as such when there is no output grid
 };
 
 /// One row of the hybrid arc at hybrid time (t, j_r, j_x).

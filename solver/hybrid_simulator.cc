@@ -623,6 +623,7 @@ SimulationResult SimulationRun::Run() {
       if (m.f_x + controller_.Control(t_, r_, x_, m, mode_) <= 0.0) EnterSticking(t_);
     }
     SampleGridUpTo(t_);  // the grid row at t0 is the initial state, before any jump at t0
+    if (options_.output_dt <= 0.0) Record(t_, r_, x_, mode_, SampleKind::kStart);
     InitializeCvode();
     const bool reference_in_d = integrated_ && r_(0) == 0.0 && r_(1) < 0.0;
     const bool plant_in_d = !stuck_ && x_(0) == 0.0 && x_(1) < 0.0;

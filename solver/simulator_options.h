@@ -27,7 +27,7 @@ struct SimulatorOptions {
   /// (CV_TOO_MUCH_WORK). The simulator steps with CV_ONE_STEP, so CVODE's own mxstep never acts.
   long max_steps = 5000000;
   /// Output grid spacing [s]: samples at t0 + k·output_dt from CVODE's dense output; 0 means
-  /// no grid (only the rows around jumps and the end points are recorded).
+  /// no grid (only the initial point, the rows around jumps and the end point are recorded).
   double output_dt = 0.0;
   /// Largest number of impacts plus mode switches in one run, > 0; status kEventLimit past it.
   long max_events = 100000;

@@ -8,8 +8,11 @@ add_executable(hytrack_tests
   lmi_test.cc
   controllers_test.cc
   theorem_two_test.cc
+  scenario_document_test.cc
+  sweep_test.cc
 )
 target_link_libraries(hytrack_tests PRIVATE hytrack GTest::gtest_main)
+target_compile_definitions(hytrack_tests PRIVATE HYTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(hytrack_tests PRIVATE ${HYTRACK_WARNINGS})
 gtest_discover_tests(hytrack_tests DISCOVERY_TIMEOUT 60)
 

@@ -1,0 +1,145 @@
+#include "check_command.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <CLI/CLI.hpp>
+
+#include "hytrack/controllers/controller_registry.h"
+#include "hytrack/controllers/lmi.h"
+#include "hytrack/solver/hybrid_simulator.h"
+#include "scenario_input.h"
+
+namespace hytrack::app {
+namespace {
+
+// |r| below this (relative to max |r|) counts as reaching the origin, which Assumption 1
+// excludes: there the impact time of the reference is not defined robustly.
+constexpr double kOriginTolerance = 1e-8;
+
+// Prints one condition; a failing one is added to `failed` under `owner`.
+void Line(bool holds, const std::string& owner, const std::string& what, const std::string& detail,
+          std::vector<std::string>* failed) {
+  std::cout << "  [" << (holds ? "holds" : "FAILS") << "] " << what;
+  if (!detail.empty()) std::cout << ": " << detail;
+  std::cout << "\n";
+  if (!holds) failed->push_back(owner + ": " + what);
+}
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << std::setprecision(6) << v;
+  return s.str();
+}
+
+}  // namespace
+
+CLI::App* AddCheckCommand(CLI::App& app, CheckOptions* o) {
+  CLI::App* cmd = app.add_subcommand(
+      "check",
+      "Check Theorem 2's conditions for a scenario: P = P^T > 0 and the LMI (13) for every law\n"
+      "(12), and Assumption 1 for the reference over the horizon.");
+  cmd->add_option("FILE", o->scenario, "YAML scenario file (default: the paper's example)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--set", o->sets, "KEY=VALUE: override a numeric scenario key (repeatable)");
+  return cmd;
+}
+
+int RunCheck(const CheckOptions& o) {
+  Scenario s;
+  try {
+    s = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));
+    std::string error;
+    if (!s.IsValid(&error)) throw std::invalid_argument(error);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hytrack check: " << e.what() << "\n";
+    return 2;
+  }
+  std::vector<std::string> failed;
+  std::cout << "Scenario '" << s.name << "': plant ε = " << s.plant->restitution() << ", force "
+            << s.plant->force().Describe() << ", t in [" << s.t0 << ", " << s.t_end << "]\n\n";
+
+  std::cout << "Theorem 2, per controller:\n";
+  for (const ControllerSpec& c : s.controllers) {
+    const auto law = ControllerRegistry::BuiltIn().Create(c.name, c.gains);
+    std::cout << " " << c.name << " (k_p = " << c.gains.kp << ", k_d = " << c.gains.kd
+              << ", law's ε = " << law->Restitution() << ")\n";
+    if (!law->RequiresTheoremTwo()) {
+      std::cout << "  [n/a  ] not a law (12); Theorem 2 makes no claim about it\n";
+      continue;
+    }
+    const LmiReport r = CheckTheoremTwo(c.gains.P, c.gains.kp, c.gains.kd);
+    Line(r.p_symmetric, c.name, "P = P^T", "", &failed);
+    Line(r.p_positive_definite, c.name, "P > 0",
+         "eigenvalues in [" + Num(r.p_min_eigenvalue) + ", " + Num(r.p_max_eigenvalue) + "]", &failed);
+    Line(r.lmi_max_eigenvalue < 0.0, c.name, "LMI (13): PA + A^T P < 0",
+         "max eigenvalue " + Num(r.lmi_max_eigenvalue) +
+             (r.Holds() ? ", guaranteed decay V' <= -" + Num(r.decay_rate) + " V" : ""),
+         &failed);
+    const bool matched = std::fabs(law->Restitution() - s.plant->restitution()) <= 1e-12;
+    Line(matched, c.name, "law's ε equals the plant's",
+         matched ? "" : Num(law->Restitution()) + " vs " + Num(s.plant->restitution()) +
+                            " (Theorem 2 assumes the true ε)",
+         &failed);
+  }
+
+  // Assumption 1 over the horizon, from the reference copy of a run (it does not depend on the
+  // plant or the law).
+  SimulatorOptions options = s.solver;
+  if (!(options.output_dt > 0.0)) options.output_dt = std::min(0.01, (s.t_end - s.t0) / 1000.0);
+  const SimulationResult run = HybridSimulator(options).Simulate(s.MakeProblem(s.controllers.front()));
+  std::cout << "\nAssumption 1 for the reference (" << ToString(s.reference_source) << "), on [" << s.t0
+            << ", " << run.end_time << "]:\n";
+  const std::vector<double> impacts = run.arc.ReferenceImpactTimes();
+  double min_gap = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < impacts.size(); ++i) min_gap = std::min(min_gap, impacts[i] - impacts[i - 1]);
+  const bool zeno = run.status == SimulationStatus::kReferenceViolatesAssumption1;
+  Line(!zeno, "reference", "non-Zeno",
+       std::to_string(impacts.size()) + " impacts" +
+           (impacts.size() > 1 ? ", shortest interval " + Num(min_gap) + " s" : "") +
+           (zeno ? "; " + run.message : ""),
+       &failed);
+  double max_norm = 0.0, min_norm = std::numeric_limits<double>::infinity(), min_at = s.t0;
+  double max_uff = 0.0;
+  bool finite = true;
+  for (const ArcSample& a : run.arc.samples) {
+    const double n = a.r.norm();
+    finite = finite && std::isfinite(n);
+    max_norm = std::max(max_norm, n);
+    if (n < min_norm) { min_norm = n; min_at = a.t; }
+    if (s.feedforward) {
+      const double u = s.feedforward->Value(a.t, a.r(0), a.r(1), s.feedforward->Piece(a.t, a.t));
+      finite = finite && std::isfinite(u);
+      max_uff = std::max(max_uff, std::fabs(u));
+    }
+  }
+  Line(finite, "reference", "bounded", "max |r| = " + Num(max_norm) + ", max |u_ff| = " + Num(max_uff), &failed);
+  Line(min_norm > kOriginTolerance * std::max(1.0, max_norm), "reference", "inf |r| > 0",
+       "min |r| = " + Num(min_norm) + " at t = " + Num(min_at) + " (on the output grid and at the impacts)",
+       &failed);
+  if (s.closed_form_reference && s.reference_source == ReferenceSource::kIntegrated) {
+    double drift = 0.0;
+    for (std::size_t j = 0; j < impacts.size(); ++j) {
+      drift = std::max(drift, std::fabs(impacts[j] - s.closed_form_reference->ImpactTime(static_cast<int>(j))));
+    }
+    std::cout << "  [info ] integrated reference vs the closed form: impact times differ by at most "
+              << Num(drift) << " s\n";
+  }
+  if (!run.ReachedEnd() && !zeno) {
+    std::cout << "  [info ] the run ended early: " << run.message << "\n";
+  }
+  if (failed.empty()) {
+    std::cout << "\nAll conditions hold.\n";
+    return 0;
+  }
+  std::cout << "\nNot satisfied:\n";
+  for (const std::string& f : failed) std::cout << "  " << f << "\n";
+  return 1;
+}
+
+}  // namespace hytrack::app

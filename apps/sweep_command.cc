@@ -1,0 +1,288 @@
+#include "sweep_command.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include <CLI/CLI.hpp>
+
+#ifdef HYTRACK_WITH_MPI
+#include <mpi.h>
+#endif
+
+#include "figure_writer.h"
+#include "hytrack/scenario/sweep.h"
+#include "scenario_input.h"
+#include "staged_directory.h"
+
+namespace hytrack::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Progress on stderr: a bar redrawn in place on a terminal, otherwise one line per interval.
+class Progress {
+ public:
+  Progress(double interval, int ranks) : interval_(interval), ranks_(ranks), tty_(::isatty(2) != 0) {}
+
+  void Update(long done, long total) {
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    const bool last = done == total;
+    if (!last && elapsed - last_print_ < (tty_ ? 0.2 : interval_)) return;
+    last_print_ = elapsed;
+    const double rate = elapsed > 0.0 ? done / elapsed : 0.0;
+    const double eta = rate > 0.0 ? (total - done) / rate : 0.0;
+    char line[160];
+    if (tty_) {
+      const int width = 30;
+      const int filled = total > 0 ? static_cast<int>(width * done / total) : width;
+      std::snprintf(line, sizeof line, "\r[%-*s] %3.0f%%  %ld/%ld points  %.0f points/s  ETA %.0f s ",
+                    width, std::string(filled, '#').c_str(), total > 0 ? 100.0 * done / total : 100.0,
+                    done, total, rate * ranks_, eta);
+      std::cerr << line << (last ? "\n" : "") << std::flush;
+    } else {
+      std::snprintf(line, sizeof line, "sweep: %ld/%ld points (%.0f%%), %.0f points/s, ETA %.0f s\n",
+                    done, total, total > 0 ? 100.0 * done / total : 100.0, rate * ranks_, eta);
+      std::cerr << line << std::flush;
+    }
+  }
+
+ private:
+  double interval_;
+  int ranks_;
+  bool tty_;
+  Clock::time_point start_ = Clock::now();
+  double last_print_ = -1e300;
+};
+
+// Writes sweep.csv and the heat-map data from CSV lines in grid order.
+class SweepWriter {
+ public:
+  SweepWriter(const std::filesystem::path& dir, const SweepGrid& grid,
+              const std::vector<std::string>& controllers)
+      : grid_(grid), controllers_(controllers), csv_(dir / "sweep.csv") {
+    if (!csv_) throw std::runtime_error("cannot write " + (dir / "sweep.csv").string());
+    csv_ << SweepCsvHeader(grid);
+    heat_map_ = grid.axes().size() == 2 && grid.axes()[0].n > 1 && grid.axes()[1].n > 1;
+    if (heat_map_) {
+      for (const std::string& c : controllers) {
+        maps_[c] = std::make_unique<std::ofstream>(dir / ("roa_" + c + ".dat"));
+        *maps_[c] << "# x1_0 x2_0 log10(d_eps_final), law " << c << "\n";
+      }
+    }
+  }
+
+  bool heat_map() const { return heat_map_; }
+
+  void Add(const std::string& line) {
+    csv_ << line;
+    if (!heat_map_) return;
+    // x1_0,x2_0,controller,status,converged,d_eps_final,...
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string item; std::getline(ss, item, ',') && f.size() < 6;) f.push_back(item);
+    std::ofstream& out = *maps_.at(f[2]);
+    const double x1 = std::strtod(f[0].c_str(), nullptr);
+    const double d = std::strtod(f[5].c_str(), nullptr);
+    auto& last = last_x1_[f[2]];
+    if (last.first && last.second != x1) out << "\n";
+    last = {true, x1};
+    out << f[0] << " " << f[1] << " " << (d > 0.0 ? std::log10(d) : -17.0) << "\n";
+  }
+
+  void Close() {
+    csv_.close();
+    if (!csv_) throw std::runtime_error("writing sweep.csv failed");
+    for (auto& [name, out] : maps_) out->close();
+  }
+
+ private:
+  const SweepGrid& grid_;
+  std::vector<std::string> controllers_;
+  std::ofstream csv_;
+  bool heat_map_ = false;
+  std::map<std::string, std::unique_ptr<std::ofstream>> maps_;
+  std::map<std::string, std::pair<bool, double>> last_x1_;
+};
+
+#ifdef HYTRACK_WITH_MPI
+// Sends a string to rank 0 / receives one from `rank`.
+void SendString(const std::string& s) {
+  const long size = static_cast<long>(s.size());
+  MPI_Send(&size, 1, MPI_LONG, 0, 1, MPI_COMM_WORLD);
+  MPI_Send(s.data(), static_cast<int>(size), MPI_CHAR, 0, 2, MPI_COMM_WORLD);
+}
+std::string ReceiveString(int rank) {
+  long size = 0;
+  MPI_Recv(&size, 1, MPI_LONG, rank, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  std::string s(static_cast<std::size_t>(size), '\0');
+  MPI_Recv(s.data(), static_cast<int>(size), MPI_CHAR, rank, 2, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return s;
+}
+#endif
+
+}  // namespace
+
+CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions* o) {
+  CLI::App* cmd = app.add_subcommand(
+      "sweep",
+      "Run every controller over the Cartesian grid of initial states and scenario keys and write\n"
+      "one summary row per run to DIR/sweep.csv, plus region-of-attraction heat maps.\n"
+      "Under mpirun (when built with MPI) the points are split across the ranks.");
+  cmd->add_option("--scenario", o->scenario, "YAML scenario file (default: the paper's example)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--x1", o->x1, "LO:HI:N, x1(0) grid (inclusive; default: the scenario's x0)");
+  cmd->add_option("--x2", o->x2, "LO:HI:N, x2(0) grid (inclusive; default: the scenario's x0)");
+  cmd->add_option("--set", o->sets, "KEY=LO:HI:N, a numeric scenario key to sweep (repeatable)");
+  cmd->add_option("--controllers", o->controllers, "comma-separated laws (default: the scenario's)")
+      ->delimiter(',');
+  cmd->add_option("-j,--threads", o->threads, "worker threads per process, >= 1")
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "output directory (replaced as a whole)")->capture_default_str();
+  cmd->add_option("--progress-interval", o->progress_interval,
+                  "seconds between progress lines when stderr is not a terminal")
+      ->capture_default_str();
+  cmd->add_flag("--no-plots", o->no_plots, "write the heat-map scripts and data but do not render");
+  cmd->add_flag("--allow-unverified", o->allow_unverified,
+                "run laws whose P, k_p, k_d violate Theorem 2's conditions (with a warning)");
+  return cmd;
+}
+
+int RunSweepCommand(const SweepCommandOptions& o) {
+  int rank = 0, ranks = 1;
+#ifdef HYTRACK_WITH_MPI
+  // Only under mpirun: a plain `hytrack sweep` must not need an MPI runtime.
+  const bool use_mpi = std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMI_SIZE") != nullptr;
+  struct MpiSession {
+    bool active;
+    explicit MpiSession(bool a) : active(a) { if (active) MPI_Init(nullptr, nullptr); }
+    ~MpiSession() { if (active) MPI_Finalize(); }
+  } mpi(use_mpi);
+  if (use_mpi) {
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  }
+#endif
+  const bool root = rank == 0;
+  std::ostream& err = std::cerr;
+
+  std::unique_ptr<ScenarioDocument> document;
+  SweepOptions options;
+  std::unique_ptr<SweepGrid> grid;
+  std::vector<std::string> controllers;
+  try {
+    document = std::make_unique<ScenarioDocument>(LoadScenarioDocument(o.scenario));
+    const Scenario base = document->Build();
+    std::string error;
+    if (!base.IsValid(&error)) throw std::invalid_argument(error);
+    auto axis = [](const std::string& key, const std::string& range) {
+      try {
+        return SweepAxis::Parse(key + "=" + range);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("--" + key.substr(0, 2) + " " + e.what());
+      }
+    };
+    if (!o.x1.empty()) options.axes.push_back(axis("x1_0", o.x1));
+    if (!o.x2.empty()) options.axes.push_back(axis("x2_0", o.x2));
+    for (const std::string& text : o.sets) {
+      if (text.find('=') == std::string::npos) {
+        throw std::invalid_argument("--set '" + text + "'. Violated constraint: KEY=LO:HI:N.");
+      }
+      try {
+        options.axes.push_back(SweepAxis::Parse(text));
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("--set ") + e.what());
+      }
+    }
+    options.controllers = o.controllers;
+    options.threads = o.threads;
+    if (!options.IsValid(&error)) throw std::invalid_argument(error);
+    grid = std::make_unique<SweepGrid>(options, base.x0);
+    // Every swept key must be a valid override: try its two end values once.
+    std::vector<ScenarioOverride> lo, hi;
+    for (std::size_t a = 2; a < grid->axes().size(); ++a) {
+      lo.push_back({grid->axes()[a].key, grid->axes()[a].lo});
+      hi.push_back({grid->axes()[a].key, grid->axes()[a].hi});
+    }
+    const Scenario first = document->Build(lo);
+    document->Build(hi);
+    controllers = options.controllers;
+    if (controllers.empty()) {
+      for (const ControllerSpec& c : base.controllers) controllers.push_back(c.name);
+    }
+    std::ostream quiet(nullptr);  // one rank reports
+    if (!GateTheoremTwo(first, o.allow_unverified, "sweep", root ? err : quiet)) return 2;
+  } catch (const std::invalid_argument& e) {
+    if (root) err << "hytrack sweep: " << e.what() << "\n";
+    return 2;
+  }
+
+  try {
+    std::unique_ptr<StagedDirectory> staged;
+    std::unique_ptr<SweepWriter> writer;
+    if (root) {
+      staged = std::make_unique<StagedDirectory>(o.out);
+      writer = std::make_unique<SweepWriter>(staged->path(), *grid, controllers);
+    }
+    Progress progress(o.progress_interval, ranks);
+    const auto start = Clock::now();
+    long rows = 0;
+    if (ranks == 1) {
+      RunSweep(*document, options, [&](const SweepRow& r) { writer->Add(SweepCsvLine(r)); ++rows; },
+               [&](long done, long total) { progress.Update(done, total); });
+    } else {
+#ifdef HYTRACK_WITH_MPI
+      // Rank r runs the points r, r + N, …; rank 0 interleaves the ranks' rows back into grid
+      // order (point p comes from rank p mod N, one row per controller), so sweep.csv is
+      // identical to a single-process run.
+      std::string mine;
+      RunSweep(*document, options, [&](const SweepRow& r) { mine += SweepCsvLine(r); },
+               [&](long done, long total) { if (root) progress.Update(done, total); }, rank, ranks);
+      if (!root) {
+        SendString(mine);
+      } else {
+        std::vector<std::stringstream> parts(static_cast<std::size_t>(ranks));
+        parts[0].str(mine);
+        for (int r = 1; r < ranks; ++r) parts[static_cast<std::size_t>(r)].str(ReceiveString(r));
+        for (long p = 0; p < grid->size(); ++p) {
+          std::stringstream& from = parts[static_cast<std::size_t>(p % ranks)];
+          for (std::size_t c = 0; c < controllers.size(); ++c) {
+            std::string line;
+            if (!std::getline(from, line)) throw std::runtime_error("a rank sent fewer rows than expected");
+            writer->Add(line + "\n");
+            ++rows;
+          }
+        }
+      }
+#endif
+    }
+    if (!root) return 0;
+    writer->Close();
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    std::string note;
+    if (writer->heat_map()) note = FigureWriter(staged->path()).WriteRegionOfAttraction(controllers, !o.no_plots);
+    staged->Commit();
+    std::cout << "sweep: " << grid->size() << " points x " << controllers.size() << " controllers = "
+              << rows << " runs in " << seconds << " s (" << rows / std::max(seconds, 1e-9)
+              << " runs/s, " << ranks << " process(es) x " << o.threads << " thread(s))\n"
+              << "wrote " << (staged->target() / "sweep.csv").string()
+              << (writer->heat_map() ? " and the region-of-attraction heat maps roa_*.png" : "")
+              << "\n";
+    if (!note.empty()) err << note;
+  } catch (const std::exception& e) {
+    err << "hytrack sweep: " << e.what() << "\n";
+    return 4;
+  }
+  return 0;
+}
+
+}  // namespace hytrack::app

@@ -1,0 +1,34 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace CLI {
+class App;
+}
+
+namespace hytrack::app {
+
+/// Options of `hytrack sweep`.
+struct SweepCommandOptions {
+  std::string scenario;            ///< YAML scenario file; empty = the embedded default
+  std::string x1;                  ///< LO:HI:N of x1(0); empty = the scenario's
+  std::string x2;                  ///< LO:HI:N of x2(0); empty = the scenario's
+  std::vector<std::string> sets;   ///< KEY=LO:HI:N (or KEY=VALUE), repeatable
+  std::vector<std::string> controllers;  ///< empty = the scenario's
+  int threads = 1;
+  std::string out = "out/sweep";
+  bool no_plots = false;
+  bool allow_unverified = false;
+  double progress_interval = 5.0;  ///< [s] between progress lines when stderr is not a terminal
+};
+
+CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions* options);
+
+/// Runs the sweep and writes DIR/sweep.csv (one row per point and controller, in grid order),
+/// the heat-map data roa_<law>.dat and figures when x1(0) and x2(0) are the only swept axes.
+/// Under `mpirun -np N` (when built with MPI) the points are split across the ranks and rank 0
+/// writes the same files. Exit 0 ok, 2 bad input, 4 output not written.
+int RunSweepCommand(const SweepCommandOptions& options);
+
+}  // namespace hytrack::app

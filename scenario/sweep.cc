@@ -1,0 +1,279 @@
+#include "hytrack/scenario/sweep.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "hytrack/controllers/controller_registry.h"
+#include "hytrack/controllers/tracking_evaluation.h"
+#include "hytrack/models/validation.h"
+#include "hytrack/solver/hybrid_simulator.h"
+
+namespace hytrack {
+namespace {
+
+std::string Number(double v) { return FormatShortest(v); }
+
+// One worker's scenario, rebuilt only when the point's overrides differ from the last point's.
+struct PointRunner {
+  ScenarioDocument document;
+  const SweepGrid& grid;
+  const SweepOptions& options;
+  std::vector<std::string> controllers;
+  std::optional<std::vector<ScenarioOverride>> cached_overrides;
+  std::optional<Scenario> cached;
+  std::string cached_error;
+
+  std::vector<SweepRow> Run(long point) {
+    const std::vector<double> values = grid.Values(point);
+    std::vector<ScenarioOverride> overrides;
+    for (std::size_t a = 2; a < values.size(); ++a) overrides.push_back({grid.axes()[a].key, values[a]});
+    const bool same = cached_overrides && cached_overrides->size() == overrides.size() &&
+                      std::equal(overrides.begin(), overrides.end(), cached_overrides->begin(),
+                                 [](const ScenarioOverride& a, const ScenarioOverride& b) {
+                                   return a.key == b.key && a.value == b.value;
+                                 });
+    if (!same) {
+      cached_overrides = overrides;
+      cached.reset();
+      cached_error.clear();
+      try {
+        cached = document.Build(overrides);
+      } catch (const std::exception& e) {
+        cached_error = e.what();
+      }
+    }
+    std::vector<SweepRow> rows;
+    for (const std::string& name : controllers) {
+      SweepRow row;
+      row.point = point;
+      row.values = values;
+      row.controller = name;
+      try {
+        if (!cached) throw std::invalid_argument(cached_error);
+        Scenario& s = *cached;
+        s.x0 = State(values[0], values[1]);
+        SimulatorOptions solver = s.solver;
+        solver.output_dt = options.output_dt;
+        ControllerSpec spec{name, s.controllers.front().gains};
+        for (const ControllerSpec& c : s.controllers) {
+          if (c.name == name) spec = c;
+        }
+        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(spec));
+        const TrackingEvaluation e = EvaluateTracking(result, s.plant->restitution(), s.evaluation_P);
+        row.status = ToString(result.status);
+        row.converged = e.converged;
+        row.d_eps_initial = e.d_eps_initial;
+        row.d_eps_final = e.d_eps_final;
+        row.plant_impacts = static_cast<int>(e.plant_impacts.size());
+        row.reference_impacts = static_cast<int>(e.reference_impacts.size());
+        row.missed_impacts = e.missed_impacts;
+        row.extra_impacts = e.extra_impacts;
+        row.max_impact_mismatch = std::nan("");
+        row.final_impact_mismatch = std::nan("");
+        for (const ImpactPair& p : e.impact_pairs) {
+          if (!p.matched) continue;
+          const double m = std::fabs(p.mismatch);
+          row.max_impact_mismatch = std::isnan(row.max_impact_mismatch) ? m : std::max(row.max_impact_mismatch, m);
+          row.final_impact_mismatch = m;
+        }
+        row.end_time = result.end_time;
+        if (!result.ReachedEnd()) row.message = result.message;
+      } catch (const std::exception& e) {
+        row.status = "invalid_input";
+        row.message = e.what();
+      }
+      rows.push_back(std::move(row));
+    }
+    return rows;
+  }
+};
+
+}  // namespace
+
+double SweepAxis::Value(int i) const {
+  if (n <= 1) return lo;
+  if (i == n - 1) return hi;
+  return lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1);
+}
+
+bool SweepAxis::IsValid(std::string* error) const {
+  if (key.empty()) return Violation("SweepAxis", "key", "''", "a key", error);
+  if (!CheckFinite("SweepAxis", "lo", lo, error) || !CheckFinite("SweepAxis", "hi", hi, error)) {
+    return false;
+  }
+  if (n < 1) return Violation("SweepAxis", "n", std::to_string(n), "n >= 1", error);
+  if (n == 1 && lo != hi) {
+    return Violation("SweepAxis", "n", "1", "n >= 2 when lo != hi", error);
+  }
+  return true;
+}
+
+SweepAxis SweepAxis::Parse(const std::string& text) {
+  SweepAxis axis;
+  const std::size_t eq = text.find('=');
+  std::string range = text;
+  if (eq != std::string::npos) {
+    axis.key = text.substr(0, eq);
+    range = text.substr(eq + 1);
+  }
+  auto fail = [&](const std::string& rule) {
+    throw std::invalid_argument("'" + text + "'. Violated constraint: " + rule + ".");
+  };
+  std::vector<std::string> parts;
+  std::stringstream ss(range);
+  for (std::string p; std::getline(ss, p, ':');) parts.push_back(p);
+  if (parts.size() != 1 && parts.size() != 3) fail("LO:HI:N or a single VALUE");
+  auto number = [&](const std::string& s) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(s, &used);
+    } catch (const std::exception&) {
+      fail("'" + s + "' is a number");
+    }
+    if (used != s.size()) fail("'" + s + "' is a number");
+    return v;
+  };
+  axis.lo = number(parts[0]);
+  axis.hi = parts.size() == 3 ? number(parts[1]) : axis.lo;
+  if (parts.size() == 3) {
+    const double n = number(parts[2]);
+    if (n != std::floor(n) || n < 1 || n > 1e7) fail("N is an integer in [1, 10^7]");
+    axis.n = static_cast<int>(n);
+  }
+  std::string error;
+  if (!axis.IsValid(&error) && !(axis.key.empty() && eq == std::string::npos)) {
+    fail(error.substr(error.find("Violated constraint: ") + 21));
+  }
+  return axis;
+}
+
+bool SweepOptions::IsValid(std::string* error) const {
+  if (threads < 1) return Violation("SweepOptions", "threads", std::to_string(threads), "threads >= 1", error);
+  if (!CheckNonNegative("SweepOptions", "output_dt", output_dt, error)) return false;
+  for (const SweepAxis& a : axes) {
+    if (!a.IsValid(error)) return false;
+  }
+  const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
+  for (const std::string& c : controllers) {
+    if (!registry.Contains(c)) {
+      std::string known;
+      for (const std::string& k : registry.Names()) known += (known.empty() ? "" : ", ") + k;
+      return Violation("SweepOptions", "controllers", "'" + c + "'", "one of " + known, error);
+    }
+  }
+  return true;
+}
+
+SweepGrid::SweepGrid(const SweepOptions& options, const State& x0) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  SweepAxis x1{"x1_0", x0(0), x0(0), 1}, x2{"x2_0", x0(1), x0(1), 1};
+  std::vector<SweepAxis> rest;
+  for (const SweepAxis& a : options.axes) {
+    if (a.key == "x1_0") {
+      x1 = a;
+    } else if (a.key == "x2_0") {
+      x2 = a;
+    } else {
+      for (const SweepAxis& b : rest) {
+        if (b.key == a.key) throw std::invalid_argument("sweep key '" + a.key + "' is given twice");
+      }
+      rest.push_back(a);
+    }
+  }
+  axes_ = {x1, x2};
+  axes_.insert(axes_.end(), rest.begin(), rest.end());
+  for (const SweepAxis& a : axes_) {
+    if (size_ > (1L << 40) / a.n) throw std::invalid_argument("the sweep grid has more than 2^40 points");
+    size_ *= a.n;
+  }
+}
+
+std::vector<double> SweepGrid::Values(long point) const {
+  std::vector<double> values(axes_.size());
+  for (std::size_t a = axes_.size(); a-- > 0;) {
+    values[a] = axes_[a].Value(static_cast<int>(point % axes_[a].n));
+    point /= axes_[a].n;
+  }
+  return values;
+}
+
+std::string SweepCsvHeader(const SweepGrid& grid) {
+  std::string h;
+  for (const SweepAxis& a : grid.axes()) h += a.key + ",";
+  return h +
+         "controller,status,converged,d_eps_final,plant_impacts,max_impact_mismatch,"
+         "d_eps_initial,reference_impacts,missed_impacts,extra_impacts,final_impact_mismatch,"
+         "end_time\n";
+}
+
+std::string SweepCsvLine(const SweepRow& r) {
+  std::string line;
+  for (double v : r.values) line += Number(v) + ",";
+  line += r.controller + "," + r.status + "," + (r.converged ? "1" : "0") + "," +
+          Number(r.d_eps_final) + "," + std::to_string(r.plant_impacts) + "," +
+          Number(r.max_impact_mismatch) + "," + Number(r.d_eps_initial) + "," +
+          std::to_string(r.reference_impacts) + "," + std::to_string(r.missed_impacts) + "," +
+          std::to_string(r.extra_impacts) + "," + Number(r.final_impact_mismatch) + "," +
+          Number(r.end_time) + "\n";
+  return line;
+}
+
+void RunSweep(const ScenarioDocument& document, const SweepOptions& options,
+              const std::function<void(const SweepRow&)>& sink,
+              const std::function<void(long, long)>& progress, long first, long stride) {
+  if (first < 0 || stride < 1) throw std::invalid_argument("RunSweep: first >= 0 and stride >= 1");
+  const Scenario base = document.Build();
+  std::string error;
+  if (!base.IsValid(&error)) throw std::invalid_argument(error);
+  const SweepGrid grid(options, base.x0);
+  std::vector<std::string> controllers = options.controllers;
+  if (controllers.empty()) {
+    for (const ControllerSpec& c : base.controllers) controllers.push_back(c.name);
+  }
+  const long count = first < grid.size() ? (grid.size() - first + stride - 1) / stride : 0;
+  const int threads = static_cast<int>(std::max(1L, std::min<long>(options.threads, count)));
+
+  std::mutex mutex;
+  std::map<long, std::vector<SweepRow>> ready;  // finished slots waiting for their turn
+  long next_slot = 0;
+  std::atomic<long> next_task{0};
+  std::exception_ptr failure;
+  auto worker = [&]() {
+    PointRunner runner{document.Copy(), grid, options, controllers, {}, {}, {}};
+    for (long k = next_task++; k < count; k = next_task++) {
+      std::vector<SweepRow> rows = runner.Run(first + k * stride);
+      const std::lock_guard<std::mutex> lock(mutex);
+      ready.emplace(k, std::move(rows));
+      while (!failure && !ready.empty() && ready.begin()->first == next_slot) {
+        try {
+          for (const SweepRow& row : ready.begin()->second) sink(row);
+        } catch (...) {
+          failure = std::current_exception();
+          next_task = count;
+          break;
+        }
+        ready.erase(ready.begin());
+        ++next_slot;
+        if (progress) progress(next_slot, count);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
+}  // namespace hytrack
