@@ -72,7 +72,9 @@ class SweepWriter {
       : grid_(grid), controllers_(controllers), csv_(dir / "sweep.csv") {
     if (!csv_) throw std::runtime_error("cannot write " + (dir / "sweep.csv").string());
     csv_ << SweepCsvHeader(grid);
-    heat_map_ = grid.axes().size() == 2 && grid.axes()[0].n > 1 && grid.axes()[1].n > 1;
+    // A heat map when x1(0) and x2(0) are the only axes with more than one value.
+    heat_map_ = grid.axes()[0].n > 1 && grid.axes()[1].n > 1;
+    for (std::size_t a = 2; a < grid.axes().size(); ++a) heat_map_ = heat_map_ && grid.axes()[a].n == 1;
     if (heat_map_) {
       for (const std::string& c : controllers) {
         maps_[c] = std::make_unique<std::ofstream>(dir / ("roa_" + c + ".dat"));
@@ -86,14 +88,16 @@ class SweepWriter {
   void Add(const std::string& line) {
     csv_ << line;
     if (!heat_map_) return;
-    // x1_0,x2_0,controller,status,converged,d_eps_final,...
+    // x1_0,x2_0,<one-valued keys>,controller,status,converged,d_eps_final,...
+    const std::size_t keys = grid_.axes().size();
     std::vector<std::string> f;
     std::stringstream ss(line);
-    for (std::string item; std::getline(ss, item, ',') && f.size() < 6;) f.push_back(item);
-    std::ofstream& out = *maps_.at(f[2]);
+    for (std::string item; std::getline(ss, item, ',') && f.size() < keys + 4;) f.push_back(item);
+    const std::string& law = f[keys];
+    std::ofstream& out = *maps_.at(law);
     const double x1 = std::strtod(f[0].c_str(), nullptr);
-    const double d = std::strtod(f[5].c_str(), nullptr);
-    auto& last = last_x1_[f[2]];
+    const double d = std::strtod(f[keys + 3].c_str(), nullptr);
+    auto& last = last_x1_[law];
     if (last.first && last.second != x1) out << "\n";
     last = {true, x1};
     out << f[0] << " " << f[1] << " " << (d > 0.0 ? std::log10(d) : -17.0) << "\n";
@@ -275,7 +279,9 @@ int RunSweepCommand(const SweepCommandOptions& o) {
               << rows << " runs in " << seconds << " s (" << rows / std::max(seconds, 1e-9)
               << " runs/s, " << ranks << " process(es) x " << o.threads << " thread(s))\n"
               << "wrote " << (staged->target() / "sweep.csv").string()
-              << (writer->heat_map() ? " and the region-of-attraction heat maps roa_*.png" : "")
+              << (writer->heat_map() ? (o.no_plots ? " and the heat-map data and scripts roa_*"
+                                                   : " and the region-of-attraction heat maps roa_*")
+                                     : "")
               << "\n";
     if (!note.empty()) err << note;
   } catch (const std::exception& e) {

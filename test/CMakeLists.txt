@@ -17,10 +17,17 @@ target_compile_options(hytrack_tests PRIVATE ${HYTRACK_WARNINGS})
 gtest_discover_tests(hytrack_tests DISCOVERY_TIMEOUT 60)
 
 if(HYTRACK_BUILD_APPS)
-  add_executable(hytrack_app_tests compare_app_test.cc)
+  add_executable(hytrack_app_tests compare_app_test.cc cli_test.cc)
   target_link_libraries(hytrack_app_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
-  target_compile_definitions(hytrack_app_tests PRIVATE HYTRACK_CLI="$<TARGET_FILE:hytrack_cli>")
+  target_compile_definitions(hytrack_app_tests PRIVATE HYTRACK_CLI="$<TARGET_FILE:hytrack_cli>"
+                             HYTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_compile_options(hytrack_app_tests PRIVATE ${HYTRACK_WARNINGS})
   add_dependencies(hytrack_app_tests hytrack_cli)
   gtest_discover_tests(hytrack_app_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# MPI: `mpirun -np 2 hytrack sweep` writes the same sweep.csv as a threaded run.
+if(HYTRACK_BUILD_APPS AND HYTRACK_WITH_MPI AND MPIEXEC_EXECUTABLE)
+  add_test(NAME hytrack_mpi_sweep_equals_threaded
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_sweep_test.sh $<TARGET_FILE:hytrack_cli> ${MPIEXEC_EXECUTABLE})
 endif()

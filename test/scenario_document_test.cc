@@ -232,6 +232,8 @@ struct BadInput {
   const char* says;  // part of what()
 };
 
+void PrintTo(const BadInput& b, std::ostream* os) { *os << b.key << " @" << b.line; }
+
 class RejectedInput : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(RejectedInput, NamesKeyValueRuleAndLine) {

@@ -1,0 +1,188 @@
+// The command line beyond `compare`'s default: simulate, check, sweep, the Theorem 2 gate,
+// staged output directories and the exit codes of bad input.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kExamples = std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/";
+
+struct CliRun {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+fs::path Temp(const std::string& name) {
+  return fs::temp_directory_path() / ("hytrack_cli_test_" + std::to_string(::getpid()) + "_" + name);
+}
+
+CliRun Hytrack(const std::string& args) {
+  const fs::path log = Temp("log");
+  const std::string cmd = std::string(HYTRACK_CLI) + " " + args + " > " + log.string() + " 2>&1";
+  CliRun r;
+  r.code = WEXITSTATUS(std::system(cmd.c_str()));
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  r.output = s.str();
+  return r;
+}
+
+std::string Read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path WriteScenario(const std::string& name, const std::string& text) {
+  const fs::path p = Temp(name + ".yaml");
+  std::ofstream(p) << text;
+  return p;
+}
+
+TEST(SimulateCommand, WritesWhatCompareWrites) {
+  const fs::path out = Temp("simulate");
+  const CliRun r = Hytrack("simulate " + kExamples + "impact-oscillator.yaml --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(Read(out / "summary.json"));
+  ASSERT_EQ(summary["controllers"].size(), 2u);
+  EXPECT_EQ(summary["controllers"][1]["name"], "dissipative");
+  EXPECT_TRUE(fs::exists(out / "pd.csv"));
+  EXPECT_TRUE(fs::exists(out / "dissipative.csv"));
+  EXPECT_TRUE(fs::exists(out / "fig3.gp"));
+  fs::remove_all(out);
+}
+
+TEST(SimulateCommand, BadScenarioExitsTwoWithKeyValueRuleAndLine) {
+  const fs::path f = WriteScenario("bad", "plant:\n  restitution: 1.5\n");
+  const CliRun r = Hytrack("simulate " + f.string() + " --out " + Temp("never").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find(f.string() + ":2: plant.restitution = 1.5. Violated constraint: 0 < restitution <= 1."),
+            std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Temp("never")));
+}
+
+TEST(CompareCommand, TakesAScenarioFile) {
+  const fs::path out = Temp("compare_scenario");
+  const CliRun r = Hytrack("compare --scenario " + kExamples + "impact-oscillator.yaml --controllers dissipative --t-end 10 --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(Read(out / "summary.json"));
+  EXPECT_EQ(summary["controllers"].size(), 1u);
+  EXPECT_EQ(summary["scenario"]["t_end"], 10.0);
+  fs::remove_all(out);
+}
+
+TEST(TheoremTwoGate, ViolatedLmiIsAnErrorUnlessAllowed) {
+  // P = I does not satisfy (13) for k_p = 0.2, k_d = 0.4: PA + AᵀP = [[0, 0.8], [0.8, -0.8]].
+  const fs::path f = WriteScenario("lmi", "t_end: 3\ngains: {P: [[1, 0], [0, 1]]}\ncontrollers: [dissipative]\n");
+  const CliRun refused = Hytrack("simulate " + f.string() + " --no-plots --out " + Temp("lmi").string());
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.output.find("error: controller 'dissipative'"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("LMI (13)"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("--allow-unverified"), std::string::npos) << refused.output;
+  const CliRun allowed = Hytrack("simulate " + f.string() + " --allow-unverified --no-plots --out " + Temp("lmi").string());
+  EXPECT_EQ(allowed.code, 0) << allowed.output;
+  EXPECT_NE(allowed.output.find("warning: controller 'dissipative'"), std::string::npos) << allowed.output;
+  fs::remove_all(Temp("lmi"));
+}
+
+TEST(CheckCommand, ReportsEachConditionAndExitsByTheResult) {
+  const CliRun ok = Hytrack("check " + kExamples + "impact-oscillator.yaml");
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("[holds] LMI (13)"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("[holds] non-Zeno"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("All conditions hold."), std::string::npos) << ok.output;
+  // The paper's default includes the ideal law, whose ε = 1 is not the plant's.
+  const CliRun paper = Hytrack("check");
+  EXPECT_EQ(paper.code, 1) << paper.output;
+  EXPECT_NE(paper.output.find("ideal: law's ε equals the plant's"), std::string::npos) << paper.output;
+  EXPECT_NE(paper.output.find("guaranteed decay V' <= -0.117157 V"), std::string::npos) << paper.output;
+  const fs::path f = WriteScenario("check_lmi", "gains: {P: [[1, 0], [0, 1]]}\ncontrollers: [dissipative]\n");
+  const CliRun lmi = Hytrack("check " + f.string());
+  EXPECT_EQ(lmi.code, 1);
+  EXPECT_NE(lmi.output.find("[FAILS] LMI (13)"), std::string::npos) << lmi.output;
+  EXPECT_EQ(Hytrack("check --set plant.restitution=2").code, 2);
+}
+
+TEST(SweepCommand, WritesOneRowPerPointAndControllerWithSetColumns) {
+  const fs::path out = Temp("sweep");
+  const CliRun r = Hytrack("sweep --x1 1:2:2 --x2 4:6:3 --set gains.kd=0.4:0.5:2 --controllers pd,dissipative "
+                        "--set t_end=6 -j 2 --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::istringstream csv(Read(out / "sweep.csv"));
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("x1_0,x2_0,gains.kd,t_end,controller,status,converged,d_eps_final,plant_impacts,max_impact_mismatch", 0), 0u) << header;
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, 2 * 3 * 2 * 2);
+  EXPECT_FALSE(fs::exists(out / "roa_pd.dat"));  // more axes than x1(0), x2(0): no heat map
+  fs::remove_all(out);
+}
+
+TEST(SweepCommand, HeatMapDataOverTheInitialStates) {
+  const fs::path out = Temp("roa");
+  const CliRun r = Hytrack("sweep --x1 0.5:2:4 --x2 2:10:5 --controllers dissipative --set t_end=9 --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string dat = Read(out / "roa_dissipative.dat");
+  EXPECT_EQ(std::count(dat.begin(), dat.end(), '\n'), 1 + 20 + 3);  // comment, points, block breaks
+  EXPECT_TRUE(fs::exists(out / "roa_dissipative.gp"));
+  fs::remove_all(out);
+}
+
+TEST(SweepCommand, BadRangesAndKeysExitTwo) {
+  EXPECT_EQ(Hytrack("sweep --x1 1:2 --out " + Temp("x").string()).code, 2);
+  EXPECT_EQ(Hytrack("sweep --set gains.kp=1:0:0 --out " + Temp("x").string()).code, 2);
+  const CliRun key = Hytrack("sweep --set gains.kpp=1:2:2 --out " + Temp("x").string());
+  EXPECT_EQ(key.code, 2);
+  EXPECT_NE(key.output.find("gains.kpp"), std::string::npos) << key.output;
+  EXPECT_EQ(Hytrack("sweep -j 0 --out " + Temp("x").string()).code, 2);
+  EXPECT_FALSE(fs::exists(Temp("x")));
+}
+
+TEST(StagedOutput, NeverHalfOverwritesAndNeverTouchesForeignDirectories) {
+  const fs::path out = Temp("staged");
+  fs::remove_all(out);
+  ASSERT_EQ(Hytrack("compare --controllers dissipative --t-end 4 --no-plots --out " + out.string()).code, 0);
+  const std::string first = Read(out / "summary.json");
+  std::ofstream(out / "stale.txt") << "from an older run";
+  // A second run replaces the directory as a whole.
+  ASSERT_EQ(Hytrack("compare --controllers dissipative,pd --t-end 5 --no-plots --out " + out.string()).code, 0);
+  EXPECT_NE(Read(out / "summary.json"), first);
+  EXPECT_TRUE(fs::exists(out / "pd.csv"));
+  EXPECT_FALSE(fs::exists(out / "stale.txt"));
+  // Bad input leaves the previous output as it was.
+  const std::string second = Read(out / "summary.json");
+  EXPECT_EQ(Hytrack("compare --rtol -1 --out " + out.string()).code, 2);
+  EXPECT_EQ(Read(out / "summary.json"), second);
+  // A directory hytrack did not write is refused, untouched.
+  const fs::path foreign = Temp("foreign");
+  fs::create_directories(foreign);
+  std::ofstream(foreign / "thesis.tex") << "precious";
+  const CliRun refused = Hytrack("compare --t-end 2 --no-plots --out " + foreign.string());
+  EXPECT_EQ(refused.code, 4);
+  EXPECT_NE(refused.output.find("refusing to replace"), std::string::npos) << refused.output;
+  EXPECT_EQ(Read(foreign / "thesis.tex"), "precious");
+  EXPECT_EQ(std::distance(fs::directory_iterator(foreign), fs::directory_iterator()), 1);
+  // No staging leftovers next to the targets.
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path())) {
+    EXPECT_EQ(e.path().filename().string().find(".hytrack_cli_test_" + std::to_string(::getpid())), std::string::npos)
+        << e.path();
+  }
+  fs::remove_all(out);
+  fs::remove_all(foreign);
+}
+
+}  // namespace
