@@ -12,6 +12,15 @@ endif()
 option(HYTRACK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HYTRACK_BUILD_APPS "Build the hytrack command line" ON)
 option(HYTRACK_BUILD_BENCH "Build the hytrack-bench benchmarks" ON)
+option(HYTRACK_BUILD_FUZZERS "Build the libFuzzer harnesses (clang; instruments everything)" OFF)
+option(HYTRACK_BUILD_PYTHON "Build the Python module when pybind11 and Python are found" ON)
+if(HYTRACK_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HYTRACK_BUILD_FUZZERS needs clang (CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense
   sunnonlinsolfixedpoint)
@@ -84,6 +93,15 @@ endif()
 
 if(HYTRACK_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+
+if(HYTRACK_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
+
+if(HYTRACK_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # ---- Installation: library, public headers and the CMake package hytrack::hytrack -------------

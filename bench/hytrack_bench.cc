@@ -11,6 +11,7 @@
 #include "hytrack/models/paper_example.h"
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/scenario.h"
+#include "hytrack/scenario/sweep.h"
 #include "hytrack/solver/hybrid_simulator.h"
 #include "test_doubles.h"
 
@@ -111,6 +112,23 @@ void BM_SweepThroughput(benchmark::State& state) {
   state.SetItemsProcessed(runs);  // items/s = runs per second
 }
 BENCHMARK(BM_SweepThroughput)->Unit(benchmark::kMillisecond);
+
+// `hytrack sweep` throughput, the goal (>= 2000 runs/s on 2 cores): RunSweep over a
+// 10 × 10 grid of initial states of the paper scenario (30 s, dissipative law), summaries only,
+// with 1 and 2 threads. items/s = runs per second (wall clock).
+void BM_RunSweep(benchmark::State& state) {
+  const ScenarioDocument doc = ScenarioDocument::FromText("", "paper");
+  SweepOptions o;
+  o.axes = {SweepAxis::Parse("x1_0=0.5:5:10"), SweepAxis::Parse("x2_0=1:10:10")};
+  o.controllers = {"dissipative"};
+  o.threads = static_cast<int>(state.range(0));
+  long runs = 0;
+  for (auto _ : state) {
+    RunSweep(doc, o, [&](const SweepRow& row) { benchmark::DoNotOptimize(row.d_eps_final); ++runs; });
+  }
+  state.SetItemsProcessed(runs);
+}
+BENCHMARK(BM_RunSweep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace hytrack

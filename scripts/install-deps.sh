@@ -7,6 +7,9 @@ packages=(
   libgtest-dev googletest libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libmuparser-dev
   gnuplot-nox python3 python3-numpy python3-scipy valgrind
+  libopenmpi-dev openmpi-bin
+  pybind11-dev python3-dev python3-pytest python3-matplotlib
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

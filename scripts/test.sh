@@ -7,3 +7,4 @@ scripts/build.sh
 ctest --test-dir build --output-on-failure -j2
 scripts/check-install.sh
 scripts/test-sanitizers.sh
+scripts/test-fuzz.sh

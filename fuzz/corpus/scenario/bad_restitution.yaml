@@ -1,0 +1,1 @@
+plant: {restitution: 1.5}

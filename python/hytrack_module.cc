@@ -1,0 +1,294 @@
+// The Python module `hytrack` (pybind11): run scenarios and sweeps from Python and get the
+// hybrid arc as NumPy arrays. See python/README section in the top-level README.
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "hytrack/controllers/controller_registry.h"
+#include "hytrack/controllers/lmi.h"
+#include "hytrack/models/callable_force.h"
+#include "hytrack/models/plant.h"
+#include "hytrack/scenario/comparison.h"
+#include "hytrack/scenario/scenario_document.h"
+#include "hytrack/scenario/sweep.h"
+
+namespace py = pybind11;
+
+namespace hytrack {
+namespace {
+
+// The document from exactly one of: a file path, YAML text, or a dict (JSON is YAML).
+ScenarioDocument Document(const std::optional<std::string>& file, const std::optional<std::string>& text,
+                          const std::optional<py::dict>& values) {
+  const int given = file.has_value() + text.has_value() + values.has_value();
+  if (given > 1) throw std::invalid_argument("give at most one of file=, text=, scenario=");
+  if (file) return ScenarioDocument::FromFile(*file);
+  if (text) return ScenarioDocument::FromText(*text, "<text>");
+  if (values) {
+    const std::string json = py::module_::import("json").attr("dumps")(*values).cast<std::string>();
+    return ScenarioDocument::FromText(json, "<scenario dict>");
+  }
+  return ScenarioDocument::FromText("", "(embedded paper scenario)");
+}
+
+std::vector<ScenarioOverride> Overrides(const std::map<std::string, double>& set) {
+  std::vector<ScenarioOverride> o;
+  for (const auto& [key, value] : set) o.push_back({key, value});
+  return o;
+}
+
+// A Python callable f(t, x1, x2) as a Force; the GIL is taken for each call (the slow path).
+std::shared_ptr<const Force> PythonForce(py::function f, const std::string& what) {
+  auto holder = std::make_shared<py::function>(std::move(f));
+  return std::make_shared<CallableForce>(
+      [holder](double t, double x1, double x2) {
+        py::gil_scoped_acquire gil;
+        return (*holder)(t, x1, x2).cast<double>();
+      },
+      "Python callable (" + what + ")");
+}
+
+py::array_t<double> Column(const std::vector<double>& v) {
+  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+py::dict RunToDict(const ControllerRun& run) {
+  const std::vector<ArcSample>& s = run.result.arc.samples;
+  const auto n = static_cast<py::ssize_t>(s.size());
+  py::array_t<double> t(n), u(n), lambda(n), r({n, py::ssize_t{2}}), x({n, py::ssize_t{2}});
+  py::array_t<int> j_r(n), j_x(n), mode(n);
+  auto rv = r.mutable_unchecked<2>();
+  auto xv = x.mutable_unchecked<2>();
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const ArcSample& a = s[static_cast<std::size_t>(k)];
+    t.mutable_data()[k] = a.t;
+    u.mutable_data()[k] = a.u;
+    lambda.mutable_data()[k] = a.lambda;
+    j_r.mutable_data()[k] = a.j_r;
+    j_x.mutable_data()[k] = a.j_x;
+    mode.mutable_data()[k] = a.mode;
+    rv(k, 0) = a.r(0);
+    rv(k, 1) = a.r(1);
+    xv(k, 0) = a.x(0);
+    xv(k, 1) = a.x(1);
+  }
+  py::dict arc;
+  arc["t"] = t;
+  arc["j_r"] = j_r;
+  arc["j_x"] = j_x;
+  arc["r"] = r;
+  arc["x"] = x;
+  arc["u"] = u;
+  arc["lambda"] = lambda;
+  arc["mode"] = mode;
+  arc["e_euclid"] = Column(run.evaluation.euclidean_error);
+  arc["d_eps"] = Column(run.evaluation.d_eps);
+  arc["V"] = Column(run.evaluation.lyapunov);
+
+  py::list events;
+  for (const HybridEvent& e : run.result.arc.events) {
+    py::dict d;
+    d["t"] = e.t;
+    d["kind"] = ToString(e.kind);
+    d["copy"] = ToString(e.copy);
+    d["j_r"] = e.j_r;
+    d["j_x"] = e.j_x;
+    d["mode_before"] = e.mode_before;
+    d["mode_after"] = e.mode_after;
+    d["value"] = e.value;
+    events.append(d);
+  }
+
+  const TrackingEvaluation& ev = run.evaluation;
+  py::dict summary;
+  summary["status"] = ToString(run.result.status);
+  summary["message"] = run.result.message;
+  summary["end_time"] = run.result.end_time;
+  summary["converged"] = ev.converged;
+  summary["d_eps_initial"] = ev.d_eps_initial;
+  summary["d_eps_final"] = ev.d_eps_final;
+  summary["observed_rate"] = ev.observed_rate;
+  summary["reference_impacts"] = ev.reference_impacts;
+  summary["plant_impacts"] = ev.plant_impacts;
+  summary["missed_impacts"] = ev.missed_impacts;
+  summary["extra_impacts"] = ev.extra_impacts;
+  std::vector<double> mismatch;
+  for (const ImpactPair& p : ev.impact_pairs) {
+    if (p.matched) mismatch.push_back(p.mismatch);
+  }
+  summary["impact_mismatch"] = mismatch;
+  summary["lyapunov_max_rise_flow"] = ev.lyapunov_max_rise_flow;
+  summary["lyapunov_max_rise_jump"] = ev.lyapunov_max_rise_jump;
+  summary["steps"] = run.result.stats.steps;
+  summary["narrative"] = ev.Narrative(run.result);
+
+  py::dict out;
+  out["controller"] = run.spec.name;
+  out["arc"] = arc;
+  out["events"] = events;
+  out["summary"] = summary;
+  return out;
+}
+
+py::dict Run(const std::optional<std::string>& file, const std::optional<std::string>& text,
+             const std::optional<py::dict>& scenario, const std::map<std::string, double>& set,
+             const std::optional<std::vector<std::string>>& controllers,
+             const std::optional<py::function>& force, const std::optional<py::function>& feedforward) {
+  Scenario s = Document(file, text, scenario).Build(Overrides(set));
+  if (force) s.plant = std::make_shared<Plant>(PythonForce(*force, "f"), s.plant->restitution());
+  if (feedforward) {
+    s.feedforward = PythonForce(*feedforward, "u_ff");
+    s.closed_form_reference = nullptr;  // a user u_ff has no known closed form
+    s.reference_source = ReferenceSource::kIntegrated;
+  }
+  if (controllers) {
+    const ControllerSpec base = s.controllers.front();
+    std::vector<ControllerSpec> chosen;
+    for (const std::string& name : *controllers) {
+      ControllerSpec spec{name, base.gains};
+      for (const ControllerSpec& c : s.controllers) {
+        if (c.name == name) spec = c;
+      }
+      chosen.push_back(spec);
+    }
+    s.controllers = chosen;
+  }
+  std::string error;
+  if (!s.IsValid(&error)) throw std::invalid_argument(error);
+  std::vector<ControllerRun> runs;
+  {
+    py::gil_scoped_release release;  // Python callables re-acquire it per call
+    runs = RunComparison(s);
+  }
+  py::dict out;
+  py::dict meta;
+  meta["name"] = s.name;
+  meta["t0"] = s.t0;
+  meta["t_end"] = s.t_end;
+  meta["x0"] = std::vector<double>{s.x0(0), s.x0(1)};
+  meta["r0"] = std::vector<double>{s.r0(0), s.r0(1)};
+  meta["restitution"] = s.plant->restitution();
+  out["scenario"] = meta;
+  py::dict per;
+  for (const ControllerRun& r : runs) per[py::str(r.spec.name)] = RunToDict(r);
+  out["runs"] = per;
+  return out;
+}
+
+py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::string>& text,
+               const std::optional<py::dict>& scenario,
+               const std::map<std::string, std::vector<double>>& axes,
+               const std::vector<std::string>& controllers, int threads) {
+  const ScenarioDocument doc = Document(file, text, scenario);
+  SweepOptions o;
+  for (const auto& [key, range] : axes) {
+    if (range.size() != 3) {
+      throw std::invalid_argument("axes['" + key + "'] must be (lo, hi, n)");
+    }
+    SweepAxis a{key, range[0], range[1], static_cast<int>(range[2])};
+    if (static_cast<double>(a.n) != range[2]) throw std::invalid_argument("axes['" + key + "']: n must be an integer");
+    o.axes.push_back(a);
+  }
+  o.controllers = controllers;
+  o.threads = threads;
+  std::vector<SweepRow> rows;
+  {
+    py::gil_scoped_release release;
+    RunSweep(doc, o, [&](const SweepRow& r) { rows.push_back(r); });
+  }
+  const Scenario base = doc.Build();
+  const SweepGrid grid(o, base.x0);
+  py::dict out;
+  for (std::size_t a = 0; a < grid.axes().size(); ++a) {
+    std::vector<double> v;
+    for (const SweepRow& r : rows) v.push_back(r.values[a]);
+    out[py::str(grid.axes()[a].key)] = Column(v);
+  }
+  std::vector<std::string> names, statuses;
+  std::vector<double> d_final, d_initial, max_mismatch;
+  std::vector<bool> converged;
+  std::vector<int> impacts;
+  for (const SweepRow& r : rows) {
+    names.push_back(r.controller);
+    statuses.push_back(r.status);
+    converged.push_back(r.converged);
+    d_final.push_back(r.d_eps_final);
+    d_initial.push_back(r.d_eps_initial);
+    impacts.push_back(r.plant_impacts);
+    max_mismatch.push_back(r.max_impact_mismatch);
+  }
+  out["controller"] = names;
+  out["status"] = statuses;
+  out["converged"] = py::array(py::cast(converged));
+  out["d_eps_final"] = Column(d_final);
+  out["d_eps_initial"] = Column(d_initial);
+  out["plant_impacts"] = py::array(py::cast(impacts));
+  out["max_impact_mismatch"] = Column(max_mismatch);
+  return out;
+}
+
+}  // namespace
+}  // namespace hytrack
+
+PYBIND11_MODULE(hytrack, m) {
+  using namespace hytrack;
+  m.doc() =
+      "hytrack: tracking control of mechanical systems with a unilateral constraint and "
+      "dissipative impacts (Biemond et al.). run() simulates a scenario, sweep() runs grids.";
+  py::register_exception<ScenarioFileError>(m, "ScenarioError", PyExc_ValueError);
+
+  m.def("run", &Run, py::kw_only(), py::arg("file") = py::none(), py::arg("text") = py::none(),
+        py::arg("scenario") = py::none(), py::arg("set") = std::map<std::string, double>{},
+        py::arg("controllers") = py::none(), py::arg("force") = py::none(),
+        py::arg("feedforward") = py::none(),
+        R"doc(Run every controller of a scenario.
+
+The scenario is a YAML file (file=), YAML text (text=), a dict with the scenario-file keys
+(scenario=), or the paper's Section V example when none is given; set= overrides numeric keys
+({"gains.kp": 0.3}); controllers= selects laws. force= and feedforward= replace f(t, x1, x2) and
+u_ff(t) by Python callables t, x1, x2 -> float: the slow path (one Python call per evaluation).
+
+Returns {"scenario": {...}, "runs": {name: {"arc": {t, j_r, j_x, r (N x 2), x (N x 2), u, lambda,
+mode, e_euclid, d_eps, V}, "events": [...], "summary": {...}}}}.
+Raises ValueError (hytrack.ScenarioError) for bad input, naming the key, value and rule.)doc");
+
+  m.def("sweep", &Sweep, py::kw_only(), py::arg("file") = py::none(), py::arg("text") = py::none(),
+        py::arg("scenario") = py::none(),
+        py::arg("axes") = std::map<std::string, std::vector<double>>{},
+        py::arg("controllers") = std::vector<std::string>{}, py::arg("threads") = 1,
+        R"doc(Run a sweep: axes maps "x1_0", "x2_0" or any numeric scenario key to (lo, hi, n)
+(inclusive). Returns columns as NumPy arrays (one entry per point and controller, in grid order):
+the axis values, controller, status, converged, d_eps_final, d_eps_initial, plant_impacts,
+max_impact_mismatch. Only summaries are kept.)doc");
+
+  m.def("controllers", [] { return ControllerRegistry::BuiltIn().Names(); },
+        "The registered control laws.");
+  m.def("check_theorem_two",
+        [](const std::vector<std::vector<double>>& P, double kp, double kd) {
+          if (P.size() != 2 || P[0].size() != 2 || P[1].size() != 2) {
+            throw std::invalid_argument("P must be 2 x 2");
+          }
+          Eigen::Matrix2d p;
+          p << P[0][0], P[0][1], P[1][0], P[1][1];
+          const LmiReport r = CheckTheoremTwo(p, kp, kd);
+          py::dict d;
+          d["holds"] = r.Holds();
+          d["p_symmetric"] = r.p_symmetric;
+          d["p_positive_definite"] = r.p_positive_definite;
+          d["lmi_max_eigenvalue"] = r.lmi_max_eigenvalue;
+          d["decay_rate"] = r.decay_rate;
+          return d;
+        },
+        py::arg("P"), py::arg("kp"), py::arg("kd"),
+        "Theorem 2's conditions: P = P^T > 0 and the LMI (13) for gains kp, kd.");
+}

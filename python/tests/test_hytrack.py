@@ -1,0 +1,107 @@
+"""pytest suite of the Python module: checks against the closed form (15), the theory and the
+C++ command line, never against copied output."""
+import os
+
+import numpy as np
+import pytest
+
+import hytrack
+
+EXAMPLES = os.path.join(os.environ.get("HYTRACK_SOURCE_DIR", "."), "examples", "scenarios")
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return hytrack.run()
+
+
+def test_arc_arrays_have_one_row_per_sample(paper):
+    arc = paper["runs"]["dissipative"]["arc"]
+    n = arc["t"].shape[0]
+    assert n > 3000  # 30 s on a 0.01 s grid plus the jump rows
+    for key in ("j_r", "j_x", "u", "mode", "d_eps", "V", "e_euclid"):
+        assert arc[key].shape == (n,), key
+    assert arc["r"].shape == (n, 2) and arc["x"].shape == (n, 2)
+    assert np.all(np.diff(arc["t"]) >= 0)
+    assert np.all(np.diff(arc["j_r"]) >= 0) and np.all(np.diff(arc["j_x"]) >= 0)
+
+
+def test_reference_matches_the_closed_form_15(paper):
+    # (15) with G = 10, eps = 1/2, v = 5: period 3, apex at tau = 2.
+    arc = paper["runs"]["dissipative"]["arc"]
+    t, r1 = arc["t"], arc["r"][:, 0]
+    tau = np.mod(t, 3.0)
+    rising = tau < 2.0
+    closed = np.where(rising, 5 * tau - 1.25 * tau**2, 5.0 - 5.0 * (tau - 2.0) ** 2)
+    grid = np.abs(tau - np.round(tau)) > 1e-6  # away from impacts (the copies may differ by j)
+    assert np.max(np.abs(r1[grid] - closed[grid])) < 1e-6
+
+
+def test_dissipative_law_converges_and_v_does_not_rise(paper):
+    s = paper["runs"]["dissipative"]["summary"]
+    assert s["status"] == "reached_end" and s["converged"]
+    assert s["d_eps_final"] < 1e-3 * s["d_eps_initial"]
+    assert s["lyapunov_max_rise_flow"] < 1e-9 and s["lyapunov_max_rise_jump"] < 1e-9
+    assert paper["runs"]["dissipative"]["arc"]["d_eps"][-1] == s["d_eps_final"]
+    assert len(s["reference_impacts"]) == len(s["plant_impacts"]) == 9
+    # Impact-time mismatch shrinks (Figure 3's narrowing peaks).
+    m = np.abs(s["impact_mismatch"])
+    assert m[-1] < 1e-2 * m[0]
+
+
+def test_events_carry_jump_counters(paper):
+    events = paper["runs"]["dissipative"]["events"]
+    impacts = [e for e in events if e["kind"] == "impact"]
+    assert impacts and all(e["copy"] in ("reference", "plant", "both") for e in impacts)
+    assert impacts[-1]["j_r"] == 9 and impacts[-1]["j_x"] == 9
+
+
+def test_python_callable_force_equals_the_built_in():
+    a = hytrack.run(controllers=["dissipative"], set={"t_end": 10})
+    b = hytrack.run(controllers=["dissipative"], set={"t_end": 10}, force=lambda t, x1, x2: -10.0)
+    assert a["runs"]["dissipative"]["summary"]["d_eps_final"] == b["runs"]["dissipative"]["summary"]["d_eps_final"]
+
+
+def test_python_callable_feedforward_and_dict_scenario():
+    # Free fall of both copies (u_ff = 0, f = -G): the reference is a ball bouncing with eps = 1/2
+    # from r(0) = (5, 0): first impact at sqrt(2*5/10) = 1 s.
+    out = hytrack.run(scenario={"reference": {"feedforward": {"type": "zero"}, "r0": [5, 0]}, "t_end": 1.5},
+                      controllers=["pd"], feedforward=lambda t, x1, x2: 0.0)
+    s = out["runs"]["pd"]["summary"]
+    assert s["reference_impacts"][0] == pytest.approx(1.0, abs=1e-9)
+
+
+def test_scenario_file_and_text():
+    a = hytrack.run(file=os.path.join(EXAMPLES, "paper.yaml"), controllers=["dissipative"])
+    b = hytrack.run(text="controllers: [dissipative]\n")
+    assert a["runs"]["dissipative"]["summary"]["d_eps_final"] == b["runs"]["dissipative"]["summary"]["d_eps_final"]
+
+
+def test_bad_input_raises_value_error_naming_key_value_rule():
+    with pytest.raises(ValueError, match=r"plant.restitution = 1.5. Violated constraint: 0 < restitution <= 1"):
+        hytrack.run(set={"plant.restitution": 1.5})
+    with pytest.raises(ValueError, match=r"test-key"):
+        hytrack.run(text="test-key: 1\n")
+    with pytest.raises(ValueError):
+        hytrack.run(file="/nonexistent.yaml")
+
+
+def test_sweep_columns_and_thread_independence():
+    kwargs = dict(axes={"x1_0": (1, 3, 3), "x2_0": (4, 10, 2)}, controllers=["pd", "dissipative"])
+    one = hytrack.sweep(threads=1, **kwargs)
+    two = hytrack.sweep(threads=2, **kwargs)
+    assert len(one["controller"]) == 3 * 2 * 2
+    assert np.array_equal(one["d_eps_final"], two["d_eps_final"])
+    assert list(one["x1_0"][::4]) == [1.0, 2.0, 3.0]
+    # A sweep point equals the single run.
+    single = hytrack.run(set={"x1_0": 3.0, "x2_0": 10.0}, controllers=["dissipative"])
+    assert one["d_eps_final"][-1] == single["runs"]["dissipative"]["summary"]["d_eps_final"]
+
+
+def test_check_theorem_two_matches_the_paper():
+    r = hytrack.check_theorem_two([[1.25, 1.25], [1.25, 3.75]], 0.2, 0.4)
+    assert r["holds"] and r["lmi_max_eigenvalue"] == pytest.approx(-0.5)
+    # Q = -(PA + A^T P) = I/2, so c = lambda_min(P^-1/2 Q P^-1/2) = 0.5 / lambda_max(P).
+    P = np.array([[1.25, 1.25], [1.25, 3.75]])
+    assert r["decay_rate"] == pytest.approx(0.5 / np.linalg.eigvalsh(P).max(), rel=1e-12)
+    assert not hytrack.check_theorem_two([[1, 0], [0, 1]], 0.2, 0.4)["holds"]
