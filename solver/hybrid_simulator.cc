@@ -147,6 +147,12 @@ class SimulationRun {
   long next_grid_ = 0;
   bool done_ = false;
   std::string model_error_;
+  std::string cvode_error_;  // CVODE's last error message, for the failure message
+
+  static void OnCvodeError(int /*code*/, const char* /*module*/, const char* function, char* msg,
+                           void* data) {
+    static_cast<SimulationRun*>(data)->cvode_error_ = std::string(function) + ": " + msg;
+  }
   SimulationResult result_;
 };
 
@@ -266,6 +272,8 @@ void SimulationRun::InitializeCvode() {
   void* mem = cvode_.get();
   CheckCvode(CVodeInit(mem, &SimulationRun::RightHandSide, t_, y_.get()), "CVodeInit");
   CheckCvode(CVodeSetUserData(mem, this), "CVodeSetUserData");
+  // CVODE's own messages go into the run's failure message instead of stderr.
+  CheckCvode(CVodeSetErrHandlerFn(mem, &SimulationRun::OnCvodeError, this), "CVodeSetErrHandlerFn");
   CheckCvode(CVodeSStolerances(mem, options_.rtol, options_.atol), "CVodeSStolerances");
   if (options_.max_step > 0.0) CheckCvode(CVodeSetMaxStep(mem, options_.max_step), "CVodeSetMaxStep");
   if (options_.min_step > 0.0) CheckCvode(CVodeSetMinStep(mem, options_.min_step), "CVodeSetMinStep");
@@ -638,15 +646,20 @@ SimulationResult SimulationRun::Run() {
     while (!done_) {
       const int flag = CVode(cvode_.get(), problem_.t_end, y_.get(), &tret, CV_ONE_STEP);
       if (flag < 0) {
-        double t_now = t_;
-        CVodeGetCurrentTime(cvode_.get(), &t_now);
-        t_ = std::max(t_, std::min(tret, t_now));
-        Unpack(t_, N_VGetArrayPointer(y_.get()), &r_, &x_);
+        // After a failure CVODE's output vector is not a solution. The last good point is the
+        // last step this loop accepted (t_): a step CVODE took but whose root check failed was
+        // never checked for events. Its state is the dense output at t_, which lies in the last
+        // step either way; at the start of a segment it is the segment's initial state.
+        if (CVodeGetDky(cvode_.get(), t_, 0, dky_.get()) == CV_SUCCESS) {
+          Unpack(t_, N_VGetArrayPointer(dky_.get()), &r_, &x_);
+        }
+        const std::string detail = cvode_error_.empty() ? "" : " [" + cvode_error_ + "]";
         if (!model_error_.empty()) {
-          Fail(SimulationStatus::kModelFailure, model_error_ + " (CVode: " + CvodeFlagName(flag) + ")");
+          Fail(SimulationStatus::kModelFailure,
+               model_error_ + " (CVode: " + CvodeFlagName(flag) + detail + ")");
         } else {
           Fail(SimulationStatus::kSolverFailure,
-               "CVode failed with " + CvodeFlagName(flag) + " at " + Where(t_, r_, x_));
+               "CVode failed with " + CvodeFlagName(flag) + detail + " at " + Where(t_, r_, x_));
         }
         break;
       }

@@ -302,6 +302,55 @@ TEST(HybridSimulator, ModelFailureKeepsThePartialArc) {
   EXPECT_GE(grid_rows, 10);  // t = 0, 0.1, …, 0.9 at least
 }
 
+// A root function that fails (here the controller's switching function) is a model failure
+// with the time and the state; the arc up to it is kept.
+TEST(HybridSimulator, RootFunctionFailureKeepsThePartialArc) {
+  class FailingSwitch final : public TrackingController {
+   public:
+    std::string Name() const override { return "failing-switch"; }
+    double Restitution() const override { return 1.0; }
+    int NumSwitchingFunctions() const override { return 1; }
+    void SwitchingFunctions(double t, const State&, const State& x, double* s) const override {
+      if (t > 0.5) throw std::runtime_error("encoder fault");
+      s[0] = x(0) - 1000.0;  // never zero on this run
+    }
+    int ModeFromSigns(const int*) const override { return 0; }
+    double Control(double, const State&, const State&, const ModelTerms&, int) const override { return 0.0; }
+  };
+  HybridProblem p = FreeBallProblem(0.5, State(100.0, 0.0), 3.0);
+  p.controller = std::make_shared<FailingSwitch>();
+  SimulatorOptions o;
+  o.output_dt = 0.1;
+  const SimulationResult res = HybridSimulator(o).Simulate(p);
+  EXPECT_EQ(res.status, SimulationStatus::kModelFailure);
+  EXPECT_NE(res.message.find("root function"), std::string::npos) << res.message;
+  EXPECT_NE(res.message.find("encoder fault"), std::string::npos) << res.message;
+  EXPECT_LE(res.end_time, 0.5 + 1e-9);
+  ASSERT_FALSE(res.arc.samples.empty());
+  // Free fall up to the failure: x1 = 100 − G t²/2 on the grid rows.
+  for (const ArcSample& a : res.arc.samples) EXPECT_NEAR(a.x(0), 100.0 - 0.5 * kG * a.t * a.t, 1e-8);
+}
+
+// The event limit ends the run with its status at the first event beyond max_events; the impacts
+// recorded are the closed-form ones of a free ball dropped from h: t_1 = √(2h/G), then each
+// flight lasts 2ε^k v_1 / G.
+TEST(HybridSimulator, EventLimitKeepsThePartialArc) {
+  const double h = 5.0, eps = 0.9;
+  SimulatorOptions o = TightOptions();
+  o.max_events = 4;
+  const SimulationResult res = HybridSimulator(o).Simulate(FreeBallProblem(eps, State(h, 0.0), 100.0));
+  EXPECT_EQ(res.status, SimulationStatus::kEventLimit) << res.message;
+  const std::vector<double> impacts = res.arc.PlantImpactTimes();
+  ASSERT_EQ(impacts.size(), 5u);  // max_events = 4 allowed, the fifth ends the run
+  const double v1 = std::sqrt(2.0 * kG * h);
+  double t = v1 / kG;
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_NEAR(impacts[static_cast<std::size_t>(k)], t, 1e-8) << k;
+    t += 2.0 * std::pow(eps, k + 1) * v1 / kG;
+  }
+  EXPECT_NEAR(res.end_time, impacts.back(), 1e-12);
+}
+
 // CVODE giving up (too much work) is a status with CVODE's flag name, not an exception.
 TEST(HybridSimulator, SolverFailureKeepsThePartialArc) {
   HybridProblem p = FreeBallProblem(0.5, State(100.0, 0.0), 3.0);
