@@ -1,12 +1,12 @@
 #include "hytrack/scenario/scenario_document.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <functional>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -59,6 +59,13 @@ std::string TextOf(const YAML::Node& node) {
 // Note: yaml-cpp's Node::operator= writes through to the node referred to; rebinding a Node
 // variable to another node is reset(). Every rebinding below uses reset().
 
+bool IsIdentifier(const std::string& name) {
+  if (name.empty() || std::isdigit(static_cast<unsigned char>(name[0]))) return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
+}
+
 // Builds a Scenario from the YAML tree and turns every problem into a ScenarioFileError that
 // names the key, its value, the rule and the line.
 class Builder {
@@ -80,9 +87,15 @@ class Builder {
   // names `key` and the line of `node` instead of the C++ field.
   [[noreturn]] void Relocate(const std::string& message, const YAML::Node& node,
                              const std::string& key) const {
-    static const std::regex kPattern(R"(^[A-Za-z_]+::[A-Za-z_0-9.\[\]]+ = (.*)\. Violated constraint: (.*?)\.?$)");
-    std::smatch match;
-    if (std::regex_match(message, match, kPattern)) Fail(node, key, match[1], match[2]);
+    const std::size_t scope = message.find("::");
+    const std::size_t equals = message.find(" = ");
+    const std::size_t rule = message.find(". Violated constraint: ");
+    if (scope != std::string::npos && equals != std::string::npos && rule != std::string::npos &&
+        scope < equals && equals < rule) {
+      std::string why = message.substr(rule + 23);
+      if (!why.empty() && why.back() == '.') why.pop_back();
+      Fail(node, key, message.substr(equals + 3, rule - equals - 3), why);
+    }
     Fail(node, key, TextOf(node), message);
   }
 
@@ -184,12 +197,11 @@ class Builder {
       const YAML::Node node = top.Get("constants");
       Fields c(*this, node, "constants");
       if (node.IsMap()) {
-        static const std::regex kName("^[A-Za-z_][A-Za-z_0-9]*$");
         static const std::set<std::string> kReserved = {"t", "x1", "x2", "piece", "tau"};
         for (const auto& item : node) {
           const std::string name = item.first.Scalar();
           const std::string key = "constants." + name;
-          if (!std::regex_match(name, kName)) Fail(item.first, key, "'" + name + "'", "an identifier");
+          if (!IsIdentifier(name)) Fail(item.first, key, "'" + name + "'", "an identifier");
           if (kReserved.count(name)) Fail(item.first, key, "'" + name + "'", "not one of t, x1, x2, piece, tau");
           constants_[name] = Number(item.second, key);
           c.Get(name);
@@ -404,9 +416,12 @@ class Builder {
   };
 
   static std::string FieldOf(const std::string& message) {
-    static const std::regex kField(R"(^[A-Za-z_]+::([A-Za-z_0-9]+))");
-    std::smatch m;
-    return std::regex_search(message, m, kField) ? m[1].str() : std::string();
+    // "Owner::field = …" or "Owner::field[0] = …" → "field"
+    const std::size_t scope = message.find("::");
+    if (scope == std::string::npos) return "";
+    std::size_t end = scope + 2;
+    while (end < message.size() && (std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '_')) ++end;
+    return message.substr(scope + 2, end - scope - 2);
   }
 
   ControllerSpec MakeController(const YAML::Node& node, const std::string& key,
