@@ -24,12 +24,14 @@ class ControllerRegistry {
   std::shared_ptr<const TrackingController> Create(const std::string& name,
                                                    const ControllerGains& gains) const;
 
+  /// True when `name` is registered.
   bool Contains(const std::string& name) const;
   /// Names in registration order.
   std::vector<std::string> Names() const;
   /// One-line description of a registered law.
   std::string Description(const std::string& name) const;
 
+  /// Adds a law under `name` (replacing one of the same name).
   void Register(const std::string& name, std::string description, Factory factory);
 
  private:

@@ -43,6 +43,7 @@ class DissipativeTrackingController final : public TrackingController {
   void SwitchingFunctions(double t, const State& r, const State& x, double* s) const override;
   int ModeFromSigns(const int* signs) const override;
   bool Watches(int i, const int* signs) const override;
+  /// Law (12) in mode `mode` (0: case a, 1: case b, 2: case c) [m/s^2].
   double Control(double t, const State& r, const State& x, const ModelTerms& terms,
                  int mode) const override;
 

@@ -13,6 +13,7 @@ namespace hytrack {
 /// A = [[0, 1], [−k_p, −k_d]], the error dynamics ė = A e of every mode of (12) between impacts.
 Eigen::Matrix2d ErrorDynamicsMatrix(double kp, double kd);
 
+/// The outcome of CheckTheoremTwo(): each condition of Theorem 2 on (P, k_p, k_d).
 struct LmiReport {
   bool p_symmetric = false;
   bool p_positive_definite = false;

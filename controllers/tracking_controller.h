@@ -19,6 +19,9 @@ struct ModelTerms {
   double u_ff = 0.0;  ///< u_ff(t) [m/s^2]
 };
 
+/// A tracking law u(t, r, x) for the extended system (6), possibly switched: its mode is a
+/// function of the signs of smooth switching functions, which the simulator locates as roots and
+/// freezes between them. Implementations must be stateless and thread-safe (const).
 class TrackingController {
  public:
   virtual ~TrackingController() = default;

@@ -13,6 +13,7 @@
 
 namespace hytrack {
 
+/// How a run is judged (EvaluateTracking()).
 struct TrackingEvaluationOptions {
   /// Converged when d_ε at the end ≤ converged_ratio · max(1, d_ε at the start) and the plant
   /// is not stuck at the end, with the run having reached its end.
@@ -24,6 +25,7 @@ struct TrackingEvaluationOptions {
   /// the level of the integration error.
   double lyapunov_floor = 1e-14;
 
+  /// Ratios in (0, 1), floor ≥ 0; the message names the field, its value and the rule.
   bool IsValid(std::string* error) const;
 };
 
@@ -37,6 +39,8 @@ struct ImpactPair {
   bool matched = false;
 };
 
+/// A run judged against the theory: errors per sample, impact matching, Theorem 2's V along
+/// the arc, and the convergence verdict.
 struct TrackingEvaluation {
   // Per arc sample, in the arc's order.
   std::vector<double> euclidean_error;  ///< |x − r|

@@ -10,6 +10,7 @@ namespace hytrack {
 /// Any C++ callable f(t, x1, x2) as a smooth force (no breakpoints).
 class CallableForce final : public Force {
  public:
+  /// f(t [s], x1 [m], x2 [m/s]) → [m/s^2].
   using Function = std::function<double(double t, double x1, double x2)>;
 
   /// @throws std::invalid_argument when `function` is empty.

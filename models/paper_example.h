@@ -14,12 +14,15 @@ namespace hytrack {
 /// x(0, 0) = (2, 10), gains (k_p, k_d) = (0.2, 0.4) and P = [[1.25, 1.25], [1.25, 3.75]].
 struct PaperExample {
   BouncingBallParameters ball;
-  State x0 = State(2.0, 10.0);
+  State x0 = State(2.0, 10.0);  ///< x(0, 0) [m, m/s]
   ControllerGains gains;  ///< defaults are the paper's; restitution follows `ball`
   double t_end = 30.0;
 
+  /// The plant (1): f = −G, restitution ε.
   std::shared_ptr<const Plant> MakePlant() const;
+  /// The feedforward (14).
   std::shared_ptr<const PaperFeedforward> MakeFeedforward() const;
+  /// The closed-form reference (15).
   std::shared_ptr<const PaperReference> MakeReference() const;
   /// r(0, 0) = (0, v): the reference leaves the constraint at t = 0.
   State ReferenceStart() const { return State(0.0, ball.launch_speed); }

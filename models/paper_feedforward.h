@@ -13,6 +13,7 @@ struct BouncingBallParameters {
   double restitution = 0.5;  ///< ε ∈ (0, 1]
   double launch_speed = 5.0; ///< v > 0 [m/s], the reference's post-impact speed
 
+  /// G, v > 0 and ε ∈ (0, 1], all finite; the message names the field, its value and the rule.
   bool IsValid(std::string* error) const;
 
   /// v/(Gε²): time from an impact to the apex, where (14) switches off [s].

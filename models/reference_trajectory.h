@@ -25,6 +25,7 @@ class ReferenceTrajectory {
   /// interval that starts at t).
   virtual int IntervalAt(double t) const = 0;
 
+  /// One line for reports.
   virtual std::string Describe() const = 0;
 };
 

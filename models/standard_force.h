@@ -27,6 +27,7 @@ struct StandardForceParameters {
   bool IsValid(std::string* error) const;
 };
 
+/// The force of StandardForceParameters; smooth, no breakpoints.
 class StandardForce final : public Force {
  public:
   /// @throws std::invalid_argument when `parameters` is not valid.

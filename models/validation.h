@@ -13,6 +13,8 @@ namespace hytrack {
 /// 0.20000000000000001); used in messages and in files.
 std::string FormatShortest(double value);
 
+/// Each check returns true when `value` satisfies its rule, otherwise false with
+/// "owner::field = value. Violated constraint: rule." in *error (when error is not null).
 bool CheckFinite(const char* owner, const char* field, double value, std::string* error);
 bool CheckPositive(const char* owner, const char* field, double value, std::string* error);
 bool CheckNonNegative(const char* owner, const char* field, double value, std::string* error);

@@ -26,14 +26,15 @@ struct ControllerSpec {
   ControllerGains gains;   ///< k_p, k_d, P and the law's ε
 };
 
+/// Everything one experiment needs; validated by IsValid() (one path) before it runs.
 struct Scenario {
   std::string name = "paper";
   std::shared_ptr<const Plant> plant;
   std::shared_ptr<const Force> feedforward;                   ///< u_ff; null means 0
   std::shared_ptr<const ReferenceTrajectory> closed_form_reference;  ///< optional
   ReferenceSource reference_source = ReferenceSource::kIntegrated;
-  State r0 = State::Zero();
-  State x0 = State::Zero();
+  State r0 = State::Zero();  ///< r(t0, 0) [m, m/s]
+  State x0 = State::Zero();  ///< x(t0, 0) [m, m/s]
   double t0 = 0.0;
   double t_end = 30.0;
   std::vector<ControllerSpec> controllers;

@@ -59,6 +59,7 @@ class ScenarioDocument {
   ///         expression that does not parse, or an override whose key cannot hold a number.
   Scenario Build(const std::vector<ScenarioOverride>& overrides = {}) const;
 
+  /// The file name (or the name given to FromText()) used in messages.
   const std::string& source() const;
 
   /// An independent document parsed from the same text: yaml-cpp trees must not be read from

@@ -29,6 +29,7 @@ struct SweepAxis {
   static SweepAxis Parse(const std::string& text);
 };
 
+/// What a sweep runs; see RunSweep().
 struct SweepOptions {
   /// The grid; x1_0 and x2_0 default to the scenario's x0 when not given. The first axis varies
   /// slowest.
@@ -40,6 +41,7 @@ struct SweepOptions {
   /// is all a summary needs and does not change the computed trajectory.
   double output_dt = 0.0;
 
+  /// threads ≥ 1, output_dt ≥ 0, valid axes, known controllers.
   bool IsValid(std::string* error) const;
 };
 
@@ -71,6 +73,7 @@ class SweepGrid {
   SweepGrid(const SweepOptions& options, const State& x0);
   long size() const { return size_; }
   const std::vector<SweepAxis>& axes() const { return axes_; }
+  /// The axis values of grid point `point` ∈ [0, size()).
   std::vector<double> Values(long point) const;
 
  private:

@@ -13,6 +13,7 @@
 
 namespace hytrack {
 
+/// Why a row of the arc was recorded.
 enum class SampleKind {
   kGrid,      ///< on the user's uniform grid, from CVODE's dense output
   kPreJump,   ///< (t, j) just before a jump
@@ -26,14 +27,15 @@ struct ArcSample {
   double t = 0.0;
   int j_r = 0;  ///< reference jumps so far
   int j_x = 0;  ///< plant jumps so far
-  State r = State::Zero();
-  State x = State::Zero();
+  State r = State::Zero();  ///< reference (r1 [m], r2 [m/s])
+  State x = State::Zero();  ///< plant (x1 [m], x2 [m/s])
   double u = 0.0;       ///< control input [m/s^2]
   double lambda = 0.0;  ///< contact force (2) on the plant [m/s^2], nonzero only while stuck
   int mode = 0;         ///< the controller's mode
   SampleKind kind = SampleKind::kGrid;
 };
 
+/// What happened at a HybridEvent.
 enum class EventKind {
   kImpact,      ///< jump (1b) of one or both copies
   kModeSwitch,  ///< the controller's mode changed at a switching root
@@ -43,12 +45,15 @@ enum class EventKind {
   kLiftOff,     ///< f + u turned positive: the plant leaves the constraint
 };
 
+/// Which copy of (6) an event concerns (kBoth: simultaneous impacts, (6b) and (6c) together).
 enum class EventCopy { kNone, kReference, kPlant, kBoth };
 
+/// Names as in summary.json and the Python event log, e.g. "impact", "plant", "pre_jump".
 std::string ToString(EventKind kind);
 std::string ToString(EventCopy copy);
 std::string ToString(SampleKind kind);
 
+/// One entry of the event log.
 struct HybridEvent {
   double t = 0.0;
   EventKind kind = EventKind::kImpact;
@@ -69,6 +74,8 @@ struct StickingInterval {
   bool open() const { return end < 0.0; }
 };
 
+/// The hybrid arc: rows in hybrid-time order (t non-decreasing, j_r and j_x stepping by one at
+/// jumps) and the event log.
 struct HybridArc {
   std::vector<ArcSample> samples;
   std::vector<HybridEvent> events;

@@ -15,6 +15,7 @@ enum class ReferenceSource {
   kClosedForm,  ///< evaluated from a ReferenceTrajectory; CVODE integrates the plant only
 };
 
+/// "integrated" or "analytic".
 std::string ToString(ReferenceSource source);
 /// Parses "integrated" or "analytic" (also "closed-form"). @throws std::invalid_argument.
 ReferenceSource ParseReferenceSource(const std::string& text);

@@ -6,6 +6,7 @@
 
 namespace hytrack {
 
+/// How a run ended; every status but kReachedEnd ends early, with the arc kept.
 enum class SimulationStatus {
   kReachedEnd,                     ///< integrated up to t_end
   kReferenceViolatesAssumption1,   ///< the reference accumulated impacts or reached the origin
@@ -15,6 +16,7 @@ enum class SimulationStatus {
   kModelFailure,                   ///< the force, feedforward or controller threw or gave NaN
 };
 
+/// "reached_end", "chattering", … as in summary.json and sweep.csv.
 std::string ToString(SimulationStatus status);
 
 /// Solver work, summed over all CVODE segments.

@@ -10,6 +10,7 @@ enum class IntegrationMethod {
   kBdf,    ///< CV_BDF with Newton iteration and a dense direct linear solver: stiff problems.
 };
 
+/// "adams" or "bdf".
 std::string ToString(IntegrationMethod method);
 /// Parses "adams" or "bdf". @throws std::invalid_argument otherwise.
 IntegrationMethod ParseIntegrationMethod(const std::string& text);

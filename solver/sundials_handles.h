@@ -19,6 +19,7 @@ namespace hytrack {
 /// A SUNDIALS call failed. what() names the function and CVODE's flag name.
 class SundialsError : public std::runtime_error {
  public:
+  /// `function` failed with return `flag` (its name from CvodeFlagName()).
   SundialsError(const std::string& function, int flag);
   int flag() const { return flag_; }
   const std::string& flag_name() const { return flag_name_; }
@@ -34,6 +35,7 @@ std::string CvodeFlagName(int flag);
 /// Throws SundialsError when `flag` < 0.
 void CheckCvode(int flag, const char* function);
 
+/// Deleters for std::unique_ptr owners of SUNDIALS objects (RAII: CVodeFree, N_VDestroy, …).
 struct CvodeMemoryDeleter {
   void operator()(void* memory) const;
 };
