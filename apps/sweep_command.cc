@@ -207,6 +207,10 @@ int RunSweepCommand(const SweepCommandOptions& o) {
         throw std::invalid_argument(std::string("--set ") + e.what());
       }
     }
+    if (!(o.progress_interval > 0.0) || !std::isfinite(o.progress_interval)) {
+      throw std::invalid_argument("--progress-interval = " + std::to_string(o.progress_interval) +
+                                  ". Violated constraint: > 0 and finite.");
+    }
     options.controllers = o.controllers;
     options.threads = o.threads;
     if (!options.IsValid(&error)) throw std::invalid_argument(error);

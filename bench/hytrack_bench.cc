@@ -2,6 +2,8 @@
 // in the same run (BM_FreeFlightSegment for the solver's fixed cost, bench/scipy_baseline.py for
 // an event-loop SciPy implementation); no threshold is asserted anywhere.
 
+#include <sys/resource.h>
+
 #include <memory>
 #include <string>
 
@@ -129,6 +131,33 @@ void BM_RunSweep(benchmark::State& state) {
   state.SetItemsProcessed(runs);
 }
 BENCHMARK(BM_RunSweep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Memory stays flat as a sweep grows: the peak resident set after a 100-point sweep (warm-up)
+// and after a sweep of state.range(0) points, both in this process; the counter is the growth
+// [kB] (0 when flat; the kernel reports in kB pages).
+void BM_SweepMemory(benchmark::State& state) {
+  auto peak_kb = [] {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_maxrss);
+  };
+  const ScenarioDocument doc = ScenarioDocument::FromText("t_end: 6\n", "paper");
+  SweepOptions warm;
+  warm.axes = {SweepAxis::Parse("x1_0=0.5:5:10"), SweepAxis::Parse("x2_0=1:10:10")};
+  warm.threads = 2;
+  SweepOptions big = warm;
+  big.axes[1] = SweepAxis{"x2_0", 1.0, 10.0, static_cast<int>(state.range(0) / 10)};
+  double growth = 0.0;
+  for (auto _ : state) {
+    RunSweep(doc, warm, [](const SweepRow& r) { benchmark::DoNotOptimize(r.d_eps_final); });
+    const double before = peak_kb();
+    RunSweep(doc, big, [](const SweepRow& r) { benchmark::DoNotOptimize(r.d_eps_final); });
+    growth = peak_kb() - before;
+  }
+  state.counters["peak_rss_growth_kB"] = growth;
+  state.counters["points"] = static_cast<double>(state.range(0));
+}
+BENCHMARK(BM_SweepMemory)->Arg(1000)->Arg(10000)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace hytrack

@@ -74,6 +74,33 @@ TEST(SimulateCommand, BadScenarioExitsTwoWithKeyValueRuleAndLine) {
   EXPECT_FALSE(fs::exists(Temp("never")));
 }
 
+// A run that ends early (here law (12) sliding on V_a = V_c, see the README) exits 3 and still
+// writes its arc and a summary that says why.
+TEST(CompareCommand, RunEndingEarlyExitsThreeAndWritesTheArc) {
+  const fs::path out = Temp("chattering");
+  const CliRun r = Hytrack("compare --set x1_0=1.4 --set x2_0=0 --controllers dissipative --no-plots --out " + out.string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("dissipative ended early: chattering"), std::string::npos) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(Read(out / "summary.json"));
+  EXPECT_EQ(summary["controllers"][0]["status"], "chattering");
+  EXPECT_GT(summary["controllers"][0]["end_time"].get<double>(), 2.0);
+  std::istringstream csv(Read(out / "dissipative.csv"));
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_GT(rows, 200);  // the grid up to t ≈ 2.08 and the jump rows
+  fs::remove_all(out);
+}
+
+TEST(CompareCommand, NonFiniteOptionsExitTwo) {
+  for (const char* bad : {"--t-end nan", "--t-end inf", "--dt 0", "--rtol inf", "--atol -1", "--method rk4",
+                          "--reference spline", "--controllers lqr"}) {
+    const CliRun r = Hytrack(std::string("compare --no-plots --out ") + Temp("never").string() + " " + bad);
+    EXPECT_EQ(r.code, 2) << bad << "\n" << r.output;
+    EXPECT_NE(r.output.find("Violated constraint"), std::string::npos) << bad << "\n" << r.output;
+  }
+  EXPECT_FALSE(fs::exists(Temp("never")));
+}
+
 TEST(CompareCommand, TakesAScenarioFile) {
   const fs::path out = Temp("compare_scenario");
   const CliRun r = Hytrack("compare --scenario " + kExamples + "impact-oscillator.yaml --controllers dissipative --t-end 10 --no-plots --out " + out.string());

@@ -351,6 +351,41 @@ TEST(HybridSimulator, EventLimitKeepsThePartialArc) {
   EXPECT_NEAR(res.end_time, impacts.back(), 1e-12);
 }
 
+// A NaN from the force under BDF (Newton iteration, where SUNDIALS treats a failing right-hand
+// side as recoverable) still ends the run at once with model_failure and the partial arc.
+TEST(HybridSimulator, ModelFailureUnderBdf) {
+  HybridProblem p = FreeBallProblem(0.5, State(100.0, 0.0), 3.0);
+  p.plant = std::make_shared<Plant>(std::make_shared<CallableForce>([](double t, double, double) {
+                                      return t > 1.0 ? std::nan("") : -kG;
+                                    }),
+                                    0.5);
+  SimulatorOptions o;
+  o.method = IntegrationMethod::kBdf;
+  o.output_dt = 0.1;
+  const SimulationResult res = HybridSimulator(o).Simulate(p);
+  EXPECT_EQ(res.status, SimulationStatus::kModelFailure);
+  EXPECT_NE(res.message.find("not finite"), std::string::npos) << res.message;
+  EXPECT_LE(res.end_time, 1.0 + 1e-9);
+  EXPECT_GE(res.arc.samples.size(), 10u);
+}
+
+// CVODE's error-test failure at the minimum step (a step bound the problem cannot meet) is a
+// solver_failure naming CVODE's flag, with the state at the last accepted point.
+TEST(HybridSimulator, ErrorTestFailureAtMinimumStepIsASolverFailure) {
+  HybridProblem p = FreeBallProblem(0.5, State(100.0, 0.0), 3.0);
+  p.plant = std::make_shared<Plant>(std::make_shared<CallableForce>([](double t, double, double) {
+                                      return -kG + 1e3 * std::sin(1e3 * t);
+                                    }),
+                                    0.5);
+  SimulatorOptions o = TightOptions();
+  o.min_step = 0.05;
+  const SimulationResult res = HybridSimulator(o).Simulate(p);
+  EXPECT_EQ(res.status, SimulationStatus::kSolverFailure);
+  EXPECT_NE(res.message.find("CV_ERR_FAILURE"), std::string::npos) << res.message;
+  ASSERT_FALSE(res.arc.samples.empty());
+  EXPECT_EQ(res.arc.samples.back().t, res.end_time);
+}
+
 // CVODE giving up (too much work) is a status with CVODE's flag name, not an exception.
 TEST(HybridSimulator, SolverFailureKeepsThePartialArc) {
   HybridProblem p = FreeBallProblem(0.5, State(100.0, 0.0), 3.0);
