@@ -62,18 +62,7 @@ int RunCompare(const CompareOptions& o) {
     if (o.given.count("atol")) scenario.solver.atol = o.atol;
     if (o.given.count("method")) scenario.solver.method = ParseIntegrationMethod(o.method);
     if (o.given.count("reference")) scenario.reference_source = ParseReferenceSource(o.reference);
-    if (!o.controllers.empty()) {
-      const ControllerSpec base = scenario.controllers.front();
-      std::vector<ControllerSpec> chosen;
-      for (const std::string& name : o.controllers) {
-        ControllerSpec spec{name, base.gains};
-        for (const ControllerSpec& c : scenario.controllers) {
-          if (c.name == name) spec = c;
-        }
-        chosen.push_back(spec);
-      }
-      scenario.controllers = chosen;
-    }
+    if (!o.controllers.empty()) scenario.SelectControllers(o.controllers);
     std::string error;
     if (!scenario.IsValid(&error)) throw std::invalid_argument(error);
   } catch (const std::invalid_argument& e) {

@@ -151,18 +151,7 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
     s.closed_form_reference = nullptr;  // a user u_ff has no known closed form
     s.reference_source = ReferenceSource::kIntegrated;
   }
-  if (controllers) {
-    const ControllerSpec base = s.controllers.front();
-    std::vector<ControllerSpec> chosen;
-    for (const std::string& name : *controllers) {
-      ControllerSpec spec{name, base.gains};
-      for (const ControllerSpec& c : s.controllers) {
-        if (c.name == name) spec = c;
-      }
-      chosen.push_back(spec);
-    }
-    s.controllers = chosen;
-  }
+  if (controllers) s.SelectControllers(*controllers);
   std::string error;
   if (!s.IsValid(&error)) throw std::invalid_argument(error);
   std::vector<ControllerRun> runs;

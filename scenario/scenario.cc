@@ -47,6 +47,19 @@ HybridProblem Scenario::MakeProblem(const ControllerSpec& controller) const {
   return p;
 }
 
+ControllerSpec Scenario::SpecFor(const std::string& name) const {
+  for (const ControllerSpec& c : controllers) {
+    if (c.name == name) return c;
+  }
+  return {name, controllers.empty() ? ControllerGains() : controllers.front().gains};
+}
+
+void Scenario::SelectControllers(const std::vector<std::string>& names) {
+  std::vector<ControllerSpec> chosen;
+  for (const std::string& name : names) chosen.push_back(SpecFor(name));
+  controllers = std::move(chosen);
+}
+
 bool Scenario::IsValid(std::string* error) const {
   if (!solver.IsValid(error)) return false;
   if (controllers.empty()) {

@@ -53,6 +53,13 @@ struct Scenario {
   /// @throws std::invalid_argument when the controller is unknown or the problem invalid.
   HybridProblem MakeProblem(const ControllerSpec& controller) const;
 
+  /// The scenario's controller named `name`, or — for a law the scenario does not list — that
+  /// law with the first controller's gains.
+  ControllerSpec SpecFor(const std::string& name) const;
+
+  /// Replaces the controllers by SpecFor() of each name, in order.
+  void SelectControllers(const std::vector<std::string>& names);
+
   /// Checks everything a run needs (plant, controllers known and valid, solver options,
   /// horizon, states, a closed form when the reference is analytic).
   bool IsValid(std::string* error) const;

@@ -63,11 +63,7 @@ struct PointRunner {
         s.x0 = State(values[0], values[1]);
         SimulatorOptions solver = s.solver;
         solver.output_dt = options.output_dt;
-        ControllerSpec spec{name, s.controllers.front().gains};
-        for (const ControllerSpec& c : s.controllers) {
-          if (c.name == name) spec = c;
-        }
-        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(spec));
+        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(s.SpecFor(name)));
         const TrackingEvaluation e = EvaluateTracking(result, s.plant->restitution(), s.evaluation_P);
         row.status = ToString(result.status);
         row.converged = e.converged;
