@@ -62,12 +62,12 @@ std::string FigureWriter::WriteRegionOfAttraction(const std::vector<std::string>
     const std::string figure = "roa_" + c;
     std::ostringstream s;
     s << Preamble(figure, 800, 650) << "  set datafile separator whitespace\n"
-      << "  unset grid\n"
+      << "  unset grid\n  set autoscale fix\n"
       << "  set title \"law '" << c << "': log_{10} d_{/Symbol e}(t_{end}) over the initial state "
       << "(converged where d_{/Symbol e}(t_{end}) <= 10^{-3} max(1, d_{/Symbol e}(0)))\" font \",9\"\n"
       << "  set xlabel 'x_1(0) [m]'\n  set ylabel 'x_2(0) [m/s]'\n"
       << "  set cblabel 'log_{10} d_{/Symbol e}(t_{end})'\n"
-      << "  set palette rgbformulae 33,13,10\n"
+      << "  set palette rgbformulae 33,13,10\n  set cbrange [-12:2]  # the same scale for every law\n"
       << "  plot '" << figure << ".dat' using 1:2:3 with image notitle\n"
       << "  set output\n}\n";
     WriteFileAtomically(dir_ / (figure + ".gp"), s.str());
