@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #endif
 
 #include "figure_writer.h"
+#include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep.h"
 #include "scenario_input.h"
 #include "staged_directory.h"
@@ -215,20 +217,55 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     options.threads = o.threads;
     if (!options.IsValid(&error)) throw std::invalid_argument(error);
     grid = std::make_unique<SweepGrid>(options, base.x0);
-    // Every swept key must be a valid override: try its two end values once.
-    std::vector<ScenarioOverride> lo, hi;
-    for (std::size_t a = 2; a < grid->axes().size(); ++a) {
-      lo.push_back({grid->axes()[a].key, grid->axes()[a].lo});
-      hi.push_back({grid->axes()[a].key, grid->axes()[a].hi});
+    // Every combination of the swept scenario keys (x1(0), x2(0) do not change the model) must
+    // build, and Theorem 2's conditions are checked for each: the first violation is an error
+    // unless --allow-unverified. Beyond kMaxChecked combinations only the two corners are.
+    constexpr long kMaxChecked = 100000;
+    SweepOptions keys_only = options;
+    keys_only.axes.erase(std::remove_if(keys_only.axes.begin(), keys_only.axes.end(),
+                                        [](const SweepAxis& a) { return a.key == "x1_0" || a.key == "x2_0"; }),
+                         keys_only.axes.end());
+    const SweepGrid combos(keys_only, base.x0);
+    std::vector<long> to_check;
+    if (combos.size() <= kMaxChecked) {
+      for (long p = 0; p < combos.size(); ++p) to_check.push_back(p);
+    } else {
+      to_check = {0, combos.size() - 1};
     }
-    const Scenario first = document->Build(lo);
-    document->Build(hi);
     controllers = options.controllers;
     if (controllers.empty()) {
       for (const ControllerSpec& c : base.controllers) controllers.push_back(c.name);
     }
-    std::ostream quiet(nullptr);  // one rank reports
-    if (!GateTheoremTwo(first, o.allow_unverified, "sweep", root ? err : quiet)) return 2;
+    long violations = 0;
+    std::string first_report;
+    for (long p : to_check) {
+      const std::vector<double> values = combos.Values(p);
+      std::vector<ScenarioOverride> overrides;
+      std::string where;
+      for (std::size_t a = 2; a < values.size(); ++a) {
+        overrides.push_back({combos.axes()[a].key, values[a]});
+        where += (where.empty() ? "" : ", ") + combos.axes()[a].key + " = " + FormatShortest(values[a]);
+      }
+      Scenario point = document->Build(overrides);
+      point.SelectControllers(controllers);
+      std::ostringstream report;
+      GateTheoremTwo(point, o.allow_unverified, "sweep", report);
+      if (report.str().empty()) continue;  // every condition holds
+      if (violations++ == 0) {
+        first_report = report.str() + (where.empty() ? "" : "  (at the sweep point " + where + ")\n");
+        if (!o.allow_unverified) break;
+      }
+    }
+    if (violations > 0 && root) {
+      if (!o.allow_unverified) {
+        err << first_report;
+      } else {
+        err << first_report << "  " << violations << " of " << to_check.size()
+            << " checked key combinations violate Theorem 2's conditions; running anyway "
+               "(--allow-unverified); the theorem_two column of sweep.csv marks each row\n";
+      }
+    }
+    if (violations > 0 && !o.allow_unverified) return 2;
   } catch (const std::invalid_argument& e) {
     if (root) err << "hytrack sweep: " << e.what() << "\n";
     return 2;

@@ -14,7 +14,8 @@ std::string Format(double value) { return FormatShortest(value); }
 
 std::string FormatShortest(double value) {
   char buffer[32];
-  for (int precision = 1; precision <= 17; ++precision) {
+  // %.15g is exact for most decimal inputs (0.1, 10, 1e-10); otherwise 16 or 17 digits.
+  for (int precision = 15; precision <= 17; ++precision) {
     std::snprintf(buffer, sizeof buffer, "%.*g", precision, value);
     if (std::strtod(buffer, nullptr) == value || !std::isfinite(value)) break;
   }

@@ -9,8 +9,8 @@
 
 namespace hytrack {
 
-/// The shortest decimal text that reads back as exactly `value` (e.g. 0.2, not
-/// 0.20000000000000001); used in messages and in files.
+/// Decimal text that reads back as exactly `value`, with 15 significant digits when they suffice
+/// (0.2, not 0.20000000000000001; 10, not 1e+01), else 16 or 17; used in messages and files.
 std::string FormatShortest(double value);
 
 /// Each check returns true when `value` satisfies its rule, otherwise false with

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "hytrack/controllers/controller_registry.h"
+#include "hytrack/controllers/lmi.h"
 #include "hytrack/controllers/tracking_evaluation.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/solver/hybrid_simulator.h"
@@ -63,7 +64,11 @@ struct PointRunner {
         s.x0 = State(values[0], values[1]);
         SimulatorOptions solver = s.solver;
         solver.output_dt = options.output_dt;
-        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(s.SpecFor(name)));
+        const ControllerSpec spec = s.SpecFor(name);
+        if (ControllerRegistry::BuiltIn().Create(spec.name, spec.gains)->RequiresTheoremTwo()) {
+          row.theorem_two = CheckTheoremTwo(spec.gains.P, spec.gains.kp, spec.gains.kd).Holds() ? "1" : "0";
+        }
+        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(spec));
         const TrackingEvaluation e = EvaluateTracking(result, s.plant->restitution(), s.evaluation_P);
         row.status = ToString(result.status);
         row.converged = e.converged;
@@ -210,7 +215,7 @@ std::string SweepCsvHeader(const SweepGrid& grid) {
   return h +
          "controller,status,converged,d_eps_final,plant_impacts,max_impact_mismatch,"
          "d_eps_initial,reference_impacts,missed_impacts,extra_impacts,final_impact_mismatch,"
-         "end_time\n";
+         "end_time,theorem_two\n";
 }
 
 std::string SweepCsvLine(const SweepRow& r) {
@@ -221,7 +226,7 @@ std::string SweepCsvLine(const SweepRow& r) {
           Number(r.max_impact_mismatch) + "," + Number(r.d_eps_initial) + "," +
           std::to_string(r.reference_impacts) + "," + std::to_string(r.missed_impacts) + "," +
           std::to_string(r.extra_impacts) + "," + Number(r.final_impact_mismatch) + "," +
-          Number(r.end_time) + "\n";
+          Number(r.end_time) + "," + r.theorem_two + "\n";
   return line;
 }
 

@@ -62,6 +62,9 @@ struct SweepRow {
   double max_impact_mismatch = 0.0;    ///< max |t_x − t_r| over matched impact pairs [s]
   double final_impact_mismatch = 0.0;  ///< |t_x − t_r| of the last matched pair [s]
   double end_time = 0.0;
+  /// Theorem 2's conditions (P = Pᵀ ≻ 0 and the LMI (13)) for this point's gains: "1", "0", or
+  /// "n/a" for a law that does not claim them (PD).
+  std::string theorem_two = "n/a";
   std::string message;  ///< why the run ended early, or the build error of this point
 };
 
@@ -83,7 +86,7 @@ class SweepGrid {
 
 /// The CSV header: x1_0,x2_0,<keys>,controller,status,converged,d_eps_final,plant_impacts,
 /// max_impact_mismatch,d_eps_initial,reference_impacts,missed_impacts,extra_impacts,
-/// final_impact_mismatch,end_time.
+/// final_impact_mismatch,end_time,theorem_two.
 std::string SweepCsvHeader(const SweepGrid& grid);
 /// One CSV line (with its newline); numbers with 17 significant digits.
 std::string SweepCsvLine(const SweepRow& row);

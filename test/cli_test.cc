@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -167,6 +168,26 @@ TEST(SweepCommand, HeatMapDataOverTheInitialStates) {
   EXPECT_EQ(std::count(dat.begin(), dat.end(), '\n'), 1 + 20 + 3);  // comment, points, block breaks
   EXPECT_TRUE(fs::exists(out / "roa_dissipative.gp"));
   fs::remove_all(out);
+}
+
+// Theorem 2 is checked at every swept key combination, not only at the scenario's own gains.
+TEST(SweepCommand, TheoremTwoGateCoversEverySweptCombination) {
+  // The paper's P satisfies (13) at k_p = 0.2 but not at k_p = 2 (with k_d = 0.4).
+  const CliRun refused = Hytrack("sweep --set gains.kp=0.2:2:2 --controllers dissipative --set t_end=3 --no-plots --out " + Temp("gate").string());
+  EXPECT_EQ(refused.code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("(at the sweep point gains.kp = 2, t_end = 3)"), std::string::npos) << refused.output;
+  EXPECT_FALSE(fs::exists(Temp("gate")));
+  const CliRun allowed = Hytrack("sweep --set gains.kp=0.2:2:2 --controllers dissipative,pd --set t_end=3 --no-plots --allow-unverified --out " + Temp("gate").string());
+  ASSERT_EQ(allowed.code, 0) << allowed.output;
+  EXPECT_NE(allowed.output.find("1 of 2 checked key combinations"), std::string::npos) << allowed.output;
+  std::istringstream csv(Read(Temp("gate") / "sweep.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  ASSERT_EQ(header.substr(header.size() - 12), ",theorem_two");
+  std::vector<std::string> last;
+  while (std::getline(csv, line)) last.push_back(line.substr(line.rfind(',') + 1));
+  EXPECT_EQ(last, (std::vector<std::string>{"1", "n/a", "0", "n/a"}));
+  fs::remove_all(Temp("gate"));
 }
 
 TEST(SweepCommand, BadRangesAndKeysExitTwo) {
