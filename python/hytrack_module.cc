@@ -203,13 +203,14 @@ py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::
     for (const SweepRow& r : rows) v.push_back(r.values[a]);
     out[py::str(grid.axes()[a].key)] = Column(v);
   }
-  std::vector<std::string> names, statuses;
+  std::vector<std::string> names, statuses, theorem_two;
   std::vector<double> d_final, d_initial, max_mismatch;
   std::vector<bool> converged;
   std::vector<int> impacts;
   for (const SweepRow& r : rows) {
     names.push_back(r.controller);
     statuses.push_back(r.status);
+    theorem_two.push_back(r.theorem_two);
     converged.push_back(r.converged);
     d_final.push_back(r.d_eps_final);
     d_initial.push_back(r.d_eps_initial);
@@ -218,6 +219,7 @@ py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::
   }
   out["controller"] = names;
   out["status"] = statuses;
+  out["theorem_two"] = theorem_two;
   out["converged"] = py::array(py::cast(converged));
   out["d_eps_final"] = Column(d_final);
   out["d_eps_initial"] = Column(d_initial);
@@ -257,8 +259,8 @@ Raises ValueError (hytrack.ScenarioError) for bad input, naming the key, value a
         py::arg("controllers") = std::vector<std::string>{}, py::arg("threads") = 1,
         R"doc(Run a sweep: axes maps "x1_0", "x2_0" or any numeric scenario key to (lo, hi, n)
 (inclusive). Returns columns as NumPy arrays (one entry per point and controller, in grid order):
-the axis values, controller, status, converged, d_eps_final, d_eps_initial, plant_impacts,
-max_impact_mismatch. Only summaries are kept.)doc");
+the axis values, controller, status, theorem_two ("1", "0" or "n/a"), converged, d_eps_final,
+d_eps_initial, plant_impacts, max_impact_mismatch. Only summaries are kept.)doc");
 
   m.def("controllers", [] { return ControllerRegistry::BuiltIn().Names(); },
         "The registered control laws.");

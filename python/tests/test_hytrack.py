@@ -93,6 +93,7 @@ def test_sweep_columns_and_thread_independence():
     assert len(one["controller"]) == 3 * 2 * 2
     assert np.array_equal(one["d_eps_final"], two["d_eps_final"])
     assert list(one["x1_0"][::4]) == [1.0, 2.0, 3.0]
+    assert one["theorem_two"][:2] == ["n/a", "1"]  # PD makes no claim; the paper's gains satisfy (13)
     # A sweep point equals the single run.
     single = hytrack.run(set={"x1_0": 3.0, "x2_0": 10.0}, controllers=["dissipative"])
     assert one["d_eps_final"][-1] == single["runs"]["dissipative"]["summary"]["d_eps_final"]
