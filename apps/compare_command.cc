@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <stdexcept>
 
 #include <CLI/CLI.hpp>
@@ -70,29 +71,36 @@ int RunCompare(const CompareOptions& o) {
     return 2;
   }
   if (!GateTheoremTwo(scenario, o.allow_unverified, "compare", std::cerr)) return 2;
-  return ReportRuns(scenario, RunComparison(scenario), o.out, !o.no_plots, "compare");
+  return RunAndReport(scenario, o.out, !o.no_plots, "compare");
 }
 
-int ReportRuns(const Scenario& scenario, const std::vector<ControllerRun>& runs,
-               const std::string& out, bool render, const std::string& command) {
+int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
+                 const std::string& command) {
+  std::unique_ptr<StagedDirectory> staged;
+  try {
+    staged = std::make_unique<StagedDirectory>(out);
+  } catch (const std::exception& e) {
+    std::cerr << "hytrack " << command << ": " << e.what() << "\n";
+    return 4;
+  }
+  const std::vector<ControllerRun> runs = RunComparison(scenario);
   std::cout << "Scenario '" << scenario.name << "': t in [" << scenario.t0 << ", " << scenario.t_end
             << "], x(0) = (" << scenario.x0(0) << ", " << scenario.x0(1) << "), reference "
             << ToString(scenario.reference_source) << ", " << ToString(scenario.solver.method)
             << " rtol = " << scenario.solver.rtol << ", atol = " << scenario.solver.atol << "\n\n"
             << ComparisonTable(runs);
   try {
-    StagedDirectory staged(out);
-    const std::filesystem::path& dir = staged.path();
+    const std::filesystem::path& dir = staged->path();
     for (const ControllerRun& run : runs) WriteFileAtomically(dir / (run.spec.name + ".csv"), ArcCsv(run));
     std::string note = FigureWriter(dir).Write(runs, render);
     for (std::size_t at; (at = note.find(dir.string())) != std::string::npos;) {
-      note.replace(at, dir.string().size(), staged.target().string());
+      note.replace(at, dir.string().size(), staged->target().string());
     }
     WriteFileAtomically(dir / "summary.json", SummaryJson(scenario, runs).dump(2) + "\n");
-    staged.Commit();
+    staged->Commit();
     if (!note.empty()) std::cerr << note;
-    std::cout << "\nwrote " << (staged.target() / "summary.json").string() << ", " << runs.size()
-              << " CSV files and figures in " << staged.target().string() << "\n";
+    std::cout << "\nwrote " << (staged->target() / "summary.json").string() << ", " << runs.size()
+              << " CSV files and figures in " << staged->target().string() << "\n";
   } catch (const std::exception& e) {
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 4;

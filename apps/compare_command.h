@@ -37,10 +37,11 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* options);
 /// 4 output could not be written). Messages go to stderr, the table to stdout.
 int RunCompare(const CompareOptions& options);
 
-/// Prints the comparison table of `runs` and writes summary.json, one CSV per controller and the
-/// figures into the staged directory `out`; returns 0, 3 (a run ended early) or 4 (output not
-/// written). Shared by `compare` and `simulate`.
-int ReportRuns(const Scenario& scenario, const std::vector<ControllerRun>& runs,
-               const std::string& out, bool render, const std::string& command);
+/// Runs every controller of `scenario`, prints the comparison table and writes summary.json, one
+/// CSV per controller and the figures into `out`, replaced as a whole (StagedDirectory, opened
+/// before the runs so that an unusable --out fails at once). Returns 0, 3 (a run ended early) or
+/// 4 (output not written). Shared by `compare` and `simulate`.
+int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
+                 const std::string& command);
 
 }  // namespace hytrack::app

@@ -35,7 +35,7 @@ int RunSimulate(const SimulateOptions& o) {
     return 2;
   }
   if (!GateTheoremTwo(scenario, o.allow_unverified, "simulate", std::cerr)) return 2;
-  return ReportRuns(scenario, RunComparison(scenario), o.out, !o.no_plots, "simulate");
+  return RunAndReport(scenario, o.out, !o.no_plots, "simulate");
 }
 
 }  // namespace hytrack::app

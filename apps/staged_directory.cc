@@ -16,6 +16,19 @@ fs::path Sibling(const fs::path& target, const char* tag) {
   return parent / ("." + target.filename().string() + "." + tag + "-" + std::to_string(::getpid()));
 }
 
+// Written by hytrack: the marker, or (before the marker existed) a summary.json of hytrack's
+// schema.
+bool WrittenByHytrack(const fs::path& dir) {
+  std::error_code ec;
+  if (fs::exists(dir / StagedDirectory::kMarker, ec)) return true;
+  std::ifstream summary(dir / "summary.json");
+  std::string text(1 << 20, '\0');  // hytrack's summaries are a few kB
+  summary.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(summary.gcount()));
+  return text.find("\"schema_version\"") != std::string::npos &&
+         text.find("\"controllers\"") != std::string::npos;
+}
+
 }  // namespace
 
 StagedDirectory::StagedDirectory(fs::path target) : target_(std::move(target)) {
@@ -25,7 +38,7 @@ StagedDirectory::StagedDirectory(fs::path target) : target_(std::move(target)) {
     if (!fs::is_directory(target_, ec)) {
       throw std::runtime_error("--out " + target_.string() + ": exists and is not a directory");
     }
-    if (!fs::is_empty(target_, ec) && !fs::exists(target_ / kMarker, ec)) {
+    if (!fs::is_empty(target_, ec) && !WrittenByHytrack(target_)) {
       throw std::runtime_error("--out " + target_.string() +
                                ": refusing to replace a non-empty directory that hytrack did not "
                                "write (it has no " + kMarker + " file); choose a new directory");

@@ -10,7 +10,8 @@ namespace hytrack::app {
 /// exception) the staging directory is removed and the target is untouched.
 ///
 /// To keep a mistyped --out from destroying unrelated files, an existing target is replaced only
-/// when it is empty or was written by hytrack (it holds the marker file kMarker).
+/// when it is empty or was written by hytrack: it holds the marker file kMarker, or (output of
+/// versions before the marker) a summary.json of hytrack's schema.
 class StagedDirectory {
  public:
   static constexpr const char* kMarker = ".hytrack-output";

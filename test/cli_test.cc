@@ -224,6 +224,17 @@ TEST(StagedOutput, NeverHalfOverwritesAndNeverTouchesForeignDirectories) {
   EXPECT_NE(refused.output.find("refusing to replace"), std::string::npos) << refused.output;
   EXPECT_EQ(Read(foreign / "thesis.tex"), "precious");
   EXPECT_EQ(std::distance(fs::directory_iterator(foreign), fs::directory_iterator()), 1);
+  // Output of a version before the marker (a summary.json of hytrack's schema) is recognised.
+  const fs::path legacy = Temp("legacy");
+  fs::create_directories(legacy);
+  std::ofstream(legacy / "summary.json") << "{\"controllers\": [], \"schema_version\": 1}\n";
+  EXPECT_EQ(Hytrack("compare --controllers pd --t-end 2 --no-plots --out " + legacy.string()).code, 0);
+  EXPECT_TRUE(fs::exists(legacy / ".hytrack-output"));
+  fs::remove_all(legacy);
+  // An unusable --out fails before any run, with exit 4.
+  const CliRun early = Hytrack("compare --t-end 2 --no-plots --out " + (foreign / "thesis.tex").string());
+  EXPECT_EQ(early.code, 4) << early.output;
+  EXPECT_EQ(early.output.find("controller "), std::string::npos) << early.output;  // no table printed
   // No staging leftovers next to the targets.
   for (const auto& e : fs::directory_iterator(fs::temp_directory_path())) {
     EXPECT_EQ(e.path().filename().string().find(".hytrack_cli_test_" + std::to_string(::getpid())), std::string::npos)
