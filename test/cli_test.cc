@@ -142,6 +142,13 @@ TEST(CheckCommand, ReportsEachConditionAndExitsByTheResult) {
   EXPECT_EQ(lmi.code, 1);
   EXPECT_NE(lmi.output.find("[FAILS] LMI (13)"), std::string::npos) << lmi.output;
   EXPECT_EQ(Hytrack("check --set plant.restitution=2").code, 2);
+  // A reference without feedforward is a bouncing ball whose impacts accumulate at
+  // t∞ = √(2h/G)·(1 + 2ε/(1 − ε)) = √0.2·3 = 1.342 s: Assumption 1 fails.
+  const fs::path zeno = WriteScenario("zeno", "reference:\n  feedforward: {type: zero}\n  r0: [1, 0]\nt_end: 10\ncontrollers: [dissipative]\n");
+  const CliRun z = Hytrack("check " + zeno.string());
+  EXPECT_EQ(z.code, 1) << z.output;
+  EXPECT_NE(z.output.find("[FAILS] non-Zeno"), std::string::npos) << z.output;
+  EXPECT_NE(z.output.find("reference: non-Zeno"), std::string::npos) << z.output;
 }
 
 TEST(SweepCommand, WritesOneRowPerPointAndControllerWithSetColumns) {
