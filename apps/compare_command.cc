@@ -28,10 +28,9 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* o) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", o->sets, "KEY=VALUE: override a numeric scenario key (repeatable)");
   cmd->add_option("--out", o->out, "output directory (replaced as a whole)")->capture_default_str();
-  std::string names;
-  for (const std::string& n : ControllerRegistry::BuiltIn().Names()) names += " " + n;
   cmd->add_option("--controllers", o->controllers,
-                  "comma-separated laws (default: the scenario's), from:" + names)
+                  "comma-separated laws (default: the scenario's), from: " +
+                      ControllerRegistry::BuiltIn().NameList())
       ->delimiter(',');
   cmd->add_option("--t-end", o->t_end, "horizon [s], > t0")->capture_default_str()->each(mark("t_end"));
   cmd->add_option("--dt", o->dt, "output grid step [s], > 0")->capture_default_str()->each(mark("dt"));

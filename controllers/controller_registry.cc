@@ -1,5 +1,7 @@
 #include "hytrack/controllers/controller_registry.h"
 
+#include "hytrack/models/validation.h"
+
 #include <stdexcept>
 #include <utility>
 
@@ -52,6 +54,17 @@ std::vector<std::string> ControllerRegistry::Names() const {
   std::vector<std::string> names;
   for (const Entry& e : entries_) names.push_back(e.name);
   return names;
+}
+
+std::string ControllerRegistry::NameList() const {
+  std::string list;
+  for (const Entry& e : entries_) list += (list.empty() ? "" : ", ") + e.name;
+  return list;
+}
+
+bool ControllerRegistry::CheckName(const std::string& name, const char* owner, const char* field,
+                                   std::string* error) const {
+  return Contains(name) || Violation(owner, field, "'" + name + "'", "one of " + NameList(), error);
 }
 
 std::string ControllerRegistry::Description(const std::string& name) const {

@@ -28,6 +28,12 @@ class ControllerRegistry {
   bool Contains(const std::string& name) const;
   /// Names in registration order.
   std::vector<std::string> Names() const;
+  /// The names joined for messages: "pd, ideal, dissipative, dissipative-printed".
+  std::string NameList() const;
+  /// True when `name` is registered; otherwise false with
+  /// "owner::field = 'name'. Violated constraint: one of <NameList()>." in *error.
+  bool CheckName(const std::string& name, const char* owner, const char* field,
+                 std::string* error) const;
   /// One-line description of a registered law.
   std::string Description(const std::string& name) const;
 

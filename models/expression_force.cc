@@ -18,7 +18,7 @@ double Ceil(double a) { return std::ceil(a); }
 double Mod(double a, double b) { return a - b * std::floor(a / b); }
 
 // The m-th breakpoint of a schedule with n = times.size() > 0: times[m mod n] + (m div n)·period.
-// Next(), CountUpTo() and Last() all use this one formula so that the time the simulator stops at
+// Next(), CountUpTo() and PieceStart() all use this one formula so that the time the simulator stops at
 // (Next) is counted as reached (CountUpTo) bit for bit.
 double Nth(const BreakpointSchedule& s, long m) {
   const long n = static_cast<long>(s.times.size());
@@ -45,11 +45,11 @@ bool BreakpointSchedule::IsValid(std::string* error) const {
   for (size_t i = 0; i < times.size(); ++i) {
     if (!CheckNonNegative("BreakpointSchedule", "times", times[i], error)) return false;
     if (i > 0 && !(times[i] > times[i - 1])) {
-      return Violation("BreakpointSchedule", "times", std::to_string(times[i]),
+      return Violation("BreakpointSchedule", "times", FormatShortest(times[i]),
                        "strictly increasing", error);
     }
     if (period > 0.0 && !(times[i] < period)) {
-      return Violation("BreakpointSchedule", "times", std::to_string(times[i]),
+      return Violation("BreakpointSchedule", "times", FormatShortest(times[i]),
                        "inside [0, period) when period > 0", error);
     }
   }
@@ -91,11 +91,9 @@ ExpressionForce::ExpressionForce(std::string expression, std::map<std::string, d
     parser_->DefineFun("ceil", Ceil);
     parser_->DefineFun("mod", Mod);
     for (const auto& [name, value] : constants_) {
-      if (!std::isfinite(value)) {
-        std::ostringstream m;
-        m << "ExpressionForce::constants." << name << " = " << value
-          << ". Violated constraint: finite.";
-        throw std::invalid_argument(m.str());
+      std::string error;
+      if (!CheckFinite("ExpressionForce", ("constants." + name).c_str(), value, &error)) {
+        throw std::invalid_argument(error);
       }
       parser_->DefineConst(name, value);
     }

@@ -3,14 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <sstream>
 
 namespace hytrack {
-namespace {
-
-std::string Format(double value) { return FormatShortest(value); }
-
-}  // namespace
 
 std::string FormatShortest(double value) {
   char buffer[32];
@@ -33,24 +27,24 @@ bool Violation(const char* owner, const char* field, const std::string& value,
 
 bool CheckFinite(const char* owner, const char* field, double value, std::string* error) {
   if (std::isfinite(value)) return true;
-  return Violation(owner, field, Format(value), std::string(field) + " is finite", error);
+  return Violation(owner, field, FormatShortest(value), std::string(field) + " is finite", error);
 }
 
 bool CheckPositive(const char* owner, const char* field, double value, std::string* error) {
   if (std::isfinite(value) && value > 0.0) return true;
-  return Violation(owner, field, Format(value), std::string(field) + " > 0 and finite", error);
+  return Violation(owner, field, FormatShortest(value), std::string(field) + " > 0 and finite", error);
 }
 
 bool CheckNonNegative(const char* owner, const char* field, double value, std::string* error) {
   if (std::isfinite(value) && value >= 0.0) return true;
-  return Violation(owner, field, Format(value), std::string(field) + " >= 0 and finite", error);
+  return Violation(owner, field, FormatShortest(value), std::string(field) + " >= 0 and finite", error);
 }
 
 bool CheckInHalfOpen(const char* owner, const char* field, double value, double lo, double hi,
                      std::string* error) {
   if (std::isfinite(value) && value > lo && value <= hi) return true;
-  return Violation(owner, field, Format(value),
-                   Format(lo) + " < " + field + " <= " + Format(hi), error);
+  return Violation(owner, field, FormatShortest(value),
+                   FormatShortest(lo) + " < " + field + " <= " + FormatShortest(hi), error);
 }
 
 }  // namespace hytrack

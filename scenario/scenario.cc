@@ -20,7 +20,7 @@ Scenario Scenario::Paper() {
   s.x0 = ex.x0;
   s.t_end = ex.t_end;
   s.solver.output_dt = 0.01;
-  for (const char* name : {"pd", "ideal", "dissipative"}) s.controllers.push_back({name, ex.MatchedGains()});
+  for (const std::string& name : DefaultControllerNames()) s.controllers.push_back({name, ex.MatchedGains()});
   s.evaluation_P = ex.gains.P;
   s.bouncing_ball = ex.ball;
   return s;
@@ -47,6 +47,8 @@ HybridProblem Scenario::MakeProblem(const ControllerSpec& controller) const {
   return p;
 }
 
+std::vector<std::string> Scenario::DefaultControllerNames() { return {"pd", "ideal", "dissipative"}; }
+
 ControllerSpec Scenario::SpecFor(const std::string& name) const {
   for (const ControllerSpec& c : controllers) {
     if (c.name == name) return c;
@@ -67,12 +69,7 @@ bool Scenario::IsValid(std::string* error) const {
   }
   const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
   for (const ControllerSpec& c : controllers) {
-    if (!registry.Contains(c.name)) {
-      std::string known;
-      for (const std::string& k : registry.Names()) known += (known.empty() ? "" : ", ") + k;
-      return Violation("Scenario", "controllers.name", "'" + c.name + "'", "one of " + known,
-                       error);
-    }
+    if (!registry.CheckName(c.name, "Scenario", "controllers.name", error)) return false;
     if (!c.gains.IsValid(error)) return false;
   }
   const ControllerSpec& first = controllers.front();

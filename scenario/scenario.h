@@ -49,6 +49,9 @@ struct Scenario {
   /// integrated reference, controllers pd, ideal, dissipative.
   static Scenario Paper();
 
+  /// The laws a scenario compares when it names none: pd, ideal, dissipative.
+  static std::vector<std::string> DefaultControllerNames();
+
   /// The closed-loop problem for one controller.
   /// @throws std::invalid_argument when the controller is unknown or the problem invalid.
   HybridProblem MakeProblem(const ControllerSpec& controller) const;

@@ -32,8 +32,6 @@ struct ScenarioDocument::Impl {
 
 namespace {
 
-std::string FormatNumber(double v) { return FormatShortest(v); }
-
 std::string Join(const std::vector<std::string>& items) {
   std::string out;
   for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
@@ -154,17 +152,14 @@ class Builder {
       const YAML::Node n = map[key];
       return n.IsDefined() ? n : YAML::Node(YAML::NodeType::Undefined);
     }
-    bool Has(const std::string& key) {
-      const YAML::Node n = Get(key);
-      return n.IsDefined() && !n.IsNull();
-    }
+    bool Has(const std::string& key) { return Present(Get(key)); }
     double Number(const std::string& key, double fallback) {
       const YAML::Node n = Get(key);
-      return n.IsDefined() && !n.IsNull() ? b_.Number(n, Key(key)) : fallback;
+      return Present(n) ? b_.Number(n, Key(key)) : fallback;
     }
     std::string Text(const std::string& key, const std::string& fallback) {
       const YAML::Node n = Get(key);
-      return n.IsDefined() && !n.IsNull() ? b_.Text(n, Key(key)) : fallback;
+      return Present(n) ? b_.Text(n, Key(key)) : fallback;
     }
     void Done() const {
       if (!node_.IsDefined() || !node_.IsMap()) return;
@@ -176,8 +171,6 @@ class Builder {
         }
       }
     }
-    const YAML::Node& node() const { return node_; }
-
    private:
     const Builder& b_;
     YAML::Node node_;
@@ -213,8 +206,10 @@ class Builder {
     const YAML::Node plant_node = top.Get("plant");
     Fields plant(*this, plant_node, "plant");
     const double restitution = plant.Number("restitution", paper.ball.restitution);
-    if (!(restitution > 0.0 && restitution <= 1.0)) {
-      Fail(plant.Get("restitution"), "plant.restitution", FormatNumber(restitution), "0 < restitution <= 1");
+    std::string error;
+    // Plant's own rule, checked now because the bouncing ball's ε defaults to it.
+    if (!CheckInHalfOpen("Plant", "restitution", restitution, 0.0, 1.0, &error)) {
+      Relocate(error, plant.Get("restitution"), "plant.restitution");
     }
 
     // bouncing_ball: the parameters of the built-in example pieces (Section V).
@@ -225,7 +220,6 @@ class Builder {
     ball.restitution = ball_fields.Number("restitution", restitution);
     ball.launch_speed = ball_fields.Number("launch_speed", paper.ball.launch_speed);
     ball_fields.Done();
-    std::string error;
     if (!ball.IsValid(&error)) Relocate(error, ball_node, "bouncing_ball");
 
     std::shared_ptr<const Force> force;
@@ -258,9 +252,8 @@ class Builder {
       Fail(ref.Get("closed_form"), "reference.closed_form", "'" + closed_form + "'",
            "one of none, bouncing_ball");
     }
-    if (feedforward_type != "bouncing_ball" && closed_form == "bouncing_ball") {
-      // Allowed (a user may check a hand-written u_ff against (15)); `hytrack check` compares them.
-    }
+    // A hand-written u_ff with closed_form: bouncing_ball is allowed: `hytrack check` compares
+    // the integrated reference with (15).
     const std::string source = ref.Text("source", "integrated");
     try {
       s.reference_source = ParseReferenceSource(source);
@@ -317,11 +310,12 @@ class Builder {
     const YAML::Node gains_node = top.Get("gains");
     Fields gains(*this, gains_node, "gains");
     GainSource defaults;
-    defaults.Read(*this, gains, restitution);
+    defaults.restitution = restitution;
+    defaults.Read(*this, gains);
     gains.Done();
 
     const YAML::Node list = top.Get("controllers");
-    if (list.IsDefined() && !list.IsNull()) {
+    if (Present(list)) {
       if (!list.IsSequence() || list.size() == 0) {
         Fail(list, "controllers", TextOf(list), "a non-empty list of names or maps");
       }
@@ -329,15 +323,15 @@ class Builder {
         s.controllers.push_back(MakeController(list[i], "controllers[" + std::to_string(i) + "]", defaults));
       }
     } else {
-      for (const char* name : {"pd", "ideal", "dissipative"}) {
-        s.controllers.push_back(MakeController(YAML::Node(std::string(name)), "controllers", defaults));
+      for (const std::string& name : Scenario::DefaultControllerNames()) {
+        s.controllers.push_back(MakeController(YAML::Node(name), "controllers", defaults));
       }
     }
 
     // evaluation: the yardstick P of Theorem 2's V for every controller.
     const YAML::Node eval_node = top.Get("evaluation");
     Fields eval(*this, eval_node, "evaluation");
-    s.evaluation_P = defaults.Resolve(*this, "gains").P;
+    s.evaluation_P = defaults.Resolve(*this).P;
     if (eval.Has("P")) {
       const YAML::Node p = eval.Get("P");
       s.evaluation_P = p.IsScalar() && p.Scalar() == "synthesize"
@@ -364,13 +358,14 @@ class Builder {
  private:
   // Where each gain comes from: a value and the node (for the line) that set it.
   struct GainSource {
-    double kp = 0.2, kd = 0.4, restitution = 0.5;
+    double kp = ControllerGains().kp, kd = ControllerGains().kd;
+    double restitution = 0.0;  // set by the caller: the plant's ε
     YAML::Node kp_node, kd_node, restitution_node, p_node, q_node;
     std::string kp_key = "gains.kp", kd_key = "gains.kd", restitution_key = "gains.restitution",
                 p_key = "gains.P", q_key = "gains.Q";
 
-    void Read(const Builder& b, Fields& f, double default_restitution) {
-      restitution = default_restitution;
+    // Takes the keys present in `f`; the others keep their current (inherited) value.
+    void Read(const Builder& b, Fields& f) {
       if (f.Has("kp")) { kp_node.reset(f.Get("kp")); kp_key = f.Key("kp"); kp = b.Number(kp_node, kp_key); }
       if (f.Has("kd")) { kd_node.reset(f.Get("kd")); kd_key = f.Key("kd"); kd = b.Number(kd_node, kd_key); }
       if (f.Has("restitution")) {
@@ -384,14 +379,13 @@ class Builder {
 
     // The gains, with P given, synthesized from Q (default I/2: the paper's P at (0.2, 0.4)) or
     // the paper's P by default.
-    ControllerGains Resolve(const Builder& b, const std::string& owner) const {
-      ControllerGains g;
+    ControllerGains Resolve(const Builder& b) const {
+      ControllerGains g;  // P is still the default (valid) one: a failure here is kp, kd or ε
       g.kp = kp;
       g.kd = kd;
       g.restitution = restitution;
       std::string error;
-      ControllerGains probe = g;  // kp, kd, ε checked before they feed the synthesis
-      if (!probe.IsValid(&error)) {
+      if (!g.IsValid(&error)) {
         const std::string field = FieldOf(error);
         if (field == "kp") b.Relocate(error, kp_node, kp_key);
         if (field == "kd") b.Relocate(error, kd_node, kd_key);
@@ -410,7 +404,6 @@ class Builder {
         g.P = b.Matrix(p_node, p_key);
       }
       if (!g.IsValid(&error)) b.Relocate(error, p_node, p_key);
-      (void)owner;
       return g;
     }
   };
@@ -436,21 +429,16 @@ class Builder {
       if (!f.Has("name")) Fail(node, key + ".name", "missing", "every controller has a name");
       name_node.reset(f.Get("name"));
       spec.name = Text(name_node, key + ".name");
-      own.Read(*this, f, defaults.restitution);
-      if (!f.Has("restitution")) {
-        own.restitution = defaults.restitution;
-        own.restitution_node.reset(defaults.restitution_node);
-        own.restitution_key = defaults.restitution_key;
-      }
+      own.Read(*this, f);
       f.Done();
     } else {
       Fail(node, key, TextOf(node), "a controller name or a map with 'name'");
     }
     const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
     if (!registry.Contains(spec.name)) {
-      Fail(name_node, key + ".name", "'" + spec.name + "'", "one of " + Join(registry.Names()));
+      Fail(name_node, key + ".name", "'" + spec.name + "'", "one of " + registry.NameList());
     }
-    spec.gains = own.Resolve(*this, key);
+    spec.gains = own.Resolve(*this);
     return spec;
   }
 
@@ -463,7 +451,7 @@ class Builder {
         p.constant = Number(node, key);
         return std::make_shared<StandardForce>(p);
       }
-      return MakeExpression(node, node, key, feedforward, {});
+      return MakeExpression(node, key, feedforward, {});
     }
     Fields f(*this, node, key);
     const std::string type = f.Text("type", f.Has("expression") ? "expression" : "");
@@ -484,7 +472,7 @@ class Builder {
       }
       if (feedforward && (p.stiffness != 0.0 || p.damping != 0.0)) {
         const char* field = p.stiffness != 0.0 ? "stiffness" : "damping";
-        Fail(f.Get(field), f.Key(field), FormatNumber(p.stiffness != 0.0 ? p.stiffness : p.damping),
+        Fail(f.Get(field), f.Key(field), FormatShortest(p.stiffness != 0.0 ? p.stiffness : p.damping),
              "0 for a feedforward u_ff(t), which cannot depend on the state");
       }
       force = std::make_shared<StandardForce>(p);
@@ -492,7 +480,7 @@ class Builder {
       if (!f.Has("expression")) Fail(node, f.Key("expression"), "missing", "given for type expression");
       BreakpointSchedule schedule;
       const YAML::Node times = f.Get("breakpoints");
-      if (times.IsDefined() && !times.IsNull()) {
+      if (Present(times)) {
         if (!times.IsSequence()) Fail(times, f.Key("breakpoints"), TextOf(times), "a list of times");
         for (std::size_t i = 0; i < times.size(); ++i) {
           schedule.times.push_back(Number(times[i], f.Key("breakpoints") + "[" + std::to_string(i) + "]"));
@@ -505,7 +493,7 @@ class Builder {
         Relocate(error, f.Get(field == "period" ? "period" : "breakpoints"),
                  f.Key(field == "period" ? "period" : "breakpoints"));
       }
-      force = MakeExpression(f.Get("expression"), node, f.Key("expression"), feedforward, schedule);
+      force = MakeExpression(f.Get("expression"), f.Key("expression"), feedforward, schedule);
     } else if (type == "bouncing_ball") {
       if (!feedforward) Fail(f.Get("type"), f.Key("type"), "'bouncing_ball'", "a feedforward type (use standard for the plant)");
       force = std::make_shared<PaperFeedforward>(ball);
@@ -520,8 +508,8 @@ class Builder {
     return force;
   }
 
-  std::shared_ptr<const Force> MakeExpression(const YAML::Node& text_node, const YAML::Node& /*owner*/,
-                                              const std::string& key, bool feedforward,
+  std::shared_ptr<const Force> MakeExpression(const YAML::Node& text_node, const std::string& key,
+                                              bool feedforward,
                                               const BreakpointSchedule& schedule) const {
     const std::string text = Text(text_node, key);
     std::shared_ptr<const ExpressionForce> e;
@@ -549,7 +537,7 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
   std::stringstream ss(o.key);
   for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
   auto fail = [&](const std::string& rule) {
-    throw ScenarioFileError(source + ": --set " + o.key + " = " + FormatNumber(o.value) +
+    throw ScenarioFileError(source + ": --set " + o.key + " = " + FormatShortest(o.value) +
                                 ". Violated constraint: " + rule + ".",
                             o.key, 0);
   };
@@ -557,12 +545,12 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
     fail("a dotted key such as gains.kp");
   }
   if (!root.IsMap()) root.reset(YAML::Node(YAML::NodeType::Map));
-  const std::string value = FormatNumber(o.value);
+  const std::string value = FormatShortest(o.value);
   if (o.key == "x1_0" || o.key == "x2_0") {  // the components of x0, as the sweep names them
     YAML::Node x0 = root["x0"];
     if (!Present(x0)) {
       const State d = PaperExample().x0;
-      root["x0"] = std::vector<std::string>{FormatNumber(d(0)), FormatNumber(d(1))};
+      root["x0"] = std::vector<std::string>{FormatShortest(d(0)), FormatShortest(d(1))};
       x0.reset(root["x0"]);
     }
     if (!x0.IsSequence() || x0.size() != 2) fail("x0 is a list [position, velocity] in the scenario");
@@ -572,9 +560,9 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
   if (parts[0] == "controllers") {
     if (parts.size() != 2 && parts.size() != 3) fail("controllers.FIELD or controllers.NAME.FIELD");
     YAML::Node list = root["controllers"];
-    if (!list.IsDefined() || list.IsNull()) {
+    if (!Present(list)) {
       list.reset(YAML::Node(YAML::NodeType::Sequence));
-      for (const char* name : {"pd", "ideal", "dissipative"}) list.push_back(std::string(name));
+      for (const std::string& name : Scenario::DefaultControllerNames()) list.push_back(name);
       root["controllers"] = list;
     }
     if (!list.IsSequence()) fail("controllers is a list");
@@ -598,7 +586,7 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
   YAML::Node node = root;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node next = node[parts[i]];
-    if (!next.IsDefined() || next.IsNull()) {
+    if (!Present(next)) {
       node[parts[i]] = YAML::Node(YAML::NodeType::Map);
       next.reset(node[parts[i]]);
     }

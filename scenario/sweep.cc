@@ -21,8 +21,6 @@
 namespace hytrack {
 namespace {
 
-std::string Number(double v) { return FormatShortest(v); }
-
 // One worker's scenario, rebuilt only when the point's overrides differ from the last point's.
 struct PointRunner {
   ScenarioDocument document;
@@ -166,11 +164,7 @@ bool SweepOptions::IsValid(std::string* error) const {
   }
   const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
   for (const std::string& c : controllers) {
-    if (!registry.Contains(c)) {
-      std::string known;
-      for (const std::string& k : registry.Names()) known += (known.empty() ? "" : ", ") + k;
-      return Violation("SweepOptions", "controllers", "'" + c + "'", "one of " + known, error);
-    }
+    if (!registry.CheckName(c, "SweepOptions", "controllers", error)) return false;
   }
   return true;
 }
@@ -220,13 +214,13 @@ std::string SweepCsvHeader(const SweepGrid& grid) {
 
 std::string SweepCsvLine(const SweepRow& r) {
   std::string line;
-  for (double v : r.values) line += Number(v) + ",";
+  for (double v : r.values) line += FormatShortest(v) + ",";
   line += r.controller + "," + r.status + "," + (r.converged ? "1" : "0") + "," +
-          Number(r.d_eps_final) + "," + std::to_string(r.plant_impacts) + "," +
-          Number(r.max_impact_mismatch) + "," + Number(r.d_eps_initial) + "," +
+          FormatShortest(r.d_eps_final) + "," + std::to_string(r.plant_impacts) + "," +
+          FormatShortest(r.max_impact_mismatch) + "," + FormatShortest(r.d_eps_initial) + "," +
           std::to_string(r.reference_impacts) + "," + std::to_string(r.missed_impacts) + "," +
-          std::to_string(r.extra_impacts) + "," + Number(r.final_impact_mismatch) + "," +
-          Number(r.end_time) + "," + r.theorem_two + "\n";
+          std::to_string(r.extra_impacts) + "," + FormatShortest(r.final_impact_mismatch) + "," +
+          FormatShortest(r.end_time) + "," + r.theorem_two + "\n";
   return line;
 }
 
