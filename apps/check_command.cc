@@ -53,9 +53,7 @@ CLI::App* AddCheckCommand(CLI::App& app, CheckOptions* o) {
 int RunCheck(const CheckOptions& o) {
   Scenario s;
   try {
-    s = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));
-    std::string error;
-    if (!s.IsValid(&error)) throw std::invalid_argument(error);
+    s = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));  // valid by construction
   } catch (const std::invalid_argument& e) {
     std::cerr << "hytrack check: " << e.what() << "\n";
     return 2;
@@ -69,11 +67,12 @@ int RunCheck(const CheckOptions& o) {
     const auto law = ControllerRegistry::BuiltIn().Create(c.name, c.gains);
     std::cout << " " << c.name << " (k_p = " << c.gains.kp << ", k_d = " << c.gains.kd
               << ", law's ε = " << law->Restitution() << ")\n";
-    if (!law->RequiresTheoremTwo()) {
+    const std::optional<LmiReport> report = TheoremTwoConditions(c);
+    if (!report) {
       std::cout << "  [n/a  ] not a law (12); Theorem 2 makes no claim about it\n";
       continue;
     }
-    const LmiReport r = CheckTheoremTwo(c.gains.P, c.gains.kp, c.gains.kd);
+    const LmiReport& r = *report;
     Line(r.p_symmetric, c.name, "P = P^T", "", &failed);
     Line(r.p_positive_definite, c.name, "P > 0",
          "eigenvalues in [" + Num(r.p_min_eigenvalue) + ", " + Num(r.p_max_eigenvalue) + "]", &failed);

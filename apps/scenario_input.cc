@@ -4,8 +4,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "hytrack/controllers/controller_registry.h"
-#include "hytrack/controllers/lmi.h"
 #include "hytrack/scenario/sweep.h"
 
 namespace hytrack::app {
@@ -35,25 +33,28 @@ std::vector<ScenarioOverride> ParseSetArguments(const std::vector<std::string>& 
 
 bool GateTheoremTwo(const Scenario& scenario, bool allow_unverified, const std::string& command,
                     std::ostream& err) {
-  bool ok = true;
-  for (const ControllerSpec& c : scenario.controllers) {
-    const auto law = ControllerRegistry::BuiltIn().Create(c.name, c.gains);
-    if (!law->RequiresTheoremTwo()) continue;
-    const LmiReport report = CheckTheoremTwo(c.gains.P, c.gains.kp, c.gains.kd);
-    if (report.Holds()) continue;
-    std::ostringstream why;
-    if (!report.p_symmetric) why << "P is not symmetric";
-    else if (!report.p_positive_definite) why << "P is not positive definite (min eigenvalue " << report.p_min_eigenvalue << ")";
-    else why << "the LMI (13) PA + AᵀP ≺ 0 is violated (max eigenvalue " << report.lmi_max_eigenvalue << " >= 0)";
-    err << "hytrack " << command << ": " << (allow_unverified ? "warning" : "error")
-        << ": controller '" << c.name << "' (k_p = " << c.gains.kp << ", k_d = " << c.gains.kd
-        << "): " << why.str() << ", so Theorem 2 does not guarantee tracking"
+  const std::vector<std::string> violations = TheoremTwoViolations(scenario);
+  for (const std::string& v : violations) {
+    err << "hytrack " << command << ": " << (allow_unverified ? "warning" : "error") << ": " << v
+        << ", so Theorem 2 does not guarantee tracking"
         << (allow_unverified ? "; running anyway (--allow-unverified)"
                              : ". Fix P (e.g. P: synthesize) or pass --allow-unverified")
         << "\n";
-    ok = false;
   }
-  return ok || allow_unverified;
+  return violations.empty() || allow_unverified;
+}
+
+std::vector<std::string> TheoremTwoViolations(const Scenario& scenario) {
+  std::vector<std::string> violations;
+  for (const ControllerSpec& c : scenario.controllers) {
+    const std::optional<LmiReport> report = TheoremTwoConditions(c);
+    if (!report || report->Holds()) continue;
+    std::ostringstream v;
+    v << "controller '" << c.name << "' (k_p = " << c.gains.kp << ", k_d = " << c.gains.kd
+      << "): " << report->FailedCondition();
+    violations.push_back(v.str());
+  }
+  return violations;
 }
 
 }  // namespace hytrack::app

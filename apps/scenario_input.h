@@ -17,6 +17,11 @@ ScenarioDocument LoadScenarioDocument(const std::string& file);
 /// @throws std::invalid_argument naming the argument.
 std::vector<ScenarioOverride> ParseSetArguments(const std::vector<std::string>& sets);
 
+/// One line per controller of `scenario` whose law claims Theorem 2 but whose P, k_p, k_d fail
+/// its conditions: "controller 'NAME' (k_p = …, k_d = …): <the failed condition>". Empty when
+/// all hold.
+std::vector<std::string> TheoremTwoViolations(const Scenario& scenario);
+
 /// Theorem 2's conditions (P = Pᵀ ≻ 0 and the LMI (13)) for every controller of `scenario` that
 /// requires them. Each failure is reported on `err` naming the controller and the condition:
 /// as an error (returns false) or, with `allow_unverified`, as a warning (returns true).

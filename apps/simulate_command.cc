@@ -27,9 +27,7 @@ CLI::App* AddSimulateCommand(CLI::App& app, SimulateOptions* o) {
 int RunSimulate(const SimulateOptions& o) {
   Scenario scenario;
   try {
-    scenario = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));
-    std::string error;
-    if (!scenario.IsValid(&error)) throw std::invalid_argument(error);
+    scenario = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));  // valid by construction
   } catch (const std::invalid_argument& e) {
     std::cerr << "hytrack simulate: " << e.what() << "\n";
     return 2;

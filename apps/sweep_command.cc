@@ -187,9 +187,8 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   std::vector<std::string> controllers;
   try {
     document = std::make_unique<ScenarioDocument>(LoadScenarioDocument(o.scenario));
-    const Scenario base = document->Build();
+    const Scenario base = document->Build();  // valid by construction
     std::string error;
-    if (!base.IsValid(&error)) throw std::invalid_argument(error);
     auto axis = [](const std::string& key, const std::string& range) {
       try {
         return SweepAxis::Parse(key + "=" + range);
@@ -210,7 +209,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
       }
     }
     if (!(o.progress_interval > 0.0) || !std::isfinite(o.progress_interval)) {
-      throw std::invalid_argument("--progress-interval = " + std::to_string(o.progress_interval) +
+      throw std::invalid_argument("--progress-interval = " + FormatShortest(o.progress_interval) +
                                   ". Violated constraint: > 0 and finite.");
     }
     options.controllers = o.controllers;
@@ -248,10 +247,10 @@ int RunSweepCommand(const SweepCommandOptions& o) {
       }
       Scenario point = document->Build(overrides);
       point.SelectControllers(controllers);
-      std::ostringstream report;
-      GateTheoremTwo(point, o.allow_unverified, "sweep", report);
-      if (report.str().empty()) continue;  // every condition holds
+      if (TheoremTwoViolations(point).empty()) continue;
       if (violations++ == 0) {
+        std::ostringstream report;
+        GateTheoremTwo(point, o.allow_unverified, "sweep", report);
         first_report = report.str() + (where.empty() ? "" : "  (at the sweep point " + where + ")\n");
         if (!o.allow_unverified) break;
       }

@@ -35,6 +35,18 @@ LmiReport CheckTheoremTwo(const Eigen::Matrix2d& P, double kp, double kd) {
   return report;
 }
 
+std::string LmiReport::FailedCondition() const {
+  std::ostringstream s;
+  if (!p_symmetric) {
+    s << "P is not symmetric";
+  } else if (!p_positive_definite) {
+    s << "P is not positive definite (min eigenvalue " << p_min_eigenvalue << ")";
+  } else if (!(lmi_max_eigenvalue < 0.0)) {
+    s << "the LMI (13) PA + AᵀP ≺ 0 is violated (max eigenvalue " << lmi_max_eigenvalue << " >= 0)";
+  }
+  return s.str();
+}
+
 std::string LmiReport::Describe() const {
   std::ostringstream s;
   s << "P symmetric:                 " << (p_symmetric ? "yes" : "NO") << "\n"

@@ -26,6 +26,9 @@ struct LmiReport {
   double decay_rate = 0.0;
   /// True when P = Pᵀ ≻ 0 and (13) holds.
   bool Holds() const { return p_symmetric && p_positive_definite && lmi_max_eigenvalue < 0.0; }
+  /// The first condition that fails, in words (e.g. "the LMI (13) PA + AᵀP ≺ 0 is violated
+  /// (max eigenvalue 0.02 >= 0)"); empty when Holds().
+  std::string FailedCondition() const;
   /// Several lines naming each condition and whether it holds.
   std::string Describe() const;
 };

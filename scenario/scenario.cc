@@ -8,6 +8,13 @@
 
 namespace hytrack {
 
+std::optional<LmiReport> TheoremTwoConditions(const ControllerSpec& spec) {
+  if (!ControllerRegistry::BuiltIn().Create(spec.name, spec.gains)->RequiresTheoremTwo()) {
+    return std::nullopt;
+  }
+  return CheckTheoremTwo(spec.gains.P, spec.gains.kp, spec.gains.kd);
+}
+
 Scenario Scenario::Paper() {
   const PaperExample ex;
   Scenario s;

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "hytrack/controllers/controller_gains.h"
+#include "hytrack/controllers/lmi.h"
 #include "hytrack/models/paper_feedforward.h"
 #include "hytrack/models/plant.h"
 #include "hytrack/models/reference_trajectory.h"
@@ -25,6 +26,11 @@ struct ControllerSpec {
   std::string name;        ///< "pd", "ideal", "dissipative", "dissipative-printed"
   ControllerGains gains;   ///< k_p, k_d, P and the law's ε
 };
+
+/// Theorem 2's conditions (P = Pᵀ ≻ 0 and the LMI (13)) for `spec`'s gains, or nullopt for a
+/// law that does not claim them (TrackingController::RequiresTheoremTwo(), e.g. PD).
+/// @throws std::invalid_argument for an unknown law or invalid gains.
+std::optional<LmiReport> TheoremTwoConditions(const ControllerSpec& spec);
 
 /// Everything one experiment needs; validated by IsValid() (one path) before it runs.
 struct Scenario {

@@ -30,6 +30,7 @@ struct PointRunner {
   std::optional<std::vector<ScenarioOverride>> cached_overrides;
   std::optional<Scenario> cached;
   std::string cached_error;
+  std::map<std::string, std::string> theorem_two;  // per law, for the cached scenario's gains
 
   std::vector<SweepRow> Run(long point) {
     const std::vector<double> values = grid.Values(point);
@@ -44,9 +45,15 @@ struct PointRunner {
       cached_overrides = overrides;
       cached.reset();
       cached_error.clear();
+      theorem_two.clear();
       try {
         cached = document.Build(overrides);
+        for (const std::string& name : controllers) {
+          const std::optional<LmiReport> report = TheoremTwoConditions(cached->SpecFor(name));
+          theorem_two[name] = !report ? "n/a" : report->Holds() ? "1" : "0";
+        }
       } catch (const std::exception& e) {
+        cached.reset();
         cached_error = e.what();
       }
     }
@@ -56,17 +63,19 @@ struct PointRunner {
       row.point = point;
       row.values = values;
       row.controller = name;
+      if (!cached) {
+        row.status = "invalid_input";
+        row.message = cached_error;
+        rows.push_back(std::move(row));
+        continue;
+      }
       try {
-        if (!cached) throw std::invalid_argument(cached_error);
         Scenario& s = *cached;
         s.x0 = State(values[0], values[1]);
         SimulatorOptions solver = s.solver;
         solver.output_dt = options.output_dt;
-        const ControllerSpec spec = s.SpecFor(name);
-        if (ControllerRegistry::BuiltIn().Create(spec.name, spec.gains)->RequiresTheoremTwo()) {
-          row.theorem_two = CheckTheoremTwo(spec.gains.P, spec.gains.kp, spec.gains.kd).Holds() ? "1" : "0";
-        }
-        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(spec));
+        row.theorem_two = theorem_two.at(name);
+        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(s.SpecFor(name)));
         const TrackingEvaluation e = EvaluateTracking(result, s.plant->restitution(), s.evaluation_P);
         row.status = ToString(result.status);
         row.converged = e.converged;
@@ -76,13 +85,12 @@ struct PointRunner {
         row.reference_impacts = static_cast<int>(e.reference_impacts.size());
         row.missed_impacts = e.missed_impacts;
         row.extra_impacts = e.extra_impacts;
-        row.max_impact_mismatch = std::nan("");
+        row.max_impact_mismatch = std::nan("");  // NaN while no pair is matched
         row.final_impact_mismatch = std::nan("");
         for (const ImpactPair& p : e.impact_pairs) {
           if (!p.matched) continue;
-          const double m = std::fabs(p.mismatch);
-          row.max_impact_mismatch = std::isnan(row.max_impact_mismatch) ? m : std::max(row.max_impact_mismatch, m);
-          row.final_impact_mismatch = m;
+          row.max_impact_mismatch = std::fmax(row.max_impact_mismatch, std::fabs(p.mismatch));
+          row.final_impact_mismatch = std::fabs(p.mismatch);
         }
         row.end_time = result.end_time;
         if (!result.ReachedEnd()) row.message = result.message;
@@ -228,9 +236,7 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options,
               const std::function<void(const SweepRow&)>& sink,
               const std::function<void(long, long)>& progress, long first, long stride) {
   if (first < 0 || stride < 1) throw std::invalid_argument("RunSweep: first >= 0 and stride >= 1");
-  const Scenario base = document.Build();
-  std::string error;
-  if (!base.IsValid(&error)) throw std::invalid_argument(error);
+  const Scenario base = document.Build();  // valid by construction
   const SweepGrid grid(options, base.x0);
   std::vector<std::string> controllers = options.controllers;
   if (controllers.empty()) {
@@ -245,7 +251,7 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options,
   std::atomic<long> next_task{0};
   std::exception_ptr failure;
   auto worker = [&]() {
-    PointRunner runner{document.Copy(), grid, options, controllers, {}, {}, {}};
+    PointRunner runner{document.Copy(), grid, options, controllers, {}, {}, {}, {}};
     for (long k = next_task++; k < count; k = next_task++) {
       std::vector<SweepRow> rows = runner.Run(first + k * stride);
       const std::lock_guard<std::mutex> lock(mutex);
