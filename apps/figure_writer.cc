@@ -55,11 +55,23 @@ std::string FigureWriter::Render(const std::string& figure) const {
   return "";
 }
 
+std::string FigureWriter::RenderAll(const std::vector<std::string>& figures, bool render) const {
+  if (!render) return "";
+  if (!GnuplotAvailable()) {  // probed once per call, not per figure
+    return "gnuplot is not installed: figures not rendered (scripts and data are in " +
+           dir_.string() + "; apt-get install gnuplot-nox, then run gnuplot on each .gp)\n";
+  }
+  std::string notes;
+  for (const std::string& figure : figures) notes += Render(figure);
+  return notes;
+}
+
 std::string FigureWriter::WriteRegionOfAttraction(const std::vector<std::string>& controllers,
                                                   bool render) const {
-  std::string note;
+  std::vector<std::string> figures;
   for (const std::string& c : controllers) {
     const std::string figure = "roa_" + c;
+    figures.push_back(figure);
     std::ostringstream s;
     s << Preamble(figure, 800, 650) << "  set datafile separator whitespace\n"
       << "  unset grid\n  set autoscale fix\n"
@@ -71,12 +83,8 @@ std::string FigureWriter::WriteRegionOfAttraction(const std::vector<std::string>
       << "  plot '" << figure << ".dat' using 1:2:3 with image notitle\n"
       << "  set output\n}\n";
     WriteFileAtomically(dir_ / (figure + ".gp"), s.str());
-    if (render && GnuplotAvailable()) note += Render(figure);
   }
-  if (render && !GnuplotAvailable()) {
-    note += "gnuplot is not installed: the heat-map scripts and data are in " + dir_.string() + "\n";
-  }
-  return note;
+  return RenderAll(figures, render);
 }
 
 std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool render) const {
@@ -151,14 +159,7 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
   si << "\n  unset multiplot\n  unset logscale y\n  set format y\n}\n";
   WriteFileAtomically(dir_ / "impact_times.gp", si.str());
 
-  if (!render) return "";
-  if (!GnuplotAvailable()) {
-    return "gnuplot is not installed: figures not rendered (scripts and data are in " +
-           dir_.string() + "; apt-get install gnuplot-nox, then run gnuplot on each .gp)\n";
-  }
-  std::string notes;
-  for (const char* figure : {"fig2", "fig3", "d_eps_all", "impact_times"}) notes += Render(figure);
-  return notes;
+  return RenderAll({"fig2", "fig3", "d_eps_all", "impact_times"}, render);
 }
 
 }  // namespace hytrack::app

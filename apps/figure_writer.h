@@ -35,6 +35,8 @@ class FigureWriter {
 
  private:
   std::string Render(const std::string& figure) const;
+  /// Renders `figures` when `render` and gnuplot is installed; the notes for the user.
+  std::string RenderAll(const std::vector<std::string>& figures, bool render) const;
   std::filesystem::path dir_;
 };
 
