@@ -3,11 +3,17 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(MPI COMPONENTS CXX QUIET)
 option(HYTRACK_WITH_MPI "Split `hytrack sweep` across MPI ranks (needs OpenMPI)" ${MPI_CXX_FOUND})
 
+# summary.json and the CSVs: shared by the command line and the Python module.
+add_library(hytrack_report STATIC comparison_report.cc)
+target_include_directories(hytrack_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hytrack_report PUBLIC hytrack nlohmann_json::nlohmann_json)
+target_compile_options(hytrack_report PRIVATE ${HYTRACK_WARNINGS})
+set_target_properties(hytrack_report PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 add_library(hytrack_app STATIC
   atomic_file.cc
   staged_directory.cc
   scenario_input.cc
-  comparison_report.cc
   figure_writer.cc
   compare_command.cc
   simulate_command.cc
@@ -15,7 +21,7 @@ add_library(hytrack_app STATIC
   sweep_command.cc
 )
 target_include_directories(hytrack_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hytrack_app PUBLIC hytrack CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(hytrack_app PUBLIC hytrack_report CLI11::CLI11)
 target_compile_options(hytrack_app PRIVATE ${HYTRACK_WARNINGS})
 if(HYTRACK_WITH_MPI)
   target_link_libraries(hytrack_app PUBLIC MPI::MPI_CXX)

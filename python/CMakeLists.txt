@@ -2,8 +2,8 @@
 set(PYBIND11_FINDPYTHON ON)
 find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
 find_package(pybind11 CONFIG QUIET)
-if(NOT Python3_FOUND OR NOT pybind11_FOUND)
-  message(STATUS "hytrack Python module: skipped (needs pybind11-dev and python3-dev)")
+if(NOT Python3_FOUND OR NOT pybind11_FOUND OR NOT TARGET hytrack_report)
+  message(STATUS "hytrack Python module: skipped (needs pybind11-dev, python3-dev and HYTRACK_BUILD_APPS)")
   return()
 endif()
 message(STATUS "hytrack Python module: for ${Python3_EXECUTABLE} (${Python3_VERSION})")
@@ -11,7 +11,7 @@ message(STATUS "hytrack Python module: for ${Python3_EXECUTABLE} (${Python3_VERS
 pybind11_add_module(hytrack_python hytrack_module.cc)
 set_target_properties(hytrack_python PROPERTIES OUTPUT_NAME hytrack
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-target_link_libraries(hytrack_python PRIVATE hytrack)
+target_link_libraries(hytrack_python PRIVATE hytrack hytrack_report)
 
 if(HYTRACK_BUILD_TESTS)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, numpy"

@@ -19,6 +19,7 @@
 #include "hytrack/scenario/comparison.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep.h"
+#include "comparison_report.h"
 
 namespace py = pybind11;
 
@@ -60,6 +61,11 @@ py::array_t<double> Column(const std::vector<double>& v) {
   py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
   std::copy(v.begin(), v.end(), a.mutable_data());
   return a;
+}
+
+// A JSON value as the Python object json.loads gives.
+py::object FromJson(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
 }
 
 py::dict RunToDict(const ControllerRun& run) {
@@ -109,34 +115,11 @@ py::dict RunToDict(const ControllerRun& run) {
     events.append(d);
   }
 
-  const TrackingEvaluation& ev = run.evaluation;
-  py::dict summary;
-  summary["status"] = ToString(run.result.status);
-  summary["message"] = run.result.message;
-  summary["end_time"] = run.result.end_time;
-  summary["converged"] = ev.converged;
-  summary["d_eps_initial"] = ev.d_eps_initial;
-  summary["d_eps_final"] = ev.d_eps_final;
-  summary["observed_rate"] = ev.observed_rate;
-  summary["reference_impacts"] = ev.reference_impacts;
-  summary["plant_impacts"] = ev.plant_impacts;
-  summary["missed_impacts"] = ev.missed_impacts;
-  summary["extra_impacts"] = ev.extra_impacts;
-  std::vector<double> mismatch;
-  for (const ImpactPair& p : ev.impact_pairs) {
-    if (p.matched) mismatch.push_back(p.mismatch);
-  }
-  summary["impact_mismatch"] = mismatch;
-  summary["lyapunov_max_rise_flow"] = ev.lyapunov_max_rise_flow;
-  summary["lyapunov_max_rise_jump"] = ev.lyapunov_max_rise_jump;
-  summary["steps"] = run.result.stats.steps;
-  summary["narrative"] = ev.Narrative(run.result);
-
   py::dict out;
   out["controller"] = run.spec.name;
   out["arc"] = arc;
   out["events"] = events;
-  out["summary"] = summary;
+  out["summary"] = FromJson(app::ControllerJson(run));  // the entry of summary.json
   return out;
 }
 
@@ -160,14 +143,7 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
     runs = RunComparison(s);
   }
   py::dict out;
-  py::dict meta;
-  meta["name"] = s.name;
-  meta["t0"] = s.t0;
-  meta["t_end"] = s.t_end;
-  meta["x0"] = std::vector<double>{s.x0(0), s.x0(1)};
-  meta["r0"] = std::vector<double>{s.r0(0), s.r0(1)};
-  meta["restitution"] = s.plant->restitution();
-  out["scenario"] = meta;
+  out["scenario"] = FromJson(app::ScenarioJson(s));  // as in summary.json
   py::dict per;
   for (const ControllerRun& r : runs) per[py::str(r.spec.name)] = RunToDict(r);
   out["runs"] = per;

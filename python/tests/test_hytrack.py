@@ -41,7 +41,7 @@ def test_dissipative_law_converges_and_v_does_not_rise(paper):
     s = paper["runs"]["dissipative"]["summary"]
     assert s["status"] == "reached_end" and s["converged"]
     assert s["d_eps_final"] < 1e-3 * s["d_eps_initial"]
-    assert s["lyapunov_max_rise_flow"] < 1e-9 and s["lyapunov_max_rise_jump"] < 1e-9
+    assert s["lyapunov_max_rise"]["flow"] < 1e-9 and s["lyapunov_max_rise"]["jump"] < 1e-9
     assert paper["runs"]["dissipative"]["arc"]["d_eps"][-1] == s["d_eps_final"]
     assert len(s["reference_impacts"]) == len(s["plant_impacts"]) == 9
     # Impact-time mismatch shrinks (Figure 3's narrowing peaks).
