@@ -11,6 +11,7 @@
 #include "comparison_report.h"
 #include "figure_writer.h"
 #include "hytrack/controllers/controller_registry.h"
+#include "hytrack/models/validation.h"
 #include "scenario_input.h"
 #include "staged_directory.h"
 
@@ -42,19 +43,23 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* o) {
                   "reference source: integrated (as in (6)) or analytic (closed form (15))")
       ->capture_default_str()->each(mark("reference"));
   cmd->add_flag("--no-plots", o->no_plots, "write the figure scripts and data but do not render");
-  cmd->add_flag("--allow-unverified", o->allow_unverified,
-                "run laws whose P, k_p, k_d violate Theorem 2's conditions (with a warning)");
+  AddAllowUnverifiedFlag(cmd, &o->allow_unverified);
   return cmd;
 }
 
-int RunCompare(const CompareOptions& o) {
+void AddAllowUnverifiedFlag(CLI::App* cmd, bool* allow_unverified) {
+  cmd->add_flag("--allow-unverified", *allow_unverified,
+                "run laws whose P, k_p, k_d violate Theorem 2's conditions (with a warning)");
+}
+
+int RunCompare(const CompareOptions& o, const std::string& command) {
   Scenario scenario;
   try {
     scenario = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));
     if (o.given.count("t_end")) scenario.t_end = o.t_end;
     if (o.given.count("dt")) {
       if (!(o.dt > 0.0)) {
-        throw std::invalid_argument("--dt = " + std::to_string(o.dt) + ". Violated constraint: dt > 0.");
+        throw std::invalid_argument("--dt = " + FormatShortest(o.dt) + ". Violated constraint: dt > 0.");
       }
       scenario.solver.output_dt = o.dt;
     }
@@ -66,11 +71,11 @@ int RunCompare(const CompareOptions& o) {
     std::string error;
     if (!scenario.IsValid(&error)) throw std::invalid_argument(error);
   } catch (const std::invalid_argument& e) {
-    std::cerr << "hytrack compare: " << e.what() << "\n";
+    std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 2;
   }
-  if (!GateTheoremTwo(scenario, o.allow_unverified, "compare", std::cerr)) return 2;
-  return RunAndReport(scenario, o.out, !o.no_plots, "compare");
+  if (!GateTheoremTwo(scenario, o.allow_unverified, command, std::cerr)) return 2;
+  return RunAndReport(scenario, o.out, !o.no_plots, command);
 }
 
 int RunAndReport(const Scenario& scenario, const std::string& out, bool render,

@@ -34,13 +34,17 @@ struct CompareOptions {
 CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* options);
 
 /// Runs the comparison; returns the process exit code (0 ok, 2 bad input, 3 a run ended early,
-/// 4 output could not be written). Messages go to stderr, the table to stdout.
-int RunCompare(const CompareOptions& options);
+/// 4 output could not be written). Messages go to stderr, prefixed "hytrack <command>:", the
+/// table to stdout. `simulate` is this with only a file, --set and the output options.
+int RunCompare(const CompareOptions& options, const std::string& command = "compare");
+
+/// Adds --allow-unverified (Theorem 2's gate, see GateTheoremTwo()) to a command.
+void AddAllowUnverifiedFlag(CLI::App* cmd, bool* allow_unverified);
 
 /// Runs every controller of `scenario`, prints the comparison table and writes summary.json, one
 /// CSV per controller and the figures into `out`, replaced as a whole (StagedDirectory, opened
 /// before the runs so that an unusable --out fails at once). Returns 0, 3 (a run ended early) or
-/// 4 (output not written). Shared by `compare` and `simulate`.
+/// 4 (output not written).
 int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
                  const std::string& command);
 

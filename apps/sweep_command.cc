@@ -20,6 +20,7 @@
 #include <mpi.h>
 #endif
 
+#include "compare_command.h"
 #include "figure_writer.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep.h"
@@ -158,8 +159,7 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions* o) {
                   "seconds between progress lines when stderr is not a terminal")
       ->capture_default_str();
   cmd->add_flag("--no-plots", o->no_plots, "write the heat-map scripts and data but do not render");
-  cmd->add_flag("--allow-unverified", o->allow_unverified,
-                "run laws whose P, k_p, k_d violate Theorem 2's conditions (with a warning)");
+  AddAllowUnverifiedFlag(cmd, &o->allow_unverified);
   return cmd;
 }
 
