@@ -1,6 +1,5 @@
 #include "simulate_command.h"
 
-
 #include <CLI/CLI.hpp>
 
 #include "compare_command.h"
