@@ -75,20 +75,29 @@ TEST(SimulateCommand, BadScenarioExitsTwoWithKeyValueRuleAndLine) {
   EXPECT_FALSE(fs::exists(Temp("never")));
 }
 
-// A run that ends early (here law (12) sliding on V_a = V_c, see the README) exits 3 and still
-// writes its arc and a summary that says why.
+// A run that ends early exits 3 and still writes its arc and a summary that says why. With
+// max_events = 3 the fourth event ends the run; the reference (15) alone impacts at t = 3, 6, 9,
+// 12, so that happens by t = 12, and the CSV holds the 0.01 s grid up to there.
 TEST(CompareCommand, RunEndingEarlyExitsThreeAndWritesTheArc) {
-  const fs::path out = Temp("chattering");
-  const CliRun r = Hytrack("compare --set x1_0=1.4 --set x2_0=0 --controllers dissipative --no-plots --out " + out.string());
+  const fs::path out = Temp("early");
+  const CliRun r = Hytrack("compare --set solver.max_events=3 --controllers dissipative --no-plots --out " + out.string());
   EXPECT_EQ(r.code, 3) << r.output;
-  EXPECT_NE(r.output.find("dissipative ended early: chattering"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("dissipative ended early: more than SimulatorOptions::max_events = 3"),
+            std::string::npos) << r.output;
   const nlohmann::json summary = nlohmann::json::parse(Read(out / "summary.json"));
-  EXPECT_EQ(summary["controllers"][0]["status"], "chattering");
-  EXPECT_GT(summary["controllers"][0]["end_time"].get<double>(), 2.0);
+  EXPECT_EQ(summary["controllers"][0]["status"], "event_limit");
+  const double end = summary["controllers"][0]["end_time"].get<double>();
+  EXPECT_GT(end, 0.0);
+  EXPECT_LE(end, 12.0 + 1e-6);
   std::istringstream csv(Read(out / "dissipative.csv"));
-  int rows = 0;
-  for (std::string line; std::getline(csv, line);) ++rows;
-  EXPECT_GT(rows, 200);  // the grid up to t ≈ 2.08 and the jump rows
+  int grid_rows = -1;  // the header
+  double last_t = -1.0;
+  for (std::string line; std::getline(csv, line);) {
+    ++grid_rows;
+    if (grid_rows > 0) last_t = std::stod(line.substr(0, line.find(',')));
+  }
+  EXPECT_GE(grid_rows, static_cast<int>(end / 0.01));
+  EXPECT_DOUBLE_EQ(last_t, end);
   fs::remove_all(out);
 }
 
