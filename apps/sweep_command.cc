@@ -72,7 +72,7 @@ class SweepWriter {
  public:
   SweepWriter(const std::filesystem::path& dir, const SweepGrid& grid,
               const std::vector<std::string>& controllers)
-      : grid_(grid), controllers_(controllers), csv_(dir / "sweep.csv") {
+      : grid_(grid), csv_(dir / "sweep.csv") {
     if (!csv_) throw std::runtime_error("cannot write " + (dir / "sweep.csv").string());
     csv_ << SweepCsvHeader(grid);
     // A heat map when x1(0) and x2(0) are the only axes with more than one value.
@@ -114,7 +114,6 @@ class SweepWriter {
 
  private:
   const SweepGrid& grid_;
-  std::vector<std::string> controllers_;
   std::ofstream csv_;
   bool heat_map_ = false;
   std::map<std::string, std::unique_ptr<std::ofstream>> maps_;
