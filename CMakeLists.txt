@@ -44,6 +44,8 @@ add_library(hytrack
   solver/hybrid_arc.cc
   solver/simulation_result.cc
   solver/hybrid_problem.cc
+  solver/cvode_integrator.cc
+  solver/affine_flow_integrator.cc
   solver/hybrid_simulator.cc
   models/validation.cc
   models/force.cc

@@ -37,7 +37,8 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* o) {
   cmd->add_option("--dt", o->dt, "output grid step [s], > 0")->capture_default_str()->each(mark("dt"));
   cmd->add_option("--rtol", o->rtol, "CVODE relative tolerance, > 0")->capture_default_str()->each(mark("rtol"));
   cmd->add_option("--atol", o->atol, "CVODE absolute tolerance, > 0")->capture_default_str()->each(mark("atol"));
-  cmd->add_option("--method", o->method, "CVODE method: adams (non-stiff) or bdf (stiff)")
+  cmd->add_option("--method", o->method,
+                  "integrator: adams (CVODE, non-stiff), bdf (CVODE, stiff) or affine (exact flow of an affine model)")
       ->capture_default_str()->each(mark("method"));
   cmd->add_option("--reference", o->reference,
                   "reference source: integrated (as in (6)) or analytic (closed form (15))")

@@ -23,20 +23,22 @@ namespace {
 using testing::HoverReference;
 using testing::ZeroController;
 
-SimulatorOptions PaperOptions(double tol) {
+SimulatorOptions PaperOptions(double tol, IntegrationMethod method = IntegrationMethod::kAdams) {
   SimulatorOptions o;
+  o.method = method;
   o.rtol = tol;
   o.atol = tol;
   o.output_dt = 0.0;  // no grid: only the rows around jumps
   return o;
 }
 
-// One full closed-loop run of the paper scenario: 30 s, rtol = atol = 1e-10, integrated reference.
-void BM_PaperScenario(benchmark::State& state, const std::string& law) {
+// One full closed-loop run of the paper scenario: 30 s, rtol = atol = 1e-10, integrated
+// reference, with the default integrator (CVODE Adams) or the exact affine flow.
+void RunPaperScenario(benchmark::State& state, const std::string& law, IntegrationMethod method) {
   Scenario scenario = Scenario::Paper();
   const ControllerSpec spec{law, scenario.controllers.front().gains};
   const HybridProblem problem = scenario.MakeProblem(spec);
-  const HybridSimulator sim(PaperOptions(1e-10));
+  const HybridSimulator sim(PaperOptions(1e-10, method));
   long impacts = 0;
   for (auto _ : state) {
     SimulationResult r = sim.Simulate(problem);
@@ -46,9 +48,19 @@ void BM_PaperScenario(benchmark::State& state, const std::string& law) {
   state.counters["impacts"] = static_cast<double>(impacts);
   state.counters["runs/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
+void BM_PaperScenario(benchmark::State& state, const std::string& law) {
+  RunPaperScenario(state, law, IntegrationMethod::kAdams);
+}
 BENCHMARK_CAPTURE(BM_PaperScenario, pd, std::string("pd"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_PaperScenario, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_PaperScenario, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
+
+void BM_PaperScenarioAffine(benchmark::State& state, const std::string& law) {
+  RunPaperScenario(state, law, IntegrationMethod::kAffine);
+}
+BENCHMARK_CAPTURE(BM_PaperScenarioAffine, pd, std::string("pd"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioAffine, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioAffine, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
 
 // The horizon scaling of the dissipative run (cost should be linear in the horizon).
 void BM_PaperScenarioHorizon(benchmark::State& state) {
@@ -117,9 +129,10 @@ BENCHMARK(BM_SweepThroughput)->Unit(benchmark::kMillisecond);
 
 // `hytrack sweep` throughput, the goal (>= 2000 runs/s on 2 cores): RunSweep over a
 // 10 × 10 grid of initial states of the paper scenario (30 s, dissipative law), summaries only,
-// with 1 and 2 threads. items/s = runs per second (wall clock).
+// with 1 and 2 threads and either integrator. items/s = runs per second (wall clock).
 void BM_RunSweep(benchmark::State& state) {
-  const ScenarioDocument doc = ScenarioDocument::FromText("", "paper");
+  const ScenarioDocument doc =
+      ScenarioDocument::FromText(state.range(1) != 0 ? "solver:\n  method: affine\n" : "", "paper");
   SweepOptions o;
   o.axes = {SweepAxis::Parse("x1_0=0.5:5:10"), SweepAxis::Parse("x2_0=1:10:10")};
   o.controllers = {"dissipative"};
@@ -130,7 +143,8 @@ void BM_RunSweep(benchmark::State& state) {
   }
   state.SetItemsProcessed(runs);
 }
-BENCHMARK(BM_RunSweep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Second argument: 0 for CVODE Adams (the default), 1 for the exact affine flow.
+BENCHMARK(BM_RunSweep)->ArgNames({"threads", "affine"})->Args({1, 0})->Args({2, 0})->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Memory stays flat as a sweep grows: the peak resident set after a 100-point sweep (warm-up)
 // and after a sweep of state.range(0) points, both in this process; the counter is the growth

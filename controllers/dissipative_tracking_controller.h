@@ -40,6 +40,7 @@ class DissipativeTrackingController final : public TrackingController {
   double Restitution() const override { return gains_.restitution; }
   int NumSwitchingFunctions() const override { return 3; }
   bool RequiresTheoremTwo() const override { return true; }
+  bool IsAffine() const override { return true; }
   void SwitchingFunctions(double t, const State& r, const State& x, double* s) const override;
   int ModeFromSigns(const int* signs) const override;
   bool Watches(int i, const int* signs) const override;

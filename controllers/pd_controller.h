@@ -17,6 +17,7 @@ class PdController final : public TrackingController {
   std::string Name() const override { return "pd"; }
   double Restitution() const override { return gains_.restitution; }
   /// u = u_ff + f(t, r) − f(t, x) − k_p (x1 − r1) − k_d (x2 − r2) [m/s^2].
+  bool IsAffine() const override { return true; }
   double Control(double t, const State& r, const State& x, const ModelTerms& terms,
                  int mode) const override;
 

@@ -54,6 +54,11 @@ class TrackingController {
   /// LMI (13)); the applications check those conditions before running such a law.
   virtual bool RequiresTheoremTwo() const { return false; }
 
+  /// True when Control() is, in every mode, an affine function of (r, x) and of the terms
+  /// f(t, r), f(t, x), u_ff that does not depend on t otherwise; with affine forces the closed
+  /// loop can then run with IntegrationMethod::kAffine. The default is false.
+  virtual bool IsAffine() const { return false; }
+
   /// A short name of a mode for reports; the default is "a", "b", "c", … .
   virtual std::string ModeName(int mode) const;
 

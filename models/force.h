@@ -35,6 +35,11 @@ class Force {
   /// The smallest breakpoint strictly greater than t, or +infinity.
   virtual double NextBreakpoint(double t) const;
 
+  /// True when, on every piece, Value() is an affine function of (x1, x2) that does not depend
+  /// on t (constant, spring, damper; a piecewise-constant feedforward). Such models can run with
+  /// IntegrationMethod::kAffine. The default is false.
+  virtual bool IsAffine() const { return false; }
+
   /// One line for reports, e.g. "constant -10".
   virtual std::string Describe() const = 0;
 };

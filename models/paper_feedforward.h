@@ -33,6 +33,7 @@ class PaperFeedforward final : public Force {
   double Value(double t, double x1, double x2, int piece) const override;
   int Piece(double t_begin, double t_end) const override;
   double NextBreakpoint(double t) const override;
+  bool IsAffine() const override { return true; }  // constant on each piece
   std::string Describe() const override;
 
  private:

@@ -37,6 +37,8 @@ class StandardForce final : public Force {
   static StandardForce Gravity(double G);
 
   double Value(double t, double x1, double x2, int piece) const override;
+  /// Affine unless the harmonic term (which depends on t) is on.
+  bool IsAffine() const override { return parameters_.amplitude == 0.0; }
   std::string Describe() const override;
   const StandardForceParameters& parameters() const { return parameters_; }
 

@@ -285,7 +285,7 @@ class Builder {
     try {
       o.method = ParseIntegrationMethod(method);
     } catch (const std::invalid_argument&) {
-      Fail(solver.Get("method"), "solver.method", "'" + method + "'", "one of adams, bdf");
+      Fail(solver.Get("method"), "solver.method", "'" + method + "'", "one of adams, bdf, affine");
     }
     o.rtol = solver.Number("rtol", o.rtol);
     o.atol = solver.Number("atol", o.atol);

@@ -19,6 +19,21 @@ ReferenceSource ParseReferenceSource(const std::string& text) {
                               "'. Violated constraint: reference is integrated or analytic.");
 }
 
+bool HybridProblem::IsAffine(std::string* why) const {
+  std::string reason;
+  if (reference_source != ReferenceSource::kIntegrated) {
+    reason = "the reference is analytic (its closed form depends on t); use reference: integrated";
+  } else if (!plant->force().IsAffine()) {
+    reason = "the force '" + plant->force().Describe() + "' is not affine and time-invariant";
+  } else if (feedforward != nullptr && !feedforward->IsAffine()) {
+    reason = "the feedforward '" + feedforward->Describe() + "' is not constant on its pieces";
+  } else if (!controller->IsAffine()) {
+    reason = "the controller '" + controller->Name() + "' is not affine";
+  }
+  if (why != nullptr) *why = reason;
+  return reason.empty();
+}
+
 bool HybridProblem::IsValid(std::string* error) const {
   const char* kStruct = "HybridProblem";
   if (!plant) return Violation(kStruct, "plant", "null", "a plant is given", error);

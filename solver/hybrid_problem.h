@@ -38,6 +38,11 @@ struct HybridProblem {
   /// Checks presence of plant and controller, finite values, x(t0) ∈ C ∪ D, r(t0) ∈ C ∪ D,
   /// t_end > t0, and a closed form for kClosedForm.
   bool IsValid(std::string* error) const;
+
+  /// Whether IntegrationMethod::kAffine applies: an integrated reference, and a force,
+  /// feedforward and controller that declare themselves affine (Force::IsAffine(),
+  /// TrackingController::IsAffine()). Otherwise false with the reason in *why.
+  bool IsAffine(std::string* why) const;
 };
 
 }  // namespace hytrack

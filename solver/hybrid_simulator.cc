@@ -7,15 +7,14 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <memory>
 #include <vector>
 
 #include <cvode/cvode.h>
-#include <sundials/sundials_context.hpp>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include "hytrack/models/validation.h"
+#include "hytrack/solver/affine_flow_integrator.h"
+#include "hytrack/solver/cvode_integrator.h"
 #include "hytrack/solver/sundials_handles.h"
 
 namespace hytrack {
@@ -68,9 +67,9 @@ class SimulationRun {
 
   SimulationResult Run();
 
-  // CVODE callbacks.
-  static int RightHandSide(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data);
-  static int RootFunctions(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data);
+  // SegmentSystem callbacks.
+  static int RightHandSide(double t, const double* y, double* ydot, void* data);
+  static int RootFunctions(double t, const double* y, double* g, void* data);
 
  private:
   // Model evaluation with the segment's frozen pieces and mode.
@@ -80,7 +79,7 @@ class SimulationRun {
   void Derivatives(double t, const State& r, const State& x, int mode, State* dr,
                    State* dx) const;
 
-  void InitializeCvode();
+  void CreateIntegrator();
   void BeginSegment(const std::vector<int>* forced_signs = nullptr);
   void FreezePieces();
   int SelectMode(double t, const State& r, const State& x, double segment_end,
@@ -98,7 +97,6 @@ class SimulationRun {
   void LogEvent(EventKind kind, EventCopy copy, const State& r_pre, const State& x_pre,
                 int mode_before, double value);
   void Fail(SimulationStatus status, const std::string& message);
-  void AccumulateStatistics();
   double NextStopTime() const;
 
   const HybridProblem& problem_;
@@ -113,14 +111,8 @@ class SimulationRun {
   const int num_switching_;
   const int num_roots_;
 
-  sundials::Context context_;
-  NVectorPtr y_;
-  NVectorPtr dky_;
-  CvodeMemory cvode_;
-  SunMatrixPtr matrix_;
-  SunLinearSolverPtr linear_solver_;
-  SunNonlinearSolverPtr nonlinear_solver_;
-  bool cvode_initialized_ = false;
+  std::unique_ptr<SegmentIntegrator> integrator_;
+  double y_[4] = {0.0, 0.0, 0.0, 0.0};  // the integrator's state: (r, x) or x
 
   // Hybrid state at the current event time; inside a segment the continuous state is in y_.
   double t_ = 0.0;
@@ -147,12 +139,6 @@ class SimulationRun {
   long next_grid_ = 0;
   bool done_ = false;
   std::string model_error_;
-  std::string cvode_error_;  // CVODE's last error message, for the failure message
-
-  static void OnCvodeError(int /*code*/, const char* /*module*/, const char* function, char* msg,
-                           void* data) {
-    static_cast<SimulationRun*>(data)->cvode_error_ = std::string(function) + ": " + msg;
-  }
   SimulationResult result_;
 };
 
@@ -197,11 +183,9 @@ void SimulationRun::Derivatives(double t, const State& r, const State& x, int mo
   *dx = stuck_ ? State(0.0, 0.0) : State(x(1), m.f_x + controller_.Control(t, r, x, m, mode));
 }
 
-int SimulationRun::RightHandSide(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
-  auto* run = static_cast<SimulationRun*>(user_data);
+int SimulationRun::RightHandSide(double t, const double* q, double* dq, void* data) {
+  auto* run = static_cast<SimulationRun*>(data);
   try {
-    const double* q = N_VGetArrayPointer(y);
-    double* dq = N_VGetArrayPointer(ydot);
     State r, x, dr, dx;
     run->Unpack(t, q, &r, &x);
     run->Derivatives(t, r, x, run->mode_, &dr, &dx);
@@ -225,10 +209,9 @@ int SimulationRun::RightHandSide(sunrealtype t, N_Vector y, N_Vector ydot, void*
   }
 }
 
-int SimulationRun::RootFunctions(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data) {
-  auto* run = static_cast<SimulationRun*>(user_data);
+int SimulationRun::RootFunctions(double t, const double* q, double* g, void* data) {
+  auto* run = static_cast<SimulationRun*>(data);
   try {
-    const double* q = N_VGetArrayPointer(y);
     State r, x;
     run->Unpack(t, q, &r, &x);
     g[kRootReference] = run->integrated_ ? r(0) : 1.0;
@@ -261,42 +244,22 @@ int SimulationRun::RootFunctions(sunrealtype t, N_Vector y, sunrealtype* g, void
 // ---------------------------------------------------------------------------------------------
 // CVODE set-up and segments
 
-void SimulationRun::InitializeCvode() {
-  y_.reset(N_VNew_Serial(n_, context_));
-  dky_.reset(N_VNew_Serial(n_, context_));
-  if (!y_ || !dky_) throw std::runtime_error("N_VNew_Serial failed");
-  Pack(r_, x_, N_VGetArrayPointer(y_.get()));
-  const int lmm = options_.method == IntegrationMethod::kBdf ? CV_BDF : CV_ADAMS;
-  cvode_.reset(CVodeCreate(lmm, context_));
-  if (!cvode_) throw std::runtime_error("CVodeCreate failed");
-  void* mem = cvode_.get();
-  CheckCvode(CVodeInit(mem, &SimulationRun::RightHandSide, t_, y_.get()), "CVodeInit");
-  CheckCvode(CVodeSetUserData(mem, this), "CVodeSetUserData");
-  // CVODE's own messages go into the run's failure message instead of stderr.
-  CheckCvode(CVodeSetErrHandlerFn(mem, &SimulationRun::OnCvodeError, this), "CVodeSetErrHandlerFn");
-  CheckCvode(CVodeSStolerances(mem, options_.rtol, options_.atol), "CVodeSStolerances");
-  if (options_.max_step > 0.0) CheckCvode(CVodeSetMaxStep(mem, options_.max_step), "CVodeSetMaxStep");
-  if (options_.min_step > 0.0) CheckCvode(CVodeSetMinStep(mem, options_.min_step), "CVodeSetMinStep");
-  CheckCvode(CVodeRootInit(mem, num_roots_, &SimulationRun::RootFunctions), "CVodeRootInit");
-  std::vector<int> directions(num_roots_, 0);
-  directions[kRootReference] = -1;
-  directions[kRootPlant] = -1;
-  directions[kRootLiftOff] = +1;
-  CheckCvode(CVodeSetRootDirection(mem, directions.data()), "CVodeSetRootDirection");
-  CheckCvode(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
-  if (options_.method == IntegrationMethod::kBdf) {
-    matrix_.reset(SUNDenseMatrix(n_, n_, context_));
-    linear_solver_.reset(SUNLinSol_Dense(y_.get(), matrix_.get(), context_));
-    if (!matrix_ || !linear_solver_) throw std::runtime_error("dense linear solver creation failed");
-    CheckCvode(CVodeSetLinearSolver(mem, linear_solver_.get(), matrix_.get()),
-               "CVodeSetLinearSolver");
+void SimulationRun::CreateIntegrator() {
+  SegmentSystem system;
+  system.size = n_;
+  system.rhs = &SimulationRun::RightHandSide;
+  system.roots = &SimulationRun::RootFunctions;
+  system.data = this;
+  system.root_directions.assign(num_roots_, 0);
+  system.root_directions[kRootReference] = -1;
+  system.root_directions[kRootPlant] = -1;
+  system.root_directions[kRootLiftOff] = +1;
+  Pack(r_, x_, y_);
+  if (options_.method == IntegrationMethod::kAffine) {
+    integrator_ = std::make_unique<AffineFlowIntegrator>(system, options_);
   } else {
-    // Adams for non-stiff problems: functional (fixed-point) iteration, no Jacobian.
-    nonlinear_solver_.reset(SUNNonlinSol_FixedPoint(y_.get(), 0, context_));
-    if (!nonlinear_solver_) throw std::runtime_error("SUNNonlinSol_FixedPoint failed");
-    CheckCvode(CVodeSetNonlinearSolver(mem, nonlinear_solver_.get()), "CVodeSetNonlinearSolver");
+    integrator_ = std::make_unique<CvodeIntegrator>(system, options_, t_, y_, problem_.t_end);
   }
-  cvode_initialized_ = true;
 }
 
 double SimulationRun::NextStopTime() const {
@@ -366,30 +329,11 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   }
   UpdateWatched();
 
-  Pack(r_, x_, N_VGetArrayPointer(y_.get()));
-  void* mem = cvode_.get();
-  // Every segment restarts CVODE: the state may have jumped and the right-hand side changed.
-  AccumulateStatistics();
-  CheckCvode(CVodeReInit(mem, t_, y_.get()), "CVodeReInit");
+  // Every segment restarts the integrator: the state may have jumped and the right-hand side
+  // changed.
+  Pack(r_, x_, y_);
+  integrator_->Restart(t_, y_, stop_time_);
   if (segments_++ > 0) ++result_.stats.restarts;
-  CheckCvode(CVodeSetStopTime(mem, stop_time_), "CVodeSetStopTime");
-}
-
-void SimulationRun::AccumulateStatistics() {
-  void* mem = cvode_.get();
-  long steps = 0, rhs = 0, lin_rhs = 0, roots = 0, etf = 0, ncf = 0;
-  CVodeGetNumSteps(mem, &steps);
-  CVodeGetNumRhsEvals(mem, &rhs);
-  CVodeGetNumGEvals(mem, &roots);
-  CVodeGetNumErrTestFails(mem, &etf);
-  CVodeGetNumNonlinSolvConvFails(mem, &ncf);
-  if (options_.method == IntegrationMethod::kBdf) CVodeGetNumLinRhsEvals(mem, &lin_rhs);
-  SimulationStatistics& s = result_.stats;
-  s.steps += steps;
-  s.rhs_evals += rhs + lin_rhs;
-  s.root_evals += roots;
-  s.error_test_failures += etf;
-  s.nonlinear_convergence_failures += ncf;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -401,9 +345,9 @@ bool SimulationRun::AccumulationCriterion(double post_speed, double acceleration
 }
 
 void SimulationRun::HandleRoots(double t) {
-  CheckCvode(CVodeGetRootInfo(cvode_.get(), roots_found_.data()), "CVodeGetRootInfo");
+  integrator_->RootsFound(roots_found_.data());
   t_ = t;
-  Unpack(t_, N_VGetArrayPointer(y_.get()), &r_, &x_);
+  Unpack(t_, y_, &r_, &x_);
   const bool reference_impact = integrated_ && roots_found_[kRootReference] < 0;
   const bool plant_impact = !stuck_ && roots_found_[kRootPlant] < 0;
   const bool lift_off = stuck_ && roots_found_[kRootLiftOff] > 0;
@@ -464,7 +408,7 @@ void SimulationRun::HandleRoots(double t) {
 
 void SimulationRun::HandleStop(double t) {
   t_ = t;
-  Unpack(t_, N_VGetArrayPointer(y_.get()), &r_, &x_);
+  Unpack(t_, y_, &r_, &x_);
   BeginSegment();  // processes the stop just reached
 }
 
@@ -596,13 +540,13 @@ void SimulationRun::SampleGridUpTo(double t) {
   for (;;) {
     const double tg = problem_.t0 + static_cast<double>(next_grid_) * options_.output_dt;
     if (tg > t || tg > problem_.t_end + Coincidence(problem_.t_end)) return;
-    State r, x;
-    if (!cvode_initialized_) {
-      r = r_;
-      x = x_;
-    } else {
-      CheckCvode(CVodeGetDky(cvode_.get(), tg, 0, dky_.get()), "CVodeGetDky");
-      Unpack(tg, N_VGetArrayPointer(dky_.get()), &r, &x);
+    State r = r_, x = x_;
+    if (integrator_) {
+      double y[4];
+      if (!integrator_->Dense(tg, y)) {
+        throw std::runtime_error("dense output failed at the grid time " + FormatShortest(tg));
+      }
+      Unpack(tg, y, &r, &x);
     }
     Record(tg, r, x, mode_, SampleKind::kGrid);
     ++next_grid_;
@@ -632,7 +576,7 @@ SimulationResult SimulationRun::Run() {
     }
     SampleGridUpTo(t_);  // the grid row at t0 is the initial state, before any jump at t0
     if (options_.output_dt <= 0.0) Record(t_, r_, x_, mode_, SampleKind::kStart);
-    InitializeCvode();
+    CreateIntegrator();
     const bool reference_in_d = integrated_ && r_(0) == 0.0 && r_(1) < 0.0;
     const bool plant_in_d = !stuck_ && x_(0) == 0.0 && x_(1) < 0.0;
     if (integrated_ && r_.norm() == 0.0) {
@@ -644,22 +588,24 @@ SimulationResult SimulationRun::Run() {
     if (!done_) BeginSegment();
     double tret = t_;
     while (!done_) {
-      const int flag = CVode(cvode_.get(), problem_.t_end, y_.get(), &tret, CV_ONE_STEP);
+      const int flag = integrator_->Step(&tret, y_);
       if (flag < 0) {
-        // After a failure CVODE's output vector is not a solution. The last good point is the
-        // last step this loop accepted (t_): a step CVODE took but whose root check failed was
-        // never checked for events. Its state is the dense output at t_, which lies in the last
-        // step either way; at the start of a segment it is the segment's initial state.
-        if (CVodeGetDky(cvode_.get(), t_, 0, dky_.get()) == CV_SUCCESS) {
-          Unpack(t_, N_VGetArrayPointer(dky_.get()), &r_, &x_);
-        }
-        const std::string detail = cvode_error_.empty() ? "" : " [" + cvode_error_ + "]";
+        // After a failure the integrator's output is not a solution. The last good point is
+        // the last step this loop accepted (t_): a step the integrator took but whose root check
+        // failed was never checked for events. Its state is the dense output at t_, which lies
+        // in the last step either way; at the start of a segment it is the initial state.
+        double y_good[4];
+        if (integrator_->Dense(t_, y_good)) Unpack(t_, y_good, &r_, &x_);
+        const std::string error = integrator_->LastError();
+        const std::string detail = error.empty() ? "" : " [" + error + "]";
         if (!model_error_.empty()) {
           Fail(SimulationStatus::kModelFailure,
-               model_error_ + " (CVode: " + CvodeFlagName(flag) + detail + ")");
+               model_error_ + " (" + ToString(options_.method) + ": " + CvodeFlagName(flag) +
+                   detail + ")");
         } else {
           Fail(SimulationStatus::kSolverFailure,
-               "CVode failed with " + CvodeFlagName(flag) + detail + " at " + Where(t_, r_, x_));
+               "the " + ToString(options_.method) + " integrator failed with " +
+                   CvodeFlagName(flag) + detail + " at " + Where(t_, r_, x_));
         }
         break;
       }
@@ -668,13 +614,13 @@ SimulationResult SimulationRun::Run() {
         // SUNDIALS' fixed-point iteration treats a failing right-hand side as recoverable and
         // would retry with ever smaller steps: a model that threw or gave NaN ends the run.
         t_ = tret;
-        Unpack(t_, N_VGetArrayPointer(y_.get()), &r_, &x_);
+        Unpack(t_, y_, &r_, &x_);
         Fail(SimulationStatus::kModelFailure, model_error_);
         break;
       }
       if (++steps_ > options_.max_steps) {
         t_ = tret;
-        Unpack(t_, N_VGetArrayPointer(y_.get()), &r_, &x_);
+        Unpack(t_, y_, &r_, &x_);
         Fail(SimulationStatus::kSolverFailure,
              "CV_TOO_MUCH_WORK: more than SimulatorOptions::max_steps = " +
                  std::to_string(options_.max_steps) + " steps, at " + Where(t_, r_, x_));
@@ -688,12 +634,12 @@ SimulationResult SimulationRun::Run() {
         t_ = tret;
       }
     }
-    AccumulateStatistics();
   } catch (const SundialsError& e) {
     Fail(SimulationStatus::kSolverFailure, std::string(e.what()) + " at t = " + std::to_string(t_));
   } catch (const std::exception& e) {
     Fail(SimulationStatus::kModelFailure, std::string("the model threw: ") + e.what());
   }
+  if (integrator_) integrator_->AddStatistics(&result_.stats);
   result_.end_time = t_;
   if (result_.arc.samples.empty() || result_.arc.samples.back().t != t_) {
     Record(t_, r_, x_, mode_, SampleKind::kEnd);
@@ -711,6 +657,12 @@ HybridSimulator::HybridSimulator(const SimulatorOptions& options) : options_(opt
 
 SimulationResult HybridSimulator::Simulate(const HybridProblem& problem) const {
   ThrowIfInvalid(problem);
+  std::string why;
+  if (options_.method == IntegrationMethod::kAffine && !problem.IsAffine(&why)) {
+    throw std::invalid_argument("SimulatorOptions::method = affine. Violated constraint: the model "
+                                "is affine and time-invariant between events; here " + why +
+                                ". Use adams or bdf.");
+  }
   SimulationRun run(problem, options_);
   return run.Run();
 }

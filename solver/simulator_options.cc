@@ -7,14 +7,22 @@
 namespace hytrack {
 
 std::string ToString(IntegrationMethod method) {
-  return method == IntegrationMethod::kBdf ? "bdf" : "adams";
+  switch (method) {
+    case IntegrationMethod::kBdf:
+      return "bdf";
+    case IntegrationMethod::kAffine:
+      return "affine";
+    default:
+      return "adams";
+  }
 }
 
 IntegrationMethod ParseIntegrationMethod(const std::string& text) {
   if (text == "adams") return IntegrationMethod::kAdams;
   if (text == "bdf") return IntegrationMethod::kBdf;
+  if (text == "affine") return IntegrationMethod::kAffine;
   throw std::invalid_argument("method = '" + text +
-                              "'. Violated constraint: method is adams or bdf.");
+                              "'. Violated constraint: method is adams, bdf or affine.");
 }
 
 bool SimulatorOptions::IsValid(std::string* error) const {

@@ -4,15 +4,19 @@
 
 namespace hytrack {
 
-/// CVODE's linear multistep family.
+/// The integrator of the flow between events.
 enum class IntegrationMethod {
-  kAdams,  ///< CV_ADAMS with fixed-point iteration: non-stiff problems (default).
-  kBdf,    ///< CV_BDF with Newton iteration and a dense direct linear solver: stiff problems.
+  kAdams,   ///< CVODE CV_ADAMS with fixed-point iteration: non-stiff problems (default).
+  kBdf,     ///< CVODE CV_BDF with Newton iteration and a dense direct linear solver: stiff.
+  /// The exact flow of an affine, time-invariant right-hand side (AffineFlowIntegrator): the
+  /// paper's closed loops under constant, spring and damper forces and a piecewise-constant
+  /// feedforward, with an integrated reference. Exact to rounding; rtol/atol do not apply.
+  kAffine,
 };
 
-/// "adams" or "bdf".
+/// "adams", "bdf" or "affine".
 std::string ToString(IntegrationMethod method);
-/// Parses "adams" or "bdf". @throws std::invalid_argument otherwise.
+/// Parses "adams", "bdf" or "affine". @throws std::invalid_argument otherwise.
 IntegrationMethod ParseIntegrationMethod(const std::string& text);
 
 /// Options of HybridSimulator. Every field has its default here; IsValid() is the one check.

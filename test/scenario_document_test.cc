@@ -262,7 +262,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"solver:\n  rtol: -1e-9\n", "solver.rtol", 2, "-1e-09"},
         BadInput{"solver:\n  output_dt: -0.1\n", "solver.output_dt", 2, "output_dt"},
         BadInput{"solver:\n  max_steps: 2.5\n", "solver.max_steps", 2, "an integer"},
-        BadInput{"solver:\n  method: rk4\n", "solver.method", 2, "one of adams, bdf"},
+        BadInput{"solver:\n  method: rk4\n", "solver.method", 2, "one of adams, bdf, affine"},
         BadInput{"gains:\n  kp: 0\n", "gains.kp", 2, "kp"},
         BadInput{"gains:\n  kd: -1\n", "gains.kd", 2, "kd"},
         BadInput{"gains:\n  restitution: 0\n", "gains.restitution", 2, "restitution"},

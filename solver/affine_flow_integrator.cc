@@ -1,0 +1,306 @@
+#include "hytrack/solver/affine_flow_integrator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <cvode/cvode.h>
+
+namespace hytrack {
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// Probe directions of the affinity check: irrational, so no accident of the model cancels them.
+constexpr double kCheckDirection[4] = {0.6180339887498949, -0.4142135623730950,
+                                       0.7320508075688772, -0.2360679774997897};
+// Relative size a non-affine or time-dependent term must have to fail the check; rounding of the
+// probes themselves is ~1e-15.
+constexpr double kAffineTolerance = 1e-9;
+
+}  // namespace
+
+AffineFlowIntegrator::AffineFlowIntegrator(const SegmentSystem& system,
+                                           const SimulatorOptions& options)
+    : system_(system),
+      options_(options),
+      n_(system.size),
+      num_roots_(static_cast<int>(system.root_directions.size())),
+      g_lo_(num_roots_),
+      g_hi_(num_roots_),
+      g_mid_(num_roots_),
+      active_(num_roots_, 1),
+      found_(num_roots_, 0) {
+  if (n_ < 1 || n_ > kMaxSize) {
+    throw std::invalid_argument("AffineFlowIntegrator: system size " + std::to_string(n_) +
+                                " is not in [1, 4]");
+  }
+}
+
+int AffineFlowIntegrator::Linearize() {
+  double f0[kMaxSize], yp[kMaxSize], fp[kMaxSize], scale[kMaxSize];
+  ++rhs_evals_;
+  if (system_.rhs(t_, y_, f0, system_.data) != 0) return CV_RHSFUNC_FAIL;
+  for (int i = 0; i < n_; ++i) {
+    scale[i] = std::max(1.0, std::abs(y_[i]));
+    std::copy(y_, y_ + n_, yp);
+    yp[i] += scale[i];
+    ++rhs_evals_;
+    if (system_.rhs(t_, yp, fp, system_.data) != 0) return CV_RHSFUNC_FAIL;
+    for (int j = 0; j < n_; ++j) a_[j][i] = (fp[j] - f0[j]) / scale[i];
+  }
+  for (int j = 0; j < n_; ++j) {
+    b_[j] = f0[j];
+    for (int i = 0; i < n_; ++i) b_[j] -= a_[j][i] * y_[i];
+  }
+
+  // The checks: F at a further state, and at a later time, against A y + b.
+  auto check = [&](double t, const double* y, const char* what) {
+    double f[kMaxSize];
+    ++rhs_evals_;
+    if (system_.rhs(t, y, f, system_.data) != 0) return CV_RHSFUNC_FAIL;
+    for (int j = 0; j < n_; ++j) {
+      double predicted = b_[j], size = std::abs(b_[j]) + std::abs(f0[j]);
+      for (int i = 0; i < n_; ++i) {
+        predicted += a_[j][i] * y[i];
+        size += std::abs(a_[j][i]) * scale[i];
+      }
+      if (std::abs(f[j] - predicted) > kAffineTolerance * std::max(size, 1.0)) {
+        std::ostringstream m;
+        m.precision(12);
+        m << "method affine: the right-hand side is not " << what << " at t = " << t_
+          << ": component " << j << " is " << f[j] << " where the affine fit gives " << predicted
+          << " (use adams or bdf for this model)";
+        error_ = m.str();
+        return CV_ILL_INPUT;
+      }
+    }
+    return 0;
+  };
+  for (int i = 0; i < n_; ++i) yp[i] = y_[i] + kCheckDirection[i] * scale[i];
+  int flag = check(t_, yp, "affine in the state");
+  if (flag != 0) return flag;
+  flag = check(t_ + 0.5 * std::min(1.0, stop_time_ - t_), y_, "constant in time");
+  if (flag != 0) return flag;
+
+  // Step bound: ‖A h‖∞ ≤ 1/2, so the terms of the series fall at least like 2^-k / k!.
+  double norm = 0.0;
+  for (int j = 0; j < n_; ++j) {
+    double row = 0.0;
+    for (int i = 0; i < n_; ++i) row += std::abs(a_[j][i]);
+    norm = std::max(norm, row);
+  }
+  h_max_ = norm > 0.0 ? 0.5 / norm : std::numeric_limits<double>::infinity();
+  if (options_.max_step > 0.0) h_max_ = std::min(h_max_, options_.max_step);
+  return 0;
+}
+
+void AffineFlowIntegrator::Restart(double t, const double* y, double stop_time) {
+  t_ = t;
+  stop_time_ = stop_time;
+  std::copy(y, y + n_, y_);
+  error_.clear();
+  // Until the first step the dense output is the initial state.
+  t_step_ = t_;
+  h_step_ = 0.0;
+  num_terms_ = 1;
+  std::copy(y_, y_ + n_, coefficients_[0]);
+  pending_flag_ = Linearize();
+  if (pending_flag_ == 0) pending_flag_ = Roots(t_, y_, g_lo_.data());
+  if (pending_flag_ == 0) {
+    std::fill(active_.begin(), active_.end(), 1);
+    Activate(g_lo_.data());
+  }
+}
+
+void AffineFlowIntegrator::Activate(const double* g) {
+  // As in CVODE, a root function that is exactly zero where a step starts is inactive until it
+  // is nonzero: a root at the start point is not reported again.
+  for (int i = 0; i < num_roots_; ++i) active_[i] = g[i] != 0.0;
+}
+
+int AffineFlowIntegrator::Roots(double t, const double* y, double* g) {
+  ++root_evals_;
+  return system_.roots(t, y, g, system_.data) != 0 ? CV_RTFUNC_FAIL : 0;
+}
+
+bool AffineFlowIntegrator::Reportable(int i, double before, double after) const {
+  if (!active_[i]) return false;
+  const int direction = system_.root_directions[i];
+  if (before > 0.0 && after <= 0.0) return direction <= 0;
+  if (before < 0.0 && after >= 0.0) return direction >= 0;
+  return false;
+}
+
+void AffineFlowIntegrator::Expand(double h) {
+  for (int j = 0; j < n_; ++j) {
+    double c1 = b_[j];
+    for (int i = 0; i < n_; ++i) c1 += a_[j][i] * y_[i];
+    coefficients_[0][j] = y_[j];
+    coefficients_[1][j] = c1;
+  }
+  double largest = 0.0;
+  for (int j = 0; j < n_; ++j) {
+    largest = std::max({largest, std::abs(y_[j]), std::abs(coefficients_[1][j]) * h});
+  }
+  int k = 1;
+  int small_in_a_row = 0;
+  double power = h;  // h^k
+  while (k + 1 < kMaxTerms) {
+    const double* c = coefficients_[k];
+    double* next = coefficients_[k + 1];
+    double size = 0.0;
+    for (int j = 0; j < n_; ++j) {
+      double s = 0.0;
+      for (int i = 0; i < n_; ++i) s += a_[j][i] * c[i];
+      next[j] = s / (k + 1);
+      size = std::max(size, std::abs(next[j]));
+    }
+    ++k;
+    power *= h;
+    const double term = size * power;
+    largest = std::max(largest, term);
+    // Two negligible terms in a row: an oscillator's odd or even terms may vanish alone.
+    small_in_a_row = term <= 0.25 * kEps * largest ? small_in_a_row + 1 : 0;
+    if (small_in_a_row == 2) break;
+  }
+  num_terms_ = k + 1;
+  t_step_ = t_;
+  h_step_ = h;
+}
+
+void AffineFlowIntegrator::Evaluate(double tau, double* y) const {
+  for (int j = 0; j < n_; ++j) y[j] = coefficients_[num_terms_ - 1][j];
+  for (int k = num_terms_ - 2; k >= 0; --k) {
+    for (int j = 0; j < n_; ++j) y[j] = y[j] * tau + coefficients_[k][j];
+  }
+}
+
+int AffineFlowIntegrator::Step(double* t, double* y) {
+  if (pending_flag_ != 0) return pending_flag_;
+  const bool to_stop = stop_time_ - t_ <= h_max_;
+  const double h = to_stop ? stop_time_ - t_ : h_max_;
+  Expand(h);
+  ++steps_;
+  if (std::find(active_.begin(), active_.end(), 0) != active_.end()) {
+    // A function that is zero at the start takes its value just ahead along the flow (CVODE
+    // probes the same way): after an impact x1 = 0, and a small bounce may end within the first
+    // sample interval, so waiting for the first sample would miss the next impact.
+    const double probe = std::min(h / kSamples, std::max(1600.0 * kEps * (std::abs(t_) + h), 1e-6 * h));
+    double y_probe[kMaxSize];
+    Evaluate(probe, y_probe);
+    const int flag = Roots(t_ + probe, y_probe, g_mid_.data());
+    if (flag != 0) return flag;
+    for (int i = 0; i < num_roots_; ++i) {
+      if (!active_[i] && g_mid_[i] != 0.0) {
+        active_[i] = 1;
+        g_lo_[i] = g_mid_[i];
+      }
+    }
+  }
+
+  double lo = 0.0, hi = 0.0, y_hi[kMaxSize];
+  bool crossed = false;
+  for (int s = 1; s <= kSamples && !crossed; ++s) {
+    lo = hi;
+    hi = s == kSamples ? h : h * s / kSamples;
+    Evaluate(hi, y_hi);
+    const int flag = Roots(t_ + hi, y_hi, g_hi_.data());
+    if (flag != 0) return flag;
+    for (int i = 0; i < num_roots_; ++i) {
+      if (Reportable(i, g_lo_[i], g_hi_[i])) crossed = true;
+    }
+    if (!crossed) {
+      // Functions that were zero become active once they leave zero (CVODE's rule).
+      for (int i = 0; i < num_roots_; ++i) {
+        if (!active_[i] && g_hi_[i] != 0.0) active_[i] = 1;
+      }
+      g_lo_.swap(g_hi_);
+    }
+  }
+
+  if (crossed) {
+    // Bracket [lo, hi] with g_lo_ before and g_hi_ after the earliest crossing. Illinois: a
+    // secant estimate for each crossing function, the earliest taken; the end kept twice in a
+    // row has its values halved so that the bracket shrinks from both sides.
+    const double tolerance = 16.0 * kEps * (std::abs(t_) + h);
+    double weight_lo = 1.0, weight_hi = 1.0;
+    int kept_lo = 0, kept_hi = 0;
+    double y_mid[kMaxSize];
+    while (hi - lo > tolerance) {
+      double estimate = hi;
+      for (int i = 0; i < num_roots_; ++i) {
+        if (!Reportable(i, g_lo_[i], g_hi_[i])) continue;
+        const double a = weight_lo * g_lo_[i], b = weight_hi * g_hi_[i];
+        const double root = b == 0.0 ? hi : hi - b * (hi - lo) / (b - a);
+        estimate = std::min(estimate, root);
+      }
+      const double margin = 0.25 * tolerance;
+      estimate = std::clamp(estimate, lo + margin, hi - margin);
+      if (!(estimate > lo && estimate < hi)) break;  // the bracket is at rounding level
+      Evaluate(estimate, y_mid);
+      const int flag = Roots(t_ + estimate, y_mid, g_mid_.data());
+      if (flag != 0) return flag;
+      bool before = false;
+      for (int i = 0; i < num_roots_; ++i) {
+        if (Reportable(i, g_lo_[i], g_mid_[i])) before = true;
+      }
+      if (before) {
+        hi = estimate;
+        g_hi_.swap(g_mid_);
+        std::copy(y_mid, y_mid + n_, y_hi);
+        kept_lo = kept_lo + 1;
+        kept_hi = 0;
+        weight_hi = 1.0;
+        weight_lo = kept_lo >= 2 ? 0.5 * weight_lo : 1.0;
+      } else {
+        lo = estimate;
+        g_lo_.swap(g_mid_);
+        kept_hi = kept_hi + 1;
+        kept_lo = 0;
+        weight_lo = 1.0;
+        weight_hi = kept_hi >= 2 ? 0.5 * weight_hi : 1.0;
+      }
+    }
+    // The root is reported at the bracket's right end, where the function has crossed (CVODE
+    // returns the same end), with every function that crosses in the final bracket.
+    for (int i = 0; i < num_roots_; ++i) {
+      found_[i] = Reportable(i, g_lo_[i], g_hi_[i]) ? (g_lo_[i] < g_hi_[i] ? 1 : -1) : 0;
+    }
+    t_ += hi;
+    std::copy(y_hi, y_hi + n_, y_);
+    h_step_ = hi;
+    g_lo_.swap(g_hi_);
+    Activate(g_lo_.data());
+    *t = t_;
+    std::copy(y_, y_ + n_, y);
+    return kStepRoot;
+  }
+
+  t_ = to_stop ? stop_time_ : t_ + h;
+  std::copy(y_hi, y_hi + n_, y_);
+  *t = t_;
+  std::copy(y_, y_ + n_, y);
+  return to_stop ? kStepStop : kStepTaken;
+}
+
+void AffineFlowIntegrator::RootsFound(int* found) const {
+  std::copy(found_.begin(), found_.end(), found);
+}
+
+bool AffineFlowIntegrator::Dense(double t, double* y) const {
+  const double fuzz = 16.0 * kEps * (std::abs(t_step_) + h_step_);
+  if (t < t_step_ - fuzz || t > t_step_ + h_step_ + fuzz) return false;
+  Evaluate(t - t_step_, y);
+  return true;
+}
+
+void AffineFlowIntegrator::AddStatistics(SimulationStatistics* stats) const {
+  stats->steps += steps_;
+  stats->rhs_evals += rhs_evals_;
+  stats->root_evals += root_evals_;
+}
+
+}  // namespace hytrack

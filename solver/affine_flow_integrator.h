@@ -1,0 +1,84 @@
+#pragma once
+
+/// @file
+/// SegmentIntegrator for a right-hand side that is affine and time-invariant on each segment,
+/// ẏ = A y + b: the exact flow, evaluated as its Taylor series to rounding error.
+///
+/// Between events the paper's closed loops are of this kind: under a constant, spring or damper
+/// force and a piecewise-constant feedforward, the plant in a frozen mode of PD, [11] or (12)
+/// and the reference copy of (6a) are linear in (r, x) plus a constant. For such a segment the
+/// solution is a convergent power series in t − t0 whose coefficients are c_0 = y0,
+/// c_1 = A y0 + b, c_{k+1} = A c_k / (k + 1); summed for |t − t0| ≤ 1/(2‖A‖∞) it is exact to a
+/// few ulp, and it is also the dense output. Roots of g(t, y(t)) are bracketed by sampling the
+/// series within each step and located by safeguarded secant (Illinois) iteration on the same
+/// series, so event times are exact to rounding instead of to the tolerance of a multistep
+/// method, and nothing restarts at order 1 after an event (the cost CvodeIntegrator pays at
+/// every one of the run's restarts).
+///
+/// A and b are found at each restart from n + 1 evaluations of F, and two more evaluations
+/// check that F is affine in y and does not depend on t; a right-hand side that fails the check
+/// ends the run with a solver failure naming the component, so a wrong IsAffine() declaration
+/// cannot pass silently. rtol, atol and min_step do not apply; max_step bounds the step.
+
+#include <string>
+#include <vector>
+
+#include "hytrack/solver/segment_integrator.h"
+#include "hytrack/solver/simulator_options.h"
+
+namespace hytrack {
+
+class AffineFlowIntegrator final : public SegmentIntegrator {
+ public:
+  /// At most 4 states (the extended system (6)). @throws std::invalid_argument otherwise.
+  AffineFlowIntegrator(const SegmentSystem& system, const SimulatorOptions& options);
+
+  void Restart(double t, const double* y, double stop_time) override;
+  int Step(double* t, double* y) override;
+  void RootsFound(int* found) const override;
+  bool Dense(double t, double* y) const override;
+  std::string LastError() const override { return error_; }
+  void AddStatistics(SimulationStatistics* stats) const override;
+
+ private:
+  static constexpr int kMaxSize = 4;
+  static constexpr int kMaxTerms = 48;
+  static constexpr int kSamples = 8;  // root-function samples per step
+
+  int Linearize();                                // A, b at (t_, y_); a negative flag on failure
+  void Expand(double h);                          // the series at t_ for a step of length h
+  void Evaluate(double tau, double* y) const;     // the series at t_step_ + tau
+  int Roots(double t, const double* y, double* g);  // g, counted; the callback's flag
+  bool Reportable(int i, double before, double after) const;
+  void Activate(const double* g);                  // CVODE's rule for roots that start at zero
+
+  const SegmentSystem system_;
+  const SimulatorOptions options_;
+  const int n_;
+  const int num_roots_;
+
+  double a_[kMaxSize][kMaxSize] = {};
+  double b_[kMaxSize] = {};
+  double h_max_ = 0.0;
+  double t_ = 0.0;
+  double stop_time_ = 0.0;
+  double y_[kMaxSize] = {};
+  int pending_flag_ = 0;  // a failure found by Restart, returned by the next Step
+
+  // The current step's series (valid on [t_step_, t_step_ + h_step_]).
+  double t_step_ = 0.0;
+  double h_step_ = 0.0;
+  int num_terms_ = 1;
+  double coefficients_[kMaxTerms][kMaxSize] = {};
+
+  std::vector<double> g_lo_, g_hi_, g_mid_;
+  std::vector<char> active_;
+  std::vector<int> found_;
+  std::string error_;
+
+  long steps_ = 0;
+  long rhs_evals_ = 0;
+  long root_evals_ = 0;
+};
+
+}  // namespace hytrack

@@ -1,0 +1,64 @@
+#pragma once
+
+/// @file
+/// The continuous part of a hybrid run: integrates the flow of (6a) in the segment's frozen mode
+/// from one restart to the next root or stop time. HybridSimulator owns the hybrid logic and one
+/// SegmentIntegrator; CvodeIntegrator (Adams, BDF) and AffineFlowIntegrator (the exact flow of
+/// an affine right-hand side) implement it.
+
+#include <string>
+#include <vector>
+
+#include "hytrack/solver/simulation_result.h"
+
+namespace hytrack {
+
+/// The continuous system seen by an integrator: ẏ = F(t, y) and root functions g(t, y), both on
+/// raw arrays. A callback returns 0 on success and a negative value on failure.
+struct SegmentSystem {
+  using RightHandSide = int (*)(double t, const double* y, double* ydot, void* data);
+  using RootFunctions = int (*)(double t, const double* y, double* g, void* data);
+
+  int size = 0;                  ///< number of states, > 0
+  RightHandSide rhs = nullptr;   ///< F
+  RootFunctions roots = nullptr; ///< g
+  void* data = nullptr;          ///< passed to both callbacks
+  /// One entry per root function: −1 reports only decreasing crossings, +1 only increasing
+  /// ones, 0 both (CVodeSetRootDirection).
+  std::vector<int> root_directions;
+};
+
+/// Return flags of SegmentIntegrator::Step, the same values as CVODE's.
+enum StepFlag : int {
+  kStepTaken = 0,   ///< CV_SUCCESS
+  kStepStop = 1,    ///< CV_TSTOP_RETURN: reached the stop time
+  kStepRoot = 2,    ///< CV_ROOT_RETURN: a root function crossed zero
+};
+
+class SegmentIntegrator {
+ public:
+  virtual ~SegmentIntegrator() = default;
+
+  /// Starts a segment at (t, y) that must end at `stop_time` at the latest: the state may have
+  /// jumped and the right-hand side may have changed since the last step.
+  virtual void Restart(double t, const double* y, double stop_time) = 0;
+
+  /// Takes one step towards the stop time. On success returns a StepFlag and writes the time
+  /// and state reached; on failure returns a negative CVODE flag (e.g. CV_RHSFUNC_FAIL) and
+  /// leaves *t and y unspecified.
+  virtual int Step(double* t, double* y) = 0;
+
+  /// After kStepRoot: per root function, +1 or −1 for a crossing in that direction, else 0.
+  virtual void RootsFound(int* found) const = 0;
+
+  /// The state at time t inside the last step (dense output); false when t is outside it.
+  virtual bool Dense(double t, double* y) const = 0;
+
+  /// The integrator's own message for its last failure, or "".
+  virtual std::string LastError() const = 0;
+
+  /// Adds the counters since construction to `stats` (restarts are counted by the caller).
+  virtual void AddStatistics(SimulationStatistics* stats) const = 0;
+};
+
+}  // namespace hytrack
