@@ -106,6 +106,7 @@ ExpressionForce::ExpressionForce(std::string expression, std::map<std::string, d
     parser_->Eval();  // parses now, so syntax errors and unknown names surface here
     const mu::varmap_type used = parser_->GetUsedVar();
     depends_on_state_ = used.count("x1") > 0 || used.count("x2") > 0;
+    constant_on_pieces_ = !depends_on_state_ && used.count("t") == 0 && used.count("tau") == 0;
   } catch (const mu::Parser::exception_type& e) {
     std::ostringstream m;
     m << "expression '" << expression_ << "' is invalid: " << e.GetMsg() << " (at character "

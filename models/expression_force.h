@@ -66,6 +66,10 @@ class ExpressionForce final : public Force {
 
   /// True when the expression reads x1 or x2 (a feedforward u_ff(t) must not).
   bool DependsOnState() const { return depends_on_state_; }
+  /// True when the expression reads none of t, tau, x1, x2: a constant on each piece, such as
+  /// "-G" or (14) written with `piece`. Affinity in x1, x2 is not decided from the text, so a
+  /// spring written as an expression is not recognised (the standard force is).
+  bool IsAffine() const override { return constant_on_pieces_; }
   const std::string& expression() const { return expression_; }
 
  private:
@@ -74,6 +78,7 @@ class ExpressionForce final : public Force {
   BreakpointSchedule breakpoints_;
   std::unique_ptr<mu::Parser> parser_;
   bool depends_on_state_ = false;
+  bool constant_on_pieces_ = false;
   // Bound to the parser's variables; written by Value().
   mutable double t_ = 0.0, x1_ = 0.0, x2_ = 0.0, piece_ = 0.0, tau_ = 0.0;
 };

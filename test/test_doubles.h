@@ -17,6 +17,7 @@ class ZeroController final : public TrackingController {
  public:
   std::string Name() const override { return "zero"; }
   double Restitution() const override { return 1.0; }
+  bool IsAffine() const override { return true; }
   double Control(double, const State&, const State&, const ModelTerms&, int) const override {
     return 0.0;
   }
@@ -30,6 +31,7 @@ class BangBangController final : public TrackingController {
       : level_(level), u0_(u0), u1_(u1), on_velocity_(on_velocity) {}
   std::string Name() const override { return "bang-bang"; }
   double Restitution() const override { return 1.0; }
+  bool IsAffine() const override { return true; }  // constant in each mode
   int NumSwitchingFunctions() const override { return 1; }
   void SwitchingFunctions(double, const State&, const State& x, double* s) const override {
     s[0] = on_velocity_ ? x(1) : x(0) - level_;

@@ -1,0 +1,255 @@
+// Tests of IntegrationMethod::kAffine (AffineFlowIntegrator) against closed forms, against a
+// tight CVODE run on the paper's example, and of its applicability checks.
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hytrack/controllers/controller_registry.h"
+#include "hytrack/controllers/dissipative_tracking_controller.h"
+#include "hytrack/controllers/pd_controller.h"
+#include "hytrack/models/callable_force.h"
+#include "hytrack/models/paper_example.h"
+#include "hytrack/models/standard_force.h"
+#include "hytrack/scenario/scenario.h"
+#include "hytrack/solver/hybrid_simulator.h"
+#include "test_doubles.h"
+
+namespace hytrack {
+namespace {
+
+using testing::BangBangController;
+using testing::ZeroController;
+
+constexpr double kG = 10.0;
+constexpr double kPi = 3.14159265358979323846;
+
+SimulatorOptions Affine(double output_dt = 0.0) {
+  SimulatorOptions o;
+  o.method = IntegrationMethod::kAffine;
+  o.output_dt = output_dt;
+  return o;
+}
+
+// The plant under `force` and u = 0, with an integrated reference held far above the constraint
+// (r(0) = (1000, 0) falls 45 m in 3 s and never impacts within these horizons).
+HybridProblem FreePlant(std::shared_ptr<const Force> force, double eps, State x0, double t_end) {
+  HybridProblem p;
+  p.plant = std::make_shared<Plant>(std::move(force), eps);
+  p.controller = std::make_shared<ZeroController>();
+  p.reference_source = ReferenceSource::kIntegrated;
+  p.r0 = State(1000.0, 0.0);
+  p.x0 = x0;
+  p.t_end = t_end;
+  return p;
+}
+
+std::shared_ptr<const Force> Gravity() {
+  return std::make_shared<StandardForce>(StandardForce::Gravity(kG));
+}
+
+// A ball dropped from h: impacts at t1 = sqrt(2h/G), then 2 ε^k v1 / G apart, with speeds
+// ε^k v1. The exact flow gets them to rounding, three orders below CVODE at rtol = 1e-12.
+TEST(AffineFlow, FreeBallImpactTimesToRounding) {
+  const double eps = 0.8, h = 1.0;
+  const SimulationResult res = HybridSimulator(Affine()).Simulate(FreePlant(Gravity(), eps, State(h, 0.0), 3.0));
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  const double v1 = std::sqrt(2.0 * kG * h);
+  double t_expected = std::sqrt(2.0 * h / kG), speed = v1;
+  int k = 0;
+  for (const HybridEvent& e : res.arc.events) {
+    if (e.kind != EventKind::kImpact) continue;
+    ASSERT_EQ(e.copy, EventCopy::kPlant);
+    EXPECT_NEAR(e.t, t_expected, 1e-13) << "impact " << k;
+    EXPECT_NEAR(e.pre(3), -speed, 1e-12) << "impact " << k;
+    EXPECT_NEAR(e.post(3), eps * speed, 1e-12) << "impact " << k;
+    speed *= eps;
+    t_expected += 2.0 * speed / kG;
+    ++k;
+  }
+  EXPECT_GE(k, 4);
+  EXPECT_GT(t_expected, 3.0);
+}
+
+// Dense output: free fall on a 0.01 s grid equals h − G t²/2 to rounding.
+TEST(AffineFlow, FreeFallOnTheGrid) {
+  const double h = 2.0;
+  const SimulationResult res = HybridSimulator(Affine(0.01)).Simulate(FreePlant(Gravity(), 0.5, State(h, 0.0), 0.6));
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  int rows = 0;
+  for (const ArcSample& s : res.arc.samples) {
+    if (s.kind != SampleKind::kGrid) continue;
+    ++rows;
+    EXPECT_NEAR(s.x(0), h - 0.5 * kG * s.t * s.t, 1e-14) << "t = " << s.t;
+    EXPECT_NEAR(s.x(1), -kG * s.t, 1e-13) << "t = " << s.t;
+    EXPECT_NEAR(s.r(0), 1000.0 - 0.5 * kG * s.t * s.t, 1e-12) << "t = " << s.t;
+  }
+  EXPECT_EQ(rows, 61);
+}
+
+// Zeno: launched at v0 from the ground, the impacts accumulate at t∞ = 2 v0 / (G (1 − ε)).
+TEST(AffineFlow, ZenoAccumulationTimeMatchesClosedForm) {
+  for (double eps : {0.5, 0.8}) {
+    const double v0 = 3.0;
+    const SimulationResult res = HybridSimulator(Affine()).Simulate(FreePlant(Gravity(), eps, State(0.0, v0), 10.0));
+    ASSERT_TRUE(res.ReachedEnd()) << res.message;
+    const auto intervals = res.arc.StickingIntervals();
+    ASSERT_EQ(intervals.size(), 1u) << "eps = " << eps;
+    EXPECT_NEAR(intervals[0].start, 2.0 * v0 / (kG * (1.0 - eps)), 1e-12) << "eps = " << eps;
+    EXPECT_NEAR(res.arc.samples.back().lambda, kG, 1e-12);
+  }
+}
+
+// A spring f = −k (x1 − x_rest), ω = √k, from the rest position moving down at a ω: the
+// oscillation x1 = x_rest − a sin(ωt) (a > x_rest) first reaches the constraint at
+// ω t1 = asin(x_rest / a) with speed u1 = a ω cos(ω t1). After an impact the flight
+// x1 = x_rest (1 − cos ωτ) + (u/ω) sin ωτ, u = ε·(impact speed), returns to 0 at
+// ωτ = 2π − 2 atan(u / (ω x_rest)) with speed u (energy is conserved in flight). The spring
+// pushes up at x1 = 0, so the impacts never accumulate.
+TEST(AffineFlow, SpringImpactsMatchClosedForm) {
+  StandardForceParameters spring;
+  spring.stiffness = 4.0;
+  spring.rest_position = 1.0;
+  const double omega = 2.0, a = 3.0, eps = 0.7;
+  const HybridProblem p =
+      FreePlant(std::make_shared<StandardForce>(spring), eps, State(1.0, -a * omega), 15.0);
+  const SimulationResult res = HybridSimulator(Affine()).Simulate(p);
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  const std::vector<double> impacts = res.arc.PlantImpactTimes();
+  ASSERT_GE(impacts.size(), 4u);
+  double t = std::asin(1.0 / a) / omega;
+  double u = a * omega * std::cos(std::asin(1.0 / a));
+  for (size_t k = 0; k < impacts.size(); ++k) {
+    EXPECT_NEAR(impacts[k], t, 1e-12) << "impact " << k;
+    u *= eps;
+    t += (2.0 * kPi - 2.0 * std::atan(u / (omega * spring.rest_position))) / omega;
+  }
+  EXPECT_GT(t, 15.0);  // no impact is missing at the end
+}
+
+// Bang-bang u = +1 below x1 = 1 and −1 above, f = 0, from (0.5, 0): switches at 1, 3, 5, 7.
+TEST(AffineFlow, SwitchingRootsToRounding) {
+  HybridProblem p = FreePlant(std::make_shared<StandardForce>(StandardForceParameters{}), 0.5, State(0.5, 0.0), 8.0);
+  p.controller = std::make_shared<BangBangController>(1.0, -1.0, +1.0);
+  const SimulationResult res = HybridSimulator(Affine(0.1)).Simulate(p);
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  std::vector<double> switches;
+  for (const HybridEvent& e : res.arc.events) {
+    if (e.kind == EventKind::kModeSwitch) switches.push_back(e.t);
+  }
+  ASSERT_EQ(switches.size(), 4u);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(switches[k], 1.0 + 2.0 * k, 1e-13);
+}
+
+// The paper's PD law: between impacts e = x − r obeys ë + k_d ė + k_p e = 0 (both copies feel
+// f = −G, and the law passes r's feedforward to x, so the breakpoint of (14) at t = 2 does not
+// show), so from e(0) = (2, 5) with k_p = 0.2, k_d = 0.4,
+// e1(t) = e^{−0.2t} (2 cos 0.4t + ((5 + 0.2·2)/0.4) sin 0.4t) until the first impact.
+TEST(AffineFlow, PdErrorDynamicsBetweenImpactsMatchClosedForm) {
+  Scenario scenario = Scenario::Paper();
+  HybridProblem p = scenario.MakeProblem({"pd", scenario.controllers.front().gains});
+  const SimulationResult res = HybridSimulator(Affine(0.05)).Simulate(p);
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  double first_event = p.t_end;
+  for (const HybridEvent& e : res.arc.events) {
+    if (e.kind == EventKind::kImpact) first_event = std::min(first_event, e.t);
+  }
+  ASSERT_GT(first_event, 2.9);
+  int rows = 0;
+  for (const ArcSample& s : res.arc.samples) {
+    if (s.kind != SampleKind::kGrid || s.t >= first_event) continue;
+    const double decay = std::exp(-0.2 * s.t);
+    const double c = std::cos(0.4 * s.t), sn = std::sin(0.4 * s.t);
+    const double b = (5.0 + 0.2 * 2.0) / 0.4;
+    const double e1 = decay * (2.0 * c + b * sn);
+    const double e2 = -0.2 * e1 + decay * (-0.8 * sn + 0.4 * b * c);
+    EXPECT_NEAR(s.x(0) - s.r(0), e1, 1e-13) << "t = " << s.t;
+    EXPECT_NEAR(s.x(1) - s.r(1), e2, 1e-13) << "t = " << s.t;
+    ++rows;
+  }
+  EXPECT_GE(rows, 50);
+}
+
+// The paper's example over 30 s: the integrated reference impacts at 3k (15) to rounding, and
+// every law's plant impacts agree with CVODE Adams at rtol = atol = 1e-13 to within the latter's
+// own error (which grows for PD's ill-conditioned small bounces before the accumulation).
+TEST(AffineFlow, PaperScenarioMatchesTightCvode) {
+  Scenario scenario = Scenario::Paper();
+  SimulatorOptions tight;
+  tight.rtol = tight.atol = 1e-13;
+  for (const std::string law : {"pd", "ideal", "dissipative"}) {
+    const HybridProblem p = scenario.MakeProblem({law, scenario.controllers.front().gains});
+    const SimulationResult exact = HybridSimulator(Affine()).Simulate(p);
+    const SimulationResult cvode = HybridSimulator(tight).Simulate(p);
+    ASSERT_TRUE(exact.ReachedEnd()) << law << ": " << exact.message;
+    ASSERT_TRUE(cvode.ReachedEnd()) << law << ": " << cvode.message;
+    EXPECT_LT(exact.reference_impact_drift, 1e-13) << law;
+    const std::vector<double> a = exact.arc.PlantImpactTimes(), b = cvode.arc.PlantImpactTimes();
+    ASSERT_EQ(a.size(), b.size()) << law;
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_NEAR(a[k], b[k], law == "pd" ? 1e-9 : 1e-11) << law << " impact " << k;
+    }
+    EXPECT_EQ(exact.arc.Count(EventKind::kModeSwitch), cvode.arc.Count(EventKind::kModeSwitch)) << law;
+    EXPECT_EQ(exact.arc.StickingIntervals().size(), cvode.arc.StickingIntervals().size()) << law;
+  }
+}
+
+// Applicability: what is not affine is named before any run.
+TEST(AffineFlow, RefusesModelsThatAreNotAffine) {
+  auto message = [](const HybridProblem& p) {
+    try {
+      HybridSimulator(Affine()).Simulate(p);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  HybridProblem analytic = Scenario::Paper().MakeProblem({"dissipative", Scenario::Paper().controllers.front().gains});
+  analytic.reference_source = ReferenceSource::kClosedForm;
+  EXPECT_NE(message(analytic).find("reference is analytic"), std::string::npos) << message(analytic);
+
+  StandardForceParameters harmonic;
+  harmonic.constant = -kG;
+  harmonic.amplitude = 1.0;
+  harmonic.frequency = 2.0;
+  const HybridProblem forced = FreePlant(std::make_shared<StandardForce>(harmonic), 0.5, State(1.0, 0.0), 1.0);
+  EXPECT_NE(message(forced).find("is not affine and time-invariant"), std::string::npos) << message(forced);
+
+  const HybridProblem callable = FreePlant(std::make_shared<CallableForce>([](double, double, double) { return -kG; }), 0.5, State(1.0, 0.0), 1.0);
+  EXPECT_NE(message(callable).find("method = affine"), std::string::npos) << message(callable);
+}
+
+// A force that declares itself affine but is not: the integrator's own check ends the run
+// with a solver failure that says so, keeping the arc up to there.
+class MislabelledForce final : public Force {
+ public:
+  explicit MislabelledForce(bool time_dependent) : time_dependent_(time_dependent) {}
+  double Value(double t, double x1, double, int) const override {
+    return time_dependent_ ? -kG + t : -kG - x1 * x1;
+  }
+  bool IsAffine() const override { return true; }
+  std::string Describe() const override { return "mislabelled"; }
+
+ private:
+  bool time_dependent_;
+};
+
+TEST(AffineFlow, DetectsAMislabelledForce) {
+  for (bool time_dependent : {false, true}) {
+    const SimulationResult res = HybridSimulator(Affine()).Simulate(
+        FreePlant(std::make_shared<MislabelledForce>(time_dependent), 0.5, State(1.0, 0.0), 1.0));
+    EXPECT_EQ(res.status, SimulationStatus::kSolverFailure);
+    EXPECT_NE(res.message.find(time_dependent ? "constant in time" : "affine in the state"), std::string::npos)
+        << res.message;
+    EXPECT_EQ(res.end_time, 0.0);
+    EXPECT_FALSE(res.arc.samples.empty());
+  }
+}
+
+}  // namespace
+}  // namespace hytrack
