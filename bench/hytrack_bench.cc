@@ -8,6 +8,10 @@
 #include <string>
 
 #include <benchmark/benchmark.h>
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.hpp>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include "hytrack/controllers/controller_registry.h"
 #include "hytrack/models/paper_example.h"
@@ -15,6 +19,7 @@
 #include "hytrack/scenario/scenario.h"
 #include "hytrack/scenario/sweep.h"
 #include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/sundials_handles.h"
 #include "test_doubles.h"
 
 namespace hytrack {
@@ -74,6 +79,23 @@ void BM_PaperScenarioHorizon(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperScenarioHorizon)->Arg(30)->Arg(60)->Arg(120)->Arg(240)->Complexity(benchmark::oN)->Unit(benchmark::kMicrosecond);
 
+// The same with the exact affine flow, whose integrated reference does not drift (README), and
+// up to 960 s: cost linear in the horizon, i.e. in the number of impacts.
+void BM_PaperScenarioHorizonAffine(benchmark::State& state) {
+  Scenario scenario = Scenario::Paper();
+  scenario.t_end = static_cast<double>(state.range(0));
+  const HybridProblem problem = scenario.MakeProblem({"dissipative", scenario.controllers.front().gains});
+  const HybridSimulator sim(PaperOptions(1e-10, IntegrationMethod::kAffine));
+  long impacts = 0;
+  for (auto _ : state) {
+    const SimulationResult r = sim.Simulate(problem);
+    impacts = static_cast<long>(r.arc.PlantImpactTimes().size() + r.arc.ReferenceImpactTimes().size());
+  }
+  state.counters["impacts"] = static_cast<double>(impacts);
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_PaperScenarioHorizonAffine)->Arg(30)->Arg(60)->Arg(120)->Arg(240)->Arg(480)->Arg(960)->Complexity(benchmark::oN)->Unit(benchmark::kMicrosecond);
+
 // A free ball (ε = 0.9, f = −10) dropped from `height` and run for 3 s.
 HybridProblem FreeBall(double height) {
   HybridProblem p;
@@ -108,6 +130,48 @@ void BM_FreeFlightSegment(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(sim.Simulate(p));
 }
 BENCHMARK(BM_FreeFlightSegment)->Unit(benchmark::kMicrosecond);
+
+// Baseline measured in the same run: the cost of one CVODE Adams step by itself, on a 4-state
+// linear ODE (two damped oscillators) over 30 s at rtol = atol = 1e-10, no events, no roots, one
+// CVodeReInit per run, raw SUNDIALS API. Counter ns_per_step: CVODE's floor per step on a system
+// of this size, which the event-driven runs above cannot go below.
+void BM_CvodeStepFloor(benchmark::State& state) {
+  sundials::Context context;
+  const NVectorPtr y(N_VNew_Serial(4, context));
+  double* q = N_VGetArrayPointer(y.get());
+  auto rhs = [](sunrealtype, N_Vector yv, N_Vector dv, void*) {
+    const double* a = N_VGetArrayPointer(yv);
+    double* d = N_VGetArrayPointer(dv);
+    d[0] = a[1];
+    d[1] = -a[0] - 0.1 * a[1];
+    d[2] = a[3];
+    d[3] = -0.2 * a[2] - 0.4 * a[3];
+    return 0;
+  };
+  auto start = [q] { q[0] = 1.0; q[1] = 0.0; q[2] = 2.0; q[3] = 10.0; };
+  start();
+  const CvodeMemory cvode(CVodeCreate(CV_ADAMS, context));
+  void* mem = cvode.get();
+  CheckCvode(CVodeInit(mem, rhs, 0.0, y.get()), "CVodeInit");
+  CheckCvode(CVodeSStolerances(mem, 1e-10, 1e-10), "CVodeSStolerances");
+  const SunNonlinearSolverPtr nls(SUNNonlinSol_FixedPoint(y.get(), 0, context));
+  CheckCvode(CVodeSetNonlinearSolver(mem, nls.get()), "CVodeSetNonlinearSolver");
+  long steps = 0;
+  for (auto _ : state) {
+    start();
+    CheckCvode(CVodeReInit(mem, 0.0, y.get()), "CVodeReInit");
+    double t = 0.0;
+    while (t < 30.0) CheckCvode(CVode(mem, 30.0, y.get(), &t, CV_ONE_STEP), "CVode");
+    long n = 0;
+    CVodeGetNumSteps(mem, &n);
+    steps += n;
+  }
+  state.counters["steps/run"] = static_cast<double>(steps) / static_cast<double>(state.iterations());
+  // Displayed as time per step.
+  state.counters["per_step"] = benchmark::Counter(
+      static_cast<double>(steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_CvodeStepFloor)->Unit(benchmark::kMicrosecond);
 
 // Sweep throughput: the dissipative law from a 4 × 4 grid of initial states, one thread.
 void BM_SweepThroughput(benchmark::State& state) {
