@@ -88,10 +88,13 @@ int RunCheck(const CheckOptions& o) {
   }
 
   // Assumption 1 over the horizon, from the reference copy of a run (it does not depend on the
-  // plant or the law).
+  // plant or the law). The run uses the PD law, which has no switching surfaces: a switched law
+  // could end the run early (a sliding motion ends it with `chattering`) before the reference
+  // shows what it does over the horizon.
   SimulatorOptions options = s.solver;
   if (!(options.output_dt > 0.0)) options.output_dt = std::min(0.01, (s.t_end - s.t0) / 1000.0);
-  const SimulationResult run = HybridSimulator(options).Simulate(s.MakeProblem(s.controllers.front()));
+  const SimulationResult run =
+      HybridSimulator(options).Simulate(s.MakeProblem({"pd", s.controllers.front().gains}));
   std::cout << "\nAssumption 1 for the reference (" << ToString(s.reference_source) << "), on [" << s.t0
             << ", " << run.end_time << "]:\n";
   const std::vector<double> impacts = run.arc.ReferenceImpactTimes();

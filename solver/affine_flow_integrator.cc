@@ -94,6 +94,18 @@ int AffineFlowIntegrator::Linearize() {
   }
   h_max_ = norm > 0.0 ? 0.5 / norm : std::numeric_limits<double>::infinity();
   if (options_.max_step > 0.0) h_max_ = std::min(h_max_, options_.max_step);
+  // A stiff segment (a large ‖A‖) would need more steps than the run may take: say so now.
+  const double steps_needed = (stop_time_ - t_) / h_max_;
+  if (steps_needed > static_cast<double>(options_.max_steps)) {
+    std::ostringstream m;
+    m.precision(6);
+    m << "method affine: |A|_inf = " << norm << " limits the step to " << h_max_ << " s, so the "
+      << "segment [" << t_ << ", " << stop_time_ << "] would need " << steps_needed
+      << " steps, more than SimulatorOptions::max_steps = " << options_.max_steps
+      << " (the model is stiff: use bdf)";
+    error_ = m.str();
+    return CV_TOO_MUCH_WORK;
+  }
   return 0;
 }
 
@@ -113,6 +125,7 @@ void AffineFlowIntegrator::Restart(double t, const double* y, double stop_time) 
     std::fill(active_.begin(), active_.end(), 1);
     Activate(g_lo_.data());
   }
+  fresh_ = true;
 }
 
 void AffineFlowIntegrator::Activate(const double* g) {
@@ -134,16 +147,16 @@ bool AffineFlowIntegrator::Reportable(int i, double before, double after) const 
   return false;
 }
 
+// Expand and Evaluate run over all kMaxSize lanes (unused ones are zero in a_, b_ and y_) so
+// that the fixed-length loops vectorise; they are most of the method's cost.
 void AffineFlowIntegrator::Expand(double h) {
-  for (int j = 0; j < n_; ++j) {
+  double largest = 0.0;
+  for (int j = 0; j < kMaxSize; ++j) {
     double c1 = b_[j];
-    for (int i = 0; i < n_; ++i) c1 += a_[j][i] * y_[i];
+    for (int i = 0; i < kMaxSize; ++i) c1 += a_[j][i] * y_[i];
     coefficients_[0][j] = y_[j];
     coefficients_[1][j] = c1;
-  }
-  double largest = 0.0;
-  for (int j = 0; j < n_; ++j) {
-    largest = std::max({largest, std::abs(y_[j]), std::abs(coefficients_[1][j]) * h});
+    largest = std::max({largest, std::abs(y_[j]), std::abs(c1) * h});
   }
   int k = 1;
   int small_in_a_row = 0;
@@ -151,11 +164,12 @@ void AffineFlowIntegrator::Expand(double h) {
   while (k + 1 < kMaxTerms) {
     const double* c = coefficients_[k];
     double* next = coefficients_[k + 1];
+    const double inverse = 1.0 / (k + 1);
     double size = 0.0;
-    for (int j = 0; j < n_; ++j) {
+    for (int j = 0; j < kMaxSize; ++j) {
       double s = 0.0;
-      for (int i = 0; i < n_; ++i) s += a_[j][i] * c[i];
-      next[j] = s / (k + 1);
+      for (int i = 0; i < kMaxSize; ++i) s += a_[j][i] * c[i];
+      next[j] = s * inverse;
       size = std::max(size, std::abs(next[j]));
     }
     ++k;
@@ -172,10 +186,12 @@ void AffineFlowIntegrator::Expand(double h) {
 }
 
 void AffineFlowIntegrator::Evaluate(double tau, double* y) const {
-  for (int j = 0; j < n_; ++j) y[j] = coefficients_[num_terms_ - 1][j];
+  double v[kMaxSize];
+  for (int j = 0; j < kMaxSize; ++j) v[j] = coefficients_[num_terms_ - 1][j];
   for (int k = num_terms_ - 2; k >= 0; --k) {
-    for (int j = 0; j < n_; ++j) y[j] = y[j] * tau + coefficients_[k][j];
+    for (int j = 0; j < kMaxSize; ++j) v[j] = v[j] * tau + coefficients_[k][j];
   }
+  std::copy(v, v + n_, y);
 }
 
 int AffineFlowIntegrator::Step(double* t, double* y) {
@@ -201,11 +217,23 @@ int AffineFlowIntegrator::Step(double* t, double* y) {
     }
   }
 
+  // Sample points: kSamples evenly spaced; in the first step after a restart or a root also
+  // kEarlySamples points 16^-k of the first interval, because that is where a function that has
+  // just crossed turns straight back (a sliding motion on a switching surface: CVODE sees it
+  // through its tiny first steps) and two crossings within one interval would go unseen.
+  double points[kEarlySamples + kSamples];
+  int num_points = 0;
+  if (fresh_) {
+    for (int k = kEarlySamples; k >= 1; --k) points[num_points++] = h / kSamples * std::pow(16.0, -k);
+    fresh_ = false;
+  }
+  for (int s = 1; s <= kSamples; ++s) points[num_points++] = s == kSamples ? h : h * s / kSamples;
+
   double lo = 0.0, hi = 0.0, y_hi[kMaxSize];
   bool crossed = false;
-  for (int s = 1; s <= kSamples && !crossed; ++s) {
+  for (int s = 0; s < num_points && !crossed; ++s) {
     lo = hi;
-    hi = s == kSamples ? h : h * s / kSamples;
+    hi = points[s];
     Evaluate(hi, y_hi);
     const int flag = Roots(t_ + hi, y_hi, g_hi_.data());
     if (flag != 0) return flag;
@@ -225,7 +253,7 @@ int AffineFlowIntegrator::Step(double* t, double* y) {
     // Bracket [lo, hi] with g_lo_ before and g_hi_ after the earliest crossing. Illinois: a
     // secant estimate for each crossing function, the earliest taken; the end kept twice in a
     // row has its values halved so that the bracket shrinks from both sides.
-    const double tolerance = 16.0 * kEps * (std::abs(t_) + h);
+    const double tolerance = 4.0 * kEps * (std::abs(t_) + h);  // a few ulp of t
     double weight_lo = 1.0, weight_hi = 1.0;
     int kept_lo = 0, kept_hi = 0;
     double y_mid[kMaxSize];
@@ -243,9 +271,12 @@ int AffineFlowIntegrator::Step(double* t, double* y) {
       Evaluate(estimate, y_mid);
       const int flag = Roots(t_ + estimate, y_mid, g_mid_.data());
       if (flag != 0) return flag;
+      // Strictly past zero: a root reported where g is exactly 0 (likely for a difference such
+      // as V_c − V_a) would leave the next segment starting at zero, where CVODE's rule makes
+      // the function inactive and would hide its crossing straight back (a sliding motion).
       bool before = false;
       for (int i = 0; i < num_roots_; ++i) {
-        if (Reportable(i, g_lo_[i], g_mid_[i])) before = true;
+        if (Reportable(i, g_lo_[i], g_mid_[i]) && g_mid_[i] != 0.0) before = true;
       }
       if (before) {
         hi = estimate;
@@ -257,7 +288,11 @@ int AffineFlowIntegrator::Step(double* t, double* y) {
         weight_lo = kept_lo >= 2 ? 0.5 * weight_lo : 1.0;
       } else {
         lo = estimate;
-        g_lo_.swap(g_mid_);
+        // A function exactly at zero here keeps the value it had before, so that it still
+        // brackets the point where it is strictly past zero.
+        for (int i = 0; i < num_roots_; ++i) {
+          if (g_mid_[i] != 0.0 || g_lo_[i] == 0.0) g_lo_[i] = g_mid_[i];
+        }
         kept_hi = kept_hi + 1;
         kept_lo = 0;
         weight_lo = 1.0;
@@ -274,6 +309,7 @@ int AffineFlowIntegrator::Step(double* t, double* y) {
     h_step_ = hi;
     g_lo_.swap(g_hi_);
     Activate(g_lo_.data());
+    fresh_ = true;
     *t = t_;
     std::copy(y_, y_ + n_, y);
     return kStepRoot;

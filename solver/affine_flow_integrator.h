@@ -43,7 +43,8 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
  private:
   static constexpr int kMaxSize = 4;
   static constexpr int kMaxTerms = 48;
-  static constexpr int kSamples = 8;  // root-function samples per step
+  static constexpr int kSamples = 16;      // root-function samples per step
+  static constexpr int kEarlySamples = 6;  // extra samples early in a segment's first step
 
   int Linearize();                                // A, b at (t_, y_); a negative flag on failure
   void Expand(double h);                          // the series at t_ for a step of length h
@@ -64,6 +65,7 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   double stop_time_ = 0.0;
   double y_[kMaxSize] = {};
   int pending_flag_ = 0;  // a failure found by Restart, returned by the next Step
+  bool fresh_ = true;     // no step since the last restart or root
 
   // The current step's series (valid on [t_step_, t_step_ + h_step_]).
   double t_step_ = 0.0;

@@ -224,8 +224,15 @@ int SimulationRun::RootFunctions(double t, const double* q, double* g, void* dat
     }
     if (run->num_switching_ > 0) {
       run->controller_.SwitchingFunctions(t, r, x, run->s_.data());
+      // A switching function exactly at zero reports the segment's sign as ±DBL_MIN instead.
+      // Integrators treat a root function that is zero where a segment starts as inactive until
+      // it leaves zero, so after a switch reported at s_i = 0 exactly a crossing straight back
+      // (a sliding motion on the surface) would go unseen and the run would continue in a mode
+      // that contradicts the sign of s_i. ±DBL_MIN is lost in any nonzero value.
       for (int i = 0; i < run->num_switching_; ++i) {
-        g[kFirstSwitch + i] = run->watched_[i] ? run->s_[i] : 1.0;
+        const double s = run->s_[i];
+        g[kFirstSwitch + i] =
+            !run->watched_[i] ? 1.0 : (s == 0.0 ? run->signs_[i] * std::numeric_limits<double>::min() : s);
       }
     }
     for (int i = 0; i < run->num_roots_; ++i) {

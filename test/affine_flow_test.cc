@@ -251,5 +251,34 @@ TEST(AffineFlow, DetectsAMislabelledForce) {
   }
 }
 
+// u = −1 when x2 ≥ 0 and +1 when x2 < 0 slides on x2 = 0 from t = 0.5: switches pile up.
+TEST(AffineFlow, ChatteringIsDetected) {
+  HybridProblem p = FreePlant(std::make_shared<StandardForce>(StandardForceParameters{}), 0.5, State(1.0, 0.5), 2.0);
+  p.controller = std::make_shared<BangBangController>(0.0, -1.0, +1.0, /*on_velocity=*/true);
+  const SimulationResult res = HybridSimulator(Affine()).Simulate(p);
+  EXPECT_EQ(res.status, SimulationStatus::kChattering) << res.message;
+  EXPECT_NEAR(res.end_time, 0.5, 1e-12);
+}
+
+// Law (12) on the paper's example from x(0) = (1, −1): after its second impact the plant meets
+// the surface V_c = V_a at t = 2.12215 with r2 < 0, where both cases push s = V_c − V_a towards
+// zero (ṡ = −89.9 in case a and +44.9 in case c, from (11), (12) at that state): a sliding motion,
+// which the simulator reports as chattering. Before the ±DBL_MIN rule for switching functions at
+// exactly zero, CVODE reported the switch at s = 0, missed the crossing straight back and ran on
+// in case a (to a sticking plant); the exact flow's earlier sampling ran on in case c.
+TEST(AffineFlow, SlidingOnASwitchingSurfaceEndsWithChatteringUnderBothIntegrators) {
+  Scenario scenario = Scenario::Paper();
+  scenario.x0 = State(1.0, -1.0);
+  const HybridProblem p = scenario.MakeProblem({"dissipative", scenario.controllers.front().gains});
+  SimulatorOptions adams;
+  adams.output_dt = 0.0;
+  for (const SimulatorOptions& o : {adams, Affine()}) {
+    const SimulationResult res = HybridSimulator(o).Simulate(p);
+    EXPECT_EQ(res.status, SimulationStatus::kChattering) << ToString(o.method) << ": " << res.message;
+    EXPECT_NEAR(res.end_time, 2.12215, 1e-5) << ToString(o.method);
+    EXPECT_EQ(res.arc.PlantImpactTimes().size(), 2u) << ToString(o.method);
+  }
+}
+
 }  // namespace
 }  // namespace hytrack
