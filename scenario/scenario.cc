@@ -80,7 +80,19 @@ bool Scenario::IsValid(std::string* error) const {
     if (!c.gains.IsValid(error)) return false;
   }
   const ControllerSpec& first = controllers.front();
-  return Assemble(registry.Create(first.name, first.gains)).IsValid(error);
+  if (!Assemble(registry.Create(first.name, first.gains)).IsValid(error)) return false;
+  if (solver.method == IntegrationMethod::kAffine) {
+    for (const ControllerSpec& c : controllers) {
+      std::string why;
+      if (!Assemble(registry.Create(c.name, c.gains)).IsAffine(&why)) {
+        return Violation("Scenario", "solver.method", "affine",
+                         "the model is affine and time-invariant between events; here " + why +
+                             " (use adams or bdf)",
+                         error);
+      }
+    }
+  }
+  return true;
 }
 
 }  // namespace hytrack

@@ -350,6 +350,7 @@ class Builder {
       if (field.rfind("r0", 0) == 0) Relocate(error, ref.Get("r0"), "reference.r0");
       if (field.rfind("x0", 0) == 0) Relocate(error, top.Get("x0"), "x0");
       if (field == "t_end" || field == "t0") Relocate(error, top.Get(field), field);
+      if (field == "solver") Relocate(error, solver.Get("method"), "solver.method");  // method: affine
       Relocate(error, root, "(scenario)");
     }
     return s;

@@ -111,6 +111,23 @@ TEST(CompareCommand, NonFiniteOptionsExitTwo) {
   EXPECT_FALSE(fs::exists(Temp("never")));
 }
 
+// --method affine: the exact flow gives the integrated reference's impacts at 3k (15) to
+// rounding; a model it does not cover is refused before anything runs or is written.
+TEST(CompareCommand, MethodAffine) {
+  const fs::path out = Temp("compare_affine");
+  const CliRun r = Hytrack("compare --method affine --controllers dissipative --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(Read(out / "summary.json"));
+  EXPECT_EQ(summary["scenario"]["solver"]["method"], "affine");
+  EXPECT_LT(summary["controllers"][0]["reference_impact_drift"].get<double>(), 1e-13);
+  EXPECT_TRUE(summary["controllers"][0]["converged"].get<bool>());
+  fs::remove_all(out);
+  const CliRun refused = Hytrack("compare --method affine --reference analytic --no-plots --out " + out.string());
+  EXPECT_EQ(refused.code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("solver.method = affine. Violated constraint"), std::string::npos) << refused.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(CompareCommand, TakesAScenarioFile) {
   const fs::path out = Temp("compare_scenario");
   const CliRun r = Hytrack("compare --scenario " + kExamples + "impact-oscillator.yaml --controllers dissipative --t-end 10 --no-plots --out " + out.string());

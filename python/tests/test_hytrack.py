@@ -106,3 +106,18 @@ def test_check_theorem_two_matches_the_paper():
     P = np.array([[1.25, 1.25], [1.25, 3.75]])
     assert r["decay_rate"] == pytest.approx(0.5 / np.linalg.eigvalsh(P).max(), rel=1e-12)
     assert not hytrack.check_theorem_two([[1, 0], [0, 1]], 0.2, 0.4)["holds"]
+
+
+def test_affine_method_reference_is_15_to_rounding_and_refuses_callables():
+    # The exact flow of the affine segments: the integrated reference meets (15) to rounding,
+    # far below CVODE's 1e-6 above, and a Python callable (not declared affine) is refused.
+    run = hytrack.run(text="solver:\n  method: affine\n")["runs"]["dissipative"]
+    arc = run["arc"]
+    t, r1 = arc["t"], arc["r"][:, 0]
+    tau = np.mod(t, 3.0)
+    closed = np.where(tau < 2.0, 5 * tau - 1.25 * tau**2, 5.0 - 5.0 * (tau - 2.0) ** 2)
+    grid = np.abs(tau - np.round(tau)) > 1e-6
+    assert np.max(np.abs(r1[grid] - closed[grid])) < 1e-12
+    assert run["summary"]["reference_impact_drift"] < 1e-13
+    with pytest.raises(ValueError, match="method = affine"):
+        hytrack.run(text="solver:\n  method: affine\n", force=lambda t, x1, x2: -10.0)

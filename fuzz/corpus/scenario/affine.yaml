@@ -1,0 +1,3 @@
+solver:
+  method: affine
+t_end: 3

@@ -1,0 +1,3 @@
+x0: [1, -1]
+solver: {method: affine}
+controllers: [dissipative]
