@@ -224,7 +224,9 @@ int AffineFlowIntegrator::Step(double* t, double* y) {
   double points[kEarlySamples + kSamples];
   int num_points = 0;
   if (fresh_) {
-    for (int k = kEarlySamples; k >= 1; --k) points[num_points++] = h / kSamples * std::pow(16.0, -k);
+    double point = h / kSamples;
+    for (int k = 0; k < kEarlySamples; ++k) point /= 16.0;
+    for (int k = 0; k < kEarlySamples; ++k, point *= 16.0) points[num_points++] = point;
     fresh_ = false;
   }
   for (int s = 1; s <= kSamples; ++s) points[num_points++] = s == kSamples ? h : h * s / kSamples;
