@@ -6,11 +6,9 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
-#include <string>
 #include <memory>
+#include <string>
 #include <vector>
-
-#include <cvode/cvode.h>
 
 #include "hytrack/models/validation.h"
 #include "hytrack/solver/affine_flow_integrator.h"
@@ -44,8 +42,7 @@ std::string Where(double t, const State& r, const State& x) {
   return s.str();
 }
 
-// One run of the simulator: owns the CVODE objects (declared in creation order, so destroyed in
-// reverse) and the hybrid state between segments.
+// One run of the simulator: owns the segment integrator and the hybrid state between segments.
 class SimulationRun {
  public:
   SimulationRun(const HybridProblem& problem, const SimulatorOptions& options)
@@ -249,7 +246,7 @@ int SimulationRun::RootFunctions(double t, const double* q, double* g, void* dat
 }
 
 // ---------------------------------------------------------------------------------------------
-// CVODE set-up and segments
+// Integrator set-up and segments
 
 void SimulationRun::CreateIntegrator() {
   SegmentSystem system;
@@ -288,7 +285,8 @@ int SimulationRun::SelectMode(double t, const State& r, const State& x, double s
   int mode = controller_.ModeFromSigns(signs->data());
   if (any_zero) {
     // A function exactly at zero takes the sign it has just after t along the flow in the
-    // tentative mode; CVODE would not report its crossing (zero roots at t0 are inactive).
+    // tentative mode; the integrator would not report its crossing (zero roots at t0 are
+    // inactive).
     State dr, dx;
     Derivatives(t, r, x, mode, &dr, &dx);
     const double h = std::min(1e-8 * std::max(1.0, std::abs(t)), 0.5 * (segment_end - t));
@@ -315,7 +313,7 @@ void SimulationRun::FreezePieces() {
 
 void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   // Stops reached by the last return (a root may land on the stop time itself) or coinciding
-  // with the current time are processed here, without a CVODE call.
+  // with the current time are processed here, without an integrator step.
   while (!done_) {
     const double stop = stop_time_ - t_ <= Coincidence(t_) ? stop_time_ : NextStopTime();
     if (stop - t_ > Coincidence(t_)) break;
@@ -633,9 +631,9 @@ SimulationResult SimulationRun::Run() {
                  std::to_string(options_.max_steps) + " steps, at " + Where(t_, r_, x_));
         break;
       }
-      if (flag == CV_ROOT_RETURN) {
+      if (flag == kStepRoot) {
         HandleRoots(tret);
-      } else if (flag == CV_TSTOP_RETURN) {
+      } else if (flag == kStepStop) {
         HandleStop(tret);
       } else {
         t_ = tret;

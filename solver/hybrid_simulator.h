@@ -6,10 +6,13 @@
 
 namespace hytrack {
 
-/// Integrates the closed-loop extended system (6) with SUNDIALS CVODE and records its hybrid arc.
+/// Integrates the closed-loop extended system (6) and records its hybrid arc. The flow between
+/// events is integrated by SUNDIALS CVODE (IntegrationMethod::kAdams, kBdf) or, for models that
+/// are affine between events, by their exact flow (kAffine, AffineFlowIntegrator); everything
+/// below holds for both.
 ///
 /// State: q = (r1, r2, x1, x2) with an integrated reference, or x = (x1, x2) when the reference is
-/// a closed form. Each CVODE segment runs with a frozen hybrid mode: the controller's mode, the
+/// a closed form. Each segment runs with a frozen hybrid mode: the controller's mode, the
 /// pieces of the force and feedforward, and whether the plant is stuck. A segment ends at
 ///  - a root of r1 or x1 with CVodeSetRootDirection = decreasing (an impact, x ∈ D): the jump
 ///    maps (6b) and/or (6c) are applied, both if both roots fired in the same return;
@@ -18,10 +21,14 @@ namespace hytrack {
 ///  - a root of f(t, 0) + u turning positive while the plant is stuck: lift-off;
 ///  - a stop time (CVodeSetStopTime): a time breakpoint of the force or feedforward, an impact
 ///    of a closed-form reference, or t_end.
-/// It then restarts with CVodeReInit. Roots that are exactly zero at a restart are inactive until
-/// they move away from zero (CVODE's rule), so a copy leaving the constraint after its jump does
-/// not fire again; a switching function that is exactly zero at a restart takes the sign it has
-/// just after the restart along the flow.
+/// It then restarts the integrator (CVodeReInit). Roots that are exactly zero at a restart are
+/// inactive until they move away from zero (CVODE's rule), so a copy leaving the constraint after
+/// its jump does not fire again; a switching function that is exactly zero at a restart takes the
+/// sign it has just after the restart along the flow, and is reported to the integrator as
+/// ±DBL_MIN with the segment's sign, so that a crossing straight back (sliding) is seen.
+///
+/// @throws std::invalid_argument from Simulate() also when the method is kAffine and the problem
+/// is not affine (HybridProblem::IsAffine()).
 ///
 /// Impact accumulation (Zeno) of the plant: see SimulatorOptions::zeno_height. The plant then rests
 /// at x = (0, 0) with contact force λ = max(0, −(f + u)) of (2) until f + u turns positive.
