@@ -1,12 +1,15 @@
 #include "figure_writer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <sstream>
 
 #include <unistd.h>
 
 #include "atomic_file.h"
+#include "hytrack/models/validation.h"
 
 namespace hytrack::app {
 namespace {
@@ -130,11 +133,16 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
   // impact_times.csv: one row per impact of either copy, for the event plot, and the pairs.
   std::ostringstream data;
   data << "controller_index,controller,copy,t,mismatch\n";
+  bool any_mismatch = false;  // a positive |mismatch| for the log panel
+  double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
   for (size_t i = 0; i < runs.size(); ++i) {
     const TrackingEvaluation& e = runs[i].evaluation;
+    if (!runs[i].result.arc.samples.empty()) t_lo = std::min(t_lo, runs[i].result.arc.samples.front().t);
+    t_hi = std::max(t_hi, runs[i].result.end_time);
     for (const ImpactPair& p : e.impact_pairs) {
       data << i << "," << runs[i].spec.name << ",reference," << p.reference_time << ",";
       if (std::isfinite(p.mismatch)) data << p.mismatch;
+      any_mismatch = any_mismatch || (std::isfinite(p.mismatch) && p.mismatch != 0.0);
       data << "\n";
     }
     for (double t : e.plant_impacts) data << i << "," << runs[i].spec.name << ",plant," << t << ",\n";
@@ -145,18 +153,26 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
      << "  set multiplot layout 2,1 title 'Impact times: reference vs plant'\n"
      << "  set ytics (";
   for (size_t i = 0; i < runs.size(); ++i) si << (i ? ", " : "") << "'" << runs[i].spec.name << "' " << i;
-  si << ")\n  set yrange [-0.5:" << runs.size() - 0.5 << "]\n  unset xlabel\n"
+  si << ")\n  set yrange [-0.5:" << runs.size() - 0.5 << "]\n  unset xlabel\n";
+  // The horizon as the x range of both panels: with few or no impacts (a short run) gnuplot
+  // could not autoscale it, and with no mismatch the log panel gets a fixed range and a note.
+  if (t_hi > t_lo) si << "  set xrange [" << FormatShortest(t_lo) << ":" << FormatShortest(t_hi) << "]\n";
+  si
      << "  plot 'impact_times.csv' skip 1 using ((strcol(3) eq 'reference') ? $4 : 1/0):($1 + 0.15) with points pt 9 ps 1.2 title 'reference impacts', \\\n"
      << "       '' skip 1 using ((strcol(3) eq 'plant') ? $4 : 1/0):($1 - 0.15) with points pt 7 ps 0.8 title 'plant impacts'\n"
      << "  set ytics auto\n  set autoscale y\n  set logscale y\n  set format y '10^{%T}'\n"
-     << "  set xlabel 'reference impact time [s]'\n  set ylabel '|t_{plant} - t_{ref}| [s]'\n"
-     << "  plot ";
+     << "  set xlabel 'reference impact time [s]'\n  set ylabel '|t_{plant} - t_{ref}| [s]'\n";
+  if (!any_mismatch) {
+    si << "  set yrange [1e-12:1]\n"
+       << "  set label 1 'no reference impact has a matched plant impact with a nonzero mismatch' at graph 0.5, 0.5 center\n";
+  }
+  si << "  plot ";
   for (size_t i = 0; i < runs.size(); ++i) {
     si << (i ? ", \\\n       " : "") << "'impact_times.csv' skip 1 using (($1 == " << i
        << " && strcol(3) eq 'reference' && strlen(strcol(5)) > 0) ? $4 : 1/0):(abs($5) > 0 ? abs($5) : 1/0) with linespoints title '"
        << runs[i].spec.name << "'";
   }
-  si << "\n  unset multiplot\n  unset logscale y\n  set format y\n}\n";
+  si << "\n  unset multiplot\n  unset logscale y\n  set format y\n  unset label 1\n  set autoscale\n}\n";
   WriteFileAtomically(dir_ / "impact_times.gp", si.str());
 
   return RenderAll({"fig2", "fig3", "d_eps_all", "impact_times"}, render);

@@ -128,6 +128,20 @@ TEST(CompareCommand, MethodAffine) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// A 3 s run has one reference impact and no matched pair: every figure still renders (the
+// impact-time panels get the horizon as x range and the empty log panel a fixed range).
+TEST(CompareCommand, FiguresRenderForAShortRunWithoutImpactPairs) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "no gnuplot";
+  const fs::path out = Temp("compare_short");
+  const CliRun r = Hytrack("compare --t-end 3 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("gnuplot failed"), std::string::npos) << r.output;
+  for (const char* figure : {"fig2.png", "fig3.png", "d_eps_all.png", "impact_times.png"}) {
+    EXPECT_TRUE(fs::exists(out / figure)) << figure;
+  }
+  fs::remove_all(out);
+}
+
 TEST(CompareCommand, TakesAScenarioFile) {
   const fs::path out = Temp("compare_scenario");
   const CliRun r = Hytrack("compare --scenario " + kExamples + "impact-oscillator.yaml --controllers dissipative --t-end 10 --no-plots --out " + out.string());
