@@ -280,5 +280,36 @@ TEST(AffineFlow, SlidingOnASwitchingSurfaceEndsWithChatteringUnderBothIntegrator
   }
 }
 
+// Sticking and lift-off under the PD law: the plant at rest on the constraint under f = −G, a
+// reference launched from r(0) = (0, 5) with u_ff = 0, k_p = 100, k_d = 1. At x = 0,
+// f + u = f_r + k_p r1 + k_d r2 = −10 + 100 (5t − 5t²) + (5 − 10t) = −5 + 490 t − 500 t², which
+// is negative at t = 0 (stuck, λ = 5 − 490 t + 500 t² by (2)) and turns positive at
+// t_l = (490 − √230100) / 1000: lift-off. Both integrators, to their accuracy.
+TEST(AffineFlow, StickAndLiftOffUnderPdMatchClosedForm) {
+  ControllerGains gains;
+  gains.kp = 100.0;
+  gains.kd = 1.0;
+  HybridProblem p = FreePlant(Gravity(), 0.5, State(0.0, 0.0), 0.5);
+  p.controller = std::make_shared<PdController>(gains);
+  p.r0 = State(0.0, 5.0);
+  const double t_lift = (490.0 - std::sqrt(230100.0)) / 1000.0;
+  SimulatorOptions adams;
+  adams.output_dt = 0.001;
+  for (const SimulatorOptions& o : {adams, Affine(0.001)}) {
+    const SimulationResult res = HybridSimulator(o).Simulate(p);
+    ASSERT_TRUE(res.ReachedEnd()) << ToString(o.method) << ": " << res.message;
+    const auto intervals = res.arc.StickingIntervals();
+    ASSERT_EQ(intervals.size(), 1u) << ToString(o.method);
+    EXPECT_EQ(intervals[0].start, 0.0);
+    const double tolerance = o.method == IntegrationMethod::kAffine ? 1e-13 : 1e-9;
+    EXPECT_NEAR(intervals[0].end, t_lift, tolerance) << ToString(o.method);
+    for (const ArcSample& s : res.arc.samples) {
+      if (s.kind != SampleKind::kGrid || s.t >= t_lift) continue;
+      EXPECT_NEAR(s.lambda, 5.0 - 490.0 * s.t + 500.0 * s.t * s.t, 100 * tolerance)
+          << ToString(o.method) << " t = " << s.t;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace hytrack
