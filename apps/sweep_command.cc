@@ -151,6 +151,8 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions* o) {
   cmd->add_option("--set", o->sets, "KEY=LO:HI:N, a numeric scenario key to sweep (repeatable)");
   cmd->add_option("--controllers", o->controllers, "comma-separated laws (default: the scenario's)")
       ->delimiter(',');
+  cmd->add_option("--method", o->method,
+                  "integrator for every run: adams, bdf or affine (default: the scenario's)");
   cmd->add_option("-j,--threads", o->threads, "worker threads per process, >= 1")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "output directory (replaced as a whole)")->capture_default_str();
@@ -213,6 +215,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     }
     options.controllers = o.controllers;
     options.threads = o.threads;
+    if (!o.method.empty()) options.method = ParseIntegrationMethod(o.method);
     if (!options.IsValid(&error)) throw std::invalid_argument(error);
     grid = std::make_unique<SweepGrid>(options, base.x0);
     // Every combination of the swept scenario keys (x1(0), x2(0) do not change the model) must
@@ -233,6 +236,12 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     controllers = options.controllers;
     if (controllers.empty()) {
       for (const ControllerSpec& c : base.controllers) controllers.push_back(c.name);
+    }
+    if (options.method) {  // e.g. --method affine for a model that is not affine: refused here
+      Scenario with_method = base;
+      with_method.solver.method = *options.method;
+      with_method.SelectControllers(controllers);
+      if (!with_method.IsValid(&error)) throw std::invalid_argument(error);
     }
     long violations = 0;
     std::string first_report;

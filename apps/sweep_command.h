@@ -16,6 +16,7 @@ struct SweepCommandOptions {
   std::string x2;                  ///< LO:HI:N of x2(0); empty = the scenario's
   std::vector<std::string> sets;   ///< KEY=LO:HI:N (or KEY=VALUE), repeatable
   std::vector<std::string> controllers;  ///< empty = the scenario's
+  std::string method;              ///< adams, bdf or affine; empty = the scenario's
   int threads = 1;
   std::string out = "out/sweep";
   bool no_plots = false;

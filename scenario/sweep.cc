@@ -48,6 +48,11 @@ struct PointRunner {
       theorem_two.clear();
       try {
         cached = document.Build(overrides);
+        if (options.method) {
+          cached->solver.method = *options.method;
+          std::string error;
+          if (!cached->IsValid(&error)) throw std::invalid_argument(error);
+        }
         for (const std::string& name : controllers) {
           const std::optional<LmiReport> report = TheoremTwoConditions(cached->SpecFor(name));
           theorem_two[name] = !report ? "n/a" : report->Holds() ? "1" : "0";

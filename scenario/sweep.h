@@ -5,6 +5,7 @@
 /// point run for every controller, one summary row per run (no arcs are kept).
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,9 @@ struct SweepOptions {
   /// Output grid of each run; 0 (default) records only the jump rows and the end points, which
   /// is all a summary needs and does not change the computed trajectory.
   double output_dt = 0.0;
+  /// Replaces the scenario's solver.method when set (e.g. kAffine for throughput); a point whose
+  /// model the method does not apply to becomes an invalid_input row.
+  std::optional<IntegrationMethod> method;
 
   /// threads ≥ 1, output_dt ≥ 0, valid axes, known controllers.
   bool IsValid(std::string* error) const;

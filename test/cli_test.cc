@@ -191,6 +191,33 @@ TEST(CheckCommand, ReportsEachConditionAndExitsByTheResult) {
   EXPECT_NE(z.output.find("reference: non-Zeno"), std::string::npos) << z.output;
 }
 
+// --method affine replaces the scenario's method: the same rows as a file that says so, the same
+// classification as CVODE Adams on these points; refused (exit 2) for a model it does not cover.
+TEST(SweepCommand, MethodOverride) {
+  const fs::path a = Temp("sweep_affine_flag"), b = Temp("sweep_affine_file"), c = Temp("sweep_adams");
+  const std::string grid = " --x1 0.5:4:3 --x2 -1:10:4 --no-plots -j 2 --out ";
+  ASSERT_EQ(Hytrack("sweep --method affine" + grid + a.string()).code, 0);
+  const fs::path file = WriteScenario("affine", "solver:\n  method: affine\n");
+  ASSERT_EQ(Hytrack("sweep --scenario " + file.string() + grid + b.string()).code, 0);
+  ASSERT_EQ(Hytrack("sweep" + grid + c.string()).code, 0);
+  EXPECT_EQ(Read(a / "sweep.csv"), Read(b / "sweep.csv"));
+  std::istringstream affine(Read(a / "sweep.csv")), adams(Read(c / "sweep.csv"));
+  int rows = 0;
+  for (std::string l1, l2; std::getline(affine, l1) && std::getline(adams, l2); ++rows) {
+    auto prefix = [](const std::string& line) {  // x1_0, x2_0, controller, status, converged
+      std::size_t at = 0;
+      for (int field = 0; field < 5; ++field) at = line.find(',', at) + 1;
+      return line.substr(0, at);
+    };
+    EXPECT_EQ(prefix(l1), prefix(l2));
+  }
+  EXPECT_EQ(rows, 1 + 3 * 4 * 3);
+  const CliRun refused = Hytrack("sweep --method affine --scenario " + kExamples + "impact-oscillator.yaml --out " + a.string() + "_x");
+  EXPECT_EQ(refused.code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("solver.method = affine"), std::string::npos) << refused.output;
+  for (const fs::path& p : {a, b, c}) fs::remove_all(p);
+}
+
 TEST(SweepCommand, WritesOneRowPerPointAndControllerWithSetColumns) {
   const fs::path out = Temp("sweep");
   const CliRun r = Hytrack("sweep --x1 1:2:2 --x2 4:6:3 --set gains.kd=0.4:0.5:2 --controllers pd,dissipative "
