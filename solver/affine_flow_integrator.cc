@@ -200,23 +200,53 @@ int AffineFlowIntegrator::Step(double* t, double* y) {
   const double h = to_stop ? stop_time_ - t_ : h_max_;
   Expand(h);
   ++steps_;
-  if (std::find(active_.begin(), active_.end(), 0) != active_.end()) {
-    // A function that is zero at the start takes its value just ahead along the flow (CVODE
-    // probes the same way): after an impact x1 = 0, and a small bounce may end within the first
-    // sample interval, so waiting for the first sample would miss the next impact.
-    const double probe = std::min(h / kSamples, std::max(1600.0 * kEps * (std::abs(t_) + h), 1e-6 * h));
-    double y_probe[kMaxSize];
-    Evaluate(probe, y_probe);
-    const int flag = Roots(t_ + probe, y_probe, g_mid_.data());
-    if (flag != 0) return flag;
+  int flag = ActivateAhead(h);
+  double lo = 0.0, hi = 0.0, y_hi[kMaxSize];
+  bool crossed = false;
+  if (flag == 0) flag = Sample(h, &lo, &hi, y_hi, &crossed);
+  if (flag == 0 && crossed) flag = Refine(&lo, &hi, y_hi);
+  if (flag != 0) return flag;
+
+  if (crossed) {
+    // The root is reported at the bracket's right end, where the function has crossed (CVODE
+    // returns the same end), with every function that crosses in the final bracket.
     for (int i = 0; i < num_roots_; ++i) {
-      if (!active_[i] && g_mid_[i] != 0.0) {
-        active_[i] = 1;
-        g_lo_[i] = g_mid_[i];
-      }
+      found_[i] = Reportable(i, g_lo_[i], g_hi_[i]) ? (g_lo_[i] < g_hi_[i] ? 1 : -1) : 0;
+    }
+    t_ += hi;
+    h_step_ = hi;
+    g_lo_.swap(g_hi_);
+    Activate(g_lo_.data());
+    fresh_ = true;
+  } else {
+    t_ = to_stop ? stop_time_ : t_ + h;
+  }
+  std::copy(y_hi, y_hi + n_, y_);
+  *t = t_;
+  std::copy(y_, y_ + n_, y);
+  return crossed ? kStepRoot : (to_stop ? kStepStop : kStepTaken);
+}
+
+int AffineFlowIntegrator::ActivateAhead(double h) {
+  if (std::find(active_.begin(), active_.end(), 0) == active_.end()) return 0;
+  // A function that is zero at the start takes its value just ahead along the flow (CVODE
+  // probes the same way): after an impact x1 = 0, and a small bounce may end within the first
+  // sample interval, so waiting for the first sample would miss the next impact.
+  const double probe = std::min(h / kSamples, std::max(1600.0 * kEps * (std::abs(t_) + h), 1e-6 * h));
+  double y_probe[kMaxSize];
+  Evaluate(probe, y_probe);
+  const int flag = Roots(t_ + probe, y_probe, g_mid_.data());
+  if (flag != 0) return flag;
+  for (int i = 0; i < num_roots_; ++i) {
+    if (!active_[i] && g_mid_[i] != 0.0) {
+      active_[i] = 1;
+      g_lo_[i] = g_mid_[i];
     }
   }
+  return 0;
+}
 
+int AffineFlowIntegrator::Sample(double h, double* lo, double* hi, double* y_hi, bool* crossed) {
   // Sample points: kSamples evenly spaced; in the first step after a restart or a root also
   // kEarlySamples points 16^-k of the first interval, because that is where a function that has
   // just crossed turns straight back (a sliding motion on a switching surface: CVODE sees it
@@ -231,18 +261,17 @@ int AffineFlowIntegrator::Step(double* t, double* y) {
   }
   for (int s = 1; s <= kSamples; ++s) points[num_points++] = s == kSamples ? h : h * s / kSamples;
 
-  double lo = 0.0, hi = 0.0, y_hi[kMaxSize];
-  bool crossed = false;
-  for (int s = 0; s < num_points && !crossed; ++s) {
-    lo = hi;
-    hi = points[s];
-    Evaluate(hi, y_hi);
-    const int flag = Roots(t_ + hi, y_hi, g_hi_.data());
+  *crossed = false;
+  for (int s = 0; s < num_points && !*crossed; ++s) {
+    *lo = *hi;
+    *hi = points[s];
+    Evaluate(*hi, y_hi);
+    const int flag = Roots(t_ + *hi, y_hi, g_hi_.data());
     if (flag != 0) return flag;
     for (int i = 0; i < num_roots_; ++i) {
-      if (Reportable(i, g_lo_[i], g_hi_[i])) crossed = true;
+      if (Reportable(i, g_lo_[i], g_hi_[i])) *crossed = true;
     }
-    if (!crossed) {
+    if (!*crossed) {
       // Functions that were zero become active once they leave zero (CVODE's rule).
       for (int i = 0; i < num_roots_; ++i) {
         if (!active_[i] && g_hi_[i] != 0.0) active_[i] = 1;
@@ -250,78 +279,60 @@ int AffineFlowIntegrator::Step(double* t, double* y) {
       g_lo_.swap(g_hi_);
     }
   }
+  return 0;
+}
 
-  if (crossed) {
-    // Bracket [lo, hi] with g_lo_ before and g_hi_ after the earliest crossing. Illinois: a
-    // secant estimate for each crossing function, the earliest taken; the end kept twice in a
-    // row has its values halved so that the bracket shrinks from both sides.
-    const double tolerance = 4.0 * kEps * (std::abs(t_) + h);  // a few ulp of t
-    double weight_lo = 1.0, weight_hi = 1.0;
-    int kept_lo = 0, kept_hi = 0;
-    double y_mid[kMaxSize];
-    while (hi - lo > tolerance) {
-      double estimate = hi;
-      for (int i = 0; i < num_roots_; ++i) {
-        if (!Reportable(i, g_lo_[i], g_hi_[i])) continue;
-        const double a = weight_lo * g_lo_[i], b = weight_hi * g_hi_[i];
-        const double root = b == 0.0 ? hi : hi - b * (hi - lo) / (b - a);
-        estimate = std::min(estimate, root);
-      }
-      const double margin = 0.25 * tolerance;
-      estimate = std::clamp(estimate, lo + margin, hi - margin);
-      if (!(estimate > lo && estimate < hi)) break;  // the bracket is at rounding level
-      Evaluate(estimate, y_mid);
-      const int flag = Roots(t_ + estimate, y_mid, g_mid_.data());
-      if (flag != 0) return flag;
-      // Strictly past zero: a root reported where g is exactly 0 (likely for a difference such
-      // as V_c − V_a) would leave the next segment starting at zero, where CVODE's rule makes
-      // the function inactive and would hide its crossing straight back (a sliding motion).
-      bool before = false;
-      for (int i = 0; i < num_roots_; ++i) {
-        if (Reportable(i, g_lo_[i], g_mid_[i]) && g_mid_[i] != 0.0) before = true;
-      }
-      if (before) {
-        hi = estimate;
-        g_hi_.swap(g_mid_);
-        std::copy(y_mid, y_mid + n_, y_hi);
-        kept_lo = kept_lo + 1;
-        kept_hi = 0;
-        weight_hi = 1.0;
-        weight_lo = kept_lo >= 2 ? 0.5 * weight_lo : 1.0;
-      } else {
-        lo = estimate;
-        // A function exactly at zero here keeps the value it had before, so that it still
-        // brackets the point where it is strictly past zero.
-        for (int i = 0; i < num_roots_; ++i) {
-          if (g_mid_[i] != 0.0 || g_lo_[i] == 0.0) g_lo_[i] = g_mid_[i];
-        }
-        kept_hi = kept_hi + 1;
-        kept_lo = 0;
-        weight_lo = 1.0;
-        weight_hi = kept_hi >= 2 ? 0.5 * weight_hi : 1.0;
-      }
-    }
-    // The root is reported at the bracket's right end, where the function has crossed (CVODE
-    // returns the same end), with every function that crosses in the final bracket.
+int AffineFlowIntegrator::Refine(double* lo, double* hi, double* y_hi) {
+  // Bracket [lo, hi] with g_lo_ before and g_hi_ after the earliest crossing. Illinois: a secant
+  // estimate for each crossing function, the earliest taken; the end kept twice in a row has its
+  // values halved so that the bracket shrinks from both sides.
+  const double tolerance = 4.0 * kEps * (std::abs(t_) + h_step_);  // a few ulp of t
+  double weight_lo = 1.0, weight_hi = 1.0;
+  int kept_lo = 0, kept_hi = 0;
+  double y_mid[kMaxSize];
+  while (*hi - *lo > tolerance) {
+    double estimate = *hi;
     for (int i = 0; i < num_roots_; ++i) {
-      found_[i] = Reportable(i, g_lo_[i], g_hi_[i]) ? (g_lo_[i] < g_hi_[i] ? 1 : -1) : 0;
+      if (!Reportable(i, g_lo_[i], g_hi_[i])) continue;
+      const double a = weight_lo * g_lo_[i], b = weight_hi * g_hi_[i];
+      const double root = b == 0.0 ? *hi : *hi - b * (*hi - *lo) / (b - a);
+      estimate = std::min(estimate, root);
     }
-    t_ += hi;
-    std::copy(y_hi, y_hi + n_, y_);
-    h_step_ = hi;
-    g_lo_.swap(g_hi_);
-    Activate(g_lo_.data());
-    fresh_ = true;
-    *t = t_;
-    std::copy(y_, y_ + n_, y);
-    return kStepRoot;
+    const double margin = 0.25 * tolerance;
+    estimate = std::clamp(estimate, *lo + margin, *hi - margin);
+    if (!(estimate > *lo && estimate < *hi)) break;  // the bracket is at rounding level
+    Evaluate(estimate, y_mid);
+    const int flag = Roots(t_ + estimate, y_mid, g_mid_.data());
+    if (flag != 0) return flag;
+    // Strictly past zero: a root reported where g is exactly 0 (likely for a difference such as
+    // V_c − V_a) would leave the next segment starting at zero, where CVODE's rule makes the
+    // function inactive and would hide its crossing straight back (a sliding motion).
+    bool before = false;
+    for (int i = 0; i < num_roots_; ++i) {
+      if (Reportable(i, g_lo_[i], g_mid_[i]) && g_mid_[i] != 0.0) before = true;
+    }
+    if (before) {
+      *hi = estimate;
+      g_hi_.swap(g_mid_);
+      std::copy(y_mid, y_mid + n_, y_hi);
+      ++kept_lo;
+      kept_hi = 0;
+      weight_hi = 1.0;
+      weight_lo = kept_lo >= 2 ? 0.5 * weight_lo : 1.0;
+    } else {
+      *lo = estimate;
+      // A function exactly at zero here keeps the value it had before, so that it still
+      // brackets the point where it is strictly past zero.
+      for (int i = 0; i < num_roots_; ++i) {
+        if (g_mid_[i] != 0.0 || g_lo_[i] == 0.0) g_lo_[i] = g_mid_[i];
+      }
+      ++kept_hi;
+      kept_lo = 0;
+      weight_lo = 1.0;
+      weight_hi = kept_hi >= 2 ? 0.5 * weight_hi : 1.0;
+    }
   }
-
-  t_ = to_stop ? stop_time_ : t_ + h;
-  std::copy(y_hi, y_hi + n_, y_);
-  *t = t_;
-  std::copy(y_, y_ + n_, y);
-  return to_stop ? kStepStop : kStepTaken;
+  return 0;
 }
 
 void AffineFlowIntegrator::RootsFound(int* found) const {

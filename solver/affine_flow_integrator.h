@@ -50,6 +50,10 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   void Expand(double h);                          // the series at t_ for a step of length h
   void Evaluate(double tau, double* y) const;     // the series at t_step_ + tau
   int Roots(double t, const double* y, double* g);  // g, counted; the callback's flag
+  // The three parts of a step; each returns 0 or a negative flag.
+  int ActivateAhead(double h);  // inactive functions take their value just ahead
+  int Sample(double h, double* lo, double* hi, double* y_hi, bool* crossed);  // bracket a root
+  int Refine(double* lo, double* hi, double* y_hi);  // shrink the bracket to a few ulp
   bool Reportable(int i, double before, double after) const;
   void Activate(const double* g);                  // CVODE's rule for roots that start at zero
 
