@@ -4,22 +4,6 @@
 
 namespace hytrack {
 
-double WeightedSquaredNorm(const Eigen::Vector2d& e, const Eigen::Matrix2d& P) {
-  return e.dot(P * e);
-}
-
-double LyapunovA(const State& r, const State& x, const Eigen::Matrix2d& P) {
-  return WeightedSquaredNorm(x - r, P);
-}
-
-double LyapunovB(const State& r, const State& x, const Eigen::Matrix2d& P, double epsilon) {
-  return WeightedSquaredNorm(x + r / epsilon, P);
-}
-
-double LyapunovC(const State& r, const State& x, const Eigen::Matrix2d& P, double epsilon) {
-  return WeightedSquaredNorm(x / epsilon + r, P);
-}
-
 double TheoremTwoLyapunov(const State& r, const State& x, const Eigen::Matrix2d& P,
                           double epsilon) {
   const double va = LyapunovA(r, x, P);
