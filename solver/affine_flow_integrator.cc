@@ -139,7 +139,7 @@ int AffineFlowIntegrator::Roots(double t, const double* y, double* g) {
   return system_.roots(t, y, g, system_.data) != 0 ? CV_RTFUNC_FAIL : 0;
 }
 
-bool AffineFlowIntegrator::Reportable(int i, double before, double after) const {
+inline bool AffineFlowIntegrator::Reportable(int i, double before, double after) const {
   if (!active_[i]) return false;
   const int direction = system_.root_directions[i];
   if (before > 0.0 && after <= 0.0) return direction <= 0;
@@ -186,12 +186,10 @@ void AffineFlowIntegrator::Expand(double h) {
 }
 
 void AffineFlowIntegrator::Evaluate(double tau, double* y) const {
-  double v[kMaxSize];
-  for (int j = 0; j < kMaxSize; ++j) v[j] = coefficients_[num_terms_ - 1][j];
+  for (int j = 0; j < kMaxSize; ++j) y[j] = coefficients_[num_terms_ - 1][j];
   for (int k = num_terms_ - 2; k >= 0; --k) {
-    for (int j = 0; j < kMaxSize; ++j) v[j] = v[j] * tau + coefficients_[k][j];
+    for (int j = 0; j < kMaxSize; ++j) y[j] = y[j] * tau + coefficients_[k][j];
   }
-  std::copy(v, v + n_, y);
 }
 
 int AffineFlowIntegrator::Step(double* t, double* y) {
@@ -342,7 +340,9 @@ void AffineFlowIntegrator::RootsFound(int* found) const {
 bool AffineFlowIntegrator::Dense(double t, double* y) const {
   const double fuzz = 16.0 * kEps * (std::abs(t_step_) + h_step_);
   if (t < t_step_ - fuzz || t > t_step_ + h_step_ + fuzz) return false;
-  Evaluate(t - t_step_, y);
+  double v[kMaxSize];
+  Evaluate(t - t_step_, v);
+  std::copy(v, v + n_, y);
   return true;
 }
 

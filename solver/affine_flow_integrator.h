@@ -48,7 +48,7 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
 
   int Linearize();                                // A, b at (t_, y_); a negative flag on failure
   void Expand(double h);                          // the series at t_ for a step of length h
-  void Evaluate(double tau, double* y) const;     // the series at t_step_ + tau
+  void Evaluate(double tau, double* y) const;     // the series at t_step_ + tau, kMaxSize entries
   int Roots(double t, const double* y, double* g);  // g, counted; the callback's flag
   // The three parts of a step; each returns 0 or a negative flag.
   int ActivateAhead(double h);  // inactive functions take their value just ahead
