@@ -44,7 +44,7 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   static constexpr int kMaxSize = 4;
   static constexpr int kMaxTerms = 48;
   static constexpr int kSamples = 16;      // root-function samples per step
-  static constexpr int kEarlySamples = 6;  // extra samples early in a segment's first step
+  static constexpr int kEarlySamples = 3;  // extra samples early in a segment's first step
 
   int Linearize();                                // A, b at (t_, y_); a negative flag on failure
   void Expand(double h);                          // the series at t_ for a step of length h
