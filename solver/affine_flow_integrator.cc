@@ -302,12 +302,9 @@ int AffineFlowIntegrator::Refine(double* lo, double* hi, double* y_hi) {
     Evaluate(estimate, y_mid);
     const int flag = Roots(t_ + estimate, y_mid, g_mid_.data());
     if (flag != 0) return flag;
-    // Strictly past zero: a root reported where g is exactly 0 (likely for a difference such as
-    // V_c − V_a) would leave the next segment starting at zero, where CVODE's rule makes the
-    // function inactive and would hide its crossing straight back (a sliding motion).
     bool before = false;
     for (int i = 0; i < num_roots_; ++i) {
-      if (Reportable(i, g_lo_[i], g_mid_[i]) && g_mid_[i] != 0.0) before = true;
+      if (Reportable(i, g_lo_[i], g_mid_[i])) before = true;
     }
     if (before) {
       *hi = estimate;
@@ -319,11 +316,7 @@ int AffineFlowIntegrator::Refine(double* lo, double* hi, double* y_hi) {
       weight_lo = kept_lo >= 2 ? 0.5 * weight_lo : 1.0;
     } else {
       *lo = estimate;
-      // A function exactly at zero here keeps the value it had before, so that it still
-      // brackets the point where it is strictly past zero.
-      for (int i = 0; i < num_roots_; ++i) {
-        if (g_mid_[i] != 0.0 || g_lo_[i] == 0.0) g_lo_[i] = g_mid_[i];
-      }
+      g_lo_.swap(g_mid_);
       ++kept_hi;
       kept_lo = 0;
       weight_lo = 1.0;
