@@ -12,6 +12,7 @@
 
 #include "hytrack/controllers/controller_registry.h"
 #include "hytrack/controllers/dissipative_tracking_controller.h"
+#include "hytrack/controllers/lyapunov.h"
 #include "hytrack/controllers/pd_controller.h"
 #include "hytrack/models/callable_force.h"
 #include "hytrack/models/paper_example.h"
@@ -261,22 +262,41 @@ TEST(AffineFlow, ChatteringIsDetected) {
 }
 
 // Law (12) on the paper's example from x(0) = (1, −1): after its second impact the plant meets
-// the surface V_c = V_a at t = 2.12215 with r2 < 0, where both cases push s = V_c − V_a towards
-// zero (ṡ = −89.9 in case a and +44.9 in case c, from (11), (12) at that state): a sliding motion,
-// which the simulator reports as chattering. Before the ±DBL_MIN rule for switching functions at
-// exactly zero, CVODE reported the switch at s = 0, missed the crossing straight back and ran on
-// in case a (to a sticking plant); the exact flow's earlier sampling ran on in case c.
+// the surface s = V_c − V_a = 0 with r2 < 0 where both cases push s towards zero, a sliding
+// motion, which the simulator must report as chattering. The test checks that definition at the
+// end state from (11) and (12): |s| at rounding level, ṡ < 0 along case a and ṡ > 0 along case
+// c, with ṡ = 2 e_cᵀP(ẋ/ε + ṙ) − 2 e_aᵀP(ẋ − ṙ), e_c = x/ε + r, e_a = x − r. Before the ±DBL_MIN
+// rule for switching functions at exactly zero, CVODE reported a switch at s = 0, missed the
+// crossing straight back and ran on in case a (to a sticking plant).
 TEST(AffineFlow, SlidingOnASwitchingSurfaceEndsWithChatteringUnderBothIntegrators) {
   Scenario scenario = Scenario::Paper();
   scenario.x0 = State(1.0, -1.0);
-  const HybridProblem p = scenario.MakeProblem({"dissipative", scenario.controllers.front().gains});
+  const ControllerGains gains = scenario.controllers.front().gains;
+  const HybridProblem p = scenario.MakeProblem({"dissipative", gains});
+  const DissipativeTrackingController law(gains);
+  const double eps = gains.restitution;
   SimulatorOptions adams;
   adams.output_dt = 0.0;
   for (const SimulatorOptions& o : {adams, Affine()}) {
     const SimulationResult res = HybridSimulator(o).Simulate(p);
-    EXPECT_EQ(res.status, SimulationStatus::kChattering) << ToString(o.method) << ": " << res.message;
-    EXPECT_NEAR(res.end_time, 2.12215, 1e-5) << ToString(o.method);
-    EXPECT_EQ(res.arc.PlantImpactTimes().size(), 2u) << ToString(o.method);
+    ASSERT_EQ(res.status, SimulationStatus::kChattering) << ToString(o.method) << ": " << res.message;
+    const double t = res.end_time;
+    const State r = res.arc.samples.back().r, x = res.arc.samples.back().x;
+    ASSERT_LT(r(1), 0.0) << ToString(o.method);  // the watched surface is V_c = V_a
+    const double va = LyapunovA(r, x, gains.P), vc = LyapunovC(r, x, gains.P, eps);
+    EXPECT_LT(std::abs(vc - va), 1e-9 * va) << ToString(o.method);
+    ModelTerms m;
+    m.f_r = p.plant->force().Value(t, r(0), r(1), 0);
+    m.f_x = p.plant->force().Value(t, x(0), x(1), 0);
+    m.u_ff = p.feedforward->Value(t, 0.0, 0.0, p.feedforward->Piece(t, t + 1e-6));
+    const State r_dot(r(1), m.f_r + m.u_ff);
+    auto s_dot = [&](int mode) {
+      const State x_dot(x(1), m.f_x + law.Control(t, r, x, m, mode));
+      const State ec = x / eps + r, ea = x - r;
+      return 2.0 * ec.dot(gains.P * (x_dot / eps + r_dot)) - 2.0 * ea.dot(gains.P * (x_dot - r_dot));
+    };
+    EXPECT_LT(s_dot(DissipativeTrackingController::kModeA), 0.0) << ToString(o.method);
+    EXPECT_GT(s_dot(DissipativeTrackingController::kModeC), 0.0) << ToString(o.method);
   }
 }
 
