@@ -81,15 +81,10 @@ bool Scenario::IsValid(std::string* error) const {
   }
   const ControllerSpec& first = controllers.front();
   if (!Assemble(registry.Create(first.name, first.gains)).IsValid(error)) return false;
-  if (solver.method == IntegrationMethod::kAffine) {
-    for (const ControllerSpec& c : controllers) {
-      std::string why;
-      if (!Assemble(registry.Create(c.name, c.gains)).IsAffine(&why)) {
-        return Violation("Scenario", "solver.method", "affine",
-                         "the model is affine and time-invariant between events; here " + why +
-                             " (use adams or bdf)",
-                         error);
-      }
+  for (const ControllerSpec& c : controllers) {
+    if (!CheckMethodApplies(Assemble(registry.Create(c.name, c.gains)), solver.method, "Scenario",
+                            "solver.method", error)) {
+      return false;
     }
   }
   return true;

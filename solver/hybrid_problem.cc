@@ -34,6 +34,16 @@ bool HybridProblem::IsAffine(std::string* why) const {
   return reason.empty();
 }
 
+bool CheckMethodApplies(const HybridProblem& problem, IntegrationMethod method, const char* owner,
+                        const char* field, std::string* error) {
+  std::string why;
+  if (method != IntegrationMethod::kAffine || problem.IsAffine(&why)) return true;
+  return Violation(owner, field, "affine",
+                   "the model is affine and time-invariant between events; here " + why +
+                       " (use adams or bdf)",
+                   error);
+}
+
 bool HybridProblem::IsValid(std::string* error) const {
   const char* kStruct = "HybridProblem";
   if (!plant) return Violation(kStruct, "plant", "null", "a plant is given", error);

@@ -6,6 +6,7 @@
 #include "hytrack/controllers/tracking_controller.h"
 #include "hytrack/models/plant.h"
 #include "hytrack/models/reference_trajectory.h"
+#include "hytrack/solver/simulator_options.h"
 
 namespace hytrack {
 
@@ -44,5 +45,11 @@ struct HybridProblem {
   /// TrackingController::IsAffine()). Otherwise false with the reason in *why.
   bool IsAffine(std::string* why) const;
 };
+
+/// The one rule of IntegrationMethod::kAffine: it runs `problem` only when problem.IsAffine().
+/// Always true for the CVODE methods. Otherwise false with
+/// "owner::field = affine. Violated constraint: …" naming what is not affine.
+bool CheckMethodApplies(const HybridProblem& problem, IntegrationMethod method, const char* owner,
+                        const char* field, std::string* error);
 
 }  // namespace hytrack

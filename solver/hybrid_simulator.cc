@@ -5,8 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
-#include <stdexcept>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -662,11 +662,9 @@ HybridSimulator::HybridSimulator(const SimulatorOptions& options) : options_(opt
 
 SimulationResult HybridSimulator::Simulate(const HybridProblem& problem) const {
   ThrowIfInvalid(problem);
-  std::string why;
-  if (options_.method == IntegrationMethod::kAffine && !problem.IsAffine(&why)) {
-    throw std::invalid_argument("SimulatorOptions::method = affine. Violated constraint: the model "
-                                "is affine and time-invariant between events; here " + why +
-                                ". Use adams or bdf.");
+  std::string error;
+  if (!CheckMethodApplies(problem, options_.method, "SimulatorOptions", "method", &error)) {
+    throw std::invalid_argument(error);
   }
   SimulationRun run(problem, options_);
   return run.Run();
