@@ -9,6 +9,17 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 namespace hytrack {
+namespace {
+
+void AddCounters(const SimulationStatistics& from, SimulationStatistics* to) {
+  to->steps += from.steps;
+  to->rhs_evals += from.rhs_evals;
+  to->root_evals += from.root_evals;
+  to->error_test_failures += from.error_test_failures;
+  to->nonlinear_convergence_failures += from.nonlinear_convergence_failures;
+}
+
+}  // namespace
 
 CvodeIntegrator::CvodeIntegrator(const SegmentSystem& system, const SimulatorOptions& options,
                                  double t0, const double* y0, double t_end)
@@ -65,12 +76,7 @@ void CvodeIntegrator::OnError(int /*code*/, const char* /*module*/, const char* 
 
 void CvodeIntegrator::Restart(double t, const double* y, double stop_time) {
   std::copy(y, y + system_.size, N_VGetArrayPointer(y_.get()));
-  const SimulationStatistics c = Counters();
-  totals_.steps += c.steps;
-  totals_.rhs_evals += c.rhs_evals;
-  totals_.root_evals += c.root_evals;
-  totals_.error_test_failures += c.error_test_failures;
-  totals_.nonlinear_convergence_failures += c.nonlinear_convergence_failures;
+  AddCounters(Counters(), &totals_);
   void* mem = cvode_.get();
   // Every segment restarts CVODE: the state may have jumped and the right-hand side changed.
   CheckCvode(CVodeReInit(mem, t, y_.get()), "CVodeReInit");
@@ -113,13 +119,8 @@ SimulationStatistics CvodeIntegrator::Counters() const {
 }
 
 void CvodeIntegrator::AddStatistics(SimulationStatistics* stats) const {
-  const SimulationStatistics c = Counters();
-  stats->steps += totals_.steps + c.steps;
-  stats->rhs_evals += totals_.rhs_evals + c.rhs_evals;
-  stats->root_evals += totals_.root_evals + c.root_evals;
-  stats->error_test_failures += totals_.error_test_failures + c.error_test_failures;
-  stats->nonlinear_convergence_failures +=
-      totals_.nonlinear_convergence_failures + c.nonlinear_convergence_failures;
+  AddCounters(totals_, stats);
+  AddCounters(Counters(), stats);
 }
 
 }  // namespace hytrack
