@@ -124,13 +124,9 @@ int RunCheck(const CheckOptions& o) {
   Line(min_norm > kOriginTolerance * std::max(1.0, max_norm), "reference", "inf |r| > 0",
        "min |r| = " + Num(min_norm) + " at t = " + Num(min_at) + " (on the output grid and at the impacts)",
        &failed);
-  if (s.closed_form_reference && s.reference_source == ReferenceSource::kIntegrated) {
-    double drift = 0.0;
-    for (std::size_t j = 0; j < impacts.size(); ++j) {
-      drift = std::max(drift, std::fabs(impacts[j] - s.closed_form_reference->ImpactTime(static_cast<int>(j))));
-    }
+  if (run.reference_impact_drift >= 0.0) {  // measured by the simulator (integrated, closed form)
     std::cout << "  [info ] integrated reference vs the closed form: impact times differ by at most "
-              << Num(drift) << " s\n";
+              << Num(run.reference_impact_drift) << " s\n";
   }
   if (!run.ReachedEnd() && !zeno) {
     std::cout << "  [info ] the run ended early: " << run.message << "\n";
