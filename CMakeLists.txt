@@ -46,6 +46,8 @@ add_library(hytrack
   solver/hybrid_problem.cc
   solver/cvode_integrator.cc
   solver/affine_flow_integrator.cc
+  solver/sliding_motion.cc
+  solver/missed_root_search.cc
   solver/hybrid_simulator.cc
   models/validation.cc
   models/force.cc

@@ -40,6 +40,10 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* o) {
   cmd->add_option("--method", o->method,
                   "integrator: adams (CVODE, non-stiff), bdf (CVODE, stiff) or affine (exact flow of an affine model)")
       ->capture_default_str()->each(mark("method"));
+  cmd->add_option("--switching", o->switching,
+                  "on a switching surface that both modes push into: filippov (slide on it), stop "
+                  "(end the run there) or smooth (blend the modes over solver.smoothing_width)")
+      ->capture_default_str()->each(mark("switching"));
   cmd->add_option("--reference", o->reference,
                   "reference source: integrated (as in (6)) or analytic (closed form (15))")
       ->capture_default_str()->each(mark("reference"));
@@ -67,6 +71,7 @@ int RunCompare(const CompareOptions& o, const std::string& command) {
     if (o.given.count("rtol")) scenario.solver.rtol = o.rtol;
     if (o.given.count("atol")) scenario.solver.atol = o.atol;
     if (o.given.count("method")) scenario.solver.method = ParseIntegrationMethod(o.method);
+    if (o.given.count("switching")) scenario.solver.switching = ParseSwitchingRule(o.switching);
     if (o.given.count("reference")) scenario.reference_source = ParseReferenceSource(o.reference);
     if (!o.controllers.empty()) scenario.SelectControllers(o.controllers);
     std::string error;

@@ -24,6 +24,7 @@ struct CompareOptions {
   double rtol = 1e-10;
   double atol = 1e-10;
   std::string method = "adams";
+  std::string switching = "filippov";
   std::string reference = "integrated";
   bool no_plots = false;
   bool allow_unverified = false;

@@ -58,7 +58,11 @@ json ScenarioJson(const Scenario& s) {
                  {"max_events", s.solver.max_events},
                  {"zeno_height", s.solver.zeno_height},
                  {"chattering_switches", s.solver.chattering_switches},
-                 {"chattering_window", s.solver.chattering_window}};
+                 {"chattering_window", s.solver.chattering_window},
+                 {"switching", ToString(s.solver.switching)},
+                 {"smoothing_width", s.solver.smoothing_width},
+                 {"sliding_stabilization", s.solver.sliding_stabilization},
+                 {"certify_roots", s.solver.certify_roots}};
   json controllers = json::array();
   for (const ControllerSpec& c : s.controllers) {
     controllers.push_back({{"name", c.name},

@@ -23,6 +23,18 @@ void DissipativeTrackingController::SwitchingFunctions(double /*t*/, const State
   s[2] = LyapunovC(r, x, gains_.P, eps) - va;
 }
 
+bool DissipativeTrackingController::SwitchingRates(double /*t*/, const State& r, const State& x,
+                                                   const State& r_dot, const State& x_dot,
+                                                   double* s_dot) const {
+  const double eps = gains_.restitution;
+  const Eigen::Matrix2d& P = gains_.P;
+  const double va_dot = 2.0 * (x - r).dot(P * (x_dot - r_dot));
+  s_dot[0] = r_dot(1);
+  s_dot[1] = 2.0 * (x + r / eps).dot(P * (x_dot + r_dot / eps)) - va_dot;
+  s_dot[2] = 2.0 * (x / eps + r).dot(P * (x_dot / eps + r_dot)) - va_dot;
+  return true;
+}
+
 int DissipativeTrackingController::ModeFromSigns(const int* signs) const {
   // (12): ties V_a = V_b (or V_c) and r2 = 0 go to the first case, as printed.
   if (signs[0] >= 0) return signs[1] >= 0 ? kModeA : kModeB;

@@ -42,6 +42,10 @@ class DissipativeTrackingController final : public TrackingController {
   bool RequiresTheoremTwo() const override { return true; }
   bool IsAffine() const override { return true; }
   void SwitchingFunctions(double t, const State& r, const State& x, double* s) const override;
+  /// ṙ2, V̇_b − V̇_a, V̇_c − V̇_a along (ṙ, ẋ), from (11): V̇_a = 2(x − r)ᵀP(ẋ − ṙ),
+  /// V̇_b = 2(x + r/ε)ᵀP(ẋ + ṙ/ε), V̇_c = 2(x/ε + r)ᵀP(ẋ/ε + ṙ).
+  bool SwitchingRates(double t, const State& r, const State& x, const State& r_dot,
+                      const State& x_dot, double* s_dot) const override;
   int ModeFromSigns(const int* signs) const override;
   bool Watches(int i, const int* signs) const override;
   /// Law (12) in mode `mode` (0: case a, 1: case b, 2: case c) [m/s^2].

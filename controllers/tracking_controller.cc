@@ -6,6 +6,11 @@ namespace hytrack {
 
 void TrackingController::SwitchingFunctions(double, const State&, const State&, double*) const {}
 
+bool TrackingController::SwitchingRates(double, const State&, const State&, const State&,
+                                        const State&, double*) const {
+  return false;
+}
+
 int TrackingController::ModeFromSigns(const int*) const { return 0; }
 
 bool TrackingController::Watches(int, const int*) const { return true; }

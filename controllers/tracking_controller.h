@@ -38,6 +38,16 @@ class TrackingController {
   /// Writes s_0 … s_{n−1} at (t, r, x). Their signs determine the mode via ModeFromSigns().
   virtual void SwitchingFunctions(double t, const State& r, const State& x, double* s) const;
 
+  /// Writes ṡ_0 … ṡ_{n−1} at (t, r, x) along the field (ṙ, ẋ), i.e. the directional derivative
+  /// ∂s_i/∂t + ∇_r s_i · ṙ + ∇_x s_i · ẋ, and returns true. The simulator needs it to continue
+  /// sliding motions on a switching surface (Filippov, HybridSimulator) and to find switching
+  /// roots that a step-end sign check misses (it watches ṡ_i for the extrema of s_i). The default
+  /// returns false: the law still runs, its switching roots are certified with a finite
+  /// difference of s_i instead, and a sliding motion on one of its surfaces ends the run with
+  /// status chattering.
+  virtual bool SwitchingRates(double t, const State& r, const State& x, const State& r_dot,
+                              const State& x_dot, double* s_dot) const;
+
   /// The mode for the given signs (each +1 or −1; a value that is exactly zero counts as the
   /// sign it takes just after the current time, see the simulator).
   virtual int ModeFromSigns(const int* signs) const;

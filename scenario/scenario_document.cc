@@ -296,6 +296,21 @@ class Builder {
     o.chattering_window = solver.Number("chattering_window", o.chattering_window);
     if (solver.Has("max_steps")) o.max_steps = Integer(solver.Get("max_steps"), "solver.max_steps");
     if (solver.Has("max_events")) o.max_events = Integer(solver.Get("max_events"), "solver.max_events");
+    const std::string switching = solver.Text("switching", "filippov");
+    try {
+      o.switching = ParseSwitchingRule(switching);
+    } catch (const std::invalid_argument&) {
+      Fail(solver.Get("switching"), "solver.switching", "'" + switching + "'",
+           "one of filippov, stop, smooth");
+    }
+    o.smoothing_width = solver.Number("smoothing_width", o.smoothing_width);
+    o.sliding_stabilization = solver.Number("sliding_stabilization", o.sliding_stabilization);
+    const std::string certify = solver.Text("certify_roots", "true");
+    if (certify != "true" && certify != "false" && certify != "1" && certify != "0") {
+      Fail(solver.Get("certify_roots"), "solver.certify_roots", "'" + certify + "'",
+           "true or false (1 or 0 with --set)");
+    }
+    o.certify_roots = certify == "true" || certify == "1";
     if (solver.Has("chattering_switches")) {
       o.chattering_switches =
           static_cast<int>(Integer(solver.Get("chattering_switches"), "solver.chattering_switches"));

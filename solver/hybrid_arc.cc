@@ -10,6 +10,8 @@ std::string ToString(EventKind kind) {
     case EventKind::kZeno: return "zeno";
     case EventKind::kStick: return "stick";
     case EventKind::kLiftOff: return "lift_off";
+    case EventKind::kSlidingStart: return "sliding_start";
+    case EventKind::kSlidingEnd: return "sliding_end";
   }
   return "unknown";
 }
@@ -63,6 +65,19 @@ std::vector<StickingInterval> HybridArc::StickingIntervals() const {
     if (e.kind == EventKind::kStick) {
       intervals.push_back({e.value, -1.0});
     } else if (e.kind == EventKind::kLiftOff && !intervals.empty() && intervals.back().open()) {
+      intervals.back().end = e.t;
+    }
+  }
+  return intervals;
+}
+
+std::vector<SlidingInterval> HybridArc::SlidingIntervals() const {
+  std::vector<SlidingInterval> intervals;
+  for (const HybridEvent& e : events) {
+    if (e.kind == EventKind::kSlidingStart) {
+      intervals.push_back({e.t, -1.0, e.sliding.function, e.sliding.mode_positive,
+                           e.sliding.mode_negative});
+    } else if (e.kind == EventKind::kSlidingEnd && !intervals.empty() && intervals.back().open()) {
       intervals.back().end = e.t;
     }
   }

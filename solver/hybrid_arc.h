@@ -31,8 +31,13 @@ struct ArcSample {
   State x = State::Zero();  ///< plant (x1 [m], x2 [m/s])
   double u = 0.0;       ///< control input [m/s^2]
   double lambda = 0.0;  ///< contact force (2) on the plant [m/s^2], nonzero only while stuck
-  int mode = 0;         ///< the controller's mode
+  int mode = 0;         ///< the controller's mode (while sliding: the mode on the side s_i > 0)
+  /// While sliding on a switching surface s_i = 0: the mode on the side s_i < 0 (the row's u is
+  /// then Filippov's equivalent control between `mode` and this mode); −1 otherwise.
+  int sliding_mode = -1;
   SampleKind kind = SampleKind::kGrid;
+
+  bool sliding() const { return sliding_mode >= 0; }
 };
 
 /// What happened at a HybridEvent.
@@ -43,6 +48,8 @@ enum class EventKind {
   kZeno,        ///< impacts of the plant accumulate (value: accumulation time t∞)
   kStick,       ///< the plant enters the constrained phase x = (0, 0) (value: start time)
   kLiftOff,     ///< f + u turned positive: the plant leaves the constraint
+  kSlidingStart,  ///< a sliding motion on a switching surface begins (see HybridEvent::sliding)
+  kSlidingEnd,    ///< it ends: a field turned away (α = 0 or 1), an impact, a breakpoint, …
 };
 
 /// Which copy of (6) an event concerns (kBoth: simultaneous impacts, (6b) and (6c) together).
@@ -52,6 +59,20 @@ enum class EventCopy { kNone, kReference, kPlant, kBoth };
 std::string ToString(EventKind kind);
 std::string ToString(EventCopy copy);
 std::string ToString(SampleKind kind);
+
+/// A sliding motion's surface and Filippov's quantities at a kSlidingStart or kSlidingEnd event.
+struct SlidingInfo {
+  int function = -1;       ///< index i of the switching function s_i whose surface it is
+  int mode_positive = 0;   ///< the law's mode on the side s_i > 0
+  int mode_negative = 0;   ///< the law's mode on the side s_i < 0
+  double rate_positive = 0.0;  ///< ṡ_i along the positive side's field
+  double rate_negative = 0.0;  ///< ṡ_i along the negative side's field
+  /// Filippov's weight of the positive side's field, α = ṡ₋/(ṡ₋ − ṡ₊) (NaN if ṡ₊ = ṡ₋).
+  double alpha = 0.0;
+  /// At kSlidingEnd: why it ended ("alpha = 1", "alpha = 0", "impact", "breakpoint",
+  /// "partition", "end"); at kSlidingStart: "".
+  std::string reason;
+};
 
 /// One entry of the event log.
 struct HybridEvent {
@@ -65,12 +86,24 @@ struct HybridEvent {
   int j_r = 0;  ///< counters after the event
   int j_x = 0;
   double value = 0.0;  ///< kind-specific, see EventKind
+  SlidingInfo sliding;  ///< kSlidingStart and kSlidingEnd only
 };
 
 /// A time interval on which the plant rested on the constraint; end < 0 when it never lifted off.
 struct StickingInterval {
   double start = 0.0;
   double end = -1.0;
+  bool open() const { return end < 0.0; }
+};
+
+/// A time interval of a sliding motion on the surface s_function = 0 between two modes; end < 0
+/// when the run ended sliding.
+struct SlidingInterval {
+  double start = 0.0;
+  double end = -1.0;
+  int function = -1;
+  int mode_positive = 0;
+  int mode_negative = 0;
   bool open() const { return end < 0.0; }
 };
 
@@ -86,6 +119,8 @@ struct HybridArc {
   std::vector<double> PlantImpactTimes() const;
   /// Sticking intervals from the kStick / kLiftOff events; start is the accumulation time.
   std::vector<StickingInterval> StickingIntervals() const;
+  /// Sliding intervals from the kSlidingStart / kSlidingEnd events.
+  std::vector<SlidingInterval> SlidingIntervals() const;
   /// Number of events of one kind.
   long Count(EventKind kind) const;
 };

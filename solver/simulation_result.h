@@ -25,6 +25,9 @@ struct SimulationStatistics {
   long rhs_evals = 0;       ///< right-hand side evaluations, including for Jacobians
   long root_evals = 0;      ///< root-function evaluations
   long restarts = 0;        ///< CVodeReInit calls
+  /// Roots that a step-end sign check missed (the function crossed zero twice inside a step),
+  /// found at an extremum (SimulatorOptions::certify_roots).
+  long certified_roots = 0;
   long error_test_failures = 0;
   long nonlinear_convergence_failures = 0;
   double wall_seconds = 0.0;

@@ -25,6 +25,25 @@ IntegrationMethod ParseIntegrationMethod(const std::string& text) {
                               "'. Violated constraint: method is adams, bdf or affine.");
 }
 
+std::string ToString(SwitchingRule rule) {
+  switch (rule) {
+    case SwitchingRule::kStop:
+      return "stop";
+    case SwitchingRule::kSmooth:
+      return "smooth";
+    default:
+      return "filippov";
+  }
+}
+
+SwitchingRule ParseSwitchingRule(const std::string& text) {
+  if (text == "filippov") return SwitchingRule::kFilippov;
+  if (text == "stop") return SwitchingRule::kStop;
+  if (text == "smooth") return SwitchingRule::kSmooth;
+  throw std::invalid_argument("switching = '" + text +
+                              "'. Violated constraint: switching is filippov, stop or smooth.");
+}
+
 bool SimulatorOptions::IsValid(std::string* error) const {
   const char* kStruct = "SimulatorOptions";
   if (!CheckPositive(kStruct, "rtol", rtol, error) || !CheckPositive(kStruct, "atol", atol, error) ||
@@ -32,7 +51,9 @@ bool SimulatorOptions::IsValid(std::string* error) const {
       !CheckNonNegative(kStruct, "min_step", min_step, error) ||
       !CheckNonNegative(kStruct, "output_dt", output_dt, error) ||
       !CheckPositive(kStruct, "zeno_height", zeno_height, error) ||
-      !CheckPositive(kStruct, "chattering_window", chattering_window, error)) {
+      !CheckPositive(kStruct, "chattering_window", chattering_window, error) ||
+      !CheckPositive(kStruct, "smoothing_width", smoothing_width, error) ||
+      !CheckNonNegative(kStruct, "sliding_stabilization", sliding_stabilization, error)) {
     return false;
   }
   if (rtol < 1e-15) {
@@ -51,6 +72,12 @@ bool SimulatorOptions::IsValid(std::string* error) const {
   if (chattering_switches <= 0) {
     return Violation(kStruct, "chattering_switches", std::to_string(chattering_switches),
                      "chattering_switches > 0", error);
+  }
+  if (method == IntegrationMethod::kAffine && switching == SwitchingRule::kSmooth) {
+    return Violation(kStruct, "switching", "smooth",
+                     "switching is filippov or stop with method affine (the blended law is not "
+                     "affine: use bdf)",
+                     error);
   }
   return true;
 }

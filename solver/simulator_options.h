@@ -19,6 +19,25 @@ std::string ToString(IntegrationMethod method);
 /// Parses "adams", "bdf" or "affine". @throws std::invalid_argument otherwise.
 IntegrationMethod ParseIntegrationMethod(const std::string& text);
 
+/// What the simulator does where a switched law meets a switching surface that the fields of
+/// both neighbouring modes point into (a sliding motion).
+enum class SwitchingRule {
+  /// Continue on the surface with Filippov's convex combination of the two fields (Utkin's
+  /// equivalent control); needs TrackingController::SwitchingRates (default).
+  kFilippov,
+  /// End the run there with status chattering, naming the surface (shows where sliding starts).
+  kStop,
+  /// No switching roots: the modes are blended by the sigmoid ½(1 + tanh(s_i/δ)) of every
+  /// switching function, δ = smoothing_width. A regularisation for cross-checking kFilippov
+  /// (stiff for small δ: use bdf).
+  kSmooth,
+};
+
+/// "filippov", "stop" or "smooth".
+std::string ToString(SwitchingRule rule);
+/// Parses "filippov", "stop" or "smooth". @throws std::invalid_argument otherwise.
+SwitchingRule ParseSwitchingRule(const std::string& text);
+
 /// Options of HybridSimulator. Every field has its default here; IsValid() is the one check.
 struct SimulatorOptions {
   IntegrationMethod method = IntegrationMethod::kAdams;
@@ -28,7 +47,8 @@ struct SimulatorOptions {
   double max_step = 0.0;
   /// Smallest step CVODE may take [s] (CVodeSetMinStep); 0 means CVODE's default.
   double min_step = 0.0;
-  /// Largest number of CVODE steps in one run, > 0; past it the run ends with kSolverFailure
+  /// Largest number of integrator returns in one run (steps, and returns at extrema of root
+  /// functions, see certify_roots), > 0; past it the run ends with kSolverFailure
   /// (CV_TOO_MUCH_WORK). The simulator steps with CV_ONE_STEP, so CVODE's own mxstep never acts.
   long max_steps = 5000000;
   /// Output grid spacing [s]: samples at t0 + k·output_dt from CVODE's dense output; 0 means
@@ -48,6 +68,17 @@ struct SimulatorOptions {
   /// Chattering: more than chattering_switches mode switches within chattering_window of time.
   int chattering_switches = 50;
   double chattering_window = 1e-9;  ///< [s], > 0
+  /// Sliding motions on switching surfaces, see SwitchingRule.
+  SwitchingRule switching = SwitchingRule::kFilippov;
+  /// δ of SwitchingRule::kSmooth, in the units of the switching functions, > 0.
+  double smoothing_width = 1e-4;
+  /// k [1/s] of the stabilisation ṡ = −k s that keeps a sliding motion on its surface against
+  /// integration drift, ≥ 0 (0: ṡ = 0, Filippov's field unchanged).
+  double sliding_stabilization = 10.0;
+  /// Watch every root function's rate as well (RootLayout), so that a root function that
+  /// crosses zero twice inside one integrator step is still found. Off only to measure what a
+  /// step-end sign check alone misses, and what watching costs.
+  bool certify_roots = true;
 
   /// False with "SimulatorOptions::field = value. Violated constraint: rule." on failure.
   bool IsValid(std::string* error) const;

@@ -263,12 +263,13 @@ TEST(AffineFlow, ChatteringIsDetected) {
 
 // Law (12) on the paper's example from x(0) = (1, −1): after its second impact the plant meets
 // the surface s = V_c − V_a = 0 with r2 < 0 where both cases push s towards zero, a sliding
-// motion, which the simulator must report as chattering. The test checks that definition at the
-// end state from (11) and (12): |s| at rounding level, ṡ < 0 along case a and ṡ > 0 along case
+// motion. With switching = stop the run ends there (status chattering); the test checks that
+// definition at the end state from (11) and (12): |s| at rounding level, ṡ < 0 along case a and ṡ > 0 along case
 // c, with ṡ = 2 e_cᵀP(ẋ/ε + ṙ) − 2 e_aᵀP(ẋ − ṙ), e_c = x/ε + r, e_a = x − r. Before the ±DBL_MIN
 // rule for switching functions at exactly zero, CVODE reported a switch at s = 0, missed the
-// crossing straight back and ran on in case a (to a sticking plant).
-TEST(AffineFlow, SlidingOnASwitchingSurfaceEndsWithChatteringUnderBothIntegrators) {
+// crossing straight back and ran on in case a (to a sticking plant). With switching = filippov
+// (the default) the run slides on from that point (a|c) and reaches its end.
+TEST(AffineFlow, SlidingOnASwitchingSurfaceOfLawTwelveUnderBothIntegrators) {
   Scenario scenario = Scenario::Paper();
   scenario.x0 = State(1.0, -1.0);
   const ControllerGains gains = scenario.controllers.front().gains;
@@ -277,9 +278,23 @@ TEST(AffineFlow, SlidingOnASwitchingSurfaceEndsWithChatteringUnderBothIntegrator
   const double eps = gains.restitution;
   SimulatorOptions adams;
   adams.output_dt = 0.0;
-  for (const SimulatorOptions& o : {adams, Affine()}) {
+  adams.switching = SwitchingRule::kStop;
+  SimulatorOptions affine = Affine();
+  affine.switching = SwitchingRule::kStop;
+  for (const SimulatorOptions& o : {adams, affine}) {
     const SimulationResult res = HybridSimulator(o).Simulate(p);
     ASSERT_EQ(res.status, SimulationStatus::kChattering) << ToString(o.method) << ": " << res.message;
+    EXPECT_NE(res.message.find("sliding motion begins"), std::string::npos) << res.message;
+    // Filippov's rule slides from the same point and reaches the end.
+    SimulatorOptions filippov = o;
+    filippov.switching = SwitchingRule::kFilippov;
+    const SimulationResult slid = HybridSimulator(filippov).Simulate(p);
+    ASSERT_TRUE(slid.ReachedEnd()) << ToString(o.method) << ": " << slid.message;
+    const std::vector<SlidingInterval> intervals = slid.arc.SlidingIntervals();
+    ASSERT_FALSE(intervals.empty()) << ToString(o.method);
+    EXPECT_NEAR(intervals.front().start, res.end_time, 1e-9) << ToString(o.method);
+    EXPECT_EQ(intervals.front().mode_positive, DissipativeTrackingController::kModeA);
+    EXPECT_EQ(intervals.front().mode_negative, DissipativeTrackingController::kModeC);
     const double t = res.end_time;
     const State r = res.arc.samples.back().r, x = res.arc.samples.back().x;
     ASSERT_LT(r(1), 0.0) << ToString(o.method);  // the watched surface is V_c = V_a

@@ -400,7 +400,10 @@ TEST(HybridSimulator, SolverFailureKeepsThePartialArc) {
   EXPECT_NE(res.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << res.message;
   EXPECT_GT(res.end_time, 0.0);
   EXPECT_GT(res.arc.samples.size(), 10u);
-  EXPECT_EQ(res.stats.steps, 2000 + 1);  // the step that crossed the limit is kept
+  // max_steps bounds the integrator's returns (steps, and extrema of root functions, which
+  // are watched too): the one that crossed the limit is kept, and CVODE took at most that many.
+  EXPECT_LE(res.stats.steps, 2000 + 1);
+  EXPECT_GT(res.stats.steps, 1000);
 }
 
 }  // namespace

@@ -1,0 +1,206 @@
+// Sliding motions on switching surfaces (Filippov) and roots that a step-end sign check misses,
+// against closed forms, under both integrators.
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hytrack/controllers/dissipative_tracking_controller.h"
+#include "hytrack/controllers/lyapunov.h"
+#include "hytrack/models/paper_example.h"
+#include "hytrack/models/standard_force.h"
+#include "hytrack/scenario/scenario.h"
+#include "hytrack/solver/hybrid_simulator.h"
+#include "test_doubles.h"
+
+namespace hytrack {
+namespace {
+
+using testing::BangBangController;
+using testing::RelayController;
+using testing::ZeroController;
+
+SimulatorOptions Options(IntegrationMethod method, double output_dt = 0.0) {
+  SimulatorOptions o;
+  o.method = method;
+  o.rtol = 1e-12;
+  o.atol = 1e-12;
+  o.output_dt = output_dt;
+  return o;
+}
+
+const IntegrationMethod kBoth[] = {IntegrationMethod::kAdams, IntegrationMethod::kAffine};
+
+// The plant ẍ = c + u under `controller` (constant force c), with an integrated reference held
+// far above the constraint (it never impacts within the horizon).
+HybridProblem ConstantForcePlant(double c, std::shared_ptr<const TrackingController> controller,
+                                 State x0, double t_end, double eps = 0.5) {
+  StandardForceParameters f;
+  f.constant = c;
+  HybridProblem p;
+  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(f), eps);
+  p.controller = std::move(controller);
+  p.r0 = State(1000.0, 0.0);
+  p.x0 = x0;
+  p.t_end = t_end;
+  return p;
+}
+
+// The law's ṡ along a field matches the finite difference of s along it.
+TEST(SwitchingRates, LawTwelveMatchesFiniteDifference) {
+  const PaperExample example;
+  const DissipativeTrackingController law(example.MatchedGains());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int k = 0; k < 50; ++k) {
+    const State r(u(rng), u(rng)), x(u(rng), u(rng)), dr(u(rng), u(rng)), dx(u(rng), u(rng));
+    double rates[3], plus[3], minus[3];
+    ASSERT_TRUE(law.SwitchingRates(0.0, r, x, dr, dx, rates));
+    const double h = 1e-6;
+    law.SwitchingFunctions(0.0, r + h * dr, x + h * dx, plus);
+    law.SwitchingFunctions(0.0, r - h * dr, x - h * dx, minus);
+    for (int i = 0; i < 3; ++i) {
+      const double fd = (plus[i] - minus[i]) / (2.0 * h);
+      EXPECT_NEAR(rates[i], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "s_" << i << " at " << k;
+    }
+  }
+}
+
+TEST(SwitchingRates, DefaultIsNotProvided) {
+  const BangBangController law(1.0, -1.0, 1.0);
+  double rate = 0.0;
+  EXPECT_FALSE(law.SwitchingRates(0.0, State(0, 0), State(0, 0), State(0, 0), State(0, 0), &rate));
+}
+
+// The relay ẍ = c + u, u = ∓U on s = (x1 − L) + x2 ≷ 0, with c = 3/2, U = 1, from
+// x(0) = (L + 3, −2): in mode 0 (u = −1) e = x1 − L = 3 − 2t + t²/4 and x2 = −2 + t/2, so s = 0
+// at t_e = 3 − √5 with x2 = −φ (φ the golden ratio). There ṡ₊ = x2 + c − U = −φ + 1/2 < 0 and
+// ṡ₋ = x2 + c + U = 5/2 − φ > 0: the surface attracts. On it e' = −e, so e = φ e^{−(t − t_e)},
+// u_eq = −x2 − c = e − 3/2, α = (U − u_eq)/(2U), until u_eq reaches −U (α = 1) at e = 1/2:
+// t_x = t_e + ln(2φ), leaving into mode 0.
+TEST(Sliding, RelayEntryAndExitMatchClosedForm) {
+  const double L = 5.0, c = 1.5, U = 1.0;
+  const double phi = 0.5 * (1.0 + std::sqrt(5.0));
+  const double t_enter = 3.0 - std::sqrt(5.0), t_exit = t_enter + std::log(2.0 * phi);
+  for (IntegrationMethod method : kBoth) {
+    const HybridProblem p =
+        ConstantForcePlant(c, std::make_shared<RelayController>(L, U), State(L + 3.0, -2.0), 3.0);
+    const SimulationResult res = HybridSimulator(Options(method, 0.01)).Simulate(p);
+    ASSERT_TRUE(res.ReachedEnd()) << ToString(method) << ": " << res.message;
+    const std::vector<SlidingInterval> sliding = res.arc.SlidingIntervals();
+    ASSERT_EQ(sliding.size(), 1u) << ToString(method);
+    EXPECT_NEAR(sliding[0].start, t_enter, 1e-9) << ToString(method);
+    EXPECT_NEAR(sliding[0].end, t_exit, 1e-9) << ToString(method);
+    EXPECT_EQ(sliding[0].mode_positive, 0);
+    EXPECT_EQ(sliding[0].mode_negative, 1);
+    int checked = 0;
+    for (const ArcSample& s : res.arc.samples) {
+      if (s.kind != SampleKind::kGrid) continue;
+      const bool inside = s.t > t_enter + 1e-9 && s.t < t_exit - 1e-9;
+      EXPECT_EQ(s.sliding(), inside) << ToString(method) << " t = " << s.t;
+      if (!inside) continue;
+      const double e = phi * std::exp(-(s.t - t_enter));
+      EXPECT_NEAR(s.x(0) - L, e, 1e-9) << ToString(method) << " t = " << s.t;
+      EXPECT_NEAR(s.x(1), -e, 1e-9) << ToString(method) << " t = " << s.t;
+      EXPECT_NEAR(s.u, e - c, 1e-8) << ToString(method) << " t = " << s.t;  // Utkin's u_eq
+      ++checked;
+    }
+    EXPECT_GT(checked, 100) << ToString(method);
+    // The event log: α and both rates at entry and exit, from the closed form.
+    int logged = 0;
+    for (const HybridEvent& e : res.arc.events) {
+      if (e.kind == EventKind::kSlidingStart) {
+        EXPECT_NEAR(e.sliding.rate_positive, -phi + 0.5, 1e-8);
+        EXPECT_NEAR(e.sliding.rate_negative, 2.5 - phi, 1e-8);
+        EXPECT_NEAR(e.sliding.alpha, (2.5 - phi) / 2.0, 1e-8);
+        ++logged;
+      } else if (e.kind == EventKind::kSlidingEnd) {
+        EXPECT_EQ(e.sliding.reason, "alpha = 1");
+        EXPECT_NEAR(e.sliding.rate_positive, 0.0, 1e-8);
+        EXPECT_NEAR(e.sliding.alpha, 1.0, 1e-8);
+        EXPECT_EQ(e.mode_after, 0);
+        ++logged;
+      }
+    }
+    EXPECT_EQ(logged, 2) << ToString(method);
+  }
+}
+
+// The same relay with switching = stop ends the run where the sliding motion begins.
+TEST(Sliding, StopRuleEndsTheRunAtTheEntry) {
+  const double t_enter = 3.0 - std::sqrt(5.0);
+  for (IntegrationMethod method : kBoth) {
+    SimulatorOptions o = Options(method);
+    o.switching = SwitchingRule::kStop;
+    const SimulationResult res = HybridSimulator(o).Simulate(
+        ConstantForcePlant(1.5, std::make_shared<RelayController>(5.0, 1.0), State(8.0, -2.0), 3.0));
+    EXPECT_EQ(res.status, SimulationStatus::kChattering) << ToString(method);
+    EXPECT_NEAR(res.end_time, t_enter, 1e-9) << ToString(method);
+    EXPECT_NE(res.message.find("sliding motion begins"), std::string::npos) << res.message;
+  }
+}
+
+// A law without SwitchingRates cannot slide: its sliding motion ends the run with chattering,
+// and the message says why. u = −1 for x2 ≥ 0, +1 for x2 < 0 slides on x2 = 0.
+TEST(Sliding, LawWithoutRatesEndsWithChatteringSayingSo) {
+  HybridProblem p = ConstantForcePlant(0.0, std::make_shared<BangBangController>(0.0, -1.0, 1.0, true),
+                                       State(1.0, 0.5), 2.0);
+  const SimulationResult res = HybridSimulator(Options(IntegrationMethod::kAdams)).Simulate(p);
+  EXPECT_EQ(res.status, SimulationStatus::kChattering);
+  EXPECT_NE(res.message.find("gives no SwitchingRates"), std::string::npos) << res.message;
+}
+
+// A grazing impact: ẍ = 1 from x(0) = (1, −v) with v² = 2 + 2d dips to x1 = −d = −1e-6 for
+// 2√(2d) = 2.8 ms and returns. The constraint is hit at t* = v − √(2d) with speed √(2d). A
+// step-end sign check misses it (certify_roots off: no impact); watching x2 finds it.
+TEST(MissedRoots, GrazingImpactIsFoundByBothIntegrators) {
+  const double d = 1e-6, v = std::sqrt(2.0 + 2.0 * d);
+  const double t_hit = v - std::sqrt(2.0 * d);
+  for (IntegrationMethod method : kBoth) {
+    const HybridProblem p =
+        ConstantForcePlant(1.0, std::make_shared<ZeroController>(), State(1.0, -v), 4.0);
+    SimulatorOptions unchecked = Options(method);
+    unchecked.certify_roots = false;
+    EXPECT_TRUE(HybridSimulator(unchecked).Simulate(p).arc.PlantImpactTimes().empty())
+        << ToString(method) << ": the step-end check alone should miss this impact";
+    const SimulationResult res = HybridSimulator(Options(method)).Simulate(p);
+    ASSERT_TRUE(res.ReachedEnd()) << ToString(method) << ": " << res.message;
+    const std::vector<double> impacts = res.arc.PlantImpactTimes();
+    ASSERT_EQ(impacts.size(), 1u) << ToString(method);
+    EXPECT_NEAR(impacts[0], t_hit, 1e-9) << ToString(method);
+    EXPECT_NEAR(res.arc.events.back().pre(3), -std::sqrt(2.0 * d), 1e-9) << ToString(method);
+  }
+}
+
+// A switching function that dips and returns: s = x1 − 1/2 under ẍ = 1 from x(0) = (3/2, −v),
+// v² = 2 + 2d, is negative on (v − √(2d), v + √(2d)): two mode switches that a step-end check
+// misses, both found.
+TEST(MissedRoots, DipAndReturnSwitchingFunctionIsFoundByBothIntegrators) {
+  const double d = 1e-6, v = std::sqrt(2.0 + 2.0 * d);
+  for (IntegrationMethod method : kBoth) {
+    const HybridProblem p = ConstantForcePlant(
+        1.0, std::make_shared<BangBangController>(0.5, 0.0, 0.0), State(1.5, -v), 4.0);
+    SimulatorOptions unchecked = Options(method);
+    unchecked.certify_roots = false;
+    EXPECT_EQ(HybridSimulator(unchecked).Simulate(p).arc.Count(EventKind::kModeSwitch), 0)
+        << ToString(method) << ": the step-end check alone should miss the dip";
+    const SimulationResult res = HybridSimulator(Options(method)).Simulate(p);
+    ASSERT_TRUE(res.ReachedEnd()) << ToString(method) << ": " << res.message;
+    std::vector<double> switches;
+    for (const HybridEvent& e : res.arc.events) {
+      if (e.kind == EventKind::kModeSwitch) switches.push_back(e.t);
+    }
+    ASSERT_EQ(switches.size(), 2u) << ToString(method);
+    // The roots of a shallow dip are ill-conditioned: |ṡ| = √(2d) there, so an error δ in s
+    // moves them by δ/√(2d).
+    EXPECT_NEAR(switches[0], v - std::sqrt(2.0 * d), 1e-7) << ToString(method);
+    EXPECT_NEAR(switches[1], v + std::sqrt(2.0 * d), 1e-7) << ToString(method);
+  }
+}
+
+}  // namespace
+}  // namespace hytrack
