@@ -92,11 +92,36 @@ json ControllerJson(const ControllerRun& run) {
     sticking.push_back({{"start", s.start}, {"end", s.open() ? json(nullptr) : json(s.end)}});
   }
   j["sticking"] = sticking;
+  // Sliding motions with Filippov's quantities at their start and end (the event log's).
+  json sliding = json::array();
+  for (const HybridEvent& ev : r.arc.events) {
+    const SlidingInfo& si = ev.sliding;
+    const json at = {{"t", ev.t},
+                     {"alpha", Number(si.alpha)},
+                     {"rate_positive", si.rate_positive},
+                     {"rate_negative", si.rate_negative}};
+    if (ev.kind == EventKind::kSlidingStart) {
+      sliding.push_back({{"start", ev.t},
+                         {"end", nullptr},
+                         {"modes", {si.mode_positive, si.mode_negative}},
+                         {"surface", si.function},
+                         {"entry", at},
+                         {"exit", nullptr}});
+    } else if (ev.kind == EventKind::kSlidingEnd && !sliding.empty()) {
+      json& last = sliding.back();
+      last["end"] = ev.t;
+      json exit = at;
+      exit["reason"] = si.reason;
+      last["exit"] = exit;
+    }
+  }
+  j["sliding"] = sliding;
   j["d_eps_initial"] = e.d_eps_initial;
   j["d_eps_final"] = e.d_eps_final;
   j["observed_rate"] = Number(e.observed_rate);
   j["lyapunov_max_rise"] = {{"flow", Number(e.lyapunov_max_rise_flow)},
-                            {"jump", Number(e.lyapunov_max_rise_jump)}};
+                            {"jump", Number(e.lyapunov_max_rise_jump)},
+                            {"sliding", Number(e.lyapunov_max_rise_sliding)}};
   json mismatch = json::array();
   for (const ImpactPair& p : e.impact_pairs) mismatch.push_back(Number(p.mismatch));
   j["impact_mismatch"] = mismatch;
@@ -109,6 +134,7 @@ json ControllerJson(const ControllerRun& run) {
                 {"rhs_evals", r.stats.rhs_evals},
                 {"root_evals", r.stats.root_evals},
                 {"restarts", r.stats.restarts},
+                {"certified_roots", r.stats.certified_roots},
                 {"wall_seconds", r.stats.wall_seconds}};
   j["narrative"] = e.Narrative(r);
   return j;
@@ -130,8 +156,11 @@ std::string ArcCsv(const ControllerRun& run) {
   char line[512];
   for (size_t k = 0; k < samples.size(); ++k) {
     const ArcSample& s = samples[k];
-    std::snprintf(line, sizeof line, "%.17g,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g\n",
-                  s.t, s.j_r, s.j_x, s.r(0), s.r(1), s.x(0), s.x(1), s.u, s.mode,
+    // mode: the case index, or "m+|m-" on a sliding motion (e.g. 0|2: between cases a and c).
+    const std::string mode = s.sliding() ? std::to_string(s.mode) + "|" + std::to_string(s.sliding_mode)
+                                         : std::to_string(s.mode);
+    std::snprintf(line, sizeof line, "%.17g,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%s,%.17g,%.17g,%.17g\n",
+                  s.t, s.j_r, s.j_x, s.r(0), s.r(1), s.x(0), s.x(1), s.u, mode.c_str(),
                   run.evaluation.euclidean_error[k], run.evaluation.d_eps[k],
                   run.evaluation.lyapunov[k]);
     out += line;
@@ -142,9 +171,10 @@ std::string ArcCsv(const ControllerRun& run) {
 std::string ComparisonTable(const std::vector<ControllerRun>& runs) {
   std::ostringstream s;
   char line[512];
-  std::snprintf(line, sizeof line, "%-20s %-5s %-10s %-8s %-12s %-13s %-28s %-15s %-21s %7s %9s\n",
+  std::snprintf(line, sizeof line, "%-20s %-5s %-10s %-8s %-12s %-13s %-28s %-15s %-14s %-21s %7s %9s\n",
                 "controller", "conv", "d_eps end", "rate/s", "impacts r/x", "missed/extra",
-                "last mismatches [s]", "sticking", "V max rise flow/jump", "steps", "wall ms");
+                "last mismatches [s]", "sticking", "sliding n/s", "V max rise flow/jump", "steps",
+                "wall ms");
   s << line;
   for (const ControllerRun& run : runs) {
     const TrackingEvaluation& e = run.evaluation;
@@ -162,15 +192,22 @@ std::string ComparisonTable(const std::vector<ControllerRun>& runs) {
       sticking = Format("%.3f", st.start) + ".." + (st.open() ? std::string("end") : Format("%.3f", st.end));
       if (e.sticking.size() > 1) sticking += " (" + std::to_string(e.sticking.size()) + ")";
     }
+    std::string sliding = "-";
+    if (!e.sliding.empty()) {
+      double total = 0.0;
+      for (const SlidingInterval& i : e.sliding) total += (i.open() ? run.result.end_time : i.end) - i.start;
+      sliding = std::to_string(e.sliding.size()) + "/" + Format("%.3f", total);
+    }
     const std::string rises = Format("%+.1e", e.lyapunov_max_rise_flow) + " / " +
                               Format("%+.1e", e.lyapunov_max_rise_jump);
     const std::string impacts = std::to_string(e.reference_impacts.size()) + "/" +
                                 std::to_string(e.plant_impacts.size());
     const std::string me = std::to_string(e.missed_impacts) + "/" + std::to_string(e.extra_impacts);
-    std::snprintf(line, sizeof line, "%-20s %-5s %-10s %-8s %-12s %-13s %-28s %-15s %-21s %7ld %9.2f\n",
+    std::snprintf(line, sizeof line, "%-20s %-5s %-10s %-8s %-12s %-13s %-28s %-15s %-14s %-21s %7ld %9.2f\n",
                   run.spec.name.c_str(), e.converged ? "yes" : "no",
                   Format("%.2e", e.d_eps_final).c_str(), Format("%.3f", e.observed_rate).c_str(),
-                  impacts.c_str(), me.c_str(), last.c_str(), sticking.c_str(), rises.c_str(),
+                  impacts.c_str(), me.c_str(), last.c_str(), sticking.c_str(), sliding.c_str(),
+                  rises.c_str(),
                   run.result.stats.steps, 1e3 * run.result.stats.wall_seconds);
     s << line;
   }

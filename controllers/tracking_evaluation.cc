@@ -98,6 +98,7 @@ TrackingEvaluation EvaluateTracking(const SimulationResult& result, double epsil
   const double floor = options.lyapunov_floor * ev.lyapunov.front();
   ev.lyapunov_max_rise_flow = -std::numeric_limits<double>::infinity();
   ev.lyapunov_max_rise_jump = -std::numeric_limits<double>::infinity();
+  ev.lyapunov_max_rise_sliding = -std::numeric_limits<double>::infinity();
   for (size_t k = 0; k + 1 < n; ++k) {
     const ArcSample& a = samples[k];
     const ArcSample& b = samples[k + 1];
@@ -108,10 +109,14 @@ TrackingEvaluation EvaluateTracking(const SimulationResult& result, double epsil
       ev.lyapunov_max_rise_jump = std::max(ev.lyapunov_max_rise_jump, rise);
     } else if (a.j_r == b.j_r && a.j_x == b.j_x && b.t > a.t) {
       ev.lyapunov_max_rise_flow = std::max(ev.lyapunov_max_rise_flow, rise);
+      if (a.sliding() && b.sliding()) {
+        ev.lyapunov_max_rise_sliding = std::max(ev.lyapunov_max_rise_sliding, rise);
+      }
     }
   }
   if (!std::isfinite(ev.lyapunov_max_rise_flow)) ev.lyapunov_max_rise_flow = kNaN;
   if (!std::isfinite(ev.lyapunov_max_rise_jump)) ev.lyapunov_max_rise_jump = kNaN;
+  if (!std::isfinite(ev.lyapunov_max_rise_sliding)) ev.lyapunov_max_rise_sliding = kNaN;
 
   const double t0 = samples.front().t;
   const double t1 = samples.back().t;
@@ -120,6 +125,7 @@ TrackingEvaluation EvaluateTracking(const SimulationResult& result, double epsil
   ev.plant_impacts = result.arc.PlantImpactTimes();
   MatchImpacts(&ev);
   ev.sticking = result.arc.StickingIntervals();
+  ev.sliding = result.arc.SlidingIntervals();
   const bool stuck_at_end = !ev.sticking.empty() && ev.sticking.back().open();
   ev.converged = result.ReachedEnd() && !stuck_at_end &&
                  ev.d_eps_final <= options.converged_ratio * std::max(1.0, ev.d_eps_initial);
@@ -142,6 +148,12 @@ std::string TrackingEvaluation::Narrative(const SimulationResult& result) const 
   }
   if (!sticking.empty()) {
     s << "the plant stuck to the constraint " << sticking.size() << " time(s) and lifted off; ";
+  }
+  if (!sliding.empty()) {
+    double total = 0.0;
+    for (const SlidingInterval& i : sliding) total += (i.open() ? result.end_time : i.end) - i.start;
+    s << "it slid on a switching surface " << sliding.size() << " time(s) for " << total
+      << " s in all; ";
   }
   if (converged) {
     s << "d_eps fell from " << d_eps_initial << " to " << d_eps_final;

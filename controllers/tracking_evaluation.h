@@ -61,6 +61,12 @@ struct TrackingEvaluation {
   double lyapunov_max_rise_flow = 0.0;
   /// Largest relative rise of V across a jump, max (V⁺ − V⁻)/V⁻.
   double lyapunov_max_rise_jump = 0.0;
+  /// Sliding motions on switching surfaces (HybridSimulator, SwitchingRule::kFilippov).
+  std::vector<SlidingInterval> sliding;
+  /// Largest relative rise of V between consecutive samples that both lie on one sliding motion
+  /// (part of the flow rise too); NaN when no two such samples exist. Nothing in the paper
+  /// covers sliding, so this is a finding either way.
+  double lyapunov_max_rise_sliding = 0.0;
   bool converged = false;
 
   /// One sentence saying what happened, e.g. that the plant came to rest at t = … .

@@ -72,7 +72,7 @@ py::dict RunToDict(const ControllerRun& run) {
   const std::vector<ArcSample>& s = run.result.arc.samples;
   const auto n = static_cast<py::ssize_t>(s.size());
   py::array_t<double> t(n), u(n), lambda(n), r({n, py::ssize_t{2}}), x({n, py::ssize_t{2}});
-  py::array_t<int> j_r(n), j_x(n), mode(n);
+  py::array_t<int> j_r(n), j_x(n), mode(n), sliding_mode(n);
   auto rv = r.mutable_unchecked<2>();
   auto xv = x.mutable_unchecked<2>();
   for (py::ssize_t k = 0; k < n; ++k) {
@@ -83,6 +83,7 @@ py::dict RunToDict(const ControllerRun& run) {
     j_r.mutable_data()[k] = a.j_r;
     j_x.mutable_data()[k] = a.j_x;
     mode.mutable_data()[k] = a.mode;
+    sliding_mode.mutable_data()[k] = a.sliding_mode;
     rv(k, 0) = a.r(0);
     rv(k, 1) = a.r(1);
     xv(k, 0) = a.x(0);
@@ -97,6 +98,7 @@ py::dict RunToDict(const ControllerRun& run) {
   arc["u"] = u;
   arc["lambda"] = lambda;
   arc["mode"] = mode;
+  arc["sliding_mode"] = sliding_mode;  // the mode on the side s < 0 while sliding, else -1
   arc["e_euclid"] = Column(run.evaluation.euclidean_error);
   arc["d_eps"] = Column(run.evaluation.d_eps);
   arc["V"] = Column(run.evaluation.lyapunov);
@@ -112,6 +114,16 @@ py::dict RunToDict(const ControllerRun& run) {
     d["mode_before"] = e.mode_before;
     d["mode_after"] = e.mode_after;
     d["value"] = e.value;
+    if (e.kind == EventKind::kSlidingStart || e.kind == EventKind::kSlidingEnd) {
+      py::dict sl;
+      sl["surface"] = e.sliding.function;
+      sl["modes"] = py::make_tuple(e.sliding.mode_positive, e.sliding.mode_negative);
+      sl["alpha"] = e.sliding.alpha;
+      sl["rate_positive"] = e.sliding.rate_positive;
+      sl["rate_negative"] = e.sliding.rate_negative;
+      sl["reason"] = e.sliding.reason;
+      d["sliding"] = sl;
+    }
     events.append(d);
   }
 
