@@ -202,5 +202,43 @@ TEST(MissedRoots, DipAndReturnSwitchingFunctionIsFoundByBothIntegrators) {
   }
 }
 
+// The regularised law (switching = smooth, the modes blended by ½(1 + tanh(s/δ))) is an
+// independent computation of the same motion: as δ → 0 its impact times after a sliding phase
+// approach Filippov's. Law (12) from x(0) = (1, −1) slides on V_c = V_a from t = 2.1222 to
+// 2.1620; the first plant impact after it is compared. Measured rate: about δ^(2/3) (errors
+// 8e-5, 2e-5, 4e-6 s for δ = 1e-4, 1e-5, 1e-6; the known order of the exit delay from a
+// boundary layer at a tangency), so each decade must cut the error by more than 3.
+TEST(Sliding, SmoothRegularisationConvergesToFilippov) {
+  Scenario scenario = Scenario::Paper();
+  scenario.x0 = State(1.0, -1.0);
+  const ControllerGains gains = scenario.controllers.front().gains;
+  const HybridProblem p = scenario.MakeProblem({"dissipative", gains});
+  auto first_impact_after = [&](const SimulatorOptions& o, double t) {
+    const SimulationResult res = HybridSimulator(o).Simulate(p);
+    EXPECT_TRUE(res.ReachedEnd()) << res.message;
+    for (double ti : res.arc.PlantImpactTimes()) {
+      if (ti > t) return ti;
+    }
+    return -1.0;
+  };
+  SimulatorOptions filippov = Options(IntegrationMethod::kAdams);
+  const SimulationResult exact = HybridSimulator(filippov).Simulate(p);
+  const std::vector<SlidingInterval> sliding = exact.arc.SlidingIntervals();
+  ASSERT_FALSE(sliding.empty());
+  const double t_after = sliding.front().end;
+  const double reference = first_impact_after(filippov, t_after);
+  double previous = 1.0;
+  for (double delta : {1e-4, 1e-5, 1e-6}) {
+    SimulatorOptions smooth = Options(IntegrationMethod::kBdf);
+    smooth.rtol = 1e-10;
+    smooth.switching = SwitchingRule::kSmooth;
+    smooth.smoothing_width = delta;
+    const double error = std::abs(first_impact_after(smooth, t_after) - reference);
+    EXPECT_LT(error, previous / 3.0) << "delta = " << delta;
+    previous = error;
+  }
+  EXPECT_LT(previous, 1e-5);
+}
+
 }  // namespace
 }  // namespace hytrack
