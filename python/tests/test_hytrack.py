@@ -121,3 +121,30 @@ def test_affine_method_reference_is_15_to_rounding_and_refuses_callables():
     assert run["summary"]["reference_impact_drift"] < 1e-13
     with pytest.raises(ValueError, match="method = affine"):
         hytrack.run(text="solver:\n  method: affine\n", force=lambda t, x1, x2: -10.0)
+
+
+def test_sliding_motion_is_reported_like_the_command_line():
+    # Law (12) from x(0) = (1, -1) slides on V_c = V_a (between cases a and c); on the sliding
+    # rows s = V_c - V_a stays at zero, which is the definition the simulator continues.
+    out = hytrack.run(set={"x1_0": 1.0, "x2_0": -1.0}, controllers=["dissipative"])
+    run = out["runs"]["dissipative"]
+    sliding = run["summary"]["sliding"]
+    assert len(sliding) >= 1
+    first = sliding[0]
+    assert first["modes"] == [0, 2]
+    assert first["entry"]["rate_positive"] < 0 < first["entry"]["rate_negative"]
+    assert 0.0 < first["entry"]["alpha"] < 1.0
+    arc = run["arc"]
+    on = arc["sliding_mode"] >= 0
+    assert np.any(on) and np.all(arc["mode"][on] == 0) and np.all(arc["sliding_mode"][on] == 2)
+    eps = 0.5
+    P = np.array([[1.25, 1.25], [1.25, 3.75]])
+    r, x = arc["r"][on], arc["x"][on]
+    ea, ec = x - r, x / eps + r
+    va = np.einsum("ij,jk,ik->i", ea, P, ea)
+    vc = np.einsum("ij,jk,ik->i", ec, P, ec)
+    assert np.max(np.abs(vc - va)) < 1e-8 * np.max(va)
+    kinds = [e["kind"] for e in run["events"]]
+    assert "sliding_start" in kinds and "sliding_end" in kinds
+    start = next(e for e in run["events"] if e["kind"] == "sliding_start")
+    assert start["sliding"]["modes"] == (0, 2)
