@@ -48,6 +48,7 @@ add_library(hytrack
   solver/affine_flow_integrator.cc
   solver/sliding_motion.cc
   solver/missed_root_search.cc
+  solver/polynomial_sign.cc
   solver/hybrid_simulator.cc
   models/validation.cc
   models/force.cc

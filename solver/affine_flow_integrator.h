@@ -19,6 +19,22 @@
 /// check that F is affine in y and does not depend on t; a right-hand side that fails the check
 /// ends the run with a solver failure naming the component, so a wrong IsAffine() declaration
 /// cannot pass silently. rtol, atol and min_step do not apply; max_step bounds the step.
+///
+/// **Root functions: the guarantee.** At each restart every root function g is fitted by a
+/// quadratic model in the state, g(y0 + d) = g0 + ∇gᵀd + ½dᵀHd, from 1 + 2n + n(n−1)/2
+/// evaluations, and the fit is verified at a further state and a later time. On a step the state
+/// is the series y(τ) = Σ c_k τ^k, so such a g is the polynomial g(y(τ)) with coefficients from
+/// the series (a Cauchy product). Each step is split until, on every piece, each such g is
+/// either of one certified sign or certified monotone (CertifiedSign on g and on ġ, from Taylor
+/// coefficients with a bound on the rest); the pieces' ends are sample points. Every sign change
+/// of such a g within the step is therefore seen, with at most one root per piece, and the
+/// earliest is located — no crossing is stepped over, up to rounding: a tangency where g and ġ
+/// both stay within the rounding bound for 2^-40 of a step is not split further (it is not a
+/// crossing that can be decided in floating point). The paper's root functions all qualify:
+/// r1, x1 and lift-off are linear in the state, law (12)'s switching functions quadratic. Their
+/// companions (SegmentSystem::companion_of) are then not needed and are ignored. A function that
+/// fails the fit (a user's non-polynomial law) is sampled kSamples times per step together with
+/// its companion, the same safeguard as CVODE's.
 
 #include <string>
 #include <vector>
@@ -38,6 +54,7 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   void RootsFound(int* found) const override;
   bool Dense(double t, double* y) const override;
   std::string LastError() const override { return error_; }
+  bool Ignores(int i) const override { return ignored_[i] != 0; }
   void AddStatistics(SimulationStatistics* stats) const override;
 
  private:
@@ -55,6 +72,12 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   int Sample(double h, double* lo, double* hi, double* y_hi, bool* crossed);  // bracket a root
   int Refine(double* lo, double* hi, double* y_hi);  // shrink the bracket to a few ulp
   bool Reportable(int i, double before, double after) const;
+  // The rigorous part (see the file comment).
+  int FitRootModels();            // at a restart; a negative flag on failure
+  void Displacement(double h);    // e_ and reach_ of the current step
+  bool Excluded(int i) const;     // g keeps its sign on the step, by a bound on the model
+  void PolynomialOf(int i, double* p, int* degree, double* margin) const;
+  void SignPoints(double h);      // the pieces' ends of every fitted function into points_
   void Activate(const double* g);                  // CVODE's rule for roots that start at zero
 
   const SegmentSystem system_;
@@ -77,6 +100,30 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   int num_terms_ = 1;
   double coefficients_[kMaxTerms][kMaxSize] = {};
 
+  // A root function's quadratic model around the restart state y0_ (see the file comment).
+  struct RootModel {
+    bool fitted = false;  // the quadratic fit held
+    bool linear = true;   // H = 0
+    bool constant = false;  // ∇g = 0 and H = 0: cannot cross (e.g. a masked slot)
+    double g0 = 0.0;
+    double grad[kMaxSize] = {};
+    double hessian[kMaxSize][kMaxSize] = {};
+    double scale = 0.0;         // the largest |g| at the fit's probes
+    double fit_error = 0.0;     // its error at the verification probe
+  };
+  std::vector<RootModel> models_;
+  double y0_[kMaxSize] = {};
+  double probe_scale_[kMaxSize] = {};
+  bool all_fitted_ = false;      // no function needs the regular samples
+  std::vector<char> ignored_;    // companions of fitted functions
+  std::vector<double> points_;   // this step's sample points
+  double e_[kMaxTerms][kMaxSize] = {};  // the step's series of y(τ) − y0
+  double reach_ = 0.0;                  // max_i |y_i(τ) − y0_i| / s_i over the step, a bound
+  double delta_[kMaxSize] = {};         // Σ_{k≥1} |c_k,i| h^k: how far y_i moves in the step
+  double step_ = 0.0;                   // h of the step SignPoints works on
+  mutable std::vector<double> scaled_;  // PolynomialOf's |p_m| h^m
+  std::vector<double> fit_plus_, fit_minus_, fit_both_, fit_check_;  // FitRootModels' probes
+
   std::vector<double> g_lo_, g_hi_, g_mid_;
   std::vector<char> active_;
   std::vector<int> found_;
@@ -85,6 +132,7 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   long steps_ = 0;
   long rhs_evals_ = 0;
   long root_evals_ = 0;
+  long sampled_steps_ = 0;  // steps where SignPoints ran out of pieces and sampled instead
 };
 
 }  // namespace hytrack

@@ -22,7 +22,6 @@ namespace hytrack {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // SwitchingRule::kSmooth blends 2^n modes; more switching functions than this are refused.
 constexpr int kMaxSmoothSwitching = 12;
 
@@ -172,6 +171,7 @@ class SimulationRun {
   double stop_time_ = kInf;  // the current segment's stop time; +inf when none is pending
   mutable std::vector<double> s_;
   mutable std::vector<double> s_dot_;
+  std::vector<double> rates_;
   std::vector<int> signs_;
   std::vector<char> watched_;
   std::vector<int> roots_found_;
@@ -386,12 +386,18 @@ int SimulationRun::RootFunctions(double t, const double* q, double* g, void* dat
   auto* run = static_cast<SimulationRun*>(data);
   try {
     run->EvaluateRoots(t, q, g);
+    const RootLayout& L = run->layout_;
+    bool wanted = false;  // companions the integrator uses (it may decide some rigorously)
     if (run->options_.certify_roots) {
+      for (int slot = 0; slot < L.NumPrimaries() && !wanted; ++slot) {
+        wanted = run->Used(slot) && !run->integrator_->Ignores(L.Companion(slot));
+      }
+    }
+    if (wanted) {
       // The companions: ġ along the segment's field (exact for r1, x1 and a law's s_i).
       State r, x, dr, dx;
       run->Unpack(t, q, &r, &x);
       run->Derivatives(t, r, x, run->mode_, &dr, &dx);
-      const RootLayout& L = run->layout_;
       if (run->integrated_) g[L.Companion(RootLayout::kReference)] = r(1);
       if (!run->stuck_) g[L.Companion(RootLayout::kPlant)] = x(1);
       double dq[4];
@@ -400,9 +406,10 @@ int SimulationRun::RootFunctions(double t, const double* q, double* g, void* dat
       if (run->num_switching_ > 0 && !run->smooth_) {
         have_rates = run->controller_.SwitchingRates(t, r, x, dr, dx, run->s_dot_.data());
       }
-      const std::vector<double> rates = run->s_dot_;
+      std::vector<double>& rates = run->rates_;  // s_dot_ is reused by the finite differences
+      rates = run->s_dot_;
       for (int slot = RootLayout::kLiftOff; slot < L.NumPrimaries(); ++slot) {
-        if (!run->Used(slot)) continue;
+        if (!run->Used(slot) || run->integrator_->Ignores(L.Companion(slot))) continue;
         const bool is_switch = slot >= RootLayout::kFirstSwitch && slot < L.ExitPositive();
         g[L.Companion(slot)] = is_switch && have_rates
                                    ? rates[slot - RootLayout::kFirstSwitch]
@@ -441,7 +448,9 @@ void SimulationRun::CreateIntegrators() {
   system_.roots = &SimulationRun::RootFunctions;
   system_.data = this;
   system_.root_directions.assign(layout_.Size(), 0);
+  system_.companion_of.assign(layout_.Size(), -1);
   for (int slot = 0; slot < layout_.NumPrimaries(); ++slot) {
+    system_.companion_of[layout_.Companion(slot)] = slot;
     system_.root_directions[slot] = layout_.Direction(slot);
     system_.root_directions[layout_.Companion(slot)] = layout_.CompanionDirection(slot);
   }

@@ -26,6 +26,10 @@ struct SegmentSystem {
   /// One entry per root function: −1 reports only decreasing crossings, +1 only increasing
   /// ones, 0 both (CVodeSetRootDirection).
   std::vector<int> root_directions;
+  /// Per root function: the index of the function whose rate it is (a companion that reveals
+  /// that function's extrema, RootLayout), or −1. Empty: none. An integrator that decides a
+  /// function's sign rigorously (AffineFlowIntegrator) may ignore its companion.
+  std::vector<int> companion_of;
 };
 
 /// Return flags of SegmentIntegrator::Step, the same values as CVODE's.
@@ -53,6 +57,10 @@ class SegmentIntegrator {
 
   /// The state at time t inside the last step (dense output); false when t is outside it.
   virtual bool Dense(double t, double* y) const = 0;
+
+  /// True when the integrator does not use root function `i` in the current segment (a
+  /// companion whose function it decides rigorously); the system may then skip computing it.
+  virtual bool Ignores(int /*i*/) const { return false; }
 
   /// The integrator's own message for its last failure, or "".
   virtual std::string LastError() const = 0;

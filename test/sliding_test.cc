@@ -15,6 +15,7 @@
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/scenario.h"
 #include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/polynomial_sign.h"
 #include "test_doubles.h"
 
 namespace hytrack {
@@ -238,6 +239,50 @@ TEST(Sliding, SmoothRegularisationConvergesToFilippov) {
     previous = error;
   }
   EXPECT_LT(previous, 1e-5);
+}
+
+}  // namespace
+}  // namespace hytrack
+
+namespace hytrack {
+namespace {
+
+// CertifiedSign is a proof: wherever it returns a sign for [a, b], the polynomial has that sign
+// at every point there (checked densely in long double), and it decides simple cases.
+TEST(PolynomialSign, CertifiedSignsHoldEverywhereOnTheInterval) {
+  const double line[] = {-0.5, 1.0};  // τ − 1/2
+  EXPECT_EQ(CertifiedSign(line, 1, 0.6, 1.0, 0.0), 1);
+  EXPECT_EQ(CertifiedSign(line, 1, 0.0, 0.4, 0.0), -1);
+  EXPECT_EQ(CertifiedSign(line, 1, 0.0, 1.0, 0.0), 0);
+  const double dip[] = {0.25 - 1e-6, -1.0, 1.0};  // (τ − 1/2)² − 1e-6: two roots near 1/2
+  EXPECT_EQ(CertifiedSign(dip, 2, 0.0, 0.2, 0.0), 1);  // q0 = 0.16 > 0.8·0.1 + 0.1²
+  EXPECT_EQ(CertifiedSignFromZero(dip, 2, 0.1, 0.0), 1);  // 0.25 > 0.1 + 0.01
+  EXPECT_EQ(CertifiedSign(dip, 2, 0.0, 1.0, 0.0), 0);
+  EXPECT_EQ(CertifiedSign(dip, 2, 0.4999, 0.5001, 0.0), -1);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> c(-1.0, 1.0), end(0.0, 2.0);
+  int decided = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int degree = 1 + trial % 12;
+    double p[13];
+    for (int k = 0; k <= degree; ++k) p[k] = c(rng) / (k + 1);
+    double a = end(rng), b = end(rng);
+    if (a > b) std::swap(a, b);
+    const int sign = CertifiedSign(p, degree, a, b, 0.0);
+    const int from_zero = CertifiedSignFromZero(p, degree, b, 0.0);
+    for (int i = 0; i <= 200; ++i) {
+      const long double tau = a + (b - a) * i / 200.0L;
+      long double value = 0.0L;
+      for (int k = degree; k >= 0; --k) value = value * tau + p[k];
+      if (sign != 0) EXPECT_GT(sign * value, 0.0L) << "trial " << trial << " at " << double(tau);
+      const long double t0 = b * i / 200.0L;
+      long double v0 = 0.0L;
+      for (int k = degree; k >= 0; --k) v0 = v0 * t0 + p[k];
+      if (from_zero != 0) EXPECT_GT(from_zero * v0, 0.0L) << "trial " << trial;
+    }
+    decided += sign != 0;
+  }
+  EXPECT_GT(decided, 200);  // it does decide, not just refuse
 }
 
 }  // namespace
