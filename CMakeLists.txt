@@ -49,6 +49,8 @@ add_library(hytrack
   solver/sliding_motion.cc
   solver/missed_root_search.cc
   solver/polynomial_sign.cc
+  solver/closed_loop_model.cc
+  solver/segment_event_set.cc
   solver/hybrid_simulator.cc
   models/validation.cc
   models/force.cc

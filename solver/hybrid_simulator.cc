@@ -12,9 +12,11 @@
 
 #include "hytrack/models/validation.h"
 #include "hytrack/solver/affine_flow_integrator.h"
+#include "hytrack/solver/closed_loop_model.h"
+#include "hytrack/solver/contact_phase.h"
 #include "hytrack/solver/cvode_integrator.h"
-#include "hytrack/solver/missed_root_search.h"
 #include "hytrack/solver/root_layout.h"
+#include "hytrack/solver/segment_event_set.h"
 #include "hytrack/solver/sliding_motion.h"
 #include "hytrack/solver/sundials_handles.h"
 
@@ -31,14 +33,6 @@ constexpr int kMaxSmoothSwitching = 12;
 // and hide its phase drift).
 double Coincidence(double t) {
   return 64.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t));
-}
-
-std::string Where(double t, const State& r, const State& x) {
-  std::ostringstream s;
-  s.precision(12);
-  s << "t = " << t << ", r = (" << r(0) << ", " << r(1) << "), x = (" << x(0) << ", " << x(1)
-    << ")";
-  return s.str();
 }
 
 // One run of the simulator: owns the segment integrators and the hybrid state between segments.
@@ -63,45 +57,18 @@ class SimulationRun {
         controller_(*problem.controller),
         closed_form_(problem.closed_form_reference.get()),
         integrated_(problem.reference_source == ReferenceSource::kIntegrated),
-        smooth_(options.switching == SwitchingRule::kSmooth),
-        n_(integrated_ ? 4 : 2),
         num_switching_(controller_.NumSwitchingFunctions()),
-        layout_(num_switching_),
-        s_(num_switching_),
-        s_dot_(num_switching_),
-        signs_(num_switching_, 1),
-        watched_(num_switching_, 1),
-        roots_found_(layout_.Size()),
-        g_(layout_.Size()),
-        g_before_(layout_.Size()) {}
+        model_(problem, options),
+        phase_(model_.phase()),
+        event_set_(model_, options),
+        roots_found_(event_set_.layout().Size()) {}
 
   SimulationResult Run();
 
-  // SegmentSystem callbacks.
+ private:
+  // SegmentSystem callbacks: the closed loop (7) and the segment's event set.
   static int RightHandSide(double t, const double* y, double* ydot, void* data);
   static int RootFunctions(double t, const double* y, double* g, void* data);
-
- private:
-  // Model evaluation with the segment's frozen pieces, mode and phase.
-  void Unpack(double t, const double* y, State* r, State* x) const;
-  void Pack(const State& r, const State& x, double* y) const;
-  ModelTerms Terms(double t, const State& r, const State& x) const;
-  // u in the current phase: the frozen mode's law, Filippov's equivalent control while sliding,
-  // or the blend of SwitchingRule::kSmooth.
-  double ControlInput(double t, const State& r, const State& x, const ModelTerms& m) const;
-  double SmoothControl(double t, const State& r, const State& x, const ModelTerms& m) const;
-  // F_ε of (7) in mode `mode`, with the plant frozen while it is stuck (λ = −(f + u) cancels
-  // the acceleration).
-  void Derivatives(double t, const State& r, const State& x, int mode, State* dr,
-                   State* dx) const;
-  // ṡ_i along the fields of m₊ and m₋ (false when the law gives no SwitchingRates).
-  bool RatesAcross(double t, const State& r, const State& x, int i, int mode_positive,
-                   int mode_negative, SurfaceRates* rates, double* u_positive = nullptr,
-                   double* u_negative = nullptr) const;
-  void EvaluateRoots(double t, const double* y, double* g);
-  bool Used(int slot) const;
-  double FiniteDifferenceRate(int slot, double t, const double* y, const double* dy);
-  double Primary(int slot, double t, const double* y);
 
   // Segments.
   void CreateIntegrators();
@@ -113,24 +80,21 @@ class SimulationRun {
   void UpdateWatched();
   double NextStopTime() const;
 
-  // Events.
+  // Events: what ends a segment, and what happens then.
   void HandleRoots(double t);
-  bool CertifyExtremum(double t, double* t_root);
   void HandleSwitchingRoots();
   void HandleStop(double t);
   void ProcessStopAt(double t);
   void ApplyImpacts(bool reference, bool plant);
   void EnterSticking(double start_time);
-  bool AccumulationCriterion(double post_speed, double acceleration) const;
   void EnterSliding(int i, int mode_positive, int mode_negative, const SurfaceRates& rates);
   void EndSliding(const char* reason, const SurfaceRates& rates);
-  SurfaceRates CurrentSlidingRates() const;
   bool CountSwitch();
   void CheckEventLimit();
 
   // Recording.
   void SampleGridUpTo(double t);
-  void Record(double t, const State& r, const State& x, int mode, SampleKind kind);
+  void Record(double t, const State& r, const State& x, SampleKind kind);
   void LogEvent(EventKind kind, EventCopy copy, const State& r_pre, const State& x_pre,
                 int mode_before, double value, const SlidingInfo* sliding = nullptr);
   void Fail(SimulationStatus status, const std::string& message);
@@ -143,10 +107,10 @@ class SimulationRun {
   const TrackingController& controller_;
   const ReferenceTrajectory* closed_form_;
   const bool integrated_;
-  const bool smooth_;
-  const int n_;
   const int num_switching_;
-  const RootLayout layout_;
+  ClosedLoopModel model_;
+  SegmentPhase& phase_;  // the model's: mode, stuck, sliding, pieces, signs, watched
+  SegmentEventSet event_set_;
   bool has_rates_ = false;  // the law gives SwitchingRates
 
   SegmentSystem system_;
@@ -163,304 +127,44 @@ class SimulationRun {
   int j_r_ = 0;
   int j_x_ = 0;
   int reference_interval_offset_ = 0;  // closed-form interval index at t0
-  bool stuck_ = false;
-  SlidingSurface sliding_;
-  int mode_ = 0;
-  int force_piece_ = 0;
-  int feedforward_piece_ = 0;
   double stop_time_ = kInf;  // the current segment's stop time; +inf when none is pending
-  mutable std::vector<double> s_;
-  mutable std::vector<double> s_dot_;
-  std::vector<double> rates_;
-  std::vector<int> signs_;
-  std::vector<char> watched_;
   std::vector<int> roots_found_;
-  std::vector<double> g_, g_before_;
 
   long segments_ = 0;
   long steps_ = 0;
-  long events_ = 0;
+  long event_count_ = 0;
   double chatter_window_start_ = -kInf;
   int chatter_count_ = 0;
   long next_grid_ = 0;
   bool done_ = false;
-  std::string model_error_;
   SimulationResult result_;
 };
 
-// ---------------------------------------------------------------------------------------------
-// Model evaluation
-
-void SimulationRun::Unpack(double t, const double* y, State* r, State* x) const {
-  if (integrated_) {
-    *r = State(y[0], y[1]);
-    *x = State(y[2], y[3]);
-  } else {
-    *r = closed_form_->Evaluate(t, j_r_ + reference_interval_offset_);
-    *x = State(y[0], y[1]);
-  }
+int SimulationRun::RightHandSide(double t, const double* y, double* ydot, void* data) {
+  return static_cast<SimulationRun*>(data)->model_.RightHandSide(t, y, ydot);
 }
 
-void SimulationRun::Pack(const State& r, const State& x, double* y) const {
-  if (integrated_) {
-    y[0] = r(0);
-    y[1] = r(1);
-    y[2] = x(0);
-    y[3] = x(1);
-  } else {
-    y[0] = x(0);
-    y[1] = x(1);
-  }
-}
-
-ModelTerms SimulationRun::Terms(double t, const State& r, const State& x) const {
-  ModelTerms m;
-  m.f_r = force_.Value(t, r(0), r(1), force_piece_);
-  m.f_x = force_.Value(t, x(0), x(1), force_piece_);
-  m.u_ff = feedforward_ != nullptr ? feedforward_->Value(t, 0.0, 0.0, feedforward_piece_) : 0.0;
-  return m;
-}
-
-double SimulationRun::SmoothControl(double t, const State& r, const State& x,
-                                    const ModelTerms& m) const {
-  // Σ over the sign patterns σ of Π_i w_i(σ_i) · u(ModeFromSigns(σ)), with
-  // w_i(+) = ½(1 + tanh(s_i/δ)) and w_i(−) = 1 − w_i(+): the law of SwitchingRule::kSmooth.
-  controller_.SwitchingFunctions(t, r, x, s_.data());
-  std::vector<int> signs(num_switching_);
-  double u = 0.0;
-  for (unsigned pattern = 0; pattern < (1u << num_switching_); ++pattern) {
-    double weight = 1.0;
-    for (int i = 0; i < num_switching_; ++i) {
-      signs[i] = (pattern >> i) & 1u ? -1 : 1;
-      const double positive = 0.5 * (1.0 + std::tanh(s_[i] / options_.smoothing_width));
-      weight *= signs[i] > 0 ? positive : 1.0 - positive;
-    }
-    if (weight == 0.0) continue;
-    u += weight * controller_.Control(t, r, x, m, controller_.ModeFromSigns(signs.data()));
-  }
-  return u;
-}
-
-double SimulationRun::ControlInput(double t, const State& r, const State& x,
-                                   const ModelTerms& m) const {
-  if (smooth_ && num_switching_ > 0) return SmoothControl(t, r, x, m);
-  if (!sliding_.active()) return controller_.Control(t, r, x, m, mode_);
-  SurfaceRates rates;
-  double u_positive = 0.0, u_negative = 0.0;
-  RatesAcross(t, r, x, sliding_.function, sliding_.mode_positive, sliding_.mode_negative, &rates,
-              &u_positive, &u_negative);
-  controller_.SwitchingFunctions(t, r, x, s_.data());
-  const double alpha =
-      SlidingWeight(s_[sliding_.function], rates, options_.sliding_stabilization);
-  return alpha * u_positive + (1.0 - alpha) * u_negative;  // Utkin's equivalent control
-}
-
-void SimulationRun::Derivatives(double t, const State& r, const State& x, int mode, State* dr,
-                                State* dx) const {
-  const ModelTerms m = Terms(t, r, x);
-  *dr = State(r(1), m.f_r + m.u_ff);
-  const double u = mode == mode_ ? ControlInput(t, r, x, m) : controller_.Control(t, r, x, m, mode);
-  *dx = stuck_ ? State(0.0, 0.0) : State(x(1), m.f_x + u);
-}
-
-bool SimulationRun::RatesAcross(double t, const State& r, const State& x, int i,
-                                int mode_positive, int mode_negative, SurfaceRates* rates,
-                                double* u_positive, double* u_negative) const {
-  const ModelTerms m = Terms(t, r, x);
-  const State dr(r(1), m.f_r + m.u_ff);
-  const double up = controller_.Control(t, r, x, m, mode_positive);
-  const double un = controller_.Control(t, r, x, m, mode_negative);
-  if (u_positive != nullptr) *u_positive = up;
-  if (u_negative != nullptr) *u_negative = un;
-  const State dxp = stuck_ ? State(0.0, 0.0) : State(x(1), m.f_x + up);
-  const State dxn = stuck_ ? State(0.0, 0.0) : State(x(1), m.f_x + un);
-  if (!controller_.SwitchingRates(t, r, x, dr, dxp, s_dot_.data())) return false;
-  rates->positive = s_dot_[i];
-  controller_.SwitchingRates(t, r, x, dr, dxn, s_dot_.data());
-  rates->negative = s_dot_[i];
-  return true;
-}
-
-int SimulationRun::RightHandSide(double t, const double* q, double* dq, void* data) {
-  auto* run = static_cast<SimulationRun*>(data);
-  try {
-    State r, x, dr, dx;
-    run->Unpack(t, q, &r, &x);
-    run->Derivatives(t, r, x, run->mode_, &dr, &dx);
-    if (!dr.allFinite() || !dx.allFinite()) {
-      run->model_error_ = "the right-hand side is not finite at " + Where(t, r, x);
-      return -1;
-    }
-    if (run->integrated_) {
-      dq[0] = dr(0);
-      dq[1] = dr(1);
-      dq[2] = dx(0);
-      dq[3] = dx(1);
-    } else {
-      dq[0] = dx(0);
-      dq[1] = dx(1);
-    }
-    return 0;
-  } catch (const std::exception& e) {
-    run->model_error_ = std::string("the model threw in the right-hand side: ") + e.what();
-    return -1;
-  }
-}
-
-// Whether a primary is a root function of the current segment (the others are held at 1).
-bool SimulationRun::Used(int slot) const {
-  if (slot == RootLayout::kReference) return integrated_;
-  if (slot == RootLayout::kPlant) return !stuck_;
-  if (slot == RootLayout::kLiftOff) return stuck_;
-  if (slot >= layout_.ExitPositive()) return sliding_.active();
-  const int i = slot - RootLayout::kFirstSwitch;
-  return !smooth_ && watched_[i] && sliding_.function != i;
-}
-
-// The primary root function in `slot` at (t, y), as EvaluateRoots computes it, alone: the
-// finite-difference companions evaluate it twice per root check.
-double SimulationRun::Primary(int slot, double t, const double* y) {
-  if (slot < RootLayout::kFirstSwitch || slot >= layout_.ExitPositive()) {
-    State r, x;
-    Unpack(t, y, &r, &x);
-    if (slot == RootLayout::kReference) return r(0);
-    if (slot == RootLayout::kPlant) return x(0);
-    if (slot == RootLayout::kLiftOff) {
-      const ModelTerms m = Terms(t, r, x);
-      return m.f_x + ControlInput(t, r, x, m);
-    }
-    SurfaceRates rates;
-    RatesAcross(t, r, x, sliding_.function, sliding_.mode_positive, sliding_.mode_negative, &rates);
-    return slot == layout_.ExitPositive() ? -rates.positive : rates.negative;
-  }
-  std::vector<double> g(layout_.Size());
-  EvaluateRoots(t, y, g.data());
-  return g[slot];
-}
-
-// ġ by a central difference along the segment's field dy: for the primaries whose rate has no
-// closed form here (lift-off, the sliding exits, switching functions of a law without
-// SwitchingRates). Its rounding noise, ~ε·|g|/h, only moves where an extremum is reported.
-double SimulationRun::FiniteDifferenceRate(int slot, double t, const double* y, const double* dy) {
-  const double h = 6e-6 * std::max(1.0, std::abs(t));
-  double yp[4], ym[4];
-  for (int k = 0; k < n_; ++k) {
-    yp[k] = y[k] + h * dy[k];
-    ym[k] = y[k] - h * dy[k];
-  }
-  return (Primary(slot, t + h, yp) - Primary(slot, t - h, ym)) / (2.0 * h);
-}
-
-// The segment's event set (RootLayout): primaries, and with certify_roots their companions.
-void SimulationRun::EvaluateRoots(double t, const double* q, double* g) {
-  State r, x;
-  Unpack(t, q, &r, &x);
-  std::fill(g, g + layout_.Size(), 1.0);
-  if (integrated_) g[RootLayout::kReference] = r(0);
-  if (!stuck_) g[RootLayout::kPlant] = x(0);
-  if (stuck_) {
-    const ModelTerms m = Terms(t, r, x);
-    g[RootLayout::kLiftOff] = m.f_x + ControlInput(t, r, x, m);
-  }
-  if (num_switching_ > 0 && !smooth_) {
-    controller_.SwitchingFunctions(t, r, x, s_.data());
-    // A switching function exactly at zero reports the segment's sign as ±DBL_MIN instead.
-    // Integrators treat a root function that is zero where a segment starts as inactive until
-    // it leaves zero, so after a switch reported at s_i = 0 exactly a crossing straight back
-    // would go unseen and the run would continue in a mode that contradicts the sign of s_i.
-    for (int i = 0; i < num_switching_; ++i) {
-      if (!watched_[i] || sliding_.function == i) continue;
-      const double s = s_[i];
-      g[layout_.Switch(i)] = s == 0.0 ? signs_[i] * std::numeric_limits<double>::min() : s;
-    }
-  }
-  if (sliding_.active()) {
-    SurfaceRates rates;
-    RatesAcross(t, r, x, sliding_.function, sliding_.mode_positive, sliding_.mode_negative, &rates);
-    g[layout_.ExitPositive()] = -rates.positive;  // 0 at α = 1
-    g[layout_.ExitNegative()] = rates.negative;   // 0 at α = 0
-  }
-}
-
-int SimulationRun::RootFunctions(double t, const double* q, double* g, void* data) {
-  auto* run = static_cast<SimulationRun*>(data);
-  try {
-    run->EvaluateRoots(t, q, g);
-    const RootLayout& L = run->layout_;
-    bool wanted = false;  // companions the integrator uses (it may decide some rigorously)
-    if (run->options_.certify_roots) {
-      for (int slot = 0; slot < L.NumPrimaries() && !wanted; ++slot) {
-        wanted = run->Used(slot) && !run->integrator_->Ignores(L.Companion(slot));
-      }
-    }
-    if (wanted) {
-      // The companions: ġ along the segment's field (exact for r1, x1 and a law's s_i).
-      State r, x, dr, dx;
-      run->Unpack(t, q, &r, &x);
-      run->Derivatives(t, r, x, run->mode_, &dr, &dx);
-      if (run->integrated_) g[L.Companion(RootLayout::kReference)] = r(1);
-      if (!run->stuck_) g[L.Companion(RootLayout::kPlant)] = x(1);
-      double dq[4];
-      run->Pack(dr, dx, dq);
-      bool have_rates = false;
-      if (run->num_switching_ > 0 && !run->smooth_) {
-        have_rates = run->controller_.SwitchingRates(t, r, x, dr, dx, run->s_dot_.data());
-      }
-      std::vector<double>& rates = run->rates_;  // s_dot_ is reused by the finite differences
-      rates = run->s_dot_;
-      for (int slot = RootLayout::kLiftOff; slot < L.NumPrimaries(); ++slot) {
-        if (!run->Used(slot) || run->integrator_->Ignores(L.Companion(slot))) continue;
-        const bool is_switch = slot >= RootLayout::kFirstSwitch && slot < L.ExitPositive();
-        g[L.Companion(slot)] = is_switch && have_rates
-                                   ? rates[slot - RootLayout::kFirstSwitch]
-                                   : run->FiniteDifferenceRate(slot, t, q, dq);
-      }
-      // A companion that is exactly zero (a rate below rounding, e.g. the finite difference
-      // over a flat stretch) reports +DBL_MIN: a root function that stays exactly zero at and
-      // just after a root return is an error for CVODE (cvRcheck2), and ±DBL_MIN is lost in any
-      // nonzero value.
-      for (int slot = 0; slot < L.NumPrimaries(); ++slot) {
-        double& c = g[L.Companion(slot)];
-        if (c == 0.0) c = std::numeric_limits<double>::min();
-      }
-    }
-    for (int i = 0; i < run->layout_.Size(); ++i) {
-      if (!std::isfinite(g[i])) {
-        State r, x;
-        run->Unpack(t, q, &r, &x);
-        run->model_error_ = "a root function is not finite at " + Where(t, r, x);
-        return -1;
-      }
-    }
-    return 0;
-  } catch (const std::exception& e) {
-    run->model_error_ = std::string("the model threw in a root function: ") + e.what();
-    return -1;
-  }
+int SimulationRun::RootFunctions(double t, const double* y, double* g, void* data) {
+  return static_cast<SimulationRun*>(data)->event_set_.Evaluate(t, y, g);
 }
 
 // ---------------------------------------------------------------------------------------------
 // Integrators and segments
 
 void SimulationRun::CreateIntegrators() {
-  system_.size = n_;
+  system_.size = model_.Size();
   system_.rhs = &SimulationRun::RightHandSide;
   system_.roots = &SimulationRun::RootFunctions;
   system_.data = this;
-  system_.root_directions.assign(layout_.Size(), 0);
-  system_.companion_of.assign(layout_.Size(), -1);
-  for (int slot = 0; slot < layout_.NumPrimaries(); ++slot) {
-    system_.companion_of[layout_.Companion(slot)] = slot;
-    system_.root_directions[slot] = layout_.Direction(slot);
-    system_.root_directions[layout_.Companion(slot)] = layout_.CompanionDirection(slot);
-  }
-  Pack(r_, x_, y_);
+  event_set_.Describe(&system_);
+  model_.Pack(r_, x_, y_);
   if (options_.method == IntegrationMethod::kAffine) {
     flow_integrator_ = std::make_unique<AffineFlowIntegrator>(system_, options_);
   } else {
     flow_integrator_ = std::make_unique<CvodeIntegrator>(system_, options_, t_, y_, problem_.t_end);
   }
   integrator_ = flow_integrator_.get();
+  event_set_.set_integrator(integrator_);
 }
 
 // Filippov's field is not affine (α is a ratio of the two rates): under method affine, sliding
@@ -485,26 +189,24 @@ double SimulationRun::NextStopTime() const {
 int SimulationRun::SelectMode(double t, const State& r, const State& x, double segment_end,
                               std::vector<int>* signs) const {
   if (num_switching_ == 0) return controller_.ModeFromSigns(nullptr);
-  controller_.SwitchingFunctions(t, r, x, s_.data());
+  const std::vector<double>& s = model_.SwitchingFunctions(t, r, x);
   bool any_zero = false;
   for (int i = 0; i < num_switching_; ++i) {
-    (*signs)[i] = s_[i] >= 0.0 ? 1 : -1;
-    any_zero = any_zero || s_[i] == 0.0;
+    (*signs)[i] = s[i] >= 0.0 ? 1 : -1;
+    any_zero = any_zero || s[i] == 0.0;
   }
   int mode = controller_.ModeFromSigns(signs->data());
   if (any_zero) {
     // A function exactly at zero takes the sign it has just after t along the flow in the
     // tentative mode; the integrator would not report its crossing (zero roots at t0 are
     // inactive).
-    const ModelTerms m = Terms(t, r, x);
-    const State dr(r(1), m.f_r + m.u_ff);
-    const State dx = stuck_ ? State(0.0, 0.0)
-                            : State(x(1), m.f_x + controller_.Control(t, r, x, m, mode));
+    State dr, dx;
+    model_.ModeDerivatives(t, r, x, mode, &dr, &dx);
     const double h = std::min(1e-8 * std::max(1.0, std::abs(t)), 0.5 * (segment_end - t));
     std::vector<double> ahead(num_switching_);
     controller_.SwitchingFunctions(t + h, r + h * dr, x + h * dx, ahead.data());
     for (int i = 0; i < num_switching_; ++i) {
-      if (s_[i] == 0.0 && ahead[i] < 0.0) (*signs)[i] = -1;
+      if (s[i] == 0.0 && ahead[i] < 0.0) (*signs)[i] = -1;
     }
     mode = controller_.ModeFromSigns(signs->data());
   }
@@ -512,18 +214,18 @@ int SimulationRun::SelectMode(double t, const State& r, const State& x, double s
 }
 
 void SimulationRun::UpdateWatched() {
-  for (int i = 0; i < num_switching_; ++i) watched_[i] = controller_.Watches(i, signs_.data());
+  for (int i = 0; i < num_switching_; ++i) phase_.watched[i] = controller_.Watches(i, phase_.signs.data());
 }
 
 void SimulationRun::FreezePieces() {
-  force_piece_ = force_.Piece(t_, force_.NextBreakpoint(t_));
+  phase_.force_piece = force_.Piece(t_, force_.NextBreakpoint(t_));
   if (feedforward_ != nullptr) {
-    feedforward_piece_ = feedforward_->Piece(t_, feedforward_->NextBreakpoint(t_));
+    phase_.feedforward_piece = feedforward_->Piece(t_, feedforward_->NextBreakpoint(t_));
   }
 }
 
 void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
-  std::vector<int> signs = forced_signs != nullptr ? *forced_signs : signs_;
+  std::vector<int> signs = forced_signs != nullptr ? *forced_signs : phase_.signs;
   bool forced = forced_signs != nullptr;
   // Stops reached by the last return (a root may land on the stop time itself) or coinciding
   // with the current time are processed here, without an integrator step.
@@ -540,13 +242,13 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   if (done_) return;
   stop_time_ = NextStopTime();
   FreezePieces();
-  if (sliding_.active() && stopped) {
+  if (phase_.sliding.active() && stopped) {
     // A breakpoint changed the fields: slide on while the surface still attracts, else leave
     // into the side F₊ points to (ṡ₊ ≥ 0: the positive side; so a repelling surface is left
     // into the positive side, where (12) puts its ties).
-    const SurfaceRates rates = CurrentSlidingRates();
+    const SurfaceRates rates = model_.SlidingRates(t_, r_, x_);
     if (ClassifySurface(rates) != SurfaceKind::kAttractive) {
-      const int i = sliding_.function;
+      const int i = phase_.sliding.function;
       EndSliding("breakpoint", rates);
       SelectMode(t_, r_, x_, stop_time_, &signs);
       signs[i] = rates.positive >= 0.0 ? 1 : -1;
@@ -554,17 +256,18 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
     }
   }
   if (forced) {
-    signs_ = signs;
-    mode_ = controller_.ModeFromSigns(num_switching_ > 0 ? signs_.data() : nullptr);
-  } else if (!sliding_.active()) {
-    mode_ = SelectMode(t_, r_, x_, stop_time_, &signs_);
+    phase_.signs = signs;
+    phase_.mode = controller_.ModeFromSigns(num_switching_ > 0 ? phase_.signs.data() : nullptr);
+  } else if (!phase_.sliding.active()) {
+    phase_.mode = SelectMode(t_, r_, x_, stop_time_, &phase_.signs);
   }
   UpdateWatched();
 
   // Every segment restarts the integrator: the state may have jumped and the right-hand side
   // changed.
-  integrator_ = sliding_.active() ? SlidingIntegrator() : flow_integrator_.get();
-  Pack(r_, x_, y_);
+  integrator_ = phase_.sliding.active() ? SlidingIntegrator() : flow_integrator_.get();
+  event_set_.set_integrator(integrator_);
+  model_.Pack(r_, x_, y_);
   integrator_->Restart(t_, y_, stop_time_);
   last_return_ = t_;
   if (segments_++ > 0) ++result_.stats.restarts;
@@ -573,64 +276,25 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
 // ---------------------------------------------------------------------------------------------
 // Events
 
-bool SimulationRun::AccumulationCriterion(double post_speed, double acceleration) const {
-  return acceleration < 0.0 &&
-         post_speed * post_speed <= 2.0 * (-acceleration) * options_.zeno_height;
-}
-
-// An extremum of a root function (a companion's root) at t: if the function has crossed zero
-// since the integrator's previous return, a step-end sign check missed the crossing. The
-// earliest such root is located on the dense output and reported as if the integrator had
-// found it: roots_found_ and y_ then describe it, *t_root is its time. False when nothing was
-// missed. A root return that flags no function at all (CVODE 6.4 does this when a crossing it
-// located ends a hair past zero) has every primary checked the same way.
-bool SimulationRun::CertifyExtremum(double t, double* t_root) {
-  EvaluateRoots(t, y_, g_.data());
-  double y_before[4];
-  if (!integrator_->Dense(last_return_, y_before)) return false;
-  EvaluateRoots(last_return_, y_before, g_before_.data());
-  const bool any = std::any_of(roots_found_.begin(), roots_found_.end(), [](int f) { return f != 0; });
-  MissedRoot best;
-  int best_slot = -1;
-  for (int slot = 0; slot < layout_.NumPrimaries(); ++slot) {
-    if ((any && roots_found_[layout_.Companion(slot)] == 0) || !Used(slot)) continue;
-    const double before = g_before_[slot], after = g_[slot];
-    const int direction = layout_.Direction(slot);
-    const bool down = before > 0.0 && after < 0.0 && direction <= 0;
-    const bool up = before < 0.0 && after > 0.0 && direction >= 0;
-    if (!down && !up) continue;
-    MissedRoot root;
-    const RootFunction g = [this, slot](double tt, const double* y) { return Primary(slot, tt, y); };
-    if (!LocateMissedRoot(*integrator_, n_, g, last_return_, before, t, after, &root)) continue;
-    if (best_slot < 0 || root.t < best.t) {
-      best = root;
-      best_slot = slot;
-    }
-  }
-  if (best_slot < 0) return false;
-  std::fill(roots_found_.begin(), roots_found_.end(), 0);
-  roots_found_[best_slot] = g_before_[best_slot] > 0.0 ? -1 : 1;
-  std::copy(best.y, best.y + n_, y_);
-  *t_root = best.t;
-  ++result_.stats.certified_roots;
-  return true;
-}
 
 void SimulationRun::HandleRoots(double t) {
   integrator_->RootsFound(roots_found_.data());
   bool primary = false;
-  for (int slot = 0; slot < layout_.NumPrimaries(); ++slot) primary = primary || roots_found_[slot] != 0;
-  if (!primary && !CertifyExtremum(t, &t)) {
-    SampleGridUpTo(t);  // an extremum that stayed on its side: the segment goes on
-    t_ = last_return_ = t;
-    return;
+  for (int slot = 0; slot < event_set_.layout().NumPrimaries(); ++slot) primary = primary || roots_found_[slot] != 0;
+  if (!primary) {  // an extremum (a companion's root): did a function cross before it?
+    if (!event_set_.CertifyExtremum(*integrator_, last_return_, t, y_, &roots_found_, &t)) {
+      SampleGridUpTo(t);  // it stayed on its side: the segment goes on
+      t_ = last_return_ = t;
+      return;
+    }
+    ++result_.stats.certified_roots;
   }
   SampleGridUpTo(t);  // the grid up to the event, from the step's dense output
   t_ = t;
-  Unpack(t_, y_, &r_, &x_);
+  model_.Unpack(t_, y_, &r_, &x_);
   const bool reference_impact = integrated_ && roots_found_[RootLayout::kReference] < 0;
-  const bool plant_impact = !stuck_ && roots_found_[RootLayout::kPlant] < 0;
-  const bool lift_off = stuck_ && roots_found_[RootLayout::kLiftOff] > 0;
+  const bool plant_impact = !phase_.stuck && roots_found_[RootLayout::kPlant] < 0;
+  const bool lift_off = phase_.stuck && roots_found_[RootLayout::kLiftOff] > 0;
 
   if (reference_impact || plant_impact) {
     ApplyImpacts(reference_impact, plant_impact);  // ends a sliding motion first
@@ -638,19 +302,19 @@ void SimulationRun::HandleRoots(double t) {
     return;
   }
   if (lift_off) {
-    stuck_ = false;
-    LogEvent(EventKind::kLiftOff, EventCopy::kPlant, r_, x_, mode_, t_);
+    phase_.stuck = false;
+    LogEvent(EventKind::kLiftOff, EventCopy::kPlant, r_, x_, phase_.mode, t_);
     BeginSegment();
     return;
   }
-  if (sliding_.active()) {
-    const bool leave_positive = roots_found_[layout_.ExitPositive()] < 0;
-    const bool leave_negative = roots_found_[layout_.ExitNegative()] < 0;
+  if (phase_.sliding.active()) {
+    const bool leave_positive = roots_found_[event_set_.layout().ExitPositive()] < 0;
+    const bool leave_negative = roots_found_[event_set_.layout().ExitNegative()] < 0;
     if (leave_positive || leave_negative) {
       // α reached 1 (F₊ turns away from the surface) or 0 (F₋ does): leave into that side.
-      const int i = sliding_.function;
-      EndSliding(leave_positive ? "alpha = 1" : "alpha = 0", CurrentSlidingRates());
-      std::vector<int> signs = signs_;
+      const int i = phase_.sliding.function;
+      EndSliding(leave_positive ? "alpha = 1" : "alpha = 0", model_.SlidingRates(t_, r_, x_));
+      std::vector<int> signs = phase_.signs;
       signs[i] = leave_positive ? 1 : -1;
       if (CountSwitch()) BeginSegment(&signs);
       return;
@@ -662,23 +326,23 @@ void SimulationRun::HandleRoots(double t) {
 void SimulationRun::HandleSwitchingRoots() {
   if (num_switching_ == 0) return;
   bool fired = false;
-  std::vector<int> signs = signs_;
-  controller_.SwitchingFunctions(t_, r_, x_, s_.data());
+  std::vector<int> signs = phase_.signs;
+  const std::vector<double>& s = model_.SwitchingFunctions(t_, r_, x_);
   for (int i = 0; i < num_switching_; ++i) {
-    const int found = roots_found_[layout_.Switch(i)];
+    const int found = roots_found_[event_set_.layout().Switch(i)];
     if (found != 0) {
       signs[i] = found > 0 ? 1 : -1;  // the sign it crossed to
       fired = true;
-    } else if (sliding_.function != i) {
-      signs[i] = s_[i] >= 0.0 ? 1 : -1;
+    } else if (phase_.sliding.function != i) {
+      signs[i] = s[i] >= 0.0 ? 1 : -1;
     }
   }
   if (!fired) return;  // nothing this run watches changed: continue the same segment
-  if (sliding_.active()) {
+  if (phase_.sliding.active()) {
     // Another switching function changed the law's partition (law (12): the sign of r2 selects
     // the watched surface): the motion ends, s_i taking the side F₊ points to.
-    const int i = sliding_.function;
-    const SurfaceRates rates = CurrentSlidingRates();
+    const int i = phase_.sliding.function;
+    const SurfaceRates rates = model_.SlidingRates(t_, r_, x_);
     EndSliding("partition", rates);
     signs[i] = rates.positive >= 0.0 ? 1 : -1;
     if (CountSwitch()) BeginSegment(&signs);
@@ -687,9 +351,9 @@ void SimulationRun::HandleSwitchingRoots() {
   // A sliding motion? Both fields across the surface that fired point into it. Not while the
   // plant is stuck: it does not move, both fields give the same ṡ_i, and u acts only through
   // the lift-off condition, so the mode simply switches.
-  if (!stuck_) {
+  if (!phase_.stuck) {
     for (int i = 0; i < num_switching_; ++i) {
-      if (roots_found_[layout_.Switch(i)] == 0) continue;
+      if (roots_found_[event_set_.layout().Switch(i)] == 0) continue;
       std::vector<int> plus = signs, minus = signs;
       plus[i] = 1;
       minus[i] = -1;
@@ -697,7 +361,7 @@ void SimulationRun::HandleSwitchingRoots() {
       const int mode_negative = controller_.ModeFromSigns(minus.data());
       SurfaceRates rates;
       if (mode_positive == mode_negative ||
-          !RatesAcross(t_, r_, x_, i, mode_positive, mode_negative, &rates) ||
+          !model_.RatesAcross(t_, r_, x_, i, mode_positive, mode_negative, &rates) ||
           ClassifySurface(rates) != SurfaceKind::kAttractive) {
         continue;
       }
@@ -707,28 +371,28 @@ void SimulationRun::HandleSwitchingRoots() {
           << controller_.ModeName(mode_positive) << " and " << controller_.ModeName(mode_negative)
           << " (ds/dt = " << rates.positive << " in " << controller_.ModeName(mode_positive)
           << ", " << rates.negative << " in " << controller_.ModeName(mode_negative) << ") at "
-          << Where(t_, r_, x_) << "; solver.switching = stop ends the run here";
+          << DescribeState(t_, r_, x_) << "; solver.switching = stop ends the run here";
         Fail(SimulationStatus::kChattering, m.str());
         return;
       }
-      signs_ = plus;
+      phase_.signs = plus;
       EnterSliding(i, mode_positive, mode_negative, rates);
       return;
     }
   }
   const int new_mode = controller_.ModeFromSigns(signs.data());
-  if (new_mode == mode_) {
-    signs_ = signs;
-    std::vector<char> before = watched_;
+  if (new_mode == phase_.mode) {
+    phase_.signs = signs;
+    std::vector<char> before = phase_.watched;
     UpdateWatched();
-    if (before == watched_) return;  // same mode and same watched set: no restart needed
+    if (before == phase_.watched) return;  // same mode and same watched set: no restart needed
     BeginSegment(&signs);
     return;
   }
-  const int old_mode = mode_;
-  mode_ = new_mode;
+  const int old_mode = phase_.mode;
+  phase_.mode = new_mode;
   LogEvent(EventKind::kModeSwitch, EventCopy::kNone, r_, x_, old_mode, 0.0);
-  ++events_;
+  ++event_count_;
   if (!CountSwitch()) return;
   CheckEventLimit();
   if (!done_) BeginSegment(&signs);
@@ -744,7 +408,7 @@ bool SimulationRun::CountSwitch() {
   if (++chatter_count_ <= options_.chattering_switches) return true;
   std::ostringstream m;
   m << "chattering: more than " << options_.chattering_switches << " mode switches within "
-    << options_.chattering_window << " s, at " << Where(t_, r_, x_);
+    << options_.chattering_window << " s, at " << DescribeState(t_, r_, x_);
   if (!has_rates_) {
     m << " (the law " << controller_.Name() << " gives no SwitchingRates, so a sliding motion on "
       << "its switching surfaces cannot be continued)";
@@ -753,11 +417,6 @@ bool SimulationRun::CountSwitch() {
   return false;
 }
 
-SurfaceRates SimulationRun::CurrentSlidingRates() const {
-  SurfaceRates rates;
-  RatesAcross(t_, r_, x_, sliding_.function, sliding_.mode_positive, sliding_.mode_negative, &rates);
-  return rates;
-}
 
 namespace {
 
@@ -778,28 +437,28 @@ SlidingInfo MakeSlidingInfo(const SlidingSurface& surface, const SurfaceRates& r
 
 void SimulationRun::EnterSliding(int i, int mode_positive, int mode_negative,
                                  const SurfaceRates& rates) {
-  const int mode_before = mode_;
-  sliding_ = SlidingSurface{i, mode_positive, mode_negative};
-  mode_ = mode_positive;
-  const SlidingInfo info = MakeSlidingInfo(sliding_, rates, "");
+  const int mode_before = phase_.mode;
+  phase_.sliding = SlidingSurface{i, mode_positive, mode_negative};
+  phase_.mode = mode_positive;
+  const SlidingInfo info = MakeSlidingInfo(phase_.sliding, rates, "");
   LogEvent(EventKind::kSlidingStart, EventCopy::kNone, r_, x_, mode_before, 0.0, &info);
-  ++events_;
+  ++event_count_;
   if (!CountSwitch()) return;
   CheckEventLimit();
-  std::vector<int> signs = signs_;
+  std::vector<int> signs = phase_.signs;
   signs[i] = 1;
   if (!done_) BeginSegment(&signs);
 }
 
 void SimulationRun::EndSliding(const char* reason, const SurfaceRates& rates) {
-  const SlidingInfo info = MakeSlidingInfo(sliding_, rates, reason);
-  sliding_ = SlidingSurface();
-  LogEvent(EventKind::kSlidingEnd, EventCopy::kNone, r_, x_, mode_, 0.0, &info);
+  const SlidingInfo info = MakeSlidingInfo(phase_.sliding, rates, reason);
+  phase_.sliding = SlidingSurface();
+  LogEvent(EventKind::kSlidingEnd, EventCopy::kNone, r_, x_, phase_.mode, 0.0, &info);
 }
 
 void SimulationRun::HandleStop(double t) {
   t_ = t;
-  Unpack(t_, y_, &r_, &x_);
+  model_.Unpack(t_, y_, &r_, &x_);
   BeginSegment();  // processes the stop just reached
 }
 
@@ -818,15 +477,15 @@ void SimulationRun::ProcessStopAt(double t) {
   const bool force_break = std::abs(force_.NextBreakpoint(before) - t) <= Coincidence(t);
   const bool ff_break =
       feedforward_ != nullptr && std::abs(feedforward_->NextBreakpoint(before) - t) <= Coincidence(t);
-  if (force_break || ff_break) LogEvent(EventKind::kBreakpoint, EventCopy::kNone, r_, x_, mode_, t);
+  if (force_break || ff_break) LogEvent(EventKind::kBreakpoint, EventCopy::kNone, r_, x_, phase_.mode, t);
 }
 
 void SimulationRun::ApplyImpacts(bool reference, bool plant) {
   const State r_pre = r_;
   const State x_pre = x_;
-  const int mode_before = mode_;
-  Record(t_, r_, x_, mode_, SampleKind::kPreJump);
-  if (sliding_.active()) EndSliding("impact", CurrentSlidingRates());
+  const int mode_before = phase_.mode;
+  Record(t_, r_, x_, SampleKind::kPreJump);
+  if (phase_.sliding.active()) EndSliding("impact", model_.SlidingRates(t_, r_, x_));
   const double eps = plant_.restitution();
   if (reference) {
     if (integrated_) {
@@ -835,6 +494,7 @@ void SimulationRun::ApplyImpacts(bool reference, bool plant) {
       r_ = closed_form_->Evaluate(t_, j_r_ + 1 + reference_interval_offset_);
     }
     ++j_r_;
+    phase_.reference_interval = j_r_ + reference_interval_offset_;
     if (integrated_ && closed_form_ != nullptr) {
       const double exact = closed_form_->ImpactTime(j_r_ - 1 + reference_interval_offset_);
       result_.reference_impact_drift =
@@ -846,32 +506,32 @@ void SimulationRun::ApplyImpacts(bool reference, bool plant) {
     ++j_x_;
   }
   std::vector<int> signs(num_switching_, 1);
-  mode_ = SelectMode(t_, r_, x_, NextStopTime(), &signs);
-  Record(t_, r_, x_, mode_, SampleKind::kPostJump);
+  phase_.mode = SelectMode(t_, r_, x_, NextStopTime(), &signs);
+  Record(t_, r_, x_, SampleKind::kPostJump);
   const EventCopy copy = reference && plant ? EventCopy::kBoth
                                             : (reference ? EventCopy::kReference : EventCopy::kPlant);
   LogEvent(EventKind::kImpact, copy, r_pre, x_pre, mode_before, 0.0);
-  ++events_;
+  ++event_count_;
 
   if (reference) {
-    const ModelTerms m = Terms(t_, r_, x_);
+    const ModelTerms m = model_.Terms(t_, r_, x_);
     const double a = m.f_r + m.u_ff;
     // r2⁺ = 0 means the reference reached the origin; a tiny bounce under a < 0 means its
     // impacts accumulate. Either contradicts inf |r| > 0 of Assumption 1.
-    if (r_(1) <= 0.0 || AccumulationCriterion(r_(1), a)) {
+    if (r_(1) <= 0.0 || ImpactsAccumulate(r_(1), a, options_.zeno_height)) {
       Fail(SimulationStatus::kReferenceViolatesAssumption1,
            "the reference's impacts accumulate or it reaches the origin (Assumption 1) at " +
-               Where(t_, r_, x_));
+               DescribeState(t_, r_, x_));
       return;
     }
   }
   if (plant) {
-    const ModelTerms m = Terms(t_, r_, x_);
-    const double accel = m.f_x + ControlInput(t_, r_, x_, m);
-    if (AccumulationCriterion(x_(1), accel)) {
+    const ModelTerms m = model_.Terms(t_, r_, x_);
+    const double accel = m.f_x + model_.Control(t_, r_, x_, m);
+    if (ImpactsAccumulate(x_(1), accel, options_.zeno_height)) {
       const double speed = x_(1);
-      const double t_inf = eps < 1.0 ? t_ + 2.0 * speed / (-accel * (1.0 - eps)) : t_;
-      LogEvent(EventKind::kZeno, EventCopy::kPlant, r_, x_, mode_, t_inf);
+      const double t_inf = AccumulationTime(t_, speed, accel, eps);
+      LogEvent(EventKind::kZeno, EventCopy::kPlant, r_, x_, phase_.mode, t_inf);
       EnterSticking(t_inf);
     }
   }
@@ -881,33 +541,33 @@ void SimulationRun::ApplyImpacts(bool reference, bool plant) {
 void SimulationRun::EnterSticking(double start_time) {
   const State x_pre = x_;
   x_ = State(0.0, 0.0);
-  stuck_ = true;
-  LogEvent(EventKind::kStick, EventCopy::kPlant, r_, x_pre, mode_, start_time);
+  phase_.stuck = true;
+  LogEvent(EventKind::kStick, EventCopy::kPlant, r_, x_pre, phase_.mode, start_time);
 }
 
 void SimulationRun::CheckEventLimit() {
-  if (!done_ && events_ > options_.max_events) {
+  if (!done_ && event_count_ > options_.max_events) {
     Fail(SimulationStatus::kEventLimit,
          "more than SimulatorOptions::max_events = " + std::to_string(options_.max_events) +
-             " impacts, mode switches and sliding motions, at " + Where(t_, r_, x_));
+             " impacts, mode switches and sliding motions, at " + DescribeState(t_, r_, x_));
   }
 }
 
 // ---------------------------------------------------------------------------------------------
 // Recording
 
-void SimulationRun::Record(double t, const State& r, const State& x, int mode, SampleKind kind) {
+void SimulationRun::Record(double t, const State& r, const State& x, SampleKind kind) {
   ArcSample s;
   s.t = t;
   s.j_r = j_r_;
   s.j_x = j_x_;
   s.r = r;
   s.x = x;
-  s.mode = smooth_ ? controller_.SelectMode(t, r, x) : mode;
-  s.sliding_mode = sliding_.active() ? sliding_.mode_negative : -1;
-  const ModelTerms m = Terms(t, r, x);
-  s.u = mode == mode_ ? ControlInput(t, r, x, m) : controller_.Control(t, r, x, m, mode);
-  s.lambda = stuck_ ? std::max(0.0, -(m.f_x + s.u)) : 0.0;  // (2)
+  s.mode = model_.smooth() ? controller_.SelectMode(t, r, x) : phase_.mode;
+  s.sliding_mode = phase_.sliding.active() ? phase_.sliding.mode_negative : -1;
+  const ModelTerms m = model_.Terms(t, r, x);
+  s.u = model_.Control(t, r, x, m);
+  s.lambda = ContactForce(m.f_x + s.u, phase_.stuck);  // (2)
   s.kind = kind;
   result_.arc.samples.push_back(s);
 }
@@ -922,7 +582,7 @@ void SimulationRun::LogEvent(EventKind kind, EventCopy copy, const State& r_pre,
   e.pre << r_pre, x_pre;
   e.post << r_, x_;
   e.mode_before = mode_before;
-  e.mode_after = mode_;
+  e.mode_after = phase_.mode;
   e.j_r = j_r_;
   e.j_x = j_x_;
   e.value = value;
@@ -941,9 +601,9 @@ void SimulationRun::SampleGridUpTo(double t) {
       if (!integrator_->Dense(tg, y)) {
         throw std::runtime_error("dense output failed at the grid time " + FormatShortest(tg));
       }
-      Unpack(tg, y, &r, &x);
+      model_.Unpack(tg, y, &r, &x);
     }
-    Record(tg, r, x, mode_, SampleKind::kGrid);
+    Record(tg, r, x, SampleKind::kGrid);
     ++next_grid_;
   }
 }
@@ -961,25 +621,27 @@ SimulationResult SimulationRun::Run() {
   t_ = problem_.t0;
   x_ = problem_.x0;
   if (closed_form_ != nullptr) reference_interval_offset_ = closed_form_->IntervalAt(t_);
+  phase_.reference_interval = reference_interval_offset_;
   r_ = integrated_ ? problem_.r0 : closed_form_->Evaluate(t_, reference_interval_offset_);
   FreezePieces();
-  mode_ = SelectMode(t_, r_, x_, NextStopTime(), &signs_);
+  phase_.mode = SelectMode(t_, r_, x_, NextStopTime(), &phase_.signs);
   try {
     if (num_switching_ > 0) {
-      has_rates_ = controller_.SwitchingRates(t_, r_, x_, r_, x_, s_dot_.data());
+      std::vector<double> probe(num_switching_);
+      has_rates_ = controller_.SwitchingRates(t_, r_, x_, r_, x_, probe.data());
     }
     if (x_.norm() == 0.0) {  // at rest on the constraint: stuck while f + u ≤ 0 (2)
-      const ModelTerms m = Terms(t_, r_, x_);
-      if (m.f_x + ControlInput(t_, r_, x_, m) <= 0.0) EnterSticking(t_);
+      const ModelTerms m = model_.Terms(t_, r_, x_);
+      if (m.f_x + model_.Control(t_, r_, x_, m) <= 0.0) EnterSticking(t_);
     }
     SampleGridUpTo(t_);  // the grid row at t0 is the initial state, before any jump at t0
-    if (options_.output_dt <= 0.0) Record(t_, r_, x_, mode_, SampleKind::kStart);
+    if (options_.output_dt <= 0.0) Record(t_, r_, x_, SampleKind::kStart);
     CreateIntegrators();
     const bool reference_in_d = integrated_ && r_(0) == 0.0 && r_(1) < 0.0;
-    const bool plant_in_d = !stuck_ && x_(0) == 0.0 && x_(1) < 0.0;
+    const bool plant_in_d = !phase_.stuck && x_(0) == 0.0 && x_(1) < 0.0;
     if (integrated_ && r_.norm() == 0.0) {
       Fail(SimulationStatus::kReferenceViolatesAssumption1,
-           "the reference starts at the origin (Assumption 1): " + Where(t_, r_, x_));
+           "the reference starts at the origin (Assumption 1): " + DescribeState(t_, r_, x_));
     } else if (reference_in_d || plant_in_d) {
       ApplyImpacts(reference_in_d, plant_in_d);
     }
@@ -993,37 +655,37 @@ SimulationResult SimulationRun::Run() {
         // failed was never checked for events. Its state is the dense output at t_, which lies
         // in the last step either way; at the start of a segment it is the initial state.
         double y_good[4];
-        if (integrator_->Dense(t_, y_good)) Unpack(t_, y_good, &r_, &x_);
+        if (integrator_->Dense(t_, y_good)) model_.Unpack(t_, y_good, &r_, &x_);
         const std::string error = integrator_->LastError();
         const std::string detail = error.empty() ? "" : " [" + error + "]";
-        if (!model_error_.empty()) {
+        if (!model_.error().empty()) {
           Fail(SimulationStatus::kModelFailure,
-               model_error_ + " (" + ToString(options_.method) + ": " + CvodeFlagName(flag) +
+               model_.error() + " (" + ToString(options_.method) + ": " + CvodeFlagName(flag) +
                    detail + ")");
         } else {
           Fail(SimulationStatus::kSolverFailure,
                "the " + ToString(options_.method) + " integrator failed with " +
-                   CvodeFlagName(flag) + detail + " at " + Where(t_, r_, x_));
+                   CvodeFlagName(flag) + detail + " at " + DescribeState(t_, r_, x_));
         }
         break;
       }
       // A step's grid rows are recorded at once; a root's only up to the event (HandleRoots),
       // which may lie before the return when it was a root the step-end check missed.
       if (flag != kStepRoot) SampleGridUpTo(tret);
-      if (!model_error_.empty()) {
+      if (!model_.error().empty()) {
         // SUNDIALS' fixed-point iteration treats a failing right-hand side as recoverable and
         // would retry with ever smaller steps: a model that threw or gave NaN ends the run.
         t_ = tret;
-        Unpack(t_, y_, &r_, &x_);
-        Fail(SimulationStatus::kModelFailure, model_error_);
+        model_.Unpack(t_, y_, &r_, &x_);
+        Fail(SimulationStatus::kModelFailure, model_.error());
         break;
       }
       if (++steps_ > options_.max_steps) {
         t_ = tret;
-        Unpack(t_, y_, &r_, &x_);
+        model_.Unpack(t_, y_, &r_, &x_);
         Fail(SimulationStatus::kSolverFailure,
              "CV_TOO_MUCH_WORK: more than SimulatorOptions::max_steps = " +
-                 std::to_string(options_.max_steps) + " steps, at " + Where(t_, r_, x_));
+                 std::to_string(options_.max_steps) + " steps, at " + DescribeState(t_, r_, x_));
         break;
       }
       if (flag == kStepRoot) {
@@ -1043,7 +705,7 @@ SimulationResult SimulationRun::Run() {
   if (sliding_integrator_) sliding_integrator_->AddStatistics(&result_.stats);
   result_.end_time = t_;
   if (result_.arc.samples.empty() || result_.arc.samples.back().t != t_) {
-    Record(t_, r_, x_, mode_, SampleKind::kEnd);
+    Record(t_, r_, x_, SampleKind::kEnd);
   }
   result_.stats.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -21,11 +21,24 @@ namespace hytrack {
 ///  - a root of f(t, 0) + u turning positive while the plant is stuck: lift-off;
 ///  - a stop time (CVodeSetStopTime): a time breakpoint of the force or feedforward, an impact
 ///    of a closed-form reference, or t_end.
+///  - a root of an exit function while sliding (α reached 0 or 1), see below;
+///  - an extremum of a root function where it has crossed zero since the previous return: a
+///    root that a step-end sign check missed (SegmentEventSet::CertifyExtremum);
 /// It then restarts the integrator (CVodeReInit). Roots that are exactly zero at a restart are
 /// inactive until they move away from zero (CVODE's rule), so a copy leaving the constraint after
 /// its jump does not fire again; a switching function that is exactly zero at a restart takes the
 /// sign it has just after the restart along the flow, and is reported to the integrator as
 /// ±DBL_MIN with the segment's sign, so that a crossing straight back (sliding) is seen.
+///
+/// Sliding motions (SwitchingRule::kFilippov, solver/sliding_motion.h): at a switching root whose
+/// two neighbouring fields both point into the surface the run continues on it with Utkin's
+/// equivalent control until α reaches 0 or 1, an impact, a breakpoint after which the surface no
+/// longer attracts, or a change of the law's partition. Under kAffine sliding segments are
+/// integrated by CVODE Adams.
+///
+/// Where the rules live: ClosedLoopModel (the flow in a segment's frozen phase), SegmentEventSet
+/// (its root functions and their companions), solver/contact_phase.h (accumulation, λ of (2)),
+/// solver/sliding_motion.h; this class runs the loop and applies what happens at each event.
 ///
 /// @throws std::invalid_argument from Simulate() also when the method is kAffine and the problem
 /// is not affine (HybridProblem::IsAffine()).
