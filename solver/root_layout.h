@@ -41,8 +41,13 @@ class RootLayout {
     return 0;
   }
   /// A missed crossing in direction d has between its two roots an extremum where ġ crosses in
-  /// direction −d (a minimum of a function that crosses downwards, …).
-  int CompanionDirection(int primary) const { return -Direction(primary); }
+  /// direction −d (a minimum of a function that crosses downwards, …). A switching function
+  /// crosses either way, but within a segment it has one sign σ, so only an extremum of σs that
+  /// is a minimum matters: its companion is σṡ (SegmentEventSet), increasing.
+  int CompanionDirection(int primary) const {
+    const int d = Direction(primary);
+    return d == 0 ? +1 : -d;
+  }
 
  private:
   int num_switching_;

@@ -69,6 +69,10 @@ void SegmentEventSet::Primaries(double t, const double* q, double* g) const {
   }
 }
 
+bool SegmentEventSet::CompanionWanted(int slot) const {
+  return Used(slot) && !(integrator_ != nullptr && integrator_->Ignores(layout_.Companion(slot)));
+}
+
 // The primary in `slot` alone: the finite-difference companions evaluate it twice per check.
 double SegmentEventSet::Primary(int slot, double t, const double* y) const {
   if (slot >= RootLayout::kFirstSwitch && slot < layout_.ExitPositive()) {
@@ -107,28 +111,35 @@ int SegmentEventSet::Evaluate(double t, const double* q, double* g) {
     bool wanted = false;  // companions the integrator uses (it may decide some rigorously)
     if (certify_) {
       for (int slot = 0; slot < layout_.NumPrimaries() && !wanted; ++slot) {
-        wanted = Used(slot) && !(integrator_ != nullptr && integrator_->Ignores(layout_.Companion(slot)));
+        wanted = CompanionWanted(slot);
       }
     }
     if (wanted) {
-      // The companions: ġ along the segment's field (exact for r1, x1 and a law's s_i).
+      // The companions: ġ along the segment's field (exact for r1, x1 and a law's s_i). r2 and
+      // x2 are the state itself; the others need the field.
       State r, x, dr, dx;
       model_.Unpack(t, q, &r, &x);
-      model_.Derivatives(t, r, x, &dr, &dx);
       if (model_.integrated()) g[layout_.Companion(RootLayout::kReference)] = r(1);
       if (!model_.phase().stuck) g[layout_.Companion(RootLayout::kPlant)] = x(1);
-      double dq[4];
-      model_.Pack(dr, dx, dq);
-      const bool have_rates = model_.NumSwitching() > 0 && !model_.smooth() &&
-                              model_.controller().SwitchingRates(t, r, x, dr, dx, rates_.data());
-      for (int slot = RootLayout::kLiftOff; slot < layout_.NumPrimaries(); ++slot) {
-        if (!Used(slot) || (integrator_ != nullptr && integrator_->Ignores(layout_.Companion(slot)))) {
-          continue;
+      bool field = false;
+      for (int slot = RootLayout::kLiftOff; slot < layout_.NumPrimaries() && !field; ++slot) {
+        field = CompanionWanted(slot);
+      }
+      if (field) {
+        model_.Derivatives(t, r, x, &dr, &dx);
+        double dq[4];
+        model_.Pack(dr, dx, dq);
+        const bool have_rates = model_.NumSwitching() > 0 && !model_.smooth() &&
+                                model_.controller().SwitchingRates(t, r, x, dr, dx, rates_.data());
+        for (int slot = RootLayout::kLiftOff; slot < layout_.NumPrimaries(); ++slot) {
+          if (!CompanionWanted(slot)) continue;
+          const bool is_switch = slot >= RootLayout::kFirstSwitch && slot < layout_.ExitPositive();
+          const double rate = is_switch && have_rates ? rates_[slot - RootLayout::kFirstSwitch]
+                                                      : FiniteDifferenceRate(slot, t, q, dq);
+          // A switching function's companion is σṡ with σ its sign on the segment (RootLayout).
+          g[layout_.Companion(slot)] =
+              is_switch ? model_.phase().signs[slot - RootLayout::kFirstSwitch] * rate : rate;
         }
-        const bool is_switch = slot >= RootLayout::kFirstSwitch && slot < layout_.ExitPositive();
-        g[layout_.Companion(slot)] = is_switch && have_rates
-                                         ? rates_[slot - RootLayout::kFirstSwitch]
-                                         : FiniteDifferenceRate(slot, t, q, dq);
       }
       // A companion that is exactly zero (a rate below rounding, e.g. the finite difference
       // over a flat stretch) reports +DBL_MIN: a root function that stays exactly zero at and

@@ -39,6 +39,8 @@ class SegmentEventSet {
 
  private:
   void Primaries(double t, const double* y, double* g) const;
+  // A used primary whose companion the integrator does not ignore.
+  bool CompanionWanted(int slot) const;
   double Primary(int slot, double t, const double* y) const;
   double FiniteDifferenceRate(int slot, double t, const double* y, const double* dy) const;
 
