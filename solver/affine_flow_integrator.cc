@@ -141,6 +141,7 @@ int AffineFlowIntegrator::FitRootModels() {
     all_fitted_ = false;
     return 0;
   }
+  if (have_models_ && ReuseRootModels()) return 0;
   std::fill(ignored_.begin(), ignored_.end(), 0);  // the probes see every function
   std::copy(y_, y_ + n_, y0_);
   for (int i = 0; i < n_; ++i) probe_scale_[i] = std::max(1.0, std::abs(y_[i]));
@@ -220,7 +221,63 @@ int AffineFlowIntegrator::FitRootModels() {
     for (int i = 0; i < n_; ++i) model.constant = model.constant && model.grad[i] == 0.0;
   }
   for (int k = 0; k < m; ++k) all_fitted_ = all_fitted_ && (models_[k].fitted || ignored_[k]);
+  have_models_ = true;
   return 0;
+}
+
+// Most restarts change no root function (r1, x1 and a law's s_i are the same functions all run
+// long; only masks and pieces change). The previous models, moved to the new centre y, are kept
+// when they reproduce g at y and at the same kind of verification probe a fit gets; otherwise
+// FitRootModels fits anew. Ignored companions are not checked (they are not used).
+bool AffineFlowIntegrator::ReuseRootModels() {
+  if (!all_fitted_) return false;
+  const int m = num_roots_;
+  double d_center[kMaxSize], d_probe[kMaxSize], y[kMaxSize], scale[kMaxSize];
+  for (int i = 0; i < n_; ++i) {
+    scale[i] = std::max(1.0, std::abs(y_[i]));
+    y[i] = y_[i] + kCheckDirection[i] * scale[i];
+    d_center[i] = y_[i] - y0_[i];
+    d_probe[i] = y[i] - y0_[i];
+  }
+  std::vector<double>& v = fit_check_;
+  v.resize(m);
+  if (Roots(t_ + 0.5 * std::min(1.0, stop_time_ - t_), y, v.data()) != 0) return false;
+  auto predict = [&](const RootModel& model, const double* d) {
+    double value = model.g0;
+    for (int a = 0; a < n_; ++a) {
+      value += model.grad[a] * d[a];
+      for (int b = 0; b < n_; ++b) value += 0.5 * d[a] * model.hessian[a][b] * d[b];
+    }
+    return value;
+  };
+  std::vector<double>& errors = fit_plus_;  // reused as scratch: the models' errors here
+  errors.resize(m);
+  for (int k = 0; k < m; ++k) {
+    if (ignored_[k]) continue;
+    const RootModel& model = models_[k];
+    const double at_center = predict(model, d_center), at_probe = predict(model, d_probe);
+    const double size = std::max({model.scale, std::abs(g_lo_[k]), std::abs(v[k]), 1e-300});
+    errors[k] = std::max(std::abs(at_center - g_lo_[k]), std::abs(at_probe - v[k]));
+    if (!(errors[k] <= kAffineTolerance * size)) return false;
+  }
+  // Move every model to the new centre: g0 ← g(y), ∇g ← ∇g + H d; H is unchanged.
+  for (int k = 0; k < m; ++k) {
+    if (ignored_[k]) continue;
+    RootModel& model = models_[k];
+    double grad[kMaxSize];
+    for (int a = 0; a < n_; ++a) {
+      grad[a] = model.grad[a];
+      for (int b = 0; b < n_; ++b) grad[a] += model.hessian[a][b] * d_center[b];
+    }
+    model.g0 = g_lo_[k];
+    std::copy(grad, grad + n_, model.grad);
+    model.scale = std::max({model.scale, std::abs(g_lo_[k]), std::abs(v[k])});
+    model.fit_error = std::max(model.fit_error, errors[k]);
+  }
+  std::copy(y_, y_ + n_, y0_);
+  std::copy(scale, scale + n_, probe_scale_);
+  ++reused_fits_;
+  return true;
 }
 
 // g(y(τ)) on the current step as a polynomial in τ, from the model and the series: with

@@ -74,6 +74,7 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   bool Reportable(int i, double before, double after) const;
   // The rigorous part (see the file comment).
   int FitRootModels();            // at a restart; a negative flag on failure
+  bool ReuseRootModels();         // the previous models still hold: moved to the new centre
   void Displacement(double h);    // e_ and reach_ of the current step
   bool Excluded(int i) const;     // g keeps its sign on the step, by a bound on the model
   void PolynomialOf(int i, double* p, int* degree, double* margin) const;
@@ -115,6 +116,8 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   double y0_[kMaxSize] = {};
   double probe_scale_[kMaxSize] = {};
   bool all_fitted_ = false;      // no function needs the regular samples
+  bool have_models_ = false;     // models_ hold a fit
+  long reused_fits_ = 0;
   std::vector<char> ignored_;    // companions of fitted functions
   std::vector<double> points_;   // this step's sample points
   double e_[kMaxTerms][kMaxSize] = {};  // the step's series of y(τ) − y0
