@@ -65,7 +65,14 @@ json ScenarioJson(const Scenario& s) {
                  {"certify_roots", s.solver.certify_roots}};
   json controllers = json::array();
   for (const ControllerSpec& c : s.controllers) {
+    const ImplementationOptions& im = c.implementation;
     controllers.push_back({{"name", c.name},
+                           {"implementation",
+                            {{"sample_period", im.sample_period},
+                             {"delay", im.delay},
+                             {"u_max", im.saturated() ? json(im.u_max) : json(nullptr)},
+                             {"noise_std", {im.noise_std(0), im.noise_std(1)}},
+                             {"seed", im.seed}}},
                            {"kp", c.gains.kp},
                            {"kd", c.gains.kd},
                            {"P", MatrixJson(c.gains.P)},
@@ -118,6 +125,9 @@ json ControllerJson(const ControllerRun& run) {
   j["sliding"] = sliding;
   j["d_eps_initial"] = e.d_eps_initial;
   j["d_eps_final"] = e.d_eps_final;
+  j["d_eps_ultimate"] = e.d_eps_ultimate;
+  j["u_requested_max"] = r.u_requested_max;
+  j["saturated_fraction"] = r.saturated_fraction;
   j["observed_rate"] = Number(e.observed_rate);
   j["lyapunov_max_rise"] = {{"flow", Number(e.lyapunov_max_rise_flow)},
                             {"jump", Number(e.lyapunov_max_rise_jump)},

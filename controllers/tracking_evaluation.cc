@@ -73,7 +73,8 @@ bool TrackingEvaluationOptions::IsValid(std::string* error) const {
          (rate_fit_start < 1.0 ||
           Violation(kStruct, "rate_fit_start", std::to_string(rate_fit_start),
                     "0 <= rate_fit_start < 1", error)) &&
-         CheckNonNegative(kStruct, "lyapunov_floor", lyapunov_floor, error);
+         CheckNonNegative(kStruct, "lyapunov_floor", lyapunov_floor, error) &&
+         CheckNonNegative(kStruct, "ultimate_window", ultimate_window, error);
 }
 
 TrackingEvaluation EvaluateTracking(const SimulationResult& result, double epsilon,
@@ -94,6 +95,11 @@ TrackingEvaluation EvaluateTracking(const SimulationResult& result, double epsil
   if (n == 0) return ev;
   ev.d_eps_initial = ev.d_eps.front();
   ev.d_eps_final = ev.d_eps.back();
+  ev.d_eps_ultimate = ev.d_eps_final;
+  const double window_start = samples.back().t - options.ultimate_window;
+  for (size_t k = 0; k < n && options.ultimate_window > 0.0; ++k) {
+    if (samples[k].t >= window_start) ev.d_eps_ultimate = std::max(ev.d_eps_ultimate, ev.d_eps[k]);
+  }
 
   const double floor = options.lyapunov_floor * ev.lyapunov.front();
   ev.lyapunov_max_rise_flow = -std::numeric_limits<double>::infinity();

@@ -24,6 +24,9 @@ struct TrackingEvaluationOptions {
   /// Relative rises of V are measured only where V ≥ lyapunov_floor · V(t0): below it V is at
   /// the level of the integration error.
   double lyapunov_floor = 1e-14;
+  /// d_eps_ultimate is the largest d_ε over the last `ultimate_window` seconds of the run [s];
+  /// 0 means d_ε at the end. ≥ 0.
+  double ultimate_window = 0.0;
 
   /// Ratios in (0, 1), floor ≥ 0; the message names the field, its value and the rule.
   bool IsValid(std::string* error) const;
@@ -49,6 +52,9 @@ struct TrackingEvaluation {
 
   double d_eps_initial = 0.0;
   double d_eps_final = 0.0;
+  /// The largest d_ε over the last ultimate_window of the run: the practical-stability bound
+  /// when sampling or noise keep d_ε from going to zero.
+  double d_eps_ultimate = 0.0;
   double observed_rate = 0.0;  ///< fitted exponential decay rate of d_ε [1/s]; NaN if unfit
   std::vector<double> reference_impacts;
   std::vector<double> plant_impacts;

@@ -9,13 +9,15 @@ std::vector<ControllerRun> RunComparison(const Scenario& scenario,
                                          const TrackingEvaluationOptions& evaluation) {
   ThrowIfInvalid(scenario);
   const HybridSimulator simulator(scenario.solver);
+  TrackingEvaluationOptions options = evaluation;
+  if (options.ultimate_window == 0.0) options.ultimate_window = scenario.UltimateWindow();
   std::vector<ControllerRun> runs;
   for (const ControllerSpec& spec : scenario.controllers) {
     ControllerRun run;
     run.spec = spec;
     run.result = simulator.Simulate(scenario.MakeProblem(spec));
     run.evaluation = EvaluateTracking(run.result, scenario.plant->restitution(),
-                                      scenario.evaluation_P, evaluation);
+                                      scenario.evaluation_P, options);
     runs.push_back(std::move(run));
   }
   return runs;

@@ -1,5 +1,7 @@
 #include "hytrack/scenario/scenario.h"
 
+#include <algorithm>
+
 #include "hytrack/controllers/controller_registry.h"
 #include "hytrack/models/paper_example.h"
 #include "hytrack/models/validation.h"
@@ -33,12 +35,13 @@ Scenario Scenario::Paper() {
   return s;
 }
 
-HybridProblem Scenario::Assemble(std::shared_ptr<const TrackingController> controller) const {
+HybridProblem Scenario::Assemble(const ControllerSpec& spec) const {
   HybridProblem p;
+  p.implementation = spec.implementation;
   p.plant = plant;
   p.feedforward = feedforward;
   p.closed_form_reference = closed_form_reference;
-  p.controller = std::move(controller);
+  p.controller = ControllerRegistry::BuiltIn().Create(spec.name, spec.gains);
   p.reference_source = reference_source;
   p.r0 = r0;
   p.x0 = x0;
@@ -48,10 +51,15 @@ HybridProblem Scenario::Assemble(std::shared_ptr<const TrackingController> contr
 }
 
 HybridProblem Scenario::MakeProblem(const ControllerSpec& controller) const {
-  HybridProblem p =
-      Assemble(ControllerRegistry::BuiltIn().Create(controller.name, controller.gains));
+  HybridProblem p = Assemble(controller);
   ThrowIfInvalid(p);
   return p;
+}
+
+double Scenario::UltimateWindow() const {
+  const double horizon = t_end - t0;
+  if (bouncing_ball) return std::min(bouncing_ball->Period(), horizon);
+  return 0.1 * horizon;
 }
 
 std::vector<std::string> Scenario::DefaultControllerNames() { return {"pd", "ideal", "dissipative"}; }
@@ -60,7 +68,8 @@ ControllerSpec Scenario::SpecFor(const std::string& name) const {
   for (const ControllerSpec& c : controllers) {
     if (c.name == name) return c;
   }
-  return {name, controllers.empty() ? ControllerGains() : controllers.front().gains};
+  if (controllers.empty()) return {name, ControllerGains(), ImplementationOptions()};
+  return {name, controllers.front().gains, controllers.front().implementation};
 }
 
 void Scenario::SelectControllers(const std::vector<std::string>& names) {
@@ -78,12 +87,12 @@ bool Scenario::IsValid(std::string* error) const {
   for (const ControllerSpec& c : controllers) {
     if (!registry.CheckName(c.name, "Scenario", "controllers.name", error)) return false;
     if (!c.gains.IsValid(error)) return false;
+    if (!c.implementation.IsValid(error)) return false;
   }
   const ControllerSpec& first = controllers.front();
-  if (!Assemble(registry.Create(first.name, first.gains)).IsValid(error)) return false;
+  if (!Assemble(first).IsValid(error)) return false;
   for (const ControllerSpec& c : controllers) {
-    if (!CheckMethodApplies(Assemble(registry.Create(c.name, c.gains)), solver.method, "Scenario",
-                            "solver.method", error)) {
+    if (!CheckMethodApplies(Assemble(c), solver.method, "Scenario", "solver.method", error)) {
       return false;
     }
   }

@@ -25,6 +25,7 @@ namespace hytrack {
 struct ControllerSpec {
   std::string name;        ///< "pd", "ideal", "dissipative", "dissipative-printed"
   ControllerGains gains;   ///< k_p, k_d, P and the law's ε
+  ImplementationOptions implementation;  ///< sampling, delay, saturation, noise
 };
 
 /// Theorem 2's conditions (P = Pᵀ ≻ 0 and the LMI (13)) for `spec`'s gains, or nullopt for a
@@ -69,12 +70,16 @@ struct Scenario {
   /// Replaces the controllers by SpecFor() of each name, in order.
   void SelectControllers(const std::vector<std::string>& names);
 
+  /// The window over which d_eps_ultimate is measured [s]: one period of the reference when it
+  /// is the paper's bouncing ball (the period of (14)), else a tenth of the horizon.
+  double UltimateWindow() const;
+
   /// Checks everything a run needs (plant, controllers known and valid, solver options,
   /// horizon, states, a closed form when the reference is analytic).
   bool IsValid(std::string* error) const;
 
  private:
-  HybridProblem Assemble(std::shared_ptr<const TrackingController> controller) const;
+  HybridProblem Assemble(const ControllerSpec& spec) const;
 };
 
 }  // namespace hytrack

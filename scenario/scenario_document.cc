@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -329,17 +331,26 @@ class Builder {
     defaults.Read(*this, gains);
     gains.Done();
 
+    // implementation: shared by every law, overridable per controller like the gains.
+    const YAML::Node implementation_node = top.Get("implementation");
+    Fields implementation_fields(*this, implementation_node, "implementation");
+    ImplementationSource implementation;
+    implementation.Read(*this, implementation_fields);
+    implementation_fields.Done();
+
     const YAML::Node list = top.Get("controllers");
     if (Present(list)) {
       if (!list.IsSequence() || list.size() == 0) {
         Fail(list, "controllers", TextOf(list), "a non-empty list of names or maps");
       }
       for (std::size_t i = 0; i < list.size(); ++i) {
-        s.controllers.push_back(MakeController(list[i], "controllers[" + std::to_string(i) + "]", defaults));
+        s.controllers.push_back(MakeController(list[i], "controllers[" + std::to_string(i) + "]",
+                                               defaults, implementation));
       }
     } else {
       for (const std::string& name : Scenario::DefaultControllerNames()) {
-        s.controllers.push_back(MakeController(YAML::Node(name), "controllers", defaults));
+        s.controllers.push_back(
+            MakeController(YAML::Node(name), "controllers", defaults, implementation));
       }
     }
 
@@ -424,6 +435,53 @@ class Builder {
     }
   };
 
+  // The implementation keys (top-level `implementation`, or a controller's own), like GainSource.
+  struct ImplementationSource {
+    ImplementationOptions options;
+    std::map<std::string, YAML::Node> nodes;  // field → the node that set it
+    std::map<std::string, std::string> keys;  // field → its dotted key
+
+    void Read(const Builder& b, Fields& f) {
+      auto take = [&](const char* field) {
+        YAML::Node n = f.Get(field);
+        if (!Present(n)) return YAML::Node(YAML::NodeType::Undefined);
+        nodes[field].reset(n);
+        keys[field] = f.Key(field);
+        return n;
+      };
+      YAML::Node n;
+      if (Present(n = take("sample_period"))) options.sample_period = b.Number(n, keys["sample_period"]);
+      if (Present(n = take("delay"))) options.delay = b.Number(n, keys["delay"]);
+      if (Present(n = take("u_max"))) {
+        options.u_max = n.IsScalar() && n.Scalar() == "none" ? std::numeric_limits<double>::infinity()
+                                                             : b.Number(n, keys["u_max"]);
+      }
+      if (Present(n = take("noise_std"))) {
+        options.noise_std = n.IsSequence() ? b.Pair(n, keys["noise_std"])
+                                           : State::Constant(b.Number(n, keys["noise_std"]));
+      }
+      if (Present(n = take("seed"))) {
+        const long seed = b.Integer(n, keys["seed"]);
+        if (seed < 0) b.Fail(n, keys["seed"], n.Scalar(), "a non-negative integer");
+        options.seed = static_cast<std::uint64_t>(seed);
+      }
+    }
+
+    // The options, checked; a violation names the key and line that set the field.
+    ImplementationOptions Resolve(const Builder& b, const YAML::Node& fallback,
+                                  const std::string& fallback_key) const {
+      std::string error;
+      if (!options.IsValid(&error)) {
+        std::string field = FieldOf(error);
+        if (field.rfind("noise_std", 0) == 0) field = "noise_std";
+        const auto node = nodes.find(field);
+        if (node != nodes.end()) b.Relocate(error, node->second, keys.at(field));
+        b.Relocate(error, fallback, fallback_key);
+      }
+      return options;
+    }
+  };
+
   static std::string FieldOf(const std::string& message) {
     // "Owner::field = …" or "Owner::field[0] = …" → "field"
     const std::size_t scope = message.find("::");
@@ -434,9 +492,11 @@ class Builder {
   }
 
   ControllerSpec MakeController(const YAML::Node& node, const std::string& key,
-                                const GainSource& defaults) const {
+                                const GainSource& defaults,
+                                const ImplementationSource& implementation) const {
     ControllerSpec spec;
     GainSource own = defaults;
+    ImplementationSource own_implementation = implementation;
     YAML::Node name_node = node;
     if (node.IsScalar()) {
       spec.name = node.Scalar();
@@ -446,6 +506,7 @@ class Builder {
       name_node.reset(f.Get("name"));
       spec.name = Text(name_node, key + ".name");
       own.Read(*this, f);
+      own_implementation.Read(*this, f);
       f.Done();
     } else {
       Fail(node, key, TextOf(node), "a controller name or a map with 'name'");
@@ -455,6 +516,7 @@ class Builder {
       Fail(name_node, key + ".name", "'" + spec.name + "'", "one of " + registry.NameList());
     }
     spec.gains = own.Resolve(*this);
+    spec.implementation = own_implementation.Resolve(*this, node, key);
     return spec;
   }
 

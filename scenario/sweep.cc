@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <map>
@@ -79,9 +80,20 @@ struct PointRunner {
         s.x0 = State(values[0], values[1]);
         SimulatorOptions solver = s.solver;
         solver.output_dt = options.output_dt;
+        // d_eps_ultimate needs d_ε over the last window: a grid there only (300 rows).
+        TrackingEvaluationOptions evaluation;
+        evaluation.ultimate_window = s.UltimateWindow();
+        if (solver.output_dt <= 0.0) {
+          solver.output_dt = evaluation.ultimate_window / 300.0;
+          solver.output_from = s.t_end - evaluation.ultimate_window;
+        }
+        // Each point has its own noise stream, whatever thread or MPI rank runs it.
+        ControllerSpec spec = s.SpecFor(name);
+        spec.implementation.seed = PointSeed(spec.implementation.seed, static_cast<std::uint64_t>(point));
         row.theorem_two = theorem_two.at(name);
-        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(s.SpecFor(name)));
-        const TrackingEvaluation e = EvaluateTracking(result, s.plant->restitution(), s.evaluation_P);
+        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(spec));
+        const TrackingEvaluation e =
+            EvaluateTracking(result, s.plant->restitution(), s.evaluation_P, evaluation);
         row.status = ToString(result.status);
         row.converged = e.converged;
         row.d_eps_initial = e.d_eps_initial;
@@ -98,6 +110,9 @@ struct PointRunner {
           row.final_impact_mismatch = std::fabs(p.mismatch);
         }
         row.end_time = result.end_time;
+        row.d_eps_ultimate = e.d_eps_ultimate;
+        row.u_requested_max = result.u_requested_max;
+        row.saturated_fraction = result.saturated_fraction;
         if (!result.ReachedEnd()) row.message = result.message;
       } catch (const std::exception& e) {
         row.status = "invalid_input";
@@ -222,7 +237,7 @@ std::string SweepCsvHeader(const SweepGrid& grid) {
   return h +
          "controller,status,converged,d_eps_final,plant_impacts,max_impact_mismatch,"
          "d_eps_initial,reference_impacts,missed_impacts,extra_impacts,final_impact_mismatch,"
-         "end_time,theorem_two\n";
+         "end_time,theorem_two,d_eps_ultimate,u_requested_max,saturated_fraction\n";
 }
 
 std::string SweepCsvLine(const SweepRow& r) {
@@ -233,7 +248,9 @@ std::string SweepCsvLine(const SweepRow& r) {
           FormatShortest(r.max_impact_mismatch) + "," + FormatShortest(r.d_eps_initial) + "," +
           std::to_string(r.reference_impacts) + "," + std::to_string(r.missed_impacts) + "," +
           std::to_string(r.extra_impacts) + "," + FormatShortest(r.final_impact_mismatch) + "," +
-          FormatShortest(r.end_time) + "," + r.theorem_two + "\n";
+          FormatShortest(r.end_time) + "," + r.theorem_two + "," +
+          FormatShortest(r.d_eps_ultimate) + "," + FormatShortest(r.u_requested_max) + "," +
+          FormatShortest(r.saturated_fraction) + "\n";
   return line;
 }
 

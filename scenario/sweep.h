@@ -66,6 +66,9 @@ struct SweepRow {
   double max_impact_mismatch = 0.0;    ///< max |t_x − t_r| over matched impact pairs [s]
   double final_impact_mismatch = 0.0;  ///< |t_x − t_r| of the last matched pair [s]
   double end_time = 0.0;
+  double d_eps_ultimate = 0.0;      ///< max d_ε over the last window (Scenario::UltimateWindow)
+  double u_requested_max = 0.0;     ///< the largest |u| the law asked for
+  double saturated_fraction = 0.0;  ///< the fraction of the run with |u| saturated
   /// Theorem 2's conditions (P = Pᵀ ≻ 0 and the LMI (13)) for this point's gains: "1", "0", or
   /// "n/a" for a law that does not claim them (PD).
   std::string theorem_two = "n/a";

@@ -24,11 +24,13 @@ ClosedLoopModel::ClosedLoopModel(const HybridProblem& problem, const SimulatorOp
       num_switching_(controller_.NumSwitchingFunctions()),
       smoothing_width_(options.smoothing_width),
       sliding_stabilization_(options.sliding_stabilization),
+      u_max_(problem.implementation.u_max),
       s_(num_switching_),
       s_dot_(num_switching_),
       smooth_signs_(num_switching_) {
   phase_.signs.assign(num_switching_, 1);
   phase_.watched.assign(num_switching_, 1);
+  phase_.sampled = problem.implementation.sampled();
 }
 
 void ClosedLoopModel::Unpack(double t, const double* y, State* r, State* x) const {
@@ -89,6 +91,12 @@ double ClosedLoopModel::SmoothControl(double t, const State& r, const State& x,
 
 double ClosedLoopModel::Control(double t, const State& r, const State& x,
                                 const ModelTerms& m) const {
+  if (phase_.sampled) return phase_.held_input;  // saturated when it was computed
+  return Saturate(RequestedControl(t, r, x, m));
+}
+
+double ClosedLoopModel::RequestedControl(double t, const State& r, const State& x,
+                                         const ModelTerms& m) const {
   if (smooth_ && num_switching_ > 0) return SmoothControl(t, r, x, m);
   const SlidingSurface& sliding = phase_.sliding;
   if (!sliding.active()) return controller_.Control(t, r, x, m, phase_.mode);
@@ -113,7 +121,7 @@ void ClosedLoopModel::ModeDerivatives(double t, const State& r, const State& x, 
   const ModelTerms m = Terms(t, r, x);
   *dr = State(r(1), m.f_r + m.u_ff);
   *dx = phase_.stuck ? State(0.0, 0.0)
-                     : State(x(1), m.f_x + controller_.Control(t, r, x, m, mode));
+                     : State(x(1), m.f_x + Saturate(controller_.Control(t, r, x, m, mode)));
 }
 
 bool ClosedLoopModel::RatesAcross(double t, const State& r, const State& x, int i,
@@ -121,8 +129,9 @@ bool ClosedLoopModel::RatesAcross(double t, const State& r, const State& x, int 
                                   double* u_positive, double* u_negative) const {
   const ModelTerms m = Terms(t, r, x);
   const State dr(r(1), m.f_r + m.u_ff);
-  const double up = controller_.Control(t, r, x, m, mode_positive);
-  const double un = controller_.Control(t, r, x, m, mode_negative);
+  // The saturated fields: Filippov's combination of what the plant really receives.
+  const double up = Saturate(controller_.Control(t, r, x, m, mode_positive));
+  const double un = Saturate(controller_.Control(t, r, x, m, mode_negative));
   if (u_positive != nullptr) *u_positive = up;
   if (u_negative != nullptr) *u_negative = un;
   const State dxp = phase_.stuck ? State(0.0, 0.0) : State(x(1), m.f_x + up);

@@ -26,6 +26,10 @@ struct SegmentPhase {
   int reference_interval = 0;  ///< closed-form reference: the interval (15) is evaluated on
   std::vector<int> signs;      ///< the switching functions' signs (±1)
   std::vector<char> watched;   ///< which of them can end the mode (TrackingController::Watches)
+  /// Sampled-data implementation (ImplementationOptions::sampled()): u is the held input, the
+  /// mode changes only at updates, and no switching function is watched.
+  bool sampled = false;
+  double held_input = 0.0;     ///< the zero-order hold's u [m/s^2] (0 before the first update)
 };
 
 class ClosedLoopModel {
@@ -45,9 +49,14 @@ class ClosedLoopModel {
   void Pack(const State& r, const State& x, double* y) const;
   /// f(t, r), f(t, x), u_ff(t) with the frozen pieces.
   ModelTerms Terms(double t, const State& r, const State& x) const;
-  /// u in the segment's phase: the frozen mode's law, Filippov's equivalent control while
-  /// sliding, or the blend of SwitchingRule::kSmooth.
+  /// u in the segment's phase: the held input when sampled; else the frozen mode's law,
+  /// Filippov's equivalent control while sliding, or the blend of SwitchingRule::kSmooth; all
+  /// saturated at ±u_max.
   double Control(double t, const State& r, const State& x, const ModelTerms& m) const;
+  /// The same before saturation, what the continuous law asks for (not when sampled).
+  double RequestedControl(double t, const State& r, const State& x, const ModelTerms& m) const;
+  /// u clamped to [−u_max, u_max] (ImplementationOptions::u_max).
+  double Saturate(double u) const { return u > u_max_ ? u_max_ : (u < -u_max_ ? -u_max_ : u); }
   /// F_ε of (7) in the segment's phase (the plant frozen while stuck).
   void Derivatives(double t, const State& r, const State& x, State* dr, State* dx) const;
   /// The same with the law in mode `mode` (no sliding, no blend).
@@ -81,6 +90,7 @@ class ClosedLoopModel {
   const int num_switching_;
   const double smoothing_width_;
   const double sliding_stabilization_;
+  const double u_max_;
   SegmentPhase phase_;
   mutable std::vector<double> s_, s_dot_;
   mutable std::vector<int> smooth_signs_;

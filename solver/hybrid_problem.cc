@@ -27,8 +27,13 @@ bool HybridProblem::IsAffine(std::string* why) const {
     reason = "the force '" + plant->force().Describe() + "' is not affine and time-invariant";
   } else if (feedforward != nullptr && !feedforward->IsAffine()) {
     reason = "the feedforward '" + feedforward->Describe() + "' is not constant on its pieces";
+  } else if (implementation.sampled()) {
+    // Under a zero-order hold the input is constant between updates: only f matters.
   } else if (!controller->IsAffine()) {
     reason = "the controller '" + controller->Name() + "' is not affine";
+  } else if (implementation.saturated()) {
+    reason = "the continuous law is saturated (u_max), which is not affine; sample it "
+             "(implementation.sample_period > 0) or use adams or bdf";
   }
   if (why != nullptr) *why = reason;
   return reason.empty();
@@ -67,6 +72,7 @@ bool HybridProblem::IsValid(std::string* error) const {
     v << x0(0);
     return Violation(kStruct, "x0[0]", v.str(), "x0[0] >= 0 (the plant starts in C or D)", error);
   }
+  if (!implementation.IsValid(error)) return false;
   if (reference_source == ReferenceSource::kIntegrated && r0(0) < 0.0) {
     std::ostringstream v;
     v << r0(0);

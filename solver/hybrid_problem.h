@@ -6,6 +6,7 @@
 #include "hytrack/controllers/tracking_controller.h"
 #include "hytrack/models/plant.h"
 #include "hytrack/models/reference_trajectory.h"
+#include "hytrack/solver/implementation_options.h"
 #include "hytrack/solver/simulator_options.h"
 
 namespace hytrack {
@@ -35,6 +36,8 @@ struct HybridProblem {
   State x0 = State::Zero();  ///< x(t0), with x1 ≥ 0
   double t0 = 0.0;
   double t_end = 30.0;  ///< > t0
+  /// How the law is implemented: sampled with a zero-order hold, delayed, saturated, noisy.
+  ImplementationOptions implementation;
 
   /// Checks presence of plant and controller, finite values, x(t0) ∈ C ∪ D, r(t0) ∈ C ∪ D,
   /// t_end > t0, and a closed form for kClosedForm.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -61,7 +62,9 @@ class SimulationRun {
         model_(problem, options),
         phase_(model_.phase()),
         event_set_(model_, options),
-        roots_found_(event_set_.layout().Size()) {}
+        implementation_(problem.implementation),
+        roots_found_(event_set_.layout().Size()),
+        rng_(problem.implementation.seed) {}
 
   SimulationResult Run();
 
@@ -91,6 +94,12 @@ class SimulationRun {
   void EndSliding(const char* reason, const SurfaceRates& rates);
   bool CountSwitch();
   void CheckEventLimit();
+  // The sampled-data implementation (ImplementationOptions): samples and updates are stop times.
+  double NextSampleTime() const;
+  void ServeSampleAt(double t);
+  void TakeSample();
+  void ApplyUpdate();
+  void TrackRequestedInput(double t);  // continuous law: |u| asked for, at integrator returns
 
   // Recording.
   void SampleGridUpTo(double t);
@@ -111,6 +120,7 @@ class SimulationRun {
   ClosedLoopModel model_;
   SegmentPhase& phase_;  // the model's: mode, stuck, sliding, pieces, signs, watched
   SegmentEventSet event_set_;
+  const ImplementationOptions& implementation_;
   bool has_rates_ = false;  // the law gives SwitchingRates
 
   SegmentSystem system_;
@@ -138,6 +148,21 @@ class SimulationRun {
   long next_grid_ = 0;
   bool done_ = false;
   SimulationResult result_;
+
+  // Sampled data: the next sample's index, the update waiting for its delay, and the time the
+  // held input has been saturated.
+  long next_sample_ = 0;
+  bool pending_ = false;
+  double pending_u_ = 0.0;
+  double pending_time_ = 0.0;
+  int pending_mode_ = 0;
+  bool pending_saturated_ = false;
+  double hold_start_ = 0.0;
+  bool hold_saturated_ = false;
+  double saturated_time_ = 0.0;
+  double last_track_ = 0.0;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_;
 };
 
 int SimulationRun::RightHandSide(double t, const double* y, double* ydot, void* data) {
@@ -183,6 +208,8 @@ double SimulationRun::NextStopTime() const {
   double stop = std::min(problem_.t_end, force_.NextBreakpoint(t_));
   if (feedforward_ != nullptr) stop = std::min(stop, feedforward_->NextBreakpoint(t_));
   if (!integrated_) stop = std::min(stop, closed_form_->ImpactTime(j_r_ + reference_interval_offset_));
+  if (implementation_.sampled()) stop = std::min(stop, NextSampleTime());
+  if (pending_) stop = std::min(stop, pending_time_);
   return stop;
 }
 
@@ -258,7 +285,7 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   if (forced) {
     phase_.signs = signs;
     phase_.mode = controller_.ModeFromSigns(num_switching_ > 0 ? phase_.signs.data() : nullptr);
-  } else if (!phase_.sliding.active()) {
+  } else if (!phase_.sliding.active() && !phase_.sampled) {
     phase_.mode = SelectMode(t_, r_, x_, stop_time_, &phase_.signs);
   }
   UpdateWatched();
@@ -477,7 +504,87 @@ void SimulationRun::ProcessStopAt(double t) {
   const bool force_break = std::abs(force_.NextBreakpoint(before) - t) <= Coincidence(t);
   const bool ff_break =
       feedforward_ != nullptr && std::abs(feedforward_->NextBreakpoint(before) - t) <= Coincidence(t);
-  if (force_break || ff_break) LogEvent(EventKind::kBreakpoint, EventCopy::kNone, r_, x_, phase_.mode, t);
+  if ((force_break || ff_break) && t > problem_.t0) {
+    LogEvent(EventKind::kBreakpoint, EventCopy::kNone, r_, x_, phase_.mode, t);
+  }
+  if (implementation_.sampled()) ServeSampleAt(t);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sampled data (zero-order hold)
+
+double SimulationRun::NextSampleTime() const {
+  return problem_.t0 + static_cast<double>(next_sample_) * implementation_.sample_period;
+}
+
+// At a stop: the update whose delay ends now takes effect first, then a sample due now is taken
+// (so that with d = h the update of t_k lands at t_{k+1} before that sample's).
+void SimulationRun::ServeSampleAt(double t) {
+  if (pending_ && std::abs(pending_time_ - t) <= Coincidence(t)) ApplyUpdate();
+  if (done_ || std::abs(NextSampleTime() - t) > Coincidence(t)) return;
+  FreezePieces();  // the law sees f and u_ff of the interval that starts here
+  TakeSample();
+  ++next_sample_;
+  if (!done_ && implementation_.delay == 0.0) ApplyUpdate();
+}
+
+// u_k = u_d(t_k, r(t_k), x̃(t_k)) with x̃ the (noisy) measured state and the mode from (12)'s
+// conditions at the sample; saturated; applied at t_k + d.
+void SimulationRun::TakeSample() {
+  State measured = x_;
+  if (implementation_.noisy()) {
+    measured(0) += implementation_.noise_std(0) * normal_(rng_);
+    measured(1) += implementation_.noise_std(1) * normal_(rng_);
+  }
+  int mode = 0;
+  if (num_switching_ > 0) {
+    const std::vector<double>& s = model_.SwitchingFunctions(t_, r_, measured);
+    std::vector<int> signs(num_switching_);
+    for (int i = 0; i < num_switching_; ++i) signs[i] = s[i] >= 0.0 ? 1 : -1;
+    mode = controller_.ModeFromSigns(signs.data());
+  } else {
+    mode = controller_.ModeFromSigns(nullptr);
+  }
+  const ModelTerms m = model_.Terms(t_, r_, measured);
+  const double u = controller_.Control(t_, r_, measured, m, mode);
+  if (!std::isfinite(u)) {
+    Fail(SimulationStatus::kModelFailure,
+         "the law's input is not finite at the sample " + DescribeState(t_, r_, measured));
+    return;
+  }
+  result_.u_requested_max = std::max(result_.u_requested_max, std::abs(u));
+  pending_ = true;
+  pending_u_ = model_.Saturate(u);
+  pending_saturated_ = pending_u_ != u;
+  pending_mode_ = mode;
+  pending_time_ = t_ + implementation_.delay;
+}
+
+void SimulationRun::ApplyUpdate() {
+  if (hold_saturated_) saturated_time_ += t_ - hold_start_;
+  hold_start_ = t_;
+  hold_saturated_ = pending_saturated_;
+  pending_ = false;
+  const int mode_before = phase_.mode;
+  phase_.held_input = pending_u_;
+  phase_.mode = pending_mode_;
+  if (phase_.stuck) {  // a new input may release the plant at once (2)
+    const ModelTerms m = model_.Terms(t_, r_, x_);
+    if (m.f_x + phase_.held_input > 0.0) {
+      phase_.stuck = false;
+      LogEvent(EventKind::kLiftOff, EventCopy::kPlant, r_, x_, mode_before, t_);
+    }
+  }
+}
+
+void SimulationRun::TrackRequestedInput(double t) {
+  State r, x;
+  model_.Unpack(t, y_, &r, &x);
+  const ModelTerms m = model_.Terms(t, r, x);
+  const double u = model_.RequestedControl(t, r, x, m);
+  result_.u_requested_max = std::max(result_.u_requested_max, std::abs(u));
+  if (model_.Saturate(u) != u) saturated_time_ += t - last_track_;
+  last_track_ = t;
 }
 
 void SimulationRun::ApplyImpacts(bool reference, bool plant) {
@@ -506,7 +613,7 @@ void SimulationRun::ApplyImpacts(bool reference, bool plant) {
     ++j_x_;
   }
   std::vector<int> signs(num_switching_, 1);
-  phase_.mode = SelectMode(t_, r_, x_, NextStopTime(), &signs);
+  if (!phase_.sampled) phase_.mode = SelectMode(t_, r_, x_, NextStopTime(), &signs);
   Record(t_, r_, x_, SampleKind::kPostJump);
   const EventCopy copy = reference && plant ? EventCopy::kBoth
                                             : (reference ? EventCopy::kReference : EventCopy::kPlant);
@@ -619,6 +726,10 @@ void SimulationRun::Fail(SimulationStatus status, const std::string& message) {
 SimulationResult SimulationRun::Run() {
   const auto start = std::chrono::steady_clock::now();
   t_ = problem_.t0;
+  hold_start_ = last_track_ = t_;
+  if (options_.output_dt > 0.0 && options_.output_from > problem_.t0) {
+    next_grid_ = static_cast<long>(std::ceil((options_.output_from - problem_.t0) / options_.output_dt));
+  }
   x_ = problem_.x0;
   if (closed_form_ != nullptr) reference_interval_offset_ = closed_form_->IntervalAt(t_);
   phase_.reference_interval = reference_interval_offset_;
@@ -635,7 +746,7 @@ SimulationResult SimulationRun::Run() {
       if (m.f_x + model_.Control(t_, r_, x_, m) <= 0.0) EnterSticking(t_);
     }
     SampleGridUpTo(t_);  // the grid row at t0 is the initial state, before any jump at t0
-    if (options_.output_dt <= 0.0) Record(t_, r_, x_, SampleKind::kStart);
+    if (options_.output_dt <= 0.0 || options_.output_from > t_) Record(t_, r_, x_, SampleKind::kStart);
     CreateIntegrators();
     const bool reference_in_d = integrated_ && r_(0) == 0.0 && r_(1) < 0.0;
     const bool plant_in_d = !phase_.stuck && x_(0) == 0.0 && x_(1) < 0.0;
@@ -688,6 +799,7 @@ SimulationResult SimulationRun::Run() {
                  std::to_string(options_.max_steps) + " steps, at " + DescribeState(t_, r_, x_));
         break;
       }
+      if (!implementation_.sampled()) TrackRequestedInput(tret);
       if (flag == kStepRoot) {
         HandleRoots(tret);
       } else if (flag == kStepStop) {
@@ -701,6 +813,8 @@ SimulationResult SimulationRun::Run() {
   } catch (const std::exception& e) {
     Fail(SimulationStatus::kModelFailure, std::string("the model threw: ") + e.what());
   }
+  if (implementation_.sampled() && hold_saturated_) saturated_time_ += t_ - hold_start_;
+  if (t_ > problem_.t0) result_.saturated_fraction = saturated_time_ / (t_ - problem_.t0);
   if (flow_integrator_) flow_integrator_->AddStatistics(&result_.stats);
   if (sliding_integrator_) sliding_integrator_->AddStatistics(&result_.stats);
   result_.end_time = t_;

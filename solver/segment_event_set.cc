@@ -36,7 +36,7 @@ bool SegmentEventSet::Used(int slot) const {
   if (slot == RootLayout::kLiftOff) return phase.stuck;
   if (slot >= layout_.ExitPositive()) return phase.sliding.active();
   const int i = slot - RootLayout::kFirstSwitch;
-  return !model_.smooth() && phase.watched[i] && phase.sliding.function != i;
+  return !model_.smooth() && !phase.sampled && phase.watched[i] && phase.sliding.function != i;
 }
 
 void SegmentEventSet::Primaries(double t, const double* q, double* g) const {

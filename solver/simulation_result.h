@@ -44,6 +44,12 @@ struct SimulationResult {
   /// With an integrated reference and a closed form available: the largest |t_k − t_k^closed|
   /// over the reference's impacts (its phase drift) [s]; negative when not measured.
   double reference_impact_drift = -1.0;
+  /// The largest |u| the law asked for before saturation [m/s^2]: at every sample when sampled,
+  /// else at every integrator return (step ends and events).
+  double u_requested_max = 0.0;
+  /// The fraction of [t0, end_time] during which |u| was saturated: exact for a sampled law
+  /// (per hold interval), else from the state at each integrator return over its step.
+  double saturated_fraction = 0.0;
 
   bool ReachedEnd() const { return status == SimulationStatus::kReachedEnd; }
   /// One line: status, end time, impacts, steps.

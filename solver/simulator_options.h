@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <string>
 
 namespace hytrack {
@@ -54,6 +55,9 @@ struct SimulatorOptions {
   /// Output grid spacing [s]: samples at t0 + k·output_dt from CVODE's dense output; 0 means
   /// no grid (only the initial point, the rows around jumps and the end point are recorded).
   double output_dt = 0.0;
+  /// Grid rows only from this time on [s] (−infinity: from t0). Sweeps use it to keep just the
+  /// window that d_eps_ultimate is measured on.
+  double output_from = -std::numeric_limits<double>::infinity();
   /// Largest number of impacts plus mode switches in one run, > 0; status kEventLimit past it.
   long max_events = 100000;
   /// Accumulation criterion: after an impact, if the acceleration at the constraint a = f + u

@@ -257,9 +257,17 @@ TEST(SweepCommand, TheoremTwoGateCoversEverySweptCombination) {
   std::istringstream csv(Read(Temp("gate") / "sweep.csv"));
   std::string header, line;
   std::getline(csv, header);
-  ASSERT_EQ(header.substr(header.size() - 12), ",theorem_two");
+  // theorem_two is the fourth column from the end (d_eps_ultimate, u_requested_max and
+  // saturated_fraction follow it).
+  auto column = [](const std::string& row, int from_end) {
+    std::vector<std::string> cells;
+    std::stringstream ss(row);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    return cells[cells.size() - from_end];
+  };
+  ASSERT_EQ(column(header, 4), "theorem_two");
   std::vector<std::string> last;
-  while (std::getline(csv, line)) last.push_back(line.substr(line.rfind(',') + 1));
+  while (std::getline(csv, line)) last.push_back(column(line, 4));
   EXPECT_EQ(last, (std::vector<std::string>{"1", "n/a", "0", "n/a"}));
   fs::remove_all(Temp("gate"));
 }
