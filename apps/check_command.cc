@@ -94,7 +94,7 @@ int RunCheck(const CheckOptions& o) {
   SimulatorOptions options = s.solver;
   if (!(options.output_dt > 0.0)) options.output_dt = std::min(0.01, (s.t_end - s.t0) / 1000.0);
   const SimulationResult run =
-      HybridSimulator(options).Simulate(s.MakeProblem({"pd", s.controllers.front().gains}));
+      HybridSimulator(options).Simulate(s.MakeProblem(s.SpecFor("pd")));
   std::cout << "\nAssumption 1 for the reference (" << ToString(s.reference_source) << "), on [" << s.t0
             << ", " << run.end_time << "]:\n";
   const std::vector<double> impacts = run.arc.ReferenceImpactTimes();

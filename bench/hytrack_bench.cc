@@ -39,9 +39,11 @@ SimulatorOptions PaperOptions(double tol, IntegrationMethod method = Integration
 
 // One full closed-loop run of the paper scenario: 30 s, rtol = atol = 1e-10, integrated
 // reference, with the default integrator (CVODE Adams) or the exact affine flow.
-void RunPaperScenario(benchmark::State& state, const std::string& law, IntegrationMethod method) {
+void RunPaperScenario(benchmark::State& state, const std::string& law, IntegrationMethod method,
+                      double sample_period = 0.0) {
   Scenario scenario = Scenario::Paper();
-  const ControllerSpec spec{law, scenario.controllers.front().gains};
+  ControllerSpec spec = scenario.SpecFor(law);
+  spec.implementation.sample_period = sample_period;
   const HybridProblem problem = scenario.MakeProblem(spec);
   const HybridSimulator sim(PaperOptions(1e-10, method));
   long impacts = 0;
@@ -67,12 +69,21 @@ BENCHMARK_CAPTURE(BM_PaperScenarioAffine, pd, std::string("pd"))->Unit(benchmark
 BENCHMARK_CAPTURE(BM_PaperScenarioAffine, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_PaperScenarioAffine, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
 
+// The paper run with law (12) sampled at h = 0.01 s (3 000 samples in 30 s, zero-order hold):
+// the cost per sample of the sampled-data implementation (issue #14's goal: ≤ 5 ms with affine).
+void BM_PaperScenarioSampled(benchmark::State& state, IntegrationMethod method) {
+  RunPaperScenario(state, "dissipative", method, 0.01);
+  state.counters["samples"] = 3000;
+}
+BENCHMARK_CAPTURE(BM_PaperScenarioSampled, adams, IntegrationMethod::kAdams)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioSampled, affine, IntegrationMethod::kAffine)->Unit(benchmark::kMicrosecond);
+
 // The horizon scaling of the dissipative run (cost should be linear in the horizon).
 void BM_PaperScenarioHorizon(benchmark::State& state) {
   Scenario scenario = Scenario::Paper();
   scenario.t_end = static_cast<double>(state.range(0));
   scenario.reference_source = ReferenceSource::kClosedForm;  // the integrated one drifts (README)
-  const HybridProblem problem = scenario.MakeProblem({"dissipative", scenario.controllers.front().gains});
+  const HybridProblem problem = scenario.MakeProblem(scenario.SpecFor("dissipative"));
   const HybridSimulator sim(PaperOptions(1e-10));
   for (auto _ : state) benchmark::DoNotOptimize(sim.Simulate(problem));
   state.SetComplexityN(state.range(0));
@@ -84,7 +95,7 @@ BENCHMARK(BM_PaperScenarioHorizon)->Arg(30)->Arg(60)->Arg(120)->Arg(240)->Comple
 void BM_PaperScenarioHorizonAffine(benchmark::State& state) {
   Scenario scenario = Scenario::Paper();
   scenario.t_end = static_cast<double>(state.range(0));
-  const HybridProblem problem = scenario.MakeProblem({"dissipative", scenario.controllers.front().gains});
+  const HybridProblem problem = scenario.MakeProblem(scenario.SpecFor("dissipative"));
   const HybridSimulator sim(PaperOptions(1e-10, IntegrationMethod::kAffine));
   long impacts = 0;
   for (auto _ : state) {
@@ -182,7 +193,7 @@ void BM_SweepThroughput(benchmark::State& state) {
     for (int i = 0; i < 4; ++i) {
       for (int k = 0; k < 4; ++k) {
         scenario.x0 = State(0.5 * i, 2.0 + 2.0 * k);
-        benchmark::DoNotOptimize(sim.Simulate(scenario.MakeProblem({"dissipative", scenario.controllers.front().gains})));
+        benchmark::DoNotOptimize(sim.Simulate(scenario.MakeProblem(scenario.SpecFor("dissipative"))));
         ++runs;
       }
     }

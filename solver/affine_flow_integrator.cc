@@ -30,11 +30,11 @@ AffineFlowIntegrator::AffineFlowIntegrator(const SegmentSystem& system,
       options_(options),
       n_(system.size),
       num_roots_(static_cast<int>(system.root_directions.size())),
+      models_(num_roots_),
+      ignored_(num_roots_, 0),
       g_lo_(num_roots_),
       g_hi_(num_roots_),
       g_mid_(num_roots_),
-      models_(num_roots_),
-      ignored_(num_roots_, 0),
       active_(num_roots_, 1),
       found_(num_roots_, 0) {
   if (n_ < 1 || n_ > kMaxSize) {

@@ -741,6 +741,9 @@ SimulationResult SimulationRun::Run() {
       std::vector<double> probe(num_switching_);
       has_rates_ = controller_.SwitchingRates(t_, r_, x_, r_, x_, probe.data());
     }
+    // A sampled law reads its first sample at t0 (with d = 0 it acts at once), before the rest
+    // check and the first row.
+    if (implementation_.sampled()) ServeSampleAt(t_);
     if (x_.norm() == 0.0) {  // at rest on the constraint: stuck while f + u ≤ 0 (2)
       const ModelTerms m = model_.Terms(t_, r_, x_);
       if (m.f_x + model_.Control(t_, r_, x_, m) <= 0.0) EnterSticking(t_);

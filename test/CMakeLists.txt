@@ -12,6 +12,7 @@ add_executable(hytrack_tests
   scenario_document_test.cc
   sweep_test.cc
   sliding_test.cc
+  implementation_test.cc
 )
 target_link_libraries(hytrack_tests PRIVATE hytrack GTest::gtest_main)
 target_compile_definitions(hytrack_tests PRIVATE HYTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

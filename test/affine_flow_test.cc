@@ -153,7 +153,7 @@ TEST(AffineFlow, SwitchingRootsToRounding) {
 // e1(t) = e^{−0.2t} (2 cos 0.4t + ((5 + 0.2·2)/0.4) sin 0.4t) until the first impact.
 TEST(AffineFlow, PdErrorDynamicsBetweenImpactsMatchClosedForm) {
   Scenario scenario = Scenario::Paper();
-  HybridProblem p = scenario.MakeProblem({"pd", scenario.controllers.front().gains});
+  HybridProblem p = scenario.MakeProblem(scenario.SpecFor("pd"));
   const SimulationResult res = HybridSimulator(Affine(0.05)).Simulate(p);
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   double first_event = p.t_end;
@@ -184,7 +184,7 @@ TEST(AffineFlow, PaperScenarioMatchesTightCvode) {
   SimulatorOptions tight;
   tight.rtol = tight.atol = 1e-13;
   for (const std::string law : {"pd", "ideal", "dissipative"}) {
-    const HybridProblem p = scenario.MakeProblem({law, scenario.controllers.front().gains});
+    const HybridProblem p = scenario.MakeProblem(scenario.SpecFor(law));
     const SimulationResult exact = HybridSimulator(Affine()).Simulate(p);
     const SimulationResult cvode = HybridSimulator(tight).Simulate(p);
     ASSERT_TRUE(exact.ReachedEnd()) << law << ": " << exact.message;
@@ -210,7 +210,7 @@ TEST(AffineFlow, RefusesModelsThatAreNotAffine) {
     }
     return std::string("(accepted)");
   };
-  HybridProblem analytic = Scenario::Paper().MakeProblem({"dissipative", Scenario::Paper().controllers.front().gains});
+  HybridProblem analytic = Scenario::Paper().MakeProblem(Scenario::Paper().SpecFor("dissipative"));
   analytic.reference_source = ReferenceSource::kClosedForm;
   EXPECT_NE(message(analytic).find("reference is analytic"), std::string::npos) << message(analytic);
 
@@ -273,7 +273,7 @@ TEST(AffineFlow, SlidingOnASwitchingSurfaceOfLawTwelveUnderBothIntegrators) {
   Scenario scenario = Scenario::Paper();
   scenario.x0 = State(1.0, -1.0);
   const ControllerGains gains = scenario.controllers.front().gains;
-  const HybridProblem p = scenario.MakeProblem({"dissipative", gains});
+  const HybridProblem p = scenario.MakeProblem(scenario.SpecFor("dissipative"));
   const DissipativeTrackingController law(gains);
   const double eps = gains.restitution;
   SimulatorOptions adams;

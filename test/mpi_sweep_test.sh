@@ -14,3 +14,15 @@ rows=$(($(wc -l < "$dir/mpi/sweep.csv") - 1))
 cmp "$dir/threads/sweep.csv" "$dir/mpi/sweep.csv"
 diff <(sort "$dir/threads/sweep.csv") <(sort "$dir/mpi/sweep.csv")
 echo "MPI (2 ranks) and threaded sweeps agree on $rows rows"
+
+# Measurement noise: every point has its own stream derived from the seed, so -j 1, -j 2 and
+# 2 MPI ranks write the same rows.
+noisy=(sweep --x1 1:3:3 --x2 0:8:3 --set implementation.sample_period=0.02:0.02:1
+       --set implementation.noise_std=0.01:0.01:1 --set implementation.seed=7:7:1
+       --controllers dissipative,ideal --set t_end=9:9:1 --no-plots)
+"$hytrack" "${noisy[@]}" -j 1 --out "$dir/noisy1" > /dev/null
+"$hytrack" "${noisy[@]}" -j 2 --out "$dir/noisy2" > /dev/null
+"$mpiexec" -np 2 --oversubscribe --allow-run-as-root "$hytrack" "${noisy[@]}" --out "$dir/noisympi" > /dev/null
+cmp "$dir/noisy1/sweep.csv" "$dir/noisy2/sweep.csv"
+cmp "$dir/noisy1/sweep.csv" "$dir/noisympi/sweep.csv"
+echo "noisy sweeps agree across -j 1, -j 2 and 2 MPI ranks"

@@ -212,8 +212,7 @@ TEST(MissedRoots, DipAndReturnSwitchingFunctionIsFoundByBothIntegrators) {
 TEST(Sliding, SmoothRegularisationConvergesToFilippov) {
   Scenario scenario = Scenario::Paper();
   scenario.x0 = State(1.0, -1.0);
-  const ControllerGains gains = scenario.controllers.front().gains;
-  const HybridProblem p = scenario.MakeProblem({"dissipative", gains});
+  const HybridProblem p = scenario.MakeProblem(scenario.SpecFor("dissipative"));
   auto first_impact_after = [&](const SimulatorOptions& o, double t) {
     const SimulationResult res = HybridSimulator(o).Simulate(p);
     EXPECT_TRUE(res.ReachedEnd()) << res.message;
@@ -274,11 +273,15 @@ TEST(PolynomialSign, CertifiedSignsHoldEverywhereOnTheInterval) {
       const long double tau = a + (b - a) * i / 200.0L;
       long double value = 0.0L;
       for (int k = degree; k >= 0; --k) value = value * tau + p[k];
-      if (sign != 0) EXPECT_GT(sign * value, 0.0L) << "trial " << trial << " at " << double(tau);
+      if (sign != 0) {
+        EXPECT_GT(sign * value, 0.0L) << "trial " << trial << " at " << double(tau);
+      }
       const long double t0 = b * i / 200.0L;
       long double v0 = 0.0L;
       for (int k = degree; k >= 0; --k) v0 = v0 * t0 + p[k];
-      if (from_zero != 0) EXPECT_GT(from_zero * v0, 0.0L) << "trial " << trial;
+      if (from_zero != 0) {
+        EXPECT_GT(from_zero * v0, 0.0L) << "trial " << trial;
+      }
     }
     decided += sign != 0;
   }
