@@ -90,6 +90,31 @@ std::string FigureWriter::WriteRegionOfAttraction(const std::vector<std::string>
   return RenderAll(figures, render);
 }
 
+std::string FigureWriter::WriteRobustness(const std::string& key,
+                                          const std::vector<std::string>& controllers,
+                                          bool render) const {
+  const std::string figure = "robustness_" + key;
+  std::ostringstream s;
+  s << Preamble(figure, 1000, 750) << "  set datafile separator whitespace\n"
+    << "  set multiplot layout 2,1 title \"Robustness against " << key << "\" noenhanced font \",11\"\n"
+    << "  set autoscale y\n  set logscale y\n  set format y '10^{%T}'\n  unset xlabel\n"
+    << "  set ylabel 'd_{/Symbol e} ultimate (max over the last period)'\n  plot ";
+  for (std::size_t c = 0; c < controllers.size(); ++c) {
+    s << (c ? ", " : "") << "'" << figure << ".dat' using 1:" << 2 + 2 * c
+      << " with linespoints lw 2 title '" << controllers[c] << "'";
+  }
+  s << "\n  unset logscale y\n  set format y '%g'\n  set yrange [-0.05:1.05]\n"
+    << "  set xlabel '" << key << "' noenhanced\n"
+    << "  set ylabel 'tracking fraction (d_{/Symbol e} ultimate <= 1 % of max(1, d_{/Symbol e}(0)))'\n  plot ";
+  for (std::size_t c = 0; c < controllers.size(); ++c) {
+    s << (c ? ", " : "") << "'" << figure << ".dat' using 1:" << 3 + 2 * c
+      << " with linespoints lw 2 title '" << controllers[c] << "'";
+  }
+  s << "\n  unset multiplot\n  set output\n}\n";
+  WriteFileAtomically(dir_ / (figure + ".gp"), s.str());
+  return RenderAll({figure}, render);
+}
+
 std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool render) const {
   const ControllerRun* fig2 = FigureTwoRun(runs);
   if (fig2 == nullptr) return "";

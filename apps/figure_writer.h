@@ -30,6 +30,13 @@ class FigureWriter {
   /// @throws std::runtime_error when a file cannot be written.
   std::string WriteRegionOfAttraction(const std::vector<std::string>& controllers, bool render) const;
 
+  /// The robustness curves of a sweep over one scenario key: d_eps_ultimate (log scale) and the
+  /// fraction of runs that track (d_eps_ultimate ≤ 1 % of max(1, d_ε(0))) against the key, one curve per law, from robustness_<key>.dat
+  /// (written by the sweep) as robustness_<key>.png/svg.
+  /// @throws std::runtime_error when a file cannot be written.
+  std::string WriteRobustness(const std::string& key, const std::vector<std::string>& controllers,
+                              bool render) const;
+
   /// True when `gnuplot` can be run.
   static bool GnuplotAvailable();
 

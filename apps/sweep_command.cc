@@ -78,6 +78,19 @@ class SweepWriter {
     // A heat map when x1(0) and x2(0) are the only axes with more than one value.
     heat_map_ = grid.axes()[0].n > 1 && grid.axes()[1].n > 1;
     for (std::size_t a = 2; a < grid.axes().size(); ++a) heat_map_ = heat_map_ && grid.axes()[a].n == 1;
+    // Robustness curves when exactly one --set key varies and the initial state is fixed.
+    int varying = 0;
+    for (std::size_t a = 2; a < grid.axes().size(); ++a) {
+      if (grid.axes()[a].n > 1) {
+        ++varying;
+        robustness_axis_ = a;
+      }
+    }
+    if (grid.axes()[0].n == 1 && grid.axes()[1].n == 1 && varying == 1) {
+      robustness_key_ = grid.axes()[robustness_axis_].key;
+      robustness_path_ = dir / ("robustness_" + robustness_key_ + ".dat");
+      controllers_ = controllers;
+    }
     if (heat_map_) {
       for (const std::string& c : controllers) {
         maps_[c] = std::make_unique<std::ofstream>(dir / ("roa_" + c + ".dat"));
@@ -87,9 +100,12 @@ class SweepWriter {
   }
 
   bool heat_map() const { return heat_map_; }
+  /// The one swept scenario key of a robustness sweep (no initial-state grid), or "".
+  const std::string& robustness_key() const { return robustness_key_; }
 
   void Add(const std::string& line) {
     csv_ << line;
+    if (!robustness_key_.empty()) AddRobustness(line);
     if (!heat_map_) return;
     // x1_0,x2_0,<one-valued keys>,controller,status,converged,d_eps_final,...
     const std::size_t keys = grid_.axes().size();
@@ -110,9 +126,56 @@ class SweepWriter {
     csv_.close();
     if (!csv_) throw std::runtime_error("writing sweep.csv failed");
     for (auto& [name, out] : maps_) out->close();
+    if (robustness_key_.empty()) return;
+    // value, then per law: d_eps_ultimate (the largest over the value's runs) and the fraction
+    // of its runs that track: d_eps_ultimate <= 1 % of max(1, d_eps(0)).
+    std::ofstream out(robustness_path_);
+    out << "# " << robustness_key_;
+    for (const std::string& c : controllers_) out << " " << c << ":d_eps_ultimate " << c << ":tracking_fraction";
+    out << "\n";
+    for (const auto& [value, laws] : robustness_) {
+      out << FormatShortest(value);
+      for (const std::string& c : controllers_) {
+        const auto it = laws.find(c);
+        if (it == laws.end()) {
+          out << " NaN NaN";
+          continue;
+        }
+        const Tally& t = it->second;
+        out << " " << FormatShortest(t.ultimate) << " " << FormatShortest(t.tracking / t.runs);
+      }
+      out << "\n";
+    }
+    if (!out) throw std::runtime_error("writing " + robustness_path_.string() + " failed");
   }
 
  private:
+  struct Tally {
+    double ultimate = 0.0;
+    double tracking = 0.0;
+    double runs = 0.0;
+  };
+
+  void AddRobustness(const std::string& line) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string item; std::getline(ss, item, ',');) f.push_back(item);
+    const std::size_t keys = grid_.axes().size();
+    if (f.size() < keys + 4 || f[keys + 1] == "invalid_input") return;
+    const double value = std::strtod(f[robustness_axis_].c_str(), nullptr);
+    Tally& t = robustness_[value][f[keys]];
+    const double ultimate = std::strtod(f[f.size() - 3].c_str(), nullptr);  // d_eps_ultimate
+    t.ultimate = std::max(t.ultimate, ultimate);
+    const double initial = std::strtod(f[keys + 7].c_str(), nullptr);  // d_eps_initial
+    t.tracking += ultimate <= 1e-2 * std::max(1.0, initial) ? 1.0 : 0.0;
+    t.runs += 1.0;
+  }
+
+  std::string robustness_key_;
+  std::size_t robustness_axis_ = 0;
+  std::filesystem::path robustness_path_;
+  std::vector<std::string> controllers_;
+  std::map<double, std::map<std::string, Tally>> robustness_;
   const SweepGrid& grid_;
   std::ofstream csv_;
   bool heat_map_ = false;
@@ -322,6 +385,9 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
     std::string note;
     if (writer->heat_map()) note = FigureWriter(staged->path()).WriteRegionOfAttraction(controllers, !o.no_plots);
+    if (!writer->robustness_key().empty()) {
+      note += FigureWriter(staged->path()).WriteRobustness(writer->robustness_key(), controllers, !o.no_plots);
+    }
     staged->Commit();
     std::cout << "sweep: " << grid->size() << " points x " << controllers.size() << " controllers = "
               << rows << " runs in " << seconds << " s (" << rows / std::max(seconds, 1e-9)
@@ -330,6 +396,9 @@ int RunSweepCommand(const SweepCommandOptions& o) {
               << (writer->heat_map() ? (o.no_plots ? " and the heat-map data and scripts roa_*"
                                                    : " and the region-of-attraction heat maps roa_*")
                                      : "")
+              << (writer->robustness_key().empty() ? ""
+                                                   : " and the robustness curves robustness_" +
+                                                         writer->robustness_key() + ".*")
               << "\n";
     if (!note.empty()) err << note;
   } catch (const std::exception& e) {
