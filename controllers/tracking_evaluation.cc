@@ -96,6 +96,8 @@ TrackingEvaluation EvaluateTracking(const SimulationResult& result, double epsil
   ev.d_eps_initial = ev.d_eps.front();
   ev.d_eps_final = ev.d_eps.back();
   ev.d_eps_ultimate = ev.d_eps_final;
+  ev.ultimate_window = options.ultimate_window;
+  ev.ideal_implementation = options.ideal_implementation;
   const double window_start = samples.back().t - options.ultimate_window;
   for (size_t k = 0; k < n && options.ultimate_window > 0.0; ++k) {
     if (samples[k].t >= window_start) ev.d_eps_ultimate = std::max(ev.d_eps_ultimate, ev.d_eps[k]);
@@ -160,6 +162,15 @@ std::string TrackingEvaluation::Narrative(const SimulationResult& result) const 
     for (const SlidingInterval& i : sliding) total += (i.open() ? result.end_time : i.end) - i.start;
     s << "it slid on a switching surface " << sliding.size() << " time(s) for " << total
       << " s in all; ";
+  }
+  if (!ideal_implementation) {
+    // Sampling, noise or saturation: d_eps need not go to zero; what holds is a bound.
+    s << "d_eps went from " << d_eps_initial << " to " << d_eps_final
+      << " and is ultimately bounded by " << d_eps_ultimate << " (max over the last "
+      << ultimate_window << " s)";
+    if (d_eps_ultimate <= 1e-2 * std::max(1.0, d_eps_initial)) s << ": it tracks";
+    s << ".";
+    return s.str();
   }
   if (converged) {
     s << "d_eps fell from " << d_eps_initial << " to " << d_eps_final;

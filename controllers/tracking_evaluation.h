@@ -27,6 +27,9 @@ struct TrackingEvaluationOptions {
   /// d_eps_ultimate is the largest d_ε over the last `ultimate_window` seconds of the run [s];
   /// 0 means d_ε at the end. ≥ 0.
   double ultimate_window = 0.0;
+  /// False for a sampled, noisy or saturated implementation: the narrative then reports the
+  /// ultimate bound rather than convergence of d_ε(t_end).
+  bool ideal_implementation = true;
 
   /// Ratios in (0, 1), floor ≥ 0; the message names the field, its value and the rule.
   bool IsValid(std::string* error) const;
@@ -55,6 +58,8 @@ struct TrackingEvaluation {
   /// The largest d_ε over the last ultimate_window of the run: the practical-stability bound
   /// when sampling or noise keep d_ε from going to zero.
   double d_eps_ultimate = 0.0;
+  double ultimate_window = 0.0;       ///< the window it was measured over [s]
+  bool ideal_implementation = true;   ///< as in the options
   double observed_rate = 0.0;  ///< fitted exponential decay rate of d_ε [1/s]; NaN if unfit
   std::vector<double> reference_impacts;
   std::vector<double> plant_impacts;

@@ -16,8 +16,10 @@ std::vector<ControllerRun> RunComparison(const Scenario& scenario,
     ControllerRun run;
     run.spec = spec;
     run.result = simulator.Simulate(scenario.MakeProblem(spec));
-    run.evaluation = EvaluateTracking(run.result, scenario.plant->restitution(),
-                                      scenario.evaluation_P, options);
+    TrackingEvaluationOptions own = options;
+    own.ideal_implementation = spec.implementation.ideal();
+    run.evaluation =
+        EvaluateTracking(run.result, scenario.plant->restitution(), scenario.evaluation_P, own);
     runs.push_back(std::move(run));
   }
   return runs;

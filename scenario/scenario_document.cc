@@ -442,25 +442,25 @@ class Builder {
     std::map<std::string, std::string> keys;  // field → its dotted key
 
     void Read(const Builder& b, Fields& f) {
-      auto take = [&](const char* field) {
-        YAML::Node n = f.Get(field);
-        if (!Present(n)) return YAML::Node(YAML::NodeType::Undefined);
-        nodes[field].reset(n);
+      for (const char* field : {"sample_period", "delay", "u_max", "noise_std", "seed"}) {
+        if (!f.Has(field)) continue;
+        nodes[field].reset(f.Get(field));
         keys[field] = f.Key(field);
-        return n;
-      };
-      YAML::Node n;
-      if (Present(n = take("sample_period"))) options.sample_period = b.Number(n, keys["sample_period"]);
-      if (Present(n = take("delay"))) options.delay = b.Number(n, keys["delay"]);
-      if (Present(n = take("u_max"))) {
+      }
+      if (nodes.count("sample_period")) options.sample_period = b.Number(nodes["sample_period"], keys["sample_period"]);
+      if (nodes.count("delay")) options.delay = b.Number(nodes["delay"], keys["delay"]);
+      if (nodes.count("u_max")) {
+        const YAML::Node& n = nodes["u_max"];
         options.u_max = n.IsScalar() && n.Scalar() == "none" ? std::numeric_limits<double>::infinity()
                                                              : b.Number(n, keys["u_max"]);
       }
-      if (Present(n = take("noise_std"))) {
+      if (nodes.count("noise_std")) {
+        const YAML::Node& n = nodes["noise_std"];
         options.noise_std = n.IsSequence() ? b.Pair(n, keys["noise_std"])
                                            : State::Constant(b.Number(n, keys["noise_std"]));
       }
-      if (Present(n = take("seed"))) {
+      if (nodes.count("seed")) {
+        const YAML::Node& n = nodes["seed"];
         const long seed = b.Integer(n, keys["seed"]);
         if (seed < 0) b.Fail(n, keys["seed"], n.Scalar(), "a non-negative integer");
         options.seed = static_cast<std::uint64_t>(seed);

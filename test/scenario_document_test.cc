@@ -332,3 +332,45 @@ TEST(ScenarioDocument, ExpressionThatTurnsNanEndsTheRunWithModelFailure) {
 
 }  // namespace
 }  // namespace hytrack
+
+namespace hytrack {
+namespace {
+
+// The implementation keys: shared under `implementation`, overridden per controller, reachable
+// with --set, and each bad value named with its key and line.
+TEST(ScenarioDocument, ImplementationKeysReachEveryLawAndCanBeOverridden) {
+  const Scenario s = FromText(
+      "implementation: {sample_period: 0.01, delay: 0.005, u_max: 12, noise_std: [0.001, 0.002], seed: 9}\n"
+      "controllers: [pd, {name: dissipative, sample_period: 0.02, u_max: none}]\n");
+  ASSERT_EQ(s.controllers.size(), 2u);
+  const ImplementationOptions& pd = s.controllers[0].implementation;
+  EXPECT_EQ(pd.sample_period, 0.01);
+  EXPECT_EQ(pd.delay, 0.005);
+  EXPECT_EQ(pd.u_max, 12.0);
+  EXPECT_EQ(pd.noise_std, State(0.001, 0.002));
+  EXPECT_EQ(pd.seed, 9u);
+  const ImplementationOptions& law = s.controllers[1].implementation;
+  EXPECT_EQ(law.sample_period, 0.02);
+  EXPECT_FALSE(law.saturated());
+  EXPECT_EQ(law.delay, 0.005);  // inherited
+  const Scenario set = FromText("", {{"implementation.sample_period", 0.05}, {"implementation.noise_std", 0.1}});
+  EXPECT_EQ(set.controllers.front().implementation.sample_period, 0.05);
+  EXPECT_EQ(set.controllers.front().implementation.noise_std, State(0.1, 0.1));
+}
+
+TEST(RejectedInput, ImplementationValuesNameTheirKey) {
+  const ScenarioFileError delay = ErrorOf("implementation: {sample_period: 0.01, delay: 0.02}\n");
+  EXPECT_NE(std::string(delay.what()).find("implementation.delay = 0.02"), std::string::npos) << delay.what();
+  EXPECT_NE(std::string(delay.what()).find("test.yaml:1"), std::string::npos) << delay.what();
+  const ScenarioFileError noise = ErrorOf("implementation: {noise_std: 0.1}\n");
+  EXPECT_NE(std::string(noise.what()).find("implementation.noise_std"), std::string::npos) << noise.what();
+  const ScenarioFileError umax = ErrorOf("controllers: [{name: pd, u_max: -1}]\n");
+  EXPECT_NE(std::string(umax.what()).find("controllers[0].u_max = -1"), std::string::npos) << umax.what();
+  const ScenarioFileError seed = ErrorOf("implementation: {seed: 1.5}\n");
+  EXPECT_NE(std::string(seed.what()).find("implementation.seed"), std::string::npos) << seed.what();
+  const ScenarioFileError affine = ErrorOf("solver: {method: affine}\nimplementation: {u_max: 5}\n");
+  EXPECT_NE(std::string(affine.what()).find("u_max"), std::string::npos) << affine.what();
+}
+
+}  // namespace
+}  // namespace hytrack

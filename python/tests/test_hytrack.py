@@ -148,3 +148,15 @@ def test_sliding_motion_is_reported_like_the_command_line():
     assert "sliding_start" in kinds and "sliding_end" in kinds
     start = next(e for e in run["events"] if e["kind"] == "sliding_start")
     assert start["sliding"]["modes"] == (0, 2)
+
+
+def test_sampled_implementation_reports_the_ultimate_bound():
+    # A zero-order hold at h = 0.01 s: summary fields as in summary.json, and the same
+    # validation as the command line.
+    out = hytrack.run(set={"implementation.sample_period": 0.01}, controllers=["dissipative"])
+    summary = out["runs"]["dissipative"]["summary"]
+    assert summary["d_eps_ultimate"] >= summary["d_eps_final"] > 0
+    assert summary["u_requested_max"] > 0 and summary["saturated_fraction"] == 0
+    assert "ultimately bounded" in summary["narrative"]
+    with pytest.raises(ValueError, match="implementation.delay"):
+        hytrack.run(set={"implementation.sample_period": 0.01, "implementation.delay": 0.5})
