@@ -29,7 +29,7 @@ Scenario Scenario::Paper() {
   s.x0 = ex.x0;
   s.t_end = ex.t_end;
   s.solver.output_dt = 0.01;
-  for (const std::string& name : DefaultControllerNames()) s.controllers.push_back({name, ex.MatchedGains()});
+  for (const std::string& name : DefaultControllerNames()) s.controllers.push_back({name, ex.MatchedGains(), ImplementationOptions()});
   s.evaluation_P = ex.gains.P;
   s.bouncing_ball = ex.ball;
   return s;
