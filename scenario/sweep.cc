@@ -87,6 +87,7 @@ struct PointRunner {
           solver.output_dt = evaluation.ultimate_window / 300.0;
           solver.output_from = s.t_end - evaluation.ultimate_window;
         }
+        solver.record_inputs = false;  // the rows serve d_ε only
         // Each point has its own noise stream, whatever thread or MPI rank runs it.
         ControllerSpec spec = s.SpecFor(name);
         spec.implementation.seed = PointSeed(spec.implementation.seed, static_cast<std::uint64_t>(point));

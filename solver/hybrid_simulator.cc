@@ -293,9 +293,12 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   // Every segment restarts the integrator: the state may have jumped and the right-hand side
   // changed.
   integrator_ = phase_.sliding.active() ? SlidingIntegrator() : flow_integrator_.get();
-  event_set_.set_integrator(integrator_);
+  event_set_.set_integrator(nullptr);  // the restart sees every companion
+  event_set_.Freeze();
   model_.Pack(r_, x_, y_);
   integrator_->Restart(t_, y_, stop_time_);
+  event_set_.set_integrator(integrator_);
+  event_set_.Freeze();
   last_return_ = t_;
   if (segments_++ > 0) ++result_.stats.restarts;
 }
@@ -672,9 +675,11 @@ void SimulationRun::Record(double t, const State& r, const State& x, SampleKind 
   s.x = x;
   s.mode = model_.smooth() ? controller_.SelectMode(t, r, x) : phase_.mode;
   s.sliding_mode = phase_.sliding.active() ? phase_.sliding.mode_negative : -1;
-  const ModelTerms m = model_.Terms(t, r, x);
-  s.u = model_.Control(t, r, x, m);
-  s.lambda = ContactForce(m.f_x + s.u, phase_.stuck);  // (2)
+  if (options_.record_inputs) {
+    const ModelTerms m = model_.Terms(t, r, x);
+    s.u = model_.Control(t, r, x, m);
+    s.lambda = ContactForce(m.f_x + s.u, phase_.stuck);  // (2)
+  }
   s.kind = kind;
   result_.arc.samples.push_back(s);
 }

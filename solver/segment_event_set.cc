@@ -17,7 +17,20 @@ SegmentEventSet::SegmentEventSet(const ClosedLoopModel& model, const SimulatorOp
       g_(layout_.Size()),
       g_before_(layout_.Size()),
       rates_(model.NumSwitching()),
-      s_dot_(model.NumSwitching()) {}
+      s_dot_(model.NumSwitching()),
+      used_(layout_.NumPrimaries(), 0),
+      wanted_(layout_.NumPrimaries(), 0) {}
+
+void SegmentEventSet::Freeze() {
+  any_wanted_ = field_wanted_ = false;
+  for (int slot = 0; slot < layout_.NumPrimaries(); ++slot) {
+    used_[slot] = ComputeUsed(slot);
+    wanted_[slot] = certify_ && used_[slot] &&
+                    !(integrator_ != nullptr && integrator_->Ignores(layout_.Companion(slot)));
+    any_wanted_ = any_wanted_ || wanted_[slot];
+    field_wanted_ = field_wanted_ || (wanted_[slot] && slot >= RootLayout::kLiftOff);
+  }
+}
 
 void SegmentEventSet::Describe(SegmentSystem* system) const {
   system->root_directions.assign(layout_.Size(), 0);
@@ -29,7 +42,7 @@ void SegmentEventSet::Describe(SegmentSystem* system) const {
   }
 }
 
-bool SegmentEventSet::Used(int slot) const {
+bool SegmentEventSet::ComputeUsed(int slot) const {
   const SegmentPhase& phase = model_.phase();
   if (slot == RootLayout::kReference) return model_.integrated();
   if (slot == RootLayout::kPlant) return !phase.stuck;
@@ -69,10 +82,6 @@ void SegmentEventSet::Primaries(double t, const double* q, double* g) const {
   }
 }
 
-bool SegmentEventSet::CompanionWanted(int slot) const {
-  return Used(slot) && !(integrator_ != nullptr && integrator_->Ignores(layout_.Companion(slot)));
-}
-
 // The primary in `slot` alone: the finite-difference companions evaluate it twice per check.
 double SegmentEventSet::Primary(int slot, double t, const double* y) const {
   if (slot >= RootLayout::kFirstSwitch && slot < layout_.ExitPositive()) {
@@ -108,24 +117,14 @@ double SegmentEventSet::FiniteDifferenceRate(int slot, double t, const double* y
 int SegmentEventSet::Evaluate(double t, const double* q, double* g) {
   try {
     Primaries(t, q, g);
-    bool wanted = false;  // companions the integrator uses (it may decide some rigorously)
-    if (certify_) {
-      for (int slot = 0; slot < layout_.NumPrimaries() && !wanted; ++slot) {
-        wanted = CompanionWanted(slot);
-      }
-    }
-    if (wanted) {
+    if (any_wanted_) {  // companions the integrator uses (it may decide some rigorously)
       // The companions: ġ along the segment's field (exact for r1, x1 and a law's s_i). r2 and
       // x2 are the state itself; the others need the field.
       State r, x, dr, dx;
       model_.Unpack(t, q, &r, &x);
       if (model_.integrated()) g[layout_.Companion(RootLayout::kReference)] = r(1);
       if (!model_.phase().stuck) g[layout_.Companion(RootLayout::kPlant)] = x(1);
-      bool field = false;
-      for (int slot = RootLayout::kLiftOff; slot < layout_.NumPrimaries() && !field; ++slot) {
-        field = CompanionWanted(slot);
-      }
-      if (field) {
+      if (field_wanted_) {
         model_.Derivatives(t, r, x, &dr, &dx);
         double dq[4];
         model_.Pack(dr, dx, dq);

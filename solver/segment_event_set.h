@@ -25,8 +25,12 @@ class SegmentEventSet {
   /// The integrator whose Ignores() tells which companions need not be computed.
   void set_integrator(const SegmentIntegrator* integrator) { integrator_ = integrator; }
 
+  /// Freezes which root functions the current segment uses, from the model's phase and the
+  /// integrator's Ignores(). Call it when a segment begins, before the integrator's Restart (so
+  /// that a restart sees every companion) and again after it.
+  void Freeze();
   /// Whether a primary is a root function of the current segment (the others are held at 1).
-  bool Used(int slot) const;
+  bool Used(int slot) const { return used_[slot] != 0; }
   /// All root functions at (t, y): primaries and, with certify_roots, companions. 0, or −1 with
   /// the reason in the model's error().
   int Evaluate(double t, const double* y, double* g);
@@ -39,8 +43,9 @@ class SegmentEventSet {
 
  private:
   void Primaries(double t, const double* y, double* g) const;
+  bool ComputeUsed(int slot) const;
   // A used primary whose companion the integrator does not ignore.
-  bool CompanionWanted(int slot) const;
+  bool CompanionWanted(int slot) const { return wanted_[slot] != 0; }
   double Primary(int slot, double t, const double* y) const;
   double FiniteDifferenceRate(int slot, double t, const double* y, const double* dy) const;
 
@@ -50,6 +55,9 @@ class SegmentEventSet {
   const SegmentIntegrator* integrator_ = nullptr;
   mutable std::vector<double> scratch_;
   std::vector<double> g_, g_before_, rates_, s_dot_;
+  std::vector<char> used_, wanted_;  // per primary, frozen by Freeze()
+  bool any_wanted_ = false;          // some companion is computed
+  bool field_wanted_ = false;        // some companion needs the segment's field
 };
 
 }  // namespace hytrack

@@ -58,6 +58,9 @@ struct SimulatorOptions {
   /// Grid rows only from this time on [s] (−infinity: from t0). Sweeps use it to keep just the
   /// window that d_eps_ultimate is measured on.
   double output_from = -std::numeric_limits<double>::infinity();
+  /// Record u and λ in each row (they cost an evaluation of the law); sweeps, which read only the
+  /// states, turn it off and get u = λ = 0 in their rows.
+  bool record_inputs = true;
   /// Largest number of impacts plus mode switches in one run, > 0; status kEventLimit past it.
   long max_events = 100000;
   /// Accumulation criterion: after an impact, if the acceleration at the constraint a = f + u
