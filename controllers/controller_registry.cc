@@ -10,8 +10,8 @@
 
 namespace hytrack {
 
-const ControllerRegistry& ControllerRegistry::BuiltIn() {
-  static const ControllerRegistry registry = [] {
+ControllerRegistry& ControllerRegistry::Global() {
+  static ControllerRegistry registry = [] {
     ControllerRegistry r;
     r.Register("pd", "Euclidean PD baseline on x - r, no switching",
                [](const ControllerGains& g) { return std::make_shared<PdController>(g); });
@@ -37,6 +37,9 @@ const ControllerRegistry& ControllerRegistry::BuiltIn() {
 
 void ControllerRegistry::Register(const std::string& name, std::string description,
                                   Factory factory) {
+  if (name.empty() || !factory) {
+    throw std::invalid_argument("ControllerRegistry::Register: a law needs a name and a factory");
+  }
   if (Contains(name)) throw std::invalid_argument("controller '" + name + "' is registered twice");
   entries_.push_back({name, std::move(description), std::move(factory)});
 }

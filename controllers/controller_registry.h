@@ -10,14 +10,20 @@
 
 namespace hytrack {
 
-/// Controllers selectable by name. Adding a law is one file pair plus one line in
-/// controller_registry.cc.
+/// Controllers selectable by name. A built-in law is one file pair plus one line in
+/// controller_registry.cc; a program that links hytrack adds its own with Global().Register(),
+/// and from then on scenarios, RunComparison, sweeps, the reports and figures and `--controllers`
+/// know it by name (docs/write-your-own-law.md).
 class ControllerRegistry {
  public:
   using Factory = std::function<std::shared_ptr<const TrackingController>(const ControllerGains&)>;
 
-  /// The registry with the built-in laws: "pd", "ideal", "dissipative", "dissipative-printed".
-  static const ControllerRegistry& BuiltIn();
+  /// The registry every facility looks laws up in: the built-in laws "pd", "ideal",
+  /// "dissipative", "dissipative-printed", then those a program registered. Register before any
+  /// run starts: lookups from running threads are not synchronised with registration.
+  static const ControllerRegistry& BuiltIn() { return Global(); }
+  /// The same registry, for Register().
+  static ControllerRegistry& Global();
 
   /// @throws std::invalid_argument for an unknown name (the message lists the known ones) or
   ///         invalid gains.
@@ -37,7 +43,8 @@ class ControllerRegistry {
   /// One-line description of a registered law.
   std::string Description(const std::string& name) const;
 
-  /// Adds a law under `name` (replacing one of the same name).
+  /// Adds a law under `name`; its factory builds it from a scenario's gains (k_p, k_d, P, ε).
+  /// @throws std::invalid_argument when `name` is taken or empty, or the factory is empty.
   void Register(const std::string& name, std::string description, Factory factory);
 
  private:

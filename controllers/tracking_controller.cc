@@ -13,6 +13,10 @@ bool TrackingController::SwitchingRates(double, const State&, const State&, cons
 
 int TrackingController::ModeFromSigns(const int*) const { return 0; }
 
+int TrackingController::NextMode(const int* signs, int /*current*/) const {
+  return ModeFromSigns(signs);
+}
+
 bool TrackingController::Watches(int, const int*) const { return true; }
 
 std::string TrackingController::ModeName(int mode) const {

@@ -52,6 +52,12 @@ class TrackingController {
   /// sign it takes just after the current time, see the simulator).
   virtual int ModeFromSigns(const int* signs) const;
 
+  /// The mode for the given signs when the law is in mode `current` (−1 when it has none yet, at
+  /// the start). A law with memory (hysteresis: leave a mode at another threshold than the one
+  /// that entered it) overrides this; the default ignores `current` and calls ModeFromSigns().
+  /// The simulator calls it at every switching root, impact, restart and sample.
+  virtual int NextMode(const int* signs, int current) const;
+
   /// Whether s_i can end the current mode given the current signs; unwatched functions are
   /// masked from CVODE's root finding so that they cause no restarts.
   virtual bool Watches(int i, const int* signs) const;

@@ -215,14 +215,14 @@ double SimulationRun::NextStopTime() const {
 
 int SimulationRun::SelectMode(double t, const State& r, const State& x, double segment_end,
                               std::vector<int>* signs) const {
-  if (num_switching_ == 0) return controller_.ModeFromSigns(nullptr);
+  if (num_switching_ == 0) return controller_.NextMode(nullptr, phase_.mode);
   const std::vector<double>& s = model_.SwitchingFunctions(t, r, x);
   bool any_zero = false;
   for (int i = 0; i < num_switching_; ++i) {
     (*signs)[i] = s[i] >= 0.0 ? 1 : -1;
     any_zero = any_zero || s[i] == 0.0;
   }
-  int mode = controller_.ModeFromSigns(signs->data());
+  int mode = controller_.NextMode(signs->data(), phase_.mode);
   if (any_zero) {
     // A function exactly at zero takes the sign it has just after t along the flow in the
     // tentative mode; the integrator would not report its crossing (zero roots at t0 are
@@ -235,7 +235,7 @@ int SimulationRun::SelectMode(double t, const State& r, const State& x, double s
     for (int i = 0; i < num_switching_; ++i) {
       if (s[i] == 0.0 && ahead[i] < 0.0) (*signs)[i] = -1;
     }
-    mode = controller_.ModeFromSigns(signs->data());
+    mode = controller_.NextMode(signs->data(), phase_.mode);
   }
   return mode;
 }
@@ -284,7 +284,7 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   }
   if (forced) {
     phase_.signs = signs;
-    phase_.mode = controller_.ModeFromSigns(num_switching_ > 0 ? phase_.signs.data() : nullptr);
+    phase_.mode = controller_.NextMode(num_switching_ > 0 ? phase_.signs.data() : nullptr, phase_.mode);
   } else if (!phase_.sliding.active() && !phase_.sampled) {
     phase_.mode = SelectMode(t_, r_, x_, stop_time_, &phase_.signs);
   }
@@ -387,8 +387,8 @@ void SimulationRun::HandleSwitchingRoots() {
       std::vector<int> plus = signs, minus = signs;
       plus[i] = 1;
       minus[i] = -1;
-      const int mode_positive = controller_.ModeFromSigns(plus.data());
-      const int mode_negative = controller_.ModeFromSigns(minus.data());
+      const int mode_positive = controller_.NextMode(plus.data(), phase_.mode);
+      const int mode_negative = controller_.NextMode(minus.data(), phase_.mode);
       SurfaceRates rates;
       if (mode_positive == mode_negative ||
           !model_.RatesAcross(t_, r_, x_, i, mode_positive, mode_negative, &rates) ||
@@ -410,7 +410,7 @@ void SimulationRun::HandleSwitchingRoots() {
       return;
     }
   }
-  const int new_mode = controller_.ModeFromSigns(signs.data());
+  const int new_mode = controller_.NextMode(signs.data(), phase_.mode);
   if (new_mode == phase_.mode) {
     phase_.signs = signs;
     std::vector<char> before = phase_.watched;
@@ -544,9 +544,9 @@ void SimulationRun::TakeSample() {
     const std::vector<double>& s = model_.SwitchingFunctions(t_, r_, measured);
     std::vector<int> signs(num_switching_);
     for (int i = 0; i < num_switching_; ++i) signs[i] = s[i] >= 0.0 ? 1 : -1;
-    mode = controller_.ModeFromSigns(signs.data());
+    mode = controller_.NextMode(signs.data(), phase_.mode);
   } else {
-    mode = controller_.ModeFromSigns(nullptr);
+    mode = controller_.NextMode(nullptr, phase_.mode);
   }
   const ModelTerms m = model_.Terms(t_, r_, measured);
   const double u = controller_.Control(t_, r_, measured, m, mode);
@@ -740,6 +740,7 @@ SimulationResult SimulationRun::Run() {
   phase_.reference_interval = reference_interval_offset_;
   r_ = integrated_ ? problem_.r0 : closed_form_->Evaluate(t_, reference_interval_offset_);
   FreezePieces();
+  phase_.mode = -1;  // no mode yet (TrackingController::NextMode)
   phase_.mode = SelectMode(t_, r_, x_, NextStopTime(), &phase_.signs);
   try {
     if (num_switching_ > 0) {

@@ -13,8 +13,11 @@ add_executable(hytrack_tests
   sweep_test.cc
   sliding_test.cc
   implementation_test.cc
+  custom_law_test.cc
 )
 target_link_libraries(hytrack_tests PRIVATE hytrack GTest::gtest_main)
+# The custom-law example's law, tested as a user would write it.
+target_include_directories(hytrack_tests PRIVATE ${CMAKE_SOURCE_DIR}/examples/custom_controller)
 target_compile_definitions(hytrack_tests PRIVATE HYTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(hytrack_tests PRIVATE ${HYTRACK_WARNINGS})
 gtest_discover_tests(hytrack_tests DISCOVERY_TIMEOUT 60)
