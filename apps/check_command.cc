@@ -64,7 +64,7 @@ int RunCheck(const CheckOptions& o) {
 
   std::cout << "Theorem 2, per controller:\n";
   for (const ControllerSpec& c : s.controllers) {
-    const auto law = ControllerRegistry::BuiltIn().Create(c.name, c.gains);
+    const auto law = MakeController(c);
     std::cout << " " << c.name << " (k_p = " << c.gains.kp << ", k_d = " << c.gains.kd
               << ", law's ε = " << law->Restitution() << ")\n";
     const std::optional<LmiReport> report = TheoremTwoConditions(c);

@@ -76,7 +76,7 @@ json ScenarioJson(const Scenario& s) {
                            {"kp", c.gains.kp},
                            {"kd", c.gains.kd},
                            {"P", MatrixJson(c.gains.P)},
-                           {"epsilon", ControllerRegistry::BuiltIn().Create(c.name, c.gains)->Restitution()}});
+                           {"epsilon", MakeController(c)->Restitution()}});
   }
   j["controllers"] = controllers;
   j["evaluation_P"] = MatrixJson(s.evaluation_P);

@@ -11,7 +11,7 @@
 namespace hytrack {
 
 std::optional<LmiReport> TheoremTwoConditions(const ControllerSpec& spec) {
-  if (!ControllerRegistry::BuiltIn().Create(spec.name, spec.gains)->RequiresTheoremTwo()) {
+  if (!MakeController(spec)->RequiresTheoremTwo()) {
     return std::nullopt;
   }
   return CheckTheoremTwo(spec.gains.P, spec.gains.kp, spec.gains.kd);
@@ -41,7 +41,7 @@ HybridProblem Scenario::Assemble(const ControllerSpec& spec) const {
   p.plant = plant;
   p.feedforward = feedforward;
   p.closed_form_reference = closed_form_reference;
-  p.controller = ControllerRegistry::BuiltIn().Create(spec.name, spec.gains);
+  p.controller = MakeController(spec);
   p.reference_source = reference_source;
   p.r0 = r0;
   p.x0 = x0;
@@ -54,6 +54,11 @@ HybridProblem Scenario::MakeProblem(const ControllerSpec& controller) const {
   HybridProblem p = Assemble(controller);
   ThrowIfInvalid(p);
   return p;
+}
+
+std::shared_ptr<const TrackingController> MakeController(const ControllerSpec& spec) {
+  if (spec.expression) return std::make_shared<ExpressionLaw>(spec.expression, spec.gains);
+  return ControllerRegistry::BuiltIn().Create(spec.name, spec.gains);
 }
 
 double Scenario::UltimateWindow() const {
@@ -85,7 +90,7 @@ bool Scenario::IsValid(std::string* error) const {
   }
   const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
   for (const ControllerSpec& c : controllers) {
-    if (!registry.CheckName(c.name, "Scenario", "controllers.name", error)) return false;
+    if (!c.expression && !registry.CheckName(c.name, "Scenario", "controllers.name", error)) return false;
     if (!c.gains.IsValid(error)) return false;
     if (!c.implementation.IsValid(error)) return false;
   }

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "hytrack/controllers/controller_gains.h"
+#include "hytrack/controllers/expression_law.h"
 #include "hytrack/controllers/lmi.h"
 #include "hytrack/models/paper_feedforward.h"
 #include "hytrack/models/plant.h"
@@ -26,7 +27,13 @@ struct ControllerSpec {
   std::string name;        ///< "pd", "ideal", "dissipative", "dissipative-printed"
   ControllerGains gains;   ///< k_p, k_d, P and the law's ε
   ImplementationOptions implementation;  ///< sampling, delay, saturation, noise
+  /// Set for a law written in the scenario file (`type: expression`); the name is then its own.
+  std::shared_ptr<const ExpressionLawDefinition> expression;
 };
+
+/// The law of `spec`: the registry's by name, or the expression law the scenario defines.
+/// @throws std::invalid_argument for an unknown name, invalid gains or a bad expression.
+std::shared_ptr<const TrackingController> MakeController(const ControllerSpec& spec);
 
 /// Theorem 2's conditions (P = Pᵀ ≻ 0 and the LMI (13)) for `spec`'s gains, or nullopt for a
 /// law that does not claim them (TrackingController::RequiresTheoremTwo(), e.g. PD).

@@ -16,6 +16,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "hytrack/controllers/controller_registry.h"
+#include "hytrack/controllers/expression_law.h"
 #include "hytrack/controllers/lmi.h"
 #include "hytrack/models/expression_force.h"
 #include "hytrack/models/paper_example.h"
@@ -491,6 +492,46 @@ class Builder {
     return message.substr(scope + 2, end - scope - 2);
   }
 
+  // `type: expression`: switching functions and modes {signs, control} as muparser text.
+  std::shared_ptr<const ExpressionLawDefinition> ReadExpressionLaw(Fields& f, const std::string& key,
+                                                                  const std::string& name,
+                                                                  const YAML::Node& name_node) const {
+    auto law = std::make_shared<ExpressionLawDefinition>();
+    law->name = name;
+    law->constants = constants_;
+    const YAML::Node switching = f.Get("switching");
+    if (Present(switching)) {
+      if (!switching.IsSequence()) Fail(switching, key + ".switching", TextOf(switching), "a list of expressions");
+      for (std::size_t i = 0; i < switching.size(); ++i) {
+        law->switching.push_back(Text(switching[i], key + ".switching[" + std::to_string(i) + "]"));
+      }
+    }
+    const YAML::Node modes = f.Get("modes");
+    if (!Present(modes) || !modes.IsSequence() || modes.size() == 0) {
+      Fail(Present(modes) ? modes : name_node, key + ".modes", TextOf(modes), "a list of {signs, control}");
+    }
+    for (std::size_t m = 0; m < modes.size(); ++m) {
+      const std::string mk = key + ".modes[" + std::to_string(m) + "]";
+      Fields mode(*this, modes[m], mk);
+      ExpressionLawDefinition::Mode entry;
+      const YAML::Node signs = mode.Get("signs");
+      if (Present(signs) && signs.IsSequence()) {
+        for (std::size_t k = 0; k < signs.size(); ++k) {
+          entry.signs.push_back(Text(signs[k], mk + ".signs[" + std::to_string(k) + "]"));
+        }
+      } else {
+        entry.signs.push_back(Present(signs) ? Text(signs, mk + ".signs") : std::string());
+      }
+      if (!mode.Has("control")) Fail(modes[m], mk + ".control", "missing", "every mode has a control");
+      entry.control = Text(mode.Get("control"), mk + ".control");
+      mode.Done();
+      law->modes.push_back(entry);
+    }
+    std::string error;
+    if (!law->IsValid(&error)) Fail(modes, key + ".modes", "law '" + name + "'", error);
+    return law;
+  }
+
   ControllerSpec MakeController(const YAML::Node& node, const std::string& key,
                                 const GainSource& defaults,
                                 const ImplementationSource& implementation) const {
@@ -507,16 +548,35 @@ class Builder {
       spec.name = Text(name_node, key + ".name");
       own.Read(*this, f);
       own_implementation.Read(*this, f);
+      if (f.Has("type")) {
+        const YAML::Node type = f.Get("type");
+        if (Text(type, key + ".type") != "expression") {
+          Fail(type, key + ".type", TextOf(type), "expression (or no type: a registered law)");
+        }
+        spec.expression = ReadExpressionLaw(f, key, spec.name, name_node);
+      }
       f.Done();
     } else {
       Fail(node, key, TextOf(node), "a controller name or a map with 'name'");
     }
     const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
-    if (!registry.Contains(spec.name)) {
+    if (spec.expression) {
+      if (registry.Contains(spec.name)) {
+        Fail(name_node, key + ".name", "'" + spec.name + "'",
+             "an expression law has a name of its own, not one of " + registry.NameList());
+      }
+    } else if (!registry.Contains(spec.name)) {
       Fail(name_node, key + ".name", "'" + spec.name + "'", "one of " + registry.NameList());
     }
     spec.gains = own.Resolve(*this);
     spec.implementation = own_implementation.Resolve(*this, node, key);
+    if (spec.expression) {
+      try {
+        ExpressionLaw check(spec.expression, spec.gains);  // parses every expression now
+      } catch (const std::invalid_argument& e) {
+        Fail(node, key, "law '" + spec.name + "'", e.what());
+      }
+    }
     return spec;
   }
 

@@ -191,10 +191,8 @@ bool SweepOptions::IsValid(std::string* error) const {
   for (const SweepAxis& a : axes) {
     if (!a.IsValid(error)) return false;
   }
-  const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
-  for (const std::string& c : controllers) {
-    if (!registry.CheckName(c, "SweepOptions", "controllers", error)) return false;
-  }
+  // Controller names are checked against the scenario (its expression laws and the registry)
+  // when the sweep builds its first point.
   return true;
 }
 
@@ -264,6 +262,16 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options,
   std::vector<std::string> controllers = options.controllers;
   if (controllers.empty()) {
     for (const ControllerSpec& c : base.controllers) controllers.push_back(c.name);
+  }
+  // Every name is a registered law or one the scenario defines (an expression law).
+  const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
+  for (const std::string& name : controllers) {
+    bool defined = false;
+    for (const ControllerSpec& c : base.controllers) defined = defined || (c.name == name && c.expression);
+    std::string error;
+    if (!defined && !registry.CheckName(name, "SweepOptions", "controllers", &error)) {
+      throw std::invalid_argument(error);
+    }
   }
   const long count = first < grid.size() ? (grid.size() - first + stride - 1) / stride : 0;
   const int threads = static_cast<int>(std::max(1L, std::min<long>(options.threads, count)));

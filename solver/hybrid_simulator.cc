@@ -676,9 +676,14 @@ void SimulationRun::Record(double t, const State& r, const State& x, SampleKind 
   s.mode = model_.smooth() ? controller_.SelectMode(t, r, x) : phase_.mode;
   s.sliding_mode = phase_.sliding.active() ? phase_.sliding.mode_negative : -1;
   if (options_.record_inputs) {
-    const ModelTerms m = model_.Terms(t, r, x);
-    s.u = model_.Control(t, r, x, m);
-    s.lambda = ContactForce(m.f_x + s.u, phase_.stuck);  // (2)
+    try {
+      const ModelTerms m = model_.Terms(t, r, x);
+      s.u = model_.Control(t, r, x, m);
+      s.lambda = ContactForce(m.f_x + s.u, phase_.stuck);  // (2)
+    } catch (const std::exception&) {
+      // The model failed here (the run's status says so); the row keeps the state.
+      s.u = s.lambda = std::numeric_limits<double>::quiet_NaN();
+    }
   }
   s.kind = kind;
   result_.arc.samples.push_back(s);

@@ -133,3 +133,69 @@ TEST(CustomLaw, RegisteredLawsRunInSweepsAndScenarioFiles) {
 
 }  // namespace
 }  // namespace hytrack
+
+namespace hytrack {
+namespace {
+
+const char* kTwelveAsText = R"yaml(
+controllers:
+  - dissipative
+  - name: twelve-as-text
+    type: expression
+    switching: ["r2", "Vb - Va", "Vc - Va"]
+    modes:
+      - {signs: ["++*", "-*+"], control: "-f_x + (u_ff + f_r) - kp*(x1 - r1) - kd*(x2 - r2)"}
+      - {signs: "+-*", control: "-f_x - (u_ff + f_r)/eps - kp*(x1 + r1/eps) - kd*(x2 + r2/eps)"}
+      - {signs: "-*-", control: "-f_x - eps*(u_ff + f_r) - kp*(x1 + eps*r1) - kd*(x2 + eps*r2)"}
+)yaml";
+
+// (12) written as text in a scenario file matches the built-in law to the integrator's tolerance
+// (muparser sums in another order, and CVODE at atol = 1e-10 carries that rounding), on starts
+// where (12) does not slide (the text law gives no SwitchingRates).
+TEST(ExpressionLaw, LawTwelveAsTextMatchesTheBuiltInToRounding) {
+  for (const State& x0 : {State(2.0, 10.0), State(0.5, 3.0), State(4.0, 12.0)}) {
+    Scenario scenario = ScenarioDocument::FromText(kTwelveAsText, "text.yaml").Build();
+    scenario.x0 = x0;
+    const std::vector<ControllerRun> runs = RunComparison(scenario);
+    ASSERT_TRUE(runs[1].result.ReachedEnd()) << runs[1].result.message;
+    const std::vector<double> a = runs[0].result.arc.PlantImpactTimes();
+    const std::vector<double> b = runs[1].result.arc.PlantImpactTimes();
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) EXPECT_NEAR(a[k], b[k], 1e-9) << k;
+    EXPECT_NEAR(runs[0].evaluation.d_eps_final, runs[1].evaluation.d_eps_final, 1e-9);
+    EXPECT_EQ(runs[0].result.arc.Count(EventKind::kModeSwitch), runs[1].result.arc.Count(EventKind::kModeSwitch));
+  }
+}
+
+std::string ErrorOfLaw(const std::string& law) {
+  try {
+    ScenarioDocument::FromText("controllers:\n  - " + law + "\n", "bad.yaml").Build();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(ExpressionLaw, BadDefinitionsNameTheLaw) {
+  const std::string arity = ErrorOfLaw("{name: mine, type: expression, switching: [x1], modes: [{signs: '++', control: '0'}]}");
+  EXPECT_NE(arity.find("law 'mine'"), std::string::npos) << arity;
+  EXPECT_NE(arity.find("per switching function"), std::string::npos) << arity;
+  const std::string uncovered = ErrorOfLaw("{name: mine, type: expression, switching: [x1], modes: [{signs: '+', control: '0'}]}");
+  EXPECT_NE(uncovered.find("no mode for the signs '-'"), std::string::npos) << uncovered;
+  const std::string parse = ErrorOfLaw("{name: mine, type: expression, switching: [x1], modes: [{signs: '*', control: '1 +* x3'}]}");
+  EXPECT_NE(parse.find("law 'mine'"), std::string::npos) << parse;
+  EXPECT_NE(parse.find("modes[0].control"), std::string::npos) << parse;
+  const std::string taken = ErrorOfLaw("{name: pd, type: expression, modes: [{signs: '', control: '0'}]}");
+  EXPECT_NE(taken.find("a name of its own"), std::string::npos) << taken;
+  // A control that is not finite (sqrt of a negative: x1(0) = 2) ends the run with
+  // model_failure naming the law.
+  Scenario s = ScenarioDocument::FromText(
+      "controllers: [{name: blows-up, type: expression, modes: [{signs: '', control: 'sqrt(x1 - 3)'}]}]\n",
+      "blow.yaml").Build();
+  const SimulationResult res = HybridSimulator(s.solver).Simulate(s.MakeProblem(s.controllers.front()));
+  EXPECT_EQ(res.status, SimulationStatus::kModelFailure);
+  EXPECT_NE(res.message.find("law 'blows-up'"), std::string::npos) << res.message;
+}
+
+}  // namespace
+}  // namespace hytrack
