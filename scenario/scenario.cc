@@ -57,6 +57,7 @@ HybridProblem Scenario::MakeProblem(const ControllerSpec& controller) const {
 }
 
 std::shared_ptr<const TrackingController> MakeController(const ControllerSpec& spec) {
+  if (spec.factory) return spec.factory(spec.gains);
   if (spec.expression) return std::make_shared<ExpressionLaw>(spec.expression, spec.gains);
   return ControllerRegistry::BuiltIn().Create(spec.name, spec.gains);
 }
@@ -90,7 +91,9 @@ bool Scenario::IsValid(std::string* error) const {
   }
   const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
   for (const ControllerSpec& c : controllers) {
-    if (!c.expression && !registry.CheckName(c.name, "Scenario", "controllers.name", error)) return false;
+    if (!c.expression && !c.factory && !registry.CheckName(c.name, "Scenario", "controllers.name", error)) {
+      return false;
+    }
     if (!c.gains.IsValid(error)) return false;
     if (!c.implementation.IsValid(error)) return false;
   }

@@ -4,6 +4,7 @@
 /// A complete experiment: plant, reference, controllers, initial state, horizon and solver
 /// options. The `compare`, `simulate` and `sweep` commands and the Python module run Scenarios.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -29,6 +30,8 @@ struct ControllerSpec {
   ImplementationOptions implementation;  ///< sampling, delay, saturation, noise
   /// Set for a law written in the scenario file (`type: expression`); the name is then its own.
   std::shared_ptr<const ExpressionLawDefinition> expression;
+  /// Set for a law given by the caller (e.g. a Python law): builds it from the gains.
+  std::function<std::shared_ptr<const TrackingController>(const ControllerGains&)> factory;
 };
 
 /// The law of `spec`: the registry's by name, or the expression law the scenario defines.

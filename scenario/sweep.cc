@@ -55,7 +55,10 @@ struct PointRunner {
           if (!cached->IsValid(&error)) throw std::invalid_argument(error);
         }
         for (const std::string& name : controllers) {
-          const std::optional<LmiReport> report = TheoremTwoConditions(cached->SpecFor(name));
+          ControllerSpec spec = cached->SpecFor(name);
+          const auto extra = options.extra_laws.find(name);
+          if (extra != options.extra_laws.end()) spec.factory = extra->second;
+          const std::optional<LmiReport> report = TheoremTwoConditions(spec);
           theorem_two[name] = !report ? "n/a" : report->Holds() ? "1" : "0";
         }
       } catch (const std::exception& e) {
@@ -90,6 +93,8 @@ struct PointRunner {
         solver.record_inputs = false;  // the rows serve d_ε only
         // Each point has its own noise stream, whatever thread or MPI rank runs it.
         ControllerSpec spec = s.SpecFor(name);
+        const auto extra = options.extra_laws.find(name);
+        if (extra != options.extra_laws.end()) spec.factory = extra->second;
         spec.implementation.seed = PointSeed(spec.implementation.seed, static_cast<std::uint64_t>(point));
         row.theorem_two = theorem_two.at(name);
         const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(spec));
@@ -268,6 +273,7 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options,
   for (const std::string& name : controllers) {
     bool defined = false;
     for (const ControllerSpec& c : base.controllers) defined = defined || (c.name == name && c.expression);
+    defined = defined || options.extra_laws.count(name) > 0;
     std::string error;
     if (!defined && !registry.CheckName(name, "SweepOptions", "controllers", &error)) {
       throw std::invalid_argument(error);

@@ -5,6 +5,7 @@
 /// point run for every controller, one summary row per run (no arcs are kept).
 
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +48,9 @@ struct SweepOptions {
 
   /// threads ≥ 1, output_dt ≥ 0, valid axes, known controllers.
   bool IsValid(std::string* error) const;
+  /// Laws the caller adds by name (e.g. Python laws), next to the registry's and the scenario's.
+  std::map<std::string, std::function<std::shared_ptr<const TrackingController>(const ControllerGains&)>>
+      extra_laws;
 };
 
 /// The summary of one run of a sweep.

@@ -160,3 +160,71 @@ def test_sampled_implementation_reports_the_ultimate_bound():
     assert "ultimately bounded" in summary["narrative"]
     with pytest.raises(ValueError, match="implementation.delay"):
         hytrack.run(set={"implementation.sample_period": 0.01, "implementation.delay": 0.5})
+
+
+P = [[1.25, 1.25], [1.25, 3.75]]
+EPS, KP, KD = 0.5, 0.2, 0.4
+
+
+def twelve_in_python():
+    """Law (12) written in Python: the same functions, watched set and rates as the built-in law,
+    in the same floating-point order (V and its rates from hytrack's own functions)."""
+    def switching(t, r1, r2, x1, x2):
+        va, vb, vc = hytrack.lyapunov_functions(r1, r2, x1, x2, P, EPS)
+        return (r2, vb - va, vc - va)
+
+    def mode(signs):
+        if signs[0] >= 0:
+            return 0 if signs[1] >= 0 else 1
+        return 0 if signs[2] >= 0 else 2
+
+    def watches(i, signs):  # r2 always; V_b - V_a while r2 >= 0, V_c - V_a while r2 < 0
+        return i == 0 or (i == 1) == (signs[0] >= 0)
+
+    def rates(t, r1, r2, x1, x2, dr1, dr2, dx1, dx2):
+        ra, rb, rc = hytrack.lyapunov_rates(r1, r2, x1, x2, dr1, dr2, dx1, dx2, P, EPS)
+        return (dr2, rb - ra, rc - ra)
+
+    def control(t, r1, r2, x1, x2, f_r, f_x, u_ff, m):
+        a = u_ff + f_r
+        if m == 1:
+            return -f_x - (1.0 / EPS) * a - (KP * (x1 + r1 / EPS) + KD * (x2 + r2 / EPS))
+        if m == 2:
+            return -f_x - EPS * a - (KP * (x1 + EPS * r1) + KD * (x2 + EPS * r2))
+        return -f_x + a - (KP * (x1 - r1) + KD * (x2 - r2))
+
+    return {"n_switching": 3, "switching": switching, "mode": mode, "control": control,
+            "watches": watches, "rates": rates}
+
+
+def test_python_law_written_as_12_reproduces_the_built_in_bit_for_bit():
+    import time
+    start = time.time()
+    out = hytrack.run(controllers=["dissipative", "py-twelve"], laws={"py-twelve": twelve_in_python()})
+    a, b = out["runs"]["dissipative"]["arc"], out["runs"]["py-twelve"]["arc"]
+    assert np.array_equal(a["t"], b["t"])
+    assert np.array_equal(a["x"], b["x"]) and np.array_equal(a["u"], b["u"])
+    assert np.array_equal(a["mode"], b["mode"])
+    assert out["runs"]["py-twelve"]["summary"]["d_eps_final"] == out["runs"]["dissipative"]["summary"]["d_eps_final"]
+    assert time.time() - start < 10.0
+
+
+def test_python_law_sweeps_are_thread_independent_and_errors_name_the_law():
+    law = {"py-twelve": twelve_in_python()}
+    axes = {"x1_0": (1.0, 3.0, 3), "x2_0": (2.0, 10.0, 2)}
+    one = hytrack.sweep(axes=axes, controllers=["py-twelve", "dissipative"], threads=1, laws=law)
+    two = hytrack.sweep(axes=axes, controllers=["py-twelve", "dissipative"], threads=2, laws=law)
+    assert list(one["status"]) == list(two["status"])
+    assert np.array_equal(one["d_eps_final"], two["d_eps_final"])
+    py_rows = one["controller"] == np.array(["py-twelve"] * len(one["controller"]))
+    assert np.array_equal(one["d_eps_final"][py_rows], one["d_eps_final"][~py_rows])
+
+    def broken(t, r1, r2, x1, x2, f_r, f_x, u_ff, m):
+        raise RuntimeError("boom")
+    out = hytrack.run(controllers=["bad"], laws={"bad": {"control": broken}})
+    summary = out["runs"]["bad"]["summary"]
+    assert summary["status"] == "model_failure" and "law 'bad'" in summary["message"]
+    with pytest.raises(ValueError, match="name of its own"):
+        hytrack.run(laws={"pd": {"control": broken}})
+    with pytest.raises(ValueError, match="'control' is required"):
+        hytrack.run(laws={"empty": {}})
