@@ -29,7 +29,12 @@ Scenario Scenario::Paper() {
   s.x0 = ex.x0;
   s.t_end = ex.t_end;
   s.solver.output_dt = 0.01;
-  for (const std::string& name : DefaultControllerNames()) s.controllers.push_back({name, ex.MatchedGains(), ImplementationOptions()});
+  for (const std::string& name : DefaultControllerNames()) {
+    ControllerSpec spec;
+    spec.name = name;
+    spec.gains = ex.MatchedGains();
+    s.controllers.push_back(spec);
+  }
   s.evaluation_P = ex.gains.P;
   s.bouncing_ball = ex.ball;
   return s;
@@ -74,8 +79,13 @@ ControllerSpec Scenario::SpecFor(const std::string& name) const {
   for (const ControllerSpec& c : controllers) {
     if (c.name == name) return c;
   }
-  if (controllers.empty()) return {name, ControllerGains(), ImplementationOptions()};
-  return {name, controllers.front().gains, controllers.front().implementation};
+  ControllerSpec spec;
+  spec.name = name;
+  if (!controllers.empty()) {
+    spec.gains = controllers.front().gains;
+    spec.implementation = controllers.front().implementation;
+  }
+  return spec;
 }
 
 void Scenario::SelectControllers(const std::vector<std::string>& names) {
