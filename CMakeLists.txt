@@ -135,3 +135,23 @@ install(FILES ${CMAKE_BINARY_DIR}/hytrackConfig.cmake ${CMAKE_BINARY_DIR}/hytrac
 if(HYTRACK_BUILD_APPS)
   install(TARGETS hytrack_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+
+# The API reference from the headers' Doxygen comments: `cmake --build build --target docs`
+# writes build/docs/html (Doxygen from Debian's doxygen package; warnings go to
+# build/docs/warnings.log, which scripts/test.sh requires to be empty).
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  set(DOXYGEN_PROJECT_NAME "hytrack")
+  set(DOXYGEN_PROJECT_BRIEF "Tracking control of mechanical systems with a unilateral constraint and dissipative impacts")
+  set(DOXYGEN_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/docs)
+  set(DOXYGEN_GENERATE_LATEX NO)
+  set(DOXYGEN_EXTRACT_PRIVATE NO)
+  set(DOXYGEN_WARN_IF_UNDOCUMENTED NO)
+  set(DOXYGEN_WARN_LOGFILE ${CMAKE_BINARY_DIR}/docs/warnings.log)
+  set(DOXYGEN_FILE_PATTERNS "*.h")
+  set(DOXYGEN_STRIP_FROM_PATH ${CMAKE_SOURCE_DIR})
+  set(DOXYGEN_QUIET YES)
+  doxygen_add_docs(docs solver controllers models scenario
+                   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                   COMMENT "hytrack API reference (build/docs/html)")
+endif()

@@ -49,6 +49,7 @@ class ExpressionForce final : public Force {
  public:
   /// @param expression  the text, e.g. "-G - k*x1 - c*x2 + A*cos(w*t)".
   /// @param constants   names and values usable in `expression`.
+  /// @param breakpoints where the expression may jump (BreakpointSchedule).
   /// @throws std::invalid_argument when the expression does not parse (with muparser's message
   ///         and the position), uses an unknown name, or the schedule or a constant is invalid.
   ExpressionForce(std::string expression, std::map<std::string, double> constants = {},

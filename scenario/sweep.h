@@ -95,9 +95,9 @@ class SweepGrid {
   long size_ = 1;
 };
 
-/// The CSV header: x1_0,x2_0,<keys>,controller,status,converged,d_eps_final,plant_impacts,
-/// max_impact_mismatch,d_eps_initial,reference_impacts,missed_impacts,extra_impacts,
-/// final_impact_mismatch,end_time,theorem_two.
+/// The CSV header: `x1_0,x2_0,` the swept keys, then `controller,status,converged,d_eps_final,
+/// plant_impacts,max_impact_mismatch,d_eps_initial,reference_impacts,missed_impacts,extra_impacts,
+/// final_impact_mismatch,end_time,theorem_two,d_eps_ultimate,u_requested_max,saturated_fraction`.
 std::string SweepCsvHeader(const SweepGrid& grid);
 /// One CSV line (with its newline); numbers with 17 significant digits.
 std::string SweepCsvLine(const SweepRow& row);

@@ -10,6 +10,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   pybind11-dev python3-dev python3-pytest python3-matplotlib
   clang libclang-rt-14-dev
+  doxygen
 )
 missing=()
 for p in "${packages[@]}"; do
