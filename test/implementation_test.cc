@@ -14,19 +14,15 @@
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/scenario.h"
 #include "hytrack/solver/hybrid_simulator.h"
+#include "test_doubles.h"
 
 namespace hytrack {
 namespace {
 
 const IntegrationMethod kBoth[] = {IntegrationMethod::kAdams, IntegrationMethod::kAffine};
 
-SimulatorOptions Options(IntegrationMethod method, double output_dt) {
-  SimulatorOptions o;
-  o.method = method;
-  o.rtol = 1e-12;
-  o.atol = 1e-12;
-  o.output_dt = output_dt;
-  return o;
+SimulatorOptions Options(IntegrationMethod method, double output_dt = 0.0) {
+  return testing::TightOptions(method, output_dt);
 }
 
 // ẍ = u (no force) under PD, u = −k_p (x1 − 5) − k_d x2, against an integrated reference at rest

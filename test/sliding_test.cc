@@ -26,12 +26,7 @@ using testing::RelayController;
 using testing::ZeroController;
 
 SimulatorOptions Options(IntegrationMethod method, double output_dt = 0.0) {
-  SimulatorOptions o;
-  o.method = method;
-  o.rtol = 1e-12;
-  o.atol = 1e-12;
-  o.output_dt = output_dt;
-  return o;
+  return testing::TightOptions(method, output_dt);
 }
 
 const IntegrationMethod kBoth[] = {IntegrationMethod::kAdams, IntegrationMethod::kAffine};

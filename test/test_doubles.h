@@ -9,8 +9,20 @@
 
 #include "hytrack/controllers/tracking_controller.h"
 #include "hytrack/models/reference_trajectory.h"
+#include "hytrack/solver/simulator_options.h"
 
 namespace hytrack::testing {
+
+/// `method` at rtol = atol = 1e-12 with an output grid of `output_dt` (0: none): the options of
+/// the closed-form tests.
+inline SimulatorOptions TightOptions(IntegrationMethod method, double output_dt = 0.0) {
+  SimulatorOptions o;
+  o.method = method;
+  o.rtol = 1e-12;
+  o.atol = 1e-12;
+  o.output_dt = output_dt;
+  return o;
+}
 
 /// u = 0: the plant is a free bouncing ball under its force.
 class ZeroController final : public TrackingController {
