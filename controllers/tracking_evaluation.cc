@@ -71,7 +71,7 @@ bool TrackingEvaluationOptions::IsValid(std::string* error) const {
   return CheckPositive(kStruct, "converged_ratio", converged_ratio, error) &&
          CheckNonNegative(kStruct, "rate_fit_start", rate_fit_start, error) &&
          (rate_fit_start < 1.0 ||
-          Violation(kStruct, "rate_fit_start", std::to_string(rate_fit_start),
+          Violation(kStruct, "rate_fit_start", FormatShortest(rate_fit_start),
                     "0 <= rate_fit_start < 1", error)) &&
          CheckNonNegative(kStruct, "lyapunov_floor", lyapunov_floor, error) &&
          CheckNonNegative(kStruct, "ultimate_window", ultimate_window, error);

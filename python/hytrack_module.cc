@@ -18,6 +18,7 @@
 #include "hytrack/controllers/lyapunov.h"
 #include "hytrack/controllers/lmi.h"
 #include "hytrack/models/callable_force.h"
+#include "hytrack/models/validation.h"
 #include "hytrack/models/plant.h"
 #include "hytrack/scenario/comparison.h"
 #include "hytrack/scenario/scenario_document.h"
@@ -204,7 +205,7 @@ class PythonLaw final : public TrackingController {
     py::gil_scoped_acquire gil;
     const double u = Call(control_, "control", t, r(0), r(1), x(0), x(1), m.f_r, m.f_x, m.u_ff, mode).cast<double>();
     if (!std::isfinite(u)) {
-      throw std::runtime_error("law '" + name_ + "': control returned " + std::to_string(u) + " at t = " + std::to_string(t));
+      throw std::runtime_error("law '" + name_ + "': control returned " + FormatShortest(u) + " at t = " + FormatShortest(t));
     }
     return u;
   }

@@ -63,20 +63,14 @@ bool HybridProblem::IsValid(std::string* error) const {
     return false;
   }
   if (!(t_end > t0)) {
-    std::ostringstream v;
-    v << t_end;
-    return Violation(kStruct, "t_end", v.str(), "t_end > t0", error);
+    return Violation(kStruct, "t_end", FormatShortest(t_end), "t_end > t0", error);
   }
   if (x0(0) < 0.0) {
-    std::ostringstream v;
-    v << x0(0);
-    return Violation(kStruct, "x0[0]", v.str(), "x0[0] >= 0 (the plant starts in C or D)", error);
+    return Violation(kStruct, "x0[0]", FormatShortest(x0(0)), "x0[0] >= 0 (the plant starts in C or D)", error);
   }
   if (!implementation.IsValid(error)) return false;
   if (reference_source == ReferenceSource::kIntegrated && r0(0) < 0.0) {
-    std::ostringstream v;
-    v << r0(0);
-    return Violation(kStruct, "r0[0]", v.str(), "r0[0] >= 0 (the reference starts in C or D)",
+    return Violation(kStruct, "r0[0]", FormatShortest(r0(0)), "r0[0] >= 0 (the reference starts in C or D)",
                      error);
   }
   return true;

@@ -57,14 +57,14 @@ bool SimulatorOptions::IsValid(std::string* error) const {
     return false;
   }
   if (rtol < 1e-15) {
-    return Violation(kStruct, "rtol", std::to_string(rtol), "rtol >= 1e-15 (machine precision)",
+    return Violation(kStruct, "rtol", FormatShortest(rtol), "rtol >= 1e-15 (machine precision)",
                      error);
   }
   if (max_steps <= 0) {
     return Violation(kStruct, "max_steps", std::to_string(max_steps), "max_steps > 0", error);
   }
   if (max_step > 0.0 && min_step > max_step) {
-    return Violation(kStruct, "min_step", std::to_string(min_step), "min_step <= max_step", error);
+    return Violation(kStruct, "min_step", FormatShortest(min_step), "min_step <= max_step", error);
   }
   if (max_events <= 0) {
     return Violation(kStruct, "max_events", std::to_string(max_events), "max_events > 0", error);

@@ -111,6 +111,21 @@ TEST(CompareCommand, NonFiniteOptionsExitTwo) {
   EXPECT_FALSE(fs::exists(Temp("never")));
 }
 
+// Numbers in messages read back as written (round-trip format), not as "%f" would print them.
+TEST(CompareCommand, MessagesPrintValuesAsWritten) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--rtol 1e-300", "rtol = 1e-300"},
+      {"--t-end -0.123456789012345", "t_end = -0.123456789012345"},
+      {"--set implementation.sample_period=0.1 --set implementation.delay=0.30000000000000004",
+       "delay = 0.30000000000000004"}};
+  for (const auto& [args, expected] : cases) {
+    const CliRun r = Hytrack("compare --no-plots --out " + Temp("never").string() + " " + args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << args << "\n" << r.output;
+  }
+  EXPECT_FALSE(fs::exists(Temp("never")));
+}
+
 // --method affine: the exact flow gives the integrated reference's impacts at 3k (15) to
 // rounding; a model it does not cover is refused before anything runs or is written.
 TEST(CompareCommand, MethodAffine) {
