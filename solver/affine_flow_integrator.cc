@@ -73,7 +73,7 @@ int AffineFlowIntegrator::Linearize() {
       }
       if (std::abs(f[j] - predicted) > kAffineTolerance * std::max(size, 1.0)) {
         std::ostringstream m;
-        m.precision(12);
+        m.precision(17);
         m << "method affine: the right-hand side is not " << what << " at t = " << t_
           << ": component " << j << " is " << f[j] << " where the affine fit gives " << predicted
           << " (use adams or bdf for this model)";
@@ -102,7 +102,7 @@ int AffineFlowIntegrator::Linearize() {
   const double steps_needed = (stop_time_ - t_) / h_max_;
   if (steps_needed > static_cast<double>(options_.max_steps)) {
     std::ostringstream m;
-    m.precision(6);
+    m.precision(17);
     m << "method affine: |A|_inf = " << norm << " limits the step to " << h_max_ << " s, so the "
       << "segment [" << t_ << ", " << stop_time_ << "] would need " << steps_needed
       << " steps, more than SimulatorOptions::max_steps = " << options_.max_steps

@@ -4,14 +4,14 @@
 #include <exception>
 #include <sstream>
 
+#include "hytrack/models/validation.h"
+
 namespace hytrack {
 
 std::string DescribeState(double t, const State& r, const State& x) {
-  std::ostringstream s;
-  s.precision(12);
-  s << "t = " << t << ", r = (" << r(0) << ", " << r(1) << "), x = (" << x(0) << ", " << x(1)
-    << ")";
-  return s.str();
+  // Round-trip numbers: a message reads back as the values that caused it.
+  return "t = " + FormatShortest(t) + ", r = (" + FormatShortest(r(0)) + ", " +
+         FormatShortest(r(1)) + "), x = (" + FormatShortest(x(0)) + ", " + FormatShortest(x(1)) + ")";
 }
 
 ClosedLoopModel::ClosedLoopModel(const HybridProblem& problem, const SimulatorOptions& options)
