@@ -57,6 +57,11 @@ void AddAllowUnverifiedFlag(CLI::App* cmd, bool* allow_unverified) {
                 "run laws whose P, k_p, k_d violate Theorem 2's conditions (with a warning)");
 }
 
+namespace {
+// Grid rows per run above which compare and simulate refuse (about 100 bytes each in memory).
+constexpr double kMaxGridRows = 1e8;
+}  // namespace
+
 int RunCompare(const CompareOptions& o, const std::string& command) {
   Scenario scenario;
   try {
@@ -76,6 +81,8 @@ int RunCompare(const CompareOptions& o, const std::string& command) {
     if (!o.controllers.empty()) scenario.SelectControllers(o.controllers);
     std::string error;
     if (!scenario.IsValid(&error)) throw std::invalid_argument(error);
+    // Refuse before running what would not fit: every row is held until the run ends.
+    if (!CheckGridSize(scenario, kMaxGridRows, &error)) throw std::invalid_argument(error);
   } catch (const std::invalid_argument& e) {
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 2;

@@ -285,6 +285,8 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
   }
   std::string error;
   if (!s.IsValid(&error)) throw std::invalid_argument(error);
+  // The arrays are returned in memory: at most 1e7 grid rows per run (about 1 GB of NumPy arrays).
+  if (!CheckGridSize(s, 1e7, &error)) throw std::invalid_argument(error);
   std::vector<ControllerRun> runs;
   {
     py::gil_scoped_release release;  // Python callables re-acquire it per call

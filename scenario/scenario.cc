@@ -1,6 +1,7 @@
 #include "hytrack/scenario/scenario.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "hytrack/controllers/controller_registry.h"
 #include "hytrack/models/paper_example.h"
@@ -115,6 +116,21 @@ bool Scenario::IsValid(std::string* error) const {
     }
   }
   return true;
+}
+
+double EstimatedGridRows(const Scenario& scenario) {
+  const double dt = scenario.solver.output_dt;
+  return dt > 0.0 ? std::floor((scenario.t_end - scenario.t0) / dt) + 1.0 : 0.0;
+}
+
+bool CheckGridSize(const Scenario& scenario, double limit, std::string* error) {
+  const double rows = EstimatedGridRows(scenario);
+  if (rows <= limit) return true;
+  return Violation("Scenario", "t_end", FormatShortest(scenario.t_end),
+                   "the output grid (--t-end / solver.output_dt = " + FormatShortest(scenario.solver.output_dt) +
+                       ") stays within " + FormatShortest(limit) + " rows per run; this run would record " +
+                       FormatShortest(rows) + ": use a larger --dt, or --dt 0 for no grid (only the jump rows)",
+                   error);
 }
 
 }  // namespace hytrack

@@ -92,4 +92,12 @@ struct Scenario {
   HybridProblem Assemble(const ControllerSpec& spec) const;
 };
 
+/// The rows of the output grid each run will record, (t_end − t0)/output_dt + 1 (0 without a
+/// grid); the jump rows come on top.
+double EstimatedGridRows(const Scenario& scenario);
+
+/// False when the grid would exceed `limit` rows, with a message that names `--t-end` and
+/// `solver.output_dt`, the estimate and what to do (a larger dt, or --dt 0 for no grid).
+bool CheckGridSize(const Scenario& scenario, double limit, std::string* error);
+
 }  // namespace hytrack

@@ -126,6 +126,16 @@ TEST(CompareCommand, MessagesPrintValuesAsWritten) {
   EXPECT_FALSE(fs::exists(Temp("never")));
 }
 
+// A horizon whose grid would not fit is refused before anything runs (the 1e9 typo).
+TEST(CompareCommand, ImpossibleGridIsRefusedBeforeRunning) {
+  const CliRun r = Hytrack("compare --no-plots --t-end 1e9 --controllers dissipative --out " + Temp("never").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("t_end = 1000000000"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("solver.output_dt = 0.01"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--dt 0"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Temp("never")));
+}
+
 // --method affine: the exact flow gives the integrated reference's impacts at 3k (15) to
 // rounding; a model it does not cover is refused before anything runs or is written.
 TEST(CompareCommand, MethodAffine) {

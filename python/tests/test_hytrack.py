@@ -228,3 +228,8 @@ def test_python_law_sweeps_are_thread_independent_and_errors_name_the_law():
         hytrack.run(laws={"pd": {"control": broken}})
     with pytest.raises(ValueError, match="'control' is required"):
         hytrack.run(laws={"empty": {}})
+
+
+def test_python_refuses_a_grid_it_cannot_return():
+    with pytest.raises(ValueError, match="rows per run"):
+        hytrack.run(set={"t_end": 1e6}, controllers=["pd"])
