@@ -145,6 +145,7 @@ json ControllerJson(const ControllerRun& run) {
                 {"root_evals", r.stats.root_evals},
                 {"restarts", r.stats.restarts},
                 {"certified_roots", r.stats.certified_roots},
+                {"sampled_steps", r.stats.sampled_steps},
                 {"wall_seconds", r.stats.wall_seconds}};
   j["narrative"] = e.Narrative(r);
   return j;

@@ -276,7 +276,6 @@ bool AffineFlowIntegrator::ReuseRootModels() {
   }
   std::copy(y_, y_ + n_, y0_);
   std::copy(scale, scale + n_, probe_scale_);
-  ++reused_fits_;
   return true;
 }
 
@@ -640,6 +639,7 @@ void AffineFlowIntegrator::AddStatistics(SimulationStatistics* stats) const {
   stats->steps += steps_;
   stats->rhs_evals += rhs_evals_;
   stats->root_evals += root_evals_;
+  stats->sampled_steps += sampled_steps_;
 }
 
 }  // namespace hytrack

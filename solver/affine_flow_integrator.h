@@ -117,7 +117,6 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   double probe_scale_[kMaxSize] = {};
   bool all_fitted_ = false;      // no function needs the regular samples
   bool have_models_ = false;     // models_ hold a fit
-  long reused_fits_ = 0;
   std::vector<char> ignored_;    // companions of fitted functions
   std::vector<double> points_;   // this step's sample points
   double e_[kMaxTerms][kMaxSize] = {};  // the step's series of y(τ) − y0

@@ -103,7 +103,7 @@ double ClosedLoopModel::RequestedControl(double t, const State& r, const State& 
   SurfaceRates rates;
   double u_positive = 0.0, u_negative = 0.0;
   RatesAcross(t, r, x, sliding.function, sliding.mode_positive, sliding.mode_negative, &rates,
-              &u_positive, &u_negative);
+              &u_positive, &u_negative, &m);  // the terms the caller already has
   controller_.SwitchingFunctions(t, r, x, s_.data());
   const double alpha = SlidingWeight(s_[sliding.function], rates, sliding_stabilization_);
   return alpha * u_positive + (1.0 - alpha) * u_negative;  // Utkin's equivalent control
@@ -126,8 +126,9 @@ void ClosedLoopModel::ModeDerivatives(double t, const State& r, const State& x, 
 
 bool ClosedLoopModel::RatesAcross(double t, const State& r, const State& x, int i,
                                   int mode_positive, int mode_negative, SurfaceRates* rates,
-                                  double* u_positive, double* u_negative) const {
-  const ModelTerms m = Terms(t, r, x);
+                                  double* u_positive, double* u_negative,
+                                  const ModelTerms* terms) const {
+  const ModelTerms m = terms != nullptr ? *terms : Terms(t, r, x);
   const State dr(r(1), m.f_r + m.u_ff);
   // The saturated fields: Filippov's combination of what the plant really receives.
   const double up = Saturate(controller_.Control(t, r, x, m, mode_positive));

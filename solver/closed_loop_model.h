@@ -66,7 +66,7 @@ class ClosedLoopModel {
   /// SwitchingRates.
   bool RatesAcross(double t, const State& r, const State& x, int i, int mode_positive,
                    int mode_negative, SurfaceRates* rates, double* u_positive = nullptr,
-                   double* u_negative = nullptr) const;
+                   double* u_negative = nullptr, const ModelTerms* terms = nullptr) const;
   /// The rates across the surface of the phase's sliding motion.
   SurfaceRates SlidingRates(double t, const State& r, const State& x) const;
   /// The law's switching functions; the result stays valid until the next call.

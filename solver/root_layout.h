@@ -32,7 +32,6 @@ class RootLayout {
   int NumPrimaries() const { return kFirstSwitch + num_switching_ + 2; }
   int Companion(int primary) const { return primary + NumPrimaries(); }
   int Size() const { return 2 * NumPrimaries(); }
-  bool IsCompanion(int slot) const { return slot >= NumPrimaries(); }
 
   /// Direction of a primary: −1 decreasing, +1 increasing, 0 both (CVodeSetRootDirection).
   int Direction(int primary) const {

@@ -28,6 +28,9 @@ struct SimulationStatistics {
   /// Roots that a step-end sign check missed (the function crossed zero twice inside a step),
   /// found at an extremum (SimulatorOptions::certify_roots).
   long certified_roots = 0;
+  /// Affine steps whose root functions could not all be decided within the piece budget and
+  /// were sampled instead (AffineFlowIntegrator): 0 means every sign was decided.
+  long sampled_steps = 0;
   long error_test_failures = 0;
   long nonlinear_convergence_failures = 0;
   double wall_seconds = 0.0;
