@@ -71,6 +71,7 @@ add_library(hytrack
   controllers/lyapunov.cc
   controllers/lmi.cc
   controllers/tracking_evaluation.cc
+  controllers/tracking_evaluator.cc
   controllers/expression_law.cc
   scenario/scenario.cc
   scenario/comparison.cc

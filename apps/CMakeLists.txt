@@ -12,6 +12,9 @@ set_target_properties(hytrack_report PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(hytrack_app STATIC
   atomic_file.cc
+  arc_stream_writer.cc
+  interrupt_guard.cc
+  progress_meter.cc
   staged_directory.cc
   scenario_input.cc
   figure_writer.cc

@@ -1,5 +1,6 @@
 #include "compare_command.h"
 
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -7,11 +8,16 @@
 
 #include <CLI/CLI.hpp>
 
+#include "arc_stream_writer.h"
 #include "atomic_file.h"
 #include "comparison_report.h"
 #include "figure_writer.h"
 #include "hytrack/controllers/controller_registry.h"
+#include "hytrack/controllers/tracking_evaluator.h"
 #include "hytrack/models/validation.h"
+#include "hytrack/solver/hybrid_simulator.h"
+#include "interrupt_guard.h"
+#include "progress_meter.h"
 #include "scenario_input.h"
 #include "staged_directory.h"
 
@@ -48,8 +54,17 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* o) {
                   "reference source: integrated (as in (6)) or analytic (closed form (15))")
       ->capture_default_str()->each(mark("reference"));
   cmd->add_flag("--no-plots", o->no_plots, "write the figure scripts and data but do not render");
+  AddProgressIntervalOption(cmd, &o->progress_interval);
   AddAllowUnverifiedFlag(cmd, &o->allow_unverified);
   return cmd;
+}
+
+void AddProgressIntervalOption(CLI::App* cmd, double* interval) {
+  cmd->add_option("--progress-interval", *interval,
+                  "seconds between progress lines on stderr when it is not a terminal (a run "
+                  "that takes more than 2 s reports its simulated time, rate and ETA)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
 }
 
 void AddAllowUnverifiedFlag(CLI::App* cmd, bool* allow_unverified) {
@@ -58,8 +73,15 @@ void AddAllowUnverifiedFlag(CLI::App* cmd, bool* allow_unverified) {
 }
 
 namespace {
-// Grid rows per run above which compare and simulate refuse (about 100 bytes each in memory).
+// Grid rows per run above which compare and simulate refuse: rows are streamed to disk, about
+// 200 bytes each, so 1e8 rows are 20 GB of CSV per law.
 constexpr double kMaxGridRows = 1e8;
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
 }  // namespace
 
 int RunCompare(const CompareOptions& o, const std::string& command) {
@@ -81,18 +103,51 @@ int RunCompare(const CompareOptions& o, const std::string& command) {
     if (!o.controllers.empty()) scenario.SelectControllers(o.controllers);
     std::string error;
     if (!scenario.IsValid(&error)) throw std::invalid_argument(error);
-    // Refuse before running what would not fit: every row is held until the run ends.
+    // Refuse before running what would not fit on a disk.
     if (!CheckGridSize(scenario, kMaxGridRows, &error)) throw std::invalid_argument(error);
   } catch (const std::invalid_argument& e) {
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 2;
   }
   if (!GateTheoremTwo(scenario, o.allow_unverified, command, std::cerr)) return 2;
-  return RunAndReport(scenario, o.out, !o.no_plots, command);
+  return RunAndReport(scenario, o.out, !o.no_plots, command, o.progress_interval);
 }
 
+namespace {
+
+// Runs every law of `scenario` with its rows and events streamed into `dir` (ArcStreamWriter):
+// memory stays flat in the horizon. Stops after a run that a signal interrupted.
+std::vector<ControllerRun> RunStreamed(const Scenario& scenario, const std::filesystem::path& dir,
+                                       double progress_interval) {
+  const HybridSimulator simulator(scenario.solver);
+  const int count = static_cast<int>(scenario.controllers.size());
+  const double horizon = scenario.t_end - scenario.t0;
+  // Silent for the first 2 s: a short run prints nothing.
+  ProgressMeter meter("compare", "simulated s", progress_interval, 2.0);
+  std::vector<ControllerRun> runs;
+  for (int i = 0; i < count && InterruptGuard::Received() == 0; ++i) {
+    ControllerRun run;
+    run.spec = scenario.controllers[i];
+    TrackingEvaluationOptions options = EvaluationOptionsFor(scenario, run.spec);
+    options.keep_series = false;
+    TrackingEvaluator evaluator(scenario.plant->restitution(), scenario.evaluation_P, options,
+                                scenario.t0, scenario.t_end);
+    RunProgress progress{&meter, i, count, run.spec.name, scenario.t0, scenario.t_end,
+                         i * horizon, count * horizon};
+    ArcStreamWriter writer(dir, run.spec.name, &evaluator, progress);
+    run.result = simulator.Simulate(scenario.MakeProblem(run.spec), &writer);
+    writer.Close();
+    run.evaluation = evaluator.Finish(run.result);
+    runs.push_back(std::move(run));
+  }
+  meter.Finish();
+  return runs;
+}
+
+}  // namespace
+
 int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
-                 const std::string& command) {
+                 const std::string& command, double progress_interval) {
   std::unique_ptr<StagedDirectory> staged;
   try {
     staged = std::make_unique<StagedDirectory>(out);
@@ -100,27 +155,50 @@ int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 4;
   }
-  const std::vector<ControllerRun> runs = RunComparison(scenario);
+  const InterruptGuard interrupt;
+  std::vector<ControllerRun> runs;
+  const std::filesystem::path& dir = staged->path();
+  try {
+    runs = RunStreamed(scenario, dir, progress_interval);
+  } catch (const std::exception& e) {
+    std::cerr << "hytrack " << command << ": " << e.what() << "\n";
+    return 4;
+  }
+  const int signal = InterruptGuard::Received();
   std::cout << "Scenario '" << scenario.name << "': t in [" << scenario.t0 << ", " << scenario.t_end
             << "], x(0) = (" << scenario.x0(0) << ", " << scenario.x0(1) << "), reference "
             << ToString(scenario.reference_source) << ", " << ToString(scenario.solver.method)
             << " rtol = " << scenario.solver.rtol << ", atol = " << scenario.solver.atol << "\n\n"
             << ComparisonTable(runs);
+  std::vector<std::string> not_run;
+  for (std::size_t i = runs.size(); i < scenario.controllers.size(); ++i) {
+    not_run.push_back(scenario.controllers[i].name);
+  }
   try {
-    const std::filesystem::path& dir = staged->path();
-    for (const ControllerRun& run : runs) WriteFileAtomically(dir / (run.spec.name + ".csv"), ArcCsv(run));
-    std::string note = FigureWriter(dir).Write(runs, render);
+    // Interrupted: the scripts and data, but no rendering of what may be a long arc.
+    std::string note = FigureWriter(dir).Write(runs, render && signal == 0);
     for (std::size_t at; (at = note.find(dir.string())) != std::string::npos;) {
       note.replace(at, dir.string().size(), staged->target().string());
     }
-    WriteFileAtomically(dir / "summary.json", SummaryJson(scenario, runs).dump(2) + "\n");
+    nlohmann::json summary = SummaryJson(scenario, runs);
+    if (!not_run.empty()) summary["not_run"] = not_run;
+    WriteFileAtomically(dir / "summary.json", summary.dump(2) + "\n");
     staged->Commit();
     if (!note.empty()) std::cerr << note;
     std::cout << "\nwrote " << (staged->target() / "summary.json").string() << ", " << runs.size()
-              << " CSV files and figures in " << staged->target().string() << "\n";
+              << " CSV files with their event logs and figures in " << staged->target().string()
+              << "\n";
   } catch (const std::exception& e) {
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 4;
+  }
+  if (signal != 0) {
+    std::cerr << "hytrack " << command << ": interrupted by " << (signal == SIGINT ? "SIGINT" : "SIGTERM")
+              << (runs.empty() ? std::string() : " at t = " + FormatShortest(runs.back().result.end_time) +
+                                                     " of law " + runs.back().spec.name)
+              << (not_run.empty() ? std::string() : "; not run: " + Join(not_run))
+              << " (the arcs up to there are written, with status interrupted)\n";
+    return InterruptGuard::ExitCode(signal);
   }
   for (const ControllerRun& run : runs) {
     if (!run.result.ReachedEnd()) {

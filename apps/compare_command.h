@@ -28,6 +28,7 @@ struct CompareOptions {
   std::string reference = "integrated";
   bool no_plots = false;
   bool allow_unverified = false;
+  double progress_interval = 5.0;  ///< [s] between progress lines when stderr is not a terminal
   std::set<std::string> given;  ///< which of the options above were on the command line
 };
 
@@ -35,18 +36,26 @@ struct CompareOptions {
 CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* options);
 
 /// Runs the comparison; returns the process exit code (0 ok, 2 bad input, 3 a run ended early,
-/// 4 output could not be written). Messages go to stderr, prefixed "hytrack <command>:", the
+/// 4 output could not be written, 130 / 143 stopped by SIGINT / SIGTERM with the output of the
+/// runs so far written). Messages go to stderr, prefixed "hytrack <command>:", the
 /// table to stdout. `simulate` is this with only a file, --set and the output options.
 int RunCompare(const CompareOptions& options, const std::string& command = "compare");
+
+/// Adds --progress-interval to a command.
+void AddProgressIntervalOption(CLI::App* cmd, double* interval);
 
 /// Adds --allow-unverified (Theorem 2's gate, see GateTheoremTwo()) to a command.
 void AddAllowUnverifiedFlag(CLI::App* cmd, bool* allow_unverified);
 
 /// Runs every controller of `scenario`, prints the comparison table and writes summary.json, one
-/// CSV per controller and the figures into `out`, replaced as a whole (StagedDirectory, opened
-/// before the runs so that an unusable --out fails at once). Returns 0, 3 (a run ended early) or
-/// 4 (output not written).
+/// CSV and one event log per controller and the figures into `out`, replaced as a whole
+/// (StagedDirectory, opened before the runs so that an unusable --out fails at once). The rows
+/// and events are streamed into the staging directory while the runs go (ArcStreamWriter), so
+/// memory stays flat in the horizon; a run that takes more than 2 s reports progress on stderr.
+/// SIGINT or SIGTERM ends the current run with status `interrupted`, skips the laws after it
+/// (summary.json's "not_run") and writes what was computed. Returns 0, 3 (a run ended early),
+/// 4 (output not written) or InterruptGuard::ExitCode() (130 for SIGINT, 143 for SIGTERM).
 int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
-                 const std::string& command);
+                 const std::string& command, double progress_interval = 5.0);
 
 }  // namespace hytrack::app

@@ -101,28 +101,38 @@ json ControllerJson(const ControllerRun& run) {
   j["sticking"] = sticking;
   // Sliding motions with Filippov's quantities at their start and end (the event log's).
   json sliding = json::array();
-  for (const HybridEvent& ev : r.arc.events) {
-    const SlidingInfo& si = ev.sliding;
-    const json at = {{"t", ev.t},
-                     {"alpha", Number(si.alpha)},
-                     {"rate_positive", si.rate_positive},
-                     {"rate_negative", si.rate_negative}};
-    if (ev.kind == EventKind::kSlidingStart) {
-      sliding.push_back({{"start", ev.t},
-                         {"end", nullptr},
-                         {"modes", {si.mode_positive, si.mode_negative}},
-                         {"surface", si.function},
-                         {"entry", at},
-                         {"exit", nullptr}});
-    } else if (ev.kind == EventKind::kSlidingEnd && !sliding.empty()) {
-      json& last = sliding.back();
-      last["end"] = ev.t;
-      json exit = at;
-      exit["reason"] = si.reason;
-      last["exit"] = exit;
+  for (const SlidingInterval& i : e.sliding) {
+    auto at = [](double t, const SlidingInfo& si) {
+      return json{{"t", t},
+                  {"alpha", Number(si.alpha)},
+                  {"rate_positive", si.rate_positive},
+                  {"rate_negative", si.rate_negative}};
+    };
+    json exit = nullptr;
+    if (!i.open()) {
+      exit = at(i.end, i.exit);
+      exit["reason"] = i.exit.reason;
     }
+    sliding.push_back({{"start", i.start},
+                       {"end", i.open() ? json(nullptr) : json(i.end)},
+                       {"modes", {i.mode_positive, i.mode_negative}},
+                       {"surface", i.function},
+                       {"entry", at(i.start, i.entry)},
+                       {"exit", exit}});
   }
   j["sliding"] = sliding;
+  // The lists above keep their first list_cap entries; the counts are exact.
+  j["reference_impact_count"] = e.reference_impact_count;
+  j["plant_impact_count"] = e.plant_impact_count;
+  j["sticking_count"] = e.sticking_count;
+  j["sliding_count"] = e.sliding_count;
+  j["sliding_time"] = e.sliding_time;
+  j["list_cap"] = e.list_cap;
+  j["omitted"] = {{"reference_impacts", e.reference_impact_count - static_cast<long>(e.reference_impacts.size())},
+                  {"plant_impacts", e.plant_impact_count - static_cast<long>(e.plant_impacts.size())},
+                  {"impact_mismatch", e.reference_impact_count - static_cast<long>(e.impact_pairs.size())},
+                  {"sticking", e.sticking_count - static_cast<long>(e.sticking.size())},
+                  {"sliding", e.sliding_count - static_cast<long>(e.sliding.size())}};
   j["d_eps_initial"] = e.d_eps_initial;
   j["d_eps_final"] = e.d_eps_final;
   j["d_eps_ultimate"] = e.d_eps_ultimate;
@@ -137,7 +147,9 @@ json ControllerJson(const ControllerRun& run) {
   j["impact_mismatch"] = mismatch;
   j["missed_impacts"] = e.missed_impacts;
   j["extra_impacts"] = e.extra_impacts;
-  j["mode_switches"] = r.arc.Count(EventKind::kModeSwitch);
+  j["max_impact_mismatch"] = Number(e.max_matched_mismatch);
+  j["last_impact_mismatch"] = e.last_matched.empty() ? json(nullptr) : Number(e.last_matched.back().mismatch);
+  j["mode_switches"] = r.mode_switches;
   j["reference_impact_drift"] = r.reference_impact_drift >= 0.0 ? json(r.reference_impact_drift)
                                                                 : json(nullptr);
   j["stats"] = {{"steps", r.stats.steps},
@@ -161,21 +173,40 @@ json SummaryJson(const Scenario& scenario, const std::vector<ControllerRun>& run
   return j;
 }
 
+std::string ArcCsvRow(const ArcSample& s, const RowMeasures& m) {
+  // mode: the case index, or "m+|m-" on a sliding motion (e.g. 0|2: between cases a and c).
+  const std::string mode = s.sliding() ? std::to_string(s.mode) + "|" + std::to_string(s.sliding_mode)
+                                       : std::to_string(s.mode);
+  char line[512];
+  std::snprintf(line, sizeof line, "%.17g,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%s,%.17g,%.17g,%.17g\n",
+                s.t, s.j_r, s.j_x, s.r(0), s.r(1), s.x(0), s.x(1), s.u, mode.c_str(), m.euclidean,
+                m.d_eps, m.lyapunov);
+  return line;
+}
+
 std::string ArcCsv(const ControllerRun& run) {
   std::string out = std::string(kArcCsvHeader) + "\n";
   const std::vector<ArcSample>& samples = run.result.arc.samples;
-  char line[512];
+  const TrackingEvaluation& e = run.evaluation;
   for (size_t k = 0; k < samples.size(); ++k) {
-    const ArcSample& s = samples[k];
-    // mode: the case index, or "m+|m-" on a sliding motion (e.g. 0|2: between cases a and c).
-    const std::string mode = s.sliding() ? std::to_string(s.mode) + "|" + std::to_string(s.sliding_mode)
-                                         : std::to_string(s.mode);
-    std::snprintf(line, sizeof line, "%.17g,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%s,%.17g,%.17g,%.17g\n",
-                  s.t, s.j_r, s.j_x, s.r(0), s.r(1), s.x(0), s.x(1), s.u, mode.c_str(),
-                  run.evaluation.euclidean_error[k], run.evaluation.d_eps[k],
-                  run.evaluation.lyapunov[k]);
-    out += line;
+    out += ArcCsvRow(samples[k], {e.euclidean_error[k], e.d_eps[k], e.lyapunov[k]});
   }
+  return out;
+}
+
+std::string EventCsvRow(const HybridEvent& e) {
+  char line[640];
+  std::snprintf(line, sizeof line,
+                "%.17g,%s,%s,%d,%d,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s\n",
+                e.t, ToString(e.kind).c_str(), ToString(e.copy).c_str(), e.j_r, e.j_x,
+                e.mode_before, e.mode_after, e.pre(0), e.pre(1), e.pre(2), e.pre(3), e.post(0),
+                e.post(1), e.post(2), e.post(3), e.value, e.sliding.reason.c_str());
+  return line;
+}
+
+std::string EventCsv(const HybridArc& arc) {
+  std::string out = std::string(kEventCsvHeader) + "\n";
+  for (const HybridEvent& e : arc.events) out += EventCsvRow(e);
   return out;
 }
 
@@ -190,29 +221,20 @@ std::string ComparisonTable(const std::vector<ControllerRun>& runs) {
   for (const ControllerRun& run : runs) {
     const TrackingEvaluation& e = run.evaluation;
     std::string last;
-    int shown = 0;
-    for (auto it = e.impact_pairs.rbegin(); it != e.impact_pairs.rend() && shown < 3; ++it) {
-      if (!it->matched) continue;
-      last = Format("%.1e", it->mismatch) + (last.empty() ? "" : " ") + last;
-      ++shown;
-    }
+    for (const ImpactPair& p : e.last_matched) last += (last.empty() ? "" : " ") + Format("%.1e", p.mismatch);
     if (last.empty()) last = "-";
     std::string sticking = "-";
-    if (!e.sticking.empty()) {
-      const StickingInterval& st = e.sticking.back();
+    if (e.sticking_count > 0) {
+      const StickingInterval& st = e.last_sticking;
       sticking = Format("%.3f", st.start) + ".." + (st.open() ? std::string("end") : Format("%.3f", st.end));
-      if (e.sticking.size() > 1) sticking += " (" + std::to_string(e.sticking.size()) + ")";
+      if (e.sticking_count > 1) sticking += " (" + std::to_string(e.sticking_count) + ")";
     }
     std::string sliding = "-";
-    if (!e.sliding.empty()) {
-      double total = 0.0;
-      for (const SlidingInterval& i : e.sliding) total += (i.open() ? run.result.end_time : i.end) - i.start;
-      sliding = std::to_string(e.sliding.size()) + "/" + Format("%.3f", total);
-    }
+    if (e.sliding_count > 0) sliding = std::to_string(e.sliding_count) + "/" + Format("%.3f", e.sliding_time);
     const std::string rises = Format("%+.1e", e.lyapunov_max_rise_flow) + " / " +
                               Format("%+.1e", e.lyapunov_max_rise_jump);
-    const std::string impacts = std::to_string(e.reference_impacts.size()) + "/" +
-                                std::to_string(e.plant_impacts.size());
+    const std::string impacts = std::to_string(e.reference_impact_count) + "/" +
+                                std::to_string(e.plant_impact_count);
     const std::string me = std::to_string(e.missed_impacts) + "/" + std::to_string(e.extra_impacts);
     std::snprintf(line, sizeof line, "%-20s %-5s %-10s %-8s %-12s %-13s %-28s %-15s %-14s %-21s %7ld %9.2f\n",
                   run.spec.name.c_str(), e.converged ? "yes" : "no",

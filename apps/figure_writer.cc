@@ -31,6 +31,15 @@ std::string Preamble(const std::string& figure, int width, int height) {
   return s.str();
 }
 
+// gnuplot holds every point it plots: a long arc is drawn from every n-th row, at most
+// kMaxPlottedRows of them (the CSV keeps every row).
+constexpr long kMaxPlottedRows = 200000;
+
+std::string Every(const ControllerRun& run) {
+  const long stride = (run.evaluation.rows + kMaxPlottedRows - 1) / kMaxPlottedRows;
+  return stride > 1 ? " every " + std::to_string(stride) : std::string();
+}
+
 const ControllerRun* FigureTwoRun(const std::vector<ControllerRun>& runs) {
   for (const ControllerRun& r : runs) {
     if (r.spec.name == "dissipative") return &r;
@@ -118,16 +127,18 @@ std::string FigureWriter::WriteRobustness(const std::string& key,
 std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool render) const {
   const ControllerRun* fig2 = FigureTwoRun(runs);
   if (fig2 == nullptr) return "";
-  const std::string f2 = fig2->spec.name + ".csv";
+  // The data source of both figures: the law's CSV without its header, thinned when long.
+  const std::string f2 = "'" + fig2->spec.name + ".csv' skip 1" + Every(*fig2);
+  const std::string same = "'' skip 1" + Every(*fig2);
   const std::string title = "law '" + fig2->spec.name + "'";
 
   std::ostringstream s2;
   s2 << Preamble("fig2", 1000, 700)
      << "  set multiplot layout 2,1 title \"Reference r and plant x under " << title << " (Figure 2)\"\n"
      << "  set ylabel 'position'\n  unset xlabel\n"
-     << "  plot '" << f2 << "' skip 1 using 1:4 with lines lw 2 title 'r_1', '' skip 1 using 1:6 with lines lw 1.5 dt 2 title 'x_1'\n"
+     << "  plot " << f2 << " using 1:4 with lines lw 2 title 'r_1', " << same << " using 1:6 with lines lw 1.5 dt 2 title 'x_1'\n"
      << "  set ylabel 'velocity'\n  set xlabel 't [s]'\n"
-     << "  plot '" << f2 << "' skip 1 using 1:5 with lines lw 2 title 'r_2', '' skip 1 using 1:7 with lines lw 1.5 dt 2 title 'x_2'\n"
+     << "  plot " << f2 << " using 1:5 with lines lw 2 title 'r_2', " << same << " using 1:7 with lines lw 1.5 dt 2 title 'x_2'\n"
      << "  unset multiplot\n}\n";
   WriteFileAtomically(dir_ / "fig2.gp", s2.str());
 
@@ -136,9 +147,9 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
      << "  set multiplot layout 2,1 title \"Tracking errors under " << title << " (Figure 3)\"\n"
      << "  set logscale y\n  set format y '10^{%T}'\n  unset xlabel\n"
      << "  set ylabel '|x - r|'\n"
-     << "  plot '" << f2 << "' skip 1 using 1:($10 > 0 ? $10 : 1/0) with lines lw 1.5 title 'a) |x - r|'\n"
+     << "  plot " << f2 << " using 1:($10 > 0 ? $10 : 1/0) with lines lw 1.5 title 'a) |x - r|'\n"
      << "  set ylabel 'd_{/Symbol e}(r, x)'\n  set xlabel 't [s]'\n"
-     << "  plot '" << f2 << "' skip 1 using 1:($11 > 0 ? $11 : 1/0) with lines lw 1.5 title 'b) d_{/Symbol e}'\n"
+     << "  plot " << f2 << " using 1:($11 > 0 ? $11 : 1/0) with lines lw 1.5 title 'b) d_{/Symbol e}'\n"
      << "  unset multiplot\n  unset logscale y\n  set format y\n}\n";
   WriteFileAtomically(dir_ / "fig3.gp", s3.str());
 
@@ -148,8 +159,8 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
      << "  set ylabel 'd_{/Symbol e}(r, x)'\n  set title 'd_{/Symbol e} of every controller'\n"
      << "  plot ";
   for (size_t i = 0; i < runs.size(); ++i) {
-    sa << (i ? ", \\\n       " : "") << "'" << runs[i].spec.name
-       << ".csv' skip 1 using 1:($11 > 0 ? $11 : 1/0) with lines lw 1.5 title '"
+    sa << (i ? ", \\\n       " : "") << "'" << runs[i].spec.name << ".csv' skip 1"
+       << Every(runs[i]) << " using 1:($11 > 0 ? $11 : 1/0) with lines lw 1.5 title '"
        << runs[i].spec.name << "'";
   }
   sa << "\n  unset logscale y\n  set format y\n}\n";
@@ -162,7 +173,7 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
   double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
   for (size_t i = 0; i < runs.size(); ++i) {
     const TrackingEvaluation& e = runs[i].evaluation;
-    if (!runs[i].result.arc.samples.empty()) t_lo = std::min(t_lo, runs[i].result.arc.samples.front().t);
+    t_lo = std::min(t_lo, runs[i].result.start_time);
     t_hi = std::max(t_hi, runs[i].result.end_time);
     for (const ImpactPair& p : e.impact_pairs) {
       data << i << "," << runs[i].spec.name << ",reference," << p.reference_time << ",";

@@ -15,6 +15,7 @@ CLI::App* AddSimulateCommand(CLI::App& app, SimulateOptions* o) {
   cmd->add_option("--set", o->sets, "KEY=VALUE: override a numeric scenario key (repeatable)");
   cmd->add_option("--out", o->out, "output directory (replaced as a whole)")->capture_default_str();
   cmd->add_flag("--no-plots", o->no_plots, "write the figure scripts and data but do not render");
+  AddProgressIntervalOption(cmd, &o->progress_interval);
   AddAllowUnverifiedFlag(cmd, &o->allow_unverified);
   return cmd;
 }
@@ -26,6 +27,7 @@ int RunSimulate(const SimulateOptions& o) {
   c.out = o.out;
   c.no_plots = o.no_plots;
   c.allow_unverified = o.allow_unverified;
+  c.progress_interval = o.progress_interval;
   return RunCompare(c, "simulate");
 }
 

@@ -16,6 +16,7 @@ struct SimulateOptions {
   std::string out = "out/simulate";
   bool no_plots = false;
   bool allow_unverified = false;
+  double progress_interval = 5.0;  ///< [s] between progress lines when stderr is not a terminal
 };
 
 CLI::App* AddSimulateCommand(CLI::App& app, SimulateOptions* options);

@@ -25,6 +25,7 @@
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep.h"
 #include "scenario_input.h"
+#include "progress_meter.h"
 #include "staged_directory.h"
 
 namespace hytrack::app {
@@ -32,40 +33,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Progress on stderr: a bar redrawn in place on a terminal, otherwise one line per interval.
-class Progress {
- public:
-  Progress(double interval, int ranks) : interval_(interval), ranks_(ranks), tty_(::isatty(2) != 0) {}
-
-  void Update(long done, long total) {
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-    const bool last = done == total;
-    if (!last && elapsed - last_print_ < (tty_ ? 0.2 : interval_)) return;
-    last_print_ = elapsed;
-    const double rate = elapsed > 0.0 ? done / elapsed : 0.0;
-    const double eta = rate > 0.0 ? (total - done) / rate : 0.0;
-    char line[160];
-    if (tty_) {
-      const int width = 30;
-      const int filled = total > 0 ? static_cast<int>(width * done / total) : width;
-      std::snprintf(line, sizeof line, "\r[%-*s] %3.0f%%  %ld/%ld points  %.0f points/s  ETA %.0f s ",
-                    width, std::string(filled, '#').c_str(), total > 0 ? 100.0 * done / total : 100.0,
-                    done, total, rate * ranks_, eta);
-      std::cerr << line << (last ? "\n" : "") << std::flush;
-    } else {
-      std::snprintf(line, sizeof line, "sweep: %ld/%ld points (%.0f%%), %.0f points/s, ETA %.0f s\n",
-                    done, total, total > 0 ? 100.0 * done / total : 100.0, rate * ranks_, eta);
-      std::cerr << line << std::flush;
-    }
-  }
-
- private:
-  double interval_;
-  int ranks_;
-  bool tty_;
-  Clock::time_point start_ = Clock::now();
-  double last_print_ = -1e300;
-};
+std::string ProgressDetail(long done, long total) {
+  return std::to_string(done) + "/" + std::to_string(total) + " points";
+}
 
 // Writes sweep.csv and the heat-map data from CSV lines in grid order.
 class SweepWriter {
@@ -348,12 +318,12 @@ int RunSweepCommand(const SweepCommandOptions& o) {
       staged = std::make_unique<StagedDirectory>(o.out);
       writer = std::make_unique<SweepWriter>(staged->path(), *grid, controllers);
     }
-    Progress progress(o.progress_interval, ranks);
+    ProgressMeter progress("sweep", "points", o.progress_interval, 0.0, ranks);
     const auto start = Clock::now();
     long rows = 0;
     if (ranks == 1) {
       RunSweep(*document, options, [&](const SweepRow& r) { writer->Add(SweepCsvLine(r)); ++rows; },
-               [&](long done, long total) { progress.Update(done, total); });
+               [&](long done, long total) { progress.Update(done, total, ProgressDetail(done, total)); });
     } else {
 #ifdef HYTRACK_WITH_MPI
       // Rank r runs the points r, r + N, …; rank 0 interleaves the ranks' rows back into grid
@@ -361,7 +331,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
       // identical to a single-process run.
       std::string mine;
       RunSweep(*document, options, [&](const SweepRow& r) { mine += SweepCsvLine(r); },
-               [&](long done, long total) { if (root) progress.Update(done, total); }, rank, ranks);
+               [&](long done, long total) { if (root) progress.Update(done, total, ProgressDetail(done, total)); }, rank, ranks);
       if (!root) {
         SendString(mine);
       } else {

@@ -19,7 +19,8 @@ struct TrackingEvaluationOptions {
   /// is not stuck at the end, with the run having reached its end.
   double converged_ratio = 1e-3;
   /// The decay rate of d_ε is fitted (least squares on log d_ε) over grid rows with
-  /// t ≥ t0 + rate_fit_start · (t_end − t0).
+  /// t ≥ t0 + rate_fit_start · (t_end − t0), t_end the requested horizon
+  /// (SimulationResult::requested_end), so that a streamed run can sum as it goes.
   double rate_fit_start = 0.5;
   /// Relative rises of V are measured only where V ≥ lyapunov_floor · V(t0): below it V is at
   /// the level of the integration error.
@@ -30,6 +31,13 @@ struct TrackingEvaluationOptions {
   /// False for a sampled, noisy or saturated implementation: the narrative then reports the
   /// ultimate bound rather than convergence of d_ε(t_end).
   bool ideal_implementation = true;
+  /// The lists that grow with the run (impact times, impact pairs, sticking and sliding
+  /// intervals) keep their first `list_cap` entries; the counts, maxima and last values stay
+  /// exact beyond it (TrackingEvaluation::*_count, last_matched, max_matched_mismatch). ≥ 1.
+  long list_cap = 10000;
+  /// Keep d_ε, |x − r| and V per row (TrackingEvaluation::d_eps, …). False for a streamed run,
+  /// whose rows are written as they come (TrackingEvaluator::last()).
+  bool keep_series = true;
 
   /// Ratios in (0, 1), floor ≥ 0; the message names the field, its value and the rule.
   bool IsValid(std::string* error) const;
@@ -48,7 +56,8 @@ struct ImpactPair {
 /// A run judged against the theory: errors per sample, impact matching, Theorem 2's V along
 /// the arc, and the convergence verdict.
 struct TrackingEvaluation {
-  // Per arc sample, in the arc's order.
+  long rows = 0;  ///< rows of the arc evaluated
+  // Per arc sample, in the arc's order (TrackingEvaluationOptions::keep_series).
   std::vector<double> euclidean_error;  ///< |x − r|
   std::vector<double> d_eps;            ///< d_ε (5) with the plant's ε
   std::vector<double> lyapunov;         ///< Theorem 2's V with the plant's ε and the given P
@@ -61,12 +70,21 @@ struct TrackingEvaluation {
   double ultimate_window = 0.0;       ///< the window it was measured over [s]
   bool ideal_implementation = true;   ///< as in the options
   double observed_rate = 0.0;  ///< fitted exponential decay rate of d_ε [1/s]; NaN if unfit
+  // The lists keep their first TrackingEvaluationOptions::list_cap entries; the counts are exact.
   std::vector<double> reference_impacts;
   std::vector<double> plant_impacts;
   std::vector<ImpactPair> impact_pairs;  ///< one per reference impact
-  int missed_impacts = 0;  ///< reference impacts without a matched plant impact
-  int extra_impacts = 0;   ///< plant impacts matched to no reference impact
+  long reference_impact_count = 0;  ///< all reference impacts (impact_pairs too has one each)
+  long plant_impact_count = 0;      ///< all plant impacts
+  long missed_impacts = 0;  ///< reference impacts without a matched plant impact
+  long extra_impacts = 0;   ///< plant impacts matched to no reference impact
+  /// The last (up to) three matched pairs, in time order, wherever the list was cut.
+  std::vector<ImpactPair> last_matched;
+  /// max |mismatch| over the matched pairs [s]; NaN when none is matched.
+  double max_matched_mismatch = 0.0;
   std::vector<StickingInterval> sticking;
+  long sticking_count = 0;
+  StickingInterval last_sticking;  ///< the last interval when sticking_count > 0
   /// Largest relative rise of V between consecutive samples of one flow interval,
   /// max (V_{k+1} − V_k)/V_k; negative when V decreased everywhere.
   double lyapunov_max_rise_flow = 0.0;
@@ -74,18 +92,24 @@ struct TrackingEvaluation {
   double lyapunov_max_rise_jump = 0.0;
   /// Sliding motions on switching surfaces (HybridSimulator, SwitchingRule::kFilippov).
   std::vector<SlidingInterval> sliding;
+  long sliding_count = 0;
+  double sliding_time = 0.0;  ///< total time on sliding motions, open ones up to the end [s]
   /// Largest relative rise of V between consecutive samples that both lie on one sliding motion
   /// (part of the flow rise too); NaN when no two such samples exist. Nothing in the paper
   /// covers sliding, so this is a finding either way.
   double lyapunov_max_rise_sliding = 0.0;
   bool converged = false;
+  long list_cap = 0;  ///< as in the options
 
+  /// The plant rests on the constraint at the end of the run.
+  bool StuckAtEnd() const { return sticking_count > 0 && last_sticking.open(); }
   /// One sentence saying what happened, e.g. that the plant came to rest at t = … .
   std::string Narrative(const SimulationResult& result) const;
 };
 
 /// Evaluates `result` with the plant's restitution `epsilon` and the Lyapunov matrix `P`, so
-/// that every controller is measured with the same yardstick.
+/// that every controller is measured with the same yardstick: feeds result.arc through a
+/// TrackingEvaluator (which a streamed run uses directly, with the same outcome).
 /// @throws std::invalid_argument when `options` is not valid.
 TrackingEvaluation EvaluateTracking(const SimulationResult& result, double epsilon,
                                     const Eigen::Matrix2d& P,

@@ -15,6 +15,11 @@ struct ControllerRun {
   TrackingEvaluation evaluation;
 };
 
+/// How `spec`'s run of `scenario` is judged: `base` with the scenario's ultimate window (when
+/// base leaves it 0) and whether the law's implementation is ideal.
+TrackingEvaluationOptions EvaluationOptionsFor(const Scenario& scenario, const ControllerSpec& spec,
+                                               const TrackingEvaluationOptions& base = {});
+
 /// Runs every controller of `scenario` on the same plant, reference, initial state and solver
 /// options, and evaluates each with the plant's ε and scenario.evaluation_P.
 /// @throws std::invalid_argument when the scenario is not valid.

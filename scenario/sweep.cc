@@ -104,17 +104,14 @@ struct PointRunner {
         row.converged = e.converged;
         row.d_eps_initial = e.d_eps_initial;
         row.d_eps_final = e.d_eps_final;
-        row.plant_impacts = static_cast<int>(e.plant_impacts.size());
-        row.reference_impacts = static_cast<int>(e.reference_impacts.size());
-        row.missed_impacts = e.missed_impacts;
-        row.extra_impacts = e.extra_impacts;
-        row.max_impact_mismatch = std::nan("");  // NaN while no pair is matched
-        row.final_impact_mismatch = std::nan("");
-        for (const ImpactPair& p : e.impact_pairs) {
-          if (!p.matched) continue;
-          row.max_impact_mismatch = std::fmax(row.max_impact_mismatch, std::fabs(p.mismatch));
-          row.final_impact_mismatch = std::fabs(p.mismatch);
-        }
+        row.plant_impacts = static_cast<int>(e.plant_impact_count);
+        row.reference_impacts = static_cast<int>(e.reference_impact_count);
+        row.missed_impacts = static_cast<int>(e.missed_impacts);
+        row.extra_impacts = static_cast<int>(e.extra_impacts);
+        // NaN while no pair is matched.
+        row.max_impact_mismatch = e.max_matched_mismatch;
+        row.final_impact_mismatch =
+            e.last_matched.empty() ? std::nan("") : std::fabs(e.last_matched.back().mismatch);
         row.end_time = result.end_time;
         row.d_eps_ultimate = e.d_eps_ultimate;
         row.u_requested_max = result.u_requested_max;

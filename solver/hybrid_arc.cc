@@ -76,9 +76,10 @@ std::vector<SlidingInterval> HybridArc::SlidingIntervals() const {
   for (const HybridEvent& e : events) {
     if (e.kind == EventKind::kSlidingStart) {
       intervals.push_back({e.t, -1.0, e.sliding.function, e.sliding.mode_positive,
-                           e.sliding.mode_negative});
+                           e.sliding.mode_negative, e.sliding, SlidingInfo()});
     } else if (e.kind == EventKind::kSlidingEnd && !intervals.empty() && intervals.back().open()) {
       intervals.back().end = e.t;
+      intervals.back().exit = e.sliding;
     }
   }
   return intervals;

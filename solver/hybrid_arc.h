@@ -104,6 +104,8 @@ struct SlidingInterval {
   int function = -1;
   int mode_positive = 0;
   int mode_negative = 0;
+  SlidingInfo entry;  ///< Filippov's quantities at the start
+  SlidingInfo exit;   ///< … and at the end, with its reason (default while open)
   bool open() const { return end < 0.0; }
 };
 

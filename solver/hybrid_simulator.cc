@@ -49,8 +49,10 @@ double Coincidence(double t) {
 // the pieces and the phase (free, stuck, sliding) are frozen.
 class SimulationRun {
  public:
-  SimulationRun(const HybridProblem& problem, const SimulatorOptions& options)
+  SimulationRun(const HybridProblem& problem, const SimulatorOptions& options,
+                ArcObserver* observer)
       : problem_(problem),
+        observer_(observer),
         options_(options),
         plant_(*problem.plant),
         force_(plant_.force()),
@@ -109,6 +111,7 @@ class SimulationRun {
   void Fail(SimulationStatus status, const std::string& message);
 
   const HybridProblem& problem_;
+  ArcObserver* const observer_;  // gets the rows and events instead of result_.arc, or null
   const SimulatorOptions& options_;
   const Plant& plant_;
   const Force& force_;
@@ -146,6 +149,8 @@ class SimulationRun {
   double chatter_window_start_ = -kInf;
   int chatter_count_ = 0;
   long next_grid_ = 0;
+  bool recorded_ = false;       // a row has been recorded ...
+  double last_recorded_ = 0.0;  // ... at this time
   bool done_ = false;
   SimulationResult result_;
 
@@ -686,7 +691,13 @@ void SimulationRun::Record(double t, const State& r, const State& x, SampleKind 
     }
   }
   s.kind = kind;
-  result_.arc.samples.push_back(s);
+  recorded_ = true;
+  last_recorded_ = t;
+  if (observer_ != nullptr) {
+    observer_->OnSample(s);
+  } else {
+    result_.arc.samples.push_back(s);
+  }
 }
 
 void SimulationRun::LogEvent(EventKind kind, EventCopy copy, const State& r_pre,
@@ -704,7 +715,12 @@ void SimulationRun::LogEvent(EventKind kind, EventCopy copy, const State& r_pre,
   e.j_x = j_x_;
   e.value = value;
   if (sliding != nullptr) e.sliding = *sliding;
-  result_.arc.events.push_back(e);
+  if (kind == EventKind::kModeSwitch) ++result_.mode_switches;
+  if (observer_ != nullptr) {
+    observer_->OnEvent(e);
+  } else {
+    result_.arc.events.push_back(e);
+  }
 }
 
 void SimulationRun::SampleGridUpTo(double t) {
@@ -820,6 +836,10 @@ SimulationResult SimulationRun::Run() {
         HandleStop(tret);
       } else {
         t_ = last_return_ = tret;
+        if (observer_ != nullptr && !observer_->KeepGoing(t_)) {
+          model_.Unpack(t_, y_, &r_, &x_);
+          Fail(SimulationStatus::kInterrupted, "interrupted at t = " + FormatShortest(t_));
+        }
       }
     }
   } catch (const SundialsError& e) {
@@ -832,9 +852,11 @@ SimulationResult SimulationRun::Run() {
   if (flow_integrator_) flow_integrator_->AddStatistics(&result_.stats);
   if (sliding_integrator_) sliding_integrator_->AddStatistics(&result_.stats);
   result_.end_time = t_;
-  if (result_.arc.samples.empty() || result_.arc.samples.back().t != t_) {
-    Record(t_, r_, x_, SampleKind::kEnd);
-  }
+  result_.start_time = problem_.t0;
+  result_.requested_end = problem_.t_end;
+  result_.reference_jumps = j_r_;
+  result_.plant_jumps = j_x_;
+  if (!recorded_ || last_recorded_ != t_) Record(t_, r_, x_, SampleKind::kEnd);
   result_.stats.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return std::move(result_);
@@ -846,7 +868,8 @@ HybridSimulator::HybridSimulator(const SimulatorOptions& options) : options_(opt
   ThrowIfInvalid(options_);
 }
 
-SimulationResult HybridSimulator::Simulate(const HybridProblem& problem) const {
+SimulationResult HybridSimulator::Simulate(const HybridProblem& problem,
+                                           ArcObserver* observer) const {
   ThrowIfInvalid(problem);
   std::string error;
   if (!CheckMethodApplies(problem, options_.method, "SimulatorOptions", "method", &error)) {
@@ -860,7 +883,7 @@ SimulationResult HybridSimulator::Simulate(const HybridProblem& problem) const {
         " switching functions, at most " + std::to_string(kMaxSmoothSwitching) +
         " can be blended (2^n modes)");
   }
-  SimulationRun run(problem, options_);
+  SimulationRun run(problem, options_, observer);
   return run.Run();
 }
 

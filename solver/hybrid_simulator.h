@@ -1,5 +1,6 @@
 #pragma once
 
+#include "hytrack/solver/arc_observer.h"
 #include "hytrack/solver/hybrid_problem.h"
 #include "hytrack/solver/simulation_result.h"
 #include "hytrack/solver/simulator_options.h"
@@ -53,9 +54,11 @@ class HybridSimulator {
   explicit HybridSimulator(const SimulatorOptions& options = SimulatorOptions());
 
   /// Runs `problem`. Failures during the run are reported in the result's status, never thrown;
-  /// the arc then holds everything computed before the failure.
+  /// the arc then holds everything computed before the failure. With an `observer` the rows and
+  /// events go to it as they are computed instead of into the result's arc, and it may end the
+  /// run early (SimulationStatus::kInterrupted); memory then stays flat in the horizon.
   /// @throws std::invalid_argument when `problem` is not valid.
-  SimulationResult Simulate(const HybridProblem& problem) const;
+  SimulationResult Simulate(const HybridProblem& problem, ArcObserver* observer = nullptr) const;
 
   const SimulatorOptions& options() const { return options_; }
 

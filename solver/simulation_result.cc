@@ -12,15 +12,16 @@ std::string ToString(SimulationStatus status) {
     case SimulationStatus::kEventLimit: return "event_limit";
     case SimulationStatus::kSolverFailure: return "solver_failure";
     case SimulationStatus::kModelFailure: return "model_failure";
+    case SimulationStatus::kInterrupted: return "interrupted";
   }
   return "unknown";
 }
 
 std::string SimulationResult::BriefReport() const {
   std::ostringstream s;
-  s << ToString(status) << " at t = " << end_time << ": " << arc.ReferenceImpactTimes().size()
-    << " reference impacts, " << arc.PlantImpactTimes().size() << " plant impacts, "
-    << arc.Count(EventKind::kModeSwitch) << " mode switches, " << stats.steps << " steps";
+  s << ToString(status) << " at t = " << end_time << ": " << reference_jumps
+    << " reference impacts, " << plant_jumps << " plant impacts, " << mode_switches
+    << " mode switches, " << stats.steps << " steps";
   if (!message.empty()) s << " (" << message << ")";
   return s.str();
 }

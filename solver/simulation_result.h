@@ -14,6 +14,7 @@ enum class SimulationStatus {
   kEventLimit,                     ///< SimulatorOptions::max_events exceeded
   kSolverFailure,                  ///< CVODE failed; the message carries its flag name
   kModelFailure,                   ///< the force, feedforward or controller threw or gave NaN
+  kInterrupted,                    ///< ArcObserver::KeepGoing() asked to stop (e.g. SIGINT)
 };
 
 /// "reached_end", "chattering", … as in summary.json and sweep.csv.
@@ -42,6 +43,16 @@ struct SimulationResult {
   SimulationStatus status = SimulationStatus::kReachedEnd;
   std::string message;  ///< why the run ended, with the time and state where relevant
   double end_time = 0.0;
+  /// The horizon asked for, [HybridProblem::t0, HybridProblem::t_end] [s].
+  double start_time = 0.0;
+  double requested_end = 0.0;
+  /// The jump counters at the end: impacts of the reference and of the plant (j_r, j_x).
+  int reference_jumps = 0;
+  int plant_jumps = 0;
+  /// Mode switches at switching roots (EventKind::kModeSwitch), counted also when the arc went
+  /// to an ArcObserver instead.
+  long mode_switches = 0;
+  /// The rows and the event log; empty when the run was given an ArcObserver (which got them).
   HybridArc arc;
   SimulationStatistics stats;
   /// With an integrated reference and a closed form available: the largest |t_k − t_k^closed|

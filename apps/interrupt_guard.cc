@@ -1,0 +1,33 @@
+#include "interrupt_guard.h"
+
+#include <csignal>
+
+namespace hytrack::app {
+namespace {
+
+volatile std::sig_atomic_t g_received = 0;
+struct sigaction g_previous_int;
+struct sigaction g_previous_term;
+
+extern "C" void RecordSignal(int signal) { g_received = signal; }
+
+}  // namespace
+
+InterruptGuard::InterruptGuard() {
+  g_received = 0;
+  struct sigaction action {};
+  action.sa_handler = RecordSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &action, &g_previous_int);
+  sigaction(SIGTERM, &action, &g_previous_term);
+}
+
+InterruptGuard::~InterruptGuard() {
+  sigaction(SIGINT, &g_previous_int, nullptr);
+  sigaction(SIGTERM, &g_previous_term, nullptr);
+}
+
+int InterruptGuard::Received() { return static_cast<int>(g_received); }
+
+}  // namespace hytrack::app

@@ -1,0 +1,23 @@
+#pragma once
+
+namespace hytrack::app {
+
+/// While alive, SIGINT and SIGTERM do not kill the process but are recorded, so that a long run
+/// can stop cleanly and write what it computed (status `interrupted`). The handler is reset by
+/// the first signal (SA_RESETHAND): a second Ctrl-C kills at once. The previous handlers are
+/// restored by the destructor. One guard at a time.
+class InterruptGuard {
+ public:
+  InterruptGuard();
+  ~InterruptGuard();
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+  /// The signal received (SIGINT, SIGTERM) since the guard was made, or 0.
+  static int Received();
+  /// The documented exit code of a run stopped by `signal`: 128 + signal (130 for SIGINT, 143
+  /// for SIGTERM), as a shell reports a process killed by it.
+  static int ExitCode(int signal) { return 128 + signal; }
+};
+
+}  // namespace hytrack::app

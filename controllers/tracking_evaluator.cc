@@ -1,0 +1,220 @@
+#include "hytrack/controllers/tracking_evaluator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "hytrack/controllers/error_measures.h"
+#include "hytrack/controllers/lyapunov.h"
+#include "hytrack/models/validation.h"
+
+namespace hytrack {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::size_t kLastMatched = 3;
+
+double NegInfToNaN(double v) { return std::isfinite(v) ? v : kNaN; }
+
+}  // namespace
+
+TrackingEvaluator::TrackingEvaluator(double epsilon, const Eigen::Matrix2d& P,
+                                     const TrackingEvaluationOptions& options, double t0,
+                                     double t_end)
+    : epsilon_(epsilon),
+      P_(P),
+      options_((ThrowIfInvalid(options), options)),
+      fit_from_(t0 + options.rate_fit_start * (t_end - t0)) {
+  ev_.ultimate_window = options.ultimate_window;
+  ev_.ideal_implementation = options.ideal_implementation;
+  ev_.list_cap = options.list_cap;
+  ev_.lyapunov_max_rise_flow = -kInf;
+  ev_.lyapunov_max_rise_jump = -kInf;
+  ev_.lyapunov_max_rise_sliding = -kInf;
+  ev_.max_matched_mismatch = kNaN;
+}
+
+void TrackingEvaluator::OnSample(const ArcSample& s) {
+  last_.euclidean = EuclideanError(s.r, s.x);
+  last_.d_eps = DissipativeDistance(s.r, s.x, epsilon_);
+  last_.lyapunov = TheoremTwoLyapunov(s.r, s.x, P_, epsilon_);
+  if (options_.keep_series) {
+    ev_.euclidean_error.push_back(last_.euclidean);
+    ev_.d_eps.push_back(last_.d_eps);
+    ev_.lyapunov.push_back(last_.lyapunov);
+  }
+  if (rows_ == 0) {
+    ev_.d_eps_initial = last_.d_eps;
+    floor_ = options_.lyapunov_floor * last_.lyapunov;
+  } else if (previous_v_ >= floor_ && previous_v_ > 0.0) {
+    // The relative rise of V from the previous row: across a jump, or along one flow interval.
+    const ArcSample& a = previous_;
+    const double rise = (last_.lyapunov - previous_v_) / previous_v_;
+    if (a.kind == SampleKind::kPreJump && s.kind == SampleKind::kPostJump) {
+      ev_.lyapunov_max_rise_jump = std::max(ev_.lyapunov_max_rise_jump, rise);
+    } else if (a.j_r == s.j_r && a.j_x == s.j_x && s.t > a.t) {
+      ev_.lyapunov_max_rise_flow = std::max(ev_.lyapunov_max_rise_flow, rise);
+      if (a.sliding() && s.sliding()) {
+        ev_.lyapunov_max_rise_sliding = std::max(ev_.lyapunov_max_rise_sliding, rise);
+      }
+    }
+  }
+  // The least-squares sums of log d_ε against t (d ≈ C e^{−rate t}) over the fit window.
+  if (s.kind == SampleKind::kGrid && s.t >= fit_from_ && last_.d_eps > 0.0) {
+    const double y = std::log(last_.d_eps);
+    fit_n_ += 1;
+    fit_t_ += s.t;
+    fit_y_ += y;
+    fit_tt_ += s.t * s.t;
+    fit_ty_ += s.t * y;
+  }
+  // A row older than ultimate_window before this one can never be in the final window.
+  while (!window_max_.empty() && window_max_.back().second <= last_.d_eps) window_max_.pop_back();
+  window_max_.emplace_back(s.t, last_.d_eps);
+  while (window_max_.front().first < s.t - options_.ultimate_window) window_max_.pop_front();
+  ev_.d_eps_final = last_.d_eps;
+  previous_ = s;
+  previous_v_ = last_.lyapunov;
+  ++rows_;
+  ev_.rows = rows_;
+}
+
+void TrackingEvaluator::OnEvent(const HybridEvent& e) {
+  switch (e.kind) {
+    case EventKind::kImpact:
+      // A simultaneous impact: the plant's first, so that it is the reference's "at or before".
+      if (e.copy == EventCopy::kPlant || e.copy == EventCopy::kBoth) AddPlantImpact(e.t);
+      if (e.copy == EventCopy::kReference || e.copy == EventCopy::kBoth) AddReferenceImpact(e.t);
+      break;
+    case EventKind::kStick:
+      ev_.last_sticking = {e.value, -1.0};
+      ++ev_.sticking_count;
+      Keep(&ev_.sticking, ev_.last_sticking);
+      break;
+    case EventKind::kLiftOff:
+      if (ev_.sticking_count > 0 && ev_.last_sticking.open()) {
+        ev_.last_sticking.end = e.t;
+        if (ev_.sticking_count <= options_.list_cap) ev_.sticking.back().end = e.t;
+      }
+      break;
+    case EventKind::kSlidingStart: {
+      const SlidingInfo& si = e.sliding;
+      ++ev_.sliding_count;
+      Keep(&ev_.sliding, SlidingInterval{e.t, -1.0, si.function, si.mode_positive,
+                                         si.mode_negative, si, SlidingInfo()});
+      last_sliding_start_ = e.t;
+      sliding_open_ = true;
+      break;
+    }
+    case EventKind::kSlidingEnd:
+      if (sliding_open_) {
+        sliding_open_ = false;
+        ev_.sliding_time += e.t - last_sliding_start_;
+        if (ev_.sliding_count <= options_.list_cap) {
+          ev_.sliding.back().end = e.t;
+          ev_.sliding.back().exit = e.sliding;
+        }
+      }
+      break;
+    default:
+      break;
+  }
+}
+
+void TrackingEvaluator::AddPlantImpact(double t) {
+  ++ev_.plant_impact_count;
+  Keep(&ev_.plant_impacts, t);
+  last_plant_ = t;
+  for (PendingReference& p : pending_) {
+    if (std::isnan(p.after)) p.after = t;
+  }
+  Settle(false);
+}
+
+void TrackingEvaluator::AddReferenceImpact(double t) {
+  PendingReference p;
+  p.index = ev_.reference_impact_count;
+  p.t = t;
+  p.before = ev_.plant_impact_count > 0 ? last_plant_ : kNaN;
+  p.after = kNaN;
+  p.window_prev = p.index > 0 ? 0.5 * (t - last_reference_) : kInf;
+  p.window_next = kInf;
+  if (!pending_.empty() && !pending_.back().next_known) {
+    pending_.back().next_known = true;
+    pending_.back().window_next = 0.5 * (t - pending_.back().t);
+  }
+  ++ev_.reference_impact_count;
+  Keep(&ev_.reference_impacts, t);
+  last_reference_ = t;
+  pending_.push_back(p);
+  Settle(false);
+}
+
+void TrackingEvaluator::Settle(bool finished) {
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    // A listed pair waits for its nearest plant impact, which may come after the next reference
+    // impact; an unlisted one only needs to know whether it is matched, which the next
+    // reference impact decides (a later plant impact is then farther than the window).
+    const bool listed = it->index < options_.list_cap;
+    const bool ready = finished || (it->next_known && (!listed || !std::isnan(it->after)));
+    if (!ready) {
+      ++it;
+      continue;
+    }
+    SettleOne(*it, finished && ev_.reference_impact_count == 1);
+    it = pending_.erase(it);
+  }
+}
+
+void TrackingEvaluator::SettleOne(const PendingReference& p, bool single) {
+  ImpactPair pair;
+  pair.reference_time = p.t;
+  pair.plant_time = kNaN;
+  pair.mismatch = kNaN;
+  // The nearest plant impact; on a tie the earlier one (the batch rule's first index).
+  const bool has_before = !std::isnan(p.before), has_after = !std::isnan(p.after);
+  if (has_before && (!has_after || p.t - p.before <= p.after - p.t)) {
+    pair.plant_time = p.before;
+  } else if (has_after) {
+    pair.plant_time = p.after;
+  }
+  if (!std::isnan(pair.plant_time)) {
+    pair.mismatch = pair.plant_time - p.t;
+    double window = std::min(p.window_prev, p.window_next);
+    if (single) window = 0.5 * std::abs(p.t);
+    pair.matched = std::abs(pair.mismatch) < window;
+  }
+  if (pair.matched) {
+    ++matched_;
+    ev_.last_matched.push_back(pair);
+    if (ev_.last_matched.size() > kLastMatched) ev_.last_matched.erase(ev_.last_matched.begin());
+    ev_.max_matched_mismatch = std::fmax(ev_.max_matched_mismatch, std::abs(pair.mismatch));
+  } else {
+    ++ev_.missed_impacts;
+  }
+  if (p.index < options_.list_cap) ev_.impact_pairs.push_back(pair);
+}
+
+TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
+  Settle(true);
+  ev_.extra_impacts = ev_.plant_impact_count - matched_;
+  if (sliding_open_) ev_.sliding_time += result.end_time - last_sliding_start_;
+  ev_.d_eps_ultimate = ev_.d_eps_final;
+  if (rows_ > 0 && options_.ultimate_window > 0.0) {
+    const double from = previous_.t - options_.ultimate_window;
+    for (const auto& [t, d] : window_max_) {
+      if (t >= from) ev_.d_eps_ultimate = std::max(ev_.d_eps_ultimate, d);
+    }
+  }
+  ev_.lyapunov_max_rise_flow = NegInfToNaN(ev_.lyapunov_max_rise_flow);
+  ev_.lyapunov_max_rise_jump = NegInfToNaN(ev_.lyapunov_max_rise_jump);
+  ev_.lyapunov_max_rise_sliding = NegInfToNaN(ev_.lyapunov_max_rise_sliding);
+  const double den = fit_n_ * fit_tt_ - fit_t_ * fit_t_;
+  ev_.observed_rate = (fit_n_ < 3 || den <= 0.0) ? kNaN : -(fit_n_ * fit_ty_ - fit_t_ * fit_y_) / den;
+  ev_.converged = rows_ > 0 && result.ReachedEnd() && !ev_.StuckAtEnd() &&
+                  ev_.d_eps_final <= options_.converged_ratio * std::max(1.0, ev_.d_eps_initial);
+  return std::move(ev_);
+}
+
+}  // namespace hytrack
