@@ -1,5 +1,6 @@
 #include "comparison_report.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -173,14 +174,48 @@ json SummaryJson(const Scenario& scenario, const std::vector<ControllerRun>& run
   return j;
 }
 
+namespace {
+
+// Appends the shortest text that reads back as `v` exactly (std::to_chars: round-trip, and
+// several times faster than printf's %.17g, which matters at 10^6 rows).
+void Append(std::string* out, double v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  out->append(buf, ec == std::errc() ? end : buf);
+}
+
+void Append(std::string* out, int v) {
+  char buf[16];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  out->append(buf, ec == std::errc() ? end : buf);
+}
+
+}  // namespace
+
 std::string ArcCsvRow(const ArcSample& s, const RowMeasures& m) {
+  std::string line;
+  line.reserve(256);
+  Append(&line, s.t);
+  for (int v : {s.j_r, s.j_x}) {
+    line += ',';
+    Append(&line, v);
+  }
+  for (double v : {s.r(0), s.r(1), s.x(0), s.x(1), s.u}) {
+    line += ',';
+    Append(&line, v);
+  }
   // mode: the case index, or "m+|m-" on a sliding motion (e.g. 0|2: between cases a and c).
-  const std::string mode = s.sliding() ? std::to_string(s.mode) + "|" + std::to_string(s.sliding_mode)
-                                       : std::to_string(s.mode);
-  char line[512];
-  std::snprintf(line, sizeof line, "%.17g,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%s,%.17g,%.17g,%.17g\n",
-                s.t, s.j_r, s.j_x, s.r(0), s.r(1), s.x(0), s.x(1), s.u, mode.c_str(), m.euclidean,
-                m.d_eps, m.lyapunov);
+  line += ',';
+  Append(&line, s.mode);
+  if (s.sliding()) {
+    line += '|';
+    Append(&line, s.sliding_mode);
+  }
+  for (double v : {m.euclidean, m.d_eps, m.lyapunov}) {
+    line += ',';
+    Append(&line, v);
+  }
+  line += '\n';
   return line;
 }
 

@@ -14,6 +14,8 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include "hytrack/controllers/controller_registry.h"
+#include "hytrack/controllers/tracking_evaluator.h"
+#include "hytrack/scenario/comparison.h"
 #include "hytrack/models/paper_example.h"
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/scenario.h"
@@ -88,7 +90,7 @@ void BM_PaperScenarioHorizon(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(sim.Simulate(problem));
   state.SetComplexityN(state.range(0));
 }
-BENCHMARK(BM_PaperScenarioHorizon)->Arg(30)->Arg(60)->Arg(120)->Arg(240)->Complexity(benchmark::oN)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PaperScenarioHorizon)->Arg(30)->Arg(60)->Arg(120)->Arg(240)->Arg(1000)->Arg(10000)->Complexity(benchmark::oN)->Unit(benchmark::kMicrosecond);
 
 // The same with the exact affine flow, whose integrated reference does not drift (README), and
 // up to 960 s: cost linear in the horizon, i.e. in the number of impacts.
@@ -105,7 +107,7 @@ void BM_PaperScenarioHorizonAffine(benchmark::State& state) {
   state.counters["impacts"] = static_cast<double>(impacts);
   state.SetComplexityN(state.range(0));
 }
-BENCHMARK(BM_PaperScenarioHorizonAffine)->Arg(30)->Arg(60)->Arg(120)->Arg(240)->Arg(480)->Arg(960)->Complexity(benchmark::oN)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PaperScenarioHorizonAffine)->Arg(30)->Arg(60)->Arg(120)->Arg(240)->Arg(480)->Arg(960)->Arg(10000)->Complexity(benchmark::oN)->Unit(benchmark::kMicrosecond);
 
 // A free ball (ε = 0.9, f = −10) dropped from `height` and run for 3 s.
 HybridProblem FreeBall(double height) {
@@ -247,6 +249,83 @@ void BM_SweepMemory(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(state.range(0));
 }
 BENCHMARK(BM_SweepMemory)->Arg(1000)->Arg(10000)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A streamed run as `compare` makes it, without the files: every row and event goes through a
+// TrackingEvaluator (ArcObserver), nothing is kept but its bounded state.
+class EvaluatingObserver : public ArcObserver {
+ public:
+  explicit EvaluatingObserver(TrackingEvaluator* e) : evaluator_(e) {}
+  void OnSample(const ArcSample& s) override {
+    evaluator_->OnSample(s);
+    benchmark::DoNotOptimize(evaluator_->last());
+  }
+  void OnEvent(const HybridEvent& e) override { evaluator_->OnEvent(e); }
+
+ private:
+  TrackingEvaluator* evaluator_;
+};
+
+// The paper's scenario over `t_end` with `law`, as `compare` would run it: the analytic
+// reference under CVODE (the integrated one drifts, README), the integrated one under affine
+// (exact, and affine refuses the time-dependent closed form); the 0.01 s grid.
+TrackingEvaluation RunStreamed(const std::string& law, IntegrationMethod method, double t_end,
+                               long* rows = nullptr) {
+  Scenario scenario = Scenario::Paper();
+  scenario.t_end = t_end;
+  scenario.solver.method = method;
+  if (method != IntegrationMethod::kAffine) scenario.reference_source = ReferenceSource::kClosedForm;
+  const ControllerSpec spec = scenario.SpecFor(law);
+  TrackingEvaluationOptions options = EvaluationOptionsFor(scenario, spec);
+  options.keep_series = false;
+  TrackingEvaluator evaluator(scenario.plant->restitution(), scenario.evaluation_P, options,
+                              scenario.t0, scenario.t_end);
+  EvaluatingObserver observer(&evaluator);
+  const SimulationResult r = HybridSimulator(scenario.solver).Simulate(scenario.MakeProblem(spec), &observer);
+  TrackingEvaluation e = evaluator.Finish(r);
+  if (rows != nullptr) *rows = e.rows;
+  return e;
+}
+
+// Issue #16's long run: 10^4 s, every law, both integrators, streamed (10^6 grid rows): the run
+// time docs/performance.md states. Compare with BM_PaperScenarioHorizon (no grid) for the
+// cost of the rows.
+void BM_LongHorizon(benchmark::State& state, const std::string& law, IntegrationMethod method) {
+  long rows = 0, impacts = 0;
+  for (auto _ : state) {
+    const TrackingEvaluation e = RunStreamed(law, method, 1e4, &rows);
+    impacts = e.reference_impact_count + e.plant_impact_count;
+  }
+  state.counters["rows"] = static_cast<double>(rows);
+  state.counters["impacts"] = static_cast<double>(impacts);
+}
+BENCHMARK_CAPTURE(BM_LongHorizon, pd_adams, std::string("pd"), IntegrationMethod::kAdams)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_LongHorizon, ideal_adams, std::string("ideal"), IntegrationMethod::kAdams)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_LongHorizon, dissipative_adams, std::string("dissipative"), IntegrationMethod::kAdams)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_LongHorizon, pd_affine, std::string("pd"), IntegrationMethod::kAffine)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_LongHorizon, ideal_affine, std::string("ideal"), IntegrationMethod::kAffine)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_LongHorizon, dissipative_affine, std::string("dissipative"), IntegrationMethod::kAffine)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Memory stays flat in the horizon of a streamed run: the peak resident set after a 3.1·10^4 s
+// run (warm-up: past the 10 000-entry list cap, at one reference impact per 3 s) and after a
+// run of state.range(0) seconds, both in this process; the counter is the growth [kB] (0 when
+// flat). The same law and grid as BM_LongHorizon (dissipative, Adams, analytic reference).
+void BM_LongRunMemory(benchmark::State& state) {
+  auto peak_kb = [] {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_maxrss);
+  };
+  double growth = 0.0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(RunStreamed("dissipative", IntegrationMethod::kAdams, 3.1e4));
+    const double before = peak_kb();
+    benchmark::DoNotOptimize(RunStreamed("dissipative", IntegrationMethod::kAdams, static_cast<double>(state.range(0))));
+    growth = peak_kb() - before;
+  }
+  state.counters["peak_rss_growth_kB"] = growth;
+  state.counters["horizon_s"] = static_cast<double>(state.range(0));
+}
+BENCHMARK(BM_LongRunMemory)->Arg(100000)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace hytrack

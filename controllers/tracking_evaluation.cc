@@ -47,7 +47,10 @@ TrackingEvaluation EvaluateTracking(const SimulationResult& result, double epsil
 std::string TrackingEvaluation::Narrative(const SimulationResult& result) const {
   std::ostringstream s;
   s.precision(3);
-  if (!result.ReachedEnd()) {
+  if (result.status == SimulationStatus::kInterrupted) {
+    s << "the run was interrupted at t = " << result.end_time << " of " << result.requested_end
+      << " s. ";
+  } else if (!result.ReachedEnd()) {
     s << "the run stopped early (" << ToString(result.status) << " at t = " << result.end_time
       << "): " << result.message << ". ";
   }
@@ -80,8 +83,10 @@ std::string TrackingEvaluation::Narrative(const SimulationResult& result) const 
     if (std::isfinite(last)) s << "; the last impact-time mismatch is " << last << " s";
     s << ".";
   } else {
-    s << "no convergence: d_eps went from " << d_eps_initial << " to " << d_eps_final << " with "
-      << missed_impacts << " missed and " << extra_impacts << " extra plant impacts.";
+    // A run that stopped early is not judged: it did not reach its horizon.
+    s << (result.ReachedEnd() ? "no convergence: d_eps went from " : "up to there d_eps went from ")
+      << d_eps_initial << " to " << d_eps_final << " with " << missed_impacts << " missed and "
+      << extra_impacts << " extra plant impacts.";
   }
   return s.str();
 }

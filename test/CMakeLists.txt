@@ -14,6 +14,7 @@ add_executable(hytrack_tests
   sliding_test.cc
   implementation_test.cc
   custom_law_test.cc
+  long_horizon_test.cc
 )
 target_link_libraries(hytrack_tests PRIVATE hytrack GTest::gtest_main)
 # The custom-law example's law, tested as a user would write it.

@@ -1,10 +1,13 @@
 // The command line beyond `compare`'s default: simulate, check, sweep, the Theorem 2 gate,
 // staged output directories and the exit codes of bad input.
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdlib>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -99,6 +102,105 @@ TEST(CompareCommand, RunEndingEarlyExitsThreeAndWritesTheArc) {
   EXPECT_GE(grid_rows, static_cast<int>(end / 0.01));
   EXPECT_DOUBLE_EQ(last_t, end);
   fs::remove_all(out);
+}
+
+// A child `hytrack <args>` (output to `log`) that the test can signal and whose peak resident set
+// it can read.
+struct Child {
+  pid_t pid = -1;
+  int code = -1;       // the exit status, or 128 + signal when killed
+  long peak_kb = 0;    // ru_maxrss of the child
+};
+
+Child Spawn(const std::string& args, const fs::path& log) {
+  Child c;
+  c.pid = ::fork();
+  if (c.pid == 0) {
+    const std::string cmd = "exec " + std::string(HYTRACK_CLI) + " " + args + " > " + log.string() + " 2>&1";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return c;
+}
+
+void Wait(Child* c) {
+  int status = 0;
+  rusage usage{};
+  ::wait4(c->pid, &status, 0, &usage);
+  c->code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  c->peak_kb = usage.ru_maxrss;
+}
+
+// Rows and events are streamed to disk, the lists of summary.json stop at list_cap (10 000)
+// entries: the peak resident set of a 10^5 s run is that of a 3.1·10^4 s one (both past the
+// cap; the paper's reference impacts every 3 s), and the summary says how much it left out.
+TEST(CompareCommand, LongRunStreamsInFlatMemory) {
+  auto run = [](const std::string& t_end) {
+    const fs::path out = Temp("flat_" + t_end);
+    Child c = Spawn("compare --reference analytic --controllers dissipative --dt 1 --no-plots --t-end " +
+                        t_end + " --out " + out.string(), Temp("flat_log"));
+    Wait(&c);
+    EXPECT_EQ(c.code, 0) << Read(Temp("flat_log"));
+    return std::pair{c.peak_kb, out};
+  };
+  const auto [short_kb, short_out] = run("3.1e4");
+  const auto [long_kb, long_out] = run("1e5");
+  EXPECT_LE(long_kb, short_kb + 1024) << "peak RSS " << short_kb << " kB at 3.1e4 s, " << long_kb << " kB at 1e5 s";
+  const nlohmann::json c = nlohmann::json::parse(Read(long_out / "summary.json"))["controllers"][0];
+  EXPECT_EQ(c["reference_impact_count"], 33333);
+  EXPECT_EQ(c["reference_impacts"].size(), 10000u);
+  EXPECT_EQ(c["omitted"]["reference_impacts"], 23333);
+  EXPECT_EQ(c["omitted"]["impact_mismatch"], 23333);
+  EXPECT_EQ(c["list_cap"], 10000);
+  EXPECT_EQ(c["missed_impacts"], 0);
+  // Every grid row is in the CSV: 10^5 + 1 of them, plus two per jump, plus the header.
+  std::ifstream csv(long_out / "dissipative.csv");
+  long lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 100001 + 2 * (33333 + c["plant_impact_count"].get<long>()));
+  std::ifstream events(long_out / "dissipative.events.csv");
+  long impacts = 0;
+  for (std::string line; std::getline(events, line);) impacts += line.find(",impact,") != std::string::npos;
+  EXPECT_GE(impacts, 33333);
+  fs::remove_all(short_out);
+  fs::remove_all(long_out);
+}
+
+// SIGINT (and SIGTERM) in the middle of a long run: the arc so far is written with status
+// interrupted, the laws after it are listed as not run, exit 130 (143), and a progress line
+// was printed on the way (stderr is not a terminal here: one line per --progress-interval).
+TEST(CompareCommand, SignalStopsCleanlyAndWritesTheArcSoFar) {
+  for (const int signal : {SIGINT, SIGTERM}) {
+    const fs::path out = Temp("interrupted");
+    const fs::path log = Temp("interrupted_log");
+    Child c = Spawn("compare --reference analytic --controllers dissipative,pd --t-end 1e6 --dt 0.1 "
+                    "--progress-interval 0.2 --out " + out.string(), log);
+    std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+    ::kill(c.pid, signal);
+    Wait(&c);
+    const std::string output = Read(log);
+    EXPECT_EQ(c.code, 128 + signal) << output;
+    EXPECT_NE(output.find(signal == SIGINT ? "interrupted by SIGINT" : "interrupted by SIGTERM"),
+              std::string::npos) << output;
+    EXPECT_NE(output.find("compare: law 1/2 'dissipative': t = "), std::string::npos) << output;
+    EXPECT_NE(output.find("simulated s/s, ETA "), std::string::npos) << output;
+    const nlohmann::json summary = nlohmann::json::parse(Read(out / "summary.json"));
+    ASSERT_EQ(summary["controllers"].size(), 1u);
+    const nlohmann::json& run = summary["controllers"][0];
+    EXPECT_EQ(run["status"], "interrupted");
+    const double end = run["end_time"].get<double>();
+    EXPECT_GT(end, 0.0);
+    EXPECT_LT(end, 1e6);
+    EXPECT_EQ(summary["not_run"], nlohmann::json::array({"pd"}));
+    // The CSV ends with the row at the end time; the figures' scripts are there, not rendered.
+    std::ifstream csv(out / "dissipative.csv");
+    std::string line, last;
+    while (std::getline(csv, line)) last = line;
+    EXPECT_DOUBLE_EQ(std::stod(last.substr(0, last.find(','))), end);
+    EXPECT_TRUE(fs::exists(out / "fig2.gp"));
+    EXPECT_FALSE(fs::exists(out / "fig2.png"));
+    fs::remove_all(out);
+  }
 }
 
 TEST(CompareCommand, NonFiniteOptionsExitTwo) {
