@@ -1,6 +1,9 @@
 #include "staged_directory.h"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <fstream>
 #include <stdexcept>
@@ -29,6 +32,30 @@ bool WrittenByHytrack(const fs::path& dir) {
          text.find("\"controllers\"") != std::string::npos;
 }
 
+// Removes what a killed hytrack left next to `target` (a second Ctrl-C or kill -9 in a long
+// run): .<name>.staging-<pid> and .<name>.old-<pid> of processes that no longer exist.
+void RemoveLeftovers(const fs::path& target) {
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  for (const char* tag : {"staging", "old"}) {
+    const std::string prefix = "." + target.filename().string() + "." + tag + "-";
+    for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (name.rfind(prefix, 0) != 0) continue;
+      const std::string digits = name.substr(prefix.size());
+      if (digits.empty() || digits.size() > 9 ||
+          digits.find_first_not_of("0123456789") != std::string::npos) {
+        continue;
+      }
+      const long pid = std::stol(digits);
+      if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) == -1 && errno == ESRCH) {
+        std::error_code ignored;
+        fs::remove_all(it->path(), ignored);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 StagedDirectory::StagedDirectory(fs::path target) : target_(std::move(target)) {
@@ -45,6 +72,7 @@ StagedDirectory::StagedDirectory(fs::path target) : target_(std::move(target)) {
     }
   }
   if (target_.has_parent_path()) fs::create_directories(target_.parent_path(), ec);
+  RemoveLeftovers(target_);
   staging_ = Sibling(target_, "staging");
   fs::remove_all(staging_, ec);
   if (!fs::create_directory(staging_, ec)) {

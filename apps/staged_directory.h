@@ -9,6 +9,9 @@ namespace hytrack::app {
 /// or the new complete output, never a mixture or a part. Without Commit() (an error, an
 /// exception) the staging directory is removed and the target is untouched.
 ///
+/// A process killed outright (kill -9, a second Ctrl-C) leaves its staging directory behind; the
+/// next StagedDirectory for the same target removes those of processes that no longer exist.
+///
 /// To keep a mistyped --out from destroying unrelated files, an existing target is replaced only
 /// when it is empty or was written by hytrack: it holds the marker file kMarker, or (output of
 /// versions before the marker) a summary.json of hytrack's schema.

@@ -250,21 +250,6 @@ void BM_SweepMemory(benchmark::State& state) {
 }
 BENCHMARK(BM_SweepMemory)->Arg(1000)->Arg(10000)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// A streamed run as `compare` makes it, without the files: every row and event goes through a
-// TrackingEvaluator (ArcObserver), nothing is kept but its bounded state.
-class EvaluatingObserver : public ArcObserver {
- public:
-  explicit EvaluatingObserver(TrackingEvaluator* e) : evaluator_(e) {}
-  void OnSample(const ArcSample& s) override {
-    evaluator_->OnSample(s);
-    benchmark::DoNotOptimize(evaluator_->last());
-  }
-  void OnEvent(const HybridEvent& e) override { evaluator_->OnEvent(e); }
-
- private:
-  TrackingEvaluator* evaluator_;
-};
-
 // The paper's scenario over `t_end` with `law`, as `compare` would run it: the analytic
 // reference under CVODE (the integrated one drifts, README), the integrated one under affine
 // (exact, and affine refuses the time-dependent closed form); the 0.01 s grid.
@@ -279,8 +264,8 @@ TrackingEvaluation RunStreamed(const std::string& law, IntegrationMethod method,
   options.keep_series = false;
   TrackingEvaluator evaluator(scenario.plant->restitution(), scenario.evaluation_P, options,
                               scenario.t0, scenario.t_end);
-  EvaluatingObserver observer(&evaluator);
-  const SimulationResult r = HybridSimulator(scenario.solver).Simulate(scenario.MakeProblem(spec), &observer);
+  // Streamed as `compare` streams, without the files: nothing is kept but the evaluator's state.
+  const SimulationResult r = HybridSimulator(scenario.solver).Simulate(scenario.MakeProblem(spec), &evaluator);
   TrackingEvaluation e = evaluator.Finish(r);
   if (rows != nullptr) *rows = e.rows;
   return e;

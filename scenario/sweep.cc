@@ -16,6 +16,7 @@
 #include "hytrack/controllers/controller_registry.h"
 #include "hytrack/controllers/lmi.h"
 #include "hytrack/controllers/tracking_evaluation.h"
+#include "hytrack/controllers/tracking_evaluator.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/solver/hybrid_simulator.h"
 
@@ -97,9 +98,11 @@ struct PointRunner {
         if (extra != options.extra_laws.end()) spec.factory = extra->second;
         spec.implementation.seed = PointSeed(spec.implementation.seed, static_cast<std::uint64_t>(point));
         row.theorem_two = theorem_two.at(name);
-        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(spec));
-        const TrackingEvaluation e =
-            EvaluateTracking(result, s.plant->restitution(), s.evaluation_P, evaluation);
+        // Streamed through the evaluator: nothing of the arc is kept, whatever the horizon.
+        evaluation.keep_series = false;
+        TrackingEvaluator evaluator(s.plant->restitution(), s.evaluation_P, evaluation, s.t0, s.t_end);
+        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(spec), &evaluator);
+        const TrackingEvaluation e = evaluator.Finish(result);
         row.status = ToString(result.status);
         row.converged = e.converged;
         row.d_eps_initial = e.d_eps_initial;

@@ -444,6 +444,17 @@ TEST(StagedOutput, NeverHalfOverwritesAndNeverTouchesForeignDirectories) {
   const CliRun early = Hytrack("compare --t-end 2 --no-plots --out " + (foreign / "thesis.tex").string());
   EXPECT_EQ(early.code, 4) << early.output;
   EXPECT_EQ(early.output.find("controller "), std::string::npos) << early.output;  // no table printed
+  // What a killed run left behind (pid 99999999 exceeds any pid_max) is removed by the next run;
+  // a leftover of a live process (this one) is not.
+  const fs::path dead = out.parent_path() / ("." + out.filename().string() + ".staging-99999999");
+  const fs::path live = out.parent_path() / ("." + out.filename().string() + ".staging-" + std::to_string(::getpid()));
+  fs::create_directories(dead);
+  fs::create_directories(live);
+  std::ofstream(dead / "big.csv") << "rows of a run killed overnight";
+  EXPECT_EQ(Hytrack("compare --controllers pd --t-end 2 --no-plots --out " + out.string()).code, 0);
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(live));
+  fs::remove_all(live);
   // No staging leftovers next to the targets.
   for (const auto& e : fs::directory_iterator(fs::temp_directory_path())) {
     EXPECT_EQ(e.path().filename().string().find(".hytrack_cli_test_" + std::to_string(::getpid())), std::string::npos)

@@ -34,17 +34,6 @@ class RecordingObserver : public ArcObserver {
   double stop_at_;
 };
 
-// Forwards to a TrackingEvaluator, as the command line's writer does.
-class EvaluatingObserver : public ArcObserver {
- public:
-  explicit EvaluatingObserver(TrackingEvaluator* e) : evaluator_(e) {}
-  void OnSample(const ArcSample& s) override { evaluator_->OnSample(s); }
-  void OnEvent(const HybridEvent& e) override { evaluator_->OnEvent(e); }
-
- private:
-  TrackingEvaluator* evaluator_;
-};
-
 void ExpectSameSample(const ArcSample& a, const ArcSample& b) {
   EXPECT_EQ(a.t, b.t);
   EXPECT_EQ(a.j_r, b.j_r);
@@ -156,8 +145,7 @@ TEST(StreamedRun, EvaluationEqualsTheBatchEvaluation) {
         TrackingEvaluationOptions streaming = options;
         streaming.keep_series = false;
         TrackingEvaluator evaluator(s.plant->restitution(), s.evaluation_P, streaming, s.t0, s.t_end);
-        EvaluatingObserver observer(&evaluator);
-        const SimulationResult streamed = sim.Simulate(s.MakeProblem(spec), &observer);
+        const SimulationResult streamed = sim.Simulate(s.MakeProblem(spec), &evaluator);
         const TrackingEvaluation e = evaluator.Finish(streamed);
         ExpectSameEvaluation(e, batch);
         ExpectSamePairs(e.impact_pairs, batch.impact_pairs);

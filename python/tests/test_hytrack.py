@@ -233,3 +233,19 @@ def test_python_law_sweeps_are_thread_independent_and_errors_name_the_law():
 def test_python_refuses_a_grid_it_cannot_return():
     with pytest.raises(ValueError, match="rows per run"):
         hytrack.run(set={"t_end": 1e6}, controllers=["pd"])
+
+
+def test_ctrl_c_stops_a_long_run_with_keyboard_interrupt():
+    # 10^6 s without a grid takes about 30 s; a simulated Ctrl-C after 0.5 s ends it at once.
+    import _thread
+    import threading
+    import time
+
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        hytrack.run(text="t_end: 1.0e6\nsolver:\n  output_dt: 0\nreference:\n  source: analytic\n",
+                    controllers=["dissipative"])
+    timer.join()
+    assert time.monotonic() - start < 5.0
