@@ -160,7 +160,10 @@ int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
   const std::filesystem::path& dir = staged->path();
   try {
     runs = RunStreamed(scenario, dir, progress_interval);
-  } catch (const std::exception& e) {
+  } catch (const std::invalid_argument& e) {  // a problem the simulator refuses
+    std::cerr << "hytrack " << command << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {  // a file that cannot be written
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 4;
   }

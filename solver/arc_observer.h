@@ -21,9 +21,9 @@ class ArcObserver {
   virtual void OnSample(const ArcSample& sample) = 0;
   /// An entry of the event log, in the order SimulationResult::arc::events would hold it.
   virtual void OnEvent(const HybridEvent& event) = 0;
-  /// After each integrator step that ended at no event, with the time reached [s]; returning
-  /// false ends the run there with SimulationStatus::kInterrupted (the arc up to `t` is kept,
-  /// its last row at `t`). Must be cheap: it is called once per step.
+  /// After each integrator step (and the event it ended at, if any), with the time reached [s];
+  /// returning false ends the run there with SimulationStatus::kInterrupted (the arc up to `t`
+  /// is kept, its last row at `t`). Must be cheap: it is called once per step.
   virtual bool KeepGoing(double /*t*/) { return true; }
 };
 

@@ -830,16 +830,18 @@ SimulationResult SimulationRun::Run() {
         break;
       }
       if (!implementation_.sampled()) TrackRequestedInput(tret);
+      const bool plain = flag != kStepRoot && flag != kStepStop;
       if (flag == kStepRoot) {
         HandleRoots(tret);
       } else if (flag == kStepStop) {
         HandleStop(tret);
       } else {
         t_ = last_return_ = tret;
-        if (observer_ != nullptr && !observer_->KeepGoing(t_)) {
-          model_.Unpack(t_, y_, &r_, &x_);
-          Fail(SimulationStatus::kInterrupted, "interrupted at t = " + FormatShortest(t_));
-        }
+      }
+      // After every step, also one that ended at an event (a sampled law's every step does).
+      if (!done_ && observer_ != nullptr && !observer_->KeepGoing(t_)) {
+        if (plain) model_.Unpack(t_, y_, &r_, &x_);  // after an event r_, x_ are current
+        Fail(SimulationStatus::kInterrupted, "interrupted at t = " + FormatShortest(t_));
       }
     }
   } catch (const SundialsError& e) {

@@ -145,7 +145,13 @@ TEST(CompareCommand, LongRunStreamsInFlatMemory) {
   };
   const auto [short_kb, short_out] = run("3.1e4");
   const auto [long_kb, long_out] = run("1e5");
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer's quarantine holds freed memory (up to 256 MB): RSS is not the program's.
+  (void)short_kb;
+  (void)long_kb;
+#else
   EXPECT_LE(long_kb, short_kb + 1024) << "peak RSS " << short_kb << " kB at 3.1e4 s, " << long_kb << " kB at 1e5 s";
+#endif
   const nlohmann::json c = nlohmann::json::parse(Read(long_out / "summary.json"))["controllers"][0];
   EXPECT_EQ(c["reference_impact_count"], 33333);
   EXPECT_EQ(c["reference_impacts"].size(), 10000u);

@@ -300,12 +300,25 @@ TEST(StreamedRun, ObserverStopsTheRunWithStatusInterrupted) {
   EXPECT_LT(r.end_time, 7.6);  // the first step that ends past 7.5
   ASSERT_FALSE(observer.arc.samples.empty());
   EXPECT_EQ(observer.arc.samples.back().t, r.end_time);
-  EXPECT_EQ(observer.arc.samples.back().kind, SampleKind::kEnd);
   EXPECT_NE(r.message.find("interrupted at t = "), std::string::npos) << r.message;
   // The grid rows before the stop are all there: 0.01 s apart from t0 up to the stop.
   long grid = 0;
   for (const ArcSample& a : observer.arc.samples) grid += a.kind == SampleKind::kGrid ? 1 : 0;
   EXPECT_EQ(grid, static_cast<long>(std::floor(r.end_time / 0.01 + 1e-9)) + 1);
+}
+
+// A sampled law's steps all end at a sample (a stop time): the observer is asked after those
+// too, so a sampled run can be stopped as well.
+TEST(StreamedRun, SampledRunCanBeStopped) {
+  Scenario s = PaperFrom(State(7.0, 2.0), 30.0);
+  ControllerSpec spec = s.SpecFor("dissipative");
+  spec.implementation.sample_period = 0.01;
+  RecordingObserver observer(4.0);
+  const SimulationResult r = HybridSimulator(s.solver).Simulate(s.MakeProblem(spec), &observer);
+  EXPECT_EQ(r.status, SimulationStatus::kInterrupted);
+  EXPECT_GE(r.end_time, 4.0);
+  EXPECT_LE(r.end_time, 4.01 + 1e-9);  // within one sample period
+  EXPECT_EQ(observer.arc.samples.back().t, r.end_time);
 }
 
 }  // namespace
