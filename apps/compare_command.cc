@@ -1,5 +1,6 @@
 #include "compare_command.h"
 
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -76,6 +77,28 @@ namespace {
 // Grid rows per run above which compare and simulate refuse: rows are streamed to disk, about
 // 200 bytes each, so 1e8 rows are 20 GB of CSV per law.
 constexpr double kMaxGridRows = 1e8;
+
+// The fewest bytes a CSV row takes: measured 170–190 with shortest round-trip numbers, rows of
+// exact zeros are shorter. A run is refused only when even this much cannot fit.
+constexpr double kMinRowBytes = 100.0;
+
+// Refuses, before running, a comparison whose CSVs cannot fit in the free space where `dir`
+// (the staging directory) lies: better at once than at 3 a.m. with a full disk.
+bool CheckDiskSpace(const Scenario& scenario, const std::filesystem::path& dir,
+                    const std::filesystem::path& target, std::string* error) {
+  std::error_code ec;
+  const std::filesystem::space_info space = std::filesystem::space(dir, ec);
+  if (ec) return true;  // unknown: the writer reports a full disk if it happens
+  const double rows = EstimatedGridRows(scenario) * static_cast<double>(scenario.controllers.size());
+  const double need = rows * kMinRowBytes;
+  if (need <= static_cast<double>(space.available)) return true;
+  *error = "--out " + target.string() + ": this comparison writes at least " +
+           FormatShortest(std::round(need / 1e6)) + " MB of CSV (" + FormatShortest(rows) +
+           " grid rows of at least " + FormatShortest(kMinRowBytes) + " bytes), and its file system has " +
+           FormatShortest(std::round(static_cast<double>(space.available) / 1e6)) +
+           " MB free: use a larger --dt (solver.output_dt), --dt 0 for the jump rows only, or an --out with more room";
+  return false;
+}
 
 std::string Join(const std::vector<std::string>& names) {
   std::string s;
@@ -155,9 +178,14 @@ int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 4;
   }
+  const std::filesystem::path& dir = staged->path();
+  std::string error;
+  if (!CheckDiskSpace(scenario, dir, staged->target(), &error)) {
+    std::cerr << "hytrack " << command << ": " << error << "\n";
+    return 4;
+  }
   const InterruptGuard interrupt;
   std::vector<ControllerRun> runs;
-  const std::filesystem::path& dir = staged->path();
   try {
     runs = RunStreamed(scenario, dir, progress_interval);
   } catch (const std::invalid_argument& e) {  // a problem the simulator refuses

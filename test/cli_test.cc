@@ -2,6 +2,7 @@
 // staged output directories and the exit codes of bad input.
 
 #include <sys/resource.h>
+#include <sys/statvfs.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -207,6 +208,25 @@ TEST(CompareCommand, SignalStopsCleanlyAndWritesTheArcSoFar) {
     EXPECT_FALSE(fs::exists(out / "fig2.png"));
     fs::remove_all(out);
   }
+}
+
+// A comparison whose CSVs cannot fit in the free space is refused before running (exit 4),
+// naming --dt: on /dev/shm (tmpfs, here 24 GB), a horizon whose three CSVs need 1.1 times the
+// free space at 100 bytes per row.
+TEST(CompareCommand, RefusesARunWhoseCsvCannotFit) {
+  struct statvfs st {};
+  if (::statvfs("/dev/shm", &st) != 0) GTEST_SKIP() << "no /dev/shm";
+  const double free_bytes = static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
+  const double rows = 1.1 * free_bytes / (100.0 * 3);
+  if (rows > 9.9e7) GTEST_SKIP() << "/dev/shm is too large to fill within the 1e8-row limit";
+  const fs::path out = fs::path("/dev/shm") / ("hytrack_cli_test_" + std::to_string(::getpid()) + "_full");
+  char t_end[32];
+  std::snprintf(t_end, sizeof t_end, "%.0f", rows * 0.01);
+  const CliRun r = Hytrack(std::string("compare --no-plots --t-end ") + t_end + " --out " + out.string());
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("MB free: use a larger --dt (solver.output_dt), --dt 0"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("controller "), std::string::npos) << r.output;  // nothing ran
+  EXPECT_FALSE(fs::exists(out));
 }
 
 TEST(CompareCommand, NonFiniteOptionsExitTwo) {
