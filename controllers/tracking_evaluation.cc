@@ -5,8 +5,6 @@
 #include <limits>
 #include <sstream>
 
-#include "hytrack/controllers/error_measures.h"
-#include "hytrack/controllers/lyapunov.h"
 #include "hytrack/controllers/tracking_evaluator.h"
 #include "hytrack/models/validation.h"
 

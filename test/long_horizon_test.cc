@@ -97,33 +97,36 @@ Scenario PaperFrom(State x0, double t_end) {
 
 TEST(StreamedRun, ObserverGetsExactlyTheArcAndTheResultKeepsNone) {
   for (const State& x0 : {State(7.0, 2.0), State(1.0, -1.0)}) {
-    const Scenario s = PaperFrom(x0, 30.0);
-    for (const ControllerSpec& spec : s.controllers) {
-      const HybridSimulator sim(s.solver);
-      const HybridProblem problem = s.MakeProblem(spec);
-      const SimulationResult kept = sim.Simulate(problem);
-      RecordingObserver observer;
-      const SimulationResult streamed = sim.Simulate(problem, &observer);
-      EXPECT_TRUE(streamed.arc.samples.empty());
-      EXPECT_TRUE(streamed.arc.events.empty());
-      ASSERT_EQ(observer.arc.samples.size(), kept.arc.samples.size()) << spec.name;
-      for (std::size_t k = 0; k < kept.arc.samples.size(); ++k) {
-        ExpectSameSample(observer.arc.samples[k], kept.arc.samples[k]);
+    for (const ReferenceSource source : {ReferenceSource::kIntegrated, ReferenceSource::kClosedForm}) {
+      Scenario s = PaperFrom(x0, 30.0);
+      s.reference_source = source;
+      for (const ControllerSpec& spec : s.controllers) {
+        const HybridSimulator sim(s.solver);
+        const HybridProblem problem = s.MakeProblem(spec);
+        const SimulationResult kept = sim.Simulate(problem);
+        RecordingObserver observer;
+        const SimulationResult streamed = sim.Simulate(problem, &observer);
+        EXPECT_TRUE(streamed.arc.samples.empty());
+        EXPECT_TRUE(streamed.arc.events.empty());
+        ASSERT_EQ(observer.arc.samples.size(), kept.arc.samples.size()) << spec.name;
+        for (std::size_t k = 0; k < kept.arc.samples.size(); ++k) {
+          ExpectSameSample(observer.arc.samples[k], kept.arc.samples[k]);
+        }
+        ASSERT_EQ(observer.arc.events.size(), kept.arc.events.size()) << spec.name;
+        for (std::size_t k = 0; k < kept.arc.events.size(); ++k) {
+          EXPECT_EQ(observer.arc.events[k].t, kept.arc.events[k].t);
+          EXPECT_EQ(observer.arc.events[k].kind, kept.arc.events[k].kind);
+          EXPECT_EQ(observer.arc.events[k].post, kept.arc.events[k].post);
+        }
+        EXPECT_EQ(streamed.status, kept.status);
+        EXPECT_EQ(streamed.end_time, kept.end_time);
+        // The counters the result keeps without its arc.
+        EXPECT_EQ(kept.reference_jumps, static_cast<int>(kept.arc.ReferenceImpactTimes().size()));
+        EXPECT_EQ(kept.plant_jumps, static_cast<int>(kept.arc.PlantImpactTimes().size()));
+        EXPECT_EQ(kept.mode_switches, kept.arc.Count(EventKind::kModeSwitch));
+        EXPECT_EQ(streamed.mode_switches, kept.mode_switches);
+        EXPECT_EQ(streamed.requested_end, 30.0);
       }
-      ASSERT_EQ(observer.arc.events.size(), kept.arc.events.size()) << spec.name;
-      for (std::size_t k = 0; k < kept.arc.events.size(); ++k) {
-        EXPECT_EQ(observer.arc.events[k].t, kept.arc.events[k].t);
-        EXPECT_EQ(observer.arc.events[k].kind, kept.arc.events[k].kind);
-        EXPECT_EQ(observer.arc.events[k].post, kept.arc.events[k].post);
-      }
-      EXPECT_EQ(streamed.status, kept.status);
-      EXPECT_EQ(streamed.end_time, kept.end_time);
-      // The counters the result keeps without its arc.
-      EXPECT_EQ(kept.reference_jumps, static_cast<int>(kept.arc.ReferenceImpactTimes().size()));
-      EXPECT_EQ(kept.plant_jumps, static_cast<int>(kept.arc.PlantImpactTimes().size()));
-      EXPECT_EQ(kept.mode_switches, kept.arc.Count(EventKind::kModeSwitch));
-      EXPECT_EQ(streamed.mode_switches, kept.mode_switches);
-      EXPECT_EQ(streamed.requested_end, 30.0);
     }
   }
 }
