@@ -51,7 +51,9 @@ struct SimulatorOptions {
   /// Largest number of integrator returns in one run (steps, and returns at extrema of root
   /// functions, see certify_roots), > 0; past it the run ends with kSolverFailure
   /// (CV_TOO_MUCH_WORK). The simulator steps with CV_ONE_STEP, so CVODE's own mxstep never acts.
-  long max_steps = 5000000;
+  /// A total, like HyEQ's JSPAN for jumps: 10^8 lets the paper's example run 10^7 s (about 7
+  /// steps per second under Adams) and stops a runaway after a few minutes of work.
+  long max_steps = 100000000;
   /// Output grid spacing [s]: samples at t0 + k·output_dt from CVODE's dense output; 0 means
   /// no grid (only the initial point, the rows around jumps and the end point are recorded).
   double output_dt = 0.0;
@@ -62,7 +64,9 @@ struct SimulatorOptions {
   /// states, turn it off and get u = λ = 0 in their rows.
   bool record_inputs = true;
   /// Largest number of impacts plus mode switches in one run, > 0; status kEventLimit past it.
-  long max_events = 100000;
+  /// 10^7 lets the paper's example run 1.5·10^7 s (2 events per 3 s); a streamed run keeps no
+  /// events, an in-memory one about 150 bytes each.
+  long max_events = 10000000;
   /// Accumulation criterion: after an impact, if the acceleration at the constraint a = f + u
   /// points into it (a < 0) and the next bounce would rise no higher than zeno_height
   /// (v⁺²/(2|a|) ≤ zeno_height), the impacts are taken to accumulate [m], > 0. The accumulation
