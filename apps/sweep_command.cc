@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -25,6 +26,7 @@
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep.h"
 #include "scenario_input.h"
+#include "interrupt_guard.h"
 #include "progress_meter.h"
 #include "staged_directory.h"
 
@@ -32,6 +34,9 @@ namespace hytrack::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Thrown by the row sink to stop a sweep at a signal (RunSweep rethrows it after the workers).
+struct SweepInterrupted {};
 
 std::string ProgressDetail(long done, long total) {
   return std::to_string(done) + "/" + std::to_string(total) + " points";
@@ -321,9 +326,25 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     ProgressMeter progress("sweep", "points", o.progress_interval, 0.0, ranks);
     const auto start = Clock::now();
     long rows = 0;
+    int signal = 0;
     if (ranks == 1) {
-      RunSweep(*document, options, [&](const SweepRow& r) { writer->Add(SweepCsvLine(r)); ++rows; },
-               [&](long done, long total) { progress.Update(done, total, ProgressDetail(done, total)); });
+      // SIGINT/SIGTERM: the points delivered so far stay, complete and in grid order; the
+      // points running finish, no new one starts (under MPI the signal ends the processes).
+      const InterruptGuard interrupt;
+      try {
+        RunSweep(*document, options,
+                 [&](const SweepRow& r) {
+                   if (r.controller == controllers.front() && InterruptGuard::Received() != 0) {
+                     throw SweepInterrupted();
+                   }
+                   writer->Add(SweepCsvLine(r));
+                   ++rows;
+                 },
+                 [&](long done, long total) { progress.Update(done, total, ProgressDetail(done, total)); });
+      } catch (const SweepInterrupted&) {
+        signal = InterruptGuard::Received();
+      }
+      progress.Finish();
     } else {
 #ifdef HYTRACK_WITH_MPI
       // Rank r runs the points r, r + N, …; rank 0 interleaves the ranks' rows back into grid
@@ -353,6 +374,14 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     if (!root) return 0;
     writer->Close();
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    if (signal != 0) {
+      // The heat maps and curves would be partial: sweep.csv only.
+      staged->Commit();
+      err << "hytrack sweep: interrupted by " << (signal == SIGINT ? "SIGINT" : "SIGTERM") << " after "
+          << rows / static_cast<long>(controllers.size()) << " of " << grid->size()
+          << " points; wrote their rows to " << (staged->target() / "sweep.csv").string() << "\n";
+      return InterruptGuard::ExitCode(signal);
+    }
     std::string note;
     if (writer->heat_map()) note = FigureWriter(staged->path()).WriteRegionOfAttraction(controllers, !o.no_plots);
     if (!writer->robustness_key().empty()) {

@@ -229,6 +229,29 @@ TEST(CompareCommand, RefusesARunWhoseCsvCannotFit) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// A sweep stopped by a signal keeps the points delivered so far, complete (one row per law)
+// and in grid order, and exits 128 + the signal.
+TEST(SweepCommand, SignalKeepsTheCompletePointsSoFar) {
+  const fs::path out = Temp("sweep_interrupted");
+  const fs::path log = Temp("sweep_interrupted_log");
+  Child c = Spawn("sweep --x1 0:5:40 --x2 -5:15:40 --set t_end=300:300:1 --no-plots -j 2 --out " + out.string(), log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  ::kill(c.pid, SIGTERM);
+  Wait(&c);
+  const std::string output = Read(log);
+  ASSERT_EQ(c.code, 128 + SIGTERM) << output;
+  EXPECT_NE(output.find("hytrack sweep: interrupted by SIGTERM after "), std::string::npos) << output;
+  std::ifstream csv(out / "sweep.csv");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(csv, line);) lines.push_back(line);
+  ASSERT_GT(lines.size(), 1u);
+  EXPECT_LT(lines.size(), 1u + 3u * 1600u);
+  EXPECT_EQ((lines.size() - 1) % 3, 0u);  // whole points: pd, ideal, dissipative
+  EXPECT_NE(lines.back().find(",dissipative,"), std::string::npos) << lines.back();
+  EXPECT_EQ(lines[1].rfind("0,-5,300,pd,", 0), 0u) << lines[1];  // from the first point on
+  fs::remove_all(out);
+}
+
 TEST(CompareCommand, NonFiniteOptionsExitTwo) {
   for (const char* bad : {"--t-end nan", "--t-end inf", "--dt 0", "--rtol inf", "--atol -1", "--method rk4",
                           "--reference spline", "--controllers lqr"}) {
