@@ -219,16 +219,6 @@ std::string ArcCsvRow(const ArcSample& s, const RowMeasures& m) {
   return line;
 }
 
-std::string ArcCsv(const ControllerRun& run) {
-  std::string out = std::string(kArcCsvHeader) + "\n";
-  const std::vector<ArcSample>& samples = run.result.arc.samples;
-  const TrackingEvaluation& e = run.evaluation;
-  for (size_t k = 0; k < samples.size(); ++k) {
-    out += ArcCsvRow(samples[k], {e.euclidean_error[k], e.d_eps[k], e.lyapunov[k]});
-  }
-  return out;
-}
-
 std::string EventCsvRow(const HybridEvent& e) {
   char line[640];
   std::snprintf(line, sizeof line,
@@ -237,12 +227,6 @@ std::string EventCsvRow(const HybridEvent& e) {
                 e.mode_before, e.mode_after, e.pre(0), e.pre(1), e.pre(2), e.pre(3), e.post(0),
                 e.post(1), e.post(2), e.post(3), e.value, e.sliding.reason.c_str());
   return line;
-}
-
-std::string EventCsv(const HybridArc& arc) {
-  std::string out = std::string(kEventCsvHeader) + "\n";
-  for (const HybridEvent& e : arc.events) out += EventCsvRow(e);
-  return out;
 }
 
 std::string ComparisonTable(const std::vector<ControllerRun>& runs) {

@@ -31,15 +31,12 @@ nlohmann::json ControllerJson(const ControllerRun& run);
 /// summary.json: {"schema_version", "scenario", "controllers": [...]}.
 nlohmann::json SummaryJson(const Scenario& scenario, const std::vector<ControllerRun>& runs);
 
-/// The arc of one run as CSV: grid rows, the rows just before and after every jump, and the
-/// last point reached when it is not on the grid.
-std::string ArcCsv(const ControllerRun& run);
-/// One row of it, with a newline.
+/// One row of <controller>.csv (kArcCsvHeader), with a newline. The file (ArcStreamWriter) has
+/// the grid rows, the rows just before and after every jump, and the last point reached when it
+/// is not on the grid.
 std::string ArcCsvRow(const ArcSample& sample, const RowMeasures& measures);
 
-/// The event log of one run as CSV (kEventCsvHeader).
-std::string EventCsv(const HybridArc& arc);
-/// One row of it, with a newline.
+/// One row of <controller>.events.csv (kEventCsvHeader), with a newline.
 std::string EventCsvRow(const HybridEvent& event);
 
 /// The comparison table and one sentence per controller.

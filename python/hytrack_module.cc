@@ -419,7 +419,8 @@ scenario's laws unless controllers= names them.
 
 Returns {"scenario": {...}, "runs": {name: {"arc": {t, j_r, j_x, r (N x 2), x (N x 2), u, lambda,
 mode, e_euclid, d_eps, V}, "events": [...], "summary": {...}}}}.
-Raises ValueError (hytrack.ScenarioError) for bad input, naming the key, value and rule.)doc");
+Raises ValueError (hytrack.ScenarioError) for bad input, naming the key, value and rule.
+Ctrl-C during a run raises KeyboardInterrupt (checked every 4096 integrator steps).)doc");
 
   m.def("sweep", &Sweep, py::kw_only(), py::arg("file") = py::none(), py::arg("text") = py::none(),
         py::arg("scenario") = py::none(),
