@@ -184,6 +184,13 @@ int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
     std::cerr << "hytrack " << command << ": " << error << "\n";
     return 4;
   }
+  // Messages name the output directory, not its staging name.
+  auto in_target = [&](std::string text) {
+    for (std::size_t at; (at = text.find(dir.string())) != std::string::npos;) {
+      text.replace(at, dir.string().size(), staged->target().string());
+    }
+    return text;
+  };
   const InterruptGuard interrupt;
   std::vector<ControllerRun> runs;
   try {
@@ -192,10 +199,13 @@ int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {  // a file that cannot be written
-    std::cerr << "hytrack " << command << ": " << e.what() << "\n";
+    std::cerr << "hytrack " << command << ": " << in_target(e.what()) << " (the previous output is kept)\n";
     return 4;
   }
-  const int signal = InterruptGuard::Received();
+  // A signal counts when it stopped a run or kept a law from running.
+  const bool stopped = runs.size() < scenario.controllers.size() ||
+                       (!runs.empty() && runs.back().result.status == SimulationStatus::kInterrupted);
+  const int signal = stopped ? InterruptGuard::Received() : 0;
   std::cout << "Scenario '" << scenario.name << "': t in [" << scenario.t0 << ", " << scenario.t_end
             << "], x(0) = (" << scenario.x0(0) << ", " << scenario.x0(1) << "), reference "
             << ToString(scenario.reference_source) << ", " << ToString(scenario.solver.method)
@@ -207,10 +217,7 @@ int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
   }
   try {
     // Interrupted: the scripts and data, but no rendering of what may be a long arc.
-    std::string note = FigureWriter(dir).Write(runs, render && signal == 0);
-    for (std::size_t at; (at = note.find(dir.string())) != std::string::npos;) {
-      note.replace(at, dir.string().size(), staged->target().string());
-    }
+    const std::string note = in_target(FigureWriter(dir).Write(runs, render && signal == 0));
     nlohmann::json summary = SummaryJson(scenario, runs);
     if (!not_run.empty()) summary["not_run"] = not_run;
     WriteFileAtomically(dir / "summary.json", summary.dump(2) + "\n");
@@ -220,7 +227,7 @@ int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
               << " CSV files with their event logs and figures in " << staged->target().string()
               << "\n";
   } catch (const std::exception& e) {
-    std::cerr << "hytrack " << command << ": " << e.what() << "\n";
+    std::cerr << "hytrack " << command << ": " << in_target(e.what()) << "\n";
     return 4;
   }
   if (signal != 0) {
