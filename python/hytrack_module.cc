@@ -355,10 +355,25 @@ py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::
   o.controllers = controllers;
   o.threads = threads;
   std::vector<SweepRow> rows;
+  // Ctrl-C: the sink runs Python's signal handlers at each row; a KeyboardInterrupt stops the
+  // sweep (the points running finish) and is raised here.
+  struct Interrupted {};
+  bool interrupted = false;
   {
     py::gil_scoped_release release;
-    RunSweep(doc, o, [&](const SweepRow& r) { rows.push_back(r); });
+    try {
+      RunSweep(doc, o, [&](const SweepRow& r) {
+        {
+          py::gil_scoped_acquire gil;
+          if (PyErr_CheckSignals() != 0) throw Interrupted();
+        }
+        rows.push_back(r);
+      });
+    } catch (const Interrupted&) {
+      interrupted = true;
+    }
   }
+  if (interrupted) throw py::error_already_set();
   const Scenario base = doc.Build();
   const SweepGrid grid(o, base.x0);
   py::dict out;
@@ -431,7 +446,8 @@ Ctrl-C during a run raises KeyboardInterrupt (checked every 4096 integrator step
 (inclusive). Returns columns as NumPy arrays (one entry per point and controller, in grid order):
 the axis values, controller, status, theorem_two ("1", "0" or "n/a"), converged, d_eps_final,
 d_eps_initial, plant_impacts, max_impact_mismatch. Only summaries are kept. laws= as in run();
-name them in controllers= to sweep them.)doc");
+name them in controllers= to sweep them.
+Ctrl-C raises KeyboardInterrupt once the points running finish.)doc");
 
   m.def("lyapunov_functions",
         [](double r1, double r2, double x1, double x2, const std::vector<std::vector<double>>& P,

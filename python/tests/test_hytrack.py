@@ -249,3 +249,18 @@ def test_ctrl_c_stops_a_long_run_with_keyboard_interrupt():
                     controllers=["dissipative"])
     timer.join()
     assert time.monotonic() - start < 5.0
+
+
+def test_ctrl_c_stops_a_sweep_with_keyboard_interrupt():
+    import _thread
+    import threading
+    import time
+
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        # 40 x 40 points of 300 s: about a minute on two threads.
+        hytrack.sweep(text="t_end: 300\n", axes={"x1_0": (0, 5, 40), "x2_0": (-5, 15, 40)}, threads=2)
+    timer.join()
+    assert time.monotonic() - start < 10.0
