@@ -1,7 +1,6 @@
 #include "compare_command.h"
 
 #include <cmath>
-#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -231,7 +230,7 @@ int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
     return 4;
   }
   if (signal != 0) {
-    std::cerr << "hytrack " << command << ": interrupted by " << (signal == SIGINT ? "SIGINT" : "SIGTERM")
+    std::cerr << "hytrack " << command << ": interrupted by " << InterruptGuard::Name(signal)
               << (runs.empty() ? std::string() : " at t = " + FormatShortest(runs.back().result.end_time) +
                                                      " of law " + runs.back().spec.name)
               << (not_run.empty() ? std::string() : "; not run: " + Join(not_run))

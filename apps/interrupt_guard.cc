@@ -30,4 +30,6 @@ InterruptGuard::~InterruptGuard() {
 
 int InterruptGuard::Received() { return static_cast<int>(g_received); }
 
+const char* InterruptGuard::Name(int signal) { return signal == SIGINT ? "SIGINT" : "SIGTERM"; }
+
 }  // namespace hytrack::app

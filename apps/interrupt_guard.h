@@ -18,6 +18,8 @@ class InterruptGuard {
   /// The documented exit code of a run stopped by `signal`: 128 + signal (130 for SIGINT, 143
   /// for SIGTERM), as a shell reports a process killed by it.
   static int ExitCode(int signal) { return 128 + signal; }
+  /// "SIGINT" or "SIGTERM", for messages.
+  static const char* Name(int signal);
 };
 
 }  // namespace hytrack::app

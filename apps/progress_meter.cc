@@ -28,10 +28,11 @@ bool ProgressMeter::Due() const {
 }
 
 void ProgressMeter::Update(double done, double total, const std::string& detail) {
-  const double elapsed = Elapsed();
   const bool last = done >= total;
-  if (elapsed < quiet_for_) return;
-  if (!(last && (open_bar_ || quiet_for_ == 0.0)) && elapsed - last_print_ < (tty_ ? 0.2 : interval_)) return;
+  // The end is always shown: a bar already on screen, or a meter that is never quiet (sweeps).
+  const bool show_end = last && (open_bar_ || quiet_for_ == 0.0);
+  if (!show_end && !Due()) return;
+  const double elapsed = Elapsed();
   last_print_ = elapsed;
   const double rate = elapsed > 0.0 ? done / elapsed : 0.0;
   const double eta = rate > 0.0 ? (total - done) / rate : 0.0;

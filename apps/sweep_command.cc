@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -25,9 +24,9 @@
 #include "figure_writer.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep.h"
-#include "scenario_input.h"
 #include "interrupt_guard.h"
 #include "progress_meter.h"
+#include "scenario_input.h"
 #include "staged_directory.h"
 
 namespace hytrack::app {
@@ -377,7 +376,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     if (signal != 0) {
       // The heat maps and curves would be partial: sweep.csv only.
       staged->Commit();
-      err << "hytrack sweep: interrupted by " << (signal == SIGINT ? "SIGINT" : "SIGTERM") << " after "
+      err << "hytrack sweep: interrupted by " << InterruptGuard::Name(signal) << " after "
           << rows / static_cast<long>(controllers.size()) << " of " << grid->size()
           << " points; wrote their rows to " << (staged->target() / "sweep.csv").string() << "\n";
       return InterruptGuard::ExitCode(signal);

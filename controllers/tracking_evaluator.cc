@@ -44,7 +44,7 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
     ev_.d_eps.push_back(last_.d_eps);
     ev_.lyapunov.push_back(last_.lyapunov);
   }
-  if (rows_ == 0) {
+  if (ev_.rows == 0) {
     ev_.d_eps_initial = last_.d_eps;
     floor_ = options_.lyapunov_floor * last_.lyapunov;
   } else if (previous_v_ >= floor_ && previous_v_ > 0.0) {
@@ -76,8 +76,7 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   ev_.d_eps_final = last_.d_eps;
   previous_ = s;
   previous_v_ = last_.lyapunov;
-  ++rows_;
-  ev_.rows = rows_;
+  ++ev_.rows;
 }
 
 void TrackingEvaluator::OnEvent(const HybridEvent& e) {
@@ -151,19 +150,31 @@ void TrackingEvaluator::AddReferenceImpact(double t) {
   Settle(false);
 }
 
+bool TrackingEvaluator::Ready(const PendingReference& p) const {
+  // A listed pair waits for its nearest plant impact, which may come after the next reference
+  // impact; an unlisted one only needs to know whether it is matched, which the next reference
+  // impact decides (a later plant impact is then farther than the window).
+  return p.next_known && (p.index >= options_.list_cap || !std::isnan(p.after));
+}
+
 void TrackingEvaluator::Settle(bool finished) {
-  for (auto it = pending_.begin(); it != pending_.end();) {
-    // A listed pair waits for its nearest plant impact, which may come after the next reference
-    // impact; an unlisted one only needs to know whether it is matched, which the next
-    // reference impact decides (a later plant impact is then farther than the window).
-    const bool listed = it->index < options_.list_cap;
-    const bool ready = finished || (it->next_known && (!listed || !std::isnan(it->after)));
-    if (!ready) {
-      ++it;
-      continue;
-    }
-    SettleOne(*it, finished && ev_.reference_impact_count == 1);
-    it = pending_.erase(it);
+  if (finished) {
+    const bool single = ev_.reference_impact_count == 1;
+    for (const PendingReference& p : pending_) SettleOne(p, single);
+    pending_.clear();
+    return;
+  }
+  // What stays pending is a run of listed impacts that no plant impact has followed yet, then
+  // the last reference impact: after a plant impact the whole front run is ready, after a
+  // reference impact at most the one before it. So the work per impact is O(1) amortized,
+  // also when the plant never impacts again.
+  while (!pending_.empty() && Ready(pending_.front())) {
+    SettleOne(pending_.front(), false);
+    pending_.pop_front();
+  }
+  if (pending_.size() >= 2 && Ready(pending_[pending_.size() - 2])) {
+    SettleOne(pending_[pending_.size() - 2], false);
+    pending_.erase(pending_.end() - 2);
   }
 }
 
@@ -201,7 +212,7 @@ TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
   ev_.extra_impacts = ev_.plant_impact_count - matched_;
   if (sliding_open_) ev_.sliding_time += result.end_time - last_sliding_start_;
   ev_.d_eps_ultimate = ev_.d_eps_final;
-  if (rows_ > 0 && options_.ultimate_window > 0.0) {
+  if (ev_.rows > 0 && options_.ultimate_window > 0.0) {
     const double from = previous_.t - options_.ultimate_window;
     for (const auto& [t, d] : window_max_) {
       if (t >= from) ev_.d_eps_ultimate = std::max(ev_.d_eps_ultimate, d);
@@ -212,7 +223,7 @@ TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
   ev_.lyapunov_max_rise_sliding = NegInfToNaN(ev_.lyapunov_max_rise_sliding);
   const double den = fit_n_ * fit_tt_ - fit_t_ * fit_t_;
   ev_.observed_rate = (fit_n_ < 3 || den <= 0.0) ? kNaN : -(fit_n_ * fit_ty_ - fit_t_ * fit_y_) / den;
-  ev_.converged = rows_ > 0 && result.ReachedEnd() && !ev_.StuckAtEnd() &&
+  ev_.converged = ev_.rows > 0 && result.ReachedEnd() && !ev_.StuckAtEnd() &&
                   ev_.d_eps_final <= options_.converged_ratio * std::max(1.0, ev_.d_eps_initial);
   return std::move(ev_);
 }

@@ -62,6 +62,8 @@ class TrackingEvaluator : public ArcObserver {
 
   void AddReferenceImpact(double t);
   void AddPlantImpact(double t);
+  // Whether a pending reference impact's pair can no longer change.
+  bool Ready(const PendingReference& p) const;
   // Settles the pending reference impacts that can be; all of them when `finished`.
   void Settle(bool finished);
   void SettleOne(const PendingReference& p, bool single);
@@ -77,8 +79,7 @@ class TrackingEvaluator : public ArcObserver {
   TrackingEvaluation ev_;
   RowMeasures last_;
 
-  // Rows.
-  long rows_ = 0;
+  // Rows (their count is ev_.rows).
   ArcSample previous_;
   double previous_v_ = 0.0;
   double floor_ = 0.0;  // options.lyapunov_floor · V(t0)

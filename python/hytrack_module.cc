@@ -23,7 +23,6 @@
 #include "hytrack/scenario/comparison.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep.h"
-#include "hytrack/solver/hybrid_simulator.h"
 #include "comparison_report.h"
 
 namespace py = pybind11;
@@ -256,27 +255,6 @@ std::map<std::string, LawFactory> PythonLaws(const std::optional<py::dict>& laws
   return out;
 }
 
-// Keeps the arc (run() returns it in memory) and lets Ctrl-C stop a long run: every 4096 steps
-// it takes the GIL and runs Python's signal handlers; a KeyboardInterrupt ends the run and is
-// raised by run().
-class InterruptibleRecorder : public ArcObserver {
- public:
-  void OnSample(const ArcSample& s) override { arc.samples.push_back(s); }
-  void OnEvent(const HybridEvent& e) override { arc.events.push_back(e); }
-  bool KeepGoing(double) override {
-    if ((++steps_ & 4095) != 0) return true;
-    py::gil_scoped_acquire gil;
-    interrupted_ = PyErr_CheckSignals() != 0;
-    return !interrupted_;
-  }
-  bool interrupted() const { return interrupted_; }
-  HybridArc arc;
-
- private:
-  long steps_ = 0;
-  bool interrupted_ = false;
-};
-
 py::dict Run(const std::optional<std::string>& file, const std::optional<std::string>& text,
              const std::optional<py::dict>& scenario, const std::map<std::string, double>& set,
              const std::optional<std::vector<std::string>>& controllers,
@@ -310,24 +288,19 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
   // The arrays are returned in memory: at most 1e7 grid rows per run (about 1 GB of NumPy arrays).
   if (!CheckGridSize(s, 1e7, &error)) throw std::invalid_argument(error);
   std::vector<ControllerRun> runs;
+  bool interrupted = false;
   {
     py::gil_scoped_release release;  // Python callables re-acquire it per call
-    const HybridSimulator simulator(s.solver);
-    for (const ControllerSpec& spec : s.controllers) {
-      ControllerRun run;
-      run.spec = spec;
-      InterruptibleRecorder recorder;
-      run.result = simulator.Simulate(s.MakeProblem(spec), &recorder);
-      if (recorder.interrupted()) {
-        py::gil_scoped_acquire gil;
-        throw py::error_already_set();  // the KeyboardInterrupt that PyErr_CheckSignals set
-      }
-      run.result.arc = std::move(recorder.arc);
-      run.evaluation = EvaluateTracking(run.result, s.plant->restitution(), s.evaluation_P,
-                                        EvaluationOptionsFor(s, spec));
-      runs.push_back(std::move(run));
-    }
+    // Ctrl-C: every 4096 steps the GIL is taken and Python's signal handlers run.
+    long steps = 0;
+    runs = RunComparison(s, {}, [&](double) {
+      if ((++steps & 4095) != 0) return true;
+      py::gil_scoped_acquire gil;
+      interrupted = PyErr_CheckSignals() != 0;
+      return !interrupted;
+    });
   }
+  if (interrupted) throw py::error_already_set();  // the KeyboardInterrupt that was set
   py::dict out;
   out["scenario"] = FromJson(app::ScenarioJson(s));  // as in summary.json
   py::dict per;

@@ -13,18 +13,44 @@ TrackingEvaluationOptions EvaluationOptionsFor(const Scenario& scenario, const C
   return options;
 }
 
+namespace {
+
+// Keeps the arc as the simulator would and asks `keep_going` after every step.
+class StoppableRecorder : public ArcObserver {
+ public:
+  explicit StoppableRecorder(const std::function<bool(double)>& keep_going) : keep_going_(keep_going) {}
+  void OnSample(const ArcSample& s) override { arc.samples.push_back(s); }
+  void OnEvent(const HybridEvent& e) override { arc.events.push_back(e); }
+  bool KeepGoing(double t) override { return keep_going_(t); }
+  HybridArc arc;
+
+ private:
+  const std::function<bool(double)>& keep_going_;
+};
+
+}  // namespace
+
 std::vector<ControllerRun> RunComparison(const Scenario& scenario,
-                                         const TrackingEvaluationOptions& evaluation) {
+                                         const TrackingEvaluationOptions& evaluation,
+                                         const std::function<bool(double)>& keep_going) {
   ThrowIfInvalid(scenario);
   const HybridSimulator simulator(scenario.solver);
   std::vector<ControllerRun> runs;
   for (const ControllerSpec& spec : scenario.controllers) {
     ControllerRun run;
     run.spec = spec;
-    run.result = simulator.Simulate(scenario.MakeProblem(spec));
+    if (keep_going) {
+      StoppableRecorder recorder(keep_going);
+      run.result = simulator.Simulate(scenario.MakeProblem(spec), &recorder);
+      run.result.arc = std::move(recorder.arc);
+    } else {
+      run.result = simulator.Simulate(scenario.MakeProblem(spec));
+    }
     run.evaluation = EvaluateTracking(run.result, scenario.plant->restitution(),
                                       scenario.evaluation_P, EvaluationOptionsFor(scenario, spec, evaluation));
+    const bool stopped = run.result.status == SimulationStatus::kInterrupted;
     runs.push_back(std::move(run));
+    if (stopped) break;
   }
   return runs;
 }

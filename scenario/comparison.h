@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "hytrack/controllers/tracking_evaluation.h"
@@ -21,9 +22,13 @@ TrackingEvaluationOptions EvaluationOptionsFor(const Scenario& scenario, const C
                                                const TrackingEvaluationOptions& base = {});
 
 /// Runs every controller of `scenario` on the same plant, reference, initial state and solver
-/// options, and evaluates each with the plant's ε and scenario.evaluation_P.
+/// options, and evaluates each with the plant's ε and scenario.evaluation_P. The arcs are kept
+/// in memory. `keep_going(t)`, when given, is asked after every integrator step
+/// (ArcObserver::KeepGoing); false ends that run with SimulationStatus::kInterrupted, and the
+/// runs so far are returned.
 /// @throws std::invalid_argument when the scenario is not valid.
 std::vector<ControllerRun> RunComparison(const Scenario& scenario,
-                                         const TrackingEvaluationOptions& evaluation = {});
+                                         const TrackingEvaluationOptions& evaluation = {},
+                                         const std::function<bool(double t)>& keep_going = {});
 
 }  // namespace hytrack

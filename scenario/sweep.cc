@@ -87,6 +87,7 @@ struct PointRunner {
         // d_eps_ultimate needs d_ε over the last window: a grid there only (300 rows).
         TrackingEvaluationOptions evaluation;
         evaluation.ultimate_window = s.UltimateWindow();
+        evaluation.keep_series = false;
         if (solver.output_dt <= 0.0) {
           solver.output_dt = evaluation.ultimate_window / 300.0;
           solver.output_from = s.t_end - evaluation.ultimate_window;
@@ -99,7 +100,6 @@ struct PointRunner {
         spec.implementation.seed = PointSeed(spec.implementation.seed, static_cast<std::uint64_t>(point));
         row.theorem_two = theorem_two.at(name);
         // Streamed through the evaluator: nothing of the arc is kept, whatever the horizon.
-        evaluation.keep_series = false;
         TrackingEvaluator evaluator(s.plant->restitution(), s.evaluation_P, evaluation, s.t0, s.t_end);
         const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(spec), &evaluator);
         const TrackingEvaluation e = evaluator.Finish(result);

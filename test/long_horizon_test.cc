@@ -324,5 +324,20 @@ TEST(StreamedRun, SampledRunCanBeStopped) {
   EXPECT_EQ(observer.arc.samples.back().t, r.end_time);
 }
 
+// RunComparison with keep_going: the run it stops ends interrupted, the laws after it are not
+// run, and the arc up to the stop is kept in memory.
+TEST(StreamedRun, ComparisonStopsWhereKeepGoingSaysSo) {
+  const Scenario s = PaperFrom(State(7.0, 2.0), 30.0);
+  const std::vector<ControllerRun> runs = RunComparison(s, {}, [](double t) { return t < 5.0; });
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].spec.name, s.controllers[0].name);
+  EXPECT_EQ(runs[0].result.status, SimulationStatus::kInterrupted);
+  ASSERT_FALSE(runs[0].result.arc.samples.empty());
+  EXPECT_EQ(runs[0].result.arc.samples.back().t, runs[0].result.end_time);
+  EXPECT_GE(runs[0].result.end_time, 5.0);
+  EXPECT_EQ(runs[0].evaluation.d_eps.size(), runs[0].result.arc.samples.size());
+  EXPECT_FALSE(runs[0].evaluation.converged);  // a run that did not reach its end is not judged
+}
+
 }  // namespace
 }  // namespace hytrack
