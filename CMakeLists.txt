@@ -57,6 +57,7 @@ add_library(hytrack
   models/force.cc
   models/standard_force.cc
   models/callable_force.cc
+  models/expression_error.cc
   models/expression_force.cc
   models/plant.cc
   models/paper_feedforward.cc

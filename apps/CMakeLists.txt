@@ -3,21 +3,29 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(MPI COMPONENTS CXX QUIET)
 option(HYTRACK_WITH_MPI "Split `hytrack sweep` across MPI ranks (needs OpenMPI)" ${MPI_CXX_FOUND})
 
-# summary.json and the CSVs: shared by the command line and the Python module.
-add_library(hytrack_report STATIC comparison_report.cc)
-target_include_directories(hytrack_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hytrack_report PUBLIC hytrack nlohmann_json::nlohmann_json)
-target_compile_options(hytrack_report PRIVATE ${HYTRACK_WARNINGS})
-set_target_properties(hytrack_report PROPERTIES POSITION_INDEPENDENT_CODE ON)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 
-add_library(hytrack_app STATIC
+# summary.json, the CSVs, the figures and results.mat: shared by the command line and the
+# Python module (run(out=)).
+add_library(hytrack_report STATIC
+  comparison_report.cc
   atomic_file.cc
   arc_stream_writer.cc
   interrupt_guard.cc
   progress_meter.cc
   staged_directory.cc
-  scenario_input.cc
   figure_writer.cc
+  mat_file_writer.cc
+  comparison_output.cc
+)
+target_include_directories(hytrack_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hytrack_report PUBLIC hytrack nlohmann_json::nlohmann_json PRIVATE PkgConfig::MATIO)
+target_compile_options(hytrack_report PRIVATE ${HYTRACK_WARNINGS})
+set_target_properties(hytrack_report PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(hytrack_app STATIC
+  scenario_input.cc
   compare_command.cc
   simulate_command.cc
   check_command.cc

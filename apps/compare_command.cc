@@ -1,5 +1,6 @@
 #include "compare_command.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -10,6 +11,7 @@
 
 #include "arc_stream_writer.h"
 #include "atomic_file.h"
+#include "comparison_output.h"
 #include "comparison_report.h"
 #include "figure_writer.h"
 #include "hytrack/controllers/controller_registry.h"
@@ -28,35 +30,56 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* o) {
       "compare",
       "Run every controller on the same scenario (default: the paper's Section V bouncing ball),\n"
       "print a comparison, write summary.json, one CSV per controller and Figures 2-3.");
+  cmd->add_option("--scenario", o->scenario, "YAML scenario file (default: the paper's example)")
+      ->check(CLI::ExistingFile);
+  AddRunOptions(cmd, o);
+  return cmd;
+}
+
+void AddRunOptions(CLI::App* cmd, CompareOptions* o) {
   auto mark = [o](const char* name) {
     return [o, name](const std::string&) { o->given.insert(name); };
   };
-  cmd->add_option("--scenario", o->scenario, "YAML scenario file (default: the paper's example)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--set", o->sets, "KEY=VALUE: override a numeric scenario key (repeatable)");
+  // The scenario's values are the defaults, so --help shows none of its own.
+  cmd->add_option("--set", o->sets,
+                  "KEY=VALUE: override a scenario key, a number or a word (gains.P=synthesize, "
+                  "solver.method=bdf); repeatable");
   cmd->add_option("--out", o->out, "output directory (replaced as a whole)")->capture_default_str();
   cmd->add_option("--controllers", o->controllers,
                   "comma-separated laws (default: the scenario's), from: " +
                       ControllerRegistry::BuiltIn().NameList())
       ->delimiter(',');
-  cmd->add_option("--t-end", o->t_end, "horizon [s], > t0")->capture_default_str()->each(mark("t_end"));
-  cmd->add_option("--dt", o->dt, "output grid step [s], > 0")->capture_default_str()->each(mark("dt"));
-  cmd->add_option("--rtol", o->rtol, "CVODE relative tolerance, > 0")->capture_default_str()->each(mark("rtol"));
-  cmd->add_option("--atol", o->atol, "CVODE absolute tolerance, > 0")->capture_default_str()->each(mark("atol"));
+  cmd->add_option("--t-end", o->t_end, "horizon [s], > t0 (default: the scenario's t_end; the paper's is 30)")
+      ->each(mark("t_end"));
+  cmd->add_option("--dt", o->dt,
+                  "output grid step [s], >= 0; 0 records only the start, the jump rows and the end "
+                  "(default: the scenario's solver.output_dt; the paper's is 0.01)")
+      ->each(mark("dt"));
+  cmd->add_option("--rtol", o->rtol, "CVODE relative tolerance, > 0 (default: the scenario's solver.rtol, 1e-10)")
+      ->each(mark("rtol"));
+  cmd->add_option("--atol", o->atol, "CVODE absolute tolerance, > 0 (default: the scenario's solver.atol, 1e-10)")
+      ->each(mark("atol"));
   cmd->add_option("--method", o->method,
-                  "integrator: adams (CVODE, non-stiff), bdf (CVODE, stiff) or affine (exact flow of an affine model)")
-      ->capture_default_str()->each(mark("method"));
+                  "integrator: adams (CVODE, non-stiff), bdf (CVODE, stiff) or affine (exact flow of "
+                  "an affine model) (default: the scenario's solver.method, adams)")
+      ->each(mark("method"));
   cmd->add_option("--switching", o->switching,
                   "on a switching surface that both modes push into: filippov (slide on it), stop "
-                  "(end the run there) or smooth (blend the modes over solver.smoothing_width)")
-      ->capture_default_str()->each(mark("switching"));
+                  "(end the run there) or smooth (blend the modes over solver.smoothing_width) "
+                  "(default: the scenario's solver.switching, filippov)")
+      ->each(mark("switching"));
   cmd->add_option("--reference", o->reference,
-                  "reference source: integrated (as in (6)) or analytic (closed form (15))")
-      ->capture_default_str()->each(mark("reference"));
+                  "reference source: integrated (as in (6)) or analytic (closed form (15)) "
+                  "(default: the scenario's reference.source, integrated)")
+      ->each(mark("reference"));
+  cmd->add_option("--format", o->formats,
+                  "comma-separated output formats: csv (always written), mat (MATLAB, every arc and "
+                  "the summary in results.mat)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"csv", "mat"}));
   cmd->add_flag("--no-plots", o->no_plots, "write the figure scripts and data but do not render");
   AddProgressIntervalOption(cmd, &o->progress_interval);
   AddAllowUnverifiedFlag(cmd, &o->allow_unverified);
-  return cmd;
 }
 
 void AddProgressIntervalOption(CLI::App* cmd, double* interval) {
@@ -106,33 +129,72 @@ std::string Join(const std::vector<std::string>& names) {
 }
 }  // namespace
 
+// Library messages name C++ members ("SimulatorOptions::rtol = 0. ..."); a user wrote an option
+// or a scenario key. Each member is named as the option when that option was given, else as
+// the scenario key.
+std::string NameOptions(std::string message, const CompareOptions& o) {
+  struct Name {
+    const char* member;
+    const char* given;
+    const char* option;
+    const char* key;
+  };
+  static const Name kNames[] = {
+      {"HybridProblem::t_end", "t_end", "--t-end", "t_end"},
+      {"Scenario::t_end", "t_end", "--t-end", "t_end"},
+      {"Scenario::controllers.name", "", "--controllers", "controllers"},
+      {"Scenario::solver.method", "method", "--method", "solver.method"},
+      {"SimulatorOptions::method", "method", "--method", "solver.method"},
+      {"SimulatorOptions::rtol", "rtol", "--rtol", "solver.rtol"},
+      {"SimulatorOptions::atol", "atol", "--atol", "solver.atol"},
+      {"SimulatorOptions::output_dt", "dt", "--dt", "solver.output_dt"},
+      {"Scenario::reference_source", "reference", "--reference", "reference.source"},
+  };
+  for (const Name& n : kNames) {
+    const std::size_t at = message.find(n.member);
+    if (at == std::string::npos) continue;
+    const bool given = std::string(n.given).empty() ? !o.controllers.empty() : o.given.count(n.given) > 0;
+    message.replace(at, std::string(n.member).size(), given ? n.option : n.key);
+  }
+  return message;
+}
+
 int RunCompare(const CompareOptions& o, const std::string& command) {
   Scenario scenario;
   try {
     scenario = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));
-    if (o.given.count("t_end")) scenario.t_end = o.t_end;
-    if (o.given.count("dt")) {
-      if (!(o.dt > 0.0)) {
-        throw std::invalid_argument("--dt = " + FormatShortest(o.dt) + ". Violated constraint: dt > 0.");
+    // An option's own word in its message: "--method = 'foo'. Violated constraint: ...".
+    auto parse = [](const char* option, auto parser, const std::string& text) {
+      try {
+        return parser(text);
+      } catch (const std::invalid_argument& e) {
+        const std::string what = e.what();
+        throw std::invalid_argument(std::string(option) + what.substr(what.find(" = ")));
       }
-      scenario.solver.output_dt = o.dt;
-    }
+    };
+    if (o.given.count("t_end")) scenario.t_end = o.t_end;
+    if (o.given.count("dt")) scenario.solver.output_dt = o.dt;
     if (o.given.count("rtol")) scenario.solver.rtol = o.rtol;
     if (o.given.count("atol")) scenario.solver.atol = o.atol;
-    if (o.given.count("method")) scenario.solver.method = ParseIntegrationMethod(o.method);
-    if (o.given.count("switching")) scenario.solver.switching = ParseSwitchingRule(o.switching);
-    if (o.given.count("reference")) scenario.reference_source = ParseReferenceSource(o.reference);
+    if (o.given.count("method")) scenario.solver.method = parse("--method", ParseIntegrationMethod, o.method);
+    if (o.given.count("switching")) scenario.solver.switching = parse("--switching", ParseSwitchingRule, o.switching);
+    if (o.given.count("reference")) scenario.reference_source = parse("--reference", ParseReferenceSource, o.reference);
     if (!o.controllers.empty()) scenario.SelectControllers(o.controllers);
     std::string error;
-    if (!scenario.IsValid(&error)) throw std::invalid_argument(error);
+    if (!scenario.IsValid(&error)) throw std::invalid_argument(NameOptions(error, o));
     // Refuse before running what would not fit on a disk.
     if (!CheckGridSize(scenario, kMaxGridRows, &error)) throw std::invalid_argument(error);
   } catch (const std::invalid_argument& e) {
-    std::cerr << "hytrack " << command << ": " << e.what() << "\n";
+    std::cerr << "hytrack " << command << ": " << NameOptions(e.what(), o) << "\n";
     return 2;
   }
   if (!GateTheoremTwo(scenario, o.allow_unverified, command, std::cerr)) return 2;
-  return RunAndReport(scenario, o.out, !o.no_plots, command, o.progress_interval);
+  ReportOptions report;
+  report.out = o.out;
+  report.render = !o.no_plots;
+  report.mat = std::find(o.formats.begin(), o.formats.end(), "mat") != o.formats.end();
+  report.progress_interval = o.progress_interval;
+  return RunAndReport(scenario, report, command);
 }
 
 namespace {
@@ -168,11 +230,10 @@ std::vector<ControllerRun> RunStreamed(const Scenario& scenario, const std::file
 
 }  // namespace
 
-int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
-                 const std::string& command, double progress_interval) {
+int RunAndReport(const Scenario& scenario, const ReportOptions& options, const std::string& command) {
   std::unique_ptr<StagedDirectory> staged;
   try {
-    staged = std::make_unique<StagedDirectory>(out);
+    staged = std::make_unique<StagedDirectory>(options.out);
   } catch (const std::exception& e) {
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 4;
@@ -193,7 +254,7 @@ int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
   const InterruptGuard interrupt;
   std::vector<ControllerRun> runs;
   try {
-    runs = RunStreamed(scenario, dir, progress_interval);
+    runs = RunStreamed(scenario, dir, options.progress_interval);
   } catch (const std::invalid_argument& e) {  // a problem the simulator refuses
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 2;
@@ -215,11 +276,12 @@ int RunAndReport(const Scenario& scenario, const std::string& out, bool render,
     not_run.push_back(scenario.controllers[i].name);
   }
   try {
+    ComparisonOutput output;
     // Interrupted: the scripts and data, but no rendering of what may be a long arc.
-    const std::string note = in_target(FigureWriter(dir).Write(runs, render && signal == 0));
-    nlohmann::json summary = SummaryJson(scenario, runs);
-    if (!not_run.empty()) summary["not_run"] = not_run;
-    WriteFileAtomically(dir / "summary.json", summary.dump(2) + "\n");
+    output.render = options.render && signal == 0;
+    output.mat = options.mat;
+    output.not_run = not_run;
+    const std::string note = in_target(output.Write(dir, scenario, runs));
     staged->Commit();
     if (!note.empty()) std::cerr << note;
     std::cout << "\nwrote " << (staged->target() / "summary.json").string() << ", " << runs.size()

@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
       "and compare tracking controllers for them (Biemond et al., law (12))."};
   app.require_subcommand(1);
   hytrack::app::CompareOptions compare;
-  hytrack::app::SimulateOptions simulate;
+  hytrack::app::CompareOptions simulate;
   hytrack::app::CheckOptions check;
   hytrack::app::SweepCommandOptions sweep;
   CLI::App* compare_cmd = hytrack::app::AddCompareCommand(app, &compare);

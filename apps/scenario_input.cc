@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep.h"
 
 namespace hytrack::app {
@@ -16,17 +17,27 @@ ScenarioDocument LoadScenarioDocument(const std::string& file) {
 std::vector<ScenarioOverride> ParseSetArguments(const std::vector<std::string>& sets) {
   std::vector<ScenarioOverride> overrides;
   for (const std::string& text : sets) {
-    if (text.find('=') == std::string::npos) {
+    const std::size_t eq = text.find('=');
+    if (eq == std::string::npos || eq == 0) {
       throw std::invalid_argument("--set '" + text + "'. Violated constraint: KEY=VALUE.");
     }
-    SweepAxis axis;
-    try {
-      axis = SweepAxis::Parse(text);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("--set ") + e.what());
+    const std::string value = text.substr(eq + 1);
+    if (value.find(':') != std::string::npos) {
+      throw std::invalid_argument("--set '" + text +
+                                  "'. Violated constraint: a single VALUE (ranges LO:HI:N belong to `hytrack sweep`).");
     }
-    if (axis.n != 1) throw std::invalid_argument("--set '" + text + "'. Violated constraint: a single VALUE (ranges belong to `hytrack sweep`).");
-    overrides.push_back({axis.key, axis.lo});
+    ScenarioOverride o;
+    o.key = text.substr(0, eq);
+    std::size_t used = 0;
+    try {
+      o.value = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    // Not a number: a word such as synthesize, bdf or analytic, checked by the scenario as the
+    // same word in the file would be.
+    if (value.empty() || used != value.size()) o.text = value.empty() ? "''" : value;
+    overrides.push_back(o);
   }
   return overrides;
 }

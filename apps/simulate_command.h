@@ -1,7 +1,6 @@
 #pragma once
 
-#include <string>
-#include <vector>
+#include "compare_command.h"
 
 namespace CLI {
 class App;
@@ -9,19 +8,12 @@ class App;
 
 namespace hytrack::app {
 
-/// Options of `hytrack simulate FILE`.
-struct SimulateOptions {
-  std::string scenario;           ///< the YAML scenario file (required)
-  std::vector<std::string> sets;  ///< KEY=VALUE overrides
-  std::string out = "out/simulate";
-  bool no_plots = false;
-  bool allow_unverified = false;
-  double progress_interval = 5.0;  ///< [s] between progress lines when stderr is not a terminal
-};
-
-CLI::App* AddSimulateCommand(CLI::App& app, SimulateOptions* options);
+/// Adds the `simulate FILE` subcommand: `compare` with a required scenario file and the same
+/// options (--set, --controllers, --t-end, --dt, --method, --reference, …); `options` must
+/// outlive the parse. Its --out defaults to out/simulate.
+CLI::App* AddSimulateCommand(CLI::App& app, CompareOptions* options);
 
 /// Runs the scenario's controllers and writes what `compare` writes. Exit codes as RunCompare.
-int RunSimulate(const SimulateOptions& options);
+int RunSimulate(const CompareOptions& options);
 
 }  // namespace hytrack::app

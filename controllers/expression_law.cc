@@ -1,4 +1,5 @@
 #include "hytrack/controllers/expression_law.h"
+#include "hytrack/models/expression_error.h"
 
 #include <cmath>
 #include <sstream>
@@ -109,8 +110,10 @@ std::unique_ptr<mu::Parser> ExpressionLaw::MakeParser(const std::string& express
     parser->Eval();  // parses now: errors belong to construction
   } catch (const mu::Parser::exception_type& e) {
     throw std::invalid_argument("law '" + definition_->name + "': " + where + " = '" + expression +
-                                "'. Violated constraint: a valid expression (" + e.GetMsg() +
-                                " at position " + std::to_string(e.GetPos()) + ").");
+                                "'. Violated constraint: a valid expression (" +
+                                DescribeExpressionError(e.GetMsg(), e.GetToken(), e.GetPos(),
+                                                        "t, r1, r2, x1, x2, f_r, f_x, u_ff, Va, Vb, Vc, kp, kd, eps") +
+                                ").");
   }
   return parser;
 }

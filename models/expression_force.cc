@@ -1,4 +1,5 @@
 #include "hytrack/models/expression_force.h"
+#include "hytrack/models/expression_error.h"
 
 #include <cmath>
 #include <limits>
@@ -109,8 +110,8 @@ ExpressionForce::ExpressionForce(std::string expression, std::map<std::string, d
     constant_on_pieces_ = !depends_on_state_ && used.count("t") == 0 && used.count("tau") == 0;
   } catch (const mu::Parser::exception_type& e) {
     std::ostringstream m;
-    m << "expression '" << expression_ << "' is invalid: " << e.GetMsg() << " (at character "
-      << e.GetPos() + 1 << ")";
+    m << "expression '" << expression_ << "' is invalid: "
+      << DescribeExpressionError(e.GetMsg(), e.GetToken(), e.GetPos(), "t, x1, x2, piece, tau");
     throw std::invalid_argument(m.str());
   }
 }

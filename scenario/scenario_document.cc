@@ -53,8 +53,12 @@ int LineOf(const YAML::Node& node) {
 std::string TextOf(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "null";
   if (node.IsScalar()) return "'" + node.Scalar() + "'";
-  if (node.IsSequence()) return "a list";
-  return "a map";
+  // A list or map as written, in flow style, cut at 80 characters.
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  std::string text = out.good() ? out.c_str() : (node.IsSequence() ? "a list" : "a map");
+  if (text.size() > 80) text = text.substr(0, 77) + "...";
+  return text;
 }
 
 // Note: yaml-cpp's Node::operator= writes through to the node referred to; rebinding a Node
@@ -120,7 +124,11 @@ class Builder {
   }
 
   State Pair(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != 2) Fail(node, key, TextOf(node), "a list [position, velocity]");
+    if (!node.IsSequence() || node.size() != 2) {
+      Fail(node, key, TextOf(node),
+           node.IsSequence() ? "a list of 2 numbers [position, velocity] (it has " + std::to_string(node.size()) + ")"
+                             : "a list of 2 numbers [position, velocity]");
+    }
     return State(Number(node[0], key + "[0]"), Number(node[1], key + "[1]"));
   }
 
@@ -528,7 +536,19 @@ class Builder {
       law->modes.push_back(entry);
     }
     std::string error;
-    if (!law->IsValid(&error)) Fail(modes, key + ".modes", "law '" + name + "'", error);
+    if (!law->IsValid(&error)) {
+      // "law 'NAME': FIELD = VALUE. Violated constraint: RULE." names the key under this law.
+      const std::string prefix = "law '" + name + "': ";
+      const std::size_t equals = error.find(" = ");
+      const std::size_t rule = error.find(". Violated constraint: ");
+      if (error.rfind(prefix, 0) == 0 && equals != std::string::npos && rule != std::string::npos && equals < rule) {
+        std::string why = error.substr(rule + 23);
+        if (!why.empty() && why.back() == '.') why.pop_back();
+        Fail(modes, key + "." + error.substr(prefix.size(), equals - prefix.size()),
+             error.substr(equals + 3, rule - equals - 3), why);
+      }
+      Fail(modes, key + ".modes", "law '" + name + "'", error);
+    }
     return law;
   }
 
@@ -674,8 +694,9 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
   std::vector<std::string> parts;
   std::stringstream ss(o.key);
   for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+  const std::string value = o.text.empty() ? FormatShortest(o.value) : o.text;
   auto fail = [&](const std::string& rule) {
-    throw ScenarioFileError(source + ": --set " + o.key + " = " + FormatShortest(o.value) +
+    throw ScenarioFileError(source + ": --set " + o.key + " = " + value +
                                 ". Violated constraint: " + rule + ".",
                             o.key, 0);
   };
@@ -683,7 +704,6 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
     fail("a dotted key such as gains.kp");
   }
   if (!root.IsMap()) root.reset(YAML::Node(YAML::NodeType::Map));
-  const std::string value = FormatShortest(o.value);
   if (o.key == "x1_0" || o.key == "x2_0") {  // the components of x0, as the sweep names them
     YAML::Node x0 = root["x0"];
     if (!Present(x0)) {

@@ -8,6 +8,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hytrack/scenario/scenario.h"
@@ -30,12 +31,19 @@ class ScenarioFileError : public std::invalid_argument {
   int line_;
 };
 
-/// One numeric value that replaces (or adds) a key of the document, e.g. {"gains.kp", 0.3}.
-/// Keys are dotted paths; "controllers.NAME.FIELD" addresses the controller named NAME, and
-/// "controllers.FIELD" every controller; "x1_0" and "x2_0" are the components of x0.
+/// One value that replaces (or adds) a key of the document, e.g. {"gains.kp", 0.3} or
+/// {"gains.P", 0, "synthesize"}. Keys are dotted paths; "controllers.NAME.FIELD" addresses the
+/// controller named NAME, and "controllers.FIELD" every controller; "x1_0" and "x2_0" are the
+/// components of x0. The value is checked as the same value written in the file would be.
 struct ScenarioOverride {
+  ScenarioOverride() = default;
+  ScenarioOverride(std::string k, double v) : key(std::move(k)), value(v) {}
+  ScenarioOverride(std::string k, std::string word) : key(std::move(k)), text(std::move(word)) {}
+
   std::string key;
   double value = 0.0;
+  /// A word instead of a number (e.g. "synthesize", "bdf", "analytic"); empty: `value`.
+  std::string text;
 };
 
 /// A parsed scenario file that can be turned into Scenarios, with overrides applied (sweeps).

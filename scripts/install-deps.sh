@@ -7,7 +7,7 @@ packages=(
   libgtest-dev googletest libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libmuparser-dev
   gnuplot-nox python3 python3-numpy python3-scipy valgrind
-  libopenmpi-dev openmpi-bin
+  libopenmpi-dev openmpi-bin libmatio-dev
   pybind11-dev python3-dev python3-pytest python3-matplotlib
   clang libclang-rt-14-dev
   doxygen
