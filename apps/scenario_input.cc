@@ -49,7 +49,7 @@ bool GateTheoremTwo(const Scenario& scenario, bool allow_unverified, const std::
     err << "hytrack " << command << ": " << (allow_unverified ? "warning" : "error") << ": " << v
         << ", so Theorem 2 does not guarantee tracking"
         << (allow_unverified ? "; running anyway (--allow-unverified)"
-                             : ". Fix P (e.g. P: synthesize) or pass --allow-unverified")
+                             : ". Fix P (gains.P: synthesize in the scenario, or --set gains.P=synthesize) or pass --allow-unverified")
         << "\n";
   }
   return violations.empty() || allow_unverified;

@@ -225,7 +225,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   std::vector<std::string> controllers;
   try {
     document = std::make_unique<ScenarioDocument>(LoadScenarioDocument(o.scenario));
-    const Scenario base = document->Build();  // valid by construction
+    Scenario base = document->Build();  // valid by construction
     std::string error;
     auto axis = [](const std::string& key, const std::string& range) {
       try {
@@ -236,9 +236,18 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     };
     if (!o.x1.empty()) options.axes.push_back(axis("x1_0", o.x1));
     if (!o.x2.empty()) options.axes.push_back(axis("x2_0", o.x2));
+    std::vector<ScenarioOverride> fixed;  // --set KEY=WORD (gains.P=synthesize): the same at every point
     for (const std::string& text : o.sets) {
       if (text.find('=') == std::string::npos) {
         throw std::invalid_argument("--set '" + text + "'. Violated constraint: KEY=LO:HI:N.");
+      }
+      const std::string value = text.substr(text.find('=') + 1);
+      if (value.find(':') == std::string::npos) {
+        std::vector<ScenarioOverride> one = ParseSetArguments({text});
+        if (!one[0].text.empty()) {
+          fixed.push_back(one[0]);
+          continue;
+        }
       }
       try {
         options.axes.push_back(SweepAxis::Parse(text));
@@ -246,6 +255,8 @@ int RunSweepCommand(const SweepCommandOptions& o) {
         throw std::invalid_argument(std::string("--set ") + e.what());
       }
     }
+    document->Fix(fixed);
+    base = document->Build();
     if (!(o.progress_interval > 0.0) || !std::isfinite(o.progress_interval)) {
       throw std::invalid_argument("--progress-interval = " + FormatShortest(o.progress_interval) +
                                   ". Violated constraint: > 0 and finite.");

@@ -31,6 +31,7 @@ struct ScenarioDocument::Impl {
   std::string source;
   std::string text;
   YAML::Node root;
+  std::vector<ScenarioOverride> fixed;  // applied by every Build() before its own
 };
 
 namespace {
@@ -783,7 +784,8 @@ ScenarioDocument ScenarioDocument::FromText(const std::string& text, const std::
 }
 
 Scenario ScenarioDocument::Build(const std::vector<ScenarioOverride>& overrides) const {
-  YAML::Node root = overrides.empty() ? impl_->root : YAML::Clone(impl_->root);
+  YAML::Node root = overrides.empty() && impl_->fixed.empty() ? impl_->root : YAML::Clone(impl_->root);
+  for (const ScenarioOverride& o : impl_->fixed) ApplyOverride(root, o, impl_->source);
   for (const ScenarioOverride& o : overrides) ApplyOverride(root, o, impl_->source);
   try {
     return Builder(impl_->source).Build(root);
@@ -799,7 +801,15 @@ Scenario ScenarioDocument::Build(const std::vector<ScenarioOverride>& overrides)
 
 const std::string& ScenarioDocument::source() const { return impl_->source; }
 
-ScenarioDocument ScenarioDocument::Copy() const { return FromText(impl_->text, impl_->source); }
+ScenarioDocument ScenarioDocument::Copy() const {
+  ScenarioDocument copy = FromText(impl_->text, impl_->source);
+  copy.impl_->fixed = impl_->fixed;
+  return copy;
+}
+
+void ScenarioDocument::Fix(const std::vector<ScenarioOverride>& overrides) {
+  impl_->fixed.insert(impl_->fixed.end(), overrides.begin(), overrides.end());
+}
 
 Scenario LoadScenarioFile(const std::string& path) { return ScenarioDocument::FromFile(path).Build(); }
 

@@ -67,6 +67,10 @@ class ScenarioDocument {
   ///         expression that does not parse, or an override whose key cannot hold a number.
   Scenario Build(const std::vector<ScenarioOverride>& overrides = {}) const;
 
+  /// Makes `overrides` part of the document: every Build() (and every Copy()'s) applies them
+  /// before its own, e.g. a sweep's fixed `--set gains.P=synthesize`.
+  void Fix(const std::vector<ScenarioOverride>& overrides);
+
   /// The file name (or the name given to FromText()) used in messages.
   const std::string& source() const;
 
