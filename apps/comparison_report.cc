@@ -81,6 +81,7 @@ json ScenarioJson(const Scenario& s) {
   }
   j["controllers"] = controllers;
   j["evaluation_P"] = MatrixJson(s.evaluation_P);
+  j["horizon_tolerance"] = s.horizon_tolerance;
   return j;
 }
 
@@ -124,6 +125,7 @@ json ControllerJson(const ControllerRun& run) {
   j["sliding"] = sliding;
   // The lists above keep their first list_cap entries; the counts are exact.
   j["reference_impact_count"] = e.reference_impact_count;
+  j["impacts_at_horizon"] = {{"reference", e.reference_impacts_at_horizon}, {"plant", e.plant_impacts_at_horizon}};
   j["plant_impact_count"] = e.plant_impact_count;
   j["sticking_count"] = e.sticking_count;
   j["sliding_count"] = e.sliding_count;

@@ -24,6 +24,7 @@ bool TrackingEvaluationOptions::IsValid(std::string* error) const {
                     "0 <= rate_fit_start < 1", error)) &&
          CheckNonNegative(kStruct, "lyapunov_floor", lyapunov_floor, error) &&
          CheckNonNegative(kStruct, "ultimate_window", ultimate_window, error) &&
+         CheckNonNegative(kStruct, "horizon_tolerance", horizon_tolerance, error) &&
          (list_cap >= 1 ||
           Violation(kStruct, "list_cap", std::to_string(list_cap), "list_cap >= 1", error));
 }

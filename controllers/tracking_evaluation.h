@@ -38,6 +38,13 @@ struct TrackingEvaluationOptions {
   /// Keep d_ε, |x − r| and V per row (TrackingEvaluation::d_eps, …). False for a streamed run,
   /// whose rows are written as they come (TrackingEvaluator::last()).
   bool keep_series = true;
+  /// Impacts of either copy later than t_end − horizon_tolerance · max(1 s, t_end − t0) are at
+  /// the horizon: they are in the arc and the event log but not in the impact lists, counts and
+  /// matching. Whether an impact that close to t_end falls before or after it is decided by the
+  /// integration error (the integrated reference's phase drift, about 3e-8 s over the paper's
+  /// 30 s), not by the dynamics, so one reference gives one impact list in a comparison and
+  /// both copies are counted alike. ≥ 0; 0 counts every impact before t_end.
+  double horizon_tolerance = 1e-6;
 
   /// Ratios in (0, 1), floor ≥ 0; the message names the field, its value and the rule.
   bool IsValid(std::string* error) const;
@@ -76,6 +83,9 @@ struct TrackingEvaluation {
   std::vector<ImpactPair> impact_pairs;  ///< one per reference impact
   long reference_impact_count = 0;  ///< all reference impacts (impact_pairs too has one each)
   long plant_impact_count = 0;      ///< all plant impacts
+  /// Impacts left out as at the horizon (TrackingEvaluationOptions::horizon_tolerance).
+  long reference_impacts_at_horizon = 0;
+  long plant_impacts_at_horizon = 0;
   long missed_impacts = 0;  ///< reference impacts without a matched plant impact
   long extra_impacts = 0;   ///< plant impacts matched to no reference impact
   /// The last (up to) three matched pairs, in time order, wherever the list was cut.

@@ -25,7 +25,8 @@ TrackingEvaluator::TrackingEvaluator(double epsilon, const Eigen::Matrix2d& P,
     : epsilon_(epsilon),
       P_(P),
       options_((ThrowIfInvalid(options), options)),
-      fit_from_(t0 + options.rate_fit_start * (t_end - t0)) {
+      fit_from_(t0 + options.rate_fit_start * (t_end - t0)),
+      horizon_from_(t_end - options.horizon_tolerance * std::max(1.0, t_end - t0)) {
   ev_.ultimate_window = options.ultimate_window;
   ev_.ideal_implementation = options.ideal_implementation;
   ev_.list_cap = options.list_cap;
@@ -82,6 +83,11 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
 void TrackingEvaluator::OnEvent(const HybridEvent& e) {
   switch (e.kind) {
     case EventKind::kImpact:
+      if (e.t > horizon_from_ && options_.horizon_tolerance > 0.0) {  // decided by rounding
+        if (e.copy == EventCopy::kPlant || e.copy == EventCopy::kBoth) ++ev_.plant_impacts_at_horizon;
+        if (e.copy == EventCopy::kReference || e.copy == EventCopy::kBoth) ++ev_.reference_impacts_at_horizon;
+        break;
+      }
       // A simultaneous impact: the plant's first, so that it is the reference's "at or before".
       if (e.copy == EventCopy::kPlant || e.copy == EventCopy::kBoth) AddPlantImpact(e.t);
       if (e.copy == EventCopy::kReference || e.copy == EventCopy::kBoth) AddReferenceImpact(e.t);

@@ -76,6 +76,7 @@ class TrackingEvaluator : public ArcObserver {
   const Eigen::Matrix2d P_;
   const TrackingEvaluationOptions options_;
   const double fit_from_;  // grid rows at or after it enter the decay-rate fit
+  const double horizon_from_;  // impacts after it are at the horizon (not counted)
   TrackingEvaluation ev_;
   RowMeasures last_;
 

@@ -10,6 +10,7 @@ TrackingEvaluationOptions EvaluationOptionsFor(const Scenario& scenario, const C
   TrackingEvaluationOptions options = base;
   if (options.ultimate_window == 0.0) options.ultimate_window = scenario.UltimateWindow();
   options.ideal_implementation = spec.implementation.ideal();
+  options.horizon_tolerance = scenario.horizon_tolerance;
   return options;
 }
 

@@ -15,6 +15,7 @@
 #include "hytrack/controllers/controller_gains.h"
 #include "hytrack/controllers/expression_law.h"
 #include "hytrack/controllers/lmi.h"
+#include "hytrack/controllers/tracking_evaluation.h"
 #include "hytrack/models/paper_feedforward.h"
 #include "hytrack/models/plant.h"
 #include "hytrack/models/reference_trajectory.h"
@@ -58,6 +59,9 @@ struct Scenario {
   SimulatorOptions solver;
   /// P of Theorem 2's V used to evaluate every controller (the same yardstick for all).
   Eigen::Matrix2d evaluation_P = ControllerGains().P;
+  /// Impacts this close to t_end, relative to max(1 s, t_end − t0), are not counted
+  /// (TrackingEvaluationOptions::horizon_tolerance). ≥ 0.
+  double horizon_tolerance = TrackingEvaluationOptions().horizon_tolerance;
   /// Set for the paper's bouncing ball (Section V): its parameters, for reports.
   std::optional<BouncingBallParameters> bouncing_ball;
 

@@ -377,6 +377,11 @@ class Builder {
       check.P = s.evaluation_P;
       if (!check.IsValid(&error)) Relocate(error, p, "evaluation.P");
     }
+    if (eval.Has("horizon_tolerance")) {
+      const YAML::Node h = eval.Get("horizon_tolerance");
+      s.horizon_tolerance = Number(h, "evaluation.horizon_tolerance");
+      if (s.horizon_tolerance < 0.0) Fail(h, "evaluation.horizon_tolerance", h.Scalar(), ">= 0");
+    }
     eval.Done();
     top.Done();
 
@@ -546,7 +551,7 @@ class Builder {
         std::string why = error.substr(rule + 23);
         if (!why.empty() && why.back() == '.') why.pop_back();
         Fail(modes, key + "." + error.substr(prefix.size(), equals - prefix.size()),
-             error.substr(equals + 3, rule - equals - 3), why);
+             error.substr(equals + 3, rule - equals - 3), why + " in law '" + name + "'");
       }
       Fail(modes, key + ".modes", "law '" + name + "'", error);
     }

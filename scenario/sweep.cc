@@ -88,6 +88,7 @@ struct PointRunner {
         TrackingEvaluationOptions evaluation;
         evaluation.ultimate_window = s.UltimateWindow();
         evaluation.keep_series = false;
+        evaluation.horizon_tolerance = s.horizon_tolerance;
         if (solver.output_dt <= 0.0) {
           solver.output_dt = evaluation.ultimate_window / 300.0;
           solver.output_from = s.t_end - evaluation.ultimate_window;

@@ -253,7 +253,7 @@ TEST(SweepCommand, SignalKeepsTheCompletePointsSoFar) {
 }
 
 TEST(CompareCommand, NonFiniteOptionsExitTwo) {
-  for (const char* bad : {"--t-end nan", "--t-end inf", "--dt 0", "--rtol inf", "--atol -1", "--method rk4",
+  for (const char* bad : {"--t-end nan", "--t-end inf", "--dt -1", "--dt nan", "--rtol inf", "--atol -1", "--method rk4",
                           "--reference spline", "--controllers lqr"}) {
     const CliRun r = Hytrack(std::string("compare --no-plots --out ") + Temp("never").string() + " " + bad);
     EXPECT_EQ(r.code, 2) << bad << "\n" << r.output;
@@ -266,7 +266,7 @@ TEST(CompareCommand, NonFiniteOptionsExitTwo) {
 TEST(CompareCommand, MessagesPrintValuesAsWritten) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"--rtol 1e-300", "rtol = 1e-300"},
-      {"--t-end -0.123456789012345", "t_end = -0.123456789012345"},
+      {"--t-end -0.123456789012345", "--t-end = -0.123456789012345"},
       {"--set implementation.sample_period=0.1 --set implementation.delay=0.30000000000000004",
        "delay = 0.30000000000000004"}};
   for (const auto& [args, expected] : cases) {
@@ -281,7 +281,7 @@ TEST(CompareCommand, MessagesPrintValuesAsWritten) {
 TEST(CompareCommand, ImpossibleGridIsRefusedBeforeRunning) {
   const CliRun r = Hytrack("compare --no-plots --t-end 1e9 --controllers dissipative --out " + Temp("never").string());
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("t_end = 1000000000"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--t-end = 1000000000"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("solver.output_dt = 0.01"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("--dt 0"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(Temp("never")));
@@ -300,7 +300,7 @@ TEST(CompareCommand, MethodAffine) {
   fs::remove_all(out);
   const CliRun refused = Hytrack("compare --method affine --reference analytic --no-plots --out " + out.string());
   EXPECT_EQ(refused.code, 2) << refused.output;
-  EXPECT_NE(refused.output.find("solver.method = affine. Violated constraint"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("--method = affine. Violated constraint"), std::string::npos) << refused.output;
   EXPECT_FALSE(fs::exists(out));
 }
 

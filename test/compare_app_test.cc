@@ -121,10 +121,13 @@ TEST(CompareApp, CsvRowsAgreeWithSummary) {
       }
     }
     for (long k = 0; k <= 3000; ++k) EXPECT_GE(grid[k], 1) << name << " misses grid point " << k;
-    EXPECT_EQ(jumps_r, static_cast<int>(c["reference_impacts"].size())) << name;
-    EXPECT_EQ(jumps_x, static_cast<int>(c["plant_impacts"].size())) << name;
-    EXPECT_EQ(rows.back()[1], c["reference_impacts"].size());
-    EXPECT_EQ(rows.back()[2], c["plant_impacts"].size());
+    // The jump counters count every impact; the lists leave out those at the horizon.
+    const int horizon_r = c["impacts_at_horizon"]["reference"].get<int>();
+    const int horizon_x = c["impacts_at_horizon"]["plant"].get<int>();
+    EXPECT_EQ(jumps_r, static_cast<int>(c["reference_impacts"].size()) + horizon_r) << name;
+    EXPECT_EQ(jumps_x, static_cast<int>(c["plant_impacts"].size()) + horizon_x) << name;
+    EXPECT_EQ(rows.back()[1], c["reference_impacts"].size() + horizon_r);
+    EXPECT_EQ(rows.back()[2], c["plant_impacts"].size() + horizon_x);
     EXPECT_NEAR(rows.back()[10], c["d_eps_final"].get<double>(), 1e-12);
   }
 }
@@ -137,7 +140,7 @@ TEST(CompareApp, BadInputIsRejectedWithFieldValueAndRule) {
   EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 2);
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("t_end = -1"), std::string::npos) << text;
+  EXPECT_NE(text.find("--t-end = -1"), std::string::npos) << text;  // the option the user wrote
   EXPECT_NE(text.find("t_end > t0"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(dir / "summary.json"));
 }

@@ -245,6 +245,7 @@ TEST(TrackingEvaluator, ImpactMatchingAgreesWithTheBruteForceRule) {
       SCOPED_TRACE("trial " + std::to_string(trial) + " cap " + std::to_string(cap));
       TrackingEvaluationOptions o;
       o.list_cap = cap;
+      o.horizon_tolerance = 0.0;  // the last impact is at t_end: matching, not the horizon rule
       TrackingEvaluator evaluator(0.8, Eigen::Matrix2d::Identity(), o, 0.0, t);
       for (const HybridEvent& e : events) evaluator.OnEvent(e);
       const TrackingEvaluation ev = evaluator.Finish(SimulationResult());

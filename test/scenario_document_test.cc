@@ -258,7 +258,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"t_end: .inf\n", "t_end", 1, "finite"},
         BadInput{"t_end: -1\n", "t_end", 1, "t_end > t0"},
         BadInput{"x0: [-0.5, 1]\n", "x0", 1, "x0[0] >= 0"},
-        BadInput{"x0: [1, 2, 3]\n", "x0", 1, "a list [position, velocity]"},
+        BadInput{"x0: [1, 2, 3]\n", "x0", 1, "a list of 2 numbers [position, velocity] (it has 3)"},
         BadInput{"solver:\n  rtol: -1e-9\n", "solver.rtol", 2, "-1e-09"},
         BadInput{"solver:\n  output_dt: -0.1\n", "solver.output_dt", 2, "output_dt"},
         BadInput{"solver:\n  max_steps: 2.5\n", "solver.max_steps", 2, "an integer"},

@@ -1,0 +1,220 @@
+// What a new user tripped over (issue 20), each defect checked through the command line: --dt 0,
+// --set with a word, messages that name what the user wrote, simulate's options, one reference
+// impact list per comparison, and the MATLAB export read back with matio.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <matio.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+fs::path Temp(const std::string& name) {
+  return fs::temp_directory_path() / ("hytrack_new_user_" + std::to_string(::getpid()) + "_" + name);
+}
+
+CliRun Hytrack(const std::string& args) {
+  const fs::path log = Temp("log");
+  const std::string cmd = std::string(HYTRACK_CLI) + " " + args + " > " + log.string() + " 2>&1";
+  CliRun r;
+  r.code = WEXITSTATUS(std::system(cmd.c_str()));
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  r.output = s.str();
+  return r;
+}
+
+std::string Read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::vector<std::string>> Csv(const fs::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(p);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+// Defect 4: the README and the grid refusal recommend --dt 0; it records only the start, the
+// jump rows (two per event) and the end.
+TEST(NewUser, DtZeroRecordsOnlyTheJumpRows) {
+  const fs::path out = Temp("dt0");
+  const CliRun r = Hytrack("compare --dt 0 --controllers dissipative --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto rows = Csv(out / "dissipative.csv");
+  const auto events = Csv(out / "dissipative.events.csv");
+  ASSERT_GE(rows.size(), 3u);
+  EXPECT_EQ(rows[1][0], "0");
+  EXPECT_EQ(rows.back()[0], "30");
+  // header + start + end + a pre and a post row per event that changes the state or the mode
+  EXPECT_LE(rows.size(), 3 + 2 * (events.size() - 1));
+  EXPECT_LT(rows.size(), 200u);  // not the 3001-row grid
+  fs::remove_all(out);
+}
+
+// Defect 5: a word where a scenario file takes one (gains.P: synthesize).
+TEST(NewUser, SetTakesWordsAsTheScenarioFileDoes) {
+  const fs::path out = Temp("synth");
+  CliRun r = Hytrack("compare --set gains.P=synthesize --set gains.kp=0.1 --controllers dissipative --no-plots --out " +
+                     out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json s = nlohmann::json::parse(Read(out / "summary.json"));
+  // P synthesized for k_p = 0.1 (the paper's P violates (13) there, which the gate refuses).
+  EXPECT_NE(s["scenario"]["controllers"][0]["P"][0][0].get<double>(), 1.25) << s["scenario"]["controllers"][0];
+  fs::remove_all(out);
+  r = Hytrack("compare --set solver.method=bdf --controllers pd --t-end 3 --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(Read(out / "summary.json"))["scenario"]["solver"]["method"], "bdf");
+  fs::remove_all(out);
+  // A gain sweep whose P violates (13) is refused with the advice, and the advice works.
+  r = Hytrack("sweep --set gains.kp=0.1:1:3 --controllers dissipative --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--set gains.P=synthesize"), std::string::npos) << r.output;
+  r = Hytrack("sweep --set gains.kp=0.1:1:3 --set gains.P=synthesize --controllers dissipative --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(Csv(out / "sweep.csv").size(), 4u);
+  fs::remove_all(out);
+  r = Hytrack("compare --set gains.kp=fast --no-plots --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("gains.kp = 'fast'. Violated constraint: a number"), std::string::npos) << r.output;
+}
+
+// Defect 7: messages name the option or the key the user wrote, once.
+TEST(NewUser, MessagesNameWhatTheUserWrote) {
+  const fs::path never = Temp("never");
+  struct Case {
+    std::string args, says;
+  };
+  const fs::path undefined = Temp("undefined.yaml");
+  std::ofstream(undefined) << "plant:\n  force: \"-G*x1\"\n";
+  const fs::path short_x0 = Temp("short.yaml");
+  std::ofstream(short_x0) << "x0: [1]\n";
+  const fs::path bad_law = Temp("law.yaml");
+  std::ofstream(bad_law) << "controllers: [{name: mine, type: expression, switching: [x1], modes: [{signs: [1], control: 0}]}]\n";
+  const std::vector<Case> cases = {
+      {"compare --controllers lqr", "--controllers = 'lqr'. Violated constraint"},
+      {"compare --method rk4", "--method = 'rk4'. Violated constraint"},
+      {"compare --t-end -1", "--t-end = -1. Violated constraint"},
+      {"compare --rtol 0", "--rtol = 0. Violated constraint"},
+      {"compare --scenario " + undefined.string(), "'G' is not defined (at character 2): declare it under constants:"},
+      {"compare --scenario " + short_x0.string(), "x0 = [1]. Violated constraint: a list of 2 numbers [position, velocity] (it has 1)"},
+      {"compare --scenario " + bad_law.string(), "controllers[0].modes[0].signs = '1'. Violated constraint: only +, - and * in law 'mine'."},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = Hytrack(c.args + " --no-plots --out " + never.string());
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_EQ(r.output.find("Scenario::"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("SimulatorOptions::"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("HybridProblem::"), std::string::npos) << r.output;
+    const std::size_t first = r.output.find("Violated constraint");
+    EXPECT_EQ(r.output.find("Violated constraint", first + 1), std::string::npos) << "nested: " << r.output;
+    EXPECT_EQ(r.output.find("position 1"), std::string::npos) << "two positions: " << r.output;
+  }
+  EXPECT_FALSE(fs::exists(never));
+  // --help does not claim the paper's horizon for a scenario that has its own.
+  const CliRun help = Hytrack("compare --help");
+  EXPECT_EQ(help.output.find("--t-end FLOAT=30"), std::string::npos) << help.output;
+  EXPECT_NE(help.output.find("default: the scenario's t_end"), std::string::npos) << help.output;
+}
+
+// Defect 8: simulate takes compare's options.
+TEST(NewUser, SimulateTakesControllersHorizonAndMethod) {
+  const fs::path out = Temp("simulate");
+  const CliRun r = Hytrack("simulate " + std::string(HYTRACK_SOURCE_DIR) +
+                           "/examples/scenarios/paper.yaml --controllers pd --t-end 5 --method bdf --no-plots --out " +
+                           out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json s = nlohmann::json::parse(Read(out / "summary.json"));
+  ASSERT_EQ(s["controllers"].size(), 1u);
+  EXPECT_EQ(s["controllers"][0]["name"], "pd");
+  EXPECT_EQ(s["controllers"][0]["end_time"].get<double>(), 5.0);
+  EXPECT_EQ(s["scenario"]["solver"]["method"], "bdf");
+  fs::remove_all(out);
+}
+
+// Defect 6: the reference of the paper's example impacts at t = 3k, so at t_end = 30 exactly;
+// whether the integrator puts that impact at 29.99999997 or past 30 depends on the law's steps.
+// Impacts within the horizon tolerance are counted for neither copy: every law lists the same
+// 9 reference impacts at 3, 6, …, 27, and no converged law reports an extra plant impact.
+TEST(NewUser, OneReferenceGivesOneImpactListInAComparison) {
+  const fs::path out = Temp("horizon");
+  const CliRun r = Hytrack("compare --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json s = nlohmann::json::parse(Read(out / "summary.json"));
+  for (const nlohmann::json& c : s["controllers"]) {
+    ASSERT_EQ(c["reference_impacts"].size(), 9u) << c["name"];
+    for (int k = 0; k < 9; ++k) EXPECT_NEAR(c["reference_impacts"][k].get<double>(), 3.0 * (k + 1), 1e-7) << c["name"];
+    if (c["converged"].get<bool>()) EXPECT_EQ(c["extra_impacts"].get<int>(), 0) << c["name"];
+  }
+  fs::remove_all(out);
+}
+
+// --format mat: every arc, every event log and the summary in results.mat, equal to the CSVs.
+TEST(NewUser, MatlabExportHoldsWhatTheCsvsHold) {
+  const fs::path out = Temp("mat");
+  const CliRun r = Hytrack("compare --format csv,mat --t-end 10 --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  mat_t* mat = Mat_Open((out / "results.mat").c_str(), MAT_ACC_RDONLY);
+  ASSERT_NE(mat, nullptr);
+  for (const char* law : {"pd", "ideal", "dissipative"}) {
+    SCOPED_TRACE(law);
+    const auto rows = Csv(out / (std::string(law) + ".csv"));
+    matvar_t* arc = Mat_VarRead(mat, law);
+    ASSERT_NE(arc, nullptr);
+    for (const char* column : {"t", "x1", "x2", "r1", "u", "d_eps", "mode"}) {
+      matvar_t* field = Mat_VarGetStructFieldByName(arc, column, 0);
+      ASSERT_NE(field, nullptr) << column;
+      ASSERT_EQ(field->class_type, MAT_C_DOUBLE);
+      ASSERT_EQ(field->dims[0], rows.size() - 1);
+      std::size_t col = 0;
+      while (rows[0][col] != column) ++col;
+      const double* v = static_cast<const double*>(field->data);
+      for (std::size_t i = 1; i < rows.size(); i += 97) {
+        EXPECT_EQ(v[i - 1], std::strtod(rows[i][col].c_str(), nullptr)) << column << " row " << i;
+      }
+    }
+    matvar_t* events = Mat_VarGetStructFieldByName(arc, "events", 0);
+    ASSERT_NE(events, nullptr);
+    matvar_t* kind = Mat_VarGetStructFieldByName(events, "kind", 0);
+    ASSERT_NE(kind, nullptr);
+    EXPECT_EQ(kind->class_type, MAT_C_CELL);
+    EXPECT_EQ(kind->dims[0], Csv(out / (std::string(law) + ".events.csv")).size() - 1);
+    Mat_VarFree(arc);
+  }
+  matvar_t* summary = Mat_VarRead(mat, "summary_json");
+  ASSERT_NE(summary, nullptr);
+  const std::string text(static_cast<const char*>(summary->data), summary->dims[1]);
+  EXPECT_EQ(text, Read(out / "summary.json"));
+  Mat_VarFree(summary);
+  Mat_Close(mat);
+  fs::remove_all(out);
+}
+
+}  // namespace
