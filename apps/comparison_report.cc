@@ -124,6 +124,8 @@ json ControllerJson(const ControllerRun& run) {
   }
   j["sliding"] = sliding;
   // The lists above keep their first list_cap entries; the counts are exact.
+  j["verdict"] = e.verdict;
+  j["time_to_converge"] = Number(e.time_to_converge);
   j["reference_impact_count"] = e.reference_impact_count;
   j["impacts_at_horizon"] = {{"reference", e.reference_impacts_at_horizon}, {"plant", e.plant_impacts_at_horizon}};
   j["plant_impact_count"] = e.plant_impact_count;

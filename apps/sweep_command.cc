@@ -24,6 +24,7 @@
 #include "figure_writer.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep.h"
+#include "hytrack/solver/hybrid_simulator.h"
 #include "interrupt_guard.h"
 #include "progress_meter.h"
 #include "scenario_input.h"
@@ -223,6 +224,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   SweepOptions options;
   std::unique_ptr<SweepGrid> grid;
   std::vector<std::string> controllers;
+  bool base_integrated_with_closed_form = false;
   try {
     document = std::make_unique<ScenarioDocument>(LoadScenarioDocument(o.scenario));
     Scenario base = document->Build();  // valid by construction
@@ -321,6 +323,27 @@ int RunSweepCommand(const SweepCommandOptions& o) {
       }
     }
     if (violations > 0 && !o.allow_unverified) return 2;
+    base_integrated_with_closed_form =
+        base.reference_source == ReferenceSource::kIntegrated && base.closed_form_reference != nullptr;
+    // The reference does not depend on the point's initial state: when it violates Assumption 1
+    // within the horizon, every run ends there. Say so once, before the sweep, not in N rows.
+    if (root) {
+      Scenario probe = base;
+      probe.SelectControllers({"pd"});
+      SimulatorOptions solver = probe.solver;
+      solver.output_dt = 0.0;
+      const SimulationResult reference = HybridSimulator(solver).Simulate(probe.MakeProblem(probe.controllers[0]));
+      if (reference.status == SimulationStatus::kReferenceViolatesAssumption1) {
+        err << "hytrack sweep: warning: the " << ToString(base.reference_source)
+            << " reference violates Assumption 1 at t = " << FormatShortest(reference.end_time) << " ("
+            << reference.message << "), so every run of the sweep ends there with status "
+               "reference_violates_assumption_1"
+            << (base.reference_source == ReferenceSource::kIntegrated && base.closed_form_reference
+                    ? ": its phase drifts from the closed form; use --set reference.source=analytic, or a shorter t_end"
+                    : ": give a reference that satisfies it, or a shorter t_end")
+            << " (hytrack check shows the reference)\n";
+      }
+    }
   } catch (const std::invalid_argument& e) {
     if (root) err << "hytrack sweep: " << e.what() << "\n";
     return 2;
@@ -336,6 +359,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     ProgressMeter progress("sweep", "points", o.progress_interval, 0.0, ranks);
     const auto start = Clock::now();
     long rows = 0;
+    long reference_failures = 0;  // runs ended by the reference, not by the law
     int signal = 0;
     if (ranks == 1) {
       // SIGINT/SIGTERM: the points delivered so far stay, complete and in grid order; the
@@ -349,6 +373,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
                    }
                    writer->Add(SweepCsvLine(r));
                    ++rows;
+                   if (r.status == "reference_violates_assumption_1") ++reference_failures;
                  },
                  [&](long done, long total) { progress.Update(done, total, ProgressDetail(done, total)); });
       } catch (const SweepInterrupted&) {
@@ -376,6 +401,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
             if (!std::getline(from, line)) throw std::runtime_error("a rank sent fewer rows than expected");
             writer->Add(line + "\n");
             ++rows;
+            if (line.find(",reference_violates_assumption_1,") != std::string::npos) ++reference_failures;
           }
         }
       }
@@ -393,7 +419,15 @@ int RunSweepCommand(const SweepCommandOptions& o) {
       return InterruptGuard::ExitCode(signal);
     }
     std::string note;
-    if (writer->heat_map()) note = FigureWriter(staged->path()).WriteRegionOfAttraction(controllers, !o.no_plots);
+    if (reference_failures > 0) {
+      // The integrated reference is integrated with each plant, so its drift can differ by run.
+      note += "hytrack sweep: " + std::to_string(reference_failures) + " of " + std::to_string(rows) +
+              " runs ended with reference_violates_assumption_1 (the reference's impacts accumulated: "
+              "the end_time column says when); their rows say nothing about the laws" +
+              (base_integrated_with_closed_form ? "; --set reference.source=analytic uses the closed form, which does not drift"
+                                                : "") + "\n";
+    }
+    if (writer->heat_map()) note += FigureWriter(staged->path()).WriteRegionOfAttraction(controllers, !o.no_plots);
     if (!writer->robustness_key().empty()) {
       note += FigureWriter(staged->path()).WriteRobustness(writer->robustness_key(), controllers, !o.no_plots);
     }

@@ -109,6 +109,19 @@ struct TrackingEvaluation {
   /// covers sliding, so this is a finding either way.
   double lyapunov_max_rise_sliding = 0.0;
   bool converged = false;
+  /// What the finite horizon shows, separating "slower" from "not attracted" (a map of
+  /// `converged` alone reads a slow law as a small basin):
+  ///  - "converged": the criterion above holds at the end;
+  ///  - "converging": it does not yet, but the run reached its end off the constraint and d_ε
+  ///    decays (fitted rate > 0 and d_ε(end) < d_ε(0)); time_to_converge says when the fitted
+  ///    rate would meet the criterion;
+  ///  - "stuck": the plant rests on the constraint at the end (d_ε cannot decay there);
+  ///  - "not_converging": reached the end with d_ε not decaying;
+  ///  - "ended_early": the run stopped before t_end (the status says why).
+  std::string verdict = "not_converging";
+  /// For "converging": t_end + ln(d_ε(end) / target) / rate, the time the fitted decay would
+  /// meet the criterion [s]; NaN otherwise. An extrapolation, not a guarantee.
+  double time_to_converge = 0.0;
   long list_cap = 0;  ///< as in the options
 
   /// The plant rests on the constraint at the end of the run.

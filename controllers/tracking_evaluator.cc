@@ -229,8 +229,21 @@ TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
   ev_.lyapunov_max_rise_sliding = NegInfToNaN(ev_.lyapunov_max_rise_sliding);
   const double den = fit_n_ * fit_tt_ - fit_t_ * fit_t_;
   ev_.observed_rate = (fit_n_ < 3 || den <= 0.0) ? kNaN : -(fit_n_ * fit_ty_ - fit_t_ * fit_y_) / den;
-  ev_.converged = ev_.rows > 0 && result.ReachedEnd() && !ev_.StuckAtEnd() &&
-                  ev_.d_eps_final <= options_.converged_ratio * std::max(1.0, ev_.d_eps_initial);
+  const double target = options_.converged_ratio * std::max(1.0, ev_.d_eps_initial);
+  ev_.converged = ev_.rows > 0 && result.ReachedEnd() && !ev_.StuckAtEnd() && ev_.d_eps_final <= target;
+  ev_.time_to_converge = kNaN;
+  if (ev_.converged) {
+    ev_.verdict = "converged";
+  } else if (ev_.rows == 0 || !result.ReachedEnd()) {
+    ev_.verdict = "ended_early";
+  } else if (ev_.StuckAtEnd()) {
+    ev_.verdict = "stuck";
+  } else if (std::isfinite(ev_.observed_rate) && ev_.observed_rate > 0.0 && ev_.d_eps_final < ev_.d_eps_initial) {
+    ev_.verdict = "converging";
+    ev_.time_to_converge = result.end_time + std::log(ev_.d_eps_final / target) / ev_.observed_rate;
+  } else {
+    ev_.verdict = "not_converging";
+  }
   return std::move(ev_);
 }
 

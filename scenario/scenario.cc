@@ -63,7 +63,7 @@ HybridProblem Scenario::MakeProblem(const ControllerSpec& controller) const {
 }
 
 std::shared_ptr<const TrackingController> MakeController(const ControllerSpec& spec) {
-  if (spec.factory) return spec.factory(spec.gains);
+  if (spec.factory) return spec.factory(spec);
   if (spec.expression) return std::make_shared<ExpressionLaw>(spec.expression, spec.gains);
   return ControllerRegistry::BuiltIn().Create(spec.name, spec.gains);
 }

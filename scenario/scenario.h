@@ -5,6 +5,7 @@
 /// options. The `compare`, `simulate` and `sweep` commands and the Python module run Scenarios.
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -31,8 +32,13 @@ struct ControllerSpec {
   ImplementationOptions implementation;  ///< sampling, delay, saturation, noise
   /// Set for a law written in the scenario file (`type: expression`); the name is then its own.
   std::shared_ptr<const ExpressionLawDefinition> expression;
-  /// Set for a law given by the caller (e.g. a Python law): builds it from the gains.
-  std::function<std::shared_ptr<const TrackingController>(const ControllerGains&)> factory;
+  /// Set for a law given by the caller (e.g. a Python law): builds it from this spec (its gains
+  /// and parameters).
+  std::function<std::shared_ptr<const TrackingController>(const ControllerSpec&)> factory;
+  /// The values the caller set for this run by key ("gains.kp", "constants.k", "x1_0", …: the
+  /// overrides of a run, a sweep point's axis values), for laws that read them (Python laws get
+  /// them as `params`). Empty when none were set.
+  std::map<std::string, double> parameters;
 };
 
 /// The law of `spec`: the registry's by name, or the expression law the scenario defines.

@@ -75,6 +75,8 @@ struct PointRunner {
       row.controller = name;
       if (!cached) {
         row.status = "invalid_input";
+        row.verdict = "invalid_input";
+        row.time_to_converge = std::nan("");
         row.message = cached_error;
         rows.push_back(std::move(row));
         continue;
@@ -98,6 +100,7 @@ struct PointRunner {
         ControllerSpec spec = s.SpecFor(name);
         const auto extra = options.extra_laws.find(name);
         if (extra != options.extra_laws.end()) spec.factory = extra->second;
+        for (std::size_t a = 0; a < values.size(); ++a) spec.parameters[grid.axes()[a].key] = values[a];
         spec.implementation.seed = PointSeed(spec.implementation.seed, static_cast<std::uint64_t>(point));
         row.theorem_two = theorem_two.at(name);
         // Streamed through the evaluator: nothing of the arc is kept, whatever the horizon.
@@ -120,9 +123,13 @@ struct PointRunner {
         row.d_eps_ultimate = e.d_eps_ultimate;
         row.u_requested_max = result.u_requested_max;
         row.saturated_fraction = result.saturated_fraction;
+        row.verdict = e.verdict;
+        row.time_to_converge = e.time_to_converge;
         if (!result.ReachedEnd()) row.message = result.message;
       } catch (const std::exception& e) {
         row.status = "invalid_input";
+        row.verdict = "invalid_input";
+        row.time_to_converge = std::nan("");
         row.message = e.what();
       }
       rows.push_back(std::move(row));
@@ -242,7 +249,7 @@ std::string SweepCsvHeader(const SweepGrid& grid) {
   return h +
          "controller,status,converged,d_eps_final,plant_impacts,max_impact_mismatch,"
          "d_eps_initial,reference_impacts,missed_impacts,extra_impacts,final_impact_mismatch,"
-         "end_time,theorem_two,d_eps_ultimate,u_requested_max,saturated_fraction\n";
+         "end_time,theorem_two,d_eps_ultimate,u_requested_max,saturated_fraction,verdict,time_to_converge\n";
 }
 
 std::string SweepCsvLine(const SweepRow& r) {
@@ -255,7 +262,7 @@ std::string SweepCsvLine(const SweepRow& r) {
           std::to_string(r.extra_impacts) + "," + FormatShortest(r.final_impact_mismatch) + "," +
           FormatShortest(r.end_time) + "," + r.theorem_two + "," +
           FormatShortest(r.d_eps_ultimate) + "," + FormatShortest(r.u_requested_max) + "," +
-          FormatShortest(r.saturated_fraction) + "\n";
+          FormatShortest(r.saturated_fraction) + "," + r.verdict + "," + FormatShortest(r.time_to_converge) + "\n";
   return line;
 }
 

@@ -49,7 +49,7 @@ struct SweepOptions {
   /// threads ≥ 1, output_dt ≥ 0, valid axes, known controllers.
   bool IsValid(std::string* error) const;
   /// Laws the caller adds by name (e.g. Python laws), next to the registry's and the scenario's.
-  std::map<std::string, std::function<std::shared_ptr<const TrackingController>(const ControllerGains&)>>
+  std::map<std::string, std::function<std::shared_ptr<const TrackingController>(const ControllerSpec&)>>
       extra_laws;
 };
 
@@ -76,6 +76,8 @@ struct SweepRow {
   /// Theorem 2's conditions (P = Pᵀ ≻ 0 and the LMI (13)) for this point's gains: "1", "0", or
   /// "n/a" for a law that does not claim them (PD).
   std::string theorem_two = "n/a";
+  std::string verdict = "not_converging";  ///< TrackingEvaluation::verdict, or invalid_input
+  double time_to_converge = 0.0;           ///< TrackingEvaluation::time_to_converge [s]
   std::string message;  ///< why the run ended early, or the build error of this point
 };
 
@@ -97,7 +99,8 @@ class SweepGrid {
 
 /// The CSV header: `x1_0,x2_0,` the swept keys, then `controller,status,converged,d_eps_final,
 /// plant_impacts,max_impact_mismatch,d_eps_initial,reference_impacts,missed_impacts,extra_impacts,
-/// final_impact_mismatch,end_time,theorem_two,d_eps_ultimate,u_requested_max,saturated_fraction`.
+/// final_impact_mismatch,end_time,theorem_two,d_eps_ultimate,u_requested_max,saturated_fraction,
+/// verdict,time_to_converge`.
 std::string SweepCsvHeader(const SweepGrid& grid);
 /// One CSV line (with its newline); numbers with 17 significant digits.
 std::string SweepCsvLine(const SweepRow& row);

@@ -433,17 +433,17 @@ TEST(SweepCommand, TheoremTwoGateCoversEverySweptCombination) {
   std::istringstream csv(Read(Temp("gate") / "sweep.csv"));
   std::string header, line;
   std::getline(csv, header);
-  // theorem_two is the fourth column from the end (d_eps_ultimate, u_requested_max and
-  // saturated_fraction follow it).
+  // theorem_two is the sixth column from the end (d_eps_ultimate, u_requested_max,
+  // saturated_fraction, verdict and time_to_converge follow it).
   auto column = [](const std::string& row, int from_end) {
     std::vector<std::string> cells;
     std::stringstream ss(row);
     for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
     return cells[cells.size() - from_end];
   };
-  ASSERT_EQ(column(header, 4), "theorem_two");
+  ASSERT_EQ(column(header, 6), "theorem_two");
   std::vector<std::string> last;
-  while (std::getline(csv, line)) last.push_back(column(line, 4));
+  while (std::getline(csv, line)) last.push_back(column(line, 6));
   EXPECT_EQ(last, (std::vector<std::string>{"1", "n/a", "0", "n/a"}));
   fs::remove_all(Temp("gate"));
 }

@@ -220,13 +220,15 @@ def test_python_law_sweeps_are_thread_independent_and_errors_name_the_law():
     assert np.array_equal(one["d_eps_final"][py_rows], one["d_eps_final"][~py_rows])
 
     def broken(t, r1, r2, x1, x2, f_r, f_x, u_ff, m):
-        raise RuntimeError("boom")
+        if t > 1.0:
+            raise RuntimeError("boom")
+        return 0.0
     out = hytrack.run(controllers=["bad"], laws={"bad": {"control": broken}})
     summary = out["runs"]["bad"]["summary"]
     assert summary["status"] == "model_failure" and "law 'bad'" in summary["message"]
     with pytest.raises(ValueError, match="name of its own"):
         hytrack.run(laws={"pd": {"control": broken}})
-    with pytest.raises(ValueError, match="'control' is required"):
+    with pytest.raises(ValueError, match=r"laws\['empty'\]\['control'\]"):
         hytrack.run(laws={"empty": {}})
 
 
@@ -264,3 +266,98 @@ def test_ctrl_c_stops_a_sweep_with_keyboard_interrupt():
         hytrack.sweep(text="t_end: 300\n", axes={"x1_0": (0, 5, 40), "x2_0": (-5, 15, 40)}, threads=2)
     timer.join()
     assert time.monotonic() - start < 10.0
+
+
+# Issue 20: what a new user tripped over in Python.
+
+def pd_with_params(t, r1, r2, x1, x2, f_r, f_x, u_ff, mode, params):
+    return -f_x + u_ff + f_r - params["kp"] * (x1 - r1) - params["kd"] * (x2 - r2)
+
+
+def pd_without_params(t, r1, r2, x1, x2, f_r, f_x, u_ff, mode):
+    return -f_x + u_ff + f_r - 0.2 * (x1 - r1) - 0.4 * (x2 - r2)
+
+
+def test_a_python_law_sees_the_swept_gains_and_equals_the_built_in_pd():
+    axes = {"gains.kp": (0.1, 1.0, 4)}
+    mine = hytrack.sweep(axes=axes, set={"gains.P": "synthesize"}, controllers=["mine"],
+                         laws={"mine": {"control": pd_with_params}})
+    pd = hytrack.sweep(axes=axes, set={"gains.P": "synthesize"}, controllers=["pd"])
+    assert len(set(mine["d_eps_final"])) == 4  # the axis changes the result
+    # The built-in pd is this law (case a of (12) with the law's own gains), to the solver's tolerance.
+    assert np.allclose(mine["d_eps_final"], pd["d_eps_final"], rtol=1e-6, atol=1e-9)
+
+
+def test_a_swept_gain_no_python_law_reads_is_warned_about():
+    with pytest.warns(UserWarning, match=r"never read params\['kp'\].*gains.kp"):
+        out = hytrack.sweep(axes={"gains.kp": (0.2, 0.3, 2)}, controllers=["mine"],
+                            laws={"mine": {"control": pd_without_params}})
+    assert out["d_eps_final"][0] == out["d_eps_final"][1]
+
+
+def test_a_python_law_sweep_runs_on_one_thread_and_says_so():
+    axes = {"x1_0": (1.0, 3.0, 3), "x2_0": (2.0, 10.0, 2)}
+    law = {"mine": {"control": pd_with_params}}
+    one = hytrack.sweep(axes=axes, controllers=["mine"], laws=law, threads=1)
+    with pytest.warns(UserWarning, match="runs on one thread"):
+        two = hytrack.sweep(axes=axes, controllers=["mine"], laws=law, threads=2)
+    assert np.array_equal(one["d_eps_final"], two["d_eps_final"])
+
+
+@pytest.mark.parametrize("definition, says", [
+    ({"control": pd_without_params, "n_swiching": 1}, r"laws\['mine'\]\['n_swiching'\].*a known key"),
+    ({"control": pd_without_params, "n_switching": 1, "switching": lambda t, r1, r2, x1, x2: [x1],
+      "mode": lambda signs: 7}, r"law 'mine': mode\(\) returned 7 .*\[0, n_modes = 2\)"),
+    ({"control": pd_without_params, "n_switching": 2, "switching": lambda t, r1, r2, x1, x2: [x1]},
+     r"law 'mine': switching\(\) returned 1 values"),
+    ({"control": lambda *args: "fast"}, r"law 'mine': control\(\) returned 'fast' at t = 0, not a float"),
+    ({"control": 3}, r"laws\['mine'\]\['control'\] = 3. Violated constraint: a callable"),
+    ({"control": pd_without_params, "n_switching": "2"}, r"laws\['mine'\]\['n_switching'\] = '2'.*an integer"),
+])
+def test_python_laws_are_checked_as_yaml_laws_are(definition, says):
+    with pytest.raises(ValueError, match=says):
+        hytrack.run(laws={"mine": definition}, controllers=["mine"], set={"t_end": 1})
+
+
+def test_a_feedforward_of_t_alone_runs_and_its_errors_name_it():
+    built_in = hytrack.run(controllers=["pd"], set={"t_end": 5})["runs"]["pd"]["arc"]
+    G, eps, v = 10.0, 0.5, 5.0
+    def u_ff(t):  # (14)
+        tau = t % (v / (eps * G) * (1 + 1 / eps))
+        return (1 - eps ** 2) * G if tau < v / (G * eps ** 2) else 0.0
+    mine = hytrack.run(controllers=["pd"], set={"t_end": 5}, feedforward=u_ff)["runs"]["pd"]
+    assert mine["summary"]["status"] == "reached_end"
+    # A callable has no breakpoints: CVODE steps across the jumps of (14) at its tolerance.
+    assert np.allclose(mine["arc"]["r"][-1], built_in["r"][-1], atol=1e-4)
+    with pytest.raises(ValueError, match=r"feedforward= \(a Python callable u_ff\(t\)\) raised TypeError"):
+        hytrack.run(controllers=["pd"], set={"t_end": 1}, feedforward=lambda a, b: 0.0)
+    late = hytrack.run(controllers=["pd"], set={"t_end": 3}, feedforward=lambda t: 0.0 if t < 1 else "x")
+    assert "feedforward=" in late["runs"]["pd"]["summary"]["message"]
+
+
+def test_the_python_sweep_returns_every_column_of_sweep_csv():
+    out = hytrack.sweep(axes={"x1_0": (1.0, 2.0, 2)}, controllers=["dissipative"])
+    header = ("x1_0,x2_0,controller,status,converged,d_eps_final,plant_impacts,max_impact_mismatch,"
+              "d_eps_initial,reference_impacts,missed_impacts,extra_impacts,final_impact_mismatch,"
+              "end_time,theorem_two,d_eps_ultimate,u_requested_max,saturated_fraction,verdict,time_to_converge")
+    for column in header.split(","):
+        assert column in out and len(out[column]) == 2, column
+
+
+def test_run_with_out_writes_what_compare_writes(tmp_path):
+    import json
+    law = {"mine": {"control": pd_with_params}}
+    out = hytrack.run(controllers=["dissipative", "mine"], laws=law, set={"t_end": 6},
+                      out=str(tmp_path / "run"), format=["csv", "mat"], plots=False)
+    files = {p.name for p in (tmp_path / "run").iterdir()}
+    for name in ["summary.json", "dissipative.csv", "dissipative.events.csv", "mine.csv",
+                 "mine.events.csv", "fig2.gp", "fig3.gp", "impact_times.gp", "results.mat"]:
+        assert name in files, name
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["controllers"][1]["d_eps_final"] == out["runs"]["mine"]["summary"]["d_eps_final"]
+    rows = np.loadtxt(tmp_path / "run" / "mine.csv", delimiter=",", skiprows=1, usecols=(0, 5, 6))
+    assert np.array_equal(rows[:, 0], out["runs"]["mine"]["arc"]["t"])
+    assert np.array_equal(rows[:, 1:], out["runs"]["mine"]["arc"]["x"])
+    import scipy.io
+    mat = scipy.io.loadmat(tmp_path / "run" / "results.mat", squeeze_me=True, struct_as_record=False)
+    assert np.array_equal(mat["mine"].x1, rows[:, 1])
