@@ -78,21 +78,40 @@ std::string FigureWriter::RenderAll(const std::vector<std::string>& figures, boo
   return notes;
 }
 
-std::string FigureWriter::WriteRegionOfAttraction(const std::vector<std::string>& controllers,
-                                                  bool render) const {
+// An axis label for a sweep key, with its unit where it has one.
+std::string AxisLabel(const std::string& key) {
+  if (key == "x1_0") return "x_1(0) [m]";
+  if (key == "x2_0") return "x_2(0) [m/s]";
+  if (key == "gains.kp" || key.size() > 3 && key.compare(key.size() - 3, 3, ".kp") == 0) return key + " [1/s^2]";
+  if (key == "gains.kd" || key.size() > 3 && key.compare(key.size() - 3, 3, ".kd") == 0) return key + " [1/s]";
+  if (key.find("sample_period") != std::string::npos || key.find("delay") != std::string::npos) return key + " [s]";
+  return key;
+}
+
+// gnuplot's viridis: the palette matplotlib made its default for being perceptually uniform
+// and readable in grey and by colour-blind readers (8 of its colours, interpolated).
+const char* kViridis =
+    "  set palette defined (0 '#440154', 1 '#46327e', 2 '#365c8d', 3 '#277f8e', 4 '#1fa187', "
+    "5 '#4ac16d', 6 '#a0da39', 7 '#fde725')\n";
+
+std::string FigureWriter::WriteHeatMaps(const std::vector<std::string>& controllers, const std::string& prefix,
+                                        const std::pair<std::string, std::string>& keys, bool render) const {
   std::vector<std::string> figures;
   for (const std::string& c : controllers) {
-    const std::string figure = "roa_" + c;
+    const std::string figure = prefix + c;
     figures.push_back(figure);
     std::ostringstream s;
-    s << Preamble(figure, 800, 650) << "  set datafile separator whitespace\n"
+    s << Preamble(figure, 820, 680) << "  set datafile separator whitespace\n"
       << "  unset grid\n  set autoscale fix\n"
-      << "  set title \"law '" << c << "': log_{10} d_{/Symbol e}(t_{end}) over the initial state "
-      << "(converged where d_{/Symbol e}(t_{end}) <= 10^{-3} max(1, d_{/Symbol e}(0)))\" font \",9\"\n"
-      << "  set xlabel 'x_1(0) [m]'\n  set ylabel 'x_2(0) [m/s]'\n"
-      << "  set cblabel 'log_{10} d_{/Symbol e}(t_{end})'\n"
-      << "  set palette rgbformulae 33,13,10\n  set cbrange [-12:2]  # the same scale for every law\n"
-      << "  plot '" << figure << ".dat' using 1:2:3 with image notitle\n"
+      << "  set title \"law '" << c << "': log_{10} d_{/Symbol e}(t_{end}); dot: converged "
+      << "(d_{/Symbol e}(t_{end}) <= 10^{-3} max(1, d_{/Symbol e}(0))), ring: still converging at t_{end}\" font \",9\"\n"
+      << "  set xlabel '" << AxisLabel(keys.first) << "' noenhanced\n  set ylabel '" << AxisLabel(keys.second)
+      << "' noenhanced\n"
+      << "  set cblabel 'log_{10} d_{/Symbol e}(t_{end})'\n  set key below horizontal\n"
+      << kViridis << "  set cbrange [-12:2]  # the same scale for every law\n"
+      << "  plot '" << figure << ".dat' using 1:2:3 with image notitle, \\\n"
+      << "       '' using 1:($4 == 1 ? $2 : 1/0) with points pt 7 ps 0.35 lc rgb 'white' title 'converged', \\\n"
+      << "       '' using 1:($4 == 2 ? $2 : 1/0) with points pt 6 ps 0.9 lc rgb 'white' title 'converging'\n"
       << "  set output\n}\n";
     WriteFileAtomically(dir_ / (figure + ".gp"), s.str());
   }
@@ -135,9 +154,9 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
   std::ostringstream s2;
   s2 << Preamble("fig2", 1000, 700)
      << "  set multiplot layout 2,1 title \"Reference r and plant x under " << title << " (Figure 2)\"\n"
-     << "  set ylabel 'position'\n  unset xlabel\n"
+     << "  set ylabel 'position [m]'\n  set xlabel 't [s]'\n"
      << "  plot " << f2 << " using 1:4 with lines lw 2 title 'r_1', " << same << " using 1:6 with lines lw 1.5 dt 2 title 'x_1'\n"
-     << "  set ylabel 'velocity'\n  set xlabel 't [s]'\n"
+     << "  set ylabel 'velocity [m/s]'\n  set xlabel 't [s]'\n"
      << "  plot " << f2 << " using 1:5 with lines lw 2 title 'r_2', " << same << " using 1:7 with lines lw 1.5 dt 2 title 'x_2'\n"
      << "  unset multiplot\n}\n";
   WriteFileAtomically(dir_ / "fig2.gp", s2.str());
@@ -146,9 +165,9 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
   s3 << Preamble("fig3", 1000, 700)
      << "  set multiplot layout 2,1 title \"Tracking errors under " << title << " (Figure 3)\"\n"
      << "  set logscale y\n  set format y '10^{%T}'\n  unset xlabel\n"
-     << "  set ylabel '|x - r|'\n"
+     << "  set xlabel 't [s]'\n  set ylabel '|x - r| (m and m/s, as in (5))'\n"
      << "  plot " << f2 << " using 1:($10 > 0 ? $10 : 1/0) with lines lw 1.5 title 'a) |x - r|'\n"
-     << "  set ylabel 'd_{/Symbol e}(r, x)'\n  set xlabel 't [s]'\n"
+     << "  set ylabel 'd_{/Symbol e}(r, x) (m and m/s)'\n  set xlabel 't [s]'\n"
      << "  plot " << f2 << " using 1:($11 > 0 ? $11 : 1/0) with lines lw 1.5 title 'b) d_{/Symbol e}'\n"
      << "  unset multiplot\n  unset logscale y\n  set format y\n}\n";
   WriteFileAtomically(dir_ / "fig3.gp", s3.str());
@@ -156,7 +175,7 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
   std::ostringstream sa;
   sa << Preamble("d_eps_all", 1000, 500)
      << "  set logscale y\n  set format y '10^{%T}'\n  set xlabel 't [s]'\n"
-     << "  set ylabel 'd_{/Symbol e}(r, x)'\n  set title 'd_{/Symbol e} of every controller'\n"
+     << "  set ylabel 'd_{/Symbol e}(r, x) (m and m/s)'\n  set title 'd_{/Symbol e} of every controller'\n"
      << "  plot ";
   for (size_t i = 0; i < runs.size(); ++i) {
     sa << (i ? ", \\\n       " : "") << "'" << runs[i].spec.name << ".csv' skip 1"
@@ -166,9 +185,28 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
   sa << "\n  unset logscale y\n  set format y\n}\n";
   WriteFileAtomically(dir_ / "d_eps_all.gp", sa.str());
 
+  // The phase planes: x2 against x1 with the reference, and ė against e, one panel pair per law.
+  std::ostringstream sp;
+  sp << Preamble("phase_plane", 1000, 420 * static_cast<int>(runs.size()))
+     << "  set multiplot layout " << runs.size() << ",2 title 'Phase planes: plant and reference (left), error e = x - r (right)'\n"
+     << "  set key top right\n";
+  for (const ControllerRun& run : runs) {
+    const std::string src = "'" + run.spec.name + ".csv' skip 1" + Every(run);
+    sp << "  set title \"law '" << run.spec.name << "'\" noenhanced\n"
+       << "  set xlabel 'position x_1, r_1 [m]'\n  set ylabel 'velocity x_2, r_2 [m/s]'\n"
+       << "  plot " << src << " using 4:5 with lines lw 2 lc rgb '#999999' title 'r', " << src
+       << " using 6:7 with lines lw 1.2 lc rgb '#277f8e' title 'x'\n"
+       << "  set xlabel 'e_1 = x_1 - r_1 [m]'\n  set ylabel 'e_2 = x_2 - r_2 [m/s]'\n"
+       << "  plot " << src << " using ($6 - $4):($7 - $5) with lines lw 1.2 lc rgb '#440154' title 'e (jumps at impacts)'\n";
+  }
+  sp << "  unset multiplot\n  unset title\n}\n";
+  WriteFileAtomically(dir_ / "phase_plane.gp", sp.str());
+
   // impact_times.csv: one row per impact of either copy, for the event plot, and the pairs.
   std::ostringstream data;
-  data << "controller_index,controller,copy,t,mismatch\n";
+  // matched: 1 when the pair is matched (|mismatch| below half the interval to the neighbouring
+  // reference impacts), 0 for a reference impact the plant missed; empty for plant impacts.
+  data << "controller_index,controller,copy,t,mismatch,matched\n";
   bool any_mismatch = false;  // a positive |mismatch| for the log panel
   double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
   for (size_t i = 0; i < runs.size(); ++i) {
@@ -178,10 +216,10 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
     for (const ImpactPair& p : e.impact_pairs) {
       data << i << "," << runs[i].spec.name << ",reference," << p.reference_time << ",";
       if (std::isfinite(p.mismatch)) data << p.mismatch;
-      any_mismatch = any_mismatch || (std::isfinite(p.mismatch) && p.mismatch != 0.0);
-      data << "\n";
+      any_mismatch = any_mismatch || (p.matched && std::isfinite(p.mismatch) && p.mismatch != 0.0);
+      data << "," << (p.matched ? 1 : 0) << "\n";
     }
-    for (double t : e.plant_impacts) data << i << "," << runs[i].spec.name << ",plant," << t << ",\n";
+    for (double t : e.plant_impacts) data << i << "," << runs[i].spec.name << ",plant," << t << ",,\n";
   }
   WriteFileAtomically(dir_ / "impact_times.csv", data.str());
   std::ostringstream si;
@@ -189,15 +227,16 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
      << "  set multiplot layout 2,1 title 'Impact times: reference vs plant'\n"
      << "  set ytics (";
   for (size_t i = 0; i < runs.size(); ++i) si << (i ? ", " : "") << "'" << runs[i].spec.name << "' " << i;
-  si << ")\n  set yrange [-0.5:" << runs.size() - 0.5 << "]\n  unset xlabel\n";
+  si << ")\n  set yrange [-0.5:" << runs.size() - 0.5 << "]\n  set xlabel 't [s]'\n  set key below horizontal\n";
   // The horizon as the x range of both panels: with few or no impacts (a short run) gnuplot
   // could not autoscale it, and with no mismatch the log panel gets a fixed range and a note.
   if (t_hi > t_lo) si << "  set xrange [" << FormatShortest(t_lo) << ":" << FormatShortest(t_hi) << "]\n";
   si
      << "  plot 'impact_times.csv' skip 1 using ((strcol(3) eq 'reference') ? $4 : 1/0):($1 + 0.15) with points pt 9 ps 1.2 title 'reference impacts', \\\n"
-     << "       '' skip 1 using ((strcol(3) eq 'plant') ? $4 : 1/0):($1 - 0.15) with points pt 7 ps 0.8 title 'plant impacts'\n"
+     << "       '' skip 1 using ((strcol(3) eq 'plant') ? $4 : 1/0):($1 - 0.15) with points pt 7 ps 0.8 title 'plant impacts', \\\n"
+     << "       '' skip 1 using ((strcol(3) eq 'reference' && strcol(6) eq '0') ? $4 : 1/0):($1) with points pt 2 ps 1.4 lw 2 lc rgb 'red' title 'reference impacts the plant missed'\n"
      << "  set ytics auto\n  set autoscale y\n  set logscale y\n  set format y '10^{%T}'\n"
-     << "  set xlabel 'reference impact time [s]'\n  set ylabel '|t_{plant} - t_{ref}| [s]'\n";
+     << "  set xlabel 'reference impact time [s]'\n  set ylabel '|t_{plant} - t_{ref}| [s], matched pairs'\n";
   if (!any_mismatch) {
     si << "  set yrange [1e-12:1]\n"
        << "  set label 1 'no reference impact has a matched plant impact with a nonzero mismatch' at graph 0.5, 0.5 center\n";
@@ -205,13 +244,13 @@ std::string FigureWriter::Write(const std::vector<ControllerRun>& runs, bool ren
   si << "  plot ";
   for (size_t i = 0; i < runs.size(); ++i) {
     si << (i ? ", \\\n       " : "") << "'impact_times.csv' skip 1 using (($1 == " << i
-       << " && strcol(3) eq 'reference' && strlen(strcol(5)) > 0) ? $4 : 1/0):(abs($5) > 0 ? abs($5) : 1/0) with linespoints title '"
+       << " && strcol(3) eq 'reference' && strcol(6) eq '1') ? $4 : 1/0):(abs($5) > 0 ? abs($5) : 1/0) with linespoints title '"
        << runs[i].spec.name << "'";
   }
   si << "\n  unset multiplot\n  unset logscale y\n  set format y\n  unset label 1\n  set autoscale\n}\n";
   WriteFileAtomically(dir_ / "impact_times.gp", si.str());
 
-  return RenderAll({"fig2", "fig3", "d_eps_all", "impact_times"}, render);
+  return RenderAll({"fig2", "fig3", "d_eps_all", "impact_times", "phase_plane"}, render);
 }
 
 }  // namespace hytrack::app

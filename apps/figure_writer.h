@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hytrack/scenario/comparison.h"
@@ -25,10 +26,14 @@ class FigureWriter {
   /// @throws std::runtime_error when a file cannot be written.
   std::string Write(const std::vector<ControllerRun>& runs, bool render) const;
 
-  /// The region-of-attraction heat maps of a sweep: for each controller, log10 d_ε(t_end) over
-  /// (x1(0), x2(0)) from roa_<controller>.dat (written by the sweep) as roa_<controller>.png/svg.
+  /// The heat maps of a sweep with two varying axes: for each controller, log10 d_ε(t_end) over
+  /// the two axes (x1(0), x2(0) for the region of attraction, `prefix` "roa_"; any two keys,
+  /// "map_") from <prefix><controller>.dat (written by the sweep) as .png/.svg, in the
+  /// perceptually uniform viridis palette on one scale for every law, with each cell's verdict
+  /// marked: a dot where the run converged, a ring where it was still converging at t_end.
   /// @throws std::runtime_error when a file cannot be written.
-  std::string WriteRegionOfAttraction(const std::vector<std::string>& controllers, bool render) const;
+  std::string WriteHeatMaps(const std::vector<std::string>& controllers, const std::string& prefix,
+                            const std::pair<std::string, std::string>& keys, bool render) const;
 
   /// The robustness curves of a sweep over one scenario key: d_eps_ultimate (log scale) and the
   /// fraction of runs that track (d_eps_ultimate ≤ 1 % of max(1, d_ε(0))) against the key, one curve per law, from robustness_<key>.dat

@@ -50,9 +50,17 @@ class SweepWriter {
       : grid_(grid), csv_(dir / "sweep.csv") {
     if (!csv_) throw std::runtime_error("cannot write " + (dir / "sweep.csv").string());
     csv_ << SweepCsvHeader(grid);
-    // A heat map when x1(0) and x2(0) are the only axes with more than one value.
-    heat_map_ = grid.axes()[0].n > 1 && grid.axes()[1].n > 1;
-    for (std::size_t a = 2; a < grid.axes().size(); ++a) heat_map_ = heat_map_ && grid.axes()[a].n == 1;
+    // A heat map when exactly two axes have more than one value: over the initial state
+    // (roa_<law>, the region of attraction) or over any two keys (map_<law>, e.g. a gain sweep).
+    std::vector<std::size_t> varying_axes;
+    for (std::size_t a = 0; a < grid.axes().size(); ++a) {
+      if (grid.axes()[a].n > 1) varying_axes.push_back(a);
+    }
+    heat_map_ = varying_axes.size() == 2;
+    if (heat_map_) {
+      map_axes_ = {varying_axes[0], varying_axes[1]};
+      map_prefix_ = varying_axes[0] == 0 && varying_axes[1] == 1 ? "roa_" : "map_";
+    }
     // Robustness curves when exactly one --set key varies and the initial state is fixed.
     int varying = 0;
     for (std::size_t a = 2; a < grid.axes().size(); ++a) {
@@ -68,13 +76,20 @@ class SweepWriter {
     }
     if (heat_map_) {
       for (const std::string& c : controllers) {
-        maps_[c] = std::make_unique<std::ofstream>(dir / ("roa_" + c + ".dat"));
-        *maps_[c] << "# x1_0 x2_0 log10(d_eps_final), law " << c << "\n";
+        maps_[c] = std::make_unique<std::ofstream>(dir / (map_prefix_ + c + ".dat"));
+        *maps_[c] << "# " << grid.axes()[map_axes_.first].key << " " << grid.axes()[map_axes_.second].key
+                  << " log10(d_eps_final) verdict(1 converged, 2 converging, 0 other), law " << c << "\n";
       }
     }
   }
 
   bool heat_map() const { return heat_map_; }
+  /// "roa_" for a map over the initial state, "map_" for one over two other keys.
+  const std::string& map_prefix() const { return map_prefix_; }
+  /// The keys of the heat map's x and y axes.
+  std::pair<std::string, std::string> map_keys() const {
+    return {grid_.axes()[map_axes_.first].key, grid_.axes()[map_axes_.second].key};
+  }
   /// The one swept scenario key of a robustness sweep (no initial-state grid), or "".
   const std::string& robustness_key() const { return robustness_key_; }
 
@@ -82,19 +97,21 @@ class SweepWriter {
     csv_ << line;
     if (!robustness_key_.empty()) AddRobustness(line);
     if (!heat_map_) return;
-    // x1_0,x2_0,<one-valued keys>,controller,status,converged,d_eps_final,...
+    // <axis values>,controller,status,converged,d_eps_final,...,verdict,time_to_converge
     const std::size_t keys = grid_.axes().size();
     std::vector<std::string> f;
     std::stringstream ss(line);
-    for (std::string item; std::getline(ss, item, ',') && f.size() < keys + 4;) f.push_back(item);
+    for (std::string item; std::getline(ss, item, ',');) f.push_back(item);
     const std::string& law = f[keys];
     std::ofstream& out = *maps_.at(law);
-    const double x1 = std::strtod(f[0].c_str(), nullptr);
+    const double slow = std::strtod(f[map_axes_.first].c_str(), nullptr);
     const double d = std::strtod(f[keys + 3].c_str(), nullptr);
+    const std::string& verdict = f[f.size() - 2];
     auto& last = last_x1_[law];
-    if (last.first && last.second != x1) out << "\n";
-    last = {true, x1};
-    out << f[0] << " " << f[1] << " " << (d > 0.0 ? std::log10(d) : -17.0) << "\n";
+    if (last.first && last.second != slow) out << "\n";
+    last = {true, slow};
+    out << f[map_axes_.first] << " " << f[map_axes_.second] << " " << (d > 0.0 ? std::log10(d) : -17.0) << " "
+        << (verdict == "converged" ? 1 : verdict == "converging" ? 2 : 0) << "\n";
   }
 
   void Close() {
@@ -139,9 +156,9 @@ class SweepWriter {
     if (f.size() < keys + 4 || f[keys + 1] == "invalid_input") return;
     const double value = std::strtod(f[robustness_axis_].c_str(), nullptr);
     Tally& t = robustness_[value][f[keys]];
-    const double ultimate = std::strtod(f[f.size() - 3].c_str(), nullptr);  // d_eps_ultimate
+    const double ultimate = std::strtod(f[keys + 13].c_str(), nullptr);  // d_eps_ultimate
     t.ultimate = std::max(t.ultimate, ultimate);
-    const double initial = std::strtod(f[keys + 7].c_str(), nullptr);  // d_eps_initial
+    const double initial = std::strtod(f[keys + 6].c_str(), nullptr);  // d_eps_initial
     t.tracking += ultimate <= 1e-2 * std::max(1.0, initial) ? 1.0 : 0.0;
     t.runs += 1.0;
   }
@@ -154,6 +171,8 @@ class SweepWriter {
   const SweepGrid& grid_;
   std::ofstream csv_;
   bool heat_map_ = false;
+  std::pair<std::size_t, std::size_t> map_axes_{0, 1};
+  std::string map_prefix_ = "roa_";
   std::map<std::string, std::unique_ptr<std::ofstream>> maps_;
   std::map<std::string, std::pair<bool, double>> last_x1_;
 };
@@ -427,7 +446,10 @@ int RunSweepCommand(const SweepCommandOptions& o) {
               (base_integrated_with_closed_form ? "; --set reference.source=analytic uses the closed form, which does not drift"
                                                 : "") + "\n";
     }
-    if (writer->heat_map()) note += FigureWriter(staged->path()).WriteRegionOfAttraction(controllers, !o.no_plots);
+    if (writer->heat_map()) {
+      note += FigureWriter(staged->path())
+                  .WriteHeatMaps(controllers, writer->map_prefix(), writer->map_keys(), !o.no_plots);
+    }
     if (!writer->robustness_key().empty()) {
       note += FigureWriter(staged->path()).WriteRobustness(writer->robustness_key(), controllers, !o.no_plots);
     }
@@ -436,8 +458,8 @@ int RunSweepCommand(const SweepCommandOptions& o) {
               << rows << " runs in " << seconds << " s (" << rows / std::max(seconds, 1e-9)
               << " runs/s, " << ranks << " process(es) x " << o.threads << " thread(s))\n"
               << "wrote " << (staged->target() / "sweep.csv").string()
-              << (writer->heat_map() ? (o.no_plots ? " and the heat-map data and scripts roa_*"
-                                                   : " and the region-of-attraction heat maps roa_*")
+              << (writer->heat_map() ? (o.no_plots ? " and the heat-map data and scripts " + writer->map_prefix() + "*"
+                                                   : " and the heat maps " + writer->map_prefix() + "*")
                                      : "")
               << (writer->robustness_key().empty() ? ""
                                                    : " and the robustness curves robustness_" +
