@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <regex>
 
 namespace hytrack {
 
@@ -18,8 +17,15 @@ std::string DescribeExpressionError(const std::string& message, const std::strin
     return "'" + token + "' is not defined" + at + ": declare it under constants: in the scenario (constants: {" +
            token + ": 10}) or use one of " + variables;
   }
-  // The position once, as a 1-based character.
-  std::string text = std::regex_replace(message, std::regex(" (found )?at (expression )?position [0-9]+"), "");
+  // The position once, as a 1-based character: muparser's own "at position N" goes.
+  std::string text = message;
+  for (const char* phrase : {" found at position ", " at expression position ", " at position "}) {
+    const std::size_t at = text.find(phrase);
+    if (at == std::string::npos) continue;
+    std::size_t end = at + std::string(phrase).size();
+    while (end < text.size() && std::isdigit(static_cast<unsigned char>(text[end]))) ++end;
+    text.erase(at, end - at);
+  }
   while (!text.empty() && (text.back() == '.' || text.back() == ' ')) text.pop_back();
   return text + at;
 }
