@@ -63,6 +63,10 @@ add_library(hytrack
   models/paper_feedforward.cc
   models/paper_reference.cc
   models/paper_example.cc
+  models/mechanical_model.cc
+  models/impact_law.cc
+  models/linear_mechanical_model.cc
+  models/planar_arm.cc
   controllers/tracking_controller.cc
   controllers/controller_gains.cc
   controllers/pd_controller.cc

@@ -8,6 +8,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libmuparser-dev
   gnuplot-nox python3 python3-numpy python3-scipy valgrind
   libopenmpi-dev openmpi-bin libmatio-dev
+  liborocos-kdl-dev liburdfdom-dev
   pybind11-dev python3-dev python3-pytest python3-matplotlib
   clang libclang-rt-14-dev
   doxygen

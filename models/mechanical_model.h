@@ -1,0 +1,62 @@
+#pragma once
+
+/// @file
+/// An n-degree-of-freedom mechanical system with one unilateral constraint (literature.md,
+/// Brogliato): M(q) v̇ + h(t, q, v) = B(q) u + W(q)ᵀ λ, g_N(q) ≥ 0, W = ∂g_N/∂q (a row), normal
+/// velocity γ = W v. The paper's plant (1) is the case n = 1, M = 1, h = −f, B = 1, g_N = q.
+/// The names follow the rigid-body libraries (Drake's CalcMassMatrix, CalcBiasTerm; KDL's
+/// JntToMass, JntToCoriolis, JntToGravity): outputs through pointers, no state kept, so one
+/// model can serve several threads.
+
+#include <string>
+
+#include <Eigen/Core>
+
+namespace hytrack {
+
+/// The interface every n-DOF model implements (LinearMechanicalModel, PlanarArm, UrdfArm).
+/// Implementations are stateless and thread-safe (const).
+class MechanicalModel {
+ public:
+  virtual ~MechanicalModel() = default;
+
+  /// n, the number of generalised coordinates q (and velocities v).
+  virtual int num_dofs() const = 0;
+
+  /// The number of inputs u; n (fully actuated) by default.
+  virtual int num_inputs() const { return num_dofs(); }
+
+  /// M(q), symmetric positive definite, written into `M` (n × n).
+  virtual void CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) const = 0;
+
+  /// h(t, q, v): every generalised force that is not an input or the contact force, moved to the
+  /// left-hand side (Coriolis and centrifugal terms, gravity, springs, dampers, a constant
+  /// load), written into `h` (n).
+  virtual void CalcBiasTerm(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                            Eigen::VectorXd* h) const = 0;
+
+  /// B(q) (n × num_inputs()); the identity by default.
+  virtual void CalcInputMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* B) const;
+
+  /// g_N(q): the gap, ≥ 0 off the constraint's interior [m].
+  virtual double CalcGap(const Eigen::VectorXd& q) const = 0;
+
+  /// W(q) = ∂g_N/∂q (1 × n).
+  virtual void CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const = 0;
+
+  /// Ẇ(q, v) v = vᵀ (∂²g_N/∂q²) v, the part of the normal acceleration γ̇ = W v̇ + Ẇ v that
+  /// does not depend on v̇.
+  virtual double CalcGapBias(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const = 0;
+
+  /// Newton's restitution coefficient ε ∈ (0, 1] of the impacts.
+  virtual double restitution() const = 0;
+
+  /// True when M, B and W are constant and h is affine in (q, v) and constant in t, so that the
+  /// flow between events is affine (the exact integrator applies).
+  virtual bool IsAffine() const { return false; }
+
+  /// One line for reports, e.g. "planar_arm(l1 = 0.5, l2 = 0.5, m1 = 1, m2 = 1)".
+  virtual std::string Describe() const = 0;
+};
+
+}  // namespace hytrack
