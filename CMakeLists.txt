@@ -67,6 +67,7 @@ add_library(hytrack
   models/impact_law.cc
   models/linear_mechanical_model.cc
   models/planar_arm.cc
+  models/urdf_arm.cc
   controllers/tracking_controller.cc
   controllers/controller_gains.cc
   controllers/pd_controller.cc
@@ -92,6 +93,12 @@ target_link_libraries(hytrack PUBLIC
   SUNDIALS::sunnonlinsolfixedpoint
   Eigen3::Eigen)
 target_link_libraries(hytrack PRIVATE yaml-cpp muparser::muparser)
+# URDF arms: urdfdom parses the file, Orocos KDL gives M, h and the kinematics (Debian's
+# liburdfdom-dev and liborocos-kdl-dev; plain library names, so the installed package needs
+# no CMake module of theirs).
+find_library(HYTRACK_KDL_LIBRARY orocos-kdl REQUIRED)
+find_library(HYTRACK_URDFDOM_LIBRARY urdfdom_model REQUIRED)
+target_link_libraries(hytrack PRIVATE ${HYTRACK_KDL_LIBRARY} ${HYTRACK_URDFDOM_LIBRARY})
 find_package(Threads REQUIRED)
 target_link_libraries(hytrack PUBLIC Threads::Threads)
 target_compile_options(hytrack PRIVATE ${HYTRACK_WARNINGS})

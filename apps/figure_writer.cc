@@ -82,8 +82,11 @@ std::string FigureWriter::RenderAll(const std::vector<std::string>& figures, boo
 std::string AxisLabel(const std::string& key) {
   if (key == "x1_0") return "x_1(0) [m]";
   if (key == "x2_0") return "x_2(0) [m/s]";
-  if (key == "gains.kp" || key.size() > 3 && key.compare(key.size() - 3, 3, ".kp") == 0) return key + " [1/s^2]";
-  if (key == "gains.kd" || key.size() > 3 && key.compare(key.size() - 3, 3, ".kd") == 0) return key + " [1/s]";
+  auto ends_with = [&](const std::string& tail) {
+    return key.size() >= tail.size() && key.compare(key.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  if (ends_with(".kp")) return key + " [1/s^2]";
+  if (ends_with(".kd")) return key + " [1/s]";
   if (key.find("sample_period") != std::string::npos || key.find("delay") != std::string::npos) return key + " [s]";
   return key;
 }

@@ -3,6 +3,7 @@
 // differences, Newton's law's energy loss and normal velocity, the contact force.
 
 #include <cmath>
+#include <fstream>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -13,6 +14,7 @@
 #include "hytrack/models/impact_law.h"
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/planar_arm.h"
+#include "hytrack/models/urdf_arm.h"
 
 namespace hytrack {
 namespace {
@@ -208,6 +210,82 @@ TEST(ImpactLaw, RefusesAMassMatrixThatIsNotPositiveDefiniteAndAZeroGradient) {
   PlanarArmParameters negative;
   negative.lc1 = -0.1;
   EXPECT_THROW(PlanarArm{negative}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hytrack
+
+namespace hytrack {
+namespace {
+
+UrdfArmOptions TwoLinkUrdf() {
+  UrdfArmOptions o;
+  o.path = std::string(HYTRACK_SOURCE_DIR) + "/examples/urdf/two_link_arm.urdf";
+  o.tip_link = "tool";
+  o.gravity = Eigen::Vector3d(0.0, 0.0, -9.81);
+  return o;
+}
+
+// Two independent implementations check each other: the URDF of the two-link arm through
+// urdfdom and KDL's recursive algorithms against PlanarArm's closed forms.
+TEST(UrdfArm, TwoLinkUrdfEqualsTheBuiltInPlanarArm) {
+  const UrdfArm urdf(TwoLinkUrdf());
+  const PlanarArm arm;  // l = 0.5, m = 1, uniform links, g = 9.81
+  ASSERT_EQ(urdf.num_dofs(), 2);
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-4.0, 4.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const VectorXd q = (VectorXd(2) << angle(rng), angle(rng)).finished();
+    const VectorXd v = (VectorXd(2) << rate(rng), rate(rng)).finished();
+    MatrixXd M1, M2;
+    VectorXd h1, h2;
+    RowVectorXd W1, W2;
+    urdf.CalcMassMatrix(q, &M1);
+    arm.CalcMassMatrix(q, &M2);
+    urdf.CalcBiasTerm(0.0, q, v, &h1);
+    arm.CalcBiasTerm(0.0, q, v, &h2);
+    urdf.CalcGapJacobian(q, &W1);
+    arm.CalcGapJacobian(q, &W2);
+    EXPECT_LT((M1 - M2).cwiseAbs().maxCoeff(), 1e-12) << "trial " << trial << "\n" << M1 << "\n" << M2;
+    EXPECT_LT((h1 - h2).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + h2.cwiseAbs().maxCoeff())) << "trial " << trial << "\n"
+                                                                                         << h1 << "\n" << h2;
+    EXPECT_NEAR(urdf.CalcGap(q), arm.CalcGap(q), 1e-12);
+    EXPECT_LT((W1 - W2).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_NEAR(urdf.CalcGapBias(q, v), arm.CalcGapBias(q, v), 1e-11 * (1.0 + std::fabs(arm.CalcGapBias(q, v))));
+  }
+}
+
+TEST(UrdfArm, ThreeLinkArmLoadsAndBadInputIsNamed) {
+  UrdfArmOptions o = TwoLinkUrdf();
+  o.path = std::string(HYTRACK_SOURCE_DIR) + "/examples/urdf/three_link_arm.urdf";
+  const UrdfArm three(o);
+  EXPECT_EQ(three.num_dofs(), 3);
+  const VectorXd zero = VectorXd::Zero(3);
+  EXPECT_NEAR(three.CalcGap(zero), 0.0, 1e-15);  // stretched out along the floor
+  MatrixXd M;
+  three.CalcMassMatrix((VectorXd(3) << 0.3, -0.4, 0.8).finished(), &M);
+  std::string error;
+  EXPECT_TRUE(CheckMassMatrix(M, "M", &error)) << error;
+  auto refused = [](UrdfArmOptions bad) {
+    try {
+      UrdfArm arm(bad);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  UrdfArmOptions unknown = TwoLinkUrdf();
+  unknown.tip_link = "gripper";
+  EXPECT_NE(refused(unknown).find("tip_link = 'gripper'. Violated constraint: a link of the URDF"), std::string::npos)
+      << refused(unknown);
+  UrdfArmOptions missing = TwoLinkUrdf();
+  missing.path = "/nonexistent.urdf";
+  EXPECT_NE(refused(missing).find("cannot be read"), std::string::npos);
+  const std::string garbage = ::testing::TempDir() + "/garbage.urdf";
+  std::ofstream(garbage) << "<robot name='x'><link name='a'/><joint name='j' type='revolute'>";
+  UrdfArmOptions broken = TwoLinkUrdf();
+  broken.path = garbage;
+  EXPECT_NE(refused(broken).find("not a valid URDF"), std::string::npos) << refused(broken);
 }
 
 }  // namespace
