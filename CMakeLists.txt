@@ -68,6 +68,7 @@ add_library(hytrack
   models/linear_mechanical_model.cc
   models/planar_arm.cc
   models/urdf_arm.cc
+  models/periodic_impacting_reference.cc
   controllers/tracking_controller.cc
   controllers/controller_gains.cc
   controllers/pd_controller.cc

@@ -1,0 +1,67 @@
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "hytrack/models/mechanical_model.h"
+
+namespace hytrack {
+
+/// What PeriodicImpactingReference is built from.
+struct PeriodicReferenceOptions {
+  Eigen::VectorXd q_impact;    ///< q*, on the constraint: |g_N(q*)| ≤ 1e-9
+  Eigen::VectorXd v_pre;       ///< v⁻ at the impact, moving into the constraint: W v⁻ < 0
+  double period = 1.0;         ///< T [s] between impacts, > 0
+  double t0 = 0.0;             ///< the time of the first impact's end of flight: impacts at t0 + k T
+  int samples = 4000;          ///< g_N is checked at this many points of (0, T), and refined near its minimum
+
+  /// Sizes n, finite numbers, T > 0, samples ≥ 100.
+  bool IsValid(int n, std::string* error) const;
+};
+
+/// A periodic impacting reference for an n-DOF model (issue 21, item 5): impacts at
+/// q* every T seconds. The post-impact velocity is the impact law's, v⁺ = ApplyImpactLaw(q*, v⁻);
+/// each flight goes from (q*, v⁺) at τ = 0 to (q*, v⁻) at τ = T along the quintic per coordinate
+/// that meets position, velocity and acceleration at both ends. The end accelerations are those
+/// of the unforced model, M⁻¹(−h), so that u_ff = M q̈ + h (the inverse dynamics, B = I)
+/// vanishes at the impacts and is bounded. Refused when a flight touches the constraint inside
+/// (0, T), naming the time and g_N there; Assumption 1 then holds by construction (no Zeno,
+/// bounded, away from the origin of the gap's normal velocity at every impact).
+class PeriodicImpactingReference {
+ public:
+  /// @throws std::invalid_argument for invalid options, q* off the constraint, W v⁻ ≥ 0, or a
+  ///         flight that touches the constraint (message names the time and the gap).
+  PeriodicImpactingReference(std::shared_ptr<const MechanicalModel> model, const PeriodicReferenceOptions& options);
+
+  /// (q, v) at time t on the flight that contains t (right-continuous: at an impact time the
+  /// flight that starts there, with v⁺).
+  void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const;
+  /// q̈ at time t.
+  Eigen::VectorXd Acceleration(double t) const;
+  /// u_ff(t) = M(q) q̈ + h(t, q, v): the input under which the model follows the reference.
+  Eigen::VectorXd Feedforward(double t) const;
+  /// The k-th impact time (k ≥ 0): t0 + (k + 1) T, where the flight starting at t0 ends.
+  double ImpactTime(long k) const { return options_.t0 + static_cast<double>(k + 1) * options_.period; }
+  /// The smallest interior local minimum of g_N on a flight and where (τ in (0, T)); +inf when
+  /// g_N has none (it rises, then falls).
+  double min_gap() const { return min_gap_; }
+  double min_gap_time() const { return min_gap_time_; }
+  const Eigen::VectorXd& v_post() const { return v_post_; }
+  const PeriodicReferenceOptions& options() const { return options_; }
+  std::string Describe() const;
+
+ private:
+  // Position, velocity, acceleration of the quintic flight at τ ∈ [0, T].
+  void Flight(double tau, Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const;
+  double Tau(double t) const;
+
+  std::shared_ptr<const MechanicalModel> model_;
+  PeriodicReferenceOptions options_;
+  Eigen::VectorXd v_post_;
+  Eigen::MatrixXd coefficients_;  // n × 6: q(τ) = Σ c_k τ^k
+  double min_gap_ = 0.0, min_gap_time_ = 0.0;
+};
+
+}  // namespace hytrack
