@@ -53,6 +53,7 @@ add_library(hytrack
   solver/closed_loop_model.cc
   solver/segment_event_set.cc
   solver/hybrid_simulator.cc
+  solver/mechanical_simulator.cc
   models/validation.cc
   models/force.cc
   models/standard_force.cc
@@ -72,6 +73,7 @@ add_library(hytrack
   controllers/tracking_controller.cc
   controllers/controller_gains.cc
   controllers/pd_controller.cc
+  controllers/computed_torque_pd.cc
   controllers/dissipative_tracking_controller.cc
   controllers/controller_registry.cc
   controllers/error_measures.cc

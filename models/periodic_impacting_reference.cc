@@ -142,6 +142,12 @@ void PeriodicImpactingReference::Evaluate(double t, Eigen::VectorXd* q, Eigen::V
   Flight(Tau(t), q, v, &a);
 }
 
+void PeriodicImpactingReference::EvaluateBefore(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const {
+  Eigen::VectorXd a;
+  const double tau = Tau(t);
+  Flight(tau == 0.0 ? options_.period : tau, q, v, &a);
+}
+
 Eigen::VectorXd PeriodicImpactingReference::Acceleration(double t) const {
   Eigen::VectorXd q, v, a;
   Flight(Tau(t), &q, &v, &a);

@@ -38,6 +38,13 @@ class PeriodicImpactingReference {
   /// (q, v) at time t on the flight that contains t (right-continuous: at an impact time the
   /// flight that starts there, with v⁺).
   void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const;
+  /// (q*, v⁻) at an impact time, else as Evaluate(): the left limit (the row before a jump).
+  void EvaluateBefore(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const;
+  /// (q, v, q̈) on flight k (from t0 + k T to t0 + (k + 1) T) at time t, extended past its ends
+  /// (τ = t − t0 − k T is not wrapped): what an integrator needs near an impact.
+  void EvaluateOnFlight(double t, long k, Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const {
+    Flight(t - options_.t0 - static_cast<double>(k) * options_.period, q, v, a);
+  }
   /// q̈ at time t.
   Eigen::VectorXd Acceleration(double t) const;
   /// u_ff(t) = M(q) q̈ + h(t, q, v): the input under which the model follows the reference.

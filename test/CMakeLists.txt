@@ -5,6 +5,7 @@ include(GoogleTest)
 add_executable(hytrack_tests
   simulator_test.cc
   mechanical_model_test.cc
+  mechanical_simulator_test.cc
   affine_flow_test.cc
   error_measures_test.cc
   lmi_test.cc

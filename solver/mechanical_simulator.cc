@@ -1,0 +1,381 @@
+#include "hytrack/solver/mechanical_simulator.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+#include "hytrack/models/impact_law.h"
+#include "hytrack/models/validation.h"
+#include "hytrack/solver/cvode_integrator.h"
+
+namespace hytrack {
+namespace {
+
+using Eigen::VectorXd;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string Vector(const VectorXd& x) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < x.size(); ++i) s += (i ? ", " : "") + FormatShortest(x(i));
+  return s + "]";
+}
+
+// One run: the layout of y, the frozen mode, the counters and the callbacks' view of them.
+// y = (r_q, r_v, x_q, x_v) with the integrated reference, (x_q, x_v) with its closed form.
+class Run {
+ public:
+  Run(const MechanicalProblem& p, const SimulatorOptions& o, MechanicalResult* out)
+      : p_(p), o_(o), out_(out), n_(p.model->num_dofs()),
+        integrated_(p.reference_source == ReferenceSource::kIntegrated) {}
+
+  int size() const { return (integrated_ ? 4 : 2) * n_; }
+  int plant_offset() const { return integrated_ ? 2 * n_ : 0; }
+
+  // The reference at (t, y): (q, v) and its acceleration.
+  void Reference(double t, const double* y, VectorXd* q, VectorXd* v, VectorXd* a) const {
+    if (integrated_) {
+      *q = Eigen::Map<const VectorXd>(y, n_);
+      *v = Eigen::Map<const VectorXd>(y + n_, n_);
+      *a = Acceleration(*p_.model, t, *q, *v, p_.reference->Feedforward(t), false);
+    } else {
+      p_.reference->EvaluateOnFlight(t, j_r_, q, v, a);
+    }
+  }
+
+  VectorXd Control(double t, const double* y) const {
+    VectorXd rq, rv, ra;
+    Reference(t, y, &rq, &rv, &ra);
+    const VectorXd u = p_.law->Control(*p_.model, t, rq, rv, ra, Plant(y, 0), Plant(y, n_));
+    if (!u.allFinite()) {
+      throw std::runtime_error("law '" + p_.law->Name() + "' returned u = " + Vector(u) + " at t = " + FormatShortest(t));
+    }
+    return u;
+  }
+
+  VectorXd Plant(const double* y, int part) const { return Eigen::Map<const VectorXd>(y + plant_offset() + part, n_); }
+
+  // The plant's acceleration and, in contact, the stabilised contact force:
+  // λ = −(W M⁻¹(B u − h) + Ẇ v + 2αγ + α² g_N) / (W M⁻¹Wᵀ).
+  VectorXd PlantAcceleration(double t, const VectorXd& q, const VectorXd& v, const VectorXd& u, double* lambda) const {
+    Eigen::MatrixXd M, B;
+    VectorXd h;
+    p_.model->CalcMassMatrix(q, &M);
+    p_.model->CalcInputMatrix(q, &B);
+    p_.model->CalcBiasTerm(t, q, v, &h);
+    const Eigen::LLT<Eigen::MatrixXd> llt(M);
+    if (llt.info() != Eigen::Success) {
+      throw std::runtime_error("M(q) is not positive definite at q = " + Vector(q) + ", t = " + FormatShortest(t));
+    }
+    VectorXd force = B * u - h;
+    double l = 0.0;
+    if (contact_) {
+      Eigen::RowVectorXd W;
+      p_.model->CalcGapJacobian(q, &W);
+      const double a = p_.contact_stabilization;
+      const double target = -2.0 * a * W.dot(v) - a * a * p_.model->CalcGap(q);
+      l = (target - W.dot(llt.solve(force)) - p_.model->CalcGapBias(q, v)) / W.dot(llt.solve(W.transpose()));
+      force += W.transpose() * l;
+    }
+    if (lambda != nullptr) *lambda = l;
+    return llt.solve(force);
+  }
+
+  static int Rhs(double t, const double* y, double* ydot, void* data) {
+    Run& run = *static_cast<Run*>(data);
+    try {
+      const int n = run.n_;
+      if (run.integrated_) {
+        VectorXd rq, rv, ra;
+        run.Reference(t, y, &rq, &rv, &ra);
+        Eigen::Map<VectorXd>(ydot, n) = rv;
+        Eigen::Map<VectorXd>(ydot + n, n) = ra;
+      }
+      const VectorXd q = run.Plant(y, 0), v = run.Plant(y, n);
+      const VectorXd a = run.PlantAcceleration(t, q, v, run.Control(t, y), nullptr);
+      Eigen::Map<VectorXd>(ydot + run.plant_offset(), n) = v;
+      Eigen::Map<VectorXd>(ydot + run.plant_offset() + n, n) = a;
+      return a.allFinite() ? 0 : -1;
+    } catch (const std::exception& e) {
+      run.model_error_ = e.what();
+      return -1;
+    }
+  }
+
+  // g_0: the reference's gap (integrated only); g_1: the plant's gap, or λ in contact.
+  static int Roots(double t, const double* y, double* g, void* data) {
+    Run& run = *static_cast<Run*>(data);
+    try {
+      g[0] = run.integrated_ ? run.p_.model->CalcGap(Eigen::Map<const VectorXd>(y, run.n_)) : 1.0;
+      const VectorXd q = run.Plant(y, 0);
+      if (run.contact_) {
+        double lambda = 0.0;
+        run.PlantAcceleration(t, q, run.Plant(y, run.n_), run.Control(t, y), &lambda);
+        g[1] = lambda;
+      } else {
+        g[1] = run.p_.model->CalcGap(q);
+      }
+      return 0;
+    } catch (const std::exception& e) {
+      run.model_error_ = e.what();
+      return -1;
+    }
+  }
+
+  MechanicalSample Sample(double t, const double* y) const {
+    MechanicalSample s;
+    s.t = t;
+    s.j_r = j_r_;
+    s.j_x = j_x_;
+    VectorXd ra;
+    Reference(t, y, &s.r_q, &s.r_v, &ra);
+    s.x_q = Plant(y, 0);
+    s.x_v = Plant(y, n_);
+    s.u = Control(t, y);
+    PlantAcceleration(t, s.x_q, s.x_v, s.u, &s.lambda);
+    s.gap = p_.model->CalcGap(s.x_q);
+    s.contact = contact_;
+    if (contact_) {
+      Eigen::RowVectorXd W;
+      p_.model->CalcGapJacobian(s.x_q, &W);
+      out_->contact_gap_drift = std::max(out_->contact_gap_drift, std::fabs(s.gap));
+      out_->contact_velocity_drift = std::max(out_->contact_velocity_drift, std::fabs(W.dot(s.x_v)));
+    }
+    return s;
+  }
+
+  void Event(double t, EventKind kind, EventCopy copy, double value) {
+    MechanicalEvent e;
+    e.t = t;
+    e.kind = kind;
+    e.copy = copy;
+    e.j_r = j_r_;
+    e.j_x = j_x_;
+    e.value = value;
+    out_->events.push_back(e);
+  }
+
+  // Whether a copy leaving an impact with normal velocity γ⁺ and normal acceleration a_N
+  // accumulates: the next flight would rise less than zeno_height (the 1-DOF rule, in the
+  // normal direction).
+  bool Accumulates(double gamma_post, double normal_acceleration) const {
+    return normal_acceleration < 0.0 && gamma_post * gamma_post / (2.0 * -normal_acceleration) < o_.zeno_height;
+  }
+
+  // The impact of the plant at (t, y) (γ < 0), then, when its impacts accumulate, persistent contact.
+  void PlantImpact(double t, double* y) {
+    const VectorXd q = Plant(y, 0);
+    Eigen::Map<VectorXd> v(y + plant_offset() + n_, n_);
+    const ImpactOutcome out = ApplyImpactLaw(*p_.model, q, v, p_.model->restitution());
+    v = out.v_post;
+    ++j_x_;
+    Event(t, EventKind::kImpact, EventCopy::kPlant, out.normal_velocity_pre);
+    Eigen::RowVectorXd W;
+    p_.model->CalcGapJacobian(q, &W);
+    const VectorXd a = PlantAcceleration(t, q, v, Control(t, y), nullptr);
+    if (Accumulates(out.normal_velocity_post, W.dot(a) + p_.model->CalcGapBias(q, v))) EnterContact(t, y, out.normal_velocity_post);
+  }
+
+  // Persistent contact: the normal velocity removed along M⁻¹Wᵀ (a plastic impact), if the
+  // contact force then presses (λ ≥ 0).
+  void EnterContact(double t, double* y, double gamma) {
+    const VectorXd q = Plant(y, 0);
+    Eigen::Map<VectorXd> v(y + plant_offset() + n_, n_);
+    v = ApplyImpactLaw(*p_.model, q, v, 0.0).v_post;
+    contact_ = true;
+    double lambda = 0.0;
+    PlantAcceleration(t, q, v, Control(t, y), &lambda);
+    if (lambda < 0.0) {
+      contact_ = false;  // it would pull: the plant leaves at once
+      return;
+    }
+    Event(t, EventKind::kStick, EventCopy::kPlant, gamma);
+  }
+
+  const MechanicalProblem& p_;
+  const SimulatorOptions& o_;
+  MechanicalResult* out_;
+  const int n_;
+  const bool integrated_;
+  bool contact_ = false;
+  long j_r_ = 0;
+  int j_x_ = 0;
+  std::string model_error_;
+};
+
+}  // namespace
+
+bool MechanicalProblem::IsValid(std::string* error) const {
+  const char* k = "MechanicalProblem";
+  if (!model) return Violation(k, "model", "null", "a model", error);
+  if (!reference) return Violation(k, "reference", "null", "a reference", error);
+  if (!law) return Violation(k, "law", "null", "a tracking law", error);
+  const int n = model->num_dofs();
+  for (const auto& [name, x] : {std::pair<const char*, const VectorXd*>{"q0", &q0}, {"v0", &v0}}) {
+    if (x->size() != n) {
+      return Violation(k, name, "a vector of length " + std::to_string(x->size()), "length n = " + std::to_string(n), error);
+    }
+    if (!x->allFinite()) return Violation(k, name, Vector(*x), "finite", error);
+  }
+  if (!CheckFinite(k, "t0", t0, error) || !CheckFinite(k, "t_end", t_end, error)) return false;
+  if (!(t_end > t0)) return Violation(k, "t_end", FormatShortest(t_end), "t_end > t0", error);
+  if (!CheckNonNegative(k, "contact_stabilization", contact_stabilization, error)) return false;
+  const double gap = model->CalcGap(q0);
+  if (gap < -1e-12) {
+    return Violation(k, "q0", Vector(q0), "outside the constraint: g_N(q0) >= 0 (it is " + FormatShortest(gap) + ")", error);
+  }
+  Eigen::MatrixXd M;
+  model->CalcMassMatrix(q0, &M);
+  return CheckMassMatrix(M, std::string(k) + "::q0: M(q0)", error);
+}
+
+std::vector<double> MechanicalResult::ImpactTimes(EventCopy copy) const {
+  std::vector<double> times;
+  for (const MechanicalEvent& e : events) {
+    if (e.kind == EventKind::kImpact && (e.copy == copy || e.copy == EventCopy::kBoth)) times.push_back(e.t);
+  }
+  return times;
+}
+
+MechanicalSimulator::MechanicalSimulator(const SimulatorOptions& options) : options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw std::invalid_argument(error);
+  if (options_.method == IntegrationMethod::kAffine) {
+    throw std::invalid_argument("SimulatorOptions::method = affine. Violated constraint: adams or bdf for an n-DOF model (the exact flow is not carried over yet).");
+  }
+}
+
+MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const {
+  std::string error;
+  if (!p.IsValid(&error)) throw std::invalid_argument(error);
+  const auto start = std::chrono::steady_clock::now();
+  MechanicalResult out;
+  Run run(p, options_, &out);
+  const int n = p.model->num_dofs();
+  std::vector<double> y(static_cast<std::size_t>(run.size()));
+  double t = p.t0;
+  if (run.integrated_) {
+    VectorXd rq, rv;
+    p.reference->Evaluate(p.t0, &rq, &rv);
+    Eigen::Map<VectorXd>(y.data(), n) = rq;
+    Eigen::Map<VectorXd>(y.data() + n, n) = rv;
+  }
+  Eigen::Map<VectorXd>(y.data() + run.plant_offset(), n) = p.q0;
+  Eigen::Map<VectorXd>(y.data() + run.plant_offset() + n, n) = p.v0;
+  auto finish = [&](SimulationStatus status, std::string message) {
+    out.status = status;
+    out.message = std::move(message);
+    out.end_time = t;
+    out.stats.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+  };
+  try {
+    // A plant that starts resting on the constraint starts in contact.
+    {
+      Eigen::RowVectorXd W;
+      p.model->CalcGapJacobian(p.q0, &W);
+      if (std::fabs(p.model->CalcGap(p.q0)) <= 1e-12 && W.dot(p.v0) <= 0.0) {
+        const VectorXd a = run.PlantAcceleration(t, p.q0, p.v0, run.Control(t, y.data()), nullptr);
+        if (run.Accumulates(W.dot(p.v0), W.dot(a) + p.model->CalcGapBias(p.q0, p.v0))) run.EnterContact(t, y.data(), W.dot(p.v0));
+      }
+    }
+    out.samples.push_back(run.Sample(t, y.data()));
+  } catch (const std::exception& e) {
+    return finish(SimulationStatus::kModelFailure, e.what());
+  }
+  SegmentSystem system;
+  system.size = run.size();
+  system.rhs = &Run::Rhs;
+  system.roots = &Run::Roots;
+  system.data = &run;
+  system.root_directions = {-1, -1};  // gaps closing; λ falling to zero (lift-off)
+  CvodeIntegrator integrator(system, options_, t, y.data(), p.t_end);
+  const double dt = options_.output_dt;
+  long grid = 1;  // the next grid row is t0 + grid · dt
+  long events = 0, steps = 0;
+  std::vector<double> y_new(y.size()), dense(y.size());
+  while (t < p.t_end) {
+    const double stop = run.integrated_ ? p.t_end : std::min(p.t_end, p.reference->ImpactTime(run.j_r_));
+    integrator.Restart(t, y.data(), stop);
+    out.stats.restarts += 1;
+    int flag = kStepTaken;
+    double t_new = t;
+    while (flag == kStepTaken) {
+      if (++steps > options_.max_steps) {
+        integrator.AddStatistics(&out.stats);
+        return finish(SimulationStatus::kSolverFailure, "CV_TOO_MUCH_WORK: more than solver.max_steps = " +
+                                                             std::to_string(options_.max_steps) + " steps");
+      }
+      flag = integrator.Step(&t_new, y_new.data());
+      if (flag < 0) {
+        integrator.AddStatistics(&out.stats);
+        if (!run.model_error_.empty()) return finish(SimulationStatus::kModelFailure, run.model_error_);
+        return finish(SimulationStatus::kSolverFailure, integrator.LastError() + " at t = " + FormatShortest(t));
+      }
+      try {
+        for (; dt > 0.0 && p.t0 + grid * dt < t_new; ++grid) {
+          const double tg = p.t0 + grid * dt;
+          if (integrator.Dense(tg, dense.data())) out.samples.push_back(run.Sample(tg, dense.data()));
+        }
+      } catch (const std::exception& e) {
+        return finish(SimulationStatus::kModelFailure, e.what());
+      }
+      t = t_new;
+      y = y_new;
+    }
+    try {
+      out.samples.push_back(run.Sample(t, y.data()));  // the row before the jumps (or the end)
+      // The closed-form reference's impact, due at the stop time (also when a root fell on it).
+      if (!run.integrated_ && t < p.t_end && t >= p.reference->ImpactTime(run.j_r_)) {
+        ++run.j_r_;
+        run.Event(t, EventKind::kImpact, EventCopy::kReference, 0.0);
+      }
+      if (flag == kStepRoot) {
+        int found[2] = {0, 0};
+        integrator.RootsFound(found);
+        if (found[0] != 0) {  // the integrated reference reaches the constraint
+          const VectorXd rq = Eigen::Map<const VectorXd>(y.data(), n);
+          Eigen::Map<VectorXd> rv(y.data() + n, n);
+          const ImpactOutcome impact = ApplyImpactLaw(*p.model, rq, rv, p.model->restitution());
+          rv = impact.v_post;
+          ++run.j_r_;
+          run.Event(t, EventKind::kImpact, EventCopy::kReference, impact.normal_velocity_pre);
+          Eigen::RowVectorXd W;
+          p.model->CalcGapJacobian(rq, &W);
+          const VectorXd a = Acceleration(*p.model, t, rq, rv, p.reference->Feedforward(t), false);
+          if (run.Accumulates(impact.normal_velocity_post, W.dot(a) + p.model->CalcGapBias(rq, rv))) {
+            out.samples.push_back(run.Sample(t, y.data()));
+            integrator.AddStatistics(&out.stats);
+            return finish(SimulationStatus::kReferenceViolatesAssumption1,
+                          "the reference's impacts accumulate at t = " + FormatShortest(t) + " (its phase drifted from the closed form; use the closed form)");
+          }
+        }
+        if (found[1] != 0) {
+          if (run.contact_) {
+            run.contact_ = false;
+            run.Event(t, EventKind::kLiftOff, EventCopy::kPlant, 0.0);
+          } else {
+            Eigen::RowVectorXd W;
+            p.model->CalcGapJacobian(run.Plant(y.data(), 0), &W);
+            if (W.dot(run.Plant(y.data(), n)) < 0.0) run.PlantImpact(t, y.data());
+          }
+        }
+      }
+      if (flag != kStepStop || t < p.t_end) out.samples.push_back(run.Sample(t, y.data()));  // after them
+    } catch (const std::exception& e) {
+      integrator.AddStatistics(&out.stats);
+      return finish(SimulationStatus::kModelFailure, e.what());
+    }
+    if (++events > options_.max_events) {
+      integrator.AddStatistics(&out.stats);
+      return finish(SimulationStatus::kEventLimit, "more than solver.max_events = " + std::to_string(options_.max_events) + " events");
+    }
+  }
+  integrator.AddStatistics(&out.stats);
+  return finish(SimulationStatus::kReachedEnd, "");
+}
+
+}  // namespace hytrack
