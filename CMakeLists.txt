@@ -86,6 +86,7 @@ add_library(hytrack
   scenario/comparison.cc
   scenario/scenario_document.cc
   scenario/sweep.cc
+  scenario/mechanical_scenario.cc
 )
 add_library(hytrack::hytrack ALIAS hytrack)
 target_include_directories(hytrack PUBLIC

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
@@ -19,6 +21,7 @@
 #include "hytrack/models/validation.h"
 #include "hytrack/solver/hybrid_simulator.h"
 #include "interrupt_guard.h"
+#include "mechanical_report.h"
 #include "progress_meter.h"
 #include "scenario_input.h"
 #include "staged_directory.h"
@@ -160,6 +163,36 @@ std::string NameOptions(std::string message, const CompareOptions& o) {
 }
 
 int RunCompare(const CompareOptions& o, const std::string& command) {
+  // An n-DOF scenario (a top-level `model:` key) runs through the MechanicalSimulator.
+  if (!o.scenario.empty()) {
+    std::ifstream in(o.scenario);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (IsMechanicalScenario(text)) {
+      ReportOptions report;
+      report.out = o.out;
+      report.render = !o.no_plots;
+      try {
+        for (const std::string& c : o.controllers) {
+          if (c != "pd") {
+            throw std::invalid_argument("--controllers = '" + c + "'. Violated constraint: pd (the computed-torque PD) for an "
+                                        "n-DOF scenario; the paper's switched laws in n DOF are issue 22.");
+          }
+        }
+        std::vector<ScenarioOverride> overrides = ParseSetArguments(o.sets);
+        if (o.given.count("t_end")) overrides.emplace_back("t_end", o.t_end);
+        if (o.given.count("dt")) overrides.emplace_back("solver.output_dt", o.dt);
+        if (o.given.count("rtol")) overrides.emplace_back("solver.rtol", o.rtol);
+        if (o.given.count("atol")) overrides.emplace_back("solver.atol", o.atol);
+        if (o.given.count("method")) overrides.emplace_back("solver.method", o.method);
+        if (o.given.count("reference")) overrides.emplace_back("reference.source", o.reference);
+        const MechanicalScenario scenario = LoadMechanicalScenario(text, o.scenario, overrides);
+        return RunMechanical(scenario, report, command);
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "hytrack " << command << ": " << e.what() << "\n";
+        return 2;
+      }
+    }
+  }
   Scenario scenario;
   try {
     scenario = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));

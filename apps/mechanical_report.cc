@@ -1,0 +1,245 @@
+#include "mechanical_report.h"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "atomic_file.h"
+#include "figure_writer.h"
+#include "hytrack/models/validation.h"
+#include "staged_directory.h"
+
+namespace hytrack::app {
+namespace {
+
+using nlohmann::json;
+
+std::string Num(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
+}
+
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json VectorJson(const Eigen::VectorXd& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+// The reference impacts' nearest plant impacts, matched when nearer than half the interval to
+// the neighbouring reference impacts (the 1-DOF rule of TrackingEvaluator), with the impacts in
+// the last horizon_tolerance of t_end left out for both copies.
+struct Matching {
+  std::vector<double> reference, plant, mismatch;  // mismatch per reference impact, NaN if none
+  long matched = 0, missed = 0, extra = 0;
+  double max_mismatch = std::nan(""), last_mismatch = std::nan("");
+};
+
+Matching Match(const MechanicalResult& r, double t0, double t_end) {
+  Matching m;
+  const double horizon = t_end - 1e-6 * std::max(1.0, t_end - t0);
+  for (double t : r.ImpactTimes(EventCopy::kReference)) if (t <= horizon) m.reference.push_back(t);
+  for (double t : r.ImpactTimes(EventCopy::kPlant)) if (t <= horizon) m.plant.push_back(t);
+  for (std::size_t k = 0; k < m.reference.size(); ++k) {
+    const double t = m.reference[k];
+    const double before = k > 0 ? 0.5 * (t - m.reference[k - 1]) : std::numeric_limits<double>::infinity();
+    const double after = k + 1 < m.reference.size() ? 0.5 * (m.reference[k + 1] - t) : std::numeric_limits<double>::infinity();
+    double best = std::nan("");
+    for (double p : m.plant) {
+      if (std::isnan(best) || std::fabs(p - t) < std::fabs(best)) best = p - t;
+    }
+    m.mismatch.push_back(best);
+    if (!std::isnan(best) && ((best < 0.0 && -best < before) || (best >= 0.0 && best < after))) {
+      ++m.matched;
+      m.max_mismatch = std::isnan(m.max_mismatch) ? std::fabs(best) : std::max(m.max_mismatch, std::fabs(best));
+      m.last_mismatch = best;
+    } else {
+      ++m.missed;
+    }
+  }
+  m.extra = static_cast<long>(m.plant.size()) - m.matched;
+  return m;
+}
+
+std::string Columns(const std::string& prefix, int n) {
+  std::string s;
+  for (int i = 1; i <= n; ++i) s += "," + prefix + std::to_string(i);
+  return s;
+}
+
+void WriteFigures(const std::filesystem::path& dir, int n) {
+  auto preamble = [](const std::string& figure, int w, int h) {
+    std::ostringstream s;
+    s << "# " << figure << ".gp: written by hytrack; rerun with `gnuplot " << figure << ".gp`.\n"
+      << "if (!exists(\"outprefix\")) outprefix = \"\"\nset datafile separator ','\nset grid\nset key below horizontal\n"
+      << "do for [fmt in \"png svg\"] {\n  if (fmt eq \"png\") {\n    set terminal pngcairo size " << w << "," << h
+      << " enhanced font \",10\"\n  } else {\n    set terminal svg size " << w << "," << h << " enhanced dynamic\n  }\n"
+      << "  set output outprefix.\"" << figure << ".\".fmt\n";
+    return s.str();
+  };
+  // Columns: 1 t, 2 j_r, 3 j_x, 4.. r_q, then r_v, q, v, u, lambda, g_N, e_euclid, contact.
+  const int rq = 4, q = 4 + 2 * n, v = 4 + 3 * n, gap = 4 + 5 * n + 1, err = gap + 1;
+  std::ostringstream j;
+  j << preamble("joints", 1000, 300 * 2 * n) << "  set multiplot layout " << 2 * n << ",1 title 'Joint coordinates: reference r and plant x'\n";
+  for (int i = 0; i < n; ++i) {
+    j << "  set xlabel 't [s]'\n  set ylabel 'q_" << i + 1 << "'\n"
+      << "  plot 'pd.csv' skip 1 using 1:" << rq + i << " with lines lw 2 lc rgb '#999999' title 'r_{q," << i + 1
+      << "}', '' skip 1 using 1:" << q + i << " with lines lw 1.2 lc rgb '#277f8e' title 'q_" << i + 1 << "'\n";
+    j << "  set ylabel 'v_" << i + 1 << "'\n"
+      << "  plot 'pd.csv' skip 1 using 1:" << rq + n + i << " with lines lw 2 lc rgb '#999999' title 'r_{v," << i + 1
+      << "}', '' skip 1 using 1:" << v + i << " with lines lw 1.2 lc rgb '#277f8e' title 'v_" << i + 1 << "'\n";
+  }
+  j << "  unset multiplot\n}\n";
+  WriteFileAtomically(dir / "joints.gp", j.str());
+  std::ostringstream g;
+  g << preamble("gap", 1000, 450) << "  set xlabel 't [s]'\n  set ylabel 'g_N(x) [m]'\n"
+    << "  set title 'The constraint function of the plant (contact where it stays at 0)'\n"
+    << "  plot 'pd.csv' skip 1 using 1:" << gap << " with lines lw 1.5 lc rgb '#440154' title 'g_N(x)'\n}\n";
+  WriteFileAtomically(dir / "gap.gp", g.str());
+  std::ostringstream e;
+  e << preamble("errors", 1000, 450) << "  set logscale y\n  set format y '10^{%T}'\n  set xlabel 't [s]'\n"
+    << "  set ylabel '|x - r| (joint coordinates and velocities)'\n"
+    << "  plot 'pd.csv' skip 1 using 1:($" << err << " > 0 ? $" << err << " : 1/0) with lines lw 1.5 title '|x - r|'\n}\n";
+  WriteFileAtomically(dir / "errors.gp", e.str());
+}
+
+}  // namespace
+
+int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, const std::string& command) {
+  std::unique_ptr<StagedDirectory> staged;
+  try {
+    staged = std::make_unique<StagedDirectory>(options.out);
+  } catch (const std::exception& e) {
+    std::cerr << "hytrack " << command << ": " << e.what() << "\n";
+    return 4;
+  }
+  const MechanicalProblem& p = s.problem;
+  const int n = p.model->num_dofs();
+  MechanicalResult r;
+  try {
+    r = MechanicalSimulator(s.solver).Simulate(p);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hytrack " << command << ": " << e.what() << "\n";
+    return 2;
+  }
+  const Matching m = Match(r, p.t0, p.t_end);
+  const std::filesystem::path& dir = staged->path();
+  try {
+    std::ostringstream csv;
+    csv << "t,j_r,j_x" << Columns("r_q", n) << Columns("r_v", n) << Columns("q", n) << Columns("v", n)
+        << Columns("u", n) << ",lambda,g_N,e_euclid,contact\n";
+    for (const MechanicalSample& x : r.samples) {
+      csv << Num(x.t) << "," << x.j_r << "," << x.j_x;
+      for (const Eigen::VectorXd* v : {&x.r_q, &x.r_v, &x.x_q, &x.x_v, &x.u}) {
+        for (Eigen::Index i = 0; i < v->size(); ++i) csv << "," << Num((*v)(i));
+      }
+      Eigen::VectorXd e(2 * n);
+      e << x.x_q - x.r_q, x.x_v - x.r_v;
+      csv << "," << Num(x.lambda) << "," << Num(x.gap) << "," << Num(e.norm()) << "," << (x.contact ? 1 : 0) << "\n";
+    }
+    WriteFileAtomically(dir / "pd.csv", csv.str());
+    std::ostringstream events;
+    events << "t,kind,copy,j_r,j_x,value\n";
+    for (const MechanicalEvent& e : r.events) {
+      events << Num(e.t) << "," << ToString(e.kind) << "," << ToString(e.copy) << "," << e.j_r << "," << e.j_x << ","
+             << Num(e.value) << "\n";
+    }
+    WriteFileAtomically(dir / "pd.events.csv", events.str());
+    json contact = json::array();
+    for (const MechanicalEvent& e : r.events) {
+      if (e.kind == EventKind::kStick) contact.push_back({{"start", e.t}, {"end", nullptr}});
+      if (e.kind == EventKind::kLiftOff && !contact.empty()) contact.back()["end"] = e.t;
+    }
+    const MechanicalSample& end = r.samples.back();
+    Eigen::VectorXd e_end(2 * n);
+    e_end << end.x_q - end.r_q, end.x_v - end.r_v;
+    json mismatch = json::array();
+    for (double x : m.mismatch) mismatch.push_back(Number(x));
+    json run = {{"name", "pd"},
+                {"law", "computed-torque PD: u = M(x)(r'' - Kp e - Kd e') + h(x)"},
+                {"status", ToString(r.status)},
+                {"message", r.message},
+                {"end_time", r.end_time},
+                {"e_euclid_final", e_end.norm()},
+                {"reference_impacts", m.reference},
+                {"plant_impacts", m.plant},
+                {"impact_mismatch", mismatch},
+                {"missed_impacts", m.missed},
+                {"extra_impacts", m.extra},
+                {"max_impact_mismatch", Number(m.max_mismatch)},
+                {"last_impact_mismatch", Number(m.last_mismatch)},
+                {"contact", contact},
+                {"contact_drift", {{"gap", r.contact_gap_drift}, {"normal_velocity", r.contact_velocity_drift}}},
+                {"stats", {{"steps", r.stats.steps}, {"rhs_evals", r.stats.rhs_evals}, {"restarts", r.stats.restarts},
+                           {"wall_seconds", r.stats.wall_seconds}}}};
+    json kp = json::array(), kd = json::array();
+    for (Eigen::Index i = 0; i < s.kp.rows(); ++i) {
+      kp.push_back(VectorJson(s.kp.row(i).transpose()));
+      kd.push_back(VectorJson(s.kd.row(i).transpose()));
+    }
+    const PeriodicReferenceOptions& ro = p.reference->options();
+    json scenario = {{"name", s.name},
+                     {"model", {{"type", s.model_type}, {"n", n}, {"describe", p.model->Describe()},
+                                {"restitution", p.model->restitution()}}},
+                     {"reference", {{"q_impact", VectorJson(ro.q_impact)}, {"v_pre", VectorJson(ro.v_pre)},
+                                    {"v_post", VectorJson(p.reference->v_post())}, {"period", ro.period},
+                                    {"source", p.reference_source == ReferenceSource::kClosedForm ? "analytic" : "integrated"},
+                                    {"min_gap", Number(p.reference->min_gap())}}},
+                     {"x0", {{"q", VectorJson(p.q0)}, {"v", VectorJson(p.v0)}}},
+                     {"t0", p.t0},
+                     {"t_end", p.t_end},
+                     {"gains", {{"kp", kp}, {"kd", kd}}},
+                     {"contact_stabilization", p.contact_stabilization},
+                     {"solver", {{"method", ToString(s.solver.method)}, {"rtol", s.solver.rtol}, {"atol", s.solver.atol},
+                                 {"output_dt", s.solver.output_dt}, {"zeno_height", s.solver.zeno_height}}}};
+    const json summary = {{"schema_version", 1}, {"scenario", scenario}, {"controllers", json::array({run})}};
+    WriteFileAtomically(dir / "summary.json", summary.dump(2) + "\n");
+    WriteFigures(dir, n);
+    std::string note;
+    if (options.render) {
+      if (!FigureWriter::GnuplotAvailable()) {
+        note = "gnuplot is not installed: figures not rendered\n";
+      } else {
+        for (const char* f : {"joints", "gap", "errors"}) {
+          const std::string cmd = "cd '" + dir.string() + "' && gnuplot " + f + ".gp > /dev/null 2>&1";
+          if (std::system(cmd.c_str()) != 0) note += std::string("gnuplot failed on ") + f + ".gp\n";
+        }
+      }
+    }
+    staged->Commit();
+    std::cout << "Scenario '" << s.name << "': " << p.model->Describe() << ", n = " << n << ", t in [" << p.t0 << ", "
+              << p.t_end << "], reference " << (p.reference_source == ReferenceSource::kClosedForm ? "analytic" : "integrated")
+              << ", " << ToString(s.solver.method) << "\n\n"
+              << std::left << std::setw(12) << "controller" << std::setw(22) << "status" << std::setw(12) << "|x-r| end"
+              << std::setw(14) << "impacts r/x" << std::setw(14) << "missed/extra" << std::setw(16) << "last mismatch"
+              << std::setw(10) << "contacts" << std::setw(10) << "steps" << "wall ms\n";
+    std::ostringstream row;
+    row << std::left << std::setw(12) << "pd" << std::setw(22) << ToString(r.status) << std::setw(12)
+        << std::setprecision(3) << std::scientific << e_end.norm() << std::setw(14)
+        << (std::to_string(m.reference.size()) + "/" + std::to_string(m.plant.size())) << std::setw(14)
+        << (std::to_string(m.missed) + "/" + std::to_string(m.extra)) << std::setw(16) << m.last_mismatch << std::setw(10)
+        << contact.size() << std::setw(10) << r.stats.steps << std::fixed << std::setprecision(2) << 1e3 * r.stats.wall_seconds
+        << "\n";
+    std::cout << row.str() << "\nwrote " << (staged->target() / "summary.json").string() << ", pd.csv, pd.events.csv and the figures joints, gap, errors in "
+              << staged->target().string() << "\n";
+    if (!note.empty()) std::cerr << note;
+  } catch (const std::exception& e) {
+    std::cerr << "hytrack " << command << ": " << e.what() << "\n";
+    return 4;
+  }
+  if (!r.ReachedEnd()) {
+    std::cerr << "hytrack " << command << ": pd ended early: " << r.message << " (the arc up to there is written)\n";
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace hytrack::app

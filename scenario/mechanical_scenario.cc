@@ -1,0 +1,299 @@
+#include "hytrack/scenario/mechanical_scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "hytrack/models/linear_mechanical_model.h"
+#include "hytrack/models/planar_arm.h"
+#include "hytrack/models/urdf_arm.h"
+#include "hytrack/models/validation.h"
+
+namespace hytrack {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+std::string TextOf(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "null";
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  std::string text = out.good() ? out.c_str() : "a list";
+  return text.size() > 80 ? text.substr(0, 77) + "..." : text;
+}
+
+// Reads one scenario, failing with "SOURCE:LINE: key = value. Violated constraint: rule."
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void Fail(const YAML::Node& node, const std::string& key, const std::string& value,
+                         const std::string& rule) const {
+    const int line = node.IsDefined() && !node.Mark().is_null() ? node.Mark().line + 1 : 0;
+    std::ostringstream m;
+    m << source_ << ":";
+    if (line > 0) m << line << ":";
+    m << " " << key << " = " << value << ". Violated constraint: " << rule << ".";
+    throw ScenarioFileError(m.str(), key, line);
+  }
+
+  // The keys of a map, each known.
+  void Keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const {
+    if (!map.IsDefined() || map.IsNull()) return;
+    if (!map.IsMap()) Fail(map, key, TextOf(map), "a map");
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+    for (const auto& kv : map) {
+      const std::string k = kv.first.Scalar();
+      if (!known.count(k)) Fail(kv.first, key.empty() ? k : key + "." + k, "(unknown key)", "one of " + list);
+    }
+  }
+
+  double Number(const YAML::Node& node, const std::string& key) const {
+    double v = 0.0;
+    if (!node.IsScalar() || !YAML::convert<double>::decode(node, v)) Fail(node, key, TextOf(node), "a number");
+    if (!std::isfinite(v)) Fail(node, key, TextOf(node), "finite");
+    return v;
+  }
+  double Number(const YAML::Node& map, const char* field, const std::string& key, double fallback) const {
+    const YAML::Node n = map[field];
+    return n.IsDefined() && !n.IsNull() ? Number(n, key + "." + field) : fallback;
+  }
+
+  VectorXd Vector(const YAML::Node& node, const std::string& key, int n) const {
+    if (!node.IsSequence() || (n >= 0 && static_cast<int>(node.size()) != n)) {
+      Fail(node, key, TextOf(node),
+           n >= 0 ? "a list of " + std::to_string(n) + " numbers (n = " + std::to_string(n) + ")" +
+                        (node.IsSequence() ? " (it has " + std::to_string(node.size()) + ")" : "")
+                  : "a list of numbers");
+    }
+    VectorXd v(static_cast<Eigen::Index>(node.size()));
+    for (std::size_t i = 0; i < node.size(); ++i) v(static_cast<Eigen::Index>(i)) = Number(node[i], key + "[" + std::to_string(i) + "]");
+    return v;
+  }
+
+  MatrixXd Matrix(const YAML::Node& node, const std::string& key, int n) const {
+    if (!node.IsSequence() || (n >= 0 && static_cast<int>(node.size()) != n) || node.size() == 0) {
+      Fail(node, key, TextOf(node), n >= 0 ? "an " + std::to_string(n) + " x " + std::to_string(n) + " matrix (a list of rows)" : "a square matrix (a list of rows)");
+    }
+    const int rows = static_cast<int>(node.size());
+    MatrixXd m(rows, rows);
+    for (int i = 0; i < rows; ++i) m.row(i) = Vector(node[static_cast<std::size_t>(i)], key + "[" + std::to_string(i) + "]", rows).transpose();
+    return m;
+  }
+
+  // A gain: a number k (k I) or an n × n matrix.
+  MatrixXd Gain(const YAML::Node& node, const std::string& key, int n, double fallback) const {
+    if (!node.IsDefined() || node.IsNull()) return fallback * MatrixXd::Identity(n, n);
+    if (node.IsScalar()) return Number(node, key) * MatrixXd::Identity(n, n);
+    return Matrix(node, key, n);
+  }
+
+  std::string Text(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) Fail(node, key, TextOf(node), "a string");
+    return node.Scalar();
+  }
+
+  std::shared_ptr<const MechanicalModel> Model(const YAML::Node& m, std::string* type) const {
+    if (!m.IsMap()) Fail(m, "model", TextOf(m), "a map with a type: linear, planar_arm or urdf");
+    if (!m["type"]) Fail(m, "model.type", "missing", "one of linear, planar_arm, urdf");
+    *type = Text(m["type"], "model.type");
+    try {
+      if (*type == "linear") {
+        Keys(m, "model", {"type", "M", "C", "K", "force", "w", "c", "restitution"});
+        LinearMechanicalParameters p;
+        if (!m["M"]) Fail(m, "model.M", "missing", "the mass matrix (n x n)");
+        p.M = Matrix(m["M"], "model.M", -1);
+        const int n = static_cast<int>(p.M.rows());
+        if (m["C"]) p.C = Matrix(m["C"], "model.C", n);
+        if (m["K"]) p.K = Matrix(m["K"], "model.K", n);
+        if (m["force"]) p.force = Vector(m["force"], "model.force", n);
+        if (!m["w"]) Fail(m, "model.w", "missing", "the constraint normal (g_N = w^T q - c)");
+        p.w = Vector(m["w"], "model.w", n);
+        p.c = Number(m, "c", "model", 0.0);
+        p.restitution = Number(m, "restitution", "model", 0.5);
+        return std::make_shared<LinearMechanicalModel>(p);
+      }
+      if (*type == "planar_arm") {
+        Keys(m, "model", {"type", "l1", "l2", "m1", "m2", "lc1", "lc2", "I1", "I2", "gravity", "restitution"});
+        PlanarArmParameters p;
+        p.l1 = Number(m, "l1", "model", p.l1);
+        p.l2 = Number(m, "l2", "model", p.l2);
+        p.m1 = Number(m, "m1", "model", p.m1);
+        p.m2 = Number(m, "m2", "model", p.m2);
+        p.lc1 = Number(m, "lc1", "model", p.lc1);
+        p.lc2 = Number(m, "lc2", "model", p.lc2);
+        p.I1 = Number(m, "I1", "model", p.I1);
+        p.I2 = Number(m, "I2", "model", p.I2);
+        p.gravity = Number(m, "gravity", "model", p.gravity);
+        p.restitution = Number(m, "restitution", "model", p.restitution);
+        return std::make_shared<PlanarArm>(p);
+      }
+      if (*type == "urdf") {
+        Keys(m, "model", {"type", "file", "base_link", "tip_link", "constraint_link", "axis", "offset", "gravity", "restitution"});
+        UrdfArmOptions o;
+        if (!m["file"]) Fail(m, "model.file", "missing", "the URDF file");
+        o.path = Text(m["file"], "model.file");
+        if (std::filesystem::path(o.path).is_relative() && source_.find('/') != std::string::npos) {
+          o.path = (std::filesystem::path(source_).parent_path() / o.path).string();
+        }
+        if (m["base_link"]) o.base_link = Text(m["base_link"], "model.base_link");
+        if (!m["tip_link"]) Fail(m, "model.tip_link", "missing", "the chain's last link");
+        o.tip_link = Text(m["tip_link"], "model.tip_link");
+        if (m["constraint_link"]) o.constraint_link = Text(m["constraint_link"], "model.constraint_link");
+        if (m["axis"]) {
+          const std::string a = Text(m["axis"], "model.axis");
+          if (a != "x" && a != "y" && a != "z") Fail(m["axis"], "model.axis", "'" + a + "'", "x, y or z");
+          o.axis = a == "x" ? 0 : a == "y" ? 1 : 2;
+        }
+        o.offset = Number(m, "offset", "model", 0.0);
+        if (m["gravity"]) o.gravity = Vector(m["gravity"], "model.gravity", 3);
+        o.restitution = Number(m, "restitution", "model", o.restitution);
+        return std::make_shared<UrdfArm>(o);
+      }
+    } catch (const ScenarioFileError&) {
+      throw;
+    } catch (const std::invalid_argument& e) {
+      Fail(m, "model", "type " + *type, e.what());
+    }
+    Fail(m["type"], "model.type", "'" + *type + "'", "one of linear, planar_arm, urdf");
+  }
+
+ private:
+  std::string source_;
+};
+
+// Sets a dotted key ("gains.kp", "x0.q.0") of the document to a number or a word.
+void Apply(YAML::Node root, const ScenarioOverride& o, const std::string& source) {
+  std::vector<std::string> parts;
+  std::stringstream ss(o.key);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  const std::string value = o.text.empty() ? FormatShortest(o.value) : o.text;
+  YAML::Node node = root;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const bool last = i + 1 == parts.size();
+    if (node.IsSequence()) {
+      char* end = nullptr;
+      const long k = std::strtol(parts[i].c_str(), &end, 10);
+      if (*end != '\0' || k < 0 || k >= static_cast<long>(node.size())) {
+        throw ScenarioFileError(source + ": --set " + o.key + " = " + value + ". Violated constraint: '" + parts[i] +
+                                    "' is an index of the list (0 to " + std::to_string(node.size()) + " - 1).",
+                                o.key, 0);
+      }
+      if (last) {
+        node[static_cast<std::size_t>(k)] = value;
+        return;
+      }
+      YAML::Node next = node[static_cast<std::size_t>(k)];
+      node.reset(next);
+      continue;
+    }
+    if (last) {
+      node[parts[i]] = value;
+      return;
+    }
+    if (!node[parts[i]]) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+    YAML::Node next = node[parts[i]];
+    node.reset(next);
+  }
+}
+
+}  // namespace
+
+bool IsMechanicalScenario(const std::string& text) {
+  try {
+    const YAML::Node root = YAML::Load(text);
+    return root.IsMap() && root["model"].IsDefined();
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
+MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::string& source,
+                                          const std::vector<ScenarioOverride>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
+    throw ScenarioFileError(source + ":" + std::to_string(line) + ": not valid YAML: " + e.msg, "", line);
+  }
+  for (const ScenarioOverride& o : overrides) Apply(root, o, source);
+  const Reader r(source);
+  r.Keys(root, "", {"name", "description", "model", "reference", "x0", "gains", "t0", "t_end", "solver", "contact_stabilization"});
+  MechanicalScenario s;
+  s.source = source;
+  if (root["name"]) s.name = r.Text(root["name"], "name");
+  MechanicalProblem& p = s.problem;
+  p.model = r.Model(root["model"], &s.model_type);
+  const int n = p.model->num_dofs();
+  p.t0 = r.Number(root, "t0", "", 0.0);
+  p.t_end = r.Number(root, "t_end", "", 10.0);
+  if (!(p.t_end > p.t0)) r.Fail(root["t_end"], "t_end", FormatShortest(p.t_end), "t_end > t0");
+  // The reference: generated from an impact configuration, a pre-impact velocity and a period.
+  const YAML::Node ref = root["reference"];
+  if (!ref.IsMap()) r.Fail(ref, "reference", TextOf(ref), "a map {q_impact, v_pre, period, source}");
+  r.Keys(ref, "reference", {"q_impact", "v_pre", "period", "source"});
+  PeriodicReferenceOptions ro;
+  if (!ref["q_impact"]) r.Fail(ref, "reference.q_impact", "missing", "the impact configuration q* (on the constraint)");
+  if (!ref["v_pre"]) r.Fail(ref, "reference.v_pre", "missing", "the pre-impact velocity v- (W v- < 0)");
+  ro.q_impact = r.Vector(ref["q_impact"], "reference.q_impact", n);
+  ro.v_pre = r.Vector(ref["v_pre"], "reference.v_pre", n);
+  ro.period = r.Number(ref, "period", "reference", 1.0);
+  ro.t0 = p.t0;
+  try {
+    p.reference = std::make_shared<PeriodicImpactingReference>(p.model, ro);
+  } catch (const std::invalid_argument& e) {
+    r.Fail(ref, "reference", "q_impact " + TextOf(ref["q_impact"]) + ", v_pre " + TextOf(ref["v_pre"]), e.what());
+  }
+  if (ref["source"]) {
+    const std::string src = r.Text(ref["source"], "reference.source");
+    if (src != "analytic" && src != "integrated") r.Fail(ref["source"], "reference.source", "'" + src + "'", "analytic or integrated");
+    p.reference_source = src == "analytic" ? ReferenceSource::kClosedForm : ReferenceSource::kIntegrated;
+  }
+  // The plant's initial state: by default the reference's, just after its impact at t0.
+  const YAML::Node x0 = root["x0"];
+  r.Keys(x0, "x0", {"q", "v"});
+  VectorXd rq, rv;
+  p.reference->Evaluate(p.t0, &rq, &rv);
+  p.q0 = x0["q"] ? r.Vector(x0["q"], "x0.q", n) : rq;
+  p.v0 = x0["v"] ? r.Vector(x0["v"], "x0.v", n) : rv;
+  const YAML::Node gains = root["gains"];
+  r.Keys(gains, "gains", {"kp", "kd"});
+  s.kp = r.Gain(gains["kp"], "gains.kp", n, 100.0);
+  s.kd = r.Gain(gains["kd"], "gains.kd", n, 20.0);
+  p.law = std::make_shared<ComputedTorquePd>(s.kp, s.kd);
+  p.contact_stabilization = r.Number(root, "contact_stabilization", "", 10.0);
+  const YAML::Node solver = root["solver"];
+  r.Keys(solver, "solver", {"method", "rtol", "atol", "output_dt", "max_step", "zeno_height", "max_steps", "max_events"});
+  s.solver.output_dt = 0.01;
+  if (solver.IsMap()) {
+    if (solver["method"]) {
+      try {
+        s.solver.method = ParseIntegrationMethod(r.Text(solver["method"], "solver.method"));
+      } catch (const std::invalid_argument& e) {
+        r.Fail(solver["method"], "solver.method", TextOf(solver["method"]), "adams or bdf");
+      }
+    }
+    s.solver.rtol = r.Number(solver, "rtol", "solver", s.solver.rtol);
+    s.solver.atol = r.Number(solver, "atol", "solver", s.solver.atol);
+    s.solver.output_dt = r.Number(solver, "output_dt", "solver", s.solver.output_dt);
+    s.solver.max_step = r.Number(solver, "max_step", "solver", s.solver.max_step);
+    s.solver.zeno_height = r.Number(solver, "zeno_height", "solver", s.solver.zeno_height);
+    s.solver.max_steps = static_cast<long>(r.Number(solver, "max_steps", "solver", static_cast<double>(s.solver.max_steps)));
+    s.solver.max_events = static_cast<long>(r.Number(solver, "max_events", "solver", static_cast<double>(s.solver.max_events)));
+  }
+  std::string error;
+  if (!s.solver.IsValid(&error)) r.Fail(solver, "solver", TextOf(solver), error);
+  if (s.solver.method == IntegrationMethod::kAffine) r.Fail(solver["method"], "solver.method", "'affine'", "adams or bdf for an n-DOF model (the exact flow is not carried over yet)");
+  if (!p.IsValid(&error)) r.Fail(x0, "x0", TextOf(x0), error);
+  return s;
+}
+
+}  // namespace hytrack

@@ -1,0 +1,39 @@
+#pragma once
+
+/// @file
+/// n-DOF scenario files (issue 21): a YAML file with a top-level `model:` key describes a
+/// MechanicalModel (linear, planar_arm or urdf), a generated periodic reference, the plant's
+/// initial state, the computed-torque PD gains and the solver options. `hytrack simulate FILE`
+/// and `hytrack compare --scenario FILE` run it. Keys are listed in the README, "n degrees of
+/// freedom".
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hytrack/scenario/scenario_document.h"
+#include "hytrack/solver/mechanical_simulator.h"
+
+namespace hytrack {
+
+/// A complete n-DOF experiment.
+struct MechanicalScenario {
+  std::string name = "mechanical";
+  std::string source;  ///< the file it came from, for messages
+  std::string model_type;  ///< linear, planar_arm or urdf
+  MechanicalProblem problem;  ///< model, reference, law (computed-torque PD), x0, horizon
+  SimulatorOptions solver;
+  Eigen::MatrixXd kp, kd;  ///< the PD gains (n × n)
+};
+
+/// True when the YAML text describes an n-DOF scenario (it has a top-level `model` key).
+bool IsMechanicalScenario(const std::string& text);
+
+/// Parses an n-DOF scenario with `overrides` applied (numbers for dotted keys, e.g.
+/// {"gains.kp", 50} or {"x0.q.0", 0.3}). Relative paths (a URDF file) are resolved against
+/// the directory of `source`.
+/// @throws ScenarioFileError naming the source, line, key, value and rule.
+MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::string& source,
+                                          const std::vector<ScenarioOverride>& overrides = {});
+
+}  // namespace hytrack

@@ -1,0 +1,151 @@
+// n-DOF scenarios through `hytrack simulate` (issue 21): the arm and the two-mass oscillator run
+// and converge, the arm written as URDF runs as the built-in planar_arm, the three-link URDF
+// arm runs, and bad n-DOF input is named before anything is written.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kExamples = std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/";
+
+struct CliRun {
+  int code = -1;
+  std::string output;
+};
+
+fs::path Temp(const std::string& name) {
+  return fs::temp_directory_path() / ("hytrack_ndof_" + std::to_string(::getpid()) + "_" + name);
+}
+
+CliRun Hytrack(const std::string& args) {
+  const fs::path log = Temp("log");
+  const std::string cmd = std::string(HYTRACK_CLI) + " " + args + " > " + log.string() + " 2>&1";
+  CliRun r;
+  r.code = WEXITSTATUS(std::system(cmd.c_str()));
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  r.output = s.str();
+  return r;
+}
+
+std::vector<std::vector<double>> Rows(const fs::path& csv, std::string* header) {
+  std::ifstream in(csv);
+  std::getline(in, *header);
+  std::vector<std::vector<double>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) row.push_back(std::strtod(c.c_str(), nullptr));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+nlohmann::json Summary(const fs::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  return nlohmann::json::parse(in);
+}
+
+TEST(NDofCommand, ArmAndTwoMassOscillatorTrackTheirGeneratedReferences) {
+  for (const char* name : {"arm-floor", "two-mass"}) {
+    SCOPED_TRACE(name);
+    const fs::path out = Temp(name);
+    const CliRun r = Hytrack("simulate " + kExamples + name + ".yaml --no-plots --out " + out.string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    const nlohmann::json s = Summary(out);
+    const nlohmann::json& c = s["controllers"][0];
+    EXPECT_EQ(c["status"], "reached_end");
+    EXPECT_GE(c["reference_impacts"].size(), 7u);
+    EXPECT_EQ(c["reference_impacts"].size(), c["plant_impacts"].size());
+    EXPECT_EQ(c["missed_impacts"].get<int>(), 0);
+    EXPECT_EQ(c["extra_impacts"].get<int>(), 0);
+    EXPECT_LT(std::fabs(c["last_impact_mismatch"].get<double>()), 1e-8);
+    EXPECT_LT(c["e_euclid_final"].get<double>(), 1e-8);
+    for (const char* file : {"pd.csv", "pd.events.csv", "joints.gp", "gap.gp", "errors.gp"}) {
+      EXPECT_TRUE(fs::exists(out / file)) << file;
+    }
+    fs::remove_all(out);
+  }
+}
+
+// Two independent implementations: the URDF through urdfdom and KDL, the built-in planar_arm's
+// closed forms. Their models agree to 1e-12 (UrdfArm.TwoLinkUrdfEqualsTheBuiltInPlanarArm);
+// integrated over 4.8 s with its 9 impacts, the runs agree row by row.
+TEST(NDofCommand, UrdfArmRunsAsTheBuiltInArm) {
+  const fs::path a = Temp("builtin"), b = Temp("urdf");
+  ASSERT_EQ(Hytrack("simulate " + kExamples + "arm-floor.yaml --no-plots --out " + a.string()).code, 0);
+  const CliRun r = Hytrack("simulate " + kExamples + "urdf-two-link.yaml --no-plots --out " + b.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::string ha, hb;
+  const auto ra = Rows(a / "pd.csv", &ha), rb = Rows(b / "pd.csv", &hb);
+  EXPECT_EQ(ha, hb);
+  ASSERT_EQ(ra.size(), rb.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < ra.size(); ++i) {
+    for (std::size_t k = 0; k < 11; ++k) worst = std::max(worst, std::fabs(ra[i][k] - rb[i][k]));  // t, j, r, q, v
+  }
+  EXPECT_LT(worst, 1e-9);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(NDofCommand, ThreeLinkUrdfArmRuns) {
+  const fs::path out = Temp("three");
+  const CliRun r = Hytrack("simulate " + kExamples + "urdf-three-link.yaml --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::string header;
+  Rows(out / "pd.csv", &header);
+  EXPECT_EQ(header.rfind("t,j_r,j_x,r_q1,r_q2,r_q3,r_v1,r_v2,r_v3,q1,q2,q3,v1,v2,v3,u1,u2,u3,lambda,g_N", 0), 0u) << header;
+  EXPECT_EQ(Summary(out)["scenario"]["model"]["n"].get<int>(), 3);
+  fs::remove_all(out);
+}
+
+TEST(NDofCommand, BadNDofInputIsNamedAndNothingIsWritten) {
+  const fs::path never = Temp("never");
+  struct Case {
+    std::string yaml, says;
+  };
+  const std::string arm = "model: {type: planar_arm}\nreference: {q_impact: [0.6, -1.2], v_pre: [-2, 0], period: 0.5}\n";
+  const std::vector<Case> cases = {
+      {arm + "x0: {q: [-0.3, 0]}\n", "Violated constraint: outside the constraint: g_N(q0) >= 0"},
+      {arm + "x0: {q: [0.6]}\n", "x0.q = [0.6]. Violated constraint: a list of 2 numbers (n = 2) (it has 1)"},
+      {"model: {type: planar_arm}\nreference: {q_impact: [0.3, -0.6], v_pre: [-1, 0], period: 0.8}\n",
+       "touches the constraint at tau = "},
+      {"model: {type: planar_arm}\nreference: {q_impact: [0.6, -1.0], v_pre: [-2, 0], period: 0.5}\n",
+       "Violated constraint: q* lies on the constraint"},
+      {"model: {type: linear, M: [[1, 2], [2, 1]], w: [1, 0]}\nreference: {q_impact: [0, 0], v_pre: [-1, 0]}\n",
+       "M is positive definite"},
+      {"model: {type: linear, M: [[1, 0], [0, 1]], w: [0, 0]}\nreference: {q_impact: [0, 0], v_pre: [-1, 0]}\n",
+       "w != 0"},
+      {"model: {type: urdf, file: " + std::string(HYTRACK_SOURCE_DIR) + "/examples/urdf/two_link_arm.urdf, tip_link: hand}\n" +
+           "reference: {q_impact: [0.6, -1.2], v_pre: [-2, 0]}\n",
+       "tip_link = 'hand'. Violated constraint: a link of the URDF"},
+      {"model: {type: planar_arm, l1: -1}\nreference: {q_impact: [0.6, -1.2], v_pre: [-2, 0]}\n", "l1 = -1"},
+      {arm + "gains: {kp: [[1, 0]]}\n", "gains.kp"},
+      {arm + "typo: 1\n", "typo = (unknown key)"},
+  };
+  for (const Case& c : cases) {
+    const fs::path file = Temp("bad.yaml");
+    std::ofstream(file) << c.yaml;
+    const CliRun r = Hytrack("simulate " + file.string() + " --no-plots --out " + never.string());
+    EXPECT_EQ(r.code, 2) << c.yaml << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.yaml << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(never)) << c.yaml;
+  }
+}
+
+}  // namespace
