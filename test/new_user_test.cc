@@ -171,7 +171,9 @@ TEST(NewUser, OneReferenceGivesOneImpactListInAComparison) {
   for (const nlohmann::json& c : s["controllers"]) {
     ASSERT_EQ(c["reference_impacts"].size(), 9u) << c["name"];
     for (int k = 0; k < 9; ++k) EXPECT_NEAR(c["reference_impacts"][k].get<double>(), 3.0 * (k + 1), 1e-7) << c["name"];
-    if (c["converged"].get<bool>()) EXPECT_EQ(c["extra_impacts"].get<int>(), 0) << c["name"];
+    if (c["converged"].get<bool>()) {
+      EXPECT_EQ(c["extra_impacts"].get<int>(), 0) << c["name"];
+    }
   }
   fs::remove_all(out);
 }
