@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <functional>
 #include <map>
 #include <memory>
@@ -23,6 +25,7 @@
 #include "hytrack/models/validation.h"
 #include "hytrack/models/plant.h"
 #include "hytrack/scenario/comparison.h"
+#include "hytrack/scenario/mechanical_scenario.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep.h"
 #include "comparison_output.h"
@@ -471,12 +474,106 @@ void ProbePythonPieces(const Scenario& s, bool python_force, bool python_feedfor
   }
 }
 
+// An n-DOF scenario's run as {"scenario": {...}, "runs": {"pd": {"arc": {t, j_r, j_x, r_q, r_v,
+// q, v, u (N × n), lambda, g_N, contact}, "events": [...], "summary": {...}}}}.
+py::dict RunMechanicalScenario(const MechanicalScenario& s) {
+  MechanicalResult r;
+  {
+    py::gil_scoped_release release;
+    r = MechanicalSimulator(s.solver).Simulate(s.problem);
+  }
+  const auto rows = static_cast<py::ssize_t>(r.samples.size());
+  const py::ssize_t n = s.problem.model->num_dofs();
+  py::array_t<double> t(rows), lambda(rows), gap(rows);
+  py::array_t<int> j_r(rows), j_x(rows), contact(rows);
+  std::vector<py::array_t<double>> blocks;
+  for (int b = 0; b < 5; ++b) blocks.emplace_back(std::vector<py::ssize_t>{rows, n});
+  for (py::ssize_t k = 0; k < rows; ++k) {
+    const MechanicalSample& x = r.samples[static_cast<std::size_t>(k)];
+    t.mutable_data()[k] = x.t;
+    lambda.mutable_data()[k] = x.lambda;
+    gap.mutable_data()[k] = x.gap;
+    j_r.mutable_data()[k] = x.j_r;
+    j_x.mutable_data()[k] = x.j_x;
+    contact.mutable_data()[k] = x.contact ? 1 : 0;
+    const Eigen::VectorXd* parts[5] = {&x.r_q, &x.r_v, &x.x_q, &x.x_v, &x.u};
+    for (int b = 0; b < 5; ++b) {
+      auto v = blocks[static_cast<std::size_t>(b)].mutable_unchecked<2>();
+      for (py::ssize_t i = 0; i < n; ++i) v(k, i) = (*parts[b])(i);
+    }
+  }
+  py::dict arc;
+  arc["t"] = t;
+  arc["j_r"] = j_r;
+  arc["j_x"] = j_x;
+  const char* names[5] = {"r_q", "r_v", "q", "v", "u"};
+  for (int b = 0; b < 5; ++b) arc[names[b]] = blocks[static_cast<std::size_t>(b)];
+  arc["lambda"] = lambda;
+  arc["g_N"] = gap;
+  arc["contact"] = contact;
+  py::list events;
+  for (const MechanicalEvent& e : r.events) {
+    py::dict d;
+    d["t"] = e.t;
+    d["kind"] = ToString(e.kind);
+    d["copy"] = ToString(e.copy);
+    d["j_r"] = e.j_r;
+    d["j_x"] = e.j_x;
+    d["value"] = e.value;
+    events.append(d);
+  }
+  py::dict summary;
+  summary["status"] = ToString(r.status);
+  summary["message"] = r.message;
+  summary["end_time"] = r.end_time;
+  summary["reference_impacts"] = r.ImpactTimes(EventCopy::kReference);
+  summary["plant_impacts"] = r.ImpactTimes(EventCopy::kPlant);
+  summary["contact_drift"] = py::make_tuple(r.contact_gap_drift, r.contact_velocity_drift);
+  py::dict run;
+  run["controller"] = "pd";
+  run["arc"] = arc;
+  run["events"] = events;
+  run["summary"] = summary;
+  py::dict scenario;
+  scenario["name"] = s.name;
+  scenario["model"] = s.problem.model->Describe();
+  scenario["n"] = n;
+  py::dict runs;
+  runs["pd"] = run;
+  py::dict result;
+  result["scenario"] = scenario;
+  result["runs"] = runs;
+  return result;
+}
+
 py::dict Run(const std::optional<std::string>& file, const std::optional<std::string>& text,
              const std::optional<py::dict>& scenario, const std::map<std::string, py::object>& set,
              const std::optional<std::vector<std::string>>& controllers,
              const std::optional<py::function>& force, const std::optional<py::function>& feedforward,
              const std::optional<py::dict>& laws, const std::optional<std::string>& out,
              const std::vector<std::string>& format, bool plots) {
+  // An n-DOF scenario (a top-level `model:` key): the MechanicalSimulator.
+  {
+    std::string yaml, source;
+    if (file) {
+      std::ifstream in(*file);
+      if (!in) throw ScenarioFileError(*file + ": cannot be read (missing or not permitted)", "", 0);
+      yaml.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      source = *file;
+    } else if (text) {
+      yaml = *text;
+      source = "<text>";
+    } else if (scenario) {
+      yaml = py::module_::import("json").attr("dumps")(*scenario).cast<std::string>();
+      source = "<scenario dict>";
+    }
+    if (!yaml.empty() && IsMechanicalScenario(yaml)) {
+      if (force || feedforward || laws || out) {
+        throw std::invalid_argument("an n-DOF scenario (model:) takes set= and controllers=['pd'] only so far");
+      }
+      return RunMechanicalScenario(LoadMechanicalScenario(yaml, source, Overrides(set)));
+    }
+  }
   for (const std::string& f : format) {
     if (f != "csv" && f != "mat") {
       throw std::invalid_argument("format = '" + f + "'. Violated constraint: csv or mat.");

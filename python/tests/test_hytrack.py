@@ -361,3 +361,17 @@ def test_run_with_out_writes_what_compare_writes(tmp_path):
     import scipy.io
     mat = scipy.io.loadmat(tmp_path / "run" / "results.mat", squeeze_me=True, struct_as_record=False)
     assert np.array_equal(mat["mine"].x1, rows[:, 1])
+
+
+def test_an_n_dof_scenario_runs_from_python_with_n_columns():
+    import os
+    src = os.environ.get("HYTRACK_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+    out = hytrack.run(file=os.path.join(src, "examples", "scenarios", "urdf-three-link.yaml"), set={"t_end": 2.2})
+    run = out["runs"]["pd"]
+    assert out["scenario"]["n"] == 3
+    assert run["summary"]["status"] == "reached_end"
+    for key in ["r_q", "r_v", "q", "v", "u"]:
+        assert run["arc"][key].shape == (len(run["arc"]["t"]), 3), key
+    assert len(run["summary"]["plant_impacts"]) == len(run["summary"]["reference_impacts"]) == 4
+    with pytest.raises(ValueError, match=r"x0.q = \[0.1\]"):
+        hytrack.run(text="model: {type: planar_arm}\nreference: {q_impact: [0.6, -1.2], v_pre: [-2, 0]}\nx0: {q: [0.1]}\n")
