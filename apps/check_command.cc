@@ -1,5 +1,11 @@
 #include "check_command.h"
 
+#include <fstream>
+#include <iterator>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -13,6 +19,7 @@
 #include "hytrack/controllers/controller_registry.h"
 #include "hytrack/controllers/lmi.h"
 #include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/scenario/mechanical_scenario.h"
 #include "scenario_input.h"
 
 namespace hytrack::app {
@@ -50,7 +57,66 @@ CLI::App* AddCheckCommand(CLI::App& app, CheckOptions* o) {
   return cmd;
 }
 
+namespace {
+
+// An n-DOF scenario: Assumption 1 for its generated reference, and the model along it.
+int CheckMechanical(const MechanicalScenario& s) {
+  std::vector<std::string> failed;
+  const MechanicalProblem& p = s.problem;
+  const PeriodicImpactingReference& ref = *p.reference;
+  const int n = p.model->num_dofs();
+  std::cout << "Scenario '" << s.name << "': " << p.model->Describe() << ", n = " << n << ", t in [" << p.t0 << ", "
+            << p.t_end << "]\n\n"
+            << "Theorem 2: the paper's switched laws are not carried over to n DOF yet (issue 22); the\n"
+            << "computed-torque PD makes no Lyapunov claim across impacts.\n\n"
+            << "Assumption 1 for the generated reference (period " << Num(ref.options().period) << " s):\n";
+  Eigen::RowVectorXd W;
+  p.model->CalcGapJacobian(ref.options().q_impact, &W);
+  Line(ref.options().period > 0.0, "reference", "non-Zeno",
+       "one impact every " + Num(ref.options().period) + " s, W v- = " + Num(W.dot(ref.options().v_pre)) + " < 0", &failed);
+  double max_q = 0.0, max_u = 0.0, min_m = std::numeric_limits<double>::infinity();
+  const int samples = 2000;
+  for (int k = 0; k <= samples; ++k) {
+    const double t = p.t0 + ref.options().period * k / samples;
+    Eigen::VectorXd q, v;
+    ref.Evaluate(t, &q, &v);
+    max_q = std::max(max_q, std::max(q.cwiseAbs().maxCoeff(), v.cwiseAbs().maxCoeff()));
+    max_u = std::max(max_u, ref.Feedforward(t).cwiseAbs().maxCoeff());
+    Eigen::MatrixXd M;
+    p.model->CalcMassMatrix(q, &M);
+    min_m = std::min(min_m, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff());
+  }
+  Line(std::isfinite(max_q) && std::isfinite(max_u), "reference", "bounded",
+       "max |r| = " + Num(max_q) + ", max |u_ff| = " + Num(max_u) + " (2001 samples of a period)", &failed);
+  Line(ref.min_gap() > 0.0, "reference", "off the constraint between impacts",
+       std::isfinite(ref.min_gap()) ? "smallest interior g_N = " + Num(ref.min_gap()) + " at tau = " + Num(ref.min_gap_time()) + " s"
+                                    : "g_N rises, then falls: no interior minimum",
+       &failed);
+  Line(min_m > 0.0, "model", "M(q) > 0 along the reference", "smallest eigenvalue " + Num(min_m), &failed);
+  if (failed.empty()) {
+    std::cout << "\nAll conditions hold.\n";
+    return 0;
+  }
+  std::cout << "\nNot satisfied:\n";
+  for (const std::string& f : failed) std::cout << "  " << f << "\n";
+  return 1;
+}
+
+}  // namespace
+
 int RunCheck(const CheckOptions& o) {
+  if (!o.scenario.empty()) {
+    std::ifstream in(o.scenario);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (IsMechanicalScenario(text)) {
+      try {
+        return CheckMechanical(LoadMechanicalScenario(text, o.scenario, ParseSetArguments(o.sets)));
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "hytrack check: " << e.what() << "\n";
+        return 2;
+      }
+    }
+  }
   Scenario s;
   try {
     s = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));  // valid by construction
