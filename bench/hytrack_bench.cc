@@ -8,6 +8,11 @@
 #include <string>
 
 #include <benchmark/benchmark.h>
+
+#include "hytrack/controllers/computed_torque_pd.h"
+#include "hytrack/models/periodic_impacting_reference.h"
+#include "hytrack/models/planar_arm.h"
+#include "hytrack/solver/mechanical_simulator.h"
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.hpp>
@@ -312,7 +317,37 @@ void BM_LongRunMemory(benchmark::State& state) {
 }
 BENCHMARK(BM_LongRunMemory)->Arg(100000)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The two-link arm of examples/scenarios/arm-floor.yaml tracking its generated reference with the
+// computed-torque PD over 4.8 s (9 impacts per copy), Adams at rtol = atol = 1e-10 and no
+// output grid: the run bench/scipy_arm_baseline.py times with solve_ivp (DOP853) for the ratio.
+void BM_ArmTracking(benchmark::State& state) {
+  const auto arm = std::make_shared<PlanarArm>(PlanarArmParameters{});
+  PeriodicReferenceOptions o;
+  o.q_impact = (Eigen::VectorXd(2) << 0.6, -1.2).finished();
+  o.v_pre = (Eigen::VectorXd(2) << -2.0, 0.0).finished();
+  o.period = 0.5;
+  MechanicalProblem p;
+  p.model = arm;
+  p.reference = std::make_shared<PeriodicImpactingReference>(arm, o);
+  p.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(2, 100.0, 20.0));
+  p.q0 = (Eigen::VectorXd(2) << 0.62, -1.21).finished();
+  p.v0 = p.reference->v_post();
+  p.t_end = 4.8;
+  SimulatorOptions options;
+  options.output_dt = 0.0;
+  const MechanicalSimulator simulator(options);
+  long impacts = 0;
+  for (auto _ : state) {
+    const MechanicalResult r = simulator.Simulate(p);
+    impacts = static_cast<long>(r.ImpactTimes(EventCopy::kPlant).size());
+    benchmark::DoNotOptimize(r.end_time);
+  }
+  state.counters["plant_impacts"] = static_cast<double>(impacts);
+}
+BENCHMARK(BM_ArmTracking)->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 }  // namespace hytrack
+
 
 BENCHMARK_MAIN();
