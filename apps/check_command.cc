@@ -38,6 +38,17 @@ void Line(bool holds, const std::string& owner, const std::string& what, const s
   if (!holds) failed->push_back(owner + ": " + what);
 }
 
+// The closing lines and the exit code: 0 when every condition holds, 1 otherwise.
+int Verdict(const std::vector<std::string>& failed) {
+  if (failed.empty()) {
+    std::cout << "\nAll conditions hold.\n";
+    return 0;
+  }
+  std::cout << "\nNot satisfied:\n";
+  for (const std::string& f : failed) std::cout << "  " << f << "\n";
+  return 1;
+}
+
 std::string Num(double v) {
   std::ostringstream s;
   s << std::setprecision(6) << v;
@@ -93,13 +104,7 @@ int CheckMechanical(const MechanicalScenario& s) {
                                     : "g_N rises, then falls: no interior minimum",
        &failed);
   Line(min_m > 0.0, "model", "M(q) > 0 along the reference", "smallest eigenvalue " + Num(min_m), &failed);
-  if (failed.empty()) {
-    std::cout << "\nAll conditions hold.\n";
-    return 0;
-  }
-  std::cout << "\nNot satisfied:\n";
-  for (const std::string& f : failed) std::cout << "  " << f << "\n";
-  return 1;
+  return Verdict(failed);
 }
 
 }  // namespace
@@ -197,13 +202,7 @@ int RunCheck(const CheckOptions& o) {
   if (!run.ReachedEnd() && !zeno) {
     std::cout << "  [info ] the run ended early: " << run.message << "\n";
   }
-  if (failed.empty()) {
-    std::cout << "\nAll conditions hold.\n";
-    return 0;
-  }
-  std::cout << "\nNot satisfied:\n";
-  for (const std::string& f : failed) std::cout << "  " << f << "\n";
-  return 1;
+  return Verdict(failed);
 }
 
 }  // namespace hytrack::app

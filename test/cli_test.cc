@@ -16,40 +16,19 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include "cli_helpers.h"
 #include <nlohmann/json.hpp>
 
+namespace hytrack {
 namespace {
 
 namespace fs = std::filesystem;
 const std::string kExamples = std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/";
 
-struct CliRun {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
-
-fs::path Temp(const std::string& name) {
-  return fs::temp_directory_path() / ("hytrack_cli_test_" + std::to_string(::getpid()) + "_" + name);
-}
-
-CliRun Hytrack(const std::string& args) {
-  const fs::path log = Temp("log");
-  const std::string cmd = std::string(HYTRACK_CLI) + " " + args + " > " + log.string() + " 2>&1";
-  CliRun r;
-  r.code = WEXITSTATUS(std::system(cmd.c_str()));
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.output = s.str();
-  return r;
-}
-
-std::string Read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using cli_test::CliRun;
+using cli_test::Hytrack;
+using cli_test::Read;
+using cli_test::Temp;
 
 fs::path WriteScenario(const std::string& name, const std::string& text) {
   const fs::path p = Temp(name + ".yaml");
@@ -514,3 +493,4 @@ TEST(StagedOutput, NeverHalfOverwritesAndNeverTouchesForeignDirectories) {
 }
 
 }  // namespace
+}  // namespace hytrack

@@ -16,31 +16,17 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_helpers.h"
+
+namespace hytrack {
 namespace {
 
 namespace fs = std::filesystem;
 const std::string kExamples = std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/";
 
-struct CliRun {
-  int code = -1;
-  std::string output;
-};
-
-fs::path Temp(const std::string& name) {
-  return fs::temp_directory_path() / ("hytrack_ndof_" + std::to_string(::getpid()) + "_" + name);
-}
-
-CliRun Hytrack(const std::string& args) {
-  const fs::path log = Temp("log");
-  const std::string cmd = std::string(HYTRACK_CLI) + " " + args + " > " + log.string() + " 2>&1";
-  CliRun r;
-  r.code = WEXITSTATUS(std::system(cmd.c_str()));
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.output = s.str();
-  return r;
-}
+using cli_test::CliRun;
+using cli_test::Hytrack;
+using cli_test::Temp;
 
 std::vector<std::vector<double>> Rows(const fs::path& csv, std::string* header) {
   std::ifstream in(csv);
@@ -162,3 +148,4 @@ TEST(NDofCommand, CheckReportsAssumptionOneForTheGeneratedReference) {
 }
 
 }  // namespace
+}  // namespace hytrack

@@ -17,37 +17,17 @@
 #include <matio.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_helpers.h"
+
+namespace hytrack {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
-
-fs::path Temp(const std::string& name) {
-  return fs::temp_directory_path() / ("hytrack_new_user_" + std::to_string(::getpid()) + "_" + name);
-}
-
-CliRun Hytrack(const std::string& args) {
-  const fs::path log = Temp("log");
-  const std::string cmd = std::string(HYTRACK_CLI) + " " + args + " > " + log.string() + " 2>&1";
-  CliRun r;
-  r.code = WEXITSTATUS(std::system(cmd.c_str()));
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.output = s.str();
-  return r;
-}
-
-std::string Read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using cli_test::CliRun;
+using cli_test::Hytrack;
+using cli_test::Read;
+using cli_test::Temp;
 
 std::vector<std::vector<std::string>> Csv(const fs::path& p) {
   std::vector<std::vector<std::string>> rows;
@@ -220,3 +200,4 @@ TEST(NewUser, MatlabExportHoldsWhatTheCsvsHold) {
 }
 
 }  // namespace
+}  // namespace hytrack
