@@ -98,7 +98,8 @@ const char* kViridis =
     "5 '#4ac16d', 6 '#a0da39', 7 '#fde725')\n";
 
 std::string FigureWriter::WriteHeatMaps(const std::vector<std::string>& controllers, const std::string& prefix,
-                                        const std::pair<std::string, std::string>& keys, bool render) const {
+                                        const std::pair<std::string, std::string>& keys, bool render,
+                                        const std::string& measure) const {
   std::vector<std::string> figures;
   for (const std::string& c : controllers) {
     const std::string figure = prefix + c;
@@ -106,15 +107,15 @@ std::string FigureWriter::WriteHeatMaps(const std::vector<std::string>& controll
     std::ostringstream s;
     s << Preamble(figure, 820, 680) << "  set datafile separator whitespace\n"
       << "  unset grid\n  set autoscale fix\n"
-      << "  set title \"law '" << c << "': log_{10} d_{/Symbol e}(t_{end}); dot: converged "
-      << "(d_{/Symbol e}(t_{end}) <= 10^{-3} max(1, d_{/Symbol e}(0))), ring: still converging at t_{end}\" font \",9\"\n"
+      << "  set title \"law '" << c << "': log_{10} " << measure << "(t_{end}); dot: converged "
+      << "(" << measure << "(t_{end}) <= 10^{-3} max(1, " << measure << "(0))), ring: still converging at t_{end}\" font \",9\"\n"
       << "  set xlabel '" << AxisLabel(keys.first) << "' noenhanced\n  set ylabel '" << AxisLabel(keys.second)
       << "' noenhanced\n"
-      << "  set cblabel 'log_{10} d_{/Symbol e}(t_{end})'\n  set key below horizontal\n"
+      << "  set cblabel 'log_{10} " << measure << "(t_{end}); blank: invalid point'\n"
       << kViridis << "  set cbrange [-12:2]  # the same scale for every law\n"
       << "  plot '" << figure << ".dat' using 1:2:3 with image notitle, \\\n"
-      << "       '' using 1:($4 == 1 ? $2 : 1/0) with points pt 7 ps 0.35 lc rgb 'white' title 'converged', \\\n"
-      << "       '' using 1:($4 == 2 ? $2 : 1/0) with points pt 6 ps 0.9 lc rgb 'white' title 'converging'\n"
+      << "       '' using 1:($4 == 1 ? $2 : 1/0) with points pt 7 ps 0.35 lc rgb 'white' notitle, \\\n"
+      << "       '' using 1:($4 == 2 ? $2 : 1/0) with points pt 6 ps 0.9 lc rgb 'white' notitle\n"
       << "  set output\n}\n";
     WriteFileAtomically(dir_ / (figure + ".gp"), s.str());
   }

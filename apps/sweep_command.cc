@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -26,6 +27,8 @@
 #include "hytrack/scenario/sweep.h"
 #include "hytrack/solver/hybrid_simulator.h"
 #include "interrupt_guard.h"
+#include "mechanical_sweep.h"
+#include "hytrack/scenario/mechanical_scenario.h"
 #include "progress_meter.h"
 #include "scenario_input.h"
 #include "staged_directory.h"
@@ -222,6 +225,11 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions* o) {
 }
 
 int RunSweepCommand(const SweepCommandOptions& o) {
+  if (!o.scenario.empty()) {  // an n-DOF scenario (a top-level model: key)
+    std::ifstream in(o.scenario);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (IsMechanicalScenario(text)) return RunMechanicalSweep(o, text);
+  }
   int rank = 0, ranks = 1;
 #ifdef HYTRACK_WITH_MPI
   // Only under mpirun: a plain `hytrack sweep` must not need an MPI runtime.

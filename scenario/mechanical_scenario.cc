@@ -43,6 +43,17 @@ class Reader {
     throw ScenarioFileError(m.str(), key, line);
   }
 
+  // A library message "Owner::field = value. Violated constraint: rule." as one about `key`.
+  [[noreturn]] void Relocate(const YAML::Node& node, const std::string& key, const std::string& message) const {
+    const std::size_t equals = message.find(" = "), rule = message.find(". Violated constraint: ");
+    if (equals != std::string::npos && rule != std::string::npos && equals < rule) {
+      std::string why = message.substr(rule + 23);
+      if (!why.empty() && why.back() == '.') why.pop_back();
+      Fail(node, key, message.substr(equals + 3, rule - equals - 3), why);
+    }
+    Fail(node, key, TextOf(node), message);
+  }
+
   // The keys of a map, each known.
   void Keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const {
     if (!map.IsDefined() || map.IsNull()) return;
@@ -290,9 +301,9 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
     s.solver.max_events = static_cast<long>(r.Number(solver, "max_events", "solver", static_cast<double>(s.solver.max_events)));
   }
   std::string error;
-  if (!s.solver.IsValid(&error)) r.Fail(solver, "solver", TextOf(solver), error);
+  if (!s.solver.IsValid(&error)) r.Relocate(solver, "solver", error);
   if (s.solver.method == IntegrationMethod::kAffine) r.Fail(solver["method"], "solver.method", "'affine'", "adams or bdf for an n-DOF model (the exact flow is not carried over yet)");
-  if (!p.IsValid(&error)) r.Fail(x0, "x0", TextOf(x0), error);
+  if (!p.IsValid(&error)) r.Relocate(x0, "x0.q", error);
   return s;
 }
 
