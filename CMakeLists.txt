@@ -69,6 +69,7 @@ add_library(hytrack
   models/linear_mechanical_model.cc
   models/planar_arm.cc
   models/urdf_arm.cc
+  models/expression_mechanical_model.cc
   models/periodic_impacting_reference.cc
   controllers/tracking_controller.cc
   controllers/controller_gains.cc

@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "hytrack/models/expression_mechanical_model.h"
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/planar_arm.h"
 #include "hytrack/models/urdf_arm.h"
@@ -146,6 +147,39 @@ class Reader {
         p.restitution = Number(m, "restitution", "model", p.restitution);
         return std::make_shared<PlanarArm>(p);
       }
+      if (*type == "expression") {
+        Keys(m, "model", {"type", "n", "M", "h", "g_N", "W", "constants", "restitution"});
+        ExpressionModelDefinition d;
+        d.n = static_cast<int>(Number(m, "n", "model", 1.0));
+        if (d.n < 1 || d.n > 64 || d.n != Number(m, "n", "model", 1.0)) Fail(m["n"], "model.n", TextOf(m["n"]), "an integer in [1, 64]");
+        auto texts = [&](const YAML::Node& list, const std::string& key, std::size_t count) {
+          std::vector<std::string> out;
+          if (!list.IsSequence() || list.size() != count) {
+            Fail(list, key, TextOf(list), "a list of " + std::to_string(count) + " expressions");
+          }
+          for (std::size_t i = 0; i < list.size(); ++i) {
+            if (list[i].IsSequence()) {  // a row of M
+              for (std::size_t k = 0; k < list[i].size(); ++k) out.push_back(Text(list[i][k], key + "[" + std::to_string(i) + "][" + std::to_string(k) + "]"));
+            } else {
+              out.push_back(Text(list[i], key + "[" + std::to_string(i) + "]"));
+            }
+          }
+          return out;
+        };
+        const std::size_t n = static_cast<std::size_t>(d.n);
+        d.mass = texts(m["M"], "model.M", n);
+        if (d.mass.size() != n * n) Fail(m["M"], "model.M", TextOf(m["M"]), "n rows of n expressions");
+        d.bias = texts(m["h"], "model.h", n);
+        if (!m["g_N"]) Fail(m, "model.g_N", "missing", "the gap g_N(q1, ..., qn) >= 0");
+        d.gap = Text(m["g_N"], "model.g_N");
+        if (m["W"]) d.gap_jacobian = texts(m["W"], "model.W", n);
+        if (m["constants"]) {
+          if (!m["constants"].IsMap()) Fail(m["constants"], "model.constants", TextOf(m["constants"]), "a map name: number");
+          for (const auto& kv : m["constants"]) d.constants[kv.first.Scalar()] = Number(kv.second, "model.constants." + kv.first.Scalar());
+        }
+        d.restitution = Number(m, "restitution", "model", d.restitution);
+        return std::make_shared<ExpressionMechanicalModel>(d);
+      }
       if (*type == "urdf") {
         Keys(m, "model", {"type", "file", "base_link", "tip_link", "constraint_link", "axis", "offset", "gravity", "restitution"});
         UrdfArmOptions o;
@@ -173,7 +207,7 @@ class Reader {
     } catch (const std::invalid_argument& e) {
       Fail(m, "model", "type " + *type, e.what());
     }
-    Fail(m["type"], "model.type", "'" + *type + "'", "one of linear, planar_arm, urdf");
+    Fail(m["type"], "model.type", "'" + *type + "'", "one of linear, planar_arm, urdf, expression");
   }
 
  private:

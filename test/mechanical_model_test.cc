@@ -388,3 +388,80 @@ TEST(PeriodicReference, RefusesAFlightThatTouchesTheConstraint) {
 
 }  // namespace
 }  // namespace hytrack
+
+#include <sstream>
+
+#include "hytrack/models/expression_mechanical_model.h"
+#include "hytrack/scenario/mechanical_scenario.h"
+
+namespace hytrack {
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(MechanicalModels, ArmAsExpressionsIsTheBuiltInArm) {
+  const std::string file = std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/arm-expressions.yaml";
+  const MechanicalScenario text = LoadMechanicalScenario(ReadFile(file), file);
+  const MechanicalModel& model = *text.problem.model;
+  const PlanarArm arm;
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-4.0, 4.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const VectorXd q = (VectorXd(2) << angle(rng), angle(rng)).finished();
+    const VectorXd v = (VectorXd(2) << rate(rng), rate(rng)).finished();
+    MatrixXd M1, M2;
+    VectorXd h1, h2;
+    RowVectorXd W1, W2;
+    model.CalcMassMatrix(q, &M1);
+    arm.CalcMassMatrix(q, &M2);
+    model.CalcBiasTerm(0.0, q, v, &h1);
+    arm.CalcBiasTerm(0.0, q, v, &h2);
+    model.CalcGapJacobian(q, &W1);
+    arm.CalcGapJacobian(q, &W2);
+    EXPECT_LT((M1 - M2).cwiseAbs().maxCoeff(), 1e-13);
+    EXPECT_LT((h1 - h2).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((W1 - W2).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_NEAR(model.CalcGap(q), arm.CalcGap(q), 1e-15);
+    // Ẇv by a central difference of the given W.
+    EXPECT_NEAR(model.CalcGapBias(q, v), arm.CalcGapBias(q, v), 1e-6 * (1.0 + std::fabs(arm.CalcGapBias(q, v))));
+  }
+  // Without W, g_N is differentiated numerically.
+  ExpressionModelDefinition d;
+  d.n = 2;
+  d.mass = {"1", "0", "0", "1"};
+  d.bias = {"0", "9.81"};
+  d.gap = "0.5*sin(q1) + 0.5*sin(q1 + q2)";
+  const ExpressionMechanicalModel numeric(d);
+  const VectorXd q = (VectorXd(2) << 0.4, -0.9).finished();
+  RowVectorXd W1, W2;
+  numeric.CalcGapJacobian(q, &W1);
+  arm.CalcGapJacobian(q, &W2);
+  EXPECT_LT((W1 - W2).cwiseAbs().maxCoeff(), 1e-9);
+  // A W that is not g_N's derivative is refused, naming the entry.
+  d.gap_jacobian = {"0.5*cos(q1) + 0.5*cos(q1 + q2)", "0.5*cos(q1)"};
+  try {
+    ExpressionMechanicalModel wrong(d);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("model.W[1] = '0.5*cos(q1)'. Violated constraint: the derivative of g_N with respect to q2"),
+              std::string::npos)
+        << e.what();
+  }
+  d.gap_jacobian.clear();
+  d.bias = {"0", "G"};
+  try {
+    ExpressionMechanicalModel undefined(d);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("model.h[1] = 'G'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("declare it under constants:"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace hytrack
