@@ -16,7 +16,6 @@ namespace hytrack {
 namespace {
 
 using Eigen::VectorXd;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string Vector(const VectorXd& x) {
   std::string s = "[";
