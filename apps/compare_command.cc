@@ -171,6 +171,7 @@ int RunCompare(const CompareOptions& o, const std::string& command) {
       ReportOptions report;
       report.out = o.out;
       report.render = !o.no_plots;
+      report.mat = std::find(o.formats.begin(), o.formats.end(), "mat") != o.formats.end();
       try {
         for (const std::string& c : o.controllers) {
           if (c != "pd") {

@@ -12,6 +12,7 @@
 
 #include "atomic_file.h"
 #include "figure_writer.h"
+#include "mat_file_writer.h"
 #include "hytrack/models/validation.h"
 #include "staged_directory.h"
 
@@ -202,6 +203,7 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
                                  {"output_dt", s.solver.output_dt}, {"zeno_height", s.solver.zeno_height}}}};
     const json summary = {{"schema_version", 1}, {"scenario", scenario}, {"controllers", json::array({run})}};
     WriteFileAtomically(dir / "summary.json", summary.dump(2) + "\n");
+    if (options.mat) MatFileWriter(dir, {"pd"}).Write(summary.dump(2) + "\n");
     WriteFigures(dir, n);
     std::string note;
     if (options.render) {

@@ -173,3 +173,23 @@ TEST(NDofCommand, SweepOverTwoInitialJointAnglesDrawsAHeatMap) {
 
 }  // namespace
 }  // namespace hytrack
+
+namespace hytrack {
+namespace {
+
+TEST(NDofCommand, MatlabExportHoldsTheNColumns) {
+  const fs::path out = Temp("mat");
+  const CliRun r = Hytrack("simulate " + kExamples + "urdf-three-link.yaml --t-end 1.2 --format csv,mat --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(out / "results.mat"));
+  // The MAT file is read back field by field in NewUser.MatlabExportHoldsWhatTheCsvsHold; here its
+  // columns are the n-DOF CSV's, so the same reader serves both.
+  std::string header;
+  Rows(out / "pd.csv", &header);
+  EXPECT_NE(header.find("q3,v1"), std::string::npos) << header;
+  EXPECT_GT(fs::file_size(out / "results.mat"), 1000u);
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace hytrack
