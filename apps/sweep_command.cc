@@ -109,7 +109,7 @@ class SweepWriter {
     std::ofstream& out = *maps_.at(law);
     const double slow = std::strtod(f[map_axes_.first].c_str(), nullptr);
     const double d = std::strtod(f[keys + 3].c_str(), nullptr);
-    const std::string& verdict = f[f.size() - 2];
+    const std::string& verdict = f[keys + 16];
     auto& last = last_x1_[law];
     if (last.first && last.second != slow) out << "\n";
     last = {true, slow};
@@ -254,7 +254,6 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   bool base_integrated_with_closed_form = false;
   try {
     document = std::make_unique<ScenarioDocument>(LoadScenarioDocument(o.scenario));
-    Scenario base = document->Build();  // valid by construction
     std::string error;
     auto axis = [](const std::string& key, const std::string& range) {
       try {
@@ -285,7 +284,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
       }
     }
     document->Fix(fixed);
-    base = document->Build();
+    const Scenario base = document->Build();  // refused here when a fixed word does not fit
     if (!(o.progress_interval > 0.0) || !std::isfinite(o.progress_interval)) {
       throw std::invalid_argument("--progress-interval = " + FormatShortest(o.progress_interval) +
                                   ". Violated constraint: > 0 and finite.");
@@ -352,8 +351,10 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     if (violations > 0 && !o.allow_unverified) return 2;
     base_integrated_with_closed_form =
         base.reference_source == ReferenceSource::kIntegrated && base.closed_form_reference != nullptr;
-    // The reference does not depend on the point's initial state: when it violates Assumption 1
-    // within the horizon, every run ends there. Say so once, before the sweep, not in N rows.
+    // When the reference violates Assumption 1 within the horizon, the runs end there. Say so
+    // once, before the sweep, from one run of the base scenario. (The integrated reference is
+    // integrated with each plant, so its drift, and where it fails, still differ a little by
+    // point: the count after the sweep says how many runs it ended.)
     if (root) {
       Scenario probe = base;
       probe.SelectControllers({"pd"});

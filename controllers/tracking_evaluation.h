@@ -4,6 +4,7 @@
 /// What a run says about tracking: the error measures along the arc, impact matching between the
 /// copies, the behaviour of Theorem 2's V, convergence, and a sentence for people.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -121,7 +122,7 @@ struct TrackingEvaluation {
   std::string verdict = "not_converging";
   /// For "converging": t_end + ln(d_ε(end) / target) / rate, the time the fitted decay would
   /// meet the criterion [s]; NaN otherwise. An extrapolation, not a guarantee.
-  double time_to_converge = 0.0;
+  double time_to_converge = std::numeric_limits<double>::quiet_NaN();
   long list_cap = 0;  ///< as in the options
 
   /// The plant rests on the constraint at the end of the run.

@@ -83,7 +83,8 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
 void TrackingEvaluator::OnEvent(const HybridEvent& e) {
   switch (e.kind) {
     case EventKind::kImpact:
-      if (e.t > horizon_from_ && options_.horizon_tolerance > 0.0) {  // decided by rounding
+      // Decided by rounding; horizon_tolerance = 0 turns the rule off (every impact counts).
+      if (options_.horizon_tolerance > 0.0 && e.t > horizon_from_) {
         if (e.copy == EventCopy::kPlant || e.copy == EventCopy::kBoth) ++ev_.plant_impacts_at_horizon;
         if (e.copy == EventCopy::kReference || e.copy == EventCopy::kBoth) ++ev_.reference_impacts_at_horizon;
         break;

@@ -25,6 +25,17 @@ bool Violation(const char* owner, const char* field, const std::string& value,
   return false;
 }
 
+bool SplitViolation(const std::string& message, std::string* field, std::string* value, std::string* rule) {
+  const std::size_t equals = message.find(" = ");
+  const std::size_t at = message.find(". Violated constraint: ");
+  if (equals == std::string::npos || at == std::string::npos || equals > at) return false;
+  *field = message.substr(0, equals);
+  *value = message.substr(equals + 3, at - equals - 3);
+  *rule = message.substr(at + 23);
+  if (!rule->empty() && rule->back() == '.') rule->pop_back();
+  return true;
+}
+
 bool CheckFinite(const char* owner, const char* field, double value, std::string* error) {
   if (std::isfinite(value)) return true;
   return Violation(owner, field, FormatShortest(value), std::string(field) + " is finite", error);

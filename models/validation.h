@@ -25,6 +25,11 @@ bool CheckInHalfOpen(const char* owner, const char* field, double value, double 
 bool Violation(const char* owner, const char* field, const std::string& value,
                const std::string& rule, std::string* error);
 
+/// The parts of a message in the standard form "[PREFIX]FIELD = VALUE. Violated constraint:
+/// RULE." (as Violation() writes it, the owner's "Owner::" part of FIELD): false when `message`
+/// is not of that form. RULE comes without its final period.
+bool SplitViolation(const std::string& message, std::string* field, std::string* value, std::string* rule);
+
 /// Calls `parameters.IsValid(&error)` and throws std::invalid_argument(error) when it fails.
 template <typename Parameters>
 void ThrowIfInvalid(const Parameters& parameters) {

@@ -93,14 +93,9 @@ class Builder {
   // names `key` and the line of `node` instead of the C++ field.
   [[noreturn]] void Relocate(const std::string& message, const YAML::Node& node,
                              const std::string& key) const {
-    const std::size_t scope = message.find("::");
-    const std::size_t equals = message.find(" = ");
-    const std::size_t rule = message.find(". Violated constraint: ");
-    if (scope != std::string::npos && equals != std::string::npos && rule != std::string::npos &&
-        scope < equals && equals < rule) {
-      std::string why = message.substr(rule + 23);
-      if (!why.empty() && why.back() == '.') why.pop_back();
-      Fail(node, key, message.substr(equals + 3, rule - equals - 3), why);
+    std::string field, value, why;
+    if (SplitViolation(message, &field, &value, &why) && field.find("::") != std::string::npos) {
+      Fail(node, key, value, why);
     }
     Fail(node, key, TextOf(node), message);
   }
@@ -545,13 +540,9 @@ class Builder {
     if (!law->IsValid(&error)) {
       // "law 'NAME': FIELD = VALUE. Violated constraint: RULE." names the key under this law.
       const std::string prefix = "law '" + name + "': ";
-      const std::size_t equals = error.find(" = ");
-      const std::size_t rule = error.find(". Violated constraint: ");
-      if (error.rfind(prefix, 0) == 0 && equals != std::string::npos && rule != std::string::npos && equals < rule) {
-        std::string why = error.substr(rule + 23);
-        if (!why.empty() && why.back() == '.') why.pop_back();
-        Fail(modes, key + "." + error.substr(prefix.size(), equals - prefix.size()),
-             error.substr(equals + 3, rule - equals - 3), why + " in law '" + name + "'");
+      std::string field, value, why;
+      if (error.rfind(prefix, 0) == 0 && SplitViolation(error, &field, &value, &why)) {
+        Fail(modes, key + "." + field.substr(prefix.size()), value, why + " in law '" + name + "'");
       }
       Fail(modes, key + ".modes", "law '" + name + "'", error);
     }

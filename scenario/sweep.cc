@@ -1,5 +1,7 @@
 #include "hytrack/scenario/sweep.h"
 
+#include "hytrack/scenario/comparison.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -76,7 +78,6 @@ struct PointRunner {
       if (!cached) {
         row.status = "invalid_input";
         row.verdict = "invalid_input";
-        row.time_to_converge = std::nan("");
         row.message = cached_error;
         rows.push_back(std::move(row));
         continue;
@@ -86,18 +87,17 @@ struct PointRunner {
         s.x0 = State(values[0], values[1]);
         SimulatorOptions solver = s.solver;
         solver.output_dt = options.output_dt;
+        ControllerSpec spec = s.SpecFor(name);
         // d_eps_ultimate needs d_ε over the last window: a grid there only (300 rows).
-        TrackingEvaluationOptions evaluation;
-        evaluation.ultimate_window = s.UltimateWindow();
-        evaluation.keep_series = false;
-        evaluation.horizon_tolerance = s.horizon_tolerance;
+        TrackingEvaluationOptions streamed;
+        streamed.keep_series = false;
+        const TrackingEvaluationOptions evaluation = EvaluationOptionsFor(s, spec, streamed);
         if (solver.output_dt <= 0.0) {
           solver.output_dt = evaluation.ultimate_window / 300.0;
           solver.output_from = s.t_end - evaluation.ultimate_window;
         }
         solver.record_inputs = false;  // the rows serve d_ε only
         // Each point has its own noise stream, whatever thread or MPI rank runs it.
-        ControllerSpec spec = s.SpecFor(name);
         const auto extra = options.extra_laws.find(name);
         if (extra != options.extra_laws.end()) spec.factory = extra->second;
         for (std::size_t a = 0; a < values.size(); ++a) spec.parameters[grid.axes()[a].key] = values[a];
@@ -129,7 +129,6 @@ struct PointRunner {
       } catch (const std::exception& e) {
         row.status = "invalid_input";
         row.verdict = "invalid_input";
-        row.time_to_converge = std::nan("");
         row.message = e.what();
       }
       rows.push_back(std::move(row));

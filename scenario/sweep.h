@@ -5,6 +5,7 @@
 /// point run for every controller, one summary row per run (no arcs are kept).
 
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -77,7 +78,7 @@ struct SweepRow {
   /// "n/a" for a law that does not claim them (PD).
   std::string theorem_two = "n/a";
   std::string verdict = "not_converging";  ///< TrackingEvaluation::verdict, or invalid_input
-  double time_to_converge = 0.0;           ///< TrackingEvaluation::time_to_converge [s]
+  double time_to_converge = std::numeric_limits<double>::quiet_NaN();  ///< TrackingEvaluation's [s]
   std::string message;  ///< why the run ended early, or the build error of this point
 };
 
