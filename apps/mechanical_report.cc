@@ -35,41 +35,6 @@ json VectorJson(const Eigen::VectorXd& v) {
   return a;
 }
 
-// The reference impacts' nearest plant impacts, matched when nearer than half the interval to
-// the neighbouring reference impacts (the 1-DOF rule of TrackingEvaluator), with the impacts in
-// the last horizon_tolerance of t_end left out for both copies.
-struct Matching {
-  std::vector<double> reference, plant, mismatch;  // mismatch per reference impact, NaN if none
-  long matched = 0, missed = 0, extra = 0;
-  double max_mismatch = std::nan(""), last_mismatch = std::nan("");
-};
-
-Matching Match(const MechanicalResult& r, double t0, double t_end) {
-  Matching m;
-  const double horizon = t_end - 1e-6 * std::max(1.0, t_end - t0);
-  for (double t : r.ImpactTimes(EventCopy::kReference)) if (t <= horizon) m.reference.push_back(t);
-  for (double t : r.ImpactTimes(EventCopy::kPlant)) if (t <= horizon) m.plant.push_back(t);
-  for (std::size_t k = 0; k < m.reference.size(); ++k) {
-    const double t = m.reference[k];
-    const double before = k > 0 ? 0.5 * (t - m.reference[k - 1]) : std::numeric_limits<double>::infinity();
-    const double after = k + 1 < m.reference.size() ? 0.5 * (m.reference[k + 1] - t) : std::numeric_limits<double>::infinity();
-    double best = std::nan("");
-    for (double p : m.plant) {
-      if (std::isnan(best) || std::fabs(p - t) < std::fabs(best)) best = p - t;
-    }
-    m.mismatch.push_back(best);
-    if (!std::isnan(best) && ((best < 0.0 && -best < before) || (best >= 0.0 && best < after))) {
-      ++m.matched;
-      m.max_mismatch = std::isnan(m.max_mismatch) ? std::fabs(best) : std::max(m.max_mismatch, std::fabs(best));
-      m.last_mismatch = best;
-    } else {
-      ++m.missed;
-    }
-  }
-  m.extra = static_cast<long>(m.plant.size()) - m.matched;
-  return m;
-}
-
 std::string Columns(const std::string& prefix, int n) {
   std::string s;
   for (int i = 1; i <= n; ++i) s += "," + prefix + std::to_string(i);
@@ -131,7 +96,8 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 2;
   }
-  const Matching m = Match(r, p.t0, p.t_end);
+  const TrackingEvaluation m = EvaluateImpacts(r, p.t0, p.t_end);
+  const double last_mismatch = m.last_matched.empty() ? std::nan("") : m.last_matched.back().mismatch;
   const std::filesystem::path& dir = staged->path();
   try {
     std::ostringstream csv;
@@ -163,20 +129,21 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
     Eigen::VectorXd e_end(2 * n);
     e_end << end.x_q - end.r_q, end.x_v - end.r_v;
     json mismatch = json::array();
-    for (double x : m.mismatch) mismatch.push_back(Number(x));
+    for (const ImpactPair& pair : m.impact_pairs) mismatch.push_back(Number(pair.mismatch));
     json run = {{"name", "pd"},
                 {"law", "computed-torque PD: u = M(x)(r'' - Kp e - Kd e') + h(x)"},
                 {"status", ToString(r.status)},
                 {"message", r.message},
                 {"end_time", r.end_time},
                 {"e_euclid_final", e_end.norm()},
-                {"reference_impacts", m.reference},
-                {"plant_impacts", m.plant},
+                {"reference_impacts", m.reference_impacts},
+                {"plant_impacts", m.plant_impacts},
+                {"impacts_at_horizon", {{"reference", m.reference_impacts_at_horizon}, {"plant", m.plant_impacts_at_horizon}}},
                 {"impact_mismatch", mismatch},
-                {"missed_impacts", m.missed},
-                {"extra_impacts", m.extra},
-                {"max_impact_mismatch", Number(m.max_mismatch)},
-                {"last_impact_mismatch", Number(m.last_mismatch)},
+                {"missed_impacts", m.missed_impacts},
+                {"extra_impacts", m.extra_impacts},
+                {"max_impact_mismatch", Number(m.max_matched_mismatch)},
+                {"last_impact_mismatch", Number(last_mismatch)},
                 {"contact", contact},
                 {"contact_drift", {{"gap", r.contact_gap_drift}, {"normal_velocity", r.contact_velocity_drift}}},
                 {"stats", {{"steps", r.stats.steps}, {"rhs_evals", r.stats.rhs_evals}, {"restarts", r.stats.restarts},
@@ -226,8 +193,8 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
     std::ostringstream row;
     row << std::left << std::setw(12) << "pd" << std::setw(22) << ToString(r.status) << std::setw(12)
         << std::setprecision(3) << std::scientific << e_end.norm() << std::setw(14)
-        << (std::to_string(m.reference.size()) + "/" + std::to_string(m.plant.size())) << std::setw(14)
-        << (std::to_string(m.missed) + "/" + std::to_string(m.extra)) << std::setw(16) << m.last_mismatch << std::setw(10)
+        << (std::to_string(m.reference_impact_count) + "/" + std::to_string(m.plant_impact_count)) << std::setw(14)
+        << (std::to_string(m.missed_impacts) + "/" + std::to_string(m.extra_impacts)) << std::setw(16) << last_mismatch << std::setw(10)
         << contact.size() << std::setw(10) << r.stats.steps << std::fixed << std::setprecision(2) << 1e3 * r.stats.wall_seconds
         << "\n";
     std::cout << row.str() << "\nwrote " << (staged->target() / "summary.json").string() << ", pd.csv, pd.events.csv and the figures joints, gap, errors in "

@@ -35,25 +35,8 @@ PointRow RunPoint(const std::string& text, const std::string& source, const std:
     SimulatorOptions solver = scenario.solver;
     solver.output_dt = 0.0;  // the summary needs the start, the events and the end only
     const MechanicalResult r = MechanicalSimulator(solver).Simulate(scenario.problem);
-    const double horizon = scenario.problem.t_end - 1e-6 * std::max(1.0, scenario.problem.t_end - scenario.problem.t0);
-    std::vector<double> ref, plant;
-    for (double t : r.ImpactTimes(EventCopy::kReference)) if (t <= horizon) ref.push_back(t);
-    for (double t : r.ImpactTimes(EventCopy::kPlant)) if (t <= horizon) plant.push_back(t);
-    long matched = 0;
-    double last = std::nan(""), worst = std::nan("");
-    for (std::size_t k = 0; k < ref.size(); ++k) {
-      const double before = k > 0 ? 0.5 * (ref[k] - ref[k - 1]) : INFINITY;
-      const double after = k + 1 < ref.size() ? 0.5 * (ref[k + 1] - ref[k]) : INFINITY;
-      double best = std::nan("");
-      for (double p : plant) {
-        if (std::isnan(best) || std::fabs(p - ref[k]) < std::fabs(best)) best = p - ref[k];
-      }
-      if (!std::isnan(best) && ((best < 0.0 && -best < before) || (best >= 0.0 && best < after))) {
-        ++matched;
-        last = best;
-        worst = std::isnan(worst) ? std::fabs(best) : std::max(worst, std::fabs(best));
-      }
-    }
+    const TrackingEvaluation m = EvaluateImpacts(r, scenario.problem.t0, scenario.problem.t_end);
+    const double last = m.last_matched.empty() ? std::nan("") : m.last_matched.back().mismatch;
     auto error = [](const MechanicalSample& x) {
       Eigen::VectorXd e(x.x_q.size() * 2);
       e << x.x_q - x.r_q, x.x_v - x.r_v;
@@ -62,14 +45,13 @@ PointRow RunPoint(const std::string& text, const std::string& source, const std:
     const double e0 = error(r.samples.front()), e1 = error(r.samples.back());
     long contacts = 0;
     for (const MechanicalEvent& e : r.events) contacts += e.kind == EventKind::kStick;
-    const long missed = static_cast<long>(ref.size()) - matched, extra = static_cast<long>(plant.size()) - matched;
-    row.converged = r.ReachedEnd() && missed == 0 && extra == 0 && e1 <= 1e-3 * std::max(1.0, e0);
+    row.converged = r.ReachedEnd() && m.missed_impacts == 0 && m.extra_impacts == 0 && e1 <= 1e-3 * std::max(1.0, e0);
     row.e_final = e1;
     std::string message = r.message;
     for (char& c : message) if (c == ',' || c == '\n') c = ';';
     s << "pd," << ToString(r.status) << "," << (row.converged ? 1 : 0) << "," << FormatShortest(e1) << ","
-      << FormatShortest(e0) << "," << ref.size() << "," << plant.size() << "," << missed << "," << extra << ","
-      << FormatShortest(last) << "," << FormatShortest(worst) << "," << contacts << "," << FormatShortest(r.end_time) << ","
+      << FormatShortest(e0) << "," << m.reference_impact_count << "," << m.plant_impact_count << "," << m.missed_impacts
+      << "," << m.extra_impacts << "," << FormatShortest(last) << "," << FormatShortest(m.max_matched_mismatch) << "," << contacts << "," << FormatShortest(r.end_time) << ","
       << message;
   } catch (const std::exception& e) {
     std::string message = e.what();

@@ -20,18 +20,14 @@ ComputedTorquePd ComputedTorquePd::Diagonal(int n, double kp, double kd) {
   return ComputedTorquePd(kp * Eigen::MatrixXd::Identity(n, n), kd * Eigen::MatrixXd::Identity(n, n));
 }
 
-Eigen::VectorXd ComputedTorquePd::Control(const MechanicalModel& model, double t, const Eigen::VectorXd& r_q,
+Eigen::VectorXd ComputedTorquePd::Control(const MechanicalModel& /*model*/, double /*t*/, const Eigen::VectorXd& r_q,
                                           const Eigen::VectorXd& r_v, const Eigen::VectorXd& r_a,
-                                          const Eigen::VectorXd& x_q, const Eigen::VectorXd& x_v) const {
-  if (x_q.size() != kp_.rows()) {
+                                          const PlantTerms& x) const {
+  if (x.q.size() != kp_.rows()) {
     throw std::invalid_argument("ComputedTorquePd: gains for n = " + std::to_string(kp_.rows()) +
-                                ", a model with n = " + std::to_string(x_q.size()));
+                                ", a model with n = " + std::to_string(x.q.size()));
   }
-  Eigen::MatrixXd M;
-  Eigen::VectorXd h;
-  model.CalcMassMatrix(x_q, &M);
-  model.CalcBiasTerm(t, x_q, x_v, &h);
-  return M * (r_a - kp_ * (x_q - r_q) - kd_ * (x_v - r_v)) + h;
+  return x.M * (r_a - kp_ * (x.q - r_q) - kd_ * (x.v - r_v)) + x.h;
 }
 
 }  // namespace hytrack

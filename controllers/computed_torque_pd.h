@@ -13,16 +13,24 @@
 
 namespace hytrack {
 
+/// The plant's state and its model terms at (t, x), computed once per evaluation by the
+/// simulator and shared with the law (computed-torque laws need M and h, as the flow does).
+struct PlantTerms {
+  Eigen::VectorXd q, v;  ///< x = (q, v)
+  Eigen::MatrixXd M;     ///< M(q)
+  Eigen::VectorXd h;     ///< h(t, q, v)
+};
+
 /// A tracking law u(t, r, x) for an n-DOF model; stateless and thread-safe.
 class MechanicalTrackingLaw {
  public:
   virtual ~MechanicalTrackingLaw() = default;
   virtual std::string Name() const = 0;
   /// u (num_inputs) at time t for the reference (r_q, r_v) with acceleration r_a and the
-  /// plant (x_q, x_v).
+  /// plant x with its terms.
   virtual Eigen::VectorXd Control(const MechanicalModel& model, double t, const Eigen::VectorXd& r_q,
                                   const Eigen::VectorXd& r_v, const Eigen::VectorXd& r_a,
-                                  const Eigen::VectorXd& x_q, const Eigen::VectorXd& x_v) const = 0;
+                                  const PlantTerms& x) const = 0;
 };
 
 /// u = M(x)(r̈ − K_p e − K_d ė) + h(t, x), e = x_q − r_q: between impacts the error obeys
@@ -37,8 +45,7 @@ class ComputedTorquePd final : public MechanicalTrackingLaw {
 
   std::string Name() const override { return "pd"; }
   Eigen::VectorXd Control(const MechanicalModel& model, double t, const Eigen::VectorXd& r_q,
-                          const Eigen::VectorXd& r_v, const Eigen::VectorXd& r_a, const Eigen::VectorXd& x_q,
-                          const Eigen::VectorXd& x_v) const override;
+                          const Eigen::VectorXd& r_v, const Eigen::VectorXd& r_a, const PlantTerms& x) const override;
   const Eigen::MatrixXd& kp() const { return kp_; }
   const Eigen::MatrixXd& kd() const { return kd_; }
 

@@ -526,8 +526,11 @@ py::dict RunMechanicalScenario(const MechanicalScenario& s) {
   summary["status"] = ToString(r.status);
   summary["message"] = r.message;
   summary["end_time"] = r.end_time;
-  summary["reference_impacts"] = r.ImpactTimes(EventCopy::kReference);
-  summary["plant_impacts"] = r.ImpactTimes(EventCopy::kPlant);
+  const TrackingEvaluation m = EvaluateImpacts(r, s.problem.t0, s.problem.t_end);
+  summary["reference_impacts"] = m.reference_impacts;  // as summary.json lists them
+  summary["plant_impacts"] = m.plant_impacts;
+  summary["missed_impacts"] = m.missed_impacts;
+  summary["extra_impacts"] = m.extra_impacts;
   summary["contact_drift"] = py::make_tuple(r.contact_gap_drift, r.contact_velocity_drift);
   py::dict run;
   run["controller"] = "pd";

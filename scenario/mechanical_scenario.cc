@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "hytrack/controllers/tracking_evaluator.h"
 #include "hytrack/models/expression_mechanical_model.h"
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/planar_arm.h"
@@ -46,12 +47,8 @@ class Reader {
 
   // A library message "Owner::field = value. Violated constraint: rule." as one about `key`.
   [[noreturn]] void Relocate(const YAML::Node& node, const std::string& key, const std::string& message) const {
-    const std::size_t equals = message.find(" = "), rule = message.find(". Violated constraint: ");
-    if (equals != std::string::npos && rule != std::string::npos && equals < rule) {
-      std::string why = message.substr(rule + 23);
-      if (!why.empty() && why.back() == '.') why.pop_back();
-      Fail(node, key, message.substr(equals + 3, rule - equals - 3), why);
-    }
+    std::string field, value, why;
+    if (SplitViolation(message, &field, &value, &why)) Fail(node, key, value, why);
     Fail(node, key, TextOf(node), message);
   }
 
@@ -250,6 +247,26 @@ void Apply(YAML::Node root, const ScenarioOverride& o, const std::string& source
 }
 
 }  // namespace
+
+TrackingEvaluation EvaluateImpacts(const MechanicalResult& run, double t0, double t_end, double horizon_tolerance) {
+  TrackingEvaluationOptions options;
+  options.keep_series = false;
+  options.horizon_tolerance = horizon_tolerance;
+  TrackingEvaluator evaluator(1.0, Eigen::Matrix2d::Identity(), options, t0, t_end);
+  for (const MechanicalEvent& e : run.events) {
+    if (e.kind != EventKind::kImpact) continue;
+    HybridEvent impact;
+    impact.t = e.t;
+    impact.kind = EventKind::kImpact;
+    impact.copy = e.copy;
+    evaluator.OnEvent(impact);
+  }
+  SimulationResult result;
+  result.status = run.status;
+  result.end_time = run.end_time;
+  result.requested_end = t_end;
+  return evaluator.Finish(result);
+}
 
 bool IsMechanicalScenario(const std::string& text) {
   try {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "hytrack/controllers/tracking_evaluation.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/solver/mechanical_simulator.h"
 
@@ -25,6 +26,13 @@ struct MechanicalScenario {
   SimulatorOptions solver;
   Eigen::MatrixXd kp, kd;  ///< the PD gains (n × n)
 };
+
+/// The impact matching of an n-DOF run by the 1-DOF rule (TrackingEvaluator, fed the run's
+/// impact events: each reference impact's nearest plant impact, matched when nearer than half
+/// the interval to the neighbouring reference impacts; impacts within `horizon_tolerance` of
+/// t_end counted for neither copy). Only the impact fields of the result are meaningful.
+TrackingEvaluation EvaluateImpacts(const MechanicalResult& run, double t0, double t_end,
+                                   double horizon_tolerance = TrackingEvaluationOptions().horizon_tolerance);
 
 /// True when the YAML text describes an n-DOF scenario (it has a top-level `model` key).
 bool IsMechanicalScenario(const std::string& text);

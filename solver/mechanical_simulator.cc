@@ -45,42 +45,50 @@ class Run {
     }
   }
 
-  VectorXd Control(double t, const double* y) const {
+  VectorXd Plant(const double* y, int part) const { return Eigen::Map<const VectorXd>(y + plant_offset() + part, n_); }
+
+  // The plant's acceleration at (t, y), with the law's input `u` and, in contact, the
+  // stabilised contact force λ = −(W M⁻¹(B u − h) + Ẇ v + 2αγ + α² g_N) / (W M⁻¹Wᵀ). M(x) and
+  // h(t, x) are computed once and shared with the law (PlantTerms).
+  VectorXd Flow(double t, const double* y, VectorXd* u_out, double* lambda) const {
+    PlantTerms x;
+    x.q = Plant(y, 0);
+    x.v = Plant(y, n_);
+    p_.model->CalcMassMatrix(x.q, &x.M);
+    p_.model->CalcBiasTerm(t, x.q, x.v, &x.h);
     VectorXd rq, rv, ra;
     Reference(t, y, &rq, &rv, &ra);
-    const VectorXd u = p_.law->Control(*p_.model, t, rq, rv, ra, Plant(y, 0), Plant(y, n_));
+    const VectorXd u = p_.law->Control(*p_.model, t, rq, rv, ra, x);
     if (!u.allFinite()) {
       throw std::runtime_error("law '" + p_.law->Name() + "' returned u = " + Vector(u) + " at t = " + FormatShortest(t));
     }
-    return u;
-  }
-
-  VectorXd Plant(const double* y, int part) const { return Eigen::Map<const VectorXd>(y + plant_offset() + part, n_); }
-
-  // The plant's acceleration and, in contact, the stabilised contact force:
-  // λ = −(W M⁻¹(B u − h) + Ẇ v + 2αγ + α² g_N) / (W M⁻¹Wᵀ).
-  VectorXd PlantAcceleration(double t, const VectorXd& q, const VectorXd& v, const VectorXd& u, double* lambda) const {
-    Eigen::MatrixXd M, B;
-    VectorXd h;
-    p_.model->CalcMassMatrix(q, &M);
-    p_.model->CalcInputMatrix(q, &B);
-    p_.model->CalcBiasTerm(t, q, v, &h);
-    const Eigen::LLT<Eigen::MatrixXd> llt(M);
+    const Eigen::LLT<Eigen::MatrixXd> llt(x.M);
     if (llt.info() != Eigen::Success) {
-      throw std::runtime_error("M(q) is not positive definite at q = " + Vector(q) + ", t = " + FormatShortest(t));
+      throw std::runtime_error("M(q) is not positive definite at q = " + Vector(x.q) + ", t = " + FormatShortest(t));
     }
-    VectorXd force = B * u - h;
+    Eigen::MatrixXd B;
+    p_.model->CalcInputMatrix(x.q, &B);
+    VectorXd force = B * u - x.h;
     double l = 0.0;
     if (contact_) {
       Eigen::RowVectorXd W;
-      p_.model->CalcGapJacobian(q, &W);
+      p_.model->CalcGapJacobian(x.q, &W);
       const double a = p_.contact_stabilization;
-      const double target = -2.0 * a * W.dot(v) - a * a * p_.model->CalcGap(q);
-      l = (target - W.dot(llt.solve(force)) - p_.model->CalcGapBias(q, v)) / W.dot(llt.solve(W.transpose()));
+      const double target = -2.0 * a * W.dot(x.v) - a * a * p_.model->CalcGap(x.q);
+      l = (target - W.dot(llt.solve(force)) - p_.model->CalcGapBias(x.q, x.v)) / W.dot(llt.solve(W.transpose()));
       force += W.transpose() * l;
     }
     if (lambda != nullptr) *lambda = l;
+    if (u_out != nullptr) *u_out = u;
     return llt.solve(force);
+  }
+
+  // The normal acceleration γ̇ = W v̇ + Ẇ v of the plant's free flow at (t, y).
+  double NormalAcceleration(double t, const double* y) const {
+    const VectorXd q = Plant(y, 0), v = Plant(y, n_);
+    Eigen::RowVectorXd W;
+    p_.model->CalcGapJacobian(q, &W);
+    return W.dot(Flow(t, y, nullptr, nullptr)) + p_.model->CalcGapBias(q, v);
   }
 
   static int Rhs(double t, const double* y, double* ydot, void* data) {
@@ -93,9 +101,8 @@ class Run {
         Eigen::Map<VectorXd>(ydot, n) = rv;
         Eigen::Map<VectorXd>(ydot + n, n) = ra;
       }
-      const VectorXd q = run.Plant(y, 0), v = run.Plant(y, n);
-      const VectorXd a = run.PlantAcceleration(t, q, v, run.Control(t, y), nullptr);
-      Eigen::Map<VectorXd>(ydot + run.plant_offset(), n) = v;
+      const VectorXd a = run.Flow(t, y, nullptr, nullptr);
+      Eigen::Map<VectorXd>(ydot + run.plant_offset(), n) = run.Plant(y, n);
       Eigen::Map<VectorXd>(ydot + run.plant_offset() + n, n) = a;
       return a.allFinite() ? 0 : -1;
     } catch (const std::exception& e) {
@@ -109,13 +116,10 @@ class Run {
     Run& run = *static_cast<Run*>(data);
     try {
       g[0] = run.integrated_ ? run.p_.model->CalcGap(Eigen::Map<const VectorXd>(y, run.n_)) : 1.0;
-      const VectorXd q = run.Plant(y, 0);
       if (run.contact_) {
-        double lambda = 0.0;
-        run.PlantAcceleration(t, q, run.Plant(y, run.n_), run.Control(t, y), &lambda);
-        g[1] = lambda;
+        run.Flow(t, y, nullptr, &g[1]);  // λ
       } else {
-        g[1] = run.p_.model->CalcGap(q);
+        g[1] = run.p_.model->CalcGap(run.Plant(y, 0));
       }
       return 0;
     } catch (const std::exception& e) {
@@ -133,8 +137,7 @@ class Run {
     Reference(t, y, &s.r_q, &s.r_v, &ra);
     s.x_q = Plant(y, 0);
     s.x_v = Plant(y, n_);
-    s.u = Control(t, y);
-    PlantAcceleration(t, s.x_q, s.x_v, s.u, &s.lambda);
+    Flow(t, y, &s.u, &s.lambda);
     s.gap = p_.model->CalcGap(s.x_q);
     s.contact = contact_;
     if (contact_) {
@@ -172,10 +175,7 @@ class Run {
     v = out.v_post;
     ++j_x_;
     Event(t, EventKind::kImpact, EventCopy::kPlant, out.normal_velocity_pre);
-    Eigen::RowVectorXd W;
-    p_.model->CalcGapJacobian(q, &W);
-    const VectorXd a = PlantAcceleration(t, q, v, Control(t, y), nullptr);
-    if (Accumulates(out.normal_velocity_post, W.dot(a) + p_.model->CalcGapBias(q, v))) EnterContact(t, y, out.normal_velocity_post);
+    if (Accumulates(out.normal_velocity_post, NormalAcceleration(t, y))) EnterContact(t, y, out.normal_velocity_post);
   }
 
   // Persistent contact: the normal velocity removed along M⁻¹Wᵀ (a plastic impact), if the
@@ -186,7 +186,7 @@ class Run {
     v = ApplyImpactLaw(*p_.model, q, v, 0.0).v_post;
     contact_ = true;
     double lambda = 0.0;
-    PlantAcceleration(t, q, v, Control(t, y), &lambda);
+    Flow(t, y, nullptr, &lambda);
     if (lambda < 0.0) {
       contact_ = false;  // it would pull: the plant leaves at once
       return;
@@ -277,8 +277,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
       Eigen::RowVectorXd W;
       p.model->CalcGapJacobian(p.q0, &W);
       if (std::fabs(p.model->CalcGap(p.q0)) <= 1e-12 && W.dot(p.v0) <= 0.0) {
-        const VectorXd a = run.PlantAcceleration(t, p.q0, p.v0, run.Control(t, y.data()), nullptr);
-        if (run.Accumulates(W.dot(p.v0), W.dot(a) + p.model->CalcGapBias(p.q0, p.v0))) run.EnterContact(t, y.data(), W.dot(p.v0));
+        if (run.Accumulates(W.dot(p.v0), run.NormalAcceleration(t, y.data()))) run.EnterContact(t, y.data(), W.dot(p.v0));
       }
     }
     out.samples.push_back(run.Sample(t, y.data()));
@@ -294,7 +293,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
   CvodeIntegrator integrator(system, options_, t, y.data(), p.t_end);
   const double dt = options_.output_dt;
   long grid = 1;  // the next grid row is t0 + grid · dt
-  long events = 0, steps = 0;
+  long steps = 0;
   std::vector<double> y_new(y.size()), dense(y.size());
   while (t < p.t_end) {
     const double stop = run.integrated_ ? p.t_end : std::min(p.t_end, p.reference->ImpactTime(run.j_r_));
@@ -368,7 +367,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
       integrator.AddStatistics(&out.stats);
       return finish(SimulationStatus::kModelFailure, e.what());
     }
-    if (++events > options_.max_events) {
+    if (static_cast<long>(out.events.size()) > options_.max_events) {
       integrator.AddStatistics(&out.stats);
       return finish(SimulationStatus::kEventLimit, "more than solver.max_events = " + std::to_string(options_.max_events) + " events");
     }

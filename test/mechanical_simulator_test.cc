@@ -32,8 +32,8 @@ class PlantLaw final : public MechanicalTrackingLaw {
   explicit PlantLaw(Function f) : f_(std::move(f)) {}
   std::string Name() const override { return "plant-law"; }
   VectorXd Control(const MechanicalModel& m, double t, const VectorXd&, const VectorXd&, const VectorXd&,
-                   const VectorXd& q, const VectorXd& v) const override {
-    return f_(m, t, q, v);
+                   const PlantTerms& x) const override {
+    return f_(m, t, x.q, x.v);
   }
 
  private:
