@@ -173,6 +173,10 @@ int RunCompare(const CompareOptions& o, const std::string& command) {
       report.render = !o.no_plots;
       report.mat = std::find(o.formats.begin(), o.formats.end(), "mat") != o.formats.end();
       try {
+        if (o.given.count("switching")) {
+          throw std::invalid_argument("--switching = '" + o.switching + "'. Violated constraint: not for an n-DOF scenario "
+                                      "(its computed-torque PD does not switch).");
+        }
         for (const std::string& c : o.controllers) {
           if (c != "pd") {
             throw std::invalid_argument("--controllers = '" + c + "'. Violated constraint: pd (the computed-torque PD) for an "

@@ -124,6 +124,10 @@ TEST(NDofCommand, BadNDofInputIsNamedAndNothingIsWritten) {
       {arm + "gains: {kp: [[1, 0]]}\n", "gains.kp"},
       {arm + "typo: 1\n", "typo = (unknown key)"},
   };
+  const CliRun switching = Hytrack("simulate " + kExamples + "arm-floor.yaml --switching stop --no-plots --out " + never.string());
+  EXPECT_EQ(switching.code, 2) << switching.output;
+  EXPECT_NE(switching.output.find("--switching = 'stop'. Violated constraint: not for an n-DOF scenario"), std::string::npos)
+      << switching.output;
   for (const Case& c : cases) {
     const fs::path file = Temp("bad.yaml");
     std::ofstream(file) << c.yaml;

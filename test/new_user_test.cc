@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -65,8 +66,15 @@ TEST(NewUser, SetTakesWordsAsTheScenarioFileDoes) {
                      out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   const nlohmann::json s = nlohmann::json::parse(Read(out / "summary.json"));
-  // P synthesized for k_p = 0.1 (the paper's P violates (13) there, which the gate refuses).
-  EXPECT_NE(s["scenario"]["controllers"][0]["P"][0][0].get<double>(), 1.25) << s["scenario"]["controllers"][0];
+  // P synthesized for k_p = 0.1, k_d = 0.4 (the paper's P violates (13) there, which the gate
+  // refuses): the solution of AᵀP + PA = −Q with A = [[0, 1], [−k_p, −k_d]] and Q = I/2.
+  const nlohmann::json& P = s["scenario"]["controllers"][0]["P"];
+  const double p11 = P[0][0], p12 = P[0][1], p21 = P[1][0], p22 = P[1][1];
+  const double kp = 0.1, kd = 0.4;
+  EXPECT_DOUBLE_EQ(p12, p21);
+  EXPECT_NEAR(-2.0 * kp * p12, -0.5, 1e-12);                // (1, 1) of AᵀP + PA
+  EXPECT_NEAR(p11 - kd * p12 - kp * p22, 0.0, 1e-12);       // (1, 2)
+  EXPECT_NEAR(2.0 * p12 - 2.0 * kd * p22, -0.5, 1e-12);     // (2, 2)
   fs::remove_all(out);
   r = Hytrack("compare --set solver.method=bdf --controllers pd --t-end 3 --no-plots --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
@@ -155,6 +163,52 @@ TEST(NewUser, OneReferenceGivesOneImpactListInAComparison) {
       EXPECT_EQ(c["extra_impacts"].get<int>(), 0) << c["name"];
     }
   }
+  fs::remove_all(out);
+}
+
+// Defect 9: a finite horizon tells "slower" from "not attracted". With ε = 0.8, G = 9.81, v = 4
+// and the analytic reference, the ideal law from x(0) = (5, 9) has not met the criterion at
+// t_end = 20 but decays: `converging`, with time_to_converge = t_end + ln(d_ε(t_end)/target)/rate.
+// Run to that time (plus a margin) and it has converged; PD on the paper's example is `stuck`.
+TEST(NewUser, VerdictsSeparateSlowerFromNotAttracted) {
+  const std::string base = "compare --reference analytic --controllers ideal --set bouncing_ball.gravity=9.81 "
+                           "--set plant.restitution=0.8 --set bouncing_ball.launch_speed=4 --set x1_0=5 --set x2_0=9 --no-plots ";
+  const fs::path out = Temp("verdict");
+  CliRun r = Hytrack(base + "--t-end 20 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  nlohmann::json c = nlohmann::json::parse(Read(out / "summary.json"))["controllers"][0];
+  ASSERT_EQ(c["verdict"], "converging") << c.dump();
+  EXPECT_FALSE(c["converged"].get<bool>());
+  const double rate = c["observed_rate"], d_end = c["d_eps_final"], d0 = c["d_eps_initial"];
+  const double predicted = c["time_to_converge"];
+  EXPECT_NEAR(predicted, 20.0 + std::log(d_end / (1e-3 * std::max(1.0, d0))) / rate, 1e-9);
+  ASSERT_GT(predicted, 20.0);
+  ASSERT_LT(predicted, 60.0);
+  r = Hytrack(base + "--t-end " + std::to_string(std::ceil(predicted) + 10.0) + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  c = nlohmann::json::parse(Read(out / "summary.json"))["controllers"][0];
+  EXPECT_EQ(c["verdict"], "converged") << c.dump();
+  EXPECT_TRUE(c["time_to_converge"].is_null());
+  r = Hytrack("compare --controllers pd --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(Read(out / "summary.json"))["controllers"][0]["verdict"], "stuck");
+  fs::remove_all(out);
+}
+
+// Defect 9, second half: an integrated reference that breaks Assumption 1 within the horizon is
+// said once, with the count of the runs it ended, not left to be found in N rows.
+TEST(NewUser, SweepSaysWhenTheReferenceEndsItsRuns) {
+  const fs::path out = Temp("ref_sweep");
+  const CliRun r = Hytrack("sweep --x1 0:5:3 --x2 -5:15:3 --set bouncing_ball.gravity=9.81 --set plant.restitution=0.8 "
+                           "--set bouncing_ball.launch_speed=4 --set t_end=60 --controllers dissipative --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string csv = Read(out / "sweep.csv");
+  long failures = 0;
+  for (std::size_t at = 0; (at = csv.find(",reference_violates_assumption_1,", at)) != std::string::npos; ++at) ++failures;
+  ASSERT_GT(failures, 0) << csv;
+  EXPECT_NE(r.output.find(std::to_string(failures) + " of 9 runs ended with reference_violates_assumption_1"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("--set reference.source=analytic"), std::string::npos) << r.output;
   fs::remove_all(out);
 }
 
