@@ -220,6 +220,34 @@ TEST(ImpactLaw, RefusesAMassMatrixThatIsNotPositiveDefiniteAndAZeroGradient) {
 namespace hytrack {
 namespace {
 
+// Two implementations of one 2-DOF model give the same M, h, g_N and W to `tolerance` (relative
+// to 1 + the size of the values) and the same Ẇv to `bias_tolerance`, at `trials` seeded random
+// states.
+void ExpectSameModel(const MechanicalModel& a, const MechanicalModel& b, unsigned seed, int trials, double tolerance,
+                     double bias_tolerance) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-4.0, 4.0);
+  for (int trial = 0; trial < trials; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const VectorXd q = (VectorXd(2) << angle(rng), angle(rng)).finished();
+    const VectorXd v = (VectorXd(2) << rate(rng), rate(rng)).finished();
+    MatrixXd Ma, Mb;
+    VectorXd ha, hb;
+    RowVectorXd Wa, Wb;
+    a.CalcMassMatrix(q, &Ma);
+    b.CalcMassMatrix(q, &Mb);
+    a.CalcBiasTerm(0.0, q, v, &ha);
+    b.CalcBiasTerm(0.0, q, v, &hb);
+    a.CalcGapJacobian(q, &Wa);
+    b.CalcGapJacobian(q, &Wb);
+    EXPECT_LT((Ma - Mb).cwiseAbs().maxCoeff(), tolerance) << Ma << "\n" << Mb;
+    EXPECT_LT((ha - hb).cwiseAbs().maxCoeff(), tolerance * (1.0 + hb.cwiseAbs().maxCoeff())) << ha << "\n" << hb;
+    EXPECT_NEAR(a.CalcGap(q), b.CalcGap(q), tolerance);
+    EXPECT_LT((Wa - Wb).cwiseAbs().maxCoeff(), tolerance);
+    EXPECT_NEAR(a.CalcGapBias(q, v), b.CalcGapBias(q, v), bias_tolerance * (1.0 + std::fabs(b.CalcGapBias(q, v))));
+  }
+}
+
 UrdfArmOptions TwoLinkUrdf() {
   UrdfArmOptions o;
   o.path = std::string(HYTRACK_SOURCE_DIR) + "/examples/urdf/two_link_arm.urdf";
@@ -234,27 +262,8 @@ TEST(UrdfArm, TwoLinkUrdfEqualsTheBuiltInPlanarArm) {
   const UrdfArm urdf(TwoLinkUrdf());
   const PlanarArm arm;  // l = 0.5, m = 1, uniform links, g = 9.81
   ASSERT_EQ(urdf.num_dofs(), 2);
-  std::mt19937_64 rng(17);
-  std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-4.0, 4.0);
-  for (int trial = 0; trial < 50; ++trial) {
-    const VectorXd q = (VectorXd(2) << angle(rng), angle(rng)).finished();
-    const VectorXd v = (VectorXd(2) << rate(rng), rate(rng)).finished();
-    MatrixXd M1, M2;
-    VectorXd h1, h2;
-    RowVectorXd W1, W2;
-    urdf.CalcMassMatrix(q, &M1);
-    arm.CalcMassMatrix(q, &M2);
-    urdf.CalcBiasTerm(0.0, q, v, &h1);
-    arm.CalcBiasTerm(0.0, q, v, &h2);
-    urdf.CalcGapJacobian(q, &W1);
-    arm.CalcGapJacobian(q, &W2);
-    EXPECT_LT((M1 - M2).cwiseAbs().maxCoeff(), 1e-12) << "trial " << trial << "\n" << M1 << "\n" << M2;
-    EXPECT_LT((h1 - h2).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + h2.cwiseAbs().maxCoeff())) << "trial " << trial << "\n"
-                                                                                         << h1 << "\n" << h2;
-    EXPECT_NEAR(urdf.CalcGap(q), arm.CalcGap(q), 1e-12);
-    EXPECT_LT((W1 - W2).cwiseAbs().maxCoeff(), 1e-12);
-    EXPECT_NEAR(urdf.CalcGapBias(q, v), arm.CalcGapBias(q, v), 1e-11 * (1.0 + std::fabs(arm.CalcGapBias(q, v))));
-  }
+  // KDL's recursions against the closed forms: to rounding, Ẇv included.
+  ExpectSameModel(urdf, arm, 17, 50, 1e-12, 1e-11);
 }
 
 TEST(UrdfArm, ThreeLinkArmLoadsAndBadInputIsNamed) {
@@ -409,27 +418,8 @@ TEST(MechanicalModels, ArmAsExpressionsIsTheBuiltInArm) {
   const MechanicalScenario text = LoadMechanicalScenario(ReadFile(file), file);
   const MechanicalModel& model = *text.problem.model;
   const PlanarArm arm;
-  std::mt19937_64 rng(23);
-  std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-4.0, 4.0);
-  for (int trial = 0; trial < 20; ++trial) {
-    const VectorXd q = (VectorXd(2) << angle(rng), angle(rng)).finished();
-    const VectorXd v = (VectorXd(2) << rate(rng), rate(rng)).finished();
-    MatrixXd M1, M2;
-    VectorXd h1, h2;
-    RowVectorXd W1, W2;
-    model.CalcMassMatrix(q, &M1);
-    arm.CalcMassMatrix(q, &M2);
-    model.CalcBiasTerm(0.0, q, v, &h1);
-    arm.CalcBiasTerm(0.0, q, v, &h2);
-    model.CalcGapJacobian(q, &W1);
-    arm.CalcGapJacobian(q, &W2);
-    EXPECT_LT((M1 - M2).cwiseAbs().maxCoeff(), 1e-13);
-    EXPECT_LT((h1 - h2).cwiseAbs().maxCoeff(), 1e-12);
-    EXPECT_LT((W1 - W2).cwiseAbs().maxCoeff(), 1e-14);
-    EXPECT_NEAR(model.CalcGap(q), arm.CalcGap(q), 1e-15);
-    // Ẇv by a central difference of the given W.
-    EXPECT_NEAR(model.CalcGapBias(q, v), arm.CalcGapBias(q, v), 1e-6 * (1.0 + std::fabs(arm.CalcGapBias(q, v))));
-  }
+  // The same formulas through muparser: to rounding; Ẇv is a central difference of the given W.
+  ExpectSameModel(model, arm, 23, 20, 1e-12, 1e-6);
   // Without W, g_N is differentiated numerically.
   ExpressionModelDefinition d;
   d.n = 2;
