@@ -52,6 +52,10 @@ add_library(hytrack
   solver/polynomial_sign.cc
   solver/closed_loop_model.cc
   solver/segment_event_set.cc
+  solver/sampled_input.cc
+  solver/arc_recorder.cc
+  solver/simulation_run.cc
+  solver/simulation_run_events.cc
   solver/hybrid_simulator.cc
   solver/mechanical_simulator.cc
   models/validation.cc
