@@ -17,6 +17,8 @@ add_executable(hytrack_tests
   implementation_test.cc
   custom_law_test.cc
   long_horizon_test.cc
+  sampled_input_test.cc
+  arc_recorder_test.cc
 )
 target_link_libraries(hytrack_tests PRIVATE hytrack GTest::gtest_main)
 # The custom-law example's law, tested as a user would write it.
