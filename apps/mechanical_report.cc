@@ -144,6 +144,8 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
                 {"extra_impacts", m.extra_impacts},
                 {"max_impact_mismatch", Number(m.max_matched_mismatch)},
                 {"last_impact_mismatch", Number(last_mismatch)},
+                {"u_requested_max", r.u_requested_max},
+                {"saturated_fraction", r.saturated_fraction},
                 {"contact", contact},
                 {"contact_drift", {{"gap", r.contact_gap_drift}, {"normal_velocity", r.contact_velocity_drift}}},
                 {"stats", {{"steps", r.stats.steps}, {"rhs_evals", r.stats.rhs_evals}, {"restarts", r.stats.restarts},
@@ -166,6 +168,11 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
                      {"t_end", p.t_end},
                      {"gains", {{"kp", kp}, {"kd", kd}}},
                      {"contact_stabilization", p.contact_stabilization},
+                     {"implementation", {{"sample_period", p.implementation.sample_period},
+                                         {"delay", p.implementation.delay},
+                                         {"u_max", p.implementation.saturated() ? VectorJson(p.implementation.u_max) : json(nullptr)},
+                                         {"noise_std", p.implementation.noise_std.size() > 0 ? VectorJson(p.implementation.noise_std) : json::array()},
+                                         {"seed", p.implementation.seed}}},
                      {"solver", {{"method", ToString(s.solver.method)}, {"rtol", s.solver.rtol}, {"atol", s.solver.atol},
                                  {"output_dt", s.solver.output_dt}, {"zeno_height", s.solver.zeno_height}}}};
     const json summary = {{"schema_version", 1}, {"scenario", scenario}, {"controllers", json::array({run})}};

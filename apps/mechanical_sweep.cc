@@ -52,11 +52,11 @@ PointRow RunPoint(const std::string& text, const std::string& source, const std:
     s << "pd," << ToString(r.status) << "," << (row.converged ? 1 : 0) << "," << FormatShortest(e1) << ","
       << FormatShortest(e0) << "," << m.reference_impact_count << "," << m.plant_impact_count << "," << m.missed_impacts
       << "," << m.extra_impacts << "," << FormatShortest(last) << "," << FormatShortest(m.max_matched_mismatch) << "," << contacts << "," << FormatShortest(r.end_time) << ","
-      << message;
+      << FormatShortest(r.u_requested_max) << "," << FormatShortest(r.saturated_fraction) << "," << message;
   } catch (const std::exception& e) {
     std::string message = e.what();
     for (char& c : message) if (c == ',' || c == '\n') c = ';';
-    s << "pd,invalid_input,0,nan,nan,0,0,0,0,nan,nan,0,nan," << message;
+    s << "pd,invalid_input,0,nan,nan,0,0,0,0,nan,nan,0,nan,nan,nan," << message;
     row.e_final = std::nan("");
   }
   row.csv = s.str();
@@ -121,7 +121,7 @@ int RunMechanicalSweep(const SweepCommandOptions& o, const std::string& text) {
     std::ostringstream csv;
     for (const SweepAxis& a : options.axes) csv << a.key << ",";
     csv << "controller,status,converged,e_euclid_final,e_euclid_initial,reference_impacts,plant_impacts,missed_impacts,"
-           "extra_impacts,last_impact_mismatch,max_impact_mismatch,contacts,end_time,message\n";
+           "extra_impacts,last_impact_mismatch,max_impact_mismatch,contacts,end_time,u_requested_max,saturated_fraction,message\n";
     for (long p = 0; p < points; ++p) {
       for (double v : values(p)) csv << FormatShortest(v) << ",";
       csv << rows[static_cast<std::size_t>(p)].csv << "\n";

@@ -532,6 +532,8 @@ py::dict RunMechanicalScenario(const MechanicalScenario& s) {
   summary["missed_impacts"] = m.missed_impacts;
   summary["extra_impacts"] = m.extra_impacts;
   summary["contact_drift"] = py::make_tuple(r.contact_gap_drift, r.contact_velocity_drift);
+  summary["u_requested_max"] = r.u_requested_max;
+  summary["saturated_fraction"] = r.saturated_fraction;
   py::dict run;
   run["controller"] = "pd";
   run["arc"] = arc;

@@ -104,6 +104,46 @@ class Reader {
     return Matrix(node, key, n);
   }
 
+  // implementation: {sample_period, delay, u_max, noise_std, seed}. u_max: a number for every
+  // input, a list of one per input, or none; noise_std: σ for all of (q, v), [σ_q, σ_v], or 2n.
+  MechanicalImplementation Implementation(const YAML::Node& node, int n, int inputs) const {
+    MechanicalImplementation m;
+    if (!node.IsDefined() || node.IsNull()) return m;
+    Keys(node, "implementation", {"sample_period", "delay", "u_max", "noise_std", "seed"});
+    m.sample_period = Number(node, "sample_period", "implementation", 0.0);
+    m.delay = Number(node, "delay", "implementation", 0.0);
+    const YAML::Node u = node["u_max"];
+    if (u.IsDefined() && !u.IsNull() && !(u.IsScalar() && u.Scalar() == "none")) {
+      m.u_max = u.IsSequence() ? Vector(u, "implementation.u_max", inputs)
+                               : VectorXd::Constant(inputs, Number(u, "implementation.u_max"));
+    }
+    const YAML::Node sigma = node["noise_std"];
+    if (sigma.IsDefined() && !sigma.IsNull()) {
+      if (sigma.IsScalar()) {
+        m.noise_std = VectorXd::Constant(2 * n, Number(sigma, "implementation.noise_std"));
+      } else if (sigma.IsSequence() && sigma.size() == 2 && n != 1) {
+        const VectorXd qv = Vector(sigma, "implementation.noise_std", 2);
+        m.noise_std.resize(2 * n);
+        m.noise_std << VectorXd::Constant(n, qv(0)), VectorXd::Constant(n, qv(1));
+      } else {
+        m.noise_std = Vector(sigma, "implementation.noise_std", 2 * n);
+      }
+    }
+    const double seed = Number(node, "seed", "implementation", 0.0);
+    if (seed < 0 || seed != std::floor(seed) || seed > 9.007199254740992e15) {
+      Fail(node["seed"], "implementation.seed", TextOf(node["seed"]), "an integer >= 0");
+    }
+    m.seed = static_cast<std::uint64_t>(seed);
+    std::string error;
+    if (!m.IsValid(n, inputs, &error)) {
+      std::string field, value, why;
+      SplitViolation(error, &field, &value, &why);
+      field = field.substr(field.rfind(':') + 1);  // "MechanicalImplementation::delay"
+      Fail(node[field], "implementation." + field, value, why);
+    }
+    return m;
+  }
+
   std::string Text(const YAML::Node& node, const std::string& key) const {
     if (!node.IsScalar()) Fail(node, key, TextOf(node), "a string");
     return node.Scalar();
@@ -288,7 +328,8 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   }
   for (const ScenarioOverride& o : overrides) Apply(root, o, source);
   const Reader r(source);
-  r.Keys(root, "", {"name", "description", "model", "reference", "x0", "gains", "t0", "t_end", "solver", "contact_stabilization"});
+  r.Keys(root, "", {"name", "description", "model", "reference", "x0", "gains", "t0", "t_end", "solver", "contact_stabilization",
+                    "implementation"});
   MechanicalScenario s;
   s.source = source;
   if (root["name"]) s.name = r.Text(root["name"], "name");
@@ -332,6 +373,7 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   s.kd = r.Gain(gains["kd"], "gains.kd", n, 20.0);
   p.law = std::make_shared<ComputedTorquePd>(s.kp, s.kd);
   p.contact_stabilization = r.Number(root, "contact_stabilization", "", 10.0);
+  p.implementation = r.Implementation(root["implementation"], n, p.model->num_inputs());
   const YAML::Node solver = root["solver"];
   r.Keys(solver, "solver", {"method", "rtol", "atol", "output_dt", "max_step", "zeno_height", "max_steps", "max_events"});
   s.solver.output_dt = 0.01;

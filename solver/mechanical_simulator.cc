@@ -11,6 +11,8 @@
 #include "hytrack/models/impact_law.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/solver/cvode_integrator.h"
+#include "hytrack/solver/event_coincidence.h"
+#include "hytrack/solver/sampled_input.h"
 
 namespace hytrack {
 namespace {
@@ -29,7 +31,10 @@ class Run {
  public:
   Run(const MechanicalProblem& p, const SimulatorOptions& o, MechanicalResult* out)
       : p_(p), o_(o), out_(out), n_(p.model->num_dofs()),
-        integrated_(p.reference_source == ReferenceSource::kIntegrated) {}
+        integrated_(p.reference_source == ReferenceSource::kIntegrated),
+        input_(p.t0, p.implementation.sample_period, p.implementation.delay,
+               p.implementation.noise_std, p.implementation.seed),
+        held_(VectorXd::Zero(p.model->num_inputs())) {}
 
   int size() const { return (integrated_ ? 4 : 2) * n_; }
   int plant_offset() const { return integrated_ ? 2 * n_ : 0; }
@@ -51,17 +56,8 @@ class Run {
   // stabilised contact force λ = −(W M⁻¹(B u − h) + Ẇ v + 2αγ + α² g_N) / (W M⁻¹Wᵀ). M(x) and
   // h(t, x) are computed once and shared with the law (PlantTerms).
   VectorXd Flow(double t, const double* y, VectorXd* u_out, double* lambda) const {
-    PlantTerms x;
-    x.q = Plant(y, 0);
-    x.v = Plant(y, n_);
-    p_.model->CalcMassMatrix(x.q, &x.M);
-    p_.model->CalcBiasTerm(t, x.q, x.v, &x.h);
-    VectorXd rq, rv, ra;
-    Reference(t, y, &rq, &rv, &ra);
-    const VectorXd u = p_.law->Control(*p_.model, t, rq, rv, ra, x);
-    if (!u.allFinite()) {
-      throw std::runtime_error("law '" + p_.law->Name() + "' returned u = " + Vector(u) + " at t = " + FormatShortest(t));
-    }
+    PlantTerms x = Terms(t, Plant(y, 0), Plant(y, n_));
+    const VectorXd u = implementation().sampled() ? held_ : Saturate(LawInput(t, y, x));
     const Eigen::LLT<Eigen::MatrixXd> llt(x.M);
     if (llt.info() != Eigen::Success) {
       throw std::runtime_error("M(q) is not positive definite at q = " + Vector(x.q) + ", t = " + FormatShortest(t));
@@ -81,6 +77,73 @@ class Run {
     if (lambda != nullptr) *lambda = l;
     if (u_out != nullptr) *u_out = u;
     return llt.solve(force);
+  }
+
+  const MechanicalImplementation& implementation() const { return p_.implementation; }
+
+  // M(q) and h(t, q, v) of the plant at (q, v), for the flow and the law.
+  PlantTerms Terms(double t, const VectorXd& q, const VectorXd& v) const {
+    PlantTerms x;
+    x.q = q;
+    x.v = v;
+    p_.model->CalcMassMatrix(x.q, &x.M);
+    p_.model->CalcBiasTerm(t, x.q, x.v, &x.h);
+    return x;
+  }
+
+  // What the law asks for at time t with the reference of y and the plant (measured) in `x`.
+  VectorXd LawInput(double t, const double* y, const PlantTerms& x) const {
+    VectorXd rq, rv, ra;
+    Reference(t, y, &rq, &rv, &ra);
+    const VectorXd u = p_.law->Control(*p_.model, t, rq, rv, ra, x);
+    if (!u.allFinite()) {
+      throw std::runtime_error("law '" + p_.law->Name() + "' returned u = " + Vector(u) + " at t = " + FormatShortest(t));
+    }
+    return u;
+  }
+
+  // |u_i| ≤ u_max_i.
+  VectorXd Saturate(const VectorXd& u) const {
+    if (!implementation().saturated()) return u;
+    return u.cwiseMax(-implementation().u_max).cwiseMin(implementation().u_max);
+  }
+
+  // Continuous law, at an integrator return: the requested input's size and whether it is
+  // saturated there (the step up to t counts as saturated when it is at its end).
+  void TrackRequestedInput(double t, const double* y) {
+    const VectorXd u = LawInput(t, y, Terms(t, Plant(y, 0), Plant(y, n_)));
+    out_->u_requested_max = std::max(out_->u_requested_max, u.lpNorm<Eigen::Infinity>());
+    input_.TrackContinuous(t, implementation().saturated() && Saturate(u) != u);
+  }
+
+  // At a stop time: the update whose delay ends now takes effect first, then a sample due now is
+  // taken (so that with d = h the update of t_k lands at t_{k+1} before that sample's).
+  void ServeSampleAt(double t, const double* y) {
+    if (input_.UpdateDueAt(t, Coincidence(t))) ApplyUpdate(t, y);
+    if (!input_.SampleDueAt(t, Coincidence(t))) return;
+    // u_k = law(t_k, r(t_k), x̃(t_k)), x̃ = x + noise, M and h at x̃; saturated; acts at t_k + d.
+    VectorXd state(2 * n_);
+    state << Plant(y, 0), Plant(y, n_);
+    const VectorXd measured = input_.Measure(state);
+    const VectorXd u = LawInput(t, y, Terms(t, measured.head(n_), measured.tail(n_)));
+    out_->u_requested_max = std::max(out_->u_requested_max, u.lpNorm<Eigen::Infinity>());
+    SampledInput::Update update;
+    update.u = Saturate(u);
+    update.saturated = update.u != u;
+    input_.Schedule(t, update);
+    if (implementation().delay == 0.0) ApplyUpdate(t, y);
+  }
+
+  // The held input changes; in contact it may release the plant at once (λ < 0).
+  void ApplyUpdate(double t, const double* y) {
+    held_ = input_.Apply(t).u;
+    if (!contact_) return;
+    double lambda = 0.0;
+    Flow(t, y, nullptr, &lambda);
+    if (lambda < 0.0) {
+      contact_ = false;
+      Event(t, EventKind::kLiftOff, EventCopy::kPlant, 0.0);
+    }
   }
 
   // The normal acceleration γ̇ = W v̇ + Ẇ v of the plant's free flow at (t, y).
@@ -203,9 +266,41 @@ class Run {
   long j_r_ = 0;
   int j_x_ = 0;
   std::string model_error_;
+  SampledInput input_;
+  VectorXd held_;  // the zero-order hold's input (0 before the first update)
 };
 
 }  // namespace
+
+bool MechanicalImplementation::IsValid(int n, int num_inputs, std::string* error) const {
+  const char* k = "MechanicalImplementation";
+  if (!CheckNonNegative(k, "sample_period", sample_period, error) || !CheckNonNegative(k, "delay", delay, error)) {
+    return false;
+  }
+  if (delay > sample_period) {
+    return Violation(k, "delay", FormatShortest(delay),
+                     "0 <= delay <= sample_period = " + FormatShortest(sample_period) + " (0 when continuous)", error);
+  }
+  if (u_max.size() > 0) {
+    if (u_max.size() != num_inputs) {
+      return Violation(k, "u_max", Vector(u_max), "one bound per input (" + std::to_string(num_inputs) + ")", error);
+    }
+    if (!(u_max.array() > 0.0).all()) return Violation(k, "u_max", Vector(u_max), "every bound > 0", error);
+  }
+  if (noise_std.size() > 0) {
+    if (noise_std.size() != 2 * n) {
+      return Violation(k, "noise_std", Vector(noise_std), "2n = " + std::to_string(2 * n) + " deviations (q1..qn, v1..vn)", error);
+    }
+    if (!noise_std.allFinite() || !(noise_std.array() >= 0.0).all()) {
+      return Violation(k, "noise_std", Vector(noise_std), "every deviation finite and >= 0", error);
+    }
+    if ((noise_std.array() > 0.0).any() && !sampled()) {
+      return Violation(k, "noise_std", Vector(noise_std),
+                       "noise only with sample_period > 0 (the law reads the state at samples)", error);
+    }
+  }
+  return true;
+}
 
 bool MechanicalProblem::IsValid(std::string* error) const {
   const char* k = "MechanicalProblem";
@@ -222,6 +317,7 @@ bool MechanicalProblem::IsValid(std::string* error) const {
   if (!CheckFinite(k, "t0", t0, error) || !CheckFinite(k, "t_end", t_end, error)) return false;
   if (!(t_end > t0)) return Violation(k, "t_end", FormatShortest(t_end), "t_end > t0", error);
   if (!CheckNonNegative(k, "contact_stabilization", contact_stabilization, error)) return false;
+  if (!implementation.IsValid(n, model->num_inputs(), error)) return false;
   const double gap = model->CalcGap(q0);
   if (gap < -1e-12) {
     return Violation(k, "q0", Vector(q0), "outside the constraint: g_N(q0) >= 0 (it is " + FormatShortest(gap) + ")", error);
@@ -265,6 +361,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
   Eigen::Map<VectorXd>(y.data() + run.plant_offset(), n) = p.q0;
   Eigen::Map<VectorXd>(y.data() + run.plant_offset() + n, n) = p.v0;
   auto finish = [&](SimulationStatus status, std::string message) {
+    if (t > p.t0) out.saturated_fraction = run.input_.SaturatedTime(t) / (t - p.t0);
     out.status = status;
     out.message = std::move(message);
     out.end_time = t;
@@ -272,7 +369,9 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
     return out;
   };
   try {
-    // A plant that starts resting on the constraint starts in contact.
+    // A sampled law reads its first sample at t0 (with d = 0 it acts at once), before the rest
+    // check and the first row. A plant that starts resting on the constraint starts in contact.
+    run.ServeSampleAt(t, y.data());
     {
       Eigen::RowVectorXd W;
       p.model->CalcGapJacobian(p.q0, &W);
@@ -295,74 +394,93 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
   long grid = 1;  // the next grid row is t0 + grid · dt
   long steps = 0;
   std::vector<double> y_new(y.size()), dense(y.size());
+  // A segment ends at a root (an impact, a lift-off), the closed-form reference's next impact,
+  // a sample or a delayed update, or t_end.
+  auto stop_time = [&] {
+    double stop = std::min(p.t_end, run.input_.NextStopTime());
+    if (!run.integrated_) stop = std::min(stop, p.reference->ImpactTime(run.j_r_));
+    return stop;
+  };
   while (t < p.t_end) {
-    const double stop = run.integrated_ ? p.t_end : std::min(p.t_end, p.reference->ImpactTime(run.j_r_));
-    integrator.Restart(t, y.data(), stop);
-    out.stats.restarts += 1;
     int flag = kStepTaken;
     double t_new = t;
-    while (flag == kStepTaken) {
-      if (++steps > options_.max_steps) {
-        integrator.AddStatistics(&out.stats);
-        return finish(SimulationStatus::kSolverFailure, "CV_TOO_MUCH_WORK: more than solver.max_steps = " +
-                                                             std::to_string(options_.max_steps) + " steps");
-      }
-      flag = integrator.Step(&t_new, y_new.data());
-      if (flag < 0) {
-        integrator.AddStatistics(&out.stats);
-        if (!run.model_error_.empty()) return finish(SimulationStatus::kModelFailure, run.model_error_);
-        return finish(SimulationStatus::kSolverFailure, integrator.LastError() + " at t = " + FormatShortest(t));
-      }
-      try {
+    const double stop = stop_time();
+    if (stop - t <= Coincidence(t)) {
+      // A stop that rounding puts just after t (k·h + d next to the reference's impact time):
+      // the same time, processed without a step.
+      t = std::max(t, stop);
+      flag = kStepStop;
+    } else {
+      integrator.Restart(t, y.data(), stop);
+      out.stats.restarts += 1;
+    }
+    try {
+      while (flag == kStepTaken) {
+        if (++steps > options_.max_steps) {
+          integrator.AddStatistics(&out.stats);
+          return finish(SimulationStatus::kSolverFailure, "CV_TOO_MUCH_WORK: more than solver.max_steps = " +
+                                                               std::to_string(options_.max_steps) + " steps");
+        }
+        flag = integrator.Step(&t_new, y_new.data());
+        if (flag < 0) {
+          integrator.AddStatistics(&out.stats);
+          if (!run.model_error_.empty()) return finish(SimulationStatus::kModelFailure, run.model_error_);
+          return finish(SimulationStatus::kSolverFailure, integrator.LastError() + " at t = " + FormatShortest(t));
+        }
         for (; dt > 0.0 && p.t0 + grid * dt < t_new; ++grid) {
           const double tg = p.t0 + grid * dt;
           if (integrator.Dense(tg, dense.data())) out.samples.push_back(run.Sample(tg, dense.data()));
         }
-      } catch (const std::exception& e) {
-        return finish(SimulationStatus::kModelFailure, e.what());
+        if (!p.implementation.sampled()) run.TrackRequestedInput(t_new, y_new.data());
+        t = t_new;
+        y = y_new;
       }
-      t = t_new;
-      y = y_new;
+    } catch (const std::exception& e) {
+      integrator.AddStatistics(&out.stats);
+      return finish(SimulationStatus::kModelFailure, e.what());
     }
     try {
-      out.samples.push_back(run.Sample(t, y.data()));  // the row before the jumps (or the end)
-      // The closed-form reference's impact, due at the stop time (also when a root fell on it).
-      if (!run.integrated_ && t < p.t_end && t >= p.reference->ImpactTime(run.j_r_)) {
+      // What happened at t: the closed-form reference's impact, due at the stop time (also when
+      // a root fell on it), and the roots; rows before and after them.
+      const bool reference_due =
+          !run.integrated_ && t < p.t_end && t >= p.reference->ImpactTime(run.j_r_) - Coincidence(t);
+      int found[2] = {0, 0};
+      if (flag == kStepRoot) integrator.RootsFound(found);
+      const bool jumps = reference_due || found[0] != 0 || found[1] != 0;
+      if (jumps || t >= p.t_end) out.samples.push_back(run.Sample(t, y.data()));
+      if (reference_due) {
         ++run.j_r_;
         run.Event(t, EventKind::kImpact, EventCopy::kReference, 0.0);
       }
-      if (flag == kStepRoot) {
-        int found[2] = {0, 0};
-        integrator.RootsFound(found);
-        if (found[0] != 0) {  // the integrated reference reaches the constraint
-          const VectorXd rq = Eigen::Map<const VectorXd>(y.data(), n);
-          Eigen::Map<VectorXd> rv(y.data() + n, n);
-          const ImpactOutcome impact = ApplyImpactLaw(*p.model, rq, rv, p.model->restitution());
-          rv = impact.v_post;
-          ++run.j_r_;
-          run.Event(t, EventKind::kImpact, EventCopy::kReference, impact.normal_velocity_pre);
-          Eigen::RowVectorXd W;
-          p.model->CalcGapJacobian(rq, &W);
-          const VectorXd a = Acceleration(*p.model, t, rq, rv, p.reference->Feedforward(t), false);
-          if (run.Accumulates(impact.normal_velocity_post, W.dot(a) + p.model->CalcGapBias(rq, rv))) {
-            out.samples.push_back(run.Sample(t, y.data()));
-            integrator.AddStatistics(&out.stats);
-            return finish(SimulationStatus::kReferenceViolatesAssumption1,
-                          "the reference's impacts accumulate at t = " + FormatShortest(t) + " (its phase drifted from the closed form; use the closed form)");
-          }
-        }
-        if (found[1] != 0) {
-          if (run.contact_) {
-            run.contact_ = false;
-            run.Event(t, EventKind::kLiftOff, EventCopy::kPlant, 0.0);
-          } else {
-            Eigen::RowVectorXd W;
-            p.model->CalcGapJacobian(run.Plant(y.data(), 0), &W);
-            if (W.dot(run.Plant(y.data(), n)) < 0.0) run.PlantImpact(t, y.data());
-          }
+      if (found[0] != 0) {  // the integrated reference reaches the constraint
+        const VectorXd rq = Eigen::Map<const VectorXd>(y.data(), n);
+        Eigen::Map<VectorXd> rv(y.data() + n, n);
+        const ImpactOutcome impact = ApplyImpactLaw(*p.model, rq, rv, p.model->restitution());
+        rv = impact.v_post;
+        ++run.j_r_;
+        run.Event(t, EventKind::kImpact, EventCopy::kReference, impact.normal_velocity_pre);
+        Eigen::RowVectorXd W;
+        p.model->CalcGapJacobian(rq, &W);
+        const VectorXd a = Acceleration(*p.model, t, rq, rv, p.reference->Feedforward(t), false);
+        if (run.Accumulates(impact.normal_velocity_post, W.dot(a) + p.model->CalcGapBias(rq, rv))) {
+          out.samples.push_back(run.Sample(t, y.data()));
+          integrator.AddStatistics(&out.stats);
+          return finish(SimulationStatus::kReferenceViolatesAssumption1,
+                        "the reference's impacts accumulate at t = " + FormatShortest(t) + " (its phase drifted from the closed form; use the closed form)");
         }
       }
-      if (flag != kStepStop || t < p.t_end) out.samples.push_back(run.Sample(t, y.data()));  // after them
+      if (found[1] != 0) {
+        if (run.contact_) {
+          run.contact_ = false;
+          run.Event(t, EventKind::kLiftOff, EventCopy::kPlant, 0.0);
+        } else {
+          Eigen::RowVectorXd W;
+          p.model->CalcGapJacobian(run.Plant(y.data(), 0), &W);
+          if (W.dot(run.Plant(y.data(), n)) < 0.0) run.PlantImpact(t, y.data());
+        }
+      }
+      if (jumps && t < p.t_end) out.samples.push_back(run.Sample(t, y.data()));
+      if (t < p.t_end) run.ServeSampleAt(t, y.data());
     } catch (const std::exception& e) {
       integrator.AddStatistics(&out.stats);
       return finish(SimulationStatus::kModelFailure, e.what());

@@ -7,10 +7,15 @@
 /// zeno_height rule in the normal direction leading into persistent contact with the contact
 /// force λ and lift-off where λ falls to zero. On CVODE (Adams or BDF, CvodeIntegrator).
 ///
+/// The law runs continuously or sampled with a zero-order hold (MechanicalImplementation: period,
+/// delay, per-input saturation and noise on the sampled state), as ImplementationOptions do for
+/// one DOF, with the same clock (SampledInput).
+///
 /// Not yet carried over from the 1-DOF HybridSimulator: switched laws and sliding motions,
-/// sampled data, delay, saturation and noise, the affine integrator, the certified roots of
-/// the watched rates, the streamed observers; those still run through HybridSimulator.
+/// the affine integrator, the certified roots of the watched rates, the streamed observers;
+/// those still run through HybridSimulator.
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +32,32 @@
 
 namespace hytrack {
 
+/// How the law is implemented on the rig, the n-DOF form of ImplementationOptions: sampled with a
+/// zero-order hold, delayed, saturated per input, reading a noisy state. The default is the
+/// continuous, exact, unbounded law.
+struct MechanicalImplementation {
+  /// h [s]: the law runs at t_k = t0 + k·h and its input is held until the next update; 0 means
+  /// continuous. ≥ 0.
+  double sample_period = 0.0;
+  /// d [s]: u_k computed at t_k acts on [t_k + d, t_{k+1} + d); u = 0 before the first update.
+  /// In [0, h].
+  double delay = 0.0;
+  /// |u_i| ≤ u_max_i for each input, after the law (the contact force and lift-off see the
+  /// saturated u); empty: unbounded. num_inputs() entries, each > 0 (+inf: that input unbounded).
+  Eigen::VectorXd u_max;
+  /// Standard deviations of independent Gaussian noise on the sampled (q1…qn, v1…vn), 2n
+  /// entries ≥ 0; empty: none. Only with h > 0.
+  Eigen::VectorXd noise_std;
+  /// The seed of the noise.
+  std::uint64_t seed = 0;
+
+  bool sampled() const { return sample_period > 0.0; }
+  bool saturated() const { return u_max.size() > 0; }
+  /// False with "MechanicalImplementation::field = value. Violated constraint: rule." for a
+  /// model of n DOF and `num_inputs` inputs.
+  bool IsValid(int n, int num_inputs, std::string* error) const;
+};
+
 /// One n-DOF closed-loop run.
 struct MechanicalProblem {
   std::shared_ptr<const MechanicalModel> model;
@@ -41,9 +72,12 @@ struct MechanicalProblem {
   /// α [1/s] of the contact phase's constraint stabilisation γ̇ = −2αγ − α² g_N (Baumgarte):
   /// drift of g_N and γ = W v decays with e^{−αt}; ≥ 0.
   double contact_stabilization = 10.0;
+  /// Sampled data, delay, saturation, noise (default: the continuous law).
+  MechanicalImplementation implementation;
 
   /// Model, reference, law given; q0, v0 of length n and finite; g_N(q0) ≥ 0 (not inside the
-  /// constraint); t_end > t0; M(q0) symmetric positive definite. Messages name the field.
+  /// constraint); t_end > t0; M(q0) symmetric positive definite; the implementation valid.
+  /// Messages name the field.
   bool IsValid(std::string* error) const;
 };
 
@@ -74,6 +108,11 @@ struct MechanicalResult {
   std::string message;
   double end_time = 0.0;
   SimulationStatistics stats;
+  /// max_i |u_i| the law asked for before saturation: at every integrator return (continuous)
+  /// or at every sample (sampled).
+  double u_requested_max = 0.0;
+  /// The fraction of [t0, end_time] on which some input was saturated.
+  double saturated_fraction = 0.0;
   double contact_gap_drift = 0.0;       ///< max |g_N| over rows in contact [m]
   double contact_velocity_drift = 0.0;  ///< max |W v| over rows in contact [m/s]
 

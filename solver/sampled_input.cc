@@ -2,23 +2,33 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace hytrack {
 
-SampledInput::SampledInput(const ImplementationOptions& implementation, double t0)
-    : implementation_(implementation),
-      t0_(t0),
+SampledInput::SampledInput(double t0, double sample_period, double delay,
+                           Eigen::VectorXd noise_std, std::uint64_t seed)
+    : t0_(t0),
+      sample_period_(sample_period),
+      delay_(delay),
+      noise_std_(std::move(noise_std)),
+      noisy_(noise_std_.size() > 0 && (noise_std_.array() > 0.0).any()),
       hold_start_(t0),
       last_track_(t0),
-      rng_(implementation.seed) {}
+      rng_(seed) {}
+
+SampledInput::SampledInput(const ImplementationOptions& implementation, double t0)
+    : SampledInput(t0, implementation.sample_period, implementation.delay,
+                   Eigen::Vector2d(implementation.noise_std(0), implementation.noise_std(1)),
+                   implementation.seed) {}
 
 double SampledInput::NextSampleTime() const {
-  return t0_ + static_cast<double>(next_sample_) * implementation_.sample_period;
+  return t0_ + static_cast<double>(next_sample_) * sample_period_;
 }
 
 double SampledInput::NextStopTime() const {
   double stop = std::numeric_limits<double>::infinity();
-  if (implementation_.sampled()) stop = NextSampleTime();
+  if (sample_period_ > 0.0) stop = NextSampleTime();
   if (pending_) stop = std::min(stop, pending_time_);
   return stop;
 }
@@ -28,22 +38,13 @@ bool SampledInput::UpdateDueAt(double t, double coincidence) const {
 }
 
 bool SampledInput::SampleDueAt(double t, double coincidence) const {
-  return implementation_.sampled() && std::abs(NextSampleTime() - t) <= coincidence;
-}
-
-State SampledInput::Measure(const State& x) {
-  State measured = x;
-  if (implementation_.noisy()) {
-    measured(0) += implementation_.noise_std(0) * normal_(rng_);
-    measured(1) += implementation_.noise_std(1) * normal_(rng_);
-  }
-  return measured;
+  return sample_period_ > 0.0 && std::abs(NextSampleTime() - t) <= coincidence;
 }
 
 void SampledInput::Schedule(double t, const Update& update) {
   pending_ = true;
   pending_update_ = update;
-  pending_time_ = t + implementation_.delay;
+  pending_time_ = t + delay_;
   ++next_sample_;
 }
 

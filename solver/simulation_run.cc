@@ -340,8 +340,9 @@ void SimulationRun::TakeSample() {
   }
   result_.u_requested_max = std::max(result_.u_requested_max, std::abs(u));
   SampledInput::Update update;
-  update.u = model_.Saturate(u);
-  update.saturated = update.u != u;
+  const double applied = model_.Saturate(u);
+  update.u = Eigen::VectorXd::Constant(1, applied);
+  update.saturated = applied != u;
   update.mode = mode;
   input_.Schedule(t_, update);
 }
@@ -349,7 +350,7 @@ void SimulationRun::TakeSample() {
 void SimulationRun::ApplyUpdate() {
   const SampledInput::Update update = input_.Apply(t_);
   const int mode_before = phase_.mode;
-  phase_.held_input = update.u;
+  phase_.held_input = update.u(0);
   phase_.mode = update.mode;
   if (phase_.stuck) {  // a new input may release the plant at once (2)
     const ModelTerms m = model_.Terms(t_, r_, x_);

@@ -231,6 +231,113 @@ TEST(MechanicalSimulator, ArmBouncesAccumulatesSlidesAndLiftsOffAlikeUnderAdamsA
   }
 }
 
+// The sampled PD with a zero-order hold on two free masses (M = diag(1, 2), no force, the
+// constraint 100 m away): between updates v̇ = M⁻¹u_k is constant, so the exact solution is
+// the recursion q ← q + v τ + ½M⁻¹u τ², v ← v + M⁻¹u τ over the pieces [t_k, t_k + d) (the
+// previous input, 0 before the first update) and [t_k + d, t_{k+1}) (u_k = sat(−K_p q_k −
+// K_d v_k))). The simulator's rows at the sample times, its requested maximum and its saturated
+// fraction must equal the recursion's.
+TEST(MechanicalSimulator, SampledDelayedSaturatedPdEqualsTheExactZeroOrderHoldRecursion) {
+  LinearMechanicalParameters lp;
+  lp.M = (MatrixXd(2, 2) << 1.0, 0.0, 0.0, 2.0).finished();
+  lp.w = (VectorXd(2) << 1.0, 0.0).finished();
+  lp.c = -100.0;
+  auto model = std::make_shared<LinearMechanicalModel>(lp);
+  const double kp = 4.0, kd = 2.0;
+  struct Case {
+    double h, d, u_max;
+  };
+  for (const Case& c : {Case{0.05, 0.0, 0.0}, Case{0.05, 0.02, 0.0}, Case{0.1, 0.1, 0.0}, Case{0.05, 0.01, 1.5}}) {
+    SCOPED_TRACE("h = " + std::to_string(c.h) + ", d = " + std::to_string(c.d) + ", u_max = " + std::to_string(c.u_max));
+    MechanicalProblem p;
+    p.model = model;
+    p.reference = AnyReference(model, (VectorXd(2) << -100.0, 0.0).finished(), (VectorXd(2) << -1.0, 0.0).finished(), 1.0);
+    p.law = std::make_shared<PlantLaw>([&](const MechanicalModel&, double, const VectorXd& q, const VectorXd& v) {
+      return VectorXd(-kp * q - kd * v);
+    });
+    p.q0 = (VectorXd(2) << 1.0, -0.5).finished();
+    p.v0 = (VectorXd(2) << 0.0, 1.0).finished();
+    p.t_end = 3.0;
+    p.implementation.sample_period = c.h;
+    p.implementation.delay = c.d;
+    if (c.u_max > 0.0) p.implementation.u_max = VectorXd::Constant(2, c.u_max);
+    SimulatorOptions o = Tight();
+    o.output_dt = c.h;
+    const MechanicalResult r = MechanicalSimulator(o).Simulate(p);
+    ASSERT_TRUE(r.ReachedEnd()) << r.message;
+
+    const VectorXd m_inv = lp.M.diagonal().cwiseInverse();
+    VectorXd q = p.q0, v = p.v0, held = VectorXd::Zero(2);
+    auto advance = [&](double tau, const VectorXd& u) {
+      const VectorXd a = m_inv.cwiseProduct(u);
+      q += v * tau + 0.5 * a * tau * tau;
+      v += a * tau;
+    };
+    double requested = 0.0, saturated = 0.0;
+    bool held_saturated = false;
+    std::vector<VectorXd> exact_q;  // at t_k, k = 0, 1, ...
+    const int samples = static_cast<int>(std::lround(p.t_end / c.h));
+    for (int k = 0; k < samples; ++k) {
+      exact_q.push_back(q);
+      const VectorXd raw = -kp * q - kd * v;
+      requested = std::max(requested, raw.lpNorm<Eigen::Infinity>());
+      const VectorXd u = c.u_max > 0.0 ? VectorXd(raw.cwiseMax(-c.u_max).cwiseMin(c.u_max)) : raw;
+      const bool sat = u != raw;
+      if (c.d > 0.0) {
+        advance(std::min(c.d, c.h), held);
+        if (held_saturated) saturated += std::min(c.d, c.h);
+      }
+      held = u;
+      held_saturated = sat;
+      if (c.h - c.d > 0.0) {
+        advance(c.h - c.d, held);
+        if (held_saturated) saturated += c.h - c.d;
+      }
+    }
+    exact_q.push_back(q);
+    int compared = 0;
+    for (const MechanicalSample& s : r.samples) {
+      const double k = s.t / c.h;
+      if (std::abs(k - std::round(k)) > 1e-9) continue;
+      const VectorXd& e = exact_q[static_cast<std::size_t>(std::lround(k))];
+      EXPECT_LT((s.x_q - e).lpNorm<Eigen::Infinity>(), 1e-8) << "t = " << s.t;
+      ++compared;
+    }
+    EXPECT_GE(compared, samples);
+    EXPECT_NEAR(r.u_requested_max, requested, 1e-8);
+    EXPECT_NEAR(r.saturated_fraction, saturated / p.t_end, 1e-9);
+    if (c.u_max > 0.0) EXPECT_GT(r.saturated_fraction, 0.05);
+  }
+}
+
+// Noise on the sampled state: the same seed gives the same run, another seed another, and σ = 0
+// the noiseless run.
+TEST(MechanicalSimulator, NoiseOnTheSampledStateIsSeeded) {
+  auto arm = std::make_shared<PlanarArm>();
+  MechanicalProblem p;
+  p.model = arm;
+  p.reference = AnyReference(arm, (VectorXd(2) << 0.6, -1.2).finished(), (VectorXd(2) << -2.0, 0.0).finished(), 0.5);
+  p.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(2, 100.0, 20.0));
+  VectorXd rq, rv;
+  p.reference->Evaluate(0.0, &rq, &rv);
+  p.q0 = rq + (VectorXd(2) << 0.02, 0.01).finished();
+  p.v0 = rv;
+  p.t_end = 1.2;
+  p.implementation.sample_period = 0.005;
+  auto last_q = [&](double sigma, std::uint64_t seed) {
+    p.implementation.noise_std = VectorXd::Constant(4, sigma);
+    p.implementation.seed = seed;
+    const MechanicalResult r = MechanicalSimulator(Tight()).Simulate(p);
+    EXPECT_TRUE(r.ReachedEnd()) << r.message;
+    return VectorXd(r.samples.back().x_q);
+  };
+  const VectorXd clean = last_q(0.0, 1), a = last_q(1e-3, 1), b = last_q(1e-3, 1), c = last_q(1e-3, 2);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  EXPECT_NE(a, clean);
+  EXPECT_LT((a - clean).norm(), 0.05);  // small noise, small effect
+}
+
 TEST(MechanicalSimulator, RefusesBadInputBeforeRunning) {
   auto arm = std::make_shared<PlanarArm>();
   MechanicalProblem p;
@@ -247,6 +354,29 @@ TEST(MechanicalSimulator, RefusesBadInputBeforeRunning) {
   }
   p.q0 = VectorXd::Zero(3);
   EXPECT_THROW(MechanicalSimulator().Simulate(p), std::invalid_argument);
+  p.q0 = (VectorXd(2) << 0.6, -1.0).finished();
+  auto refused = [&](const std::string& says) {
+    try {
+      MechanicalSimulator().Simulate(p);
+      ADD_FAILURE() << "accepted; expected " << says;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  p.implementation.sample_period = 0.01;
+  p.implementation.delay = 0.02;
+  refused("MechanicalImplementation::delay = 0.02. Violated constraint: 0 <= delay <= sample_period = 0.01");
+  p.implementation.delay = 0.0;
+  p.implementation.u_max = VectorXd::Constant(3, 1.0);
+  refused("MechanicalImplementation::u_max = [1, 1, 1]. Violated constraint: one bound per input (2)");
+  p.implementation.u_max = (VectorXd(2) << 1.0, 0.0).finished();
+  refused("every bound > 0");
+  p.implementation.u_max.resize(0);
+  p.implementation.sample_period = 0.0;
+  p.implementation.noise_std = VectorXd::Constant(4, 0.1);
+  refused("noise only with sample_period > 0");
+  p.implementation.noise_std = VectorXd::Constant(2, 0.1);
+  refused("2n = 4 deviations");
   SimulatorOptions affine;
   affine.method = IntegrationMethod::kAffine;
   EXPECT_THROW(MechanicalSimulator{affine}, std::invalid_argument);

@@ -123,6 +123,13 @@ TEST(NDofCommand, BadNDofInputIsNamedAndNothingIsWritten) {
       {"model: {type: planar_arm, l1: -1}\nreference: {q_impact: [0.6, -1.2], v_pre: [-2, 0]}\n", "l1 = -1"},
       {arm + "gains: {kp: [[1, 0]]}\n", "gains.kp"},
       {arm + "typo: 1\n", "typo = (unknown key)"},
+      {arm + "implementation: {sample_period: 0.01, delay: 0.02}\n",
+       "implementation.delay = 0.02. Violated constraint: 0 <= delay <= sample_period = 0.01"},
+      {arm + "implementation: {u_max: [1, 2, 3]}\n", "implementation.u_max = [1, 2, 3]. Violated constraint: a list of 2 numbers"},
+      {arm + "implementation: {u_max: -1}\n", "implementation.u_max = [-1, -1]. Violated constraint: every bound > 0"},
+      {arm + "implementation: {noise_std: 0.1}\n", "implementation.noise_std = [0.1, 0.1, 0.1, 0.1]. Violated constraint: noise only with sample_period > 0"},
+      {arm + "implementation: {sample_period: 0.01, seed: -1}\n", "implementation.seed = '-1'. Violated constraint: an integer >= 0"},
+      {arm + "implementation: {sample: 0.01}\n", "implementation.sample = (unknown key)"},
   };
   const CliRun switching = Hytrack("simulate " + kExamples + "arm-floor.yaml --switching stop --no-plots --out " + never.string());
   EXPECT_EQ(switching.code, 2) << switching.output;

@@ -40,7 +40,7 @@ TEST(SampledInput, SamplesAtMultiplesOfThePeriodAndUpdatesAfterTheDelay) {
     EXPECT_TRUE(input.SampleDueAt(tk, kTol));
     EXPECT_DOUBLE_EQ(input.NextStopTime(), tk);  // nothing pending before the sample
     SampledInput::Update u;
-    u.u = k;
+    u.u = Eigen::VectorXd::Constant(1, k);
     u.mode = k % 2;
     input.Schedule(tk, u);
     // The update waits for its delay, before the next sample.
@@ -48,7 +48,7 @@ TEST(SampledInput, SamplesAtMultiplesOfThePeriodAndUpdatesAfterTheDelay) {
     EXPECT_FALSE(input.UpdateDueAt(tk, kTol));
     EXPECT_TRUE(input.UpdateDueAt(tk + 0.03, 1e-12));
     const SampledInput::Update applied = input.Apply(tk + 0.03);
-    EXPECT_EQ(applied.u, k);
+    EXPECT_EQ(applied.u(0), k);
     EXPECT_EQ(applied.mode, k % 2);
     EXPECT_FALSE(input.UpdateDueAt(tk + 0.03, 1e-12));
   }

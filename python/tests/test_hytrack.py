@@ -375,3 +375,15 @@ def test_an_n_dof_scenario_runs_from_python_with_n_columns():
     assert len(run["summary"]["plant_impacts"]) == len(run["summary"]["reference_impacts"]) == 4
     with pytest.raises(ValueError, match=r"x0.q = \[0.1\]"):
         hytrack.run(text="model: {type: planar_arm}\nreference: {q_impact: [0.6, -1.2], v_pre: [-2, 0]}\nx0: {q: [0.1]}\n")
+
+
+def test_an_n_dof_law_runs_sampled_and_saturated_from_python():
+    import os
+    src = os.environ.get("HYTRACK_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+    arm = os.path.join(src, "examples", "scenarios", "arm-floor.yaml")
+    ideal = hytrack.run(file=arm)["runs"]["pd"]["summary"]
+    held = hytrack.run(file=arm, set={"implementation.sample_period": 0.005, "implementation.u_max": 8})["runs"]["pd"]
+    assert ideal["saturated_fraction"] == 0.0
+    assert held["summary"]["saturated_fraction"] > 0.1
+    assert held["summary"]["u_requested_max"] > 8.0
+    assert np.abs(held["arc"]["u"]).max() <= 8.0 + 1e-12
