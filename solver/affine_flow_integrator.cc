@@ -16,15 +16,22 @@ namespace {
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 // Probe directions of the affinity check: irrational, so no accident of the model cancels them.
+// Beyond the first four: fractional parts of multiples of the golden ratio, alternating in sign.
 constexpr double kCheckDirection[4] = {0.6180339887498949, -0.4142135623730950,
                                        0.7320508075688772, -0.2360679774997897};
+double CheckDirection(int i) {
+  if (i < 4) return kCheckDirection[i];
+  const double f = std::fmod((i + 1) * 0.6180339887498949, 1.0);
+  return (i % 2 == 0 ? 1.0 : -1.0) * (0.1 + 0.8 * f);
+}
 // Relative size a non-affine or time-dependent term must have to fail the check; rounding of the
 // probes themselves is ~1e-15.
 constexpr double kAffineTolerance = 1e-9;
 
 }  // namespace
 
-AffineFlowIntegrator::AffineFlowIntegrator(const SegmentSystem& system,
+template <int kMaxSize>
+BasicAffineFlowIntegrator<kMaxSize>::BasicAffineFlowIntegrator(const SegmentSystem& system,
                                            const SimulatorOptions& options)
     : system_(system),
       options_(options),
@@ -39,11 +46,12 @@ AffineFlowIntegrator::AffineFlowIntegrator(const SegmentSystem& system,
       found_(num_roots_, 0) {
   if (n_ < 1 || n_ > kMaxSize) {
     throw std::invalid_argument("AffineFlowIntegrator: system size " + std::to_string(n_) +
-                                " is not in [1, 4]");
+                                " is not in [1, " + std::to_string(kMaxSize) + "]");
   }
 }
 
-int AffineFlowIntegrator::Linearize() {
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::Linearize() {
   double f0[kMaxSize], yp[kMaxSize], fp[kMaxSize], scale[kMaxSize];
   ++rhs_evals_;
   if (system_.rhs(t_, y_, f0, system_.data) != 0) return CV_RHSFUNC_FAIL;
@@ -83,7 +91,7 @@ int AffineFlowIntegrator::Linearize() {
     }
     return 0;
   };
-  for (int i = 0; i < n_; ++i) yp[i] = y_[i] + kCheckDirection[i] * scale[i];
+  for (int i = 0; i < n_; ++i) yp[i] = y_[i] + CheckDirection(i) * scale[i];
   int flag = check(t_, yp, "affine in the state");
   if (flag != 0) return flag;
   flag = check(t_ + 0.5 * std::min(1.0, stop_time_ - t_), y_, "constant in time");
@@ -113,7 +121,8 @@ int AffineFlowIntegrator::Linearize() {
   return 0;
 }
 
-void AffineFlowIntegrator::Restart(double t, const double* y, double stop_time) {
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::Restart(double t, const double* y, double stop_time) {
   t_ = t;
   stop_time_ = stop_time;
   std::copy(y, y + n_, y_);
@@ -133,7 +142,8 @@ void AffineFlowIntegrator::Restart(double t, const double* y, double stop_time) 
   fresh_ = true;
 }
 
-int AffineFlowIntegrator::FitRootModels() {
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::FitRootModels() {
   const int m = num_roots_;
   if (!options_.certify_roots) {  // the sampled step-end checks alone, to measure them
     for (RootModel& model : models_) model = RootModel();
@@ -175,7 +185,7 @@ int AffineFlowIntegrator::FitRootModels() {
   // The verification: a further state, at a later time (the functions must not depend on t).
   double d[kMaxSize];
   for (int i = 0; i < n_; ++i) {
-    d[i] = kCheckDirection[i] * probe_scale_[i];
+    d[i] = CheckDirection(i) * probe_scale_[i];
     y[i] = y0_[i] + d[i];
   }
   const int flag = Roots(t_ + 0.5 * std::min(1.0, stop_time_ - t_), y, v.data());
@@ -229,13 +239,14 @@ int AffineFlowIntegrator::FitRootModels() {
 // long; only masks and pieces change). The previous models, moved to the new centre y, are kept
 // when they reproduce g at y and at the same kind of verification probe a fit gets; otherwise
 // FitRootModels fits anew. Ignored companions are not checked (they are not used).
-bool AffineFlowIntegrator::ReuseRootModels() {
+template <int kMaxSize>
+bool BasicAffineFlowIntegrator<kMaxSize>::ReuseRootModels() {
   if (!all_fitted_) return false;
   const int m = num_roots_;
   double d_center[kMaxSize], d_probe[kMaxSize], y[kMaxSize], scale[kMaxSize];
   for (int i = 0; i < n_; ++i) {
     scale[i] = std::max(1.0, std::abs(y_[i]));
-    y[i] = y_[i] + kCheckDirection[i] * scale[i];
+    y[i] = y_[i] + CheckDirection(i) * scale[i];
     d_center[i] = y_[i] - y0_[i];
     d_probe[i] = y[i] - y0_[i];
   }
@@ -282,7 +293,8 @@ bool AffineFlowIntegrator::ReuseRootModels() {
 // g(y(τ)) on the current step as a polynomial in τ, from the model and the series: with
 // d(τ) = y(τ) − y0 = Σ e_k τ^k (e_0 = y(t_step) − y0, e_k = c_k), its coefficients are
 // g0 [m = 0] + ∇gᵀe_m + ½ Σ_{k+l=m} e_kᵀ H e_l. `margin` bounds the model's own error there.
-void AffineFlowIntegrator::Displacement(double h) {
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::Displacement(double h) {
   reach_ = 0.0;
   step_ = h;
   for (int k = 0; k < num_terms_; ++k) {
@@ -302,7 +314,8 @@ void AffineFlowIntegrator::Displacement(double h) {
 // The cheap test first: with g_s = g(y(0)) and ∇g_s = ∇g + H e_0 at the step's start, the exact
 // quadratic gives |g(y(τ)) − g_s| ≤ Σ_j |∇g_s,j| Δ_j + ½ Σ_ij |H_ij| Δ_i Δ_j, Δ_j = Σ_{k≥1}
 // |c_k,j| h^k. When |g_s| exceeds that and the margin, g keeps its sign on the whole step.
-bool AffineFlowIntegrator::Excluded(int i) const {
+template <int kMaxSize>
+bool BasicAffineFlowIntegrator<kMaxSize>::Excluded(int i) const {
   const RootModel& model = models_[i];
   double g_s = model.g0, variation = 0.0;
   for (int a = 0; a < n_; ++a) {
@@ -317,7 +330,8 @@ bool AffineFlowIntegrator::Excluded(int i) const {
   return std::abs(g_s) > variation + margin + 64.0 * kEps * (std::abs(g_s) + variation);
 }
 
-void AffineFlowIntegrator::PolynomialOf(int i, double* p, int* degree, double* margin) const {
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::PolynomialOf(int i, double* p, int* degree, double* margin) const {
   const RootModel& model = models_[i];
   const int terms = num_terms_;
   const auto& e = e_;
@@ -361,7 +375,8 @@ void AffineFlowIntegrator::PolynomialOf(int i, double* p, int* degree, double* m
   *margin += tail;
 }
 
-void AffineFlowIntegrator::SignPoints(double h) {
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::SignPoints(double h) {
   constexpr int kMaxDepth = 40;
   // Pieces per function and step before the step falls back to the regular samples: a function
   // that stays near zero over a long stretch would otherwise be split exponentially.
@@ -417,18 +432,21 @@ void AffineFlowIntegrator::SignPoints(double h) {
   }
 }
 
-void AffineFlowIntegrator::Activate(const double* g) {
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::Activate(const double* g) {
   // As in CVODE, a root function that is exactly zero where a step starts is inactive until it
   // is nonzero: a root at the start point is not reported again.
   for (int i = 0; i < num_roots_; ++i) active_[i] = g[i] != 0.0;
 }
 
-int AffineFlowIntegrator::Roots(double t, const double* y, double* g) {
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::Roots(double t, const double* y, double* g) {
   ++root_evals_;
   return system_.roots(t, y, g, system_.data) != 0 ? CV_RTFUNC_FAIL : 0;
 }
 
-inline bool AffineFlowIntegrator::Reportable(int i, double before, double after) const {
+template <int kMaxSize>
+inline bool BasicAffineFlowIntegrator<kMaxSize>::Reportable(int i, double before, double after) const {
   if (!active_[i] || ignored_[i]) return false;
   const int direction = system_.root_directions[i];
   if (before > 0.0 && after <= 0.0) return direction <= 0;
@@ -438,7 +456,8 @@ inline bool AffineFlowIntegrator::Reportable(int i, double before, double after)
 
 // Expand and Evaluate run over all kMaxSize lanes (unused ones are zero in a_, b_ and y_) so
 // that the fixed-length loops vectorise; they are most of the method's cost.
-void AffineFlowIntegrator::Expand(double h) {
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::Expand(double h) {
   double largest = 0.0;
   for (int j = 0; j < kMaxSize; ++j) {
     double c1 = b_[j];
@@ -474,14 +493,16 @@ void AffineFlowIntegrator::Expand(double h) {
   h_step_ = h;
 }
 
-void AffineFlowIntegrator::Evaluate(double tau, double* y) const {
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::Evaluate(double tau, double* y) const {
   for (int j = 0; j < kMaxSize; ++j) y[j] = coefficients_[num_terms_ - 1][j];
   for (int k = num_terms_ - 2; k >= 0; --k) {
     for (int j = 0; j < kMaxSize; ++j) y[j] = y[j] * tau + coefficients_[k][j];
   }
 }
 
-int AffineFlowIntegrator::Step(double* t, double* y) {
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::Step(double* t, double* y) {
   if (pending_flag_ != 0) return pending_flag_;
   const bool to_stop = stop_time_ - t_ <= h_max_;
   const double h = to_stop ? stop_time_ - t_ : h_max_;
@@ -514,7 +535,8 @@ int AffineFlowIntegrator::Step(double* t, double* y) {
   return crossed ? kStepRoot : (to_stop ? kStepStop : kStepTaken);
 }
 
-int AffineFlowIntegrator::ActivateAhead(double h) {
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::ActivateAhead(double h) {
   if (std::find(active_.begin(), active_.end(), 0) == active_.end()) return 0;
   // A function that is zero at the start takes its value just ahead along the flow (CVODE
   // probes the same way): after an impact x1 = 0, and a small bounce may end within the first
@@ -533,7 +555,8 @@ int AffineFlowIntegrator::ActivateAhead(double h) {
   return 0;
 }
 
-int AffineFlowIntegrator::Sample(double h, double* lo, double* hi, double* y_hi, bool* crossed) {
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::Sample(double h, double* lo, double* hi, double* y_hi, bool* crossed) {
   // Sample points: kSamples evenly spaced; in the first step after a restart or a root also
   // kEarlySamples points 16^-k of the first interval, because that is where a function that has
   // just crossed turns straight back (a sliding motion on a switching surface: CVODE sees it
@@ -576,7 +599,8 @@ int AffineFlowIntegrator::Sample(double h, double* lo, double* hi, double* y_hi,
   return 0;
 }
 
-int AffineFlowIntegrator::Refine(double* lo, double* hi, double* y_hi) {
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::Refine(double* lo, double* hi, double* y_hi) {
   // Bracket [lo, hi] with g_lo_ before and g_hi_ after the earliest crossing. Illinois: a secant
   // estimate for each crossing function, the earliest taken; the end kept twice in a row has its
   // values halved so that the bracket shrinks from both sides.
@@ -622,11 +646,13 @@ int AffineFlowIntegrator::Refine(double* lo, double* hi, double* y_hi) {
   return 0;
 }
 
-void AffineFlowIntegrator::RootsFound(int* found) const {
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::RootsFound(int* found) const {
   std::copy(found_.begin(), found_.end(), found);
 }
 
-bool AffineFlowIntegrator::Dense(double t, double* y) const {
+template <int kMaxSize>
+bool BasicAffineFlowIntegrator<kMaxSize>::Dense(double t, double* y) const {
   const double fuzz = 16.0 * kEps * (std::abs(t_step_) + h_step_);
   if (t < t_step_ - fuzz || t > t_step_ + h_step_ + fuzz) return false;
   double v[kMaxSize];
@@ -635,11 +661,17 @@ bool AffineFlowIntegrator::Dense(double t, double* y) const {
   return true;
 }
 
-void AffineFlowIntegrator::AddStatistics(SimulationStatistics* stats) const {
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::AddStatistics(SimulationStatistics* stats) const {
   stats->steps += steps_;
   stats->rhs_evals += rhs_evals_;
   stats->root_evals += root_evals_;
   stats->sampled_steps += sampled_steps_;
 }
+
+// The extended system (6) of one DOF: at most 4 states, every lane of the series computed (the
+// compiler unrolls them); n-DOF models with the reference's time basis: up to 16.
+template class BasicAffineFlowIntegrator<4>;
+template class BasicAffineFlowIntegrator<16>;
 
 }  // namespace hytrack

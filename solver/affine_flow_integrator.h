@@ -44,10 +44,13 @@
 
 namespace hytrack {
 
-class AffineFlowIntegrator final : public SegmentIntegrator {
+/// At most kMaxSize states: AffineFlowIntegrator (4, the extended system (6) of one DOF) and
+/// WideAffineFlowIntegrator (16, n-DOF `linear` models with the reference's time basis).
+template <int kMaxSize>
+class BasicAffineFlowIntegrator final : public SegmentIntegrator {
  public:
-  /// At most 4 states (the extended system (6)). @throws std::invalid_argument otherwise.
-  AffineFlowIntegrator(const SegmentSystem& system, const SimulatorOptions& options);
+  /// @throws std::invalid_argument when the system has more than kMaxSize states.
+  BasicAffineFlowIntegrator(const SegmentSystem& system, const SimulatorOptions& options);
 
   void Restart(double t, const double* y, double stop_time) override;
   int Step(double* t, double* y) override;
@@ -58,7 +61,6 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   void AddStatistics(SimulationStatistics* stats) const override;
 
  private:
-  static constexpr int kMaxSize = 4;
   static constexpr int kMaxTerms = 48;
   static constexpr int kSamples = 16;      // root-function samples per step
   static constexpr int kEarlySamples = 3;  // extra samples early in a segment's first step
@@ -136,5 +138,8 @@ class AffineFlowIntegrator final : public SegmentIntegrator {
   long root_evals_ = 0;
   long sampled_steps_ = 0;  // steps where SignPoints ran out of pieces and sampled instead
 };
+
+using AffineFlowIntegrator = BasicAffineFlowIntegrator<4>;
+using WideAffineFlowIntegrator = BasicAffineFlowIntegrator<16>;
 
 }  // namespace hytrack
