@@ -31,6 +31,10 @@ class MechanicalTrackingLaw {
   virtual Eigen::VectorXd Control(const MechanicalModel& model, double t, const Eigen::VectorXd& r_q,
                                   const Eigen::VectorXd& r_v, const Eigen::VectorXd& r_a,
                                   const PlantTerms& x) const = 0;
+  /// True when u is affine in (r_q, r_v, r_a, x_q, x_v) and does not depend on t whenever the
+  /// model is affine (MechanicalModel::IsAffine: constant M, h affine): then the closed loop is
+  /// affine and SimulatorOptions::method = affine applies.
+  virtual bool IsAffine() const { return false; }
 };
 
 /// u = M(x)(r̈ − K_p e − K_d ė) + h(t, x), e = x_q − r_q: between impacts the error obeys
@@ -44,6 +48,7 @@ class ComputedTorquePd final : public MechanicalTrackingLaw {
   static ComputedTorquePd Diagonal(int n, double kp, double kd);
 
   std::string Name() const override { return "pd"; }
+  bool IsAffine() const override { return true; }
   Eigen::VectorXd Control(const MechanicalModel& model, double t, const Eigen::VectorXd& r_q,
                           const Eigen::VectorXd& r_v, const Eigen::VectorXd& r_a, const PlantTerms& x) const override;
   const Eigen::MatrixXd& kp() const { return kp_; }

@@ -56,6 +56,9 @@ class PeriodicImpactingReference {
   double min_gap() const { return min_gap_; }
   double min_gap_time() const { return min_gap_time_; }
   const Eigen::VectorXd& v_post() const { return v_post_; }
+  /// The flights' quintics: q(τ) = Σ_k c_k τ^k with c_k the k-th column (n × 6), the same on
+  /// every flight.
+  const Eigen::MatrixXd& coefficients() const { return coefficients_; }
   const PeriodicReferenceOptions& options() const { return options_; }
   std::string Describe() const;
 

@@ -382,7 +382,7 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
       try {
         s.solver.method = ParseIntegrationMethod(r.Text(solver["method"], "solver.method"));
       } catch (const std::invalid_argument& e) {
-        r.Fail(solver["method"], "solver.method", TextOf(solver["method"]), "adams or bdf");
+        r.Fail(solver["method"], "solver.method", TextOf(solver["method"]), "adams, bdf or affine");
       }
     }
     s.solver.rtol = r.Number(solver, "rtol", "solver", s.solver.rtol);
@@ -395,7 +395,9 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   }
   std::string error;
   if (!s.solver.IsValid(&error)) r.Relocate(solver, "solver", error);
-  if (s.solver.method == IntegrationMethod::kAffine) r.Fail(solver["method"], "solver.method", "'affine'", "adams or bdf for an n-DOF model (the exact flow is not carried over yet)");
+  if (s.solver.method == IntegrationMethod::kAffine && !p.model->IsAffine()) {
+    r.Fail(solver["method"], "solver.method", "'affine'", "adams or bdf for a model that is not affine (" + s.model_type + "; affine applies to linear)");
+  }
   if (!p.IsValid(&error)) r.Relocate(x0, "x0.q", error);
   return s;
 }

@@ -10,6 +10,7 @@
 
 #include "hytrack/models/impact_law.h"
 #include "hytrack/models/validation.h"
+#include "hytrack/solver/affine_flow_integrator.h"
 #include "hytrack/solver/cvode_integrator.h"
 #include "hytrack/solver/event_coincidence.h"
 #include "hytrack/solver/sampled_input.h"
@@ -25,30 +26,83 @@ std::string Vector(const VectorXd& x) {
   return s + "]";
 }
 
+// The reference's time basis of the exact integrator: z = (1, s, s², …, s⁵) with s = τ/T, τ the
+// time since the current flight began and T the period, ż_0 = 0, ż_k = (k/T) z_{k−1}. The
+// quintic flights are linear in z, so a closed loop that is affine in the state with them stays
+// affine and time-invariant.
+constexpr int kBasis = 6;
+
 // One run: the layout of y, the frozen mode, the counters and the callbacks' view of them.
-// y = (r_q, r_v, x_q, x_v) with the integrated reference, (x_q, x_v) with its closed form.
+// y = (r_q, r_v, x_q, x_v) with the integrated reference, (x_q, x_v) with its closed form, and
+// under method affine the time basis z after them.
 class Run {
  public:
   Run(const MechanicalProblem& p, const SimulatorOptions& o, MechanicalResult* out)
       : p_(p), o_(o), out_(out), n_(p.model->num_dofs()),
         integrated_(p.reference_source == ReferenceSource::kIntegrated),
+        affine_(o.method == IntegrationMethod::kAffine),
         input_(p.t0, p.implementation.sample_period, p.implementation.delay,
                p.implementation.noise_std, p.implementation.seed),
         held_(VectorXd::Zero(p.model->num_inputs())) {}
 
-  int size() const { return (integrated_ ? 4 : 2) * n_; }
+  int size() const { return (integrated_ ? 4 : 2) * n_ + (affine_ ? kBasis : 0); }
   int plant_offset() const { return integrated_ ? 2 * n_ : 0; }
+  int basis_offset() const { return (integrated_ ? 4 : 2) * n_; }
 
   // The reference at (t, y): (q, v) and its acceleration.
   void Reference(double t, const double* y, VectorXd* q, VectorXd* v, VectorXd* a) const {
     if (integrated_) {
       *q = Eigen::Map<const VectorXd>(y, n_);
       *v = Eigen::Map<const VectorXd>(y + n_, n_);
-      *a = Acceleration(*p_.model, t, *q, *v, p_.reference->Feedforward(t), false);
+      *a = Acceleration(*p_.model, t, *q, *v, Feedforward(t, y), false);
+    } else if (affine_) {
+      FromBasis(y + basis_offset(), q, v, a);
     } else {
       p_.reference->EvaluateOnFlight(t, j_r_, q, v, a);
     }
   }
+
+  // u_ff of the closed form, at t or (affine) from the time basis in y: M q̈ + h of the flight.
+  VectorXd Feedforward(double t, const double* y) const {
+    if (!affine_) return p_.reference->Feedforward(t);
+    VectorXd q, v, a;
+    FromBasis(y + basis_offset(), &q, &v, &a);
+    Eigen::MatrixXd M;
+    VectorXd h;
+    p_.model->CalcMassMatrix(q, &M);
+    p_.model->CalcBiasTerm(t, q, v, &h);
+    return M * a + h;
+  }
+
+  // The flight's (q, v, q̈) as linear functions of the basis z_k = (τ/T)^k (normalised by the
+  // period T, which keeps ‖A‖ and with it the number of exact steps small):
+  // Σ c_k T^k z_k, Σ k c_k T^(k−1) z_{k−1}, Σ k (k − 1) c_k T^(k−2) z_{k−2}.
+  void FromBasis(const double* z, VectorXd* q, VectorXd* v, VectorXd* a) const {
+    const Eigen::MatrixXd& c = p_.reference->coefficients();
+    const double T = p_.reference->options().period;
+    *q = VectorXd::Zero(n_);
+    *v = VectorXd::Zero(n_);
+    *a = VectorXd::Zero(n_);
+    for (int k = 0; k < kBasis; ++k) {
+      *q += c.col(k) * (std::pow(T, k) * z[k]);
+      if (k >= 1) *v += c.col(k) * (k * std::pow(T, k - 1) * z[k - 1]);
+      if (k >= 2) *a += c.col(k) * (k * (k - 1) * std::pow(T, k - 2) * z[k - 2]);
+    }
+  }
+
+  // The basis at time t on the current flight, exact powers of τ/T (set at every restart, so it
+  // never drifts).
+  void SetBasis(double t, double* y) const {
+    if (!affine_) return;
+    const PeriodicReferenceOptions& o = p_.reference->options();
+    const double s = (t - o.t0 - static_cast<double>(flight_) * o.period) / o.period;
+    double power = 1.0;
+    for (int k = 0; k < kBasis; ++k, power *= s) y[basis_offset() + k] = power;
+  }
+
+  // The end of the flight the basis describes: a stop of the integrated reference under affine
+  // (the closed form's flights end at its impacts, which are stops anyway).
+  double FlightEnd() const { return p_.reference->ImpactTime(flight_); }
 
   VectorXd Plant(const double* y, int part) const { return Eigen::Map<const VectorXd>(y + plant_offset() + part, n_); }
 
@@ -167,6 +221,13 @@ class Run {
       const VectorXd a = run.Flow(t, y, nullptr, nullptr);
       Eigen::Map<VectorXd>(ydot + run.plant_offset(), n) = run.Plant(y, n);
       Eigen::Map<VectorXd>(ydot + run.plant_offset() + n, n) = a;
+      if (run.affine_) {
+        const double* z = y + run.basis_offset();
+        double* dz = ydot + run.basis_offset();
+        dz[0] = 0.0;
+        const double T = run.p_.reference->options().period;
+        for (int k = 1; k < kBasis; ++k) dz[k] = k * z[k - 1] / T;
+      }
       return a.allFinite() ? 0 : -1;
     } catch (const std::exception& e) {
       run.model_error_ = e.what();
@@ -262,8 +323,10 @@ class Run {
   MechanicalResult* out_;
   const int n_;
   const bool integrated_;
+  const bool affine_;
   bool contact_ = false;
   long j_r_ = 0;
+  long flight_ = 0;  // the closed form's flight the time basis describes (affine)
   int j_x_ = 0;
   std::string model_error_;
   SampledInput input_;
@@ -338,14 +401,23 @@ std::vector<double> MechanicalResult::ImpactTimes(EventCopy copy) const {
 MechanicalSimulator::MechanicalSimulator(const SimulatorOptions& options) : options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument(error);
-  if (options_.method == IntegrationMethod::kAffine) {
-    throw std::invalid_argument("SimulatorOptions::method = affine. Violated constraint: adams or bdf for an n-DOF model (the exact flow is not carried over yet).");
-  }
 }
 
 MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const {
   std::string error;
   if (!p.IsValid(&error)) throw std::invalid_argument(error);
+  if (options_.method == IntegrationMethod::kAffine) {
+    const int n = p.model->num_dofs();
+    const int states = (p.reference_source == ReferenceSource::kIntegrated ? 4 : 2) * n + kBasis;
+    std::string why;
+    if (!p.model->IsAffine()) why = "an affine model (linear); " + p.model->Describe() + " is not";
+    else if (!p.law->IsAffine()) why = "a law affine in the state; '" + p.law->Name() + "' is not declared affine";
+    else if (states > 16) {
+      why = "at most 16 states: " + std::to_string(states) + " here (" + std::to_string(n) +
+            " DOF, the time basis of 6" + (p.reference_source == ReferenceSource::kIntegrated ? ", the integrated reference" : "") + ")";
+    }
+    if (!why.empty()) throw std::invalid_argument("SimulatorOptions::method = affine. Violated constraint: " + why + " (use adams or bdf).");
+  }
   const auto start = std::chrono::steady_clock::now();
   MechanicalResult out;
   Run run(p, options_, &out);
@@ -360,6 +432,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
   }
   Eigen::Map<VectorXd>(y.data() + run.plant_offset(), n) = p.q0;
   Eigen::Map<VectorXd>(y.data() + run.plant_offset() + n, n) = p.v0;
+  run.SetBasis(t, y.data());
   auto finish = [&](SimulationStatus status, std::string message) {
     if (t > p.t0) out.saturated_fraction = run.input_.SaturatedTime(t) / (t - p.t0);
     out.status = status;
@@ -389,7 +462,13 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
   system.roots = &Run::Roots;
   system.data = &run;
   system.root_directions = {-1, -1};  // gaps closing; λ falling to zero (lift-off)
-  CvodeIntegrator integrator(system, options_, t, y.data(), p.t_end);
+  std::unique_ptr<SegmentIntegrator> integrator_owner;
+  if (options_.method == IntegrationMethod::kAffine) {
+    integrator_owner = std::make_unique<WideAffineFlowIntegrator>(system, options_);
+  } else {
+    integrator_owner = std::make_unique<CvodeIntegrator>(system, options_, t, y.data(), p.t_end);
+  }
+  SegmentIntegrator& integrator = *integrator_owner;
   const double dt = options_.output_dt;
   long grid = 1;  // the next grid row is t0 + grid · dt
   long steps = 0;
@@ -399,6 +478,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
   auto stop_time = [&] {
     double stop = std::min(p.t_end, run.input_.NextStopTime());
     if (!run.integrated_) stop = std::min(stop, p.reference->ImpactTime(run.j_r_));
+    if (run.affine_) stop = std::min(stop, run.FlightEnd());
     return stop;
   };
   while (t < p.t_end) {
@@ -411,6 +491,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
       t = std::max(t, stop);
       flag = kStepStop;
     } else {
+      run.SetBasis(t, y.data());
       integrator.Restart(t, y.data(), stop);
       out.stats.restarts += 1;
     }
@@ -451,6 +532,10 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
       if (reference_due) {
         ++run.j_r_;
         run.Event(t, EventKind::kImpact, EventCopy::kReference, 0.0);
+      }
+      if (run.affine_ && t >= run.FlightEnd() - Coincidence(t)) {  // a new flight: its basis
+        ++run.flight_;
+        run.SetBasis(t, y.data());
       }
       if (found[0] != 0) {  // the integrated reference reaches the constraint
         const VectorXd rq = Eigen::Map<const VectorXd>(y.data(), n);

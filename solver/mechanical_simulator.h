@@ -5,15 +5,18 @@
 /// the extended system (6) with a reference copy r and a plant copy x of a MechanicalModel, the
 /// impacts of both located as roots of g_N and mapped by Newton's law (ApplyImpactLaw), the
 /// zeno_height rule in the normal direction leading into persistent contact with the contact
-/// force λ and lift-off where λ falls to zero. On CVODE (Adams or BDF, CvodeIntegrator).
+/// force λ and lift-off where λ falls to zero. On CVODE (Adams or BDF, CvodeIntegrator), or,
+/// for an affine model (`linear`) and law (computed-torque PD), by the exact flow
+/// (WideAffineFlowIntegrator, with its certified roots): the state is then extended by the time
+/// basis z = (1, τ, …, τ⁵) of the reference's current flight, in which the quintic flights and
+/// u_ff are linear, so the closed loop is affine and time-invariant between events.
 ///
 /// The law runs continuously or sampled with a zero-order hold (MechanicalImplementation: period,
 /// delay, per-input saturation and noise on the sampled state), as ImplementationOptions do for
 /// one DOF, with the same clock (SampledInput).
 ///
-/// Not yet carried over from the 1-DOF HybridSimulator: switched laws and sliding motions,
-/// the affine integrator, the certified roots of the watched rates, the streamed observers;
-/// those still run through HybridSimulator.
+/// Not yet carried over from the 1-DOF HybridSimulator: switched laws and sliding motions, the
+/// streamed observers; those still run through HybridSimulator.
 
 #include <cstdint>
 #include <memory>
@@ -124,12 +127,13 @@ struct MechanicalResult {
 /// Runs MechanicalProblems; see the file comment for what it covers.
 class MechanicalSimulator {
  public:
-  /// Uses method (adams or bdf), rtol, atol, max_step, min_step, max_steps, max_events,
-  /// output_dt and zeno_height. @throws std::invalid_argument when they are not valid or the
-  /// method is affine.
+  /// Uses method, rtol, atol, max_step, min_step, max_steps, max_events, output_dt and
+  /// zeno_height. @throws std::invalid_argument when they are not valid.
   explicit MechanicalSimulator(const SimulatorOptions& options = {});
 
-  /// @throws std::invalid_argument when the problem is not valid (before anything runs).
+  /// @throws std::invalid_argument when the problem is not valid (before anything runs), or
+  ///         method affine does not apply to it (a model or law that is not affine, more than
+  ///         16 states).
   MechanicalResult Simulate(const MechanicalProblem& problem) const;
 
  private:

@@ -231,6 +231,90 @@ TEST(MechanicalSimulator, ArmBouncesAccumulatesSlidesAndLiftsOffAlikeUnderAdamsA
   }
 }
 
+// A joint PD towards a set point, u = −K_p (q − q*) − K_d v: affine in the state and constant in
+// time, so method affine applies with a linear model.
+class SetPointPd final : public MechanicalTrackingLaw {
+ public:
+  SetPointPd(VectorXd kp, VectorXd kd, VectorXd target) : kp_(std::move(kp)), kd_(std::move(kd)), target_(std::move(target)) {}
+  std::string Name() const override { return "set-point-pd"; }
+  bool IsAffine() const override { return true; }
+  VectorXd Control(const MechanicalModel&, double, const VectorXd&, const VectorXd&, const VectorXd&,
+                   const PlantTerms& x) const override {
+    return -kp_.cwiseProduct(x.q - target_) - kd_.cwiseProduct(x.v);
+  }
+
+ private:
+  VectorXd kp_, kd_, target_;
+};
+
+// Two masses (M = diag(1, 0.5)) joined by a spring of 20 N/m, under gravity, mass 1 against a
+// stop q1 = 0 and pushed below it by the PD (target −0.2): it bounces, its impacts accumulate,
+// it rests on the stop while mass 2 rises from −1 towards its target 6 (the motion along the
+// constraint), and lifts off where λ = 0: the spring's pull 20 (q2 − q1) equals the push
+// 9.81 + 10·(q1 + 0.2) at q1 = 0, v1 = 0, i.e. q2 = 11.81/20. Adams, BDF and the exact affine
+// flow agree on every event to 1e-8.
+TEST(MechanicalSimulator, LinearModelBouncesRestsAndLiftsOffAlikeUnderAdamsBdfAndAffine) {
+  LinearMechanicalParameters lp;
+  lp.M = (MatrixXd(2, 2) << 1.0, 0.0, 0.0, 0.5).finished();
+  lp.K = (MatrixXd(2, 2) << 20.0, -20.0, -20.0, 20.0).finished();
+  lp.force = (VectorXd(2) << -9.81, -4.905).finished();
+  lp.w = (VectorXd(2) << 1.0, 0.0).finished();
+  lp.restitution = 0.5;
+  auto model = std::make_shared<LinearMechanicalModel>(lp);
+  MechanicalProblem p;
+  p.model = model;
+  p.reference = AnyReference(model, (VectorXd(2) << 0.0, 0.2).finished(), (VectorXd(2) << -1.5, 0.0).finished(), 0.6);
+  p.law = std::make_shared<SetPointPd>((VectorXd(2) << 10.0, 4.0).finished(), (VectorXd(2) << 2.0, 4.0).finished(),
+                                       (VectorXd(2) << -0.2, 6.0).finished());
+  p.q0 = (VectorXd(2) << 0.05, -1.0).finished();
+  p.v0 = VectorXd::Zero(2);
+  p.t_end = 1.0;
+  std::vector<MechanicalResult> runs;
+  for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kBdf, IntegrationMethod::kAffine}) {
+    runs.push_back(MechanicalSimulator(Tight(m)).Simulate(p));
+    ASSERT_TRUE(runs.back().ReachedEnd()) << ToString(m) << ": " << runs.back().message;
+  }
+  int impacts = 0, sticks = 0, lift_offs = 0;
+  double lift_off_q2 = 0.0;
+  for (const MechanicalEvent& e : runs[0].events) {
+    impacts += e.kind == EventKind::kImpact && e.copy == EventCopy::kPlant;
+    sticks += e.kind == EventKind::kStick;
+    lift_offs += e.kind == EventKind::kLiftOff;
+  }
+  EXPECT_GE(impacts, 3);
+  EXPECT_EQ(sticks, 1);
+  EXPECT_EQ(lift_offs, 1);
+  double q2_first = -1.0, q2_last = -1.0;
+  for (const MechanicalSample& s : runs[0].samples) {
+    if (!s.contact) continue;
+    if (q2_first < 0.0) q2_first = s.x_q(1);
+    q2_last = s.x_q(1);
+    lift_off_q2 = s.x_q(1);
+    EXPECT_NEAR(s.x_q(0), 0.0, 1e-9);
+    EXPECT_GE(s.lambda, -1e-9);
+  }
+  EXPECT_GT(q2_last - q2_first, 0.1);  // mass 2 moves while mass 1 rests
+  EXPECT_NEAR(lift_off_q2, 11.81 / 20.0, 1e-6);  // the last contact row is the lift-off's
+  for (std::size_t m = 1; m < runs.size(); ++m) {
+    ASSERT_EQ(runs[0].events.size(), runs[m].events.size()) << m;
+    for (std::size_t k = 0; k < runs[0].events.size(); ++k) {
+      EXPECT_EQ(runs[0].events[k].kind, runs[m].events[k].kind) << m << " " << k;
+      EXPECT_NEAR(runs[0].events[k].t, runs[m].events[k].t, 1e-8) << m << " " << k;
+    }
+  }
+  // A law that is not declared affine is refused under affine, naming the rule.
+  p.law = std::make_shared<PlantLaw>([](const MechanicalModel&, double, const VectorXd& q, const VectorXd&) {
+    return VectorXd::Zero(q.size());
+  });
+  try {
+    MechanicalSimulator(Tight(IntegrationMethod::kAffine)).Simulate(p);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("method = affine. Violated constraint: a law affine in the state"), std::string::npos)
+        << e.what();
+  }
+}
+
 // The sampled PD with a zero-order hold on two free masses (M = diag(1, 2), no force, the
 // constraint 100 m away): between updates v̇ = M⁻¹u_k is constant, so the exact solution is
 // the recursion q ← q + v τ + ½M⁻¹u τ², v ← v + M⁻¹u τ over the pieces [t_k, t_k + d) (the
@@ -377,9 +461,10 @@ TEST(MechanicalSimulator, RefusesBadInputBeforeRunning) {
   refused("noise only with sample_period > 0");
   p.implementation.noise_std = VectorXd::Constant(2, 0.1);
   refused("2n = 4 deviations");
+  p.q0 = (VectorXd(2) << 0.6, -1.0).finished();
   SimulatorOptions affine;
   affine.method = IntegrationMethod::kAffine;
-  EXPECT_THROW(MechanicalSimulator{affine}, std::invalid_argument);
+  EXPECT_THROW(MechanicalSimulator{affine}.Simulate(p), std::invalid_argument);  // the arm is not affine
 }
 
 }  // namespace

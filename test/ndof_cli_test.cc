@@ -68,6 +68,36 @@ TEST(NDofCommand, ArmAndTwoMassOscillatorTrackTheirGeneratedReferences) {
   }
 }
 
+// The two-mass oscillator is linear and its law computed-torque PD: the exact flow applies and
+// its impacts agree with Adams' and BDF's to 1e-8, for both reference sources; the arm is refused.
+TEST(NDofCommand, TwoMassRunsUnderTheExactFlowAsUnderAdamsAndBdf) {
+  for (const char* source : {"analytic", "integrated"}) {
+    SCOPED_TRACE(source);
+    std::vector<nlohmann::json> runs;
+    for (const char* method : {"adams", "bdf", "affine"}) {
+      const fs::path out = Temp(std::string("two-mass-") + method);
+      const CliRun r = Hytrack("simulate " + kExamples + "two-mass.yaml --no-plots --method " + method +
+                               " --set reference.source=" + source + " --out " + out.string());
+      ASSERT_EQ(r.code, 0) << r.output;
+      runs.push_back(Summary(out)["controllers"][0]);
+      fs::remove_all(out);
+    }
+    for (std::size_t m = 1; m < runs.size(); ++m) {
+      ASSERT_EQ(runs[0]["plant_impacts"].size(), runs[m]["plant_impacts"].size());
+      for (std::size_t k = 0; k < runs[0]["plant_impacts"].size(); ++k) {
+        EXPECT_NEAR(runs[0]["plant_impacts"][k].get<double>(), runs[m]["plant_impacts"][k].get<double>(), 1e-8) << m << " " << k;
+      }
+    }
+  }
+  const fs::path never = Temp("never-affine");
+  const CliRun arm = Hytrack("simulate " + kExamples + "arm-floor.yaml --no-plots --method affine --out " + never.string());
+  EXPECT_EQ(arm.code, 2);
+  EXPECT_NE(arm.output.find("solver.method = 'affine'. Violated constraint: adams or bdf for a model that is not affine"),
+            std::string::npos)
+      << arm.output;
+  EXPECT_FALSE(fs::exists(never));
+}
+
 // Two independent implementations: the URDF through urdfdom and KDL, the built-in planar_arm's
 // closed forms. Their models agree to 1e-12 (UrdfArm.TwoLinkUrdfEqualsTheBuiltInPlanarArm);
 // integrated over 4.8 s with its 9 impacts, the runs agree row by row.
