@@ -89,6 +89,8 @@ add_library(hytrack
   controllers/expression_law.cc
   scenario/scenario.cc
   scenario/comparison.cc
+  scenario/yaml_reader.cc
+  scenario/scenario_builder.cc
   scenario/scenario_document.cc
   scenario/sweep.cc
   scenario/mechanical_scenario.cc

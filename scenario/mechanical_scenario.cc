@@ -14,6 +14,7 @@
 #include "hytrack/models/planar_arm.h"
 #include "hytrack/models/urdf_arm.h"
 #include "hytrack/models/validation.h"
+#include "hytrack/scenario/yaml_reader.h"
 
 namespace hytrack {
 namespace {
@@ -21,58 +22,15 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-std::string TextOf(const YAML::Node& node) {
-  if (!node.IsDefined() || node.IsNull()) return "null";
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
-  YAML::Emitter out;
-  out << YAML::Flow << node;
-  std::string text = out.good() ? out.c_str() : "a list";
-  return text.size() > 80 ? text.substr(0, 77) + "..." : text;
-}
-
 // Reads one scenario, failing with "SOURCE:LINE: key = value. Violated constraint: rule."
-class Reader {
+class Reader : public YamlReader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void Fail(const YAML::Node& node, const std::string& key, const std::string& value,
-                         const std::string& rule) const {
-    const int line = node.IsDefined() && !node.Mark().is_null() ? node.Mark().line + 1 : 0;
-    std::ostringstream m;
-    m << source_ << ":";
-    if (line > 0) m << line << ":";
-    m << " " << key << " = " << value << ". Violated constraint: " << rule << ".";
-    throw ScenarioFileError(m.str(), key, line);
-  }
+  explicit Reader(std::string source) : YamlReader(std::move(source)) {}
+  using YamlReader::Number;
 
   // A library message "Owner::field = value. Violated constraint: rule." as one about `key`.
   [[noreturn]] void Relocate(const YAML::Node& node, const std::string& key, const std::string& message) const {
-    std::string field, value, why;
-    if (SplitViolation(message, &field, &value, &why)) Fail(node, key, value, why);
-    Fail(node, key, TextOf(node), message);
-  }
-
-  // The keys of a map, each known.
-  void Keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const {
-    if (!map.IsDefined() || map.IsNull()) return;
-    if (!map.IsMap()) Fail(map, key, TextOf(map), "a map");
-    std::string list;
-    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-    for (const auto& kv : map) {
-      const std::string k = kv.first.Scalar();
-      if (!known.count(k)) Fail(kv.first, key.empty() ? k : key + "." + k, "(unknown key)", "one of " + list);
-    }
-  }
-
-  double Number(const YAML::Node& node, const std::string& key) const {
-    double v = 0.0;
-    if (!node.IsScalar() || !YAML::convert<double>::decode(node, v)) Fail(node, key, TextOf(node), "a number");
-    if (!std::isfinite(v)) Fail(node, key, TextOf(node), "finite");
-    return v;
-  }
-  double Number(const YAML::Node& map, const char* field, const std::string& key, double fallback) const {
-    const YAML::Node n = map[field];
-    return n.IsDefined() && !n.IsNull() ? Number(n, key + "." + field) : fallback;
+    YamlReader::Relocate(message, node, key);
   }
 
   VectorXd Vector(const YAML::Node& node, const std::string& key, int n) const {
@@ -144,10 +102,6 @@ class Reader {
     return m;
   }
 
-  std::string Text(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(node, key, TextOf(node), "a string");
-    return node.Scalar();
-  }
 
   std::shared_ptr<const MechanicalModel> Model(const YAML::Node& m, std::string* type) const {
     if (!m.IsMap()) Fail(m, "model", TextOf(m), "a map with a type: linear, planar_arm or urdf");
@@ -222,8 +176,8 @@ class Reader {
         UrdfArmOptions o;
         if (!m["file"]) Fail(m, "model.file", "missing", "the URDF file");
         o.path = Text(m["file"], "model.file");
-        if (std::filesystem::path(o.path).is_relative() && source_.find('/') != std::string::npos) {
-          o.path = (std::filesystem::path(source_).parent_path() / o.path).string();
+        if (std::filesystem::path(o.path).is_relative() && source().find('/') != std::string::npos) {
+          o.path = (std::filesystem::path(source()).parent_path() / o.path).string();
         }
         if (m["base_link"]) o.base_link = Text(m["base_link"], "model.base_link");
         if (!m["tip_link"]) Fail(m, "model.tip_link", "missing", "the chain's last link");
@@ -247,8 +201,6 @@ class Reader {
     Fail(m["type"], "model.type", "'" + *type + "'", "one of linear, planar_arm, urdf, expression");
   }
 
- private:
-  std::string source_;
 };
 
 // Sets a dotted key ("gains.kp", "x0.q.0") of the document to a number or a word.
@@ -341,7 +293,7 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   if (!(p.t_end > p.t0)) r.Fail(root["t_end"], "t_end", FormatShortest(p.t_end), "t_end > t0");
   // The reference: generated from an impact configuration, a pre-impact velocity and a period.
   const YAML::Node ref = root["reference"];
-  if (!ref.IsMap()) r.Fail(ref, "reference", TextOf(ref), "a map {q_impact, v_pre, period, source}");
+  if (!ref.IsMap()) r.Fail(ref, "reference", YamlReader::TextOf(ref), "a map {q_impact, v_pre, period, source}");
   r.Keys(ref, "reference", {"q_impact", "v_pre", "period", "source"});
   PeriodicReferenceOptions ro;
   if (!ref["q_impact"]) r.Fail(ref, "reference.q_impact", "missing", "the impact configuration q* (on the constraint)");
@@ -353,7 +305,7 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   try {
     p.reference = std::make_shared<PeriodicImpactingReference>(p.model, ro);
   } catch (const std::invalid_argument& e) {
-    r.Fail(ref, "reference", "q_impact " + TextOf(ref["q_impact"]) + ", v_pre " + TextOf(ref["v_pre"]), e.what());
+    r.Fail(ref, "reference", "q_impact " + YamlReader::TextOf(ref["q_impact"]) + ", v_pre " + YamlReader::TextOf(ref["v_pre"]), e.what());
   }
   if (ref["source"]) {
     const std::string src = r.Text(ref["source"], "reference.source");
@@ -382,7 +334,7 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
       try {
         s.solver.method = ParseIntegrationMethod(r.Text(solver["method"], "solver.method"));
       } catch (const std::invalid_argument& e) {
-        r.Fail(solver["method"], "solver.method", TextOf(solver["method"]), "adams, bdf or affine");
+        r.Fail(solver["method"], "solver.method", YamlReader::TextOf(solver["method"]), "adams, bdf or affine");
       }
     }
     s.solver.rtol = r.Number(solver, "rtol", "solver", s.solver.rtol);

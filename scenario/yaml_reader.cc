@@ -1,0 +1,129 @@
+#include "hytrack/scenario/yaml_reader.h"
+
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+#include "hytrack/models/validation.h"
+#include "hytrack/scenario/scenario_document.h"
+
+namespace hytrack {
+
+void YamlReader::Fail(const YAML::Node& node, const std::string& key, const std::string& value,
+                      const std::string& rule) const {
+  const int line = LineOf(node);
+  std::ostringstream m;
+  m << source_ << ":";
+  if (line > 0) m << line << ":";
+  m << " " << key << " = " << value << ". Violated constraint: " << rule << ".";
+  if (line == 0 && node.IsDefined() && node.IsScalar()) m << " (set on the command line)";
+  throw ScenarioFileError(m.str(), key, line);
+}
+
+void YamlReader::Relocate(const std::string& message, const YAML::Node& node,
+                          const std::string& key) const {
+  std::string field, value, why;
+  if (SplitViolation(message, &field, &value, &why) && field.find("::") != std::string::npos) {
+    Fail(node, key, value, why);
+  }
+  Fail(node, key, TextOf(node), message);
+}
+
+double YamlReader::Number(const YAML::Node& node, const std::string& key) const {
+  if (!node.IsScalar()) Fail(node, key, TextOf(node), "a number");
+  double value = 0.0;
+  if (!YAML::convert<double>::decode(node, value)) Fail(node, key, TextOf(node), "a number");
+  if (!std::isfinite(value)) Fail(node, key, node.Scalar(), "finite");
+  return value;
+}
+
+double YamlReader::Number(const YAML::Node& map, const char* field, const std::string& prefix,
+                          double fallback) const {
+  if (!map.IsDefined() || !map.IsMap()) return fallback;
+  const YAML::Node n = map[field];
+  return Present(n) ? Number(n, prefix.empty() ? field : prefix + "." + field) : fallback;
+}
+
+long YamlReader::Integer(const YAML::Node& node, const std::string& key) const {
+  const double v = Number(node, key);
+  if (v != std::floor(v) || std::fabs(v) > 9.0e15) Fail(node, key, node.Scalar(), "an integer");
+  return static_cast<long>(v);
+}
+
+std::string YamlReader::Text(const YAML::Node& node, const std::string& key) const {
+  if (!node.IsScalar()) Fail(node, key, TextOf(node), "a string");
+  return node.Scalar();
+}
+
+void YamlReader::Keys(const YAML::Node& map, const std::string& key,
+                      const std::set<std::string>& known) const {
+  if (!Present(map)) return;
+  if (!map.IsMap()) Fail(map, key.empty() ? "(document)" : key, TextOf(map), "a map of keys");
+  for (const auto& item : map) {
+    const std::string k = item.first.Scalar();
+    if (known.count(k) == 0) {
+      Fail(item.first, key.empty() ? k : key + "." + k, "(unknown key)",
+           "one of " + Join(std::vector<std::string>(known.begin(), known.end())));
+    }
+  }
+}
+
+int YamlReader::LineOf(const YAML::Node& node) {
+  if (!node.IsDefined()) return 0;
+  const YAML::Mark mark = node.Mark();
+  return mark.is_null() ? 0 : mark.line + 1;
+}
+
+std::string YamlReader::TextOf(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "null";
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  std::string text = out.good() ? out.c_str() : (node.IsSequence() ? "a list" : "a map");
+  if (text.size() > 80) text = text.substr(0, 77) + "...";
+  return text;
+}
+
+std::string YamlReader::Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+YamlReader::Fields::Fields(const YamlReader& reader, const YAML::Node& node, std::string path)
+    : reader_(reader), node_(node), path_(std::move(path)) {
+  if (Present(node_) && !node_.IsMap()) {
+    reader_.Fail(node_, path_.empty() ? "(document)" : path_, TextOf(node_), "a map of keys");
+  }
+}
+
+YAML::Node YamlReader::Fields::Get(const std::string& key) {
+  known_.insert(key);
+  if (!node_.IsDefined() || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  const YAML::Node& map = node_;  // the const operator[] never inserts
+  const YAML::Node n = map[key];
+  return n.IsDefined() ? n : YAML::Node(YAML::NodeType::Undefined);
+}
+
+double YamlReader::Fields::Number(const std::string& key, double fallback) {
+  const YAML::Node n = Get(key);
+  return Present(n) ? reader_.Number(n, Key(key)) : fallback;
+}
+
+std::string YamlReader::Fields::Text(const std::string& key, const std::string& fallback) {
+  const YAML::Node n = Get(key);
+  return Present(n) ? reader_.Text(n, Key(key)) : fallback;
+}
+
+void YamlReader::Fields::Done() const {
+  if (!node_.IsDefined() || !node_.IsMap()) return;
+  for (const auto& item : node_) {
+    const std::string key = item.first.Scalar();
+    if (known_.count(key) == 0) {
+      reader_.Fail(item.first, Key(key), TextOf(item.second),
+                   "a known key (" + Join(std::vector<std::string>(known_.begin(), known_.end())) + ")");
+    }
+  }
+}
+
+}  // namespace hytrack

@@ -1,0 +1,78 @@
+#pragma once
+
+/// @file
+/// Reading scenario YAML (1-DOF ScenarioDocument and n-DOF LoadMechanicalScenario) with one kind
+/// of message: "SOURCE:LINE: key = value. Violated constraint: rule." (a ScenarioFileError).
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+namespace hytrack {
+
+class YamlReader {
+ public:
+  /// `source` names the file (or "(embedded paper scenario)") in every message.
+  explicit YamlReader(std::string source) : source_(std::move(source)) {}
+
+  const std::string& source() const { return source_; }
+
+  /// @throws ScenarioFileError "SOURCE:LINE: key = value. Violated constraint: rule." (the line
+  ///         of `node`; "(set on the command line)" for a value --set wrote).
+  [[noreturn]] void Fail(const YAML::Node& node, const std::string& key, const std::string& value,
+                         const std::string& rule) const;
+  /// Rewrites a library message "Owner::field = value. Violated constraint: rule." so that it
+  /// names `key` and the line of `node` instead of the C++ field; other messages are the rule.
+  [[noreturn]] void Relocate(const std::string& message, const YAML::Node& node,
+                             const std::string& key) const;
+
+  /// A finite number.
+  double Number(const YAML::Node& node, const std::string& key) const;
+  /// map[field] as a number (key "prefix.field"), or `fallback` when absent or null.
+  double Number(const YAML::Node& map, const char* field, const std::string& prefix,
+                double fallback) const;
+  /// An integer-valued number.
+  long Integer(const YAML::Node& node, const std::string& key) const;
+  /// A scalar's text.
+  std::string Text(const YAML::Node& node, const std::string& key) const;
+  /// Every key of the map `map` (at `key`; "" for the document) is one of `known`.
+  void Keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const;
+
+  /// A node that holds a value (yaml-cpp's default-constructed node is a defined null).
+  static bool Present(const YAML::Node& node) { return node.IsDefined() && !node.IsNull(); }
+  /// The 1-based line of a node, 0 when it has none (written by --set).
+  static int LineOf(const YAML::Node& node);
+  /// A value as written: 'scalar', or a list or map in flow style cut at 80 characters.
+  static std::string TextOf(const YAML::Node& node);
+  /// "a, b, c".
+  static std::string Join(const std::vector<std::string>& items);
+
+  /// The keys of one map at `path`: Get() marks a key as known, Done() rejects the others.
+  class Fields {
+   public:
+    /// @throws ScenarioFileError when `node` is present and not a map.
+    Fields(const YamlReader& reader, const YAML::Node& node, std::string path);
+    /// "path.key".
+    std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+    /// The key's node (undefined when absent); the key is known from now on.
+    YAML::Node Get(const std::string& key);
+    bool Has(const std::string& key) { return Present(Get(key)); }
+    double Number(const std::string& key, double fallback);
+    std::string Text(const std::string& key, const std::string& fallback);
+    /// @throws ScenarioFileError naming the first key not asked for, and the known ones.
+    void Done() const;
+
+   private:
+    const YamlReader& reader_;
+    YAML::Node node_;
+    std::string path_;
+    std::set<std::string> known_;
+  };
+
+ private:
+  std::string source_;
+};
+
+}  // namespace hytrack
