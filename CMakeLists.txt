@@ -46,6 +46,7 @@ add_library(hytrack
   solver/hybrid_problem.cc
   solver/cvode_integrator.cc
   solver/affine_flow_integrator.cc
+  solver/affine_root_models.cc
   solver/implementation_options.cc
   solver/sliding_motion.cc
   solver/missed_root_search.cc
