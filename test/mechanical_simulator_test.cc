@@ -15,6 +15,10 @@
 #include <gtest/gtest.h>
 
 #include "hytrack/controllers/computed_torque_pd.h"
+#include "hytrack/controllers/lmi.h"
+#include "hytrack/controllers/pd_controller.h"
+#include "hytrack/models/standard_force.h"
+#include "hytrack/solver/hybrid_simulator.h"
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/planar_arm.h"
 #include "hytrack/solver/mechanical_simulator.h"
@@ -312,6 +316,105 @@ TEST(MechanicalSimulator, LinearModelBouncesRestsAndLiftsOffAlikeUnderAdamsBdfAn
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("method = affine. Violated constraint: a law affine in the state"), std::string::npos)
         << e.what();
+  }
+}
+
+// n = 1 through both stacks. A generated reference for a 1-DOF `linear` model (M = 1, f = −G,
+// g_N = q) handed to the 1-DOF HybridSimulator as its closed form and feedforward, tracked by the
+// paper's PD (u = u_ff + f(r) − f(x) − k_p e − k_d ė); the same scenario in the n-DOF simulator
+// with the computed-torque PD, which is that PD for n = 1. Two implementations of the hybrid loop
+// (segments, roots, impact maps) must give the same impacts and the same arc (measured: impact
+// times agree to 3e-13).
+class GeneratedReference1D final : public ReferenceTrajectory {
+ public:
+  explicit GeneratedReference1D(std::shared_ptr<const PeriodicImpactingReference> r) : r_(std::move(r)) {}
+  State Evaluate(double t, int j) const override {
+    VectorXd q, v, a;
+    r_->EvaluateOnFlight(t, j, &q, &v, &a);
+    return State(q(0), v(0));
+  }
+  double ImpactTime(int j) const override { return r_->ImpactTime(j); }
+  int IntervalAt(double t) const override {
+    return static_cast<int>(std::floor((t - r_->options().t0) / r_->options().period));
+  }
+  std::string Describe() const override { return "generated"; }
+
+ private:
+  std::shared_ptr<const PeriodicImpactingReference> r_;
+};
+
+class GeneratedFeedforward1D final : public Force {
+ public:
+  explicit GeneratedFeedforward1D(std::shared_ptr<const PeriodicImpactingReference> r) : r_(std::move(r)) {}
+  double Value(double t, double, double, int) const override { return r_->Feedforward(t)(0); }
+  std::string Describe() const override { return "generated u_ff"; }
+
+ private:
+  std::shared_ptr<const PeriodicImpactingReference> r_;
+};
+
+TEST(MechanicalSimulator, OneDofLinearModelEqualsTheOneDofSimulator) {
+  const double G = 10.0, eps = 0.5;
+  LinearMechanicalParameters lp;
+  lp.M = MatrixXd::Identity(1, 1);
+  lp.force = VectorXd::Constant(1, -G);
+  lp.w = VectorXd::Constant(1, 1.0);
+  lp.restitution = eps;
+  auto model = std::make_shared<LinearMechanicalModel>(lp);
+  auto reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -5.0), 1.2);
+  ControllerGains gains;
+  gains.kp = 4.0;
+  gains.kd = 4.0;
+  gains.restitution = eps;
+  gains.P = SynthesizeLyapunovMatrix(gains.kp, gains.kd, 0.5 * Eigen::Matrix2d::Identity());  // PD ignores P
+  HybridProblem one;
+  one.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(G)), eps);
+  one.feedforward = std::make_shared<GeneratedFeedforward1D>(reference);
+  one.closed_form_reference = std::make_shared<GeneratedReference1D>(reference);
+  one.reference_source = ReferenceSource::kClosedForm;
+  one.controller = std::make_shared<PdController>(gains);
+  one.x0 = State(0.4, 1.0);
+  one.t_end = 7.0;
+  MechanicalProblem n;
+  n.model = model;
+  n.reference = reference;
+  n.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd));
+  n.q0 = VectorXd::Constant(1, one.x0(0));
+  n.v0 = VectorXd::Constant(1, one.x0(1));
+  n.t_end = one.t_end;
+  for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kBdf}) {
+    SCOPED_TRACE(ToString(m));
+    SimulatorOptions o = Tight(m);
+    o.output_dt = 0.05;
+    const SimulationResult a = HybridSimulator(o).Simulate(one);
+    const MechanicalResult b = MechanicalSimulator(o).Simulate(n);
+    ASSERT_TRUE(a.ReachedEnd()) << a.message;
+    ASSERT_TRUE(b.ReachedEnd()) << b.message;
+    const std::vector<double> ta = a.arc.PlantImpactTimes(), tb = b.ImpactTimes(EventCopy::kPlant);
+    const std::vector<double> ra = a.arc.ReferenceImpactTimes(), rb = b.ImpactTimes(EventCopy::kReference);
+    ASSERT_GE(ta.size(), 5u);
+    ASSERT_EQ(ta.size(), tb.size());
+    for (std::size_t k = 0; k < ta.size(); ++k) EXPECT_NEAR(ta[k], tb[k], 1e-10) << k;
+    ASSERT_EQ(ra.size(), rb.size());
+    for (std::size_t k = 0; k < ra.size(); ++k) EXPECT_NEAR(ra[k], rb[k], 1e-12) << k;
+    // The grid rows: the plant's state and the input agree.
+    std::vector<const ArcSample*> grid;
+    for (const ArcSample& s : a.arc.samples) {
+      if (s.kind == SampleKind::kGrid) grid.push_back(&s);
+    }
+    int compared = 0;
+    for (const MechanicalSample& s : b.samples) {
+      for (const ArcSample* g : grid) {
+        if (std::abs(g->t - s.t) > 1e-12 || g->j_x != s.j_x || g->j_r != s.j_r) continue;
+        EXPECT_NEAR(g->x(0), s.x_q(0), 1e-9) << s.t;
+        EXPECT_NEAR(g->x(1), s.x_v(0), 1e-9) << s.t;
+        EXPECT_NEAR(g->r(0), s.r_q(0), 1e-12) << s.t;
+        EXPECT_NEAR(g->u, s.u(0), 1e-8) << s.t;
+        ++compared;
+        break;
+      }
+    }
+    EXPECT_GE(compared, 100);
   }
 }
 
