@@ -58,6 +58,7 @@ add_library(hytrack
   solver/simulation_run.cc
   solver/simulation_run_events.cc
   solver/hybrid_simulator.cc
+  solver/mechanical_problem.cc
   solver/mechanical_simulator.cc
   models/validation.cc
   models/force.cc

@@ -14,18 +14,12 @@ namespace {
 // |W| at or below this is a vanishing constraint gradient: the impact's normal is undefined.
 constexpr double kZeroGradient = 1e-12;
 
-std::string Vector(const Eigen::VectorXd& x) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < x.size(); ++i) s += (i ? ", " : "") + FormatShortest(x(i));
-  return s + "]";
-}
-
 // M's Cholesky factor at q, or a refusal naming q.
 Eigen::LLT<Eigen::MatrixXd> Factor(const MechanicalModel& model, const Eigen::VectorXd& q) {
   Eigen::MatrixXd M;
   model.CalcMassMatrix(q, &M);
   std::string error;
-  if (!CheckMassMatrix(M, "M(q) at q = " + Vector(q), &error)) throw std::invalid_argument(error);
+  if (!CheckMassMatrix(M, "M(q) at q = " + FormatVector(q), &error)) throw std::invalid_argument(error);
   return Eigen::LLT<Eigen::MatrixXd>(M);
 }
 
@@ -53,7 +47,7 @@ ImpactOutcome ApplyImpactLaw(const MechanicalModel& model, const Eigen::VectorXd
   const Eigen::VectorXd minv_wt = llt.solve(W.transpose());  // M⁻¹Wᵀ
   const double wmw = W.dot(minv_wt);                          // W M⁻¹Wᵀ > 0 unless W = 0
   if (!(W.norm() > kZeroGradient) || !(wmw > 0.0) || !std::isfinite(wmw)) {
-    throw std::invalid_argument("the constraint gradient W = ∂g_N/∂q at q = " + Vector(q) + " is " +
+    throw std::invalid_argument("the constraint gradient W = ∂g_N/∂q at q = " + FormatVector(q) + " is " +
                                 FormatShortest(W.norm()) + " in norm. Violated constraint: W != 0 on the constraint (|W| > 1e-12).");
   }
   ImpactOutcome out;
@@ -76,7 +70,7 @@ double ContactForce(const MechanicalModel& model, double t, const Eigen::VectorX
   model.CalcBiasTerm(t, q, v, &h);
   const double wmw = W.dot(llt.solve(W.transpose()));
   if (!(W.norm() > kZeroGradient) || !(wmw > 0.0)) {
-    throw std::invalid_argument("the constraint gradient W at q = " + Vector(q) + ". Violated constraint: W != 0.");
+    throw std::invalid_argument("the constraint gradient W at q = " + FormatVector(q) + ". Violated constraint: W != 0.");
   }
   return -(W.dot(llt.solve(B * u - h)) + model.CalcGapBias(q, v)) / wmw;
 }

@@ -16,6 +16,12 @@ std::string FormatShortest(double value) {
   return buffer;
 }
 
+std::string FormatVector(const Eigen::VectorXd& x) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < x.size(); ++i) s += (i ? ", " : "") + FormatShortest(x(i));
+  return s + "]";
+}
+
 bool Violation(const char* owner, const char* field, const std::string& value,
                const std::string& rule, std::string* error) {
   if (error != nullptr) {

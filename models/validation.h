@@ -7,11 +7,15 @@
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/Core>
+
 namespace hytrack {
 
 /// Decimal text that reads back as exactly `value`, with 15 significant digits when they suffice
 /// (0.2, not 0.20000000000000001; 10, not 1e+01), else 16 or 17; used in messages and files.
 std::string FormatShortest(double value);
+/// "[a, b, c]" with FormatShortest entries.
+std::string FormatVector(const Eigen::VectorXd& x);
 
 /// Each check returns true when `value` satisfies its rule, otherwise false with
 /// "owner::field = value. Violated constraint: rule." in *error (when error is not null).

@@ -20,12 +20,6 @@ namespace {
 
 using Eigen::VectorXd;
 
-std::string Vector(const VectorXd& x) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < x.size(); ++i) s += (i ? ", " : "") + FormatShortest(x(i));
-  return s + "]";
-}
-
 // The reference's time basis of the exact integrator: z = (1, s, s², …, s⁵) with s = τ/T, τ the
 // time since the current flight began and T the period, ż_0 = 0, ż_k = (k/T) z_{k−1}. The
 // quintic flights are linear in z, so a closed loop that is affine in the state with them stays
@@ -114,7 +108,7 @@ class Run {
     const VectorXd u = implementation().sampled() ? held_ : Saturate(LawInput(t, y, x));
     const Eigen::LLT<Eigen::MatrixXd> llt(x.M);
     if (llt.info() != Eigen::Success) {
-      throw std::runtime_error("M(q) is not positive definite at q = " + Vector(x.q) + ", t = " + FormatShortest(t));
+      throw std::runtime_error("M(q) is not positive definite at q = " + FormatVector(x.q) + ", t = " + FormatShortest(t));
     }
     Eigen::MatrixXd B;
     p_.model->CalcInputMatrix(x.q, &B);
@@ -151,7 +145,7 @@ class Run {
     Reference(t, y, &rq, &rv, &ra);
     const VectorXd u = p_.law->Control(*p_.model, t, rq, rv, ra, x);
     if (!u.allFinite()) {
-      throw std::runtime_error("law '" + p_.law->Name() + "' returned u = " + Vector(u) + " at t = " + FormatShortest(t));
+      throw std::runtime_error("law '" + p_.law->Name() + "' returned u = " + FormatVector(u) + " at t = " + FormatShortest(t));
     }
     return u;
   }
@@ -334,69 +328,6 @@ class Run {
 };
 
 }  // namespace
-
-bool MechanicalImplementation::IsValid(int n, int num_inputs, std::string* error) const {
-  const char* k = "MechanicalImplementation";
-  if (!CheckNonNegative(k, "sample_period", sample_period, error) || !CheckNonNegative(k, "delay", delay, error)) {
-    return false;
-  }
-  if (delay > sample_period) {
-    return Violation(k, "delay", FormatShortest(delay),
-                     "0 <= delay <= sample_period = " + FormatShortest(sample_period) + " (0 when continuous)", error);
-  }
-  if (u_max.size() > 0) {
-    if (u_max.size() != num_inputs) {
-      return Violation(k, "u_max", Vector(u_max), "one bound per input (" + std::to_string(num_inputs) + ")", error);
-    }
-    if (!(u_max.array() > 0.0).all()) return Violation(k, "u_max", Vector(u_max), "every bound > 0", error);
-  }
-  if (noise_std.size() > 0) {
-    if (noise_std.size() != 2 * n) {
-      return Violation(k, "noise_std", Vector(noise_std), "2n = " + std::to_string(2 * n) + " deviations (q1..qn, v1..vn)", error);
-    }
-    if (!noise_std.allFinite() || !(noise_std.array() >= 0.0).all()) {
-      return Violation(k, "noise_std", Vector(noise_std), "every deviation finite and >= 0", error);
-    }
-    if ((noise_std.array() > 0.0).any() && !sampled()) {
-      return Violation(k, "noise_std", Vector(noise_std),
-                       "noise only with sample_period > 0 (the law reads the state at samples)", error);
-    }
-  }
-  return true;
-}
-
-bool MechanicalProblem::IsValid(std::string* error) const {
-  const char* k = "MechanicalProblem";
-  if (!model) return Violation(k, "model", "null", "a model", error);
-  if (!reference) return Violation(k, "reference", "null", "a reference", error);
-  if (!law) return Violation(k, "law", "null", "a tracking law", error);
-  const int n = model->num_dofs();
-  for (const auto& [name, x] : {std::pair<const char*, const VectorXd*>{"q0", &q0}, {"v0", &v0}}) {
-    if (x->size() != n) {
-      return Violation(k, name, "a vector of length " + std::to_string(x->size()), "length n = " + std::to_string(n), error);
-    }
-    if (!x->allFinite()) return Violation(k, name, Vector(*x), "finite", error);
-  }
-  if (!CheckFinite(k, "t0", t0, error) || !CheckFinite(k, "t_end", t_end, error)) return false;
-  if (!(t_end > t0)) return Violation(k, "t_end", FormatShortest(t_end), "t_end > t0", error);
-  if (!CheckNonNegative(k, "contact_stabilization", contact_stabilization, error)) return false;
-  if (!implementation.IsValid(n, model->num_inputs(), error)) return false;
-  const double gap = model->CalcGap(q0);
-  if (gap < -1e-12) {
-    return Violation(k, "q0", Vector(q0), "outside the constraint: g_N(q0) >= 0 (it is " + FormatShortest(gap) + ")", error);
-  }
-  Eigen::MatrixXd M;
-  model->CalcMassMatrix(q0, &M);
-  return CheckMassMatrix(M, std::string(k) + "::q0: M(q0)", error);
-}
-
-std::vector<double> MechanicalResult::ImpactTimes(EventCopy copy) const {
-  std::vector<double> times;
-  for (const MechanicalEvent& e : events) {
-    if (e.kind == EventKind::kImpact && (e.copy == copy || e.copy == EventCopy::kBoth)) times.push_back(e.t);
-  }
-  return times;
-}
 
 MechanicalSimulator::MechanicalSimulator(const SimulatorOptions& options) : options_(options) {
   std::string error;
