@@ -76,6 +76,7 @@ add_library(hytrack
   models/planar_arm.cc
   models/urdf_arm.cc
   models/expression_mechanical_model.cc
+  models/callable_mechanical_model.cc
   models/periodic_impacting_reference.cc
   controllers/tracking_controller.cc
   controllers/controller_gains.cc

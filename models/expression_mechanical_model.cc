@@ -1,7 +1,6 @@
 #include "hytrack/models/expression_mechanical_model.h"
 
 #include <cmath>
-#include <random>
 #include <stdexcept>
 
 #include <muParser.h>
@@ -57,25 +56,10 @@ ExpressionMechanicalModel::ExpressionMechanicalModel(ExpressionModelDefinition d
     jacobian_.push_back(make(d_.gap_jacobian[static_cast<std::size_t>(i)], "W[" + std::to_string(i) + "]", false));
   }
   // A given W must be the derivative of g_N.
-  if (!jacobian_.empty()) {
-    std::mt19937_64 rng(1);
-    std::uniform_real_distribution<double> state(-2.0, 2.0);
-    for (int trial = 0; trial < 9; ++trial) {
-      Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
-      if (trial > 0) for (int i = 0; i < n; ++i) q(i) = state(rng);
-      Eigen::RowVectorXd given, numeric;
-      CalcGapJacobian(q, &given);
-      NumericJacobian(q, &numeric);
-      for (int i = 0; i < n; ++i) {
-        if (std::fabs(given(i) - numeric(i)) > 1e-5 * (1.0 + std::fabs(numeric(i)))) {
-          std::string at;
-          for (int k = 0; k < n; ++k) at += (k ? ", " : "") + FormatShortest(q(k));
-          refuse("W[" + std::to_string(i) + "]", "'" + d_.gap_jacobian[static_cast<std::size_t>(i)] + "'",
-                 "the derivative of g_N with respect to q" + std::to_string(i + 1) + " (at q = [" + at + "] it is " +
-                     FormatShortest(given(i)) + ", the central difference of g_N " + FormatShortest(numeric(i)) + ")");
-        }
-      }
-    }
+  int component = 0;
+  std::string why;
+  if (!jacobian_.empty() && !GapJacobianIsTheDerivative(*this, &component, &why)) {
+    refuse("W[" + std::to_string(component) + "]", "'" + d_.gap_jacobian[static_cast<std::size_t>(component)] + "'", why);
   }
 }
 
@@ -117,20 +101,9 @@ double ExpressionMechanicalModel::CalcGap(const Eigen::VectorXd& q) const {
   return Eval(*gap_, "g_N", 0);
 }
 
-void ExpressionMechanicalModel::NumericJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const {
-  W->resize(d_.n);
-  for (int i = 0; i < d_.n; ++i) {
-    const double s = 1e-6 * std::max(1.0, std::fabs(q(i)));
-    Eigen::VectorXd plus = q, minus = q;
-    plus(i) += s;
-    minus(i) -= s;
-    (*W)(i) = (CalcGap(plus) - CalcGap(minus)) / (2.0 * s);
-  }
-}
-
 void ExpressionMechanicalModel::CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const {
   if (jacobian_.empty()) {
-    NumericJacobian(q, W);
+    *W = NumericGapJacobian(*this, q);
     return;
   }
   const std::lock_guard<std::mutex> lock(mutex_);
@@ -140,12 +113,7 @@ void ExpressionMechanicalModel::CalcGapJacobian(const Eigen::VectorXd& q, Eigen:
 }
 
 double ExpressionMechanicalModel::CalcGapBias(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
-  // Ẇ v = d/ds [W(q + s v)] v at s = 0, by a central difference.
-  const double s = 1e-6 / std::max(1.0, v.cwiseAbs().maxCoeff());
-  Eigen::RowVectorXd plus, minus;
-  CalcGapJacobian(q + s * v, &plus);
-  CalcGapJacobian(q - s * v, &minus);
-  return (plus - minus).dot(v) / (2.0 * s);
+  return NumericGapBias(*this, q, v);
 }
 
 std::string ExpressionMechanicalModel::Describe() const {

@@ -51,7 +51,6 @@ class ExpressionMechanicalModel final : public MechanicalModel {
  private:
   void Bind(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
   double Eval(mu::Parser& p, const char* what, int index) const;
-  void NumericJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const;
 
   ExpressionModelDefinition d_;
   std::vector<std::unique_ptr<mu::Parser>> mass_, bias_, jacobian_;

@@ -59,4 +59,16 @@ class MechanicalModel {
   virtual std::string Describe() const = 0;
 };
 
+/// W(q) of `model` by central differences of CalcGap (step 1e-6 relative; about 1e-9 accurate
+/// for a smooth g_N): for models that give g_N alone.
+Eigen::RowVectorXd NumericGapJacobian(const MechanicalModel& model, const Eigen::VectorXd& q);
+
+/// Ẇ(q, v) v = d/ds [W(q + s v)] v at s = 0 by a central difference of CalcGapJacobian.
+double NumericGapBias(const MechanicalModel& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v);
+
+/// Whether the model's CalcGapJacobian is the derivative of its CalcGap: compared with
+/// NumericGapJacobian at q = 0 and at 8 seeded random states in [−2, 2]ⁿ, to 1e-5 relative.
+/// False with "component i: at q = […] W is …, the central difference of g_N …" otherwise.
+bool GapJacobianIsTheDerivative(const MechanicalModel& model, int* component, std::string* error);
+
 }  // namespace hytrack

@@ -84,7 +84,7 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
              const std::optional<std::vector<std::string>>& controllers,
              const std::optional<py::function>& force, const std::optional<py::function>& feedforward,
              const std::optional<py::dict>& laws, const std::optional<std::string>& out,
-             const std::vector<std::string>& format, bool plots) {
+             const std::vector<std::string>& format, bool plots, const std::optional<py::dict>& model) {
   // An n-DOF scenario (a top-level `model:` key): the MechanicalSimulator.
   {
     std::string yaml, source;
@@ -102,9 +102,10 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
     }
     if (!yaml.empty() && IsMechanicalScenario(yaml)) {
       if (force || feedforward || laws || out) {
-        throw std::invalid_argument("an n-DOF scenario (model:) takes set= and controllers=['pd'] only so far");
+        throw std::invalid_argument("an n-DOF scenario (model:) takes set=, model= and controllers=['pd'] only so far");
       }
-      return RunMechanicalScenario(LoadMechanicalScenario(yaml, source, Overrides(set)));
+      return RunMechanicalScenario(
+          LoadMechanicalScenario(yaml, source, Overrides(set), model ? PythonMechanicalModel(*model) : nullptr));
     }
   }
   for (const std::string& f : format) {
@@ -323,6 +324,7 @@ PYBIND11_MODULE(hytrack, m) {
         py::arg("controllers") = py::none(), py::arg("force") = py::none(),
         py::arg("feedforward") = py::none(), py::arg("laws") = py::none(), py::arg("out") = py::none(),
         py::arg("format") = std::vector<std::string>{"csv"}, py::arg("plots") = true,
+        py::arg("model") = py::none(),
         R"doc(Run every controller of a scenario.
 
 The scenario is a YAML file (file=), YAML text (text=), a dict with the scenario-file keys
@@ -345,6 +347,11 @@ the scenario's unless controllers= names them. Each is evaluated once at the ini
 the run, so a wrong definition raises ValueError naming the law.
 out= writes what `hytrack compare --out DIR` writes (summary.json, the CSVs, the event logs,
 the figures unless plots=False, and results.mat when "mat" is in format=).
+
+An n-DOF scenario (a top-level model: key) whose model is {type: python} takes model= {"n",
+"M": M(q) -> n x n, "h": h(t, q, v) -> n, "g_N": g_N(q) -> float, "W": W(q) -> n (optional:
+central differences of g_N otherwise, and a given W is checked against them), "restitution"},
+q and v NumPy arrays; its arc has N x n arrays r_q, r_v, q, v, u.
 
 Returns {"scenario": {...}, "runs": {name: {"arc": {t, j_r, j_x, r (N x 2), x (N x 2), u, lambda,
 mode, sliding_mode, e_euclid, d_eps, V}, "events": [...], "summary": {...}}}}.

@@ -13,9 +13,11 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <pybind11/eigen.h>
 
 #include "hytrack/controllers/controller_registry.h"
 #include "hytrack/models/callable_force.h"
+#include "hytrack/models/callable_mechanical_model.h"
 #include "hytrack/models/validation.h"
 
 namespace py = pybind11;
@@ -341,6 +343,59 @@ void ProbePythonPieces(const Scenario& s, bool python_force, bool python_feedfor
     } catch (const std::exception& e) {
       value_error(e.what() + std::string(" (at the initial state t = ") + FormatShortest(s.t0) + ")");
     }
+  }
+}
+
+std::shared_ptr<const MechanicalModel> PythonMechanicalModel(const py::dict& model) {
+  const std::vector<std::string> known = {"n", "M", "h", "g_N", "W", "restitution"};
+  for (const auto& [key, value] : model) {
+    const std::string k = py::str(key).cast<std::string>();
+    if (std::find(known.begin(), known.end(), k) == known.end()) {
+      throw std::invalid_argument("model['" + k + "']. Violated constraint: a known key (n, M, h, g_N, W, restitution).");
+    }
+  }
+  for (const char* k : {"n", "M", "h", "g_N"}) {
+    if (!model.contains(k)) throw std::invalid_argument(std::string("model['") + k + "'] is missing (n, M, h, g_N are required).");
+  }
+  CallableModelDefinition d;
+  d.n = model["n"].cast<int>();
+  d.restitution = model.contains("restitution") ? model["restitution"].cast<double>() : d.restitution;
+  d.name = "python model";
+  // Each call takes the GIL and names the callable when it raises or returns the wrong thing.
+  auto wrap = [](py::object f, const char* what) {
+    if (!PyCallable_Check(f.ptr())) throw std::invalid_argument(std::string("model['") + what + "'] is not callable.");
+    return std::make_shared<py::object>(std::move(f));
+  };
+  auto call = [](const char* what, auto&& invoke) {
+    py::gil_scoped_acquire gil;
+    try {
+      return invoke();
+    } catch (py::error_already_set& e) {
+      throw std::runtime_error(std::string("model['") + what + "'] raised " + e.what());
+    } catch (const py::cast_error&) {
+      throw std::runtime_error(std::string("model['") + what + "'] did not return numbers of the expected shape");
+    }
+  };
+  auto mass = wrap(model["M"], "M");
+  auto bias = wrap(model["h"], "h");
+  auto gap = wrap(model["g_N"], "g_N");
+  d.mass = [mass, call](const Eigen::VectorXd& q) {
+    return call("M", [&] { return py::cast<Eigen::MatrixXd>(py::module_::import("numpy").attr("atleast_2d")((*mass)(q))); });
+  };
+  d.bias = [bias, call](double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+    return call("h", [&] { return py::cast<Eigen::VectorXd>(py::module_::import("numpy").attr("atleast_1d")((*bias)(t, q, v))); });
+  };
+  d.gap = [gap, call](const Eigen::VectorXd& q) { return call("g_N", [&] { return (*gap)(q).cast<double>(); }); };
+  if (model.contains("W") && !model["W"].is_none()) {
+    auto jac = wrap(model["W"], "W");
+    d.gap_jacobian = [jac, call](const Eigen::VectorXd& q) {
+      return call("W", [&] { return py::cast<Eigen::VectorXd>(py::module_::import("numpy").attr("atleast_1d")((*jac)(q))); });
+    };
+  }
+  try {
+    return std::make_shared<CallableMechanicalModel>(std::move(d));
+  } catch (const std::runtime_error& e) {  // a callable failed while W was checked
+    throw std::invalid_argument(e.what());
   }
 }
 

@@ -13,6 +13,7 @@
 #include <pybind11/pybind11.h>
 
 #include "hytrack/models/force.h"
+#include "hytrack/models/mechanical_model.h"
 #include "hytrack/scenario/scenario.h"
 
 namespace hytrack::python {
@@ -30,6 +31,11 @@ std::shared_ptr<const Force> PythonFeedforward(pybind11::function f);
 /// callables read. @throws std::invalid_argument for a definition that is not a law.
 std::map<std::string, LawFactory> PythonLaws(const std::optional<pybind11::dict>& laws,
                                              pybind11::dict* reads = nullptr);
+
+/// An n-DOF model from a dict of Python callables {"n", "M": M(q) -> n x n, "h": h(t, q, v) -> n,
+/// "g_N": g_N(q) -> float, "W": W(q) -> n (optional), "restitution"} (q, v NumPy arrays); errors
+/// name the callable. @throws std::invalid_argument for an unknown key or a missing callable.
+std::shared_ptr<const MechanicalModel> PythonMechanicalModel(const pybind11::dict& model);
 
 /// Evaluates each Python law and force once at the start, so that a wrong definition is a
 /// ValueError naming the law before anything runs, not a model_failure in the middle.

@@ -105,7 +105,7 @@ class Reader : public YamlReader {
 
   std::shared_ptr<const MechanicalModel> Model(const YAML::Node& m, std::string* type) const {
     if (!m.IsMap()) Fail(m, "model", TextOf(m), "a map with a type: linear, planar_arm or urdf");
-    if (!m["type"]) Fail(m, "model.type", "missing", "one of linear, planar_arm, urdf");
+    if (!m["type"]) Fail(m, "model.type", "missing", "one of linear, planar_arm, urdf, expression, python");
     *type = Text(m["type"], "model.type");
     try {
       if (*type == "linear") {
@@ -198,7 +198,7 @@ class Reader : public YamlReader {
     } catch (const std::invalid_argument& e) {
       Fail(m, "model", "type " + *type, e.what());
     }
-    Fail(m["type"], "model.type", "'" + *type + "'", "one of linear, planar_arm, urdf, expression");
+    Fail(m["type"], "model.type", "'" + *type + "'", "one of linear, planar_arm, urdf, expression, python (from Python)");
   }
 
 };
@@ -270,7 +270,8 @@ bool IsMechanicalScenario(const std::string& text) {
 }
 
 MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::string& source,
-                                          const std::vector<ScenarioOverride>& overrides) {
+                                          const std::vector<ScenarioOverride>& overrides,
+                                          std::shared_ptr<const MechanicalModel> given) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -286,7 +287,17 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   s.source = source;
   if (root["name"]) s.name = r.Text(root["name"], "name");
   MechanicalProblem& p = s.problem;
-  p.model = r.Model(root["model"], &s.model_type);
+  const YAML::Node model = root["model"];
+  const bool python = model.IsMap() && model["type"] && model["type"].IsScalar() && model["type"].Scalar() == "python";
+  if (python) {
+    r.Keys(model, "model", {"type"});
+    if (!given) r.Fail(model["type"], "model.type", "'python'", "a model given from Python: hytrack.run(text=..., model={n, M, h, g_N, ...})");
+    p.model = std::move(given);
+    s.model_type = "python";
+  } else {
+    if (given) r.Fail(model["type"], "model.type", YamlReader::TextOf(model["type"]), "python when hytrack.run(model=...) gives the model");
+    p.model = r.Model(model, &s.model_type);
+  }
   const int n = p.model->num_dofs();
   p.t0 = r.Number(root, "t0", "", 0.0);
   p.t_end = r.Number(root, "t_end", "", 10.0);

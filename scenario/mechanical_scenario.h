@@ -39,9 +39,11 @@ bool IsMechanicalScenario(const std::string& text);
 
 /// Parses an n-DOF scenario with `overrides` applied (numbers for dotted keys, e.g.
 /// {"gains.kp", 50} or {"x0.q.0", 0.3}). Relative paths (a URDF file) are resolved against
-/// the directory of `source`.
+/// the directory of `source`. A model built by the caller (Python callables:
+/// CallableMechanicalModel) is `given`; the file then says `model: {type: python}`.
 /// @throws ScenarioFileError naming the source, line, key, value and rule.
 MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::string& source,
-                                          const std::vector<ScenarioOverride>& overrides = {});
+                                          const std::vector<ScenarioOverride>& overrides = {},
+                                          std::shared_ptr<const MechanicalModel> given = nullptr);
 
 }  // namespace hytrack

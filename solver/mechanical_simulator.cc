@@ -222,7 +222,11 @@ class Run {
         const double T = run.p_.reference->options().period;
         for (int k = 1; k < kBasis; ++k) dz[k] = k * z[k - 1] / T;
       }
-      return a.allFinite() ? 0 : -1;
+      if (!a.allFinite()) {
+        run.model_error_ = "the plant's acceleration is not finite at t = " + FormatShortest(t);
+        return -1;
+      }
+      return 0;
     } catch (const std::exception& e) {
       run.model_error_ = e.what();
       return -1;
@@ -438,6 +442,16 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
           integrator.AddStatistics(&out.stats);
           if (!run.model_error_.empty()) return finish(SimulationStatus::kModelFailure, run.model_error_);
           return finish(SimulationStatus::kSolverFailure, integrator.LastError() + " at t = " + FormatShortest(t));
+        }
+        if (!run.model_error_.empty()) {
+          // SUNDIALS' fixed-point iteration treats a failing right-hand side as recoverable and
+          // would creep towards the failure with ever smaller steps: a model that threw or gave
+          // NaN ends the run at the last step it accepted.
+          integrator.AddStatistics(&out.stats);
+          t = t_new;
+          y = y_new;
+          out.samples.push_back(run.Sample(t, y.data()));
+          return finish(SimulationStatus::kModelFailure, run.model_error_);
         }
         for (; dt > 0.0 && p.t0 + grid * dt < t_new; ++grid) {
           const double tg = p.t0 + grid * dt;

@@ -6,17 +6,21 @@
 #include <fstream>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
+#include "hytrack/models/callable_mechanical_model.h"
+#include "hytrack/models/expression_mechanical_model.h"
 #include "hytrack/models/impact_law.h"
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/periodic_impacting_reference.h"
 #include "hytrack/models/planar_arm.h"
 #include "hytrack/models/urdf_arm.h"
+#include "hytrack/scenario/mechanical_scenario.h"
 
 namespace hytrack {
 namespace {
@@ -398,11 +402,6 @@ TEST(PeriodicReference, RefusesAFlightThatTouchesTheConstraint) {
 }  // namespace
 }  // namespace hytrack
 
-#include <sstream>
-
-#include "hytrack/models/expression_mechanical_model.h"
-#include "hytrack/scenario/mechanical_scenario.h"
-
 namespace hytrack {
 namespace {
 
@@ -451,6 +450,62 @@ TEST(MechanicalModels, ArmAsExpressionsIsTheBuiltInArm) {
     EXPECT_NE(std::string(e.what()).find("model.h[1] = 'G'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("declare it under constants:"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace hytrack
+
+namespace hytrack {
+namespace {
+
+// The linear two-mass model written as callables equals LinearMechanicalModel: M, h, g_N, W
+// given, and W and Ẇv by central differences when W is not given.
+TEST(CallableMechanicalModel, EqualsTheLinearModelItDescribes) {
+  LinearMechanicalParameters lp;
+  lp.M = (Eigen::MatrixXd(2, 2) << 1.0, 0.2, 0.2, 0.5).finished();
+  lp.C = (Eigen::MatrixXd(2, 2) << 0.1, 0.0, 0.0, 0.05).finished();
+  lp.K = (Eigen::MatrixXd(2, 2) << 60.0, -20.0, -20.0, 20.0).finished();
+  lp.force = (Eigen::VectorXd(2) << -9.81, -4.905).finished();
+  lp.w = (Eigen::VectorXd(2) << 1.0, 0.5).finished();
+  lp.c = 0.1;
+  const LinearMechanicalModel linear(lp);
+  CallableModelDefinition d;
+  d.n = 2;
+  d.mass = [&](const Eigen::VectorXd&) { return Eigen::MatrixXd(lp.M); };
+  d.bias = [&](double, const Eigen::VectorXd& q, const Eigen::VectorXd& v) { return Eigen::VectorXd(lp.C * v + lp.K * q - lp.force); };
+  d.gap = [&](const Eigen::VectorXd& q) { return lp.w.dot(q) - lp.c; };
+  CallableModelDefinition with_w = d;
+  with_w.gap_jacobian = [&](const Eigen::VectorXd&) { return Eigen::VectorXd(lp.w); };
+  for (const CallableModelDefinition& def : {d, with_w}) {
+    const CallableMechanicalModel callable(def);
+    const Eigen::VectorXd q = (Eigen::VectorXd(2) << 0.3, -0.7).finished(), v = (Eigen::VectorXd(2) << 1.5, 2.0).finished();
+    Eigen::MatrixXd Ma, Mb;
+    Eigen::VectorXd ha, hb;
+    Eigen::RowVectorXd Wa, Wb;
+    linear.CalcMassMatrix(q, &Ma);
+    callable.CalcMassMatrix(q, &Mb);
+    linear.CalcBiasTerm(0.0, q, v, &ha);
+    callable.CalcBiasTerm(0.0, q, v, &hb);
+    linear.CalcGapJacobian(q, &Wa);
+    callable.CalcGapJacobian(q, &Wb);
+    EXPECT_EQ(Ma, Mb);
+    EXPECT_EQ(ha, hb);
+    EXPECT_DOUBLE_EQ(linear.CalcGap(q), callable.CalcGap(q));
+    EXPECT_LT((Wa - Wb).norm(), 1e-8);
+    EXPECT_NEAR(callable.CalcGapBias(q, v), 0.0, 1e-6);  // W constant: Ẇv = 0
+  }
+  CallableModelDefinition wrong = with_w;
+  wrong.gap_jacobian = [](const Eigen::VectorXd&) { return Eigen::VectorXd(Eigen::Vector2d(1.0, 0.0)); };
+  try {
+    CallableMechanicalModel bad(wrong);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("CallableModelDefinition::gap_jacobian = W[1]. Violated constraint: the derivative of g_N with respect to q2"),
+              std::string::npos) << e.what();
+  }
+  CallableModelDefinition no_mass = d;
+  no_mass.mass = nullptr;
+  EXPECT_THROW(CallableMechanicalModel{no_mass}, std::invalid_argument);
 }
 
 }  // namespace

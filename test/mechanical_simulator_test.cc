@@ -525,6 +525,31 @@ TEST(MechanicalSimulator, NoiseOnTheSampledStateIsSeeded) {
   EXPECT_LT((a - clean).norm(), 0.05);  // small noise, small effect
 }
 
+// A law (or model) that throws mid-run ends the run with model_failure at the last accepted
+// step; CVODE's fixed-point iteration would otherwise creep towards the failure for ever.
+TEST(MechanicalSimulator, AModelThatThrowsMidRunEndsItWithModelFailure) {
+  auto arm = std::make_shared<PlanarArm>();
+  MechanicalProblem p;
+  p.model = arm;
+  p.reference = AnyReference(arm, (VectorXd(2) << 0.6, -1.2).finished(), (VectorXd(2) << -2.0, 0.0).finished(), 0.5);
+  p.law = std::make_shared<PlantLaw>([](const MechanicalModel&, double t, const VectorXd& q, const VectorXd&) -> VectorXd {
+    if (t > 1.0) throw std::runtime_error("the law's table ends at t = 1");
+    return VectorXd::Zero(q.size());
+  });
+  p.q0 = (VectorXd(2) << 1.2, -0.4).finished();
+  p.v0 = VectorXd::Zero(2);
+  p.t_end = 3.0;
+  for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kBdf}) {
+    const MechanicalResult r = MechanicalSimulator(Tight(m)).Simulate(p);
+    EXPECT_EQ(r.status, SimulationStatus::kModelFailure) << ToString(m);
+    EXPECT_NE(r.message.find("the law's table ends at t = 1"), std::string::npos) << r.message;
+    EXPECT_GT(r.end_time, 0.99);
+    EXPECT_LE(r.end_time, 1.0);
+    EXPECT_LT(r.stats.steps, 10000);
+    EXPECT_DOUBLE_EQ(r.samples.back().t, r.end_time);  // the rows up to there are kept
+  }
+}
+
 TEST(MechanicalSimulator, RefusesBadInputBeforeRunning) {
   auto arm = std::make_shared<PlanarArm>();
   MechanicalProblem p;

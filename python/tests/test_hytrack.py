@@ -387,3 +387,70 @@ def test_an_n_dof_law_runs_sampled_and_saturated_from_python():
     assert held["summary"]["saturated_fraction"] > 0.1
     assert held["summary"]["u_requested_max"] > 8.0
     assert np.abs(held["arc"]["u"]).max() <= 8.0 + 1e-12
+
+
+def _two_mass_text(model_block):
+    import os
+    src = os.environ.get("HYTRACK_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+    lines = open(os.path.join(src, "examples", "scenarios", "two-mass.yaml")).read().splitlines()
+    out, skipping = [], False
+    for line in lines:
+        if line.startswith("model:"):
+            out.append(model_block)
+            skipping = True
+            continue
+        if skipping and line.startswith("  "):
+            continue
+        skipping = False
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def test_an_n_dof_model_from_python_callables_runs_as_the_built_in():
+    M = np.diag([1.0, 0.5])
+    C = np.diag([0.1, 0.05])
+    K = np.array([[60.0, -20.0], [-20.0, 20.0]])
+    f = np.array([-9.81, -4.905])
+    model = {"n": 2, "M": lambda q: M, "h": lambda t, q, v: C @ v + K @ q - f,
+             "g_N": lambda q: q[0], "W": lambda q: np.array([1.0, 0.0]), "restitution": 0.6}
+    built_in = hytrack.run(text=_two_mass_text(
+        "model: {type: linear, M: [[1.0, 0.0], [0.0, 0.5]], C: [[0.1, 0.0], [0.0, 0.05]], "
+        "K: [[60.0, -20.0], [-20.0, 20.0]], force: [-9.81, -4.905], w: [1.0, 0.0], restitution: 0.6}"))["runs"]["pd"]
+    python = hytrack.run(text=_two_mass_text("model: {type: python}"), model=model)["runs"]["pd"]
+    assert python["summary"]["status"] == "reached_end"
+    a, b = built_in["summary"]["plant_impacts"], python["summary"]["plant_impacts"]
+    assert len(a) == len(b) == 7
+    assert np.allclose(a, b, rtol=0, atol=1e-9)
+    assert np.allclose(built_in["arc"]["q"], python["arc"]["q"], rtol=0, atol=1e-8)
+    # Without W: central differences of g_N, about 1e-9 accurate.
+    no_w = dict(model)
+    del no_w["W"]
+    c = hytrack.run(text=_two_mass_text("model: {type: python}"), model=no_w)["runs"]["pd"]["summary"]["plant_impacts"]
+    assert np.allclose(a, c, rtol=0, atol=1e-7)
+
+
+@pytest.mark.parametrize("change, says", [
+    ({"W": lambda q: np.array([2.0, 0.0])}, r"the derivative of g_N with respect to q1"),
+    ({"g_N": None}, r"model\['g_N'\] is not callable"),
+    ({"typo": 1}, r"model\['typo'\]. Violated constraint: a known key"),
+])
+def test_a_python_model_is_checked_before_it_runs(change, says):
+    model = {"n": 2, "M": lambda q: np.eye(2), "h": lambda t, q, v: np.zeros(2),
+             "g_N": lambda q: q[0], "W": lambda q: np.array([1.0, 0.0])}
+    model.update(change)
+    with pytest.raises(ValueError, match=says):
+        hytrack.run(text=_two_mass_text("model: {type: python}"), model=model)
+
+
+def test_a_python_model_that_fails_mid_run_ends_it_with_model_failure():
+    def h(t, q, v):
+        if t > 1.0:
+            raise RuntimeError("out of range")
+        return np.array([9.81, 4.905])
+    model = {"n": 2, "M": lambda q: np.eye(2), "h": h, "g_N": lambda q: q[0]}
+    s = hytrack.run(text=_two_mass_text("model: {type: python}"), model=model)["runs"]["pd"]["summary"]
+    assert s["status"] == "model_failure"
+    assert "model['h'] raised" in s["message"] and "out of range" in s["message"]
+    assert 0.99 < s["end_time"] <= 1.0  # the last accepted step before the failure is kept
+    with pytest.raises(ValueError, match=r"model.type = 'python'. Violated constraint: a model given from Python"):
+        hytrack.run(text=_two_mass_text("model: {type: python}"))
