@@ -97,6 +97,7 @@ add_library(hytrack
   scenario/scenario_document.cc
   scenario/sweep.cc
   scenario/mechanical_scenario.cc
+  scenario/mechanical_sweep.cc
 )
 add_library(hytrack::hytrack ALIAS hytrack)
 target_include_directories(hytrack PUBLIC

@@ -224,12 +224,23 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions* o) {
   return cmd;
 }
 
-int RunSweepCommand(const SweepCommandOptions& o) {
-  if (!o.scenario.empty()) {  // an n-DOF scenario (a top-level model: key)
-    std::ifstream in(o.scenario);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (IsMechanicalScenario(text)) return RunMechanicalSweep(o, text);
+std::vector<std::string> GatherRankStrings(const std::string& mine, int rank, int ranks) {
+  std::vector<std::string> parts;
+  if (ranks == 1) return {mine};
+#ifdef HYTRACK_WITH_MPI
+  if (rank != 0) {
+    SendString(mine);
+    return parts;
   }
+  parts.push_back(mine);
+  for (int r = 1; r < ranks; ++r) parts.push_back(ReceiveString(r));
+#else
+  (void)rank;
+#endif
+  return parts;
+}
+
+int RunSweepCommand(const SweepCommandOptions& o) {
   int rank = 0, ranks = 1;
 #ifdef HYTRACK_WITH_MPI
   // Only under mpirun: a plain `hytrack sweep` must not need an MPI runtime.
@@ -244,6 +255,11 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   }
 #endif
+  if (!o.scenario.empty()) {  // an n-DOF scenario (a top-level model: key)
+    std::ifstream in(o.scenario);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (IsMechanicalScenario(text)) return RunMechanicalSweepCommand(o, text, rank, ranks);
+  }
   const bool root = rank == 0;
   std::ostream& err = std::cerr;
 

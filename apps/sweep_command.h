@@ -32,4 +32,8 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions* options);
 /// writes the same files. Exit 0 ok, 2 bad input, 4 output not written.
 int RunSweepCommand(const SweepCommandOptions& options);
 
+/// Under MPI: every rank's string, at rank 0 (index = rank; empty elsewhere). With one rank:
+/// {mine}.
+std::vector<std::string> GatherRankStrings(const std::string& mine, int rank, int ranks);
+
 }  // namespace hytrack::app

@@ -26,6 +26,7 @@
 #include "hytrack/models/plant.h"
 #include "hytrack/scenario/comparison.h"
 #include "hytrack/scenario/mechanical_scenario.h"
+#include "hytrack/scenario/mechanical_sweep.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep.h"
 #include "comparison_output.h"
@@ -177,11 +178,100 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
   return result;
 }
 
+// An n-DOF sweep as columns, as sweep.csv has them (MechanicalSweepCsvHeader).
+py::dict MechanicalSweepColumns(const std::string& yaml, const std::string& source,
+                                const std::map<std::string, std::vector<double>>& axes, int threads) {
+  MechanicalSweepOptions o;
+  for (const auto& [key, range] : axes) {
+    if (range.size() != 3 || static_cast<double>(static_cast<int>(range[2])) != range[2]) {
+      throw std::invalid_argument("axes['" + key + "'] must be (lo, hi, n) with an integer n");
+    }
+    o.axes.push_back(SweepAxis{key, range[0], range[1], static_cast<int>(range[2])});
+  }
+  o.threads = threads;
+  std::vector<MechanicalSweepRow> rows;
+  struct Interrupted {};
+  bool interrupted = false;
+  {
+    py::gil_scoped_release release;
+    try {
+      RunMechanicalSweep(yaml, source, o, [&](const MechanicalSweepRow& r) {
+        {
+          py::gil_scoped_acquire gil;
+          if (PyErr_CheckSignals() != 0) throw Interrupted();
+        }
+        rows.push_back(r);
+      });
+    } catch (const Interrupted&) {
+      interrupted = true;
+    }
+  }
+  if (interrupted) throw py::error_already_set();
+  py::dict result;
+  for (std::size_t a = 0; a < o.axes.size(); ++a) {
+    std::vector<double> v;
+    for (const MechanicalSweepRow& r : rows) v.push_back(r.values[a]);
+    result[py::str(o.axes[a].key)] = Column(v);
+  }
+  auto doubles = [&](double MechanicalSweepRow::*field) {
+    std::vector<double> v;
+    for (const MechanicalSweepRow& r : rows) v.push_back(r.*field);
+    return Column(v);
+  };
+  auto longs = [&](long MechanicalSweepRow::*field) {
+    std::vector<long> v;
+    for (const MechanicalSweepRow& r : rows) v.push_back(r.*field);
+    return py::array(py::cast(v));
+  };
+  std::vector<std::string> statuses, messages;
+  std::vector<bool> converged;
+  for (const MechanicalSweepRow& r : rows) {
+    statuses.push_back(r.status);
+    messages.push_back(r.message);
+    converged.push_back(r.converged);
+  }
+  result["controller"] = std::vector<std::string>(rows.size(), "pd");
+  result["status"] = statuses;
+  result["converged"] = py::array(py::cast(converged));
+  result["e_euclid_final"] = doubles(&MechanicalSweepRow::e_final);
+  result["e_euclid_initial"] = doubles(&MechanicalSweepRow::e_initial);
+  result["reference_impacts"] = longs(&MechanicalSweepRow::reference_impacts);
+  result["plant_impacts"] = longs(&MechanicalSweepRow::plant_impacts);
+  result["missed_impacts"] = longs(&MechanicalSweepRow::missed_impacts);
+  result["extra_impacts"] = longs(&MechanicalSweepRow::extra_impacts);
+  result["last_impact_mismatch"] = doubles(&MechanicalSweepRow::last_impact_mismatch);
+  result["max_impact_mismatch"] = doubles(&MechanicalSweepRow::max_impact_mismatch);
+  result["contacts"] = longs(&MechanicalSweepRow::contacts);
+  result["end_time"] = doubles(&MechanicalSweepRow::end_time);
+  result["u_requested_max"] = doubles(&MechanicalSweepRow::u_requested_max);
+  result["saturated_fraction"] = doubles(&MechanicalSweepRow::saturated_fraction);
+  result["message"] = messages;
+  return result;
+}
+
 py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::string>& text,
                const std::optional<py::dict>& scenario,
                const std::map<std::string, std::vector<double>>& axes,
                const std::vector<std::string>& controllers, int threads,
                const std::optional<py::dict>& laws, const std::map<std::string, py::object>& set) {
+  {
+    // An n-DOF scenario (a top-level `model:` key): RunMechanicalSweep, computed-torque PD.
+    std::string yaml, source;
+    if (file) {
+      std::ifstream in(*file);
+      yaml.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      source = *file;
+    } else if (text) {
+      yaml = *text;
+      source = "<text>";
+    }
+    if (!yaml.empty() && IsMechanicalScenario(yaml)) {
+      if (laws || !set.empty() || (!controllers.empty() && controllers != std::vector<std::string>{"pd"})) {
+        throw std::invalid_argument("an n-DOF sweep takes axes= and threads= (the computed-torque PD) only so far");
+      }
+      return MechanicalSweepColumns(yaml, source, axes, threads);
+    }
+  }
   ScenarioDocument doc = Document(file, text, scenario);
   doc.Fix(Overrides(set));
   SweepOptions o;
@@ -370,7 +460,11 @@ point and controller, in grid order): the axis values, controller, status, conve
 d_eps_final, plant_impacts, max_impact_mismatch, d_eps_initial, reference_impacts,
 missed_impacts, extra_impacts, final_impact_mismatch, end_time, theorem_two ("1", "0" or
 "n/a"), d_eps_ultimate, u_requested_max, saturated_fraction, verdict, time_to_converge, and the
-message. laws= as in run(); name them in controllers= to sweep them. A Python law's callables get
+message. For an n-DOF scenario (a top-level model: key; axes over any numeric key, e.g.
+"x0.q.0") the columns are those of its sweep.csv: the axis values, controller, status,
+converged, e_euclid_final, e_euclid_initial, reference_impacts, plant_impacts, missed_impacts,
+extra_impacts, last_impact_mismatch, max_impact_mismatch, contacts, end_time, u_requested_max,
+saturated_fraction, message. laws= as in run(); name them in controllers= to sweep them. A Python law's callables get
 each point's values in params; a swept gain that a Python law never reads is warned about. A
 sweep of a Python law runs on one thread (each call holds the GIL), with a warning when
 threads > 1. Ctrl-C raises KeyboardInterrupt once the points running finish.)doc");

@@ -231,6 +231,32 @@ TEST(SweepCommand, SignalKeepsTheCompletePointsSoFar) {
   fs::remove_all(out);
 }
 
+// The same for an n-DOF sweep: the arm's rows so far, from the first grid point on, in order.
+TEST(SweepCommand, SignalKeepsTheNDofPointsSoFar) {
+  const fs::path out = Temp("arm_sweep_interrupted");
+  const fs::path log = Temp("arm_sweep_interrupted_log");
+  Child c = Spawn("sweep --scenario " + std::string(HYTRACK_SOURCE_DIR) +
+                      "/examples/scenarios/arm-floor.yaml --set x0.q.0=0.45:0.75:40 --set x0.q.1=-1.35:-1.05:40 "
+                      "--set t_end=200:200:1 --no-plots -j 2 --out " + out.string(),
+                  log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ::kill(c.pid, SIGTERM);
+  Wait(&c);
+  const std::string output = Read(log);
+  ASSERT_EQ(c.code, 128 + SIGTERM) << output;
+  EXPECT_NE(output.find("hytrack sweep: interrupted by SIGTERM after "), std::string::npos) << output;
+  std::ifstream csv(out / "sweep.csv");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(csv, line);) lines.push_back(line);
+  ASSERT_GT(lines.size(), 1u);
+  EXPECT_LT(lines.size(), 1u + 1600u);
+  EXPECT_EQ(lines[1].rfind("0.45,-1.35,200,pd,", 0), 0u) << lines[1];
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    EXPECT_NE(lines[k].find(",pd,"), std::string::npos) << k;  // whole rows
+  }
+  fs::remove_all(out);
+}
+
 TEST(CompareCommand, NonFiniteOptionsExitTwo) {
   for (const char* bad : {"--t-end nan", "--t-end inf", "--dt -1", "--dt nan", "--rtol inf", "--atol -1", "--method rk4",
                           "--reference spline", "--controllers lqr"}) {

@@ -26,3 +26,17 @@ noisy=(sweep --x1 1:3:3 --x2 0:8:3 --set implementation.sample_period=0.02:0.02:
 cmp "$dir/noisy1/sweep.csv" "$dir/noisy2/sweep.csv"
 cmp "$dir/noisy1/sweep.csv" "$dir/noisympi/sweep.csv"
 echo "noisy sweeps agree across -j 1, -j 2 and 2 MPI ranks"
+
+# An n-DOF sweep (the arm over two initial joint angles, sampled with noise): the same rows and
+# heat-map data from -j 1, -j 2 and 2 MPI ranks.
+arm=(sweep --scenario "$(dirname "$0")/../examples/scenarios/arm-floor.yaml" --set x0.q.0=0.5:0.7:4
+     --set x0.q.1=-1.3:-1.1:3 --set implementation.sample_period=0.005:0.005:1
+     --set implementation.noise_std=0.0005:0.0005:1 --set t_end=1.2:1.2:1 --no-plots)
+"$hytrack" "${arm[@]}" -j 1 --out "$dir/arm1" > /dev/null
+"$hytrack" "${arm[@]}" -j 2 --out "$dir/arm2" > /dev/null
+"$mpiexec" -np 2 --oversubscribe --allow-run-as-root "$hytrack" "${arm[@]}" --out "$dir/armmpi" > "$dir/armmpi.log"
+grep -q "2 process(es)" "$dir/armmpi.log" || { echo "the n-DOF MPI run did not use 2 ranks:"; cat "$dir/armmpi.log"; exit 1; }
+cmp "$dir/arm1/sweep.csv" "$dir/arm2/sweep.csv"
+cmp "$dir/arm1/sweep.csv" "$dir/armmpi/sweep.csv"
+cmp "$dir/arm1/map_pd.dat" "$dir/armmpi/map_pd.dat"
+echo "n-DOF sweeps agree across -j 1, -j 2 and 2 MPI ranks ($(($(wc -l < "$dir/arm1/sweep.csv") - 1)) rows)"

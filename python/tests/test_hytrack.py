@@ -454,3 +454,22 @@ def test_a_python_model_that_fails_mid_run_ends_it_with_model_failure():
     assert 0.99 < s["end_time"] <= 1.0  # the last accepted step before the failure is kept
     with pytest.raises(ValueError, match=r"model.type = 'python'. Violated constraint: a model given from Python"):
         hytrack.run(text=_two_mass_text("model: {type: python}"))
+
+
+def test_an_n_dof_sweep_from_python_equals_the_command_line(tmp_path):
+    import os, subprocess, csv
+    src = os.environ.get("HYTRACK_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+    arm = os.path.join(src, "examples", "scenarios", "arm-floor.yaml")
+    axes = {"x0.q.0": (0.5, 0.7, 3), "x0.q.1": (-1.3, -1.1, 3)}
+    py = hytrack.sweep(file=arm, axes=axes, threads=2)
+    assert list(py)[:2] == ["x0.q.0", "x0.q.1"]
+    assert len(py["status"]) == 9
+    cli = os.path.join(os.path.dirname(hytrack.__file__), "..", "apps", "hytrack")
+    if not os.path.exists(cli):
+        pytest.skip("the hytrack command line is not built next to the module")
+    subprocess.run([cli, "sweep", "--scenario", arm, "--set", "x0.q.0=0.5:0.7:3", "--set", "x0.q.1=-1.3:-1.1:3",
+                    "--no-plots", "--out", str(tmp_path / "s")], check=True, capture_output=True)
+    rows = list(csv.DictReader(open(tmp_path / "s" / "sweep.csv")))
+    assert [r["status"] for r in rows] == list(py["status"])
+    assert np.array_equal([float(r["e_euclid_final"]) for r in rows], py["e_euclid_final"], equal_nan=True)
+    assert [int(r["converged"]) for r in rows] == [int(c) for c in py["converged"]]

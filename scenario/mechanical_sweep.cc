@@ -1,0 +1,177 @@
+#include "hytrack/scenario/mechanical_sweep.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "hytrack/models/validation.h"
+#include "hytrack/scenario/mechanical_scenario.h"
+#include "hytrack/solver/implementation_options.h"
+
+namespace hytrack {
+namespace {
+
+double Error(const MechanicalSample& x) {
+  Eigen::VectorXd e(x.x_q.size() * 2);
+  e << x.x_q - x.r_q, x.x_v - x.r_v;
+  return e.norm();
+}
+
+MechanicalSweepRow RunPoint(const std::string& text, const std::string& source, const MechanicalSweepOptions& o,
+                            long point) {
+  MechanicalSweepRow row;
+  row.point = point;
+  row.values = o.Values(point);
+  std::vector<ScenarioOverride> overrides;
+  for (std::size_t a = 0; a < row.values.size(); ++a) overrides.emplace_back(o.axes[a].key, row.values[a]);
+  try {
+    MechanicalScenario scenario = LoadMechanicalScenario(text, source, overrides);
+    // Every point has its own noise stream, whatever the threads or ranks that run it (as 1-DOF).
+    scenario.problem.implementation.seed = PointSeed(scenario.problem.implementation.seed, static_cast<std::uint64_t>(point));
+    SimulatorOptions solver = scenario.solver;
+    solver.output_dt = 0.0;  // the summary needs the start, the events and the end only
+    if (o.method) solver.method = *o.method;
+    const MechanicalResult r = MechanicalSimulator(solver).Simulate(scenario.problem);
+    const TrackingEvaluation m = EvaluateImpacts(r, scenario.problem.t0, scenario.problem.t_end);
+    row.status = ToString(r.status);
+    row.e_initial = Error(r.samples.front());
+    row.e_final = Error(r.samples.back());
+    row.reference_impacts = m.reference_impact_count;
+    row.plant_impacts = m.plant_impact_count;
+    row.missed_impacts = m.missed_impacts;
+    row.extra_impacts = m.extra_impacts;
+    row.last_impact_mismatch = m.last_matched.empty() ? std::nan("") : m.last_matched.back().mismatch;
+    row.max_impact_mismatch = m.max_matched_mismatch;
+    for (const MechanicalEvent& e : r.events) row.contacts += e.kind == EventKind::kStick;
+    row.end_time = r.end_time;
+    row.u_requested_max = r.u_requested_max;
+    row.saturated_fraction = r.saturated_fraction;
+    row.converged = r.ReachedEnd() && m.missed_impacts == 0 && m.extra_impacts == 0 &&
+                    row.e_final <= 1e-3 * std::max(1.0, row.e_initial);
+    row.message = r.message;
+  } catch (const std::exception& e) {
+    row.status = "invalid_input";
+    row.e_final = row.e_initial = row.last_impact_mismatch = row.max_impact_mismatch = std::nan("");
+    row.end_time = row.u_requested_max = row.saturated_fraction = std::nan("");
+    row.message = e.what();
+  }
+  return row;
+}
+
+}  // namespace
+
+bool MechanicalSweepOptions::IsValid(std::string* error) const {
+  if (axes.empty()) return Violation("MechanicalSweepOptions", "axes", "none", "at least one KEY=LO:HI:N", error);
+  for (const SweepAxis& a : axes) {
+    if (!a.IsValid(error)) return false;
+  }
+  if (threads < 1) return Violation("MechanicalSweepOptions", "threads", std::to_string(threads), "threads >= 1", error);
+  return true;
+}
+
+long MechanicalSweepOptions::Points() const {
+  long points = 1;
+  for (const SweepAxis& a : axes) points *= a.n;
+  return points;
+}
+
+std::vector<double> MechanicalSweepOptions::Values(long point) const {
+  std::vector<double> v(axes.size());
+  for (std::size_t a = axes.size(); a-- > 0;) {
+    v[a] = axes[a].Value(static_cast<int>(point % axes[a].n));
+    point /= axes[a].n;
+  }
+  return v;
+}
+
+void RunMechanicalSweep(const std::string& text, const std::string& source, const MechanicalSweepOptions& options,
+                        const std::function<void(const MechanicalSweepRow&)>& on_row, int rank, int ranks,
+                        const std::function<bool()>& keep_going) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (ranks < 1 || rank < 0 || rank >= ranks) throw std::invalid_argument("RunMechanicalSweep: rank outside [0, ranks)");
+  LoadMechanicalScenario(text, source);  // the base scenario is valid (throws otherwise)
+  const long points = options.Points();
+  std::vector<long> mine;
+  for (long p = rank; p < points; p += ranks) mine.push_back(p);
+  // Workers take the next point (in order); the calling thread delivers finished rows in grid
+  // order. After a stop, the points already taken finish: they are contiguous, so every one of
+  // them is delivered.
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::map<std::size_t, MechanicalSweepRow> finished;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  int active = options.threads;
+  auto worker = [&] {
+    while (!stop) {
+      const std::size_t k = next++;
+      if (k >= mine.size()) break;
+      MechanicalSweepRow row = RunPoint(text, source, options, mine[k]);
+      const std::lock_guard<std::mutex> lock(mutex);
+      finished.emplace(k, std::move(row));
+      changed.notify_one();
+    }
+    const std::lock_guard<std::mutex> lock(mutex);
+    --active;
+    changed.notify_one();
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < options.threads; ++i) pool.emplace_back(worker);
+  std::size_t delivered = 0;
+  std::exception_ptr failure;
+  std::unique_lock<std::mutex> lock(mutex);
+  for (;;) {
+    changed.wait(lock, [&] { return finished.count(delivered) > 0 || active == 0; });
+    auto it = finished.find(delivered);
+    if (it == finished.end()) break;
+    MechanicalSweepRow row = std::move(it->second);
+    finished.erase(it);
+    lock.unlock();
+    try {
+      on_row(row);
+      ++delivered;
+      if (keep_going && !keep_going()) stop = true;
+    } catch (...) {  // the caller stops the sweep (Python's KeyboardInterrupt): join, then rethrow
+      failure = std::current_exception();
+      stop = true;
+      lock.lock();
+      break;
+    }
+    lock.lock();
+  }
+  lock.unlock();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
+std::string MechanicalSweepCsvHeader(const std::vector<SweepAxis>& axes) {
+  std::string h;
+  for (const SweepAxis& a : axes) h += a.key + ",";
+  return h + "controller,status,converged,e_euclid_final,e_euclid_initial,reference_impacts,plant_impacts,missed_impacts,"
+             "extra_impacts,last_impact_mismatch,max_impact_mismatch,contacts,end_time,u_requested_max,saturated_fraction,message\n";
+}
+
+std::string MechanicalSweepCsvLine(const MechanicalSweepRow& r) {
+  std::ostringstream s;
+  for (double v : r.values) s << FormatShortest(v) << ",";
+  std::string message = r.message;
+  for (char& c : message) {
+    if (c == ',' || c == '\n') c = ';';
+  }
+  s << "pd," << r.status << "," << (r.converged ? 1 : 0) << "," << FormatShortest(r.e_final) << ","
+    << FormatShortest(r.e_initial) << "," << r.reference_impacts << "," << r.plant_impacts << "," << r.missed_impacts << ","
+    << r.extra_impacts << "," << FormatShortest(r.last_impact_mismatch) << "," << FormatShortest(r.max_impact_mismatch) << ","
+    << r.contacts << "," << FormatShortest(r.end_time) << "," << FormatShortest(r.u_requested_max) << ","
+    << FormatShortest(r.saturated_fraction) << "," << message << "\n";
+  return s.str();
+}
+
+}  // namespace hytrack
