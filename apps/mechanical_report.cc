@@ -1,6 +1,8 @@
 #include "mechanical_report.h"
 
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -12,6 +14,7 @@
 
 #include "atomic_file.h"
 #include "figure_writer.h"
+#include "interrupt_guard.h"
 #include "mat_file_writer.h"
 #include "hytrack/models/validation.h"
 #include "staged_directory.h"
@@ -77,6 +80,40 @@ void WriteFigures(const std::filesystem::path& dir, int n) {
   WriteFileAtomically(dir / "errors.gp", e.str());
 }
 
+// Streams the rows to pd.csv as the run goes (memory does not grow with the horizon) and keeps
+// the first and the last; SIGINT/SIGTERM stop the run (InterruptGuard).
+class CsvRows final : public MechanicalObserver {
+ public:
+  CsvRows(const std::filesystem::path& file, int n) : file_(file), out_(file) {
+    out_ << "t,j_r,j_x" << Columns("r_q", n) << Columns("r_v", n) << Columns("q", n) << Columns("v", n)
+         << Columns("u", n) << ",lambda,g_N,e_euclid,contact\n";
+  }
+  void OnSample(const MechanicalSample& x) override {
+    out_ << Num(x.t) << "," << x.j_r << "," << x.j_x;
+    for (const Eigen::VectorXd* v : {&x.r_q, &x.r_v, &x.x_q, &x.x_v, &x.u}) {
+      for (Eigen::Index i = 0; i < v->size(); ++i) out_ << "," << Num((*v)(i));
+    }
+    Eigen::VectorXd e(2 * x.x_q.size());
+    e << x.x_q - x.r_q, x.x_v - x.r_v;
+    out_ << "," << Num(x.lambda) << "," << Num(x.gap) << "," << Num(e.norm()) << "," << (x.contact ? 1 : 0) << "\n";
+    if (rows_++ == 0) first_ = x;
+    last_ = x;
+  }
+  bool KeepGoing(double) override { return InterruptGuard::Received() == 0 && out_.good(); }
+  // Flushes; @throws std::runtime_error when the file could not be written (a full disk).
+  void Close() {
+    out_.close();
+    if (out_.fail()) throw std::runtime_error("cannot write " + file_.string() + ": " + std::strerror(errno));
+  }
+  const MechanicalSample& last() const { return last_; }
+
+ private:
+  std::filesystem::path file_;
+  std::ofstream out_;
+  long rows_ = 0;
+  MechanicalSample first_, last_;
+};
+
 }  // namespace
 
 int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, const std::string& command) {
@@ -90,29 +127,20 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
   const MechanicalProblem& p = s.problem;
   const int n = p.model->num_dofs();
   MechanicalResult r;
+  const InterruptGuard interrupt;
+  CsvRows rows(staged->path() / "pd.csv", n);
   try {
-    r = MechanicalSimulator(s.solver).Simulate(p);
+    r = MechanicalSimulator(s.solver).Simulate(p, &rows);
   } catch (const std::invalid_argument& e) {
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 2;
   }
+  const int signal = r.status == SimulationStatus::kInterrupted ? InterruptGuard::Received() : 0;
   const TrackingEvaluation m = EvaluateImpacts(r, p.t0, p.t_end);
   const double last_mismatch = m.last_matched.empty() ? std::nan("") : m.last_matched.back().mismatch;
   const std::filesystem::path& dir = staged->path();
   try {
-    std::ostringstream csv;
-    csv << "t,j_r,j_x" << Columns("r_q", n) << Columns("r_v", n) << Columns("q", n) << Columns("v", n)
-        << Columns("u", n) << ",lambda,g_N,e_euclid,contact\n";
-    for (const MechanicalSample& x : r.samples) {
-      csv << Num(x.t) << "," << x.j_r << "," << x.j_x;
-      for (const Eigen::VectorXd* v : {&x.r_q, &x.r_v, &x.x_q, &x.x_v, &x.u}) {
-        for (Eigen::Index i = 0; i < v->size(); ++i) csv << "," << Num((*v)(i));
-      }
-      Eigen::VectorXd e(2 * n);
-      e << x.x_q - x.r_q, x.x_v - x.r_v;
-      csv << "," << Num(x.lambda) << "," << Num(x.gap) << "," << Num(e.norm()) << "," << (x.contact ? 1 : 0) << "\n";
-    }
-    WriteFileAtomically(dir / "pd.csv", csv.str());
+    rows.Close();
     std::ostringstream events;
     events << "t,kind,copy,j_r,j_x,value\n";
     for (const MechanicalEvent& e : r.events) {
@@ -125,7 +153,7 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
       if (e.kind == EventKind::kStick) contact.push_back({{"start", e.t}, {"end", nullptr}});
       if (e.kind == EventKind::kLiftOff && !contact.empty()) contact.back()["end"] = e.t;
     }
-    const MechanicalSample& end = r.samples.back();
+    const MechanicalSample& end = rows.last();
     Eigen::VectorXd e_end(2 * n);
     e_end << end.x_q - end.r_q, end.x_v - end.r_v;
     json mismatch = json::array();
@@ -210,6 +238,11 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
   } catch (const std::exception& e) {
     std::cerr << "hytrack " << command << ": " << e.what() << "\n";
     return 4;
+  }
+  if (signal != 0) {
+    std::cerr << "hytrack " << command << ": interrupted by " << InterruptGuard::Name(signal) << " at t = "
+              << FormatShortest(r.end_time) << "; wrote the arc up to there to " << staged->target().string() << "\n";
+    return InterruptGuard::ExitCode(signal);
   }
   if (!r.ReachedEnd()) {
     std::cerr << "hytrack " << command << ": pd ended early: " << r.message << " (the arc up to there is written)\n";

@@ -13,6 +13,7 @@
 #include "hytrack/solver/affine_flow_integrator.h"
 #include "hytrack/solver/cvode_integrator.h"
 #include "hytrack/solver/event_coincidence.h"
+#include "hytrack/solver/mechanical_observer.h"
 #include "hytrack/solver/sampled_input.h"
 
 namespace hytrack {
@@ -31,8 +32,8 @@ constexpr int kBasis = 6;
 // under method affine the time basis z after them.
 class Run {
  public:
-  Run(const MechanicalProblem& p, const SimulatorOptions& o, MechanicalResult* out)
-      : p_(p), o_(o), out_(out), n_(p.model->num_dofs()),
+  Run(const MechanicalProblem& p, const SimulatorOptions& o, MechanicalResult* out, MechanicalObserver* observer)
+      : p_(p), o_(o), out_(out), observer_(observer), n_(p.model->num_dofs()),
         integrated_(p.reference_source == ReferenceSource::kIntegrated),
         affine_(o.method == IntegrationMethod::kAffine),
         input_(p.t0, p.implementation.sample_period, p.implementation.delay,
@@ -280,6 +281,16 @@ class Run {
     e.j_x = j_x_;
     e.value = value;
     out_->events.push_back(e);
+    if (observer_ != nullptr) observer_->OnEvent(e);
+  }
+
+  // A row: to the observer when there is one, else into the result.
+  void Push(MechanicalSample s) {
+    if (observer_ != nullptr) {
+      observer_->OnSample(s);
+    } else {
+      out_->samples.push_back(std::move(s));
+    }
   }
 
   // Whether a copy leaving an impact with normal velocity γ⁺ and normal acceleration a_N
@@ -319,6 +330,7 @@ class Run {
   const MechanicalProblem& p_;
   const SimulatorOptions& o_;
   MechanicalResult* out_;
+  MechanicalObserver* const observer_;
   const int n_;
   const bool integrated_;
   const bool affine_;
@@ -338,7 +350,7 @@ MechanicalSimulator::MechanicalSimulator(const SimulatorOptions& options) : opti
   if (!options_.IsValid(&error)) throw std::invalid_argument(error);
 }
 
-MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const {
+MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, MechanicalObserver* observer) const {
   std::string error;
   if (!p.IsValid(&error)) throw std::invalid_argument(error);
   if (options_.method == IntegrationMethod::kAffine) {
@@ -355,7 +367,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
   }
   const auto start = std::chrono::steady_clock::now();
   MechanicalResult out;
-  Run run(p, options_, &out);
+  Run run(p, options_, &out, observer);
   const int n = p.model->num_dofs();
   std::vector<double> y(static_cast<std::size_t>(run.size()));
   double t = p.t0;
@@ -387,7 +399,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
         if (run.Accumulates(W.dot(p.v0), run.NormalAcceleration(t, y.data()))) run.EnterContact(t, y.data(), W.dot(p.v0));
       }
     }
-    out.samples.push_back(run.Sample(t, y.data()));
+    run.Push(run.Sample(t, y.data()));
   } catch (const std::exception& e) {
     return finish(SimulationStatus::kModelFailure, e.what());
   }
@@ -450,16 +462,21 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
           integrator.AddStatistics(&out.stats);
           t = t_new;
           y = y_new;
-          out.samples.push_back(run.Sample(t, y.data()));
+          run.Push(run.Sample(t, y.data()));
           return finish(SimulationStatus::kModelFailure, run.model_error_);
         }
         for (; dt > 0.0 && p.t0 + grid * dt < t_new; ++grid) {
           const double tg = p.t0 + grid * dt;
-          if (integrator.Dense(tg, dense.data())) out.samples.push_back(run.Sample(tg, dense.data()));
+          if (integrator.Dense(tg, dense.data())) run.Push(run.Sample(tg, dense.data()));
         }
         if (!p.implementation.sampled()) run.TrackRequestedInput(t_new, y_new.data());
         t = t_new;
         y = y_new;
+        if (observer != nullptr && !observer->KeepGoing(t)) {
+          integrator.AddStatistics(&out.stats);
+          run.Push(run.Sample(t, y.data()));
+          return finish(SimulationStatus::kInterrupted, "interrupted at t = " + FormatShortest(t));
+        }
       }
     } catch (const std::exception& e) {
       integrator.AddStatistics(&out.stats);
@@ -473,7 +490,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
       int found[2] = {0, 0};
       if (flag == kStepRoot) integrator.RootsFound(found);
       const bool jumps = reference_due || found[0] != 0 || found[1] != 0;
-      if (jumps || t >= p.t_end) out.samples.push_back(run.Sample(t, y.data()));
+      if (jumps || t >= p.t_end) run.Push(run.Sample(t, y.data()));
       if (reference_due) {
         ++run.j_r_;
         run.Event(t, EventKind::kImpact, EventCopy::kReference, 0.0);
@@ -493,7 +510,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
         p.model->CalcGapJacobian(rq, &W);
         const VectorXd a = Acceleration(*p.model, t, rq, rv, p.reference->Feedforward(t), false);
         if (run.Accumulates(impact.normal_velocity_post, W.dot(a) + p.model->CalcGapBias(rq, rv))) {
-          out.samples.push_back(run.Sample(t, y.data()));
+          run.Push(run.Sample(t, y.data()));
           integrator.AddStatistics(&out.stats);
           return finish(SimulationStatus::kReferenceViolatesAssumption1,
                         "the reference's impacts accumulate at t = " + FormatShortest(t) + " (its phase drifted from the closed form; use the closed form)");
@@ -509,7 +526,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p) const
           if (W.dot(run.Plant(y.data(), n)) < 0.0) run.PlantImpact(t, y.data());
         }
       }
-      if (jumps && t < p.t_end) out.samples.push_back(run.Sample(t, y.data()));
+      if (jumps && t < p.t_end) run.Push(run.Sample(t, y.data()));
       if (t < p.t_end) run.ServeSampleAt(t, y.data());
     } catch (const std::exception& e) {
       integrator.AddStatistics(&out.stats);

@@ -15,11 +15,12 @@
 /// delay, per-input saturation and noise on the sampled state), as ImplementationOptions do for
 /// one DOF, with the same clock (SampledInput).
 ///
-/// Not yet carried over from the 1-DOF HybridSimulator: switched laws and sliding motions, the
-/// streamed observers; those still run through HybridSimulator.
+/// Rows can be streamed to a MechanicalObserver instead of kept. Not yet carried over from the
+/// 1-DOF HybridSimulator: switched laws and sliding motions (they come with issue 22's laws).
 
 #include <string>
 
+#include "hytrack/solver/mechanical_observer.h"
 #include "hytrack/solver/mechanical_problem.h"
 #include "hytrack/solver/simulator_options.h"
 
@@ -35,7 +36,9 @@ class MechanicalSimulator {
   /// @throws std::invalid_argument when the problem is not valid (before anything runs), or
   ///         method affine does not apply to it (a model or law that is not affine, more than
   ///         16 states).
-  MechanicalResult Simulate(const MechanicalProblem& problem) const;
+  /// With an `observer` the rows go to it instead of the result (MechanicalObserver), and it can
+  /// stop the run.
+  MechanicalResult Simulate(const MechanicalProblem& problem, MechanicalObserver* observer = nullptr) const;
 
  private:
   SimulatorOptions options_;

@@ -257,6 +257,32 @@ TEST(SweepCommand, SignalKeepsTheNDofPointsSoFar) {
   fs::remove_all(out);
 }
 
+// An n-DOF run streams its rows to pd.csv (memory does not grow with the horizon) and stops
+// cleanly on SIGINT: the arc up to there is written, summary.json says interrupted, exit 130.
+TEST(SimulateCommand, NDofRunStopsCleanlyOnSigint) {
+  const fs::path out = Temp("arm_interrupted");
+  const fs::path log = Temp("arm_interrupted_log");
+  Child c = Spawn("simulate " + std::string(HYTRACK_SOURCE_DIR) +
+                      "/examples/scenarios/arm-floor.yaml --set t_end=100000 --no-plots --out " + out.string(),
+                  log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ::kill(c.pid, SIGINT);
+  Wait(&c);
+  const std::string output = Read(log);
+  ASSERT_EQ(c.code, 128 + SIGINT) << output;
+  EXPECT_NE(output.find("interrupted by SIGINT at t = "), std::string::npos) << output;
+  const nlohmann::json run = nlohmann::json::parse(Read(out / "summary.json"))["controllers"][0];
+  EXPECT_EQ(run["status"], "interrupted");
+  const double end = run["end_time"].get<double>();
+  EXPECT_GT(end, 1.0);
+  EXPECT_LT(end, 100000.0);
+  std::ifstream csv(out / "pd.csv");
+  std::string line, last;
+  while (std::getline(csv, line)) last = line;
+  EXPECT_NEAR(std::stod(last.substr(0, last.find(','))), end, 1e-9 * end) << last;
+  fs::remove_all(out);
+}
+
 TEST(CompareCommand, NonFiniteOptionsExitTwo) {
   for (const char* bad : {"--t-end nan", "--t-end inf", "--dt -1", "--dt nan", "--rtol inf", "--atol -1", "--method rk4",
                           "--reference spline", "--controllers lqr"}) {
