@@ -19,6 +19,7 @@ add_executable(hytrack_tests
   long_horizon_test.cc
   sampled_input_test.cc
   arc_recorder_test.cc
+  mechanical_distance_test.cc
 )
 target_link_libraries(hytrack_tests PRIVATE hytrack GTest::gtest_main)
 # The custom-law example's law, tested as a user would write it.

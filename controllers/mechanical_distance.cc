@@ -1,0 +1,72 @@
+#include "hytrack/controllers/mechanical_distance.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Cholesky>
+
+#include "hytrack/models/impact_law.h"
+#include "hytrack/models/validation.h"
+
+namespace hytrack {
+
+MechanicalDistance::MechanicalDistance(std::shared_ptr<const MechanicalModel> model, const Eigen::VectorXd& q_star,
+                                       double epsilon)
+    : model_(std::move(model)), epsilon_(epsilon) {
+  if (!model_) throw std::invalid_argument("MechanicalDistance: a model is required");
+  if (!(epsilon_ > 0.0 && epsilon_ <= 1.0)) {
+    throw std::invalid_argument("MechanicalDistance::epsilon = " + FormatShortest(epsilon_) +
+                                ". Violated constraint: 0 < epsilon <= 1.");
+  }
+  if (q_star.size() != model_->num_dofs()) {
+    throw std::invalid_argument("MechanicalDistance::q_star = " + FormatVector(q_star) + ". Violated constraint: n = " +
+                                std::to_string(model_->num_dofs()) + " entries.");
+  }
+  Eigen::RowVectorXd W;
+  p_star_ = Projection(q_star, &W);
+}
+
+Eigen::MatrixXd MechanicalDistance::Projection(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const {
+  Eigen::MatrixXd M;
+  model_->CalcMassMatrix(q, &M);
+  model_->CalcGapJacobian(q, W);
+  const Eigen::LLT<Eigen::MatrixXd> llt(M);
+  if (llt.info() != Eigen::Success) {
+    throw std::invalid_argument("MechanicalDistance: M(q) is not positive definite at q = " + FormatVector(q));
+  }
+  const Eigen::VectorXd m_inv_wt = llt.solve(W->transpose());
+  const double w_m_inv_wt = W->dot(m_inv_wt);
+  if (!(w_m_inv_wt > 0.0)) {
+    throw std::invalid_argument("MechanicalDistance: W(q) = 0 at q = " + FormatVector(q));
+  }
+  const Eigen::Index n = q.size();
+  return Eigen::MatrixXd::Identity(n, n) - (m_inv_wt / w_m_inv_wt) * (*W);
+}
+
+Eigen::VectorXd MechanicalDistance::Coordinates(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+  const Eigen::Index n = q.size();
+  Eigen::RowVectorXd W;
+  const Eigen::MatrixXd P = Projection(q, &W);
+  const double gamma = W.dot(v);
+  const double alpha = gamma > 0.0 ? 1.0 / epsilon_ : 1.0;  // as α of (4), on the normal velocity
+  Eigen::VectorXd phi(2 * n + 2);
+  phi << p_star_ * q, model_->CalcGap(q), P * v, alpha * gamma;
+  return phi;
+}
+
+Eigen::VectorXd MechanicalDistance::Mirror(const Eigen::VectorXd& phi) const {
+  Eigen::VectorXd m = phi;
+  const Eigen::Index n = (phi.size() - 2) / 2;
+  m(n) = -m(n);
+  m(2 * n + 1) = -m(2 * n + 1);
+  return m;
+}
+
+double MechanicalDistance::Distance(const Eigen::VectorXd& r_q, const Eigen::VectorXd& r_v, const Eigen::VectorXd& x_q,
+                                    const Eigen::VectorXd& x_v) const {
+  const Eigen::VectorXd px = Coordinates(x_q, x_v), pr = Coordinates(r_q, r_v);
+  return std::min((px - pr).norm(), (px - Mirror(pr)).norm());  // (5) in n DOF
+}
+
+}  // namespace hytrack

@@ -1,0 +1,58 @@
+#pragma once
+
+/// @file
+/// d_ε of (5) for an n-DOF model with one unilateral constraint (issue 22, item 1; the derivation
+/// is in docs/n-dof.md). The coordinates generalising M_ε of (4) are
+///
+///   Φ(q, v) = (P* q,  g_N(q),  P(q) v,  α(γ) γ),   γ = W(q) v,  α = 1/ε for γ > 0, else 1,
+///
+/// with P(q) = I − n(q) W(q), n(q) = M(q)⁻¹W(q)ᵀ / (W(q) M(q)⁻¹ W(q)ᵀ) (the M-orthogonal split of
+/// v into its normal part n γ and the part P v that an impact keeps), and P* = P(q*) at a fixed
+/// configuration q* on the constraint (the reference's impact configuration): P* q and g_N(q)
+/// are the tangential and normal position coordinates. R flips the normal blocks (g_N and αγ),
+///
+///   d_ε(r, x) = min(|Φ(x) − Φ(r)|, |Φ(x) − R Φ(r)|),
+///
+/// with the Euclidean norm of the stacked 2n + 2 entries. An impact of either copy at q on the
+/// constraint keeps q (so P* q, and g_N = 0 = −g_N) and P(q) v, and maps γ to −εγ, so αγ to −γ:
+/// Φ(x⁺) = R Φ(x⁻). As R is an involutive isometry, d_ε is unchanged by a jump of either copy,
+/// at any configuration on the constraint, for any model (proved in docs/n-dof.md; tested at
+/// random states of `linear` and `planar_arm`). For n = 1 (M = 1, W = 1, g_N = q) P = P* = 0 and
+/// d_ε is (5). For a `linear` model P(q) = P* everywhere.
+
+#include <memory>
+
+#include <Eigen/Core>
+
+#include "hytrack/models/mechanical_model.h"
+
+namespace hytrack {
+
+class MechanicalDistance {
+ public:
+  /// `q_star` fixes P* (any configuration on the constraint; the reference's impact
+  /// configuration by convention); ε ∈ (0, 1] is the restitution d_ε is built for.
+  /// @throws std::invalid_argument when ε is outside (0, 1], q* has the wrong size, or M(q*)
+  ///         is not positive definite or W(q*) = 0.
+  MechanicalDistance(std::shared_ptr<const MechanicalModel> model, const Eigen::VectorXd& q_star, double epsilon);
+
+  /// Φ(q, v) (2n + 2 entries: P* q, g_N, P(q) v, αγ).
+  Eigen::VectorXd Coordinates(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
+  /// R Φ: the normal entries (g_N and αγ, at n and 2n + 1) negated.
+  Eigen::VectorXd Mirror(const Eigen::VectorXd& phi) const;
+  /// d_ε(r, x).
+  double Distance(const Eigen::VectorXd& r_q, const Eigen::VectorXd& r_v, const Eigen::VectorXd& x_q,
+                  const Eigen::VectorXd& x_v) const;
+
+  double epsilon() const { return epsilon_; }
+
+ private:
+  // P(q) = I − n(q) W(q).
+  Eigen::MatrixXd Projection(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const;
+
+  std::shared_ptr<const MechanicalModel> model_;
+  double epsilon_;
+  Eigen::MatrixXd p_star_;
+};
+
+}  // namespace hytrack
