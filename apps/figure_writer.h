@@ -32,7 +32,7 @@ class FigureWriter {
   /// perceptually uniform viridis palette on one scale for every law, with each cell's verdict
   /// marked: a dot where the run converged, a ring where it was still converging at t_end.
   /// @throws std::runtime_error when a file cannot be written.
-  /// `measure` names the mapped error in the title ("d_{/Symbol e}", or "|x - r|" for n DOF).
+  /// `measure` names the mapped error in the title (d_ε by default).
   std::string WriteHeatMaps(const std::vector<std::string>& controllers, const std::string& prefix,
                             const std::pair<std::string, std::string>& keys, bool render,
                             const std::string& measure = "d_{/Symbol e}") const;

@@ -105,6 +105,7 @@ class CsvRows final : public MechanicalObserver {
     out_.close();
     if (out_.fail()) throw std::runtime_error("cannot write " + file_.string() + ": " + std::strerror(errno));
   }
+  const MechanicalSample& first() const { return first_; }
   const MechanicalSample& last() const { return last_; }
 
  private:
@@ -154,6 +155,11 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
       if (e.kind == EventKind::kLiftOff && !contact.empty()) contact.back()["end"] = e.t;
     }
     const MechanicalSample& end = rows.last();
+    const MechanicalSample& begin = rows.first();
+    const MechanicalDistance distance = DistanceOf(s);
+    const double d_initial = distance.Distance(begin.r_q, begin.r_v, begin.x_q, begin.x_v);
+    const double d_final = distance.Distance(end.r_q, end.r_v, end.x_q, end.x_v);
+    const bool converged = r.ReachedEnd() && !end.contact && d_final <= 1e-3 * std::max(1.0, d_initial);
     Eigen::VectorXd e_end(2 * n);
     e_end << end.x_q - end.r_q, end.x_v - end.r_v;
     json mismatch = json::array();
@@ -163,6 +169,9 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
                 {"status", ToString(r.status)},
                 {"message", r.message},
                 {"end_time", r.end_time},
+                {"converged", converged},
+                {"d_eps_initial", d_initial},
+                {"d_eps_final", d_final},
                 {"e_euclid_final", e_end.norm()},
                 {"reference_impacts", m.reference_impacts},
                 {"plant_impacts", m.plant_impacts},
@@ -222,12 +231,13 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
     std::cout << "Scenario '" << s.name << "': " << p.model->Describe() << ", n = " << n << ", t in [" << p.t0 << ", "
               << p.t_end << "], reference " << (p.reference_source == ReferenceSource::kClosedForm ? "analytic" : "integrated")
               << ", " << ToString(s.solver.method) << "\n\n"
-              << std::left << std::setw(12) << "controller" << std::setw(22) << "status" << std::setw(12) << "|x-r| end"
+              << std::left << std::setw(12) << "controller" << std::setw(22) << "status" << std::setw(12) << "d_eps end"
+              << std::setw(12) << "|x-r| end"
               << std::setw(14) << "impacts r/x" << std::setw(14) << "missed/extra" << std::setw(16) << "last mismatch"
               << std::setw(10) << "contacts" << std::setw(10) << "steps" << "wall ms\n";
     std::ostringstream row;
     row << std::left << std::setw(12) << "pd" << std::setw(22) << ToString(r.status) << std::setw(12)
-        << std::setprecision(3) << std::scientific << e_end.norm() << std::setw(14)
+        << std::setprecision(3) << std::scientific << d_final << std::setw(12) << e_end.norm() << std::setw(14)
         << (std::to_string(m.reference_impact_count) + "/" + std::to_string(m.plant_impact_count)) << std::setw(14)
         << (std::to_string(m.missed_impacts) + "/" + std::to_string(m.extra_impacts)) << std::setw(16) << last_mismatch << std::setw(10)
         << contact.size() << std::setw(10) << r.stats.steps << std::fixed << std::setprecision(2) << 1e3 * r.stats.wall_seconds

@@ -19,19 +19,19 @@
 namespace hytrack::app {
 namespace {
 
-// map_pd.dat: log10 |x − r|(t_end) and the verdict over the two varying axes.
+// map_pd.dat: log10 d_ε(t_end) and the verdict over the two varying axes.
 std::string HeatMapData(const MechanicalSweepOptions& options, const std::vector<MechanicalSweepRow>& rows,
                         std::size_t slow, std::size_t fast) {
   std::ostringstream dat;
   dat << "# " << options.axes[slow].key << " " << options.axes[fast].key
-      << " log10(|x - r|(t_end)) verdict(1 converged, 0 other)\n";
+      << " log10(d_eps(t_end)) verdict(1 converged, 0 other)\n";
   double last_slow = std::nan("");
   for (const MechanicalSweepRow& r : rows) {
     if (!std::isnan(last_slow) && r.values[slow] != last_slow) dat << "\n";
     last_slow = r.values[slow];
     dat << FormatShortest(r.values[slow]) << " " << FormatShortest(r.values[fast]) << " "
-        << (std::isnan(r.e_final) ? std::string("NaN")  // an invalid point: a blank cell
-                                  : FormatShortest(r.e_final > 0.0 ? std::log10(r.e_final) : -17.0))
+        << (std::isnan(r.d_eps_final) ? std::string("NaN")  // an invalid point: a blank cell
+                                      : FormatShortest(r.d_eps_final > 0.0 ? std::log10(r.d_eps_final) : -17.0))
         << " " << (r.converged ? 1 : 0) << "\n";
   }
   return dat.str();
@@ -118,7 +118,7 @@ int RunMechanicalSweepCommand(const SweepCommandOptions& o, const std::string& t
         const std::size_t a = options.axes.size();
         r.status = cells.at(a + 1);
         r.converged = cells.at(a + 2) == "1";
-        r.e_final = std::strtod(cells.at(a + 3).c_str(), nullptr);
+        r.d_eps_final = std::strtod(cells.at(a + 3).c_str(), nullptr);
         r.message = line;  // the whole line, written as it came
         rows.push_back(r);
       }
@@ -148,7 +148,7 @@ int RunMechanicalSweepCommand(const SweepCommandOptions& o, const std::string& t
       WriteFileAtomically(staged->path() / "map_pd.dat", HeatMapData(options, rows, varying[0], varying[1]));
       note = FigureWriter(staged->path())
                  .WriteHeatMaps({"pd"}, "map_", {options.axes[varying[0]].key, options.axes[varying[1]].key}, !o.no_plots,
-                                "|x - r|");
+                                "d_{/Symbol e}");
     }
     staged->Commit();
     long converged = 0;

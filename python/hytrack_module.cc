@@ -233,6 +233,8 @@ py::dict MechanicalSweepColumns(const std::string& yaml, const std::string& sour
   result["controller"] = std::vector<std::string>(rows.size(), "pd");
   result["status"] = statuses;
   result["converged"] = py::array(py::cast(converged));
+  result["d_eps_final"] = doubles(&MechanicalSweepRow::d_eps_final);
+  result["d_eps_initial"] = doubles(&MechanicalSweepRow::d_eps_initial);
   result["e_euclid_final"] = doubles(&MechanicalSweepRow::e_final);
   result["e_euclid_initial"] = doubles(&MechanicalSweepRow::e_initial);
   result["reference_impacts"] = longs(&MechanicalSweepRow::reference_impacts);
@@ -462,7 +464,7 @@ missed_impacts, extra_impacts, final_impact_mismatch, end_time, theorem_two ("1"
 "n/a"), d_eps_ultimate, u_requested_max, saturated_fraction, verdict, time_to_converge, and the
 message. For an n-DOF scenario (a top-level model: key; axes over any numeric key, e.g.
 "x0.q.0") the columns are those of its sweep.csv: the axis values, controller, status,
-converged, e_euclid_final, e_euclid_initial, reference_impacts, plant_impacts, missed_impacts,
+converged, d_eps_final, d_eps_initial, e_euclid_final, e_euclid_initial, reference_impacts, plant_impacts, missed_impacts,
 extra_impacts, last_impact_mismatch, max_impact_mismatch, contacts, end_time, u_requested_max,
 saturated_fraction, message. laws= as in run(); name them in controllers= to sweep them. A Python law's callables get
 each point's values in params; a swept gain that a Python law never reads is warned about. A

@@ -260,6 +260,11 @@ TrackingEvaluation EvaluateImpacts(const MechanicalResult& run, double t0, doubl
   return evaluator.Finish(result);
 }
 
+MechanicalDistance DistanceOf(const MechanicalScenario& scenario) {
+  const MechanicalProblem& p = scenario.problem;
+  return MechanicalDistance(p.model, p.reference->options().q_impact, p.model->restitution());
+}
+
 bool IsMechanicalScenario(const std::string& text) {
   try {
     const YAML::Node root = YAML::Load(text);

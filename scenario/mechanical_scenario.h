@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "hytrack/controllers/mechanical_distance.h"
 #include "hytrack/controllers/tracking_evaluation.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/solver/mechanical_simulator.h"
@@ -33,6 +34,10 @@ struct MechanicalScenario {
 /// t_end counted for neither copy). Only the impact fields of the result are meaningful.
 TrackingEvaluation EvaluateImpacts(const MechanicalResult& run, double t0, double t_end,
                                    double horizon_tolerance = TrackingEvaluationOptions().horizon_tolerance);
+
+/// d_ε of the scenario (MechanicalDistance): the model's ε, P* at the reference's impact
+/// configuration q*.
+MechanicalDistance DistanceOf(const MechanicalScenario& scenario);
 
 /// True when the YAML text describes an n-DOF scenario (it has a top-level `model` key).
 bool IsMechanicalScenario(const std::string& text);

@@ -43,6 +43,11 @@ MechanicalSweepRow RunPoint(const std::string& text, const std::string& source, 
     row.status = ToString(r.status);
     row.e_initial = Error(r.samples.front());
     row.e_final = Error(r.samples.back());
+    const MechanicalDistance d = DistanceOf(scenario);
+    const MechanicalSample& first = r.samples.front();
+    const MechanicalSample& last = r.samples.back();
+    row.d_eps_initial = d.Distance(first.r_q, first.r_v, first.x_q, first.x_v);
+    row.d_eps_final = d.Distance(last.r_q, last.r_v, last.x_q, last.x_v);
     row.reference_impacts = m.reference_impact_count;
     row.plant_impacts = m.plant_impact_count;
     row.missed_impacts = m.missed_impacts;
@@ -53,12 +58,12 @@ MechanicalSweepRow RunPoint(const std::string& text, const std::string& source, 
     row.end_time = r.end_time;
     row.u_requested_max = r.u_requested_max;
     row.saturated_fraction = r.saturated_fraction;
-    row.converged = r.ReachedEnd() && m.missed_impacts == 0 && m.extra_impacts == 0 &&
-                    row.e_final <= 1e-3 * std::max(1.0, row.e_initial);
+    row.converged = r.ReachedEnd() && !last.contact && row.d_eps_final <= 1e-3 * std::max(1.0, row.d_eps_initial);
     row.message = r.message;
   } catch (const std::exception& e) {
     row.status = "invalid_input";
     row.e_final = row.e_initial = row.last_impact_mismatch = row.max_impact_mismatch = std::nan("");
+    row.d_eps_final = row.d_eps_initial = std::nan("");
     row.end_time = row.u_requested_max = row.saturated_fraction = std::nan("");
     row.message = e.what();
   }
@@ -155,7 +160,7 @@ void RunMechanicalSweep(const std::string& text, const std::string& source, cons
 std::string MechanicalSweepCsvHeader(const std::vector<SweepAxis>& axes) {
   std::string h;
   for (const SweepAxis& a : axes) h += a.key + ",";
-  return h + "controller,status,converged,e_euclid_final,e_euclid_initial,reference_impacts,plant_impacts,missed_impacts,"
+  return h + "controller,status,converged,d_eps_final,d_eps_initial,e_euclid_final,e_euclid_initial,reference_impacts,plant_impacts,missed_impacts,"
              "extra_impacts,last_impact_mismatch,max_impact_mismatch,contacts,end_time,u_requested_max,saturated_fraction,message\n";
 }
 
@@ -166,7 +171,8 @@ std::string MechanicalSweepCsvLine(const MechanicalSweepRow& r) {
   for (char& c : message) {
     if (c == ',' || c == '\n') c = ';';
   }
-  s << "pd," << r.status << "," << (r.converged ? 1 : 0) << "," << FormatShortest(r.e_final) << ","
+  s << "pd," << r.status << "," << (r.converged ? 1 : 0) << "," << FormatShortest(r.d_eps_final) << ","
+    << FormatShortest(r.d_eps_initial) << "," << FormatShortest(r.e_final) << ","
     << FormatShortest(r.e_initial) << "," << r.reference_impacts << "," << r.plant_impacts << "," << r.missed_impacts << ","
     << r.extra_impacts << "," << FormatShortest(r.last_impact_mismatch) << "," << FormatShortest(r.max_impact_mismatch) << ","
     << r.contacts << "," << FormatShortest(r.end_time) << "," << FormatShortest(r.u_requested_max) << ","

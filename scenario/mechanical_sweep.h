@@ -21,10 +21,10 @@ struct MechanicalSweepRow {
   long point = 0;              ///< index of the grid point (first axis slowest)
   std::vector<double> values;  ///< the axis values, in axis order
   std::string status;          ///< SimulationStatus name, or "invalid_input" for a point that does not build
-  /// The run reached t_end, every reference impact has its plant impact and none is extra, and
-  /// |x − r|(t_end) ≤ 1e-3 · max(1, |x − r|(0)) (the Euclidean stand-in until d_ε is carried
-  /// over to n DOF, issue 22).
+  /// As for one DOF: the run reached t_end, the plant is not in persistent contact at the end,
+  /// and d_ε(t_end) ≤ 1e-3 · max(1, d_ε(t0)) (d_ε of MechanicalDistance).
   bool converged = false;
+  double d_eps_final = 0.0, d_eps_initial = 0.0;  ///< d_ε at the end and the start (NaN: invalid)
   double e_final = 0.0, e_initial = 0.0;  ///< |x − r| at the end and the start (NaN: invalid)
   long reference_impacts = 0, plant_impacts = 0, missed_impacts = 0, extra_impacts = 0;
   double last_impact_mismatch = 0.0, max_impact_mismatch = 0.0;

@@ -61,6 +61,9 @@ TEST(NDofCommand, ArmAndTwoMassOscillatorTrackTheirGeneratedReferences) {
     EXPECT_EQ(c["extra_impacts"].get<int>(), 0);
     EXPECT_LT(std::fabs(c["last_impact_mismatch"].get<double>()), 1e-8);
     EXPECT_LT(c["e_euclid_final"].get<double>(), 1e-8);
+    EXPECT_LT(c["d_eps_final"].get<double>(), 1e-8);
+    EXPECT_GT(c["d_eps_initial"].get<double>(), 1e-3);
+    EXPECT_TRUE(c["converged"].get<bool>());
     for (const char* file : {"pd.csv", "pd.events.csv", "joints.gp", "gap.gp", "errors.gp"}) {
       EXPECT_TRUE(fs::exists(out / file)) << file;
     }
@@ -200,7 +203,7 @@ TEST(NDofCommand, SweepOverTwoInitialJointAnglesDrawsAHeatMap) {
   ASSERT_EQ(r.code, 0) << r.output;
   std::string header;
   const auto rows = Rows(out / "sweep.csv", &header);
-  EXPECT_EQ(header.rfind("x0.q.0,x0.q.1,controller,status,converged,e_euclid_final", 0), 0u) << header;
+  EXPECT_EQ(header.rfind("x0.q.0,x0.q.1,controller,status,converged,d_eps_final,d_eps_initial,e_euclid_final", 0), 0u) << header;
   ASSERT_EQ(rows.size(), 12u);
   EXPECT_TRUE(fs::exists(out / "map_pd.dat"));
   EXPECT_TRUE(fs::exists(out / "map_pd.gp"));

@@ -472,4 +472,5 @@ def test_an_n_dof_sweep_from_python_equals_the_command_line(tmp_path):
     rows = list(csv.DictReader(open(tmp_path / "s" / "sweep.csv")))
     assert [r["status"] for r in rows] == list(py["status"])
     assert np.array_equal([float(r["e_euclid_final"]) for r in rows], py["e_euclid_final"], equal_nan=True)
+    assert np.array_equal([float(r["d_eps_final"]) for r in rows], py["d_eps_final"], equal_nan=True)
     assert [int(r["converged"]) for r in rows] == [int(c) for c in py["converged"]]
