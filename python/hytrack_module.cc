@@ -178,24 +178,18 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
   return result;
 }
 
-// An n-DOF sweep as columns, as sweep.csv has them (MechanicalSweepCsvHeader).
-py::dict MechanicalSweepColumns(const std::string& yaml, const std::string& source,
-                                const std::map<std::string, std::vector<double>>& axes, int threads) {
-  MechanicalSweepOptions o;
-  for (const auto& [key, range] : axes) {
-    if (range.size() != 3 || static_cast<double>(static_cast<int>(range[2])) != range[2]) {
-      throw std::invalid_argument("axes['" + key + "'] must be (lo, hi, n) with an integer n");
-    }
-    o.axes.push_back(SweepAxis{key, range[0], range[1], static_cast<int>(range[2])});
-  }
-  o.threads = threads;
-  std::vector<MechanicalSweepRow> rows;
+// Runs a sweep with the GIL released and collects its rows. Ctrl-C: the sink runs Python's
+// signal handlers at each row; a KeyboardInterrupt stops the sweep (the points running finish)
+// and is raised here.
+template <typename Row>
+std::vector<Row> CollectRows(const std::function<void(const std::function<void(const Row&)>&)>& sweep) {
+  std::vector<Row> rows;
   struct Interrupted {};
   bool interrupted = false;
   {
     py::gil_scoped_release release;
     try {
-      RunMechanicalSweep(yaml, source, o, [&](const MechanicalSweepRow& r) {
+      sweep([&](const Row& r) {
         {
           py::gil_scoped_acquire gil;
           if (PyErr_CheckSignals() != 0) throw Interrupted();
@@ -207,6 +201,22 @@ py::dict MechanicalSweepColumns(const std::string& yaml, const std::string& sour
     }
   }
   if (interrupted) throw py::error_already_set();
+  return rows;
+}
+
+// An n-DOF sweep as columns, as sweep.csv has them (MechanicalSweepCsvHeader).
+py::dict MechanicalSweepColumns(const std::string& yaml, const std::string& source,
+                                const std::map<std::string, std::vector<double>>& axes, int threads) {
+  MechanicalSweepOptions o;
+  for (const auto& [key, range] : axes) {
+    if (range.size() != 3 || static_cast<double>(static_cast<int>(range[2])) != range[2]) {
+      throw std::invalid_argument("axes['" + key + "'] must be (lo, hi, n) with an integer n");
+    }
+    o.axes.push_back(SweepAxis{key, range[0], range[1], static_cast<int>(range[2])});
+  }
+  o.threads = threads;
+  const std::vector<MechanicalSweepRow> rows = CollectRows<MechanicalSweepRow>(
+      [&](const std::function<void(const MechanicalSweepRow&)>& sink) { RunMechanicalSweep(yaml, source, o, sink); });
   py::dict result;
   for (std::size_t a = 0; a < o.axes.size(); ++a) {
     std::vector<double> v;
@@ -306,26 +316,8 @@ py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::
          "' holds the GIL at every call, so the sweep runs on one thread (more would be slower, not faster)");
     o.threads = 1;
   }
-  std::vector<SweepRow> rows;
-  // Ctrl-C: the sink runs Python's signal handlers at each row; a KeyboardInterrupt stops the
-  // sweep (the points running finish) and is raised here.
-  struct Interrupted {};
-  bool interrupted = false;
-  {
-    py::gil_scoped_release release;
-    try {
-      RunSweep(doc, o, [&](const SweepRow& r) {
-        {
-          py::gil_scoped_acquire gil;
-          if (PyErr_CheckSignals() != 0) throw Interrupted();
-        }
-        rows.push_back(r);
-      });
-    } catch (const Interrupted&) {
-      interrupted = true;
-    }
-  }
-  if (interrupted) throw py::error_already_set();
+  const std::vector<SweepRow> rows = CollectRows<SweepRow>(
+      [&](const std::function<void(const SweepRow&)>& sink) { RunSweep(doc, o, sink); });
   const SweepGrid grid(o, base.x0);
   // A swept gain that a Python law never read changes nothing in its rows: say so.
   for (const SweepAxis& a : grid.axes()) {
