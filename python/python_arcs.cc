@@ -16,6 +16,21 @@
 namespace py = pybind11;
 
 namespace hytrack::python {
+namespace {
+
+// The fields every event dict has, 1-DOF and n-DOF.
+py::dict EventDict(double t, EventKind kind, EventCopy copy, int j_r, int j_x, double value) {
+  py::dict d;
+  d["t"] = t;
+  d["kind"] = ToString(kind);
+  d["copy"] = ToString(copy);
+  d["j_r"] = j_r;
+  d["j_x"] = j_x;
+  d["value"] = value;
+  return d;
+}
+
+}  // namespace
 
 py::array_t<double> Column(const std::vector<double>& v) {
   py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
@@ -65,15 +80,9 @@ py::dict RunToDict(const ControllerRun& run) {
 
   py::list events;
   for (const HybridEvent& e : run.result.arc.events) {
-    py::dict d;
-    d["t"] = e.t;
-    d["kind"] = ToString(e.kind);
-    d["copy"] = ToString(e.copy);
-    d["j_r"] = e.j_r;
-    d["j_x"] = e.j_x;
+    py::dict d = EventDict(e.t, e.kind, e.copy, e.j_r, e.j_x, e.value);
     d["mode_before"] = e.mode_before;
     d["mode_after"] = e.mode_after;
-    d["value"] = e.value;
     if (e.kind == EventKind::kSlidingStart || e.kind == EventKind::kSlidingEnd) {
       py::dict sl;
       sl["surface"] = e.sliding.function;
@@ -133,16 +142,7 @@ py::dict RunMechanicalScenario(const MechanicalScenario& s) {
   arc["g_N"] = gap;
   arc["contact"] = contact;
   py::list events;
-  for (const MechanicalEvent& e : r.events) {
-    py::dict d;
-    d["t"] = e.t;
-    d["kind"] = ToString(e.kind);
-    d["copy"] = ToString(e.copy);
-    d["j_r"] = e.j_r;
-    d["j_x"] = e.j_x;
-    d["value"] = e.value;
-    events.append(d);
-  }
+  for (const MechanicalEvent& e : r.events) events.append(EventDict(e.t, e.kind, e.copy, e.j_r, e.j_x, e.value));
   py::dict summary;
   summary["status"] = ToString(r.status);
   summary["message"] = r.message;
