@@ -104,6 +104,12 @@ int CheckMechanical(const MechanicalScenario& s) {
                                     : "g_N rises, then falls: no interior minimum",
        &failed);
   Line(min_m > 0.0, "model", "M(q) > 0 along the reference", "smallest eigenvalue " + Num(min_m), &failed);
+  // d_ε's invariance under jumps is proven for any model (docs/n-dof.md); here it is checked on
+  // this one, whose W may come from a user.
+  const double defect = DistanceOf(s).JumpInvarianceDefect(ref.options().q_impact, 200, 1);
+  std::cout << "\nd_eps (docs/n-dof.md):\n";
+  Line(defect <= 1e-9, "d_eps", "unchanged by a jump of either copy or both",
+       "largest relative change " + Num(defect) + " over 200 random states on the constraint near q*", &failed);
   return Verdict(failed);
 }
 

@@ -1,6 +1,8 @@
 #include "hytrack/controllers/mechanical_distance.h"
 
 #include <algorithm>
+#include <cmath>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -61,6 +63,45 @@ Eigen::VectorXd MechanicalDistance::Mirror(const Eigen::VectorXd& phi) const {
   m(n) = -m(n);
   m(2 * n + 1) = -m(2 * n + 1);
   return m;
+}
+
+double MechanicalDistance::JumpInvarianceDefect(const Eigen::VectorXd& q_star, int samples, unsigned seed) const {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  const Eigen::Index n = q_star.size();
+  auto random = [&](double scale) {
+    Eigen::VectorXd x(n);
+    for (Eigen::Index i = 0; i < n; ++i) x(i) = scale * normal(rng);
+    return x;
+  };
+  // A state on the constraint near q*, moving into it.
+  auto on_constraint = [&](Eigen::VectorXd* q, Eigen::VectorXd* v) {
+    *q = q_star + random(0.1);
+    Eigen::RowVectorXd W;
+    for (int k = 0; k < 50 && std::abs(model_->CalcGap(*q)) > 1e-14; ++k) {
+      model_->CalcGapJacobian(*q, &W);
+      *q -= W.transpose() * (model_->CalcGap(*q) / W.squaredNorm());
+    }
+    *v = random(1.0);
+    model_->CalcGapJacobian(*q, &W);
+    if (W.dot(*v) > 0.0) *v = -*v;
+  };
+  double worst = 0.0;
+  auto change = [&](double before, double after) {
+    worst = std::max(worst, std::abs(after - before) / std::max(1.0, before));
+  };
+  for (int k = 0; k < samples; ++k) {
+    Eigen::VectorXd xq, xv, rq, rv;
+    on_constraint(&xq, &xv);
+    on_constraint(&rq, &rv);
+    const Eigen::VectorXd oq = q_star + random(0.1), ov = random(1.0);
+    const Eigen::VectorXd x_post = ApplyImpactLaw(*model_, xq, xv, epsilon_).v_post;
+    const Eigen::VectorXd r_post = ApplyImpactLaw(*model_, rq, rv, epsilon_).v_post;
+    change(Distance(oq, ov, xq, xv), Distance(oq, ov, xq, x_post));
+    change(Distance(rq, rv, oq, ov), Distance(rq, r_post, oq, ov));
+    change(Distance(rq, rv, xq, xv), Distance(rq, r_post, xq, x_post));
+  }
+  return worst;
 }
 
 double MechanicalDistance::Distance(const Eigen::VectorXd& r_q, const Eigen::VectorXd& r_v, const Eigen::VectorXd& x_q,

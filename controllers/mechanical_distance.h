@@ -46,6 +46,13 @@ class MechanicalDistance {
 
   double epsilon() const { return epsilon_; }
 
+  /// The numerical check of the invariance (hytrack check): at `samples` seeded random states
+  /// near q* moved onto the constraint (Newton steps along Wᵀ) with a normal velocity into it,
+  /// the largest relative change |d_ε(r, x⁺) − d_ε(r, x⁻)| / max(1, d_ε(r, x⁻)) under a jump of
+  /// x (and of r, and of both), r another random state. Rounding-level (≤ 1e-12) for every model
+  /// whose W is the derivative of g_N.
+  double JumpInvarianceDefect(const Eigen::VectorXd& q_star, int samples, unsigned seed) const;
+
  private:
   // P(q) = I − n(q) W(q).
   Eigen::MatrixXd Projection(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const;

@@ -186,7 +186,7 @@ TEST(NDofCommand, CheckReportsAssumptionOneForTheGeneratedReference) {
   const CliRun r = Hytrack("check " + kExamples + "arm-floor.yaml");
   EXPECT_EQ(r.code, 0) << r.output;
   for (const char* says : {"[holds] non-Zeno: one impact every 0.5 s", "[holds] bounded", "[holds] off the constraint",
-                           "[holds] M(q) > 0 along the reference"}) {
+                           "[holds] M(q) > 0 along the reference", "[holds] unchanged by a jump of either copy or both"}) {
     EXPECT_NE(r.output.find(says), std::string::npos) << says << "\n" << r.output;
   }
 }
