@@ -2,8 +2,9 @@
 
 /// @file
 /// n-DOF scenario files (issue 21): a YAML file with a top-level `model:` key describes a
-/// MechanicalModel (linear, planar_arm or urdf), a generated periodic reference, the plant's
-/// initial state, the computed-torque PD gains and the solver options. `hytrack simulate FILE`
+/// MechanicalModel (linear, planar_arm, urdf, expression, or python: given by the caller), a
+/// generated periodic reference, the plant's initial state, the computed-torque PD gains, the
+/// implementation (sampled data, delay, saturation, noise) and the solver options. `hytrack simulate FILE`
 /// and `hytrack compare --scenario FILE` run it. Keys are listed in the README, "n degrees of
 /// freedom".
 
@@ -22,7 +23,7 @@ namespace hytrack {
 struct MechanicalScenario {
   std::string name = "mechanical";
   std::string source;  ///< the file it came from, for messages
-  std::string model_type;  ///< linear, planar_arm or urdf
+  std::string model_type;  ///< linear, planar_arm, urdf, expression or python
   MechanicalProblem problem;  ///< model, reference, law (computed-torque PD), x0, horizon
   SimulatorOptions solver;
   Eigen::MatrixXd kp, kd;  ///< the PD gains (n × n)

@@ -234,7 +234,11 @@ class Run {
     }
   }
 
-  // g_0: the reference's gap (integrated only); g_1: the plant's gap, or λ in contact.
+  // g_0: the reference's gap (integrated only); g_1: the plant's gap, or λ in contact. Under
+  // CVODE also their rates, the normal velocities (g_2 the plant's off contact, g_3 the
+  // integrated reference's), watched rising through 0: a minimum of a gap, where a dip below the
+  // constraint shorter than a step is found (the step-end sign check of g_0, g_1 cannot see it).
+  // The exact integrator decides the gaps' signs itself: there they are constant.
   static int Roots(double t, const double* y, double* g, void* data) {
     Run& run = *static_cast<Run*>(data);
     try {
@@ -243,6 +247,18 @@ class Run {
         run.Flow(t, y, nullptr, &g[1]);  // λ
       } else {
         g[1] = run.p_.model->CalcGap(run.Plant(y, 0));
+      }
+      g[2] = g[3] = 1.0;
+      if (!run.affine_) {
+        Eigen::RowVectorXd W;
+        if (!run.contact_) {
+          run.p_.model->CalcGapJacobian(run.Plant(y, 0), &W);
+          g[2] = W.dot(run.Plant(y, run.n_));
+        }
+        if (run.integrated_) {
+          run.p_.model->CalcGapJacobian(Eigen::Map<const VectorXd>(y, run.n_), &W);
+          g[3] = W.dot(Eigen::Map<const VectorXd>(y + run.n_, run.n_));
+        }
       }
       return 0;
     } catch (const std::exception& e) {
@@ -343,6 +359,43 @@ class Run {
   VectorXd held_;  // the zero-order hold's input (0 before the first update)
 };
 
+// After a root return at *t_new: a minimum of a gap (found[2] the plant's, found[3] the
+// integrated reference's) that lies below the constraint means the gap crossed zero and came
+// back within the step. Its first crossing after t_step (the step's start, where the gap was
+// positive) is located by bisection on the dense output, to rounding, and becomes the event:
+// the state there, found[1] (plant) or found[0] (reference) set. A minimum above the
+// constraint is no event.
+void ResolveMissedCrossing(const Run& run, const SegmentIntegrator& integrator, double t_step, double* t_new,
+                           std::vector<double>* y_new, int* found) {
+  auto gap = [&](const double* y, bool reference) {
+    return run.p_.model->CalcGap(reference ? Eigen::Map<const VectorXd>(y, run.n_) : run.Plant(y, 0));
+  };
+  const bool plant_dip = found[2] != 0 && !run.contact_ && gap(y_new->data(), false) < 0.0;
+  const bool reference_dip = found[3] != 0 && run.integrated_ && gap(y_new->data(), true) < 0.0;
+  found[2] = found[3] = 0;
+  if (!plant_dip && !reference_dip) return;
+  std::vector<double> y(y_new->size());
+  double best = *t_new;
+  int slot = 0;
+  for (const bool reference : {false, true}) {
+    if (!(reference ? reference_dip : plant_dip)) continue;
+    double lo = t_step, hi = *t_new;
+    for (int k = 0; k < 200 && hi - lo > 4.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(hi)); ++k) {
+      const double mid = 0.5 * (lo + hi);
+      if (!integrator.Dense(mid, y.data())) break;
+      (gap(y.data(), reference) > 0.0 ? lo : hi) = mid;
+    }
+    if (hi < best) {
+      best = hi;
+      slot = reference ? 0 : 1;
+    }
+  }
+  if (!integrator.Dense(best, y.data())) return;
+  *t_new = best;
+  *y_new = y;
+  found[slot] = -1;
+}
+
 }  // namespace
 
 MechanicalSimulator::MechanicalSimulator(const SimulatorOptions& options) : options_(options) {
@@ -408,7 +461,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
   system.rhs = &Run::Rhs;
   system.roots = &Run::Roots;
   system.data = &run;
-  system.root_directions = {-1, -1};  // gaps closing; λ falling to zero (lift-off)
+  system.root_directions = {-1, -1, +1, +1};  // gaps closing; λ falling to zero (lift-off); gaps' minima
   std::unique_ptr<SegmentIntegrator> integrator_owner;
   if (options_.method == IntegrationMethod::kAffine) {
     integrator_owner = std::make_unique<WideAffineFlowIntegrator>(system, options_);
@@ -430,6 +483,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
   };
   while (t < p.t_end) {
     int flag = kStepTaken;
+    int found[4] = {0, 0, 0, 0};
     double t_new = t;
     const double stop = stop_time();
     if (stop - t <= Coincidence(t)) {
@@ -465,6 +519,10 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
           run.Push(run.Sample(t, y.data()));
           return finish(SimulationStatus::kModelFailure, run.model_error_);
         }
+        if (flag == kStepRoot) {
+          integrator.RootsFound(found);
+          ResolveMissedCrossing(run, integrator, t, &t_new, &y_new, found);
+        }
         for (; dt > 0.0 && p.t0 + grid * dt < t_new; ++grid) {
           const double tg = p.t0 + grid * dt;
           if (integrator.Dense(tg, dense.data())) run.Push(run.Sample(tg, dense.data()));
@@ -487,8 +545,6 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
       // a root fell on it), and the roots; rows before and after them.
       const bool reference_due =
           !run.integrated_ && t < p.t_end && t >= p.reference->ImpactTime(run.j_r_) - Coincidence(t);
-      int found[2] = {0, 0};
-      if (flag == kStepRoot) integrator.RootsFound(found);
       const bool jumps = reference_due || found[0] != 0 || found[1] != 0;
       if (jumps || t >= p.t_end) run.Push(run.Sample(t, y.data()));
       if (reference_due) {

@@ -550,6 +550,41 @@ TEST(MechanicalSimulator, AModelThatThrowsMidRunEndsItWithModelFailure) {
   }
 }
 
+// A dip below the constraint that lasts less than one step of CVODE: free flight under a constant
+// upward force a = 1 along the parabola q(t) = ½ a (t − 2)² − 1e-4, which is below 0 only for
+// |t − 2| < √(2e-4) = 0.0141 s, long after Adams' steps have grown past that (the motion is a
+// polynomial it integrates exactly). The step-end sign check of g_N cannot see it; the watched
+// normal velocity γ (a root where the gap has a minimum) does: the impact is at 2 − √(2e-4).
+TEST(MechanicalSimulator, ADipShorterThanAStepIsAnImpact) {
+  LinearMechanicalParameters lp;
+  lp.M = MatrixXd::Identity(1, 1);
+  lp.force = VectorXd::Constant(1, 1.0);
+  lp.w = VectorXd::Constant(1, 1.0);
+  lp.restitution = 0.5;
+  auto model = std::make_shared<LinearMechanicalModel>(lp);
+  MechanicalProblem p;
+  p.model = model;
+  p.reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -1.0), 10.0);
+  p.law = std::make_shared<PlantLaw>([](const MechanicalModel&, double, const VectorXd& q, const VectorXd&) {
+    return VectorXd::Zero(q.size());
+  });
+  p.q0 = VectorXd::Constant(1, 2.0 - 1e-4);
+  p.v0 = VectorXd::Constant(1, -2.0);
+  p.t_end = 3.0;
+  for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kBdf}) {
+    SimulatorOptions o = Tight(m);
+    o.output_dt = 0.0;
+    const MechanicalResult r = MechanicalSimulator(o).Simulate(p);
+    ASSERT_TRUE(r.ReachedEnd()) << r.message;
+    const std::vector<double> impacts = r.ImpactTimes(EventCopy::kPlant);
+    ASSERT_EQ(impacts.size(), 1u) << ToString(m) << ": the dip was stepped over (" << r.stats.steps << " steps)";
+    // Located on the step's dense output: its error in g_N (~1e-11 here) over the crossing speed
+    // 0.014 m/s (1.5e-9 s measured with Adams, 6e-9 with BDF).
+    EXPECT_NEAR(impacts[0], 2.0 - std::sqrt(2e-4), 5e-8) << ToString(m);
+    for (const MechanicalSample& s : r.samples) EXPECT_GE(s.gap, -1e-9) << ToString(m) << " t = " << s.t;
+  }
+}
+
 TEST(MechanicalSimulator, RefusesBadInputBeforeRunning) {
   auto arm = std::make_shared<PlanarArm>();
   MechanicalProblem p;
