@@ -139,8 +139,10 @@ TEST(ImpactLaw, RemovesTheClosedFormEnergyAndReversesTheNormalVelocity) {
     EXPECT_NEAR(out.energy_loss, expected, 1e-12 * (1.0 + expected));
     EXPECT_NEAR(W.dot(out.v_post), -e * W.dot(v), 1e-12 * (1.0 + std::fabs(W.dot(v))));
     // Every direction z of motion along the constraint (W z = 0) keeps its momentum zᵀ M v.
-    const VectorXd z = (VectorXd(2) << -W(1), W(0)).finished();
-    EXPECT_NEAR(z.dot(M * out.v_post), z.dot(M * v), 1e-11 * (1.0 + std::fabs(z.dot(M * v))));
+    // (Fixed-size vectors: GCC 12's -Warray-bounds misreads the dynamic-size version.)
+    const Eigen::Vector2d z(-W(1), W(0));
+    const Eigen::Vector2d p_post = M * out.v_post, p_pre = M * v;  // momenta
+    EXPECT_NEAR(z.dot(p_post), z.dot(p_pre), 1e-11 * (1.0 + std::fabs(z.dot(p_pre))));
   }
 }
 

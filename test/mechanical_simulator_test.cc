@@ -493,7 +493,9 @@ TEST(MechanicalSimulator, SampledDelayedSaturatedPdEqualsTheExactZeroOrderHoldRe
     EXPECT_GE(compared, samples);
     EXPECT_NEAR(r.u_requested_max, requested, 1e-8);
     EXPECT_NEAR(r.saturated_fraction, saturated / p.t_end, 1e-9);
-    if (c.u_max > 0.0) EXPECT_GT(r.saturated_fraction, 0.05);
+    if (c.u_max > 0.0) {
+      EXPECT_GT(r.saturated_fraction, 0.05);
+    }
   }
 }
 
