@@ -195,6 +195,22 @@ class Run {
     }
   }
 
+  // λ̇ in contact, by a central difference along the flow (λ depends on t through the law too).
+  double ContactForceRate(double t, const double* y) const {
+    const int m = size();
+    std::vector<double> ydot(static_cast<std::size_t>(m)), plus(ydot.size()), minus(ydot.size());
+    if (Rhs(t, y, ydot.data(), const_cast<Run*>(this)) != 0) throw std::runtime_error(model_error_);
+    const double h = 1e-7 * std::max(1.0, std::abs(t));
+    for (int i = 0; i < m; ++i) {
+      plus[static_cast<std::size_t>(i)] = y[i] + h * ydot[static_cast<std::size_t>(i)];
+      minus[static_cast<std::size_t>(i)] = y[i] - h * ydot[static_cast<std::size_t>(i)];
+    }
+    double l_plus = 0.0, l_minus = 0.0;
+    Flow(t + h, plus.data(), nullptr, &l_plus);
+    Flow(t - h, minus.data(), nullptr, &l_minus);
+    return (l_plus - l_minus) / (2.0 * h);
+  }
+
   // The normal acceleration γ̇ = W v̇ + Ẇ v of the plant's free flow at (t, y).
   double NormalAcceleration(double t, const double* y) const {
     const VectorXd q = Plant(y, 0), v = Plant(y, n_);
@@ -235,10 +251,10 @@ class Run {
   }
 
   // g_0: the reference's gap (integrated only); g_1: the plant's gap, or λ in contact. Under
-  // CVODE also their rates, the normal velocities (g_2 the plant's off contact, g_3 the
-  // integrated reference's), watched rising through 0: a minimum of a gap, where a dip below the
-  // constraint shorter than a step is found (the step-end sign check of g_0, g_1 cannot see it).
-  // The exact integrator decides the gaps' signs itself: there they are constant.
+  // CVODE also their rates (g_2 the plant's normal velocity, or λ̇ in contact; g_3 the integrated
+  // reference's normal velocity), watched rising through 0: a minimum of a gap or of λ, where a
+  // dip below zero shorter than a step is found (the step-end sign check of g_0, g_1 cannot see
+  // it). The exact integrator decides the signs itself: there they are constant.
   static int Roots(double t, const double* y, double* g, void* data) {
     Run& run = *static_cast<Run*>(data);
     try {
@@ -251,7 +267,9 @@ class Run {
       g[2] = g[3] = 1.0;
       if (!run.affine_) {
         Eigen::RowVectorXd W;
-        if (!run.contact_) {
+        if (run.contact_) {
+          g[2] = run.ContactForceRate(t, y);
+        } else {
           run.p_.model->CalcGapJacobian(run.Plant(y, 0), &W);
           g[2] = W.dot(run.Plant(y, run.n_));
         }
@@ -359,18 +377,24 @@ class Run {
   VectorXd held_;  // the zero-order hold's input (0 before the first update)
 };
 
-// After a root return at *t_new: a minimum of a gap (found[2] the plant's, found[3] the
-// integrated reference's) that lies below the constraint means the gap crossed zero and came
-// back within the step. Its first crossing after t_step (the step's start, where the gap was
+// After a root return at *t_new: a minimum of a gap (found[2] the plant's, or of λ in contact;
+// found[3] the integrated reference's) that lies below zero means the function crossed zero and
+// came back within the step. Its first crossing after t_step (the step's start, where the gap was
 // positive) is located by bisection on the dense output, to rounding, and becomes the event:
 // the state there, found[1] (plant) or found[0] (reference) set. A minimum above the
 // constraint is no event.
 void ResolveMissedCrossing(const Run& run, const SegmentIntegrator& integrator, double t_step, double* t_new,
                            std::vector<double>* y_new, int* found) {
+  // The plant's watched function: its gap, or λ in contact (at time t: λ depends on the law).
+  double t_eval = *t_new;
   auto gap = [&](const double* y, bool reference) {
-    return run.p_.model->CalcGap(reference ? Eigen::Map<const VectorXd>(y, run.n_) : run.Plant(y, 0));
+    if (reference) return run.p_.model->CalcGap(Eigen::Map<const VectorXd>(y, run.n_));
+    if (!run.contact_) return run.p_.model->CalcGap(run.Plant(y, 0));
+    double lambda = 0.0;
+    run.Flow(t_eval, y, nullptr, &lambda);
+    return lambda;
   };
-  const bool plant_dip = found[2] != 0 && !run.contact_ && gap(y_new->data(), false) < 0.0;
+  const bool plant_dip = found[2] != 0 && gap(y_new->data(), false) < 0.0;
   const bool reference_dip = found[3] != 0 && run.integrated_ && gap(y_new->data(), true) < 0.0;
   found[2] = found[3] = 0;
   if (!plant_dip && !reference_dip) return;
@@ -383,6 +407,7 @@ void ResolveMissedCrossing(const Run& run, const SegmentIntegrator& integrator, 
     for (int k = 0; k < 200 && hi - lo > 4.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(hi)); ++k) {
       const double mid = 0.5 * (lo + hi);
       if (!integrator.Dense(mid, y.data())) break;
+      t_eval = mid;
       (gap(y.data(), reference) > 0.0 ? lo : hi) = mid;
     }
     if (hi < best) {

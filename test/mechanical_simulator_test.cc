@@ -587,6 +587,43 @@ TEST(MechanicalSimulator, ADipShorterThanAStepIsAnImpact) {
   }
 }
 
+// A contact force that dips below zero for less than a step: a mass at rest on the floor under
+// G = 10, lifted by u(t) = 12 − 10⁴ (t − 2)², which outweighs G only for |t − 2| < √(2·10⁻⁴) =
+// 0.0141 s. At rest the state does not change, so CVODE's steps grow far past that (3 steps over
+// 3 s) and λ = G − u is positive at both ends of the step; its watched rate λ̇ = 2·10⁴ (t − 2)
+// rises through 0 at the minimum, where λ < 0: the lift-off is at the first zero, 2 − √(2·10⁻⁴).
+// (An input pulse that leaves λ̇ at 0 on both sides of a step, u constant outside it, is not
+// seen by any step-end check: bound the step with solver.max_step for such inputs.)
+TEST(MechanicalSimulator, AContactForceDipShorterThanAStepIsALiftOff) {
+  LinearMechanicalParameters lp;
+  lp.M = MatrixXd::Identity(1, 1);
+  lp.force = VectorXd::Constant(1, -10.0);
+  lp.w = VectorXd::Constant(1, 1.0);
+  lp.restitution = 0.5;
+  auto model = std::make_shared<LinearMechanicalModel>(lp);
+  MechanicalProblem p;
+  p.model = model;
+  p.reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -15.0), 3.0);
+  p.law = std::make_shared<PlantLaw>([](const MechanicalModel&, double t, const VectorXd&, const VectorXd&) {
+    return VectorXd::Constant(1, 12.0 - 1e4 * (t - 2.0) * (t - 2.0));
+  });
+  p.q0 = VectorXd::Zero(1);
+  p.v0 = VectorXd::Zero(1);
+  p.t_end = 3.0;
+  for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kBdf}) {
+    SimulatorOptions o = Tight(m);
+    o.output_dt = 0.0;
+    const MechanicalResult r = MechanicalSimulator(o).Simulate(p);
+    ASSERT_TRUE(r.ReachedEnd()) << r.message;
+    double lift_off = -1.0;
+    for (const MechanicalEvent& e : r.events) {
+      if (e.kind == EventKind::kLiftOff && lift_off < 0.0) lift_off = e.t;
+    }
+    ASSERT_GT(lift_off, 0.0) << ToString(m) << ": the pulse was stepped over (" << r.stats.steps << " steps)";
+    EXPECT_NEAR(lift_off, 2.0 - std::sqrt(2e-4), 1e-7) << ToString(m);
+  }
+}
+
 TEST(MechanicalSimulator, RefusesBadInputBeforeRunning) {
   auto arm = std::make_shared<PlanarArm>();
   MechanicalProblem p;
