@@ -38,7 +38,19 @@ class Run {
         affine_(o.method == IntegrationMethod::kAffine),
         input_(p.t0, p.implementation.sample_period, p.implementation.delay,
                p.implementation.noise_std, p.implementation.seed),
-        held_(VectorXd::Zero(p.model->num_inputs())) {}
+        held_(VectorXd::Zero(p.model->num_inputs())) {
+    if (affine_) {
+      // FromBasis's matrices, once per run: column k of each multiplies z_k.
+      const Eigen::MatrixXd& c = p_.reference->coefficients();
+      const double T = p_.reference->options().period;
+      basis_q_ = basis_v_ = basis_a_ = Eigen::MatrixXd::Zero(n_, kBasis);
+      for (int k = 0; k < kBasis; ++k) {
+        basis_q_.col(k) = c.col(k) * std::pow(T, k);
+        if (k >= 1) basis_v_.col(k - 1) = c.col(k) * (k * std::pow(T, k - 1));
+        if (k >= 2) basis_a_.col(k - 2) = c.col(k) * (k * (k - 1) * std::pow(T, k - 2));
+      }
+    }
+  }
 
   int size() const { return (integrated_ ? 4 : 2) * n_ + (affine_ ? kBasis : 0); }
   int plant_offset() const { return integrated_ ? 2 * n_ : 0; }
@@ -73,16 +85,10 @@ class Run {
   // period T, which keeps ‖A‖ and with it the number of exact steps small):
   // Σ c_k T^k z_k, Σ k c_k T^(k−1) z_{k−1}, Σ k (k − 1) c_k T^(k−2) z_{k−2}.
   void FromBasis(const double* z, VectorXd* q, VectorXd* v, VectorXd* a) const {
-    const Eigen::MatrixXd& c = p_.reference->coefficients();
-    const double T = p_.reference->options().period;
-    *q = VectorXd::Zero(n_);
-    *v = VectorXd::Zero(n_);
-    *a = VectorXd::Zero(n_);
-    for (int k = 0; k < kBasis; ++k) {
-      *q += c.col(k) * (std::pow(T, k) * z[k]);
-      if (k >= 1) *v += c.col(k) * (k * std::pow(T, k - 1) * z[k - 1]);
-      if (k >= 2) *a += c.col(k) * (k * (k - 1) * std::pow(T, k - 2) * z[k - 2]);
-    }
+    const Eigen::Map<const VectorXd> basis(z, kBasis);
+    *q = basis_q_ * basis;
+    *v = basis_v_ * basis;
+    *a = basis_a_ * basis;
   }
 
   // The basis at time t on the current flight, exact powers of τ/T (set at every restart, so it
@@ -371,6 +377,7 @@ class Run {
   bool contact_ = false;
   long j_r_ = 0;
   long flight_ = 0;  // the closed form's flight the time basis describes (affine)
+  Eigen::MatrixXd basis_q_, basis_v_, basis_a_;  // (q, v, q̈) = these · z (affine)
   int j_x_ = 0;
   std::string model_error_;
   SampledInput input_;
