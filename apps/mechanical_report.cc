@@ -93,9 +93,7 @@ class CsvRows final : public MechanicalObserver {
     for (const Eigen::VectorXd* v : {&x.r_q, &x.r_v, &x.x_q, &x.x_v, &x.u}) {
       for (Eigen::Index i = 0; i < v->size(); ++i) out_ << "," << Num((*v)(i));
     }
-    Eigen::VectorXd e(2 * x.x_q.size());
-    e << x.x_q - x.r_q, x.x_v - x.r_v;
-    out_ << "," << Num(x.lambda) << "," << Num(x.gap) << "," << Num(e.norm()) << "," << (x.contact ? 1 : 0) << "\n";
+    out_ << "," << Num(x.lambda) << "," << Num(x.gap) << "," << Num(x.EuclideanError()) << "," << (x.contact ? 1 : 0) << "\n";
     if (rows_++ == 0) first_ = x;
     last_ = x;
   }
@@ -160,8 +158,6 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
     const double d_initial = distance.Distance(begin.r_q, begin.r_v, begin.x_q, begin.x_v);
     const double d_final = distance.Distance(end.r_q, end.r_v, end.x_q, end.x_v);
     const bool converged = r.ReachedEnd() && !end.contact && d_final <= 1e-3 * std::max(1.0, d_initial);
-    Eigen::VectorXd e_end(2 * n);
-    e_end << end.x_q - end.r_q, end.x_v - end.r_v;
     json mismatch = json::array();
     for (const ImpactPair& pair : m.impact_pairs) mismatch.push_back(Number(pair.mismatch));
     json run = {{"name", "pd"},
@@ -172,7 +168,7 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
                 {"converged", converged},
                 {"d_eps_initial", d_initial},
                 {"d_eps_final", d_final},
-                {"e_euclid_final", e_end.norm()},
+                {"e_euclid_final", end.EuclideanError()},
                 {"reference_impacts", m.reference_impacts},
                 {"plant_impacts", m.plant_impacts},
                 {"impacts_at_horizon", {{"reference", m.reference_impacts_at_horizon}, {"plant", m.plant_impacts_at_horizon}}},
@@ -237,7 +233,7 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
               << std::setw(10) << "contacts" << std::setw(10) << "steps" << "wall ms\n";
     std::ostringstream row;
     row << std::left << std::setw(12) << "pd" << std::setw(22) << ToString(r.status) << std::setw(12)
-        << std::setprecision(3) << std::scientific << d_final << std::setw(12) << e_end.norm() << std::setw(14)
+        << std::setprecision(3) << std::scientific << d_final << std::setw(12) << end.EuclideanError() << std::setw(14)
         << (std::to_string(m.reference_impact_count) + "/" + std::to_string(m.plant_impact_count)) << std::setw(14)
         << (std::to_string(m.missed_impacts) + "/" + std::to_string(m.extra_impacts)) << std::setw(16) << last_mismatch << std::setw(10)
         << contact.size() << std::setw(10) << r.stats.steps << std::fixed << std::setprecision(2) << 1e3 * r.stats.wall_seconds

@@ -18,12 +18,6 @@
 namespace hytrack {
 namespace {
 
-double Error(const MechanicalSample& x) {
-  Eigen::VectorXd e(x.x_q.size() * 2);
-  e << x.x_q - x.r_q, x.x_v - x.r_v;
-  return e.norm();
-}
-
 MechanicalSweepRow RunPoint(const std::string& text, const std::string& source, const MechanicalSweepOptions& o,
                             long point) {
   MechanicalSweepRow row;
@@ -41,8 +35,8 @@ MechanicalSweepRow RunPoint(const std::string& text, const std::string& source, 
     const MechanicalResult r = MechanicalSimulator(solver).Simulate(scenario.problem);
     const TrackingEvaluation m = EvaluateImpacts(r, scenario.problem.t0, scenario.problem.t_end);
     row.status = ToString(r.status);
-    row.e_initial = Error(r.samples.front());
-    row.e_final = Error(r.samples.back());
+    row.e_initial = r.samples.front().EuclideanError();
+    row.e_final = r.samples.back().EuclideanError();
     const MechanicalDistance d = DistanceOf(scenario);
     const MechanicalSample& first = r.samples.front();
     const MechanicalSample& last = r.samples.back();

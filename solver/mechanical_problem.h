@@ -4,6 +4,7 @@
 /// An n-DOF closed-loop run's input (MechanicalProblem, with its MechanicalImplementation) and
 /// output (MechanicalResult: rows, events, status); MechanicalSimulator runs it.
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -78,6 +79,9 @@ struct MechanicalSample {
   double lambda = 0.0;   ///< contact force on the plant (0 off contact)
   double gap = 0.0;      ///< g_N(x_q)
   bool contact = false;  ///< the plant is in persistent contact
+
+  /// |x − r| over the stacked (q, v): the Euclidean error, as e_euclid of the 1-DOF arc.
+  double EuclideanError() const { return std::sqrt((x_q - r_q).squaredNorm() + (x_v - r_v).squaredNorm()); }
 };
 
 /// One event of an n-DOF run.
