@@ -208,21 +208,33 @@ TEST(CompareCommand, RefusesARunWhoseCsvCannotFit) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// Runs `hytrack ARGS`, sends `signal` after `after_ms`, waits: its exit code and output.
+CliRun SignalledRun(const std::string& args, const std::string& name, int after_ms, int signal) {
+  const fs::path log = Temp(name + "_log");
+  Child c = Spawn(args, log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(after_ms));
+  ::kill(c.pid, signal);
+  Wait(&c);
+  return CliRun{c.code, Read(log)};
+}
+
+// The lines of a CSV file.
+std::vector<std::string> Lines(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
 // A sweep stopped by a signal keeps the points delivered so far, complete (one row per law)
 // and in grid order, and exits 128 + the signal.
 TEST(SweepCommand, SignalKeepsTheCompletePointsSoFar) {
   const fs::path out = Temp("sweep_interrupted");
-  const fs::path log = Temp("sweep_interrupted_log");
-  Child c = Spawn("sweep --x1 0:5:40 --x2 -5:15:40 --set t_end=300:300:1 --no-plots -j 2 --out " + out.string(), log);
-  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
-  ::kill(c.pid, SIGTERM);
-  Wait(&c);
-  const std::string output = Read(log);
-  ASSERT_EQ(c.code, 128 + SIGTERM) << output;
-  EXPECT_NE(output.find("hytrack sweep: interrupted by SIGTERM after "), std::string::npos) << output;
-  std::ifstream csv(out / "sweep.csv");
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(csv, line);) lines.push_back(line);
+  const CliRun r = SignalledRun("sweep --x1 0:5:40 --x2 -5:15:40 --set t_end=300:300:1 --no-plots -j 2 --out " +
+                                    out.string(), "sweep_interrupted", 2000, SIGTERM);
+  ASSERT_EQ(r.code, 128 + SIGTERM) << r.output;
+  EXPECT_NE(r.output.find("hytrack sweep: interrupted by SIGTERM after "), std::string::npos) << r.output;
+  const std::vector<std::string> lines = Lines(out / "sweep.csv");
   ASSERT_GT(lines.size(), 1u);
   EXPECT_LT(lines.size(), 1u + 3u * 1600u);
   EXPECT_EQ((lines.size() - 1) % 3, 0u);  // whole points: pd, ideal, dissipative
@@ -234,20 +246,13 @@ TEST(SweepCommand, SignalKeepsTheCompletePointsSoFar) {
 // The same for an n-DOF sweep: the arm's rows so far, from the first grid point on, in order.
 TEST(SweepCommand, SignalKeepsTheNDofPointsSoFar) {
   const fs::path out = Temp("arm_sweep_interrupted");
-  const fs::path log = Temp("arm_sweep_interrupted_log");
-  Child c = Spawn("sweep --scenario " + std::string(HYTRACK_SOURCE_DIR) +
-                      "/examples/scenarios/arm-floor.yaml --set x0.q.0=0.45:0.75:40 --set x0.q.1=-1.35:-1.05:40 "
-                      "--set t_end=200:200:1 --no-plots -j 2 --out " + out.string(),
-                  log);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  ::kill(c.pid, SIGTERM);
-  Wait(&c);
-  const std::string output = Read(log);
-  ASSERT_EQ(c.code, 128 + SIGTERM) << output;
-  EXPECT_NE(output.find("hytrack sweep: interrupted by SIGTERM after "), std::string::npos) << output;
-  std::ifstream csv(out / "sweep.csv");
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(csv, line);) lines.push_back(line);
+  const CliRun r = SignalledRun("sweep --scenario " + std::string(HYTRACK_SOURCE_DIR) +
+                                    "/examples/scenarios/arm-floor.yaml --set x0.q.0=0.45:0.75:40 --set x0.q.1=-1.35:-1.05:40 "
+                                    "--set t_end=200:200:1 --no-plots -j 2 --out " + out.string(),
+                                "arm_sweep_interrupted", 1500, SIGTERM);
+  ASSERT_EQ(r.code, 128 + SIGTERM) << r.output;
+  EXPECT_NE(r.output.find("hytrack sweep: interrupted by SIGTERM after "), std::string::npos) << r.output;
+  const std::vector<std::string> lines = Lines(out / "sweep.csv");
   ASSERT_GT(lines.size(), 1u);
   EXPECT_LT(lines.size(), 1u + 1600u);
   EXPECT_EQ(lines[1].rfind("0.45,-1.35,200,pd,", 0), 0u) << lines[1];
@@ -261,24 +266,17 @@ TEST(SweepCommand, SignalKeepsTheNDofPointsSoFar) {
 // cleanly on SIGINT: the arc up to there is written, summary.json says interrupted, exit 130.
 TEST(SimulateCommand, NDofRunStopsCleanlyOnSigint) {
   const fs::path out = Temp("arm_interrupted");
-  const fs::path log = Temp("arm_interrupted_log");
-  Child c = Spawn("simulate " + std::string(HYTRACK_SOURCE_DIR) +
-                      "/examples/scenarios/arm-floor.yaml --set t_end=100000 --no-plots --out " + out.string(),
-                  log);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  ::kill(c.pid, SIGINT);
-  Wait(&c);
-  const std::string output = Read(log);
-  ASSERT_EQ(c.code, 128 + SIGINT) << output;
-  EXPECT_NE(output.find("interrupted by SIGINT at t = "), std::string::npos) << output;
+  const CliRun r = SignalledRun("simulate " + std::string(HYTRACK_SOURCE_DIR) +
+                                    "/examples/scenarios/arm-floor.yaml --set t_end=100000 --no-plots --out " + out.string(),
+                                "arm_interrupted", 1500, SIGINT);
+  ASSERT_EQ(r.code, 128 + SIGINT) << r.output;
+  EXPECT_NE(r.output.find("interrupted by SIGINT at t = "), std::string::npos) << r.output;
   const nlohmann::json run = nlohmann::json::parse(Read(out / "summary.json"))["controllers"][0];
   EXPECT_EQ(run["status"], "interrupted");
   const double end = run["end_time"].get<double>();
   EXPECT_GT(end, 1.0);
   EXPECT_LT(end, 100000.0);
-  std::ifstream csv(out / "pd.csv");
-  std::string line, last;
-  while (std::getline(csv, line)) last = line;
+  const std::string last = Lines(out / "pd.csv").back();
   EXPECT_NEAR(std::stod(last.substr(0, last.find(','))), end, 1e-9 * end) << last;
   fs::remove_all(out);
 }
