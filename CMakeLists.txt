@@ -99,6 +99,8 @@ add_library(hytrack
   scenario/sweep.cc
   scenario/mechanical_scenario.cc
   scenario/mechanical_sweep.cc
+  scenario/sweep_definition.cc
+  scenario/sweep_journal.cc
 )
 add_library(hytrack::hytrack ALIAS hytrack)
 target_include_directories(hytrack PUBLIC
@@ -118,6 +120,9 @@ target_link_libraries(hytrack PRIVATE ${HYTRACK_KDL_LIBRARY} ${HYTRACK_URDFDOM_L
 find_package(Threads REQUIRED)
 target_link_libraries(hytrack PUBLIC Threads::Threads)
 target_compile_options(hytrack PRIVATE ${HYTRACK_WARNINGS})
+# The version a sweep journal records (a journal of another version is not resumed).
+set_source_files_properties(scenario/sweep_definition.cc PROPERTIES
+  COMPILE_DEFINITIONS HYTRACK_VERSION_STRING="${PROJECT_VERSION}")
 set_target_properties(hytrack PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(HYTRACK_BUILD_APPS)

@@ -96,10 +96,23 @@ void RunMechanicalSweep(const std::string& text, const std::string& source, cons
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   if (ranks < 1 || rank < 0 || rank >= ranks) throw std::invalid_argument("RunMechanicalSweep: rank outside [0, ranks)");
-  LoadMechanicalScenario(text, source);  // the base scenario is valid (throws otherwise)
-  const long points = options.Points();
   std::vector<long> mine;
-  for (long p = rank; p < points; p += ranks) mine.push_back(p);
+  for (long p = rank; p < options.Points(); p += ranks) mine.push_back(p);
+  RunMechanicalSweep(text, source, options, mine, on_row, keep_going);
+}
+
+void RunMechanicalSweep(const std::string& text, const std::string& source, const MechanicalSweepOptions& options,
+                        const std::vector<long>& mine, const std::function<void(const MechanicalSweepRow&)>& on_row,
+                        const std::function<bool()>& keep_going) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    if (mine[k] < 0 || mine[k] >= options.Points() || (k > 0 && mine[k] <= mine[k - 1])) {
+      throw std::invalid_argument("RunMechanicalSweep: points[" + std::to_string(k) + "] = " + std::to_string(mine[k]) +
+                                  ". Violated constraint: increasing, in [0, " + std::to_string(options.Points()) + ").");
+    }
+  }
+  LoadMechanicalScenario(text, source);  // the base scenario is valid (throws otherwise)
   // Workers take the next point (in order); the calling thread delivers finished rows in grid
   // order. After a stop, the points already taken finish: they are contiguous, so every one of
   // them is delivered.

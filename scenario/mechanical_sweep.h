@@ -56,6 +56,12 @@ struct MechanicalSweepOptions {
 void RunMechanicalSweep(const std::string& text, const std::string& source, const MechanicalSweepOptions& options,
                         const std::function<void(const MechanicalSweepRow&)>& on_row, int rank = 0, int ranks = 1,
                         const std::function<bool()>& keep_going = nullptr);
+/// The same for an explicit, increasing list of grid points (a resumed sweep's missing points,
+/// one rank's share of them), delivered in the list's order.
+/// @throws std::invalid_argument when a point is outside the grid or the list does not increase.
+void RunMechanicalSweep(const std::string& text, const std::string& source, const MechanicalSweepOptions& options,
+                        const std::vector<long>& points, const std::function<void(const MechanicalSweepRow&)>& on_row,
+                        const std::function<bool()>& keep_going = nullptr);
 
 /// sweep.csv's header for these axes, and one row (both with "\n").
 std::string MechanicalSweepCsvHeader(const std::vector<SweepAxis>& axes);

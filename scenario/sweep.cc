@@ -269,8 +269,23 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options,
               const std::function<void(const SweepRow&)>& sink,
               const std::function<void(long, long)>& progress, long first, long stride) {
   if (first < 0 || stride < 1) throw std::invalid_argument("RunSweep: first >= 0 and stride >= 1");
+  const SweepGrid grid(options, document.Build().x0);
+  std::vector<long> points;
+  for (long p = first; p < grid.size(); p += stride) points.push_back(p);
+  RunSweep(document, options, points, sink, progress);
+}
+
+void RunSweep(const ScenarioDocument& document, const SweepOptions& options, const std::vector<long>& points,
+              const std::function<void(const SweepRow&)>& sink,
+              const std::function<void(long, long)>& progress) {
   const Scenario base = document.Build();  // valid by construction
   const SweepGrid grid(options, base.x0);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (points[k] < 0 || points[k] >= grid.size() || (k > 0 && points[k] <= points[k - 1])) {
+      throw std::invalid_argument("RunSweep: points[" + std::to_string(k) + "] = " + std::to_string(points[k]) +
+                                  ". Violated constraint: increasing, in [0, " + std::to_string(grid.size()) + ").");
+    }
+  }
   std::vector<std::string> controllers = options.controllers;
   if (controllers.empty()) {
     for (const ControllerSpec& c : base.controllers) controllers.push_back(c.name);
@@ -286,7 +301,7 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options,
       throw std::invalid_argument(error);
     }
   }
-  const long count = first < grid.size() ? (grid.size() - first + stride - 1) / stride : 0;
+  const long count = static_cast<long>(points.size());
   const int threads = static_cast<int>(std::max(1L, std::min<long>(options.threads, count)));
 
   std::mutex mutex;
@@ -297,7 +312,7 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options,
   auto worker = [&]() {
     PointRunner runner{document.Copy(), grid, options, controllers, {}, {}, {}, {}};
     for (long k = next_task++; k < count; k = next_task++) {
-      std::vector<SweepRow> rows = runner.Run(first + k * stride);
+      std::vector<SweepRow> rows = runner.Run(points[static_cast<std::size_t>(k)]);
       const std::lock_guard<std::mutex> lock(mutex);
       ready.emplace(k, std::move(rows));
       while (!failure && !ready.empty() && ready.begin()->first == next_slot) {

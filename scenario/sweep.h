@@ -119,4 +119,12 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options,
               const std::function<void(long done, long total)>& progress = {}, long first = 0,
               long stride = 1);
 
+/// The same for an explicit, increasing list of grid points (a resumed sweep's missing points,
+/// one rank's share of them): rows reach `sink` in the list's order; `progress(done, total)`
+/// counts the list. @throws std::invalid_argument when a point is outside the grid or the list
+/// does not increase.
+void RunSweep(const ScenarioDocument& document, const SweepOptions& options, const std::vector<long>& points,
+              const std::function<void(const SweepRow&)>& sink,
+              const std::function<void(long done, long total)>& progress = {});
+
 }  // namespace hytrack

@@ -20,6 +20,7 @@ add_executable(hytrack_tests
   sampled_input_test.cc
   arc_recorder_test.cc
   mechanical_distance_test.cc
+  sweep_journal_test.cc
 )
 target_link_libraries(hytrack_tests PRIVATE hytrack GTest::gtest_main)
 # The custom-law example's law, tested as a user would write it.
