@@ -31,7 +31,10 @@ add_library(hytrack_app STATIC
   compare_command.cc
   simulate_command.cc
   check_command.cc
+  sweep_output.cc
+  sweep_session.cc
   sweep_command.cc
+  sweep_merge_command.cc
 )
 target_include_directories(hytrack_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hytrack_app PUBLIC hytrack_report CLI11::CLI11)

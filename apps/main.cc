@@ -8,6 +8,7 @@
 #include "compare_command.h"
 #include "simulate_command.h"
 #include "sweep_command.h"
+#include "sweep_merge_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -18,10 +19,12 @@ int main(int argc, char** argv) {
   hytrack::app::CompareOptions simulate;
   hytrack::app::CheckOptions check;
   hytrack::app::SweepCommandOptions sweep;
+  hytrack::app::SweepMergeOptions merge;
   CLI::App* compare_cmd = hytrack::app::AddCompareCommand(app, &compare);
   CLI::App* simulate_cmd = hytrack::app::AddSimulateCommand(app, &simulate);
   CLI::App* check_cmd = hytrack::app::AddCheckCommand(app, &check);
   CLI::App* sweep_cmd = hytrack::app::AddSweepCommand(app, &sweep);
+  CLI::App* merge_cmd = hytrack::app::AddSweepMergeCommand(app, &merge);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -32,6 +35,7 @@ int main(int argc, char** argv) {
     if (simulate_cmd->parsed()) return hytrack::app::RunSimulate(simulate);
     if (check_cmd->parsed()) return hytrack::app::RunCheck(check);
     if (sweep_cmd->parsed()) return hytrack::app::RunSweepCommand(sweep);
+    if (merge_cmd->parsed()) return hytrack::app::RunSweepMerge(merge);
   } catch (const std::exception& e) {
     std::cerr << "hytrack: " << e.what() << "\n";
     return 1;

@@ -21,6 +21,8 @@ struct SweepCommandOptions {
   std::string out = "out/sweep";
   bool no_plots = false;
   bool allow_unverified = false;
+  bool resume = false;             ///< continue the journal <out>.journal (issue 24)
+  std::string part;                ///< "K/N": the K-th of N shares of the grid; empty = all
   double progress_interval = 5.0;  ///< [s] between progress lines when stderr is not a terminal
 };
 
@@ -29,11 +31,9 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions* options);
 /// Runs the sweep and writes DIR/sweep.csv (one row per point and controller, in grid order),
 /// the heat-map data roa_<law>.dat and figures when x1(0) and x2(0) are the only swept axes.
 /// Under `mpirun -np N` (when built with MPI) the points are split across the ranks and rank 0
-/// writes the same files. Exit 0 ok, 2 bad input, 4 output not written.
+/// writes the same files. Every finished point is journaled (RunSweepSession), so --resume
+/// continues a killed sweep and --part K/N runs one share of it. Exit 0 ok, 2 bad input or a
+/// refused journal, 4 output not written, 130/143 after SIGINT/SIGTERM.
 int RunSweepCommand(const SweepCommandOptions& options);
-
-/// Under MPI: every rank's string, at rank 0 (index = rank; empty elsewhere). With one rank:
-/// {mine}.
-std::vector<std::string> GatherRankStrings(const std::string& mine, int rank, int ranks);
 
 }  // namespace hytrack::app

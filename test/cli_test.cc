@@ -240,7 +240,14 @@ TEST(SweepCommand, SignalKeepsTheCompletePointsSoFar) {
   EXPECT_EQ((lines.size() - 1) % 3, 0u);  // whole points: pd, ideal, dissipative
   EXPECT_NE(lines.back().find(",dissipative,"), std::string::npos) << lines.back();
   EXPECT_EQ(lines[1].rfind("0,-5,300,pd,", 0), 0u) << lines[1];  // from the first point on
+  // The journal stays for --resume, and a new sweep into the same directory is refused.
+  EXPECT_NE(r.output.find("`--resume` with the same arguments runs the other"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(fs::path(out.string() + ".journal") / "definition.yaml"));
+  const CliRun again = Hytrack("sweep --x1 0:5:40 --x2 -5:15:40 --set t_end=300:300:1 --no-plots -j 2 --out " + out.string());
+  EXPECT_EQ(again.code, 2) << again.output;
+  EXPECT_NE(again.output.find("holds an unfinished sweep"), std::string::npos) << again.output;
   fs::remove_all(out);
+  fs::remove_all(out.string() + ".journal");
 }
 
 // The same for an n-DOF sweep: the arm's rows so far, from the first grid point on, in order.
@@ -260,6 +267,7 @@ TEST(SweepCommand, SignalKeepsTheNDofPointsSoFar) {
     EXPECT_NE(lines[k].find(",pd,"), std::string::npos) << k;  // whole rows
   }
   fs::remove_all(out);
+  fs::remove_all(out.string() + ".journal");
 }
 
 // An n-DOF run streams its rows to pd.csv (memory does not grow with the horizon) and stops

@@ -1,0 +1,72 @@
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "hytrack/scenario/sweep_definition.h"
+
+namespace hytrack::app {
+
+/// A sweep's files written from its rows in grid order: the single place that turns rows into
+/// `sweep.csv` and the figures' data, whether the rows come straight from the runs, from a
+/// resumed sweep's journal or from the parts `hytrack sweep-merge` joins, so that the three
+/// write the same bytes.
+///
+/// With `figures`: with exactly two axes of more than one value, the heat-map data
+/// (<prefix><law>.dat: roa_ over x1(0), x2(0), map_ otherwise; n-DOF: map_pd.dat) and, for a
+/// 1-DOF sweep of one --set key at a fixed initial state, robustness_<key>.dat; Finish() draws
+/// them. Without (a part, an interrupted sweep): sweep.csv alone.
+class SweepOutput {
+ public:
+  /// @throws std::runtime_error when the files cannot be created.
+  SweepOutput(const std::filesystem::path& dir, const SweepDefinition& definition, bool figures);
+
+  /// The CSV header the definition's sweep writes (with its newline).
+  static std::string Header(const SweepDefinition& definition);
+
+  /// One point's rows (RowsPerPoint() CSV lines, each with its newline), in grid order.
+  void Add(const std::string& rows);
+  /// Closes the files and, with figures, writes the scripts and renders them when `render`.
+  /// Returns the notes for stderr (gnuplot missing, runs ended by the reference).
+  /// @throws std::runtime_error when a file cannot be written.
+  std::string Finish(bool render);
+
+  long rows() const { return rows_; }
+  long converged() const { return converged_; }
+  /// Rows with status reference_violates_assumption_1 (1-DOF).
+  long reference_failures() const { return reference_failures_; }
+  /// What Finish() drew, for the summary line: " and the heat maps roa_*", or "".
+  std::string FiguresWritten(bool render) const;
+
+ private:
+  struct Tally {
+    double ultimate = 0.0;
+    double tracking = 0.0;
+    double runs = 0.0;
+  };
+  void AddLine(const std::string& line);
+  void AddRobustness(const std::vector<std::string>& f);
+
+  SweepDefinition definition_;
+  std::filesystem::path dir_;
+  bool ndof_ = false;
+  std::ofstream csv_;
+  long rows_ = 0, converged_ = 0, reference_failures_ = 0;
+  // heat map
+  bool heat_map_ = false;
+  std::pair<std::size_t, std::size_t> map_axes_{0, 1};
+  std::string map_prefix_ = "roa_";
+  std::map<std::string, std::unique_ptr<std::ofstream>> maps_;
+  std::map<std::string, std::pair<bool, double>> last_slow_;
+  // robustness curves (1-DOF)
+  std::string robustness_key_;
+  std::size_t robustness_axis_ = 0;
+  std::map<double, std::map<std::string, Tally>> robustness_;
+};
+
+}  // namespace hytrack::app
