@@ -65,6 +65,10 @@ int RunSweepSession(const SweepCommandOptions& o, const SweepDefinition& definit
   std::ostream& err = std::cerr;
   const bool root = rank == 0;
   const std::filesystem::path journal_dir = SweepJournal::DirectoryFor(o.out);
+  // SIGINT/SIGTERM from here on (under mpirun every rank gets it): no new point starts, the
+  // running ones finish and are journaled, and rank 0 writes the rows recorded so far; a signal
+  // while the output is written does not cut it short.
+  const InterruptGuard interrupt;
 
   // Rank 0 checks --out and leads the journal; the others follow in the session it chose.
   std::unique_ptr<StagedDirectory> staged;
@@ -114,9 +118,6 @@ int RunSweepSession(const SweepCommandOptions& o, const SweepDefinition& definit
   }
   const auto start = Clock::now();
   {
-    // SIGINT/SIGTERM (under mpirun every rank gets it): no new point starts, the running ones
-    // finish and are journaled.
-    const InterruptGuard interrupt;
     ProgressMeter progress("sweep", "points", o.progress_interval, 0.0, ranks);
     long done = 0;
     try {

@@ -3,6 +3,10 @@
 // an event-loop SciPy implementation); no threshold is asserted anywhere.
 
 #include <sys/resource.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <optional>
 
 #include <memory>
 #include <string>
@@ -25,6 +29,8 @@
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/scenario.h"
 #include "hytrack/scenario/sweep.h"
+#include "hytrack/scenario/sweep_definition.h"
+#include "hytrack/scenario/sweep_journal.h"
 #include "hytrack/solver/hybrid_simulator.h"
 #include "hytrack/solver/sundials_handles.h"
 #include "test_doubles.h"
@@ -227,6 +233,48 @@ void BM_RunSweep(benchmark::State& state) {
 }
 // Second argument: 0 for CVODE Adams (the default), 1 for the exact affine flow.
 BENCHMARK(BM_RunSweep)->ArgNames({"threads", "affine"})->Args({1, 0})->Args({2, 0})->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The journal's cost (issue 24: at most 5 % of sweep throughput): the affine sweep of all three
+// laws over 16 × 16 initial states (the fastest rows, so the largest relative cost), 2 threads,
+// every row formatted as sweep.csv's line; journal = 0 keeps the lines in memory (the baseline),
+// 1 appends each point's lines to a SweepJournal as `hytrack sweep` does (one write(2) per
+// point, fdatasync once a second). items/s = runs per second.
+void BM_SweepJournal(benchmark::State& state) {
+  const ScenarioDocument doc = ScenarioDocument::FromText("solver:\n  method: affine\n", "paper");
+  SweepOptions o;
+  o.axes = {SweepAxis::Parse("x1_0=0:5:16"), SweepAxis::Parse("x2_0=-5:15:16")};
+  o.threads = 2;
+  SweepDefinition definition;
+  definition.axes = o.axes;
+  definition.controllers = {"pd", "ideal", "dissipative"};
+  definition.version = HytrackVersion();
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("hytrack_bench_journal_" + std::to_string(::getpid()));
+  long runs = 0;
+  for (auto _ : state) {
+    std::filesystem::remove_all(dir);
+    std::optional<SweepJournal> journal;
+    if (state.range(0) != 0) journal.emplace(SweepJournal::Lead(dir, definition, false));
+    std::string kept, point;
+    int in_point = 0;
+    RunSweep(doc, o, [&](const SweepRow& row) {
+      point += SweepCsvLine(row);
+      ++runs;
+      if (++in_point < 3) return;
+      if (journal) {
+        journal->Append(row.point, point);
+      } else {
+        kept += point;
+      }
+      point.clear();
+      in_point = 0;
+    });
+    if (journal) journal->Remove();
+    benchmark::DoNotOptimize(kept);
+  }
+  state.SetItemsProcessed(runs);
+}
+BENCHMARK(BM_SweepJournal)->ArgName("journal")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Memory stays flat as a sweep grows: the peak resident set after a 100-point sweep (warm-up)
 // and after a sweep of state.range(0) points, both in this process; the counter is the growth

@@ -42,8 +42,17 @@ if(HYTRACK_BUILD_APPS)
   gtest_discover_tests(hytrack_app_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# Issue 24: sweeps killed at seeded moments and resumed equal the uninterrupted sweep; parts
+# merged equal the undivided one (threads here, SIGTERM under mpirun below).
+if(HYTRACK_BUILD_APPS)
+  add_test(NAME hytrack_sweep_resume_after_kill
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_resume_test.sh $<TARGET_FILE:hytrack_cli>)
+endif()
+
 # MPI: `mpirun -np 2 hytrack sweep` writes the same sweep.csv as a threaded run.
 if(HYTRACK_BUILD_APPS AND HYTRACK_WITH_MPI AND MPIEXEC_EXECUTABLE)
   add_test(NAME hytrack_mpi_sweep_equals_threaded
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_sweep_test.sh $<TARGET_FILE:hytrack_cli> ${MPIEXEC_EXECUTABLE})
+  add_test(NAME hytrack_mpi_sweep_resume_after_sigterm
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_resume_test.sh $<TARGET_FILE:hytrack_cli> ${MPIEXEC_EXECUTABLE})
 endif()
