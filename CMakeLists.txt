@@ -82,6 +82,8 @@ add_library(hytrack
   controllers/controller_gains.cc
   controllers/pd_controller.cc
   controllers/computed_torque_pd.cc
+  controllers/impact_linearization.cc
+  controllers/mechanical_switching_law.cc
   controllers/mechanical_distance.cc
   controllers/dissipative_tracking_controller.cc
   controllers/controller_registry.cc

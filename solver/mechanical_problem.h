@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -79,6 +80,9 @@ struct MechanicalSample {
   double lambda = 0.0;   ///< contact force on the plant (0 off contact)
   double gap = 0.0;      ///< g_N(x_q)
   bool contact = false;  ///< the plant is in persistent contact
+  int mode = 0;          ///< the law's mode (0 for a law of one mode; 0, 1, 2 = a, b, c for (12))
+  /// The law's Lyapunov function in that mode (Theorem 2's V), NaN for a law without one (PD).
+  double lyapunov = std::numeric_limits<double>::quiet_NaN();
 
   /// |x − r| over the stacked (q, v): the Euclidean error, as e_euclid of the 1-DOF arc.
   double EuclideanError() const { return std::sqrt((x_q - r_q).squaredNorm() + (x_v - r_v).squaredNorm()); }
@@ -106,6 +110,12 @@ struct MechanicalResult {
   double u_requested_max = 0.0;
   /// The fraction of [t0, end_time] on which some input was saturated.
   double saturated_fraction = 0.0;
+  /// Theorem 2's V along the run (a law with one): the largest rise (V_k − V_{k−1}) / V(t0)
+  /// between consecutive rows of the flow, and across the rows of one time (a jump, a mode
+  /// switch). Relative to V(t0), because the solver's noise in V is absolute. NaN without V or
+  /// rows to compare; ≤ 0 up to solver noise when V never rises.
+  double lyapunov_rise_flow = std::numeric_limits<double>::quiet_NaN();
+  double lyapunov_rise_jump = std::numeric_limits<double>::quiet_NaN();
   double contact_gap_drift = 0.0;       ///< max |g_N| over rows in contact [m]
   double contact_velocity_drift = 0.0;  ///< max |W v| over rows in contact [m/s]
 

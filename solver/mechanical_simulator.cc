@@ -38,7 +38,8 @@ class Run {
         affine_(o.method == IntegrationMethod::kAffine),
         input_(p.t0, p.implementation.sample_period, p.implementation.delay,
                p.implementation.noise_std, p.implementation.seed),
-        held_(VectorXd::Zero(p.model->num_inputs())) {
+        held_(VectorXd::Zero(p.model->num_inputs())),
+        num_switching_(p.implementation.sample_period > 0.0 ? 0 : p.law->NumSwitchingFunctions()) {
     if (affine_) {
       // FromBasis's matrices, once per run: column k of each multiplies z_k.
       const Eigen::MatrixXd& c = p_.reference->coefficients();
@@ -112,7 +113,7 @@ class Run {
   // h(t, x) are computed once and shared with the law (PlantTerms).
   VectorXd Flow(double t, const double* y, VectorXd* u_out, double* lambda) const {
     PlantTerms x = Terms(t, Plant(y, 0), Plant(y, n_));
-    const VectorXd u = implementation().sampled() ? held_ : Saturate(LawInput(t, y, x));
+    const VectorXd u = implementation().sampled() ? held_ : Saturate(LawInput(t, y, x, mode_));
     const Eigen::LLT<Eigen::MatrixXd> llt(x.M);
     if (llt.info() != Eigen::Success) {
       throw std::runtime_error("M(q) is not positive definite at q = " + FormatVector(x.q) + ", t = " + FormatShortest(t));
@@ -147,10 +148,10 @@ class Run {
   }
 
   // What the law asks for at time t with the reference of y and the plant (measured) in `x`.
-  VectorXd LawInput(double t, const double* y, const PlantTerms& x) const {
+  VectorXd LawInput(double t, const double* y, const PlantTerms& x, int mode) const {
     VectorXd rq, rv, ra;
     Reference(t, y, &rq, &rv, &ra);
-    const VectorXd u = p_.law->Control(*p_.model, t, rq, rv, ra, x);
+    const VectorXd u = p_.law->ControlInMode(*p_.model, t, rq, rv, ra, x, mode);
     if (!u.allFinite()) {
       throw std::runtime_error("law '" + p_.law->Name() + "' returned u = " + FormatVector(u) + " at t = " + FormatShortest(t));
     }
@@ -163,10 +164,57 @@ class Run {
     return u.cwiseMax(-implementation().u_max).cwiseMin(implementation().u_max);
   }
 
+  // The mode the switching functions' signs select at (t, r, x) (+1 for s_i ≥ 0).
+  int ModeAt(double t, const VectorXd& rq, const VectorXd& rv, const VectorXd& xq, const VectorXd& xv) const {
+    const int k = p_.law->NumSwitchingFunctions();
+    if (k == 0) return 0;
+    std::vector<double> s(static_cast<std::size_t>(k));
+    std::vector<int> signs(s.size());
+    p_.law->SwitchingFunctions(*p_.model, t, rq, rv, xq, xv, s.data());
+    for (std::size_t i = 0; i < s.size(); ++i) signs[i] = s[i] >= 0.0 ? 1 : -1;
+    return p_.law->ModeFromSigns(signs.data());
+  }
+
+  // The mode at t0, from the signs there (no event, as for 1-DOF).
+  void StartMode(double t, const double* y) {
+    if (num_switching_ == 0) return;
+    VectorXd rq, rv, ra;
+    Reference(t, y, &rq, &rv, &ra);
+    mode_ = ModeAt(t, rq, rv, Plant(y, 0), Plant(y, n_));
+  }
+
+  // After a switching root (found[4 + i] the crossing's direction) or a jump (found null): the
+  // mode of the signs after it (a crossing function takes its new side), a mode-switch event
+  // when it changes. Returns false when the switches accumulate (chattering: a sliding motion
+  // on a switching surface, which n-DOF runs do not continue yet).
+  bool SelectMode(double t, const double* y, const int* found) {
+    if (num_switching_ == 0) return true;
+    VectorXd rq, rv, ra;
+    Reference(t, y, &rq, &rv, &ra);
+    std::vector<double> s(static_cast<std::size_t>(num_switching_));
+    std::vector<int> signs(s.size());
+    p_.law->SwitchingFunctions(*p_.model, t, rq, rv, Plant(y, 0), Plant(y, n_), s.data());
+    for (int i = 0; i < num_switching_; ++i) {
+      const int crossed = found != nullptr ? found[4 + i] : 0;
+      signs[static_cast<std::size_t>(i)] = crossed != 0 ? (crossed > 0 ? 1 : -1) : (s[static_cast<std::size_t>(i)] >= 0.0 ? 1 : -1);
+    }
+    const int mode = p_.law->ModeFromSigns(signs.data());
+    if (mode == mode_) return true;
+    mode_ = mode;
+    Event(t, EventKind::kModeSwitch, EventCopy::kNone, static_cast<double>(mode));
+    switch_times_.push_back(t);
+    const std::size_t limit = static_cast<std::size_t>(o_.chattering_switches);
+    if (switch_times_.size() > limit) {
+      switch_times_.erase(switch_times_.begin(), switch_times_.end() - static_cast<long>(limit) - 1);
+      if (t - switch_times_.front() <= o_.chattering_window) return false;
+    }
+    return true;
+  }
+
   // Continuous law, at an integrator return: the requested input's size and whether it is
   // saturated there (the step up to t counts as saturated when it is at its end).
   void TrackRequestedInput(double t, const double* y) {
-    const VectorXd u = LawInput(t, y, Terms(t, Plant(y, 0), Plant(y, n_)));
+    const VectorXd u = LawInput(t, y, Terms(t, Plant(y, 0), Plant(y, n_)), mode_);
     out_->u_requested_max = std::max(out_->u_requested_max, u.lpNorm<Eigen::Infinity>());
     input_.TrackContinuous(t, implementation().saturated() && Saturate(u) != u);
   }
@@ -180,7 +228,11 @@ class Run {
     VectorXd state(2 * n_);
     state << Plant(y, 0), Plant(y, n_);
     const VectorXd measured = input_.Measure(state);
-    const VectorXd u = LawInput(t, y, Terms(t, measured.head(n_), measured.tail(n_)));
+    // A sampled switched law reads its mode from the measured state, as a rig would.
+    VectorXd rq, rv, ra;
+    Reference(t, y, &rq, &rv, &ra);
+    held_mode_ = ModeAt(t, rq, rv, measured.head(n_), measured.tail(n_));
+    const VectorXd u = LawInput(t, y, Terms(t, measured.head(n_), measured.tail(n_)), held_mode_);
     out_->u_requested_max = std::max(out_->u_requested_max, u.lpNorm<Eigen::Infinity>());
     SampledInput::Update update;
     update.u = Saturate(u);
@@ -270,6 +322,11 @@ class Run {
       } else {
         g[1] = run.p_.model->CalcGap(run.Plant(y, 0));
       }
+      if (run.num_switching_ > 0) {
+        VectorXd rq, rv, ra;
+        run.Reference(t, y, &rq, &rv, &ra);
+        run.p_.law->SwitchingFunctions(*run.p_.model, t, rq, rv, run.Plant(y, 0), run.Plant(y, run.n_), g + 4);
+      }
       g[2] = g[3] = 1.0;
       if (!run.affine_) {
         Eigen::RowVectorXd W;
@@ -303,6 +360,8 @@ class Run {
     Flow(t, y, &s.u, &s.lambda);
     s.gap = p_.model->CalcGap(s.x_q);
     s.contact = contact_;
+    s.mode = implementation().sampled() ? held_mode_ : mode_;
+    s.lyapunov = p_.law->Lyapunov(*p_.model, t, s.r_q, s.r_v, s.x_q, s.x_v, s.mode);
     if (contact_) {
       Eigen::RowVectorXd W;
       p_.model->CalcGapJacobian(s.x_q, &W);
@@ -326,6 +385,18 @@ class Run {
 
   // A row: to the observer when there is one, else into the result.
   void Push(MechanicalSample s) {
+    // Theorem 2's V along the run: its largest rise between rows of the flow and across the
+    // rows of one time (a jump or a switch), relative to V(t0): the solver's noise in V is
+    // absolute (about |e|·atol), so a rise relative to a V that has converged to 1e-20 says
+    // nothing.
+    if (std::isnan(first_v_)) first_v_ = s.lyapunov;
+    if (!std::isnan(s.lyapunov) && !std::isnan(last_v_)) {
+      const double rise = (s.lyapunov - last_v_) / std::max(first_v_, std::numeric_limits<double>::min());
+      double& worst = s.t == last_v_t_ ? out_->lyapunov_rise_jump : out_->lyapunov_rise_flow;
+      worst = std::isnan(worst) ? rise : std::max(worst, rise);
+    }
+    last_v_ = s.lyapunov;
+    last_v_t_ = s.t;
     if (observer_ != nullptr) {
       observer_->OnSample(s);
     } else {
@@ -382,6 +453,15 @@ class Run {
   std::string model_error_;
   SampledInput input_;
   VectorXd held_;  // the zero-order hold's input (0 before the first update)
+  // Switched laws: the mode, frozen between the switching roots and jumps (continuous law) or
+  // chosen from the measured state at each sample (sampled); recent switch times (chattering).
+  const int num_switching_;
+  int mode_ = 0;
+  int held_mode_ = 0;
+  std::vector<double> switch_times_;
+  double first_v_ = std::numeric_limits<double>::quiet_NaN();
+  double last_v_ = std::numeric_limits<double>::quiet_NaN();
+  double last_v_t_ = 0.0;
 };
 
 // After a root return at *t_new: a minimum of a gap (found[2] the plant's, or of λ in contact;
@@ -476,6 +556,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
   try {
     // A sampled law reads its first sample at t0 (with d = 0 it acts at once), before the rest
     // check and the first row. A plant that starts resting on the constraint starts in contact.
+    run.StartMode(t, y.data());
     run.ServeSampleAt(t, y.data());
     {
       Eigen::RowVectorXd W;
@@ -494,6 +575,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
   system.roots = &Run::Roots;
   system.data = &run;
   system.root_directions = {-1, -1, +1, +1};  // gaps closing; λ falling to zero (lift-off); gaps' minima
+  system.root_directions.resize(static_cast<std::size_t>(4 + run.num_switching_), 0);  // a law's switching functions
   std::unique_ptr<SegmentIntegrator> integrator_owner;
   if (options_.method == IntegrationMethod::kAffine) {
     integrator_owner = std::make_unique<WideAffineFlowIntegrator>(system, options_);
@@ -515,7 +597,8 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
   };
   while (t < p.t_end) {
     int flag = kStepTaken;
-    int found[4] = {0, 0, 0, 0};
+    std::vector<int> found_slots(system.root_directions.size(), 0);
+    int* found = found_slots.data();
     double t_new = t;
     const double stop = stop_time();
     if (stop - t <= Coincidence(t)) {
@@ -612,6 +695,21 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
           Eigen::RowVectorXd W;
           p.model->CalcGapJacobian(run.Plant(y.data(), 0), &W);
           if (W.dot(run.Plant(y.data(), n)) < 0.0) run.PlantImpact(t, y.data());
+        }
+      }
+      bool switching_root = false;
+      for (int i = 0; i < run.num_switching_; ++i) switching_root = switching_root || found[4 + i] != 0;
+      if ((jumps || switching_root) && t < p.t_end) {
+        const bool settled = run.SelectMode(t, y.data(), jumps ? nullptr : found);
+        if (switching_root && !jumps) run.Push(run.Sample(t, y.data()));
+        if (!settled) {
+          run.Push(run.Sample(t, y.data()));
+          integrator.AddStatistics(&out.stats);
+          return finish(SimulationStatus::kChattering,
+                        "law '" + p.law->Name() + "': more than solver.chattering_switches = " +
+                            std::to_string(options_.chattering_switches) + " mode switches within " +
+                            FormatShortest(options_.chattering_window) + " s at t = " + FormatShortest(t) +
+                            " (a sliding motion on a switching surface; n-DOF runs do not continue it yet)");
         }
       }
       if (jumps && t < p.t_end) run.Push(run.Sample(t, y.data()));

@@ -15,6 +15,8 @@
 #include <gtest/gtest.h>
 
 #include "hytrack/controllers/computed_torque_pd.h"
+#include "hytrack/controllers/dissipative_tracking_controller.h"
+#include "hytrack/controllers/mechanical_switching_law.h"
 #include "hytrack/controllers/lmi.h"
 #include "hytrack/controllers/pd_controller.h"
 #include "hytrack/models/standard_force.h"
@@ -416,6 +418,86 @@ TEST(MechanicalSimulator, OneDofLinearModelEqualsTheOneDofSimulator) {
     }
     EXPECT_GE(compared, 100);
   }
+}
+
+// Law (12) and the mirror law in n DOF (issue 22) for n = 1 are the 1-DOF laws: on the 1-DOF
+// linear model (M = 1, gravity, w = 1) with the generated reference, MechanicalSwitchingLaw
+// (P = P₂ ⊗ M* = P₂, q* = 0) and DissipativeTrackingController give the same impacts, the same
+// mode switches at the same times, and the same rows.
+TEST(MechanicalSimulator, OneDofSwitchingLawsEqualTheOneDofLaws) {
+  const double G = 10.0, eps = 0.5;
+  LinearMechanicalParameters lp;
+  lp.M = MatrixXd::Identity(1, 1);
+  lp.force = VectorXd::Constant(1, -G);
+  lp.w = VectorXd::Constant(1, 1.0);
+  lp.restitution = eps;
+  auto model = std::make_shared<LinearMechanicalModel>(lp);
+  auto reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -5.0), 1.2);
+  const ImpactLinearization impact = ImpactLinearization::At(*model, VectorXd::Zero(1));
+  int switches_seen = 0;
+  for (const double law_eps : {eps, 1.0}) {
+    ControllerGains gains;
+    gains.kp = 4.0;
+    gains.kd = 4.0;
+    gains.restitution = law_eps;
+    gains.P = SynthesizeLyapunovMatrix(gains.kp, gains.kd, 0.5 * Eigen::Matrix2d::Identity());
+    for (const State x0 : {State(0.4, 1.0), State(0.8, -2.0), State(0.1, 3.0)}) {
+      SCOPED_TRACE("law eps = " + std::to_string(law_eps) + ", x0 = (" + std::to_string(x0(0)) + ", " + std::to_string(x0(1)) + ")");
+      HybridProblem one;
+      one.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(G)), eps);
+      one.feedforward = std::make_shared<GeneratedFeedforward1D>(reference);
+      one.closed_form_reference = std::make_shared<GeneratedReference1D>(reference);
+      one.reference_source = ReferenceSource::kClosedForm;
+      one.controller = std::make_shared<DissipativeTrackingController>(gains);
+      one.x0 = x0;
+      one.t_end = 7.0;
+      MechanicalProblem n;
+      n.model = model;
+      n.reference = reference;
+      n.law = std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
+                                                       MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star), law_eps, impact);
+      n.q0 = VectorXd::Constant(1, x0(0));
+      n.v0 = VectorXd::Constant(1, x0(1));
+      n.t_end = one.t_end;
+      SimulatorOptions o = Tight();
+      o.output_dt = 0.05;
+      const SimulationResult a = HybridSimulator(o).Simulate(one);
+      const MechanicalResult b = MechanicalSimulator(o).Simulate(n);
+      ASSERT_TRUE(a.ReachedEnd()) << a.message;
+      ASSERT_TRUE(b.ReachedEnd()) << b.message;
+      EXPECT_EQ(a.arc.Count(EventKind::kSlidingStart), 0);
+      const std::vector<double> ta = a.arc.PlantImpactTimes(), tb = b.ImpactTimes(EventCopy::kPlant);
+      ASSERT_EQ(ta.size(), tb.size());
+      for (std::size_t k = 0; k < ta.size(); ++k) EXPECT_NEAR(ta[k], tb[k], 1e-9) << k;
+      std::vector<std::pair<double, int>> sa, sb;
+      for (const HybridEvent& e : a.arc.events) {  // at a switching root or with a jump
+        if (e.mode_after != e.mode_before) sa.emplace_back(e.t, e.mode_after);
+      }
+      for (const MechanicalEvent& e : b.events) {
+        if (e.kind == EventKind::kModeSwitch) sb.emplace_back(e.t, static_cast<int>(e.value));
+      }
+      ASSERT_EQ(sa.size(), sb.size());
+      for (std::size_t k = 0; k < sa.size(); ++k) {
+        EXPECT_NEAR(sa[k].first, sb[k].first, 1e-9) << k;
+        EXPECT_EQ(sa[k].second, sb[k].second) << k;
+      }
+      switches_seen += static_cast<int>(sa.size());
+      int compared = 0;
+      for (const MechanicalSample& s : b.samples) {
+        for (const ArcSample& g : a.arc.samples) {
+          if (g.kind != SampleKind::kGrid || std::abs(g.t - s.t) > 1e-12 || g.j_x != s.j_x || g.j_r != s.j_r) continue;
+          EXPECT_NEAR(g.x(0), s.x_q(0), 1e-8) << s.t;
+          EXPECT_NEAR(g.x(1), s.x_v(0), 1e-8) << s.t;
+          EXPECT_NEAR(g.u, s.u(0), 1e-7) << s.t;
+          EXPECT_EQ(g.mode, s.mode) << s.t;
+          ++compared;
+          break;
+        }
+      }
+      EXPECT_GE(compared, 100);
+    }
+  }
+  EXPECT_GE(switches_seen, 6);  // the modes b and c were used
 }
 
 // The sampled PD with a zero-order hold on two free masses (M = diag(1, 2), no force, the

@@ -1,0 +1,202 @@
+// Law (12) and the mirror law in n DOF (issue 22, items 2 and 3) against the theory: the
+// linearised impact map is the impact law of a `linear` model; the tracked error is continuous
+// across jumps and V never rises across them (exactly constant for the mirror law with ε = 1);
+// between events the error obeys the linear error dynamics; along runs on a coupled two-mass
+// model V never rises beyond solver noise and d_ε converges, under Adams and the exact flow.
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hytrack/controllers/impact_linearization.h"
+#include "hytrack/controllers/lmi.h"
+#include "hytrack/controllers/mechanical_distance.h"
+#include "hytrack/controllers/mechanical_switching_law.h"
+#include "hytrack/models/impact_law.h"
+#include "hytrack/models/linear_mechanical_model.h"
+#include "hytrack/models/periodic_impacting_reference.h"
+#include "hytrack/solver/mechanical_simulator.h"
+
+namespace hytrack {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// Two masses coupled by springs and by a non-diagonal M, the constraint q1 + 0.3 q2 ≥ 0: the
+// impact map mixes both coordinates.
+std::shared_ptr<const LinearMechanicalModel> CoupledModel(double restitution) {
+  LinearMechanicalParameters lp;
+  lp.M = (MatrixXd(2, 2) << 2.0, 0.5, 0.5, 1.0).finished();
+  lp.K = (MatrixXd(2, 2) << 20.0, -5.0, -5.0, 10.0).finished();
+  lp.C = (MatrixXd(2, 2) << 0.1, 0.0, 0.0, 0.1).finished();
+  lp.force = (VectorXd(2) << -10.0, -5.0).finished();
+  lp.w = (VectorXd(2) << 1.0, 0.3).finished();
+  lp.restitution = restitution;
+  return std::make_shared<LinearMechanicalModel>(lp);
+}
+
+const VectorXd kImpact = (VectorXd(2) << -0.06, 0.2).finished();  // w·q* = 0
+
+MechanicalSwitchingLaw Law(const MechanicalModel& model, double law_restitution, double kp = 100.0, double kd = 20.0) {
+  const ImpactLinearization impact = ImpactLinearization::At(model, kImpact);
+  const Eigen::Matrix2d p2 = SynthesizeLyapunovMatrix(kp, kd, Eigen::Matrix2d::Identity());
+  return MechanicalSwitchingLaw(kp * MatrixXd::Identity(2, 2), kd * MatrixXd::Identity(2, 2),
+                                MechanicalSwitchingLaw::KroneckerP(p2, impact.m_star), law_restitution, impact);
+}
+
+// A random state on the constraint moving into it (a state just before an impact).
+void OnTheConstraint(std::mt19937& rng, VectorXd* q, VectorXd* v) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  *q = kImpact + VectorXd::Constant(2, 0.0);
+  (*q)(1) += u(rng);
+  (*q)(0) = -0.3 * (*q)(1);  // back onto w·q = 0
+  *v = (VectorXd(2) << u(rng), u(rng)).finished();
+  const double gamma = (*v)(0) + 0.3 * (*v)(1);
+  if (gamma >= 0.0) (*v)(0) -= gamma + 0.5;  // into the constraint
+}
+
+TEST(ImpactLinearization, IsTheImpactLawOfALinearModelAndItsInverse) {
+  const auto model = CoupledModel(0.6);
+  const ImpactLinearization g = ImpactLinearization::At(*model, kImpact);
+  std::mt19937 rng(1);
+  for (int k = 0; k < 20; ++k) {
+    VectorXd q, v;
+    OnTheConstraint(rng, &q, &v);
+    const ImpactOutcome out = ApplyImpactLaw(*model, q, v, 0.6);
+    const VectorXd mapped = g.Map(0.6, q, v);
+    EXPECT_LT((mapped.head(2) - q).norm(), 1e-14);  // positions on the constraint are kept
+    EXPECT_LT((mapped.tail(2) - out.v_post).norm(), 1e-13 * (1.0 + v.norm()));
+    const VectorXd back = g.Map(1.0 / 0.6, mapped.head(2), mapped.tail(2));
+    EXPECT_LT((back.tail(2) - v).norm(), 1e-13 * (1.0 + v.norm()));
+  }
+  // Off the constraint the normal gap is scaled by −ε: g_N(G q) = −ε g_N(q).
+  const VectorXd q = (VectorXd(2) << 0.3, -0.1).finished();
+  const VectorXd mapped = g.Map(0.6, q, VectorXd::Zero(2));
+  EXPECT_NEAR(model->CalcGap(mapped.head(2)), -0.6 * model->CalcGap(q), 1e-15);
+}
+
+// Theorem 2's jump conditions at random states on the constraint: at a reference impact in mode
+// a the error tracked is continuous (V_b⁺ = V_a⁻); at a plant impact in mode a, V_c⁺ = V_a⁻;
+// after the second impact (plant in mode b, reference in mode c) V_a⁺ ≤ V⁻, with equality for
+// ε = 1 (the mirror law's property [11]).
+TEST(MechanicalSwitchingLaw, VIsContinuousAcrossFirstImpactsAndDoesNotRiseAcrossSecondOnes) {
+  for (const double eps : {0.6, 1.0}) {
+    SCOPED_TRACE("eps = " + std::to_string(eps));
+    const auto model = CoupledModel(eps);
+    const MechanicalSwitchingLaw law = Law(*model, eps);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    double worst_equality = 0.0;
+    for (int k = 0; k < 200; ++k) {
+      VectorXd rq, rv, xq, xv;
+      OnTheConstraint(rng, &rq, &rv);
+      xq = rq + 0.2 * VectorXd::Random(2).cwiseAbs();  // above the constraint
+      xv = rv + VectorXd::Random(2);
+      const VectorXd rv_post = ApplyImpactLaw(*model, rq, rv, eps).v_post;
+      // The reference jumps, the plant is in flight: V_b after equals V_a before.
+      const double va = law.LyapunovFunctions(rq, rv, xq, xv)(0);
+      const double vb_post = law.LyapunovFunctions(rq, rv_post, xq, xv)(1);
+      worst_equality = std::max(worst_equality, std::abs(vb_post - va) / va);
+      // The plant jumps (x on the constraint), the reference is in flight: V_c after equals V_a.
+      VectorXd pq, pv;
+      OnTheConstraint(rng, &pq, &pv);
+      const VectorXd fq = pq + 0.2 * VectorXd::Random(2).cwiseAbs(), fv = pv + VectorXd::Random(2);
+      const VectorXd pv_post = ApplyImpactLaw(*model, pq, pv, eps).v_post;
+      const double va_plant = law.LyapunovFunctions(fq, fv, pq, pv)(0);
+      const double vc_post = law.LyapunovFunctions(fq, fv, pq, pv_post)(2);
+      worst_equality = std::max(worst_equality, std::abs(vc_post - va_plant) / va_plant);
+      // Second impacts: the plant jumps while the reference has (mode b → a), and the reference
+      // jumps while the plant has (mode c → a).
+      const double vb = law.LyapunovFunctions(rq, rv_post, pq, pv)(1);
+      const double va_after_plant = law.LyapunovFunctions(rq, rv_post, pq, pv_post)(0);
+      const double vc = law.LyapunovFunctions(rq, rv, pq, pv_post)(2);
+      const double va_after_reference = law.LyapunovFunctions(rq, rv_post, pq, pv_post)(0);
+      if (eps == 1.0) {
+        EXPECT_NEAR(va_after_plant, vb, 1e-12 * vb) << k;
+        EXPECT_NEAR(va_after_reference, vc, 1e-12 * vc) << k;
+      } else {
+        EXPECT_LE(va_after_plant, vb * (1.0 + 1e-12)) << k;
+        EXPECT_LE(va_after_reference, vc * (1.0 + 1e-12)) << k;
+      }
+    }
+    EXPECT_LT(worst_equality, 1e-12);
+  }
+}
+
+// Between events the tracked error of each mode obeys ë + K_d ė + K_p e = 0: the law's input
+// gives the plant exactly the acceleration of the target minus the feedback.
+TEST(MechanicalSwitchingLaw, EachModesErrorObeysTheLinearErrorDynamics) {
+  const auto model = CoupledModel(0.6);
+  const MechanicalSwitchingLaw law = Law(*model, 0.6, 30.0, 11.0);
+  std::mt19937 rng(3);
+  for (int mode = 0; mode < 3; ++mode) {
+    const VectorXd rq = VectorXd::Random(2), rv = VectorXd::Random(2), ra = VectorXd::Random(2);
+    PlantTerms x;
+    x.q = VectorXd::Random(2);
+    x.v = VectorXd::Random(2);
+    model->CalcMassMatrix(x.q, &x.M);
+    model->CalcBiasTerm(0.0, x.q, x.v, &x.h);
+    const VectorXd u = law.ControlInMode(*model, 0.0, rq, rv, ra, x, mode);
+    const VectorXd xa = Acceleration(*model, 0.0, x.q, x.v, u, false);
+    VectorXd tq, tv, ta;
+    law.Target(mode, rq, rv, ra, &tq, &tv, &ta);
+    const VectorXd residual = (xa - ta) + 11.0 * (x.v - tv) + 30.0 * (x.q - tq);
+    EXPECT_LT(residual.norm(), 1e-12) << mode;
+  }
+}
+
+// Law (12) on the coupled model, from 5 initial states near the reference, under Adams and the
+// exact flow: V never rises beyond solver noise in flow or across jumps, and d_ε converges.
+TEST(MechanicalSwitchingLaw, LawTwelveNeverRaisesVAndConvergesOnACoupledLinearModel) {
+  const auto model = CoupledModel(0.6);
+  PeriodicReferenceOptions ro;
+  ro.q_impact = kImpact;
+  ro.v_pre = (VectorXd(2) << -1.5, 0.2).finished();
+  ro.period = 0.6;
+  auto reference = std::make_shared<PeriodicImpactingReference>(model, ro);
+  const MechanicalDistance distance(model, kImpact, 0.6);
+  const std::vector<std::pair<VectorXd, VectorXd>> starts = {
+      {(VectorXd(2) << 0.05, 0.25).finished(), (VectorXd(2) << 0.9, 0.0).finished()},
+      {(VectorXd(2) << 0.0, 0.2).finished(), (VectorXd(2) << 2.0, -0.3).finished()},
+      {(VectorXd(2) << 0.1, 0.1).finished(), (VectorXd(2) << 0.0, 0.5).finished()},
+      {(VectorXd(2) << -0.02, 0.3).finished(), (VectorXd(2) << 1.5, 0.2).finished()},
+      {(VectorXd(2) << 0.2, 0.15).finished(), (VectorXd(2) << -0.5, 0.0).finished()},
+  };
+  for (IntegrationMethod method : {IntegrationMethod::kAdams, IntegrationMethod::kAffine}) {
+    for (std::size_t k = 0; k < starts.size(); ++k) {
+      SCOPED_TRACE(ToString(method) + ", start " + std::to_string(k));
+      MechanicalProblem p;
+      p.model = model;
+      p.reference = reference;
+      p.law = std::make_shared<MechanicalSwitchingLaw>(Law(*model, 0.6));
+      p.q0 = starts[k].first;
+      p.v0 = starts[k].second;
+      p.t_end = 4.8;
+      SimulatorOptions o;
+      o.method = method;
+      o.rtol = o.atol = 1e-10;
+      o.output_dt = 0.01;
+      const MechanicalResult r = MechanicalSimulator(o).Simulate(p);
+      ASSERT_TRUE(r.ReachedEnd()) << r.message;
+      EXPECT_GE(r.ImpactTimes(EventCopy::kPlant).size(), 6u);
+      int switches = 0;
+      for (const MechanicalEvent& e : r.events) switches += e.kind == EventKind::kModeSwitch;
+      EXPECT_GE(switches, 6);  // modes b and c are used (measured: 14 switches, rises ≤ 3e-15)
+      EXPECT_LE(r.lyapunov_rise_flow, 1e-9);
+      EXPECT_LE(r.lyapunov_rise_jump, 1e-9);
+      const MechanicalSample& first = r.samples.front();
+      const MechanicalSample& last = r.samples.back();
+      const double d0 = distance.Distance(first.r_q, first.r_v, first.x_q, first.x_v);
+      const double d1 = distance.Distance(last.r_q, last.r_v, last.x_q, last.x_v);
+      EXPECT_LT(d1, 1e-3 * std::max(1.0, d0)) << d0 << " -> " << d1;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hytrack
