@@ -84,6 +84,7 @@ add_library(hytrack
   controllers/computed_torque_pd.cc
   controllers/impact_linearization.cc
   controllers/mechanical_switching_law.cc
+  controllers/mechanical_theorem_two.cc
   controllers/mechanical_distance.cc
   controllers/dissipative_tracking_controller.cc
   controllers/controller_registry.cc

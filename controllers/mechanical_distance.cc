@@ -77,14 +77,8 @@ double MechanicalDistance::JumpInvarianceDefect(const Eigen::VectorXd& q_star, i
   // A state on the constraint near q*, moving into it.
   auto on_constraint = [&](Eigen::VectorXd* q, Eigen::VectorXd* v) {
     *q = q_star + random(0.1);
-    Eigen::RowVectorXd W;
-    for (int k = 0; k < 50 && std::abs(model_->CalcGap(*q)) > 1e-14; ++k) {
-      model_->CalcGapJacobian(*q, &W);
-      *q -= W.transpose() * (model_->CalcGap(*q) / W.squaredNorm());
-    }
     *v = random(1.0);
-    model_->CalcGapJacobian(*q, &W);
-    if (W.dot(*v) > 0.0) *v = -*v;
+    ProjectToImpactState(*model_, q, v);
   };
   double worst = 0.0;
   auto change = [&](double before, double after) {

@@ -102,4 +102,14 @@ double KineticEnergy(const MechanicalModel& model, const Eigen::VectorXd& q, con
   return 0.5 * v.dot(M * v);
 }
 
+void ProjectToImpactState(const MechanicalModel& model, Eigen::VectorXd* q, Eigen::VectorXd* v) {
+  Eigen::RowVectorXd W;
+  for (int k = 0; k < 50 && std::abs(model.CalcGap(*q)) > 1e-14; ++k) {
+    model.CalcGapJacobian(*q, &W);
+    *q -= W.transpose() * (model.CalcGap(*q) / W.squaredNorm());
+  }
+  model.CalcGapJacobian(*q, &W);
+  if (W.dot(*v) > 0.0) *v = -*v;
+}
+
 }  // namespace hytrack

@@ -47,4 +47,8 @@ double KineticEnergy(const MechanicalModel& model, const Eigen::VectorXd& q, con
 /// positive definite (Cholesky).
 bool CheckMassMatrix(const Eigen::MatrixXd& M, const std::string& where, std::string* error);
 
+/// Moves q onto the constraint (Newton steps along Wᵀ, to |g_N| ≤ 1e-14) and v into it (W v ≤ 0,
+/// by flipping it): a state just before an impact, for the numerical checks of jump conditions.
+void ProjectToImpactState(const MechanicalModel& model, Eigen::VectorXd* q, Eigen::VectorXd* v);
+
 }  // namespace hytrack

@@ -8,6 +8,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "hytrack/controllers/mechanical_switching_law.h"
+#include "hytrack/controllers/mechanical_theorem_two.h"
 #include "hytrack/controllers/tracking_evaluator.h"
 #include "hytrack/models/expression_mechanical_model.h"
 #include "hytrack/models/linear_mechanical_model.h"
@@ -287,7 +289,7 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   for (const ScenarioOverride& o : overrides) Apply(root, o, source);
   const Reader r(source);
   r.Keys(root, "", {"name", "description", "model", "reference", "x0", "gains", "t0", "t_end", "solver", "contact_stabilization",
-                    "implementation"});
+                    "implementation", "controllers"});
   MechanicalScenario s;
   s.source = source;
   if (root["name"]) s.name = r.Text(root["name"], "name");
@@ -339,7 +341,39 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   r.Keys(gains, "gains", {"kp", "kd"});
   s.kp = r.Gain(gains["kp"], "gains.kp", n, 100.0);
   s.kd = r.Gain(gains["kd"], "gains.kd", n, 20.0);
-  p.law = std::make_shared<ComputedTorquePd>(s.kp, s.kd);
+  // The laws (issue 22): every one shares the gains; (12) and the mirror law track through the
+  // impact map linearised at the reference's impact configuration q*.
+  std::vector<std::string> names = {"pd"};
+  if (const YAML::Node c = root["controllers"]) {
+    if (!c.IsSequence() || c.size() == 0) r.Fail(c, "controllers", YamlReader::TextOf(c), "a list of pd, dissipative, ideal");
+    names.clear();
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      const std::string name = r.Text(c[i], "controllers." + std::to_string(i));
+      if (name != "pd" && name != "dissipative" && name != "ideal") {
+        r.Fail(c[i], "controllers." + std::to_string(i), "'" + name + "'", "pd, dissipative or ideal for an n-DOF scenario");
+      }
+      if (std::find(names.begin(), names.end(), name) != names.end()) {
+        r.Fail(c[i], "controllers." + std::to_string(i), "'" + name + "'", "each law once");
+      }
+      names.push_back(name);
+    }
+  }
+  for (const std::string& name : names) {
+    if (name == "pd") {
+      s.laws.push_back({name, std::make_shared<ComputedTorquePd>(s.kp, s.kd)});
+      continue;
+    }
+    try {
+      const ImpactLinearization impact = ImpactLinearization::At(*p.model, ro.q_impact);
+      const double eps = name == "ideal" ? 1.0 : p.model->restitution();
+      s.laws.push_back({name, std::make_shared<MechanicalSwitchingLaw>(
+                                  s.kp, s.kd, SynthesizeMechanicalP(s.kp, s.kd, impact.m_star), eps, impact, name)});
+    } catch (const std::invalid_argument& e) {
+      r.Fail(gains, "gains", "kp " + YamlReader::TextOf(gains["kp"]) + ", kd " + YamlReader::TextOf(gains["kd"]),
+             std::string("gains for which law '") + name + "' has a Lyapunov matrix: " + e.what());
+    }
+  }
+  p.law = s.laws.front().law;
   p.contact_stabilization = r.Number(root, "contact_stabilization", "", 10.0);
   p.implementation = r.Implementation(root["implementation"], n, p.model->num_inputs());
   const YAML::Node solver = root["solver"];

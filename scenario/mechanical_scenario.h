@@ -24,9 +24,24 @@ struct MechanicalScenario {
   std::string name = "mechanical";
   std::string source;  ///< the file it came from, for messages
   std::string model_type;  ///< linear, planar_arm, urdf, expression or python
-  MechanicalProblem problem;  ///< model, reference, law (computed-torque PD), x0, horizon
+  MechanicalProblem problem;  ///< model, reference, law (the first of `laws`), x0, horizon
   SimulatorOptions solver;
-  Eigen::MatrixXd kp, kd;  ///< the PD gains (n × n)
+  Eigen::MatrixXd kp, kd;  ///< the gains (n × n), shared by every law
+  /// `controllers:` in the file's order (default: pd): "pd" the computed-torque PD,
+  /// "dissipative" law (12) with the model's ε and "ideal" the mirror law (ε = 1), both
+  /// MechanicalSwitchingLaw linearised at the reference's impact configuration with P =
+  /// SynthesizeMechanicalP(K_p, K_d, M(q*)).
+  struct Law {
+    std::string name;
+    std::shared_ptr<const MechanicalTrackingLaw> law;
+  };
+  std::vector<Law> laws;
+  /// The problem with law `k` of `laws`.
+  MechanicalProblem ProblemFor(std::size_t k) const {
+    MechanicalProblem p = problem;
+    p.law = laws.at(k).law;
+    return p;
+  }
 };
 
 /// The impact matching of an n-DOF run by the 1-DOF rule (TrackingEvaluator, fed the run's

@@ -16,6 +16,8 @@
 #include "hytrack/controllers/lmi.h"
 #include "hytrack/controllers/mechanical_distance.h"
 #include "hytrack/controllers/mechanical_switching_law.h"
+#include "hytrack/controllers/mechanical_theorem_two.h"
+#include "hytrack/models/planar_arm.h"
 #include "hytrack/models/impact_law.h"
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/periodic_impacting_reference.h"
@@ -196,6 +198,92 @@ TEST(MechanicalSwitchingLaw, LawTwelveNeverRaisesVAndConvergesOnACoupledLinearMo
       EXPECT_LT(d1, 1e-3 * std::max(1.0, d0)) << d0 << " -> " << d1;
     }
   }
+}
+
+// The same on the arm (configuration-dependent M and W, the impact map linearised at the
+// reference's impact configuration q*, where Theorem 2 is not proven): from 5 initial states
+// near the reference V is observed never to rise beyond solver noise, and d_ε converges.
+TEST(MechanicalSwitchingLaw, LawTwelveIsObservedNeverToRaiseVOnTheArm) {
+  auto arm = std::make_shared<PlanarArm>(PlanarArmParameters());
+  const VectorXd q_star = (VectorXd(2) << 0.6, -1.2).finished();
+  PeriodicReferenceOptions ro;
+  ro.q_impact = q_star;
+  ro.v_pre = (VectorXd(2) << -2.0, 0.0).finished();
+  ro.period = 0.5;
+  auto reference = std::make_shared<PeriodicImpactingReference>(arm, ro);
+  const ImpactLinearization at = ImpactLinearization::At(*arm, q_star);
+  const MatrixXd kp = 100.0 * MatrixXd::Identity(2, 2), kd = 20.0 * MatrixXd::Identity(2, 2);
+  auto law = std::make_shared<MechanicalSwitchingLaw>(kp, kd, SynthesizeMechanicalP(kp, kd, at.m_star), arm->restitution(), at);
+  const MechanicalDistance distance(arm, q_star, arm->restitution());
+  const std::vector<std::pair<VectorXd, VectorXd>> starts = {
+      {(VectorXd(2) << 0.62, -1.21).finished(), VectorXd::Zero(2)},
+      {(VectorXd(2) << 0.65, -1.2).finished(), (VectorXd(2) << 0.5, 0.0).finished()},
+      {(VectorXd(2) << 0.6, -1.15).finished(), (VectorXd(2) << 0.0, 0.4).finished()},
+      {(VectorXd(2) << 0.7, -1.3).finished(), (VectorXd(2) << -0.3, 0.3).finished()},
+      {(VectorXd(2) << 0.58, -1.1).finished(), (VectorXd(2) << 0.2, -0.2).finished()},
+  };
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    SCOPED_TRACE("start " + std::to_string(k));
+    MechanicalProblem p;
+    p.model = arm;
+    p.reference = reference;
+    p.law = law;
+    p.q0 = starts[k].first;
+    p.v0 = starts[k].second;
+    ASSERT_GE(arm->CalcGap(p.q0), 0.0);
+    p.t_end = 4.8;
+    SimulatorOptions o;
+    o.rtol = o.atol = 1e-10;
+    o.output_dt = 0.01;
+    const MechanicalResult r = MechanicalSimulator(o).Simulate(p);
+    ASSERT_TRUE(r.ReachedEnd()) << r.message;
+    EXPECT_LE(r.lyapunov_rise_flow, 1e-9);
+    EXPECT_LE(r.lyapunov_rise_jump, 1e-9);
+    const MechanicalSample& first = r.samples.front();
+    const MechanicalSample& last = r.samples.back();
+    const double d0 = distance.Distance(first.r_q, first.r_v, first.x_q, first.x_v);
+    const double d1 = distance.Distance(last.r_q, last.r_v, last.x_q, last.x_v);
+    EXPECT_LT(d1, 1e-3 * std::max(1.0, d0)) << d0 << " -> " << d1;
+  }
+}
+
+// Theorem 2's conditions in n DOF: for scalar gains and P = P₂ ⊗ M* every one holds on the
+// coupled linear model, the sampled jumps to rounding. With matrix gains the synthesised P
+// satisfies the flow LMI, and whether V can rise at a second impact is for the check to say.
+// On the arm the linearised map is exact only at q*: the sampled jumps away from it show the
+// rise that Theorem 2 does not cover.
+TEST(MechanicalTheoremTwo, HoldsForScalarGainsAndReportsWhatMatrixGainsAndTheArmBreak) {
+  const auto model = CoupledModel(0.6);
+  const MechanicalSwitchingLaw law = Law(*model, 0.6);
+  const MechanicalTheoremTwoReport ok = CheckMechanicalTheoremTwo(law, *model);
+  EXPECT_TRUE(ok.Holds()) << ok.Describe();
+  EXPECT_LT(ok.sampled_jump_rise, 1e-12) << ok.Describe();
+  EXPECT_NEAR(ok.jump_max_ratio, 1.0, 1e-12);  // tangential motion is kept: equality there
+
+  const ImpactLinearization impact = ImpactLinearization::At(*model, kImpact);
+  const MatrixXd kp = (MatrixXd(2, 2) << 100.0, 30.0, 0.0, 40.0).finished();
+  const MatrixXd kd = (MatrixXd(2, 2) << 20.0, 0.0, 5.0, 12.0).finished();
+  const MatrixXd P = SynthesizeMechanicalP(kp, kd, impact.m_star);
+  const MechanicalSwitchingLaw matrix(kp, kd, P, 0.6, impact);
+  const MechanicalTheoremTwoReport m = CheckMechanicalTheoremTwo(matrix, *model);
+  EXPECT_GT(m.p_min_eigenvalue, 0.0);
+  EXPECT_LT(m.flow_max_eigenvalue, 0.0);
+  // The sampled jumps agree with the linear-algebra bound: a rise is possible exactly when
+  // λ_max(P⁻¹ĜᵀPĜ) > 1.
+  EXPECT_EQ(m.jump_max_ratio > 1.0 + 1e-12, m.sampled_jump_rise > 1e-9) << m.Describe();
+
+  PlanarArmParameters arm_parameters;
+  auto arm = std::make_shared<PlanarArm>(arm_parameters);
+  const VectorXd q_star = (VectorXd(2) << 0.6, -1.2).finished();
+  const ImpactLinearization at = ImpactLinearization::At(*arm, q_star);
+  const MechanicalSwitchingLaw on_arm(100.0 * MatrixXd::Identity(2, 2), 20.0 * MatrixXd::Identity(2, 2),
+                                      SynthesizeMechanicalP(100.0 * MatrixXd::Identity(2, 2),
+                                                            20.0 * MatrixXd::Identity(2, 2), at.m_star),
+                                      arm->restitution(), at);
+  const MechanicalTheoremTwoReport a = CheckMechanicalTheoremTwo(on_arm, *arm);
+  EXPECT_LT(a.flow_max_eigenvalue, 0.0);
+  EXPECT_LE(a.jump_max_ratio, 1.0 + 1e-12);
+  EXPECT_GT(a.sampled_jump_rise, 1e-9) << a.Describe();  // not covered by Theorem 2 away from q*
 }
 
 }  // namespace

@@ -1,0 +1,142 @@
+#include "hytrack/controllers/mechanical_theorem_two.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
+
+#include "hytrack/controllers/lmi.h"
+#include "hytrack/models/impact_law.h"
+#include "hytrack/models/validation.h"
+
+namespace hytrack {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+MatrixXd ErrorDynamics(const MatrixXd& kp, const MatrixXd& kd) {
+  const long n = kp.rows();
+  MatrixXd A = MatrixXd::Zero(2 * n, 2 * n);
+  A.topRightCorner(n, n).setIdentity();
+  A.bottomLeftCorner(n, n) = -kp;
+  A.bottomRightCorner(n, n) = -kd;
+  return A;
+}
+
+double MaxEigenvalue(const MatrixXd& symmetric) {
+  return Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (symmetric + symmetric.transpose())).eigenvalues().maxCoeff();
+}
+
+bool IsScalar(const MatrixXd& m) {
+  return (m - m(0, 0) * MatrixXd::Identity(m.rows(), m.cols())).norm() <= 1e-14 * std::max(1.0, m.norm());
+}
+
+}  // namespace
+
+bool MechanicalTheoremTwoReport::Holds() const {
+  return p_min_eigenvalue > 0.0 && flow_max_eigenvalue < 0.0 && flow_c_max_eigenvalue < 0.0 &&
+         jump_max_ratio <= 1.0 + 1e-12 && sampled_jump_rise <= 1e-9;
+}
+
+std::string MechanicalTheoremTwoReport::Describe() const {
+  std::ostringstream s;
+  auto line = [&](const std::string& what, double value, const std::string& rule, bool ok) {
+    s << "  " << (ok ? "ok  " : "FAIL") << " " << what << " = " << FormatShortest(value) << " (" << rule << ")\n";
+  };
+  line("lambda_min(P)", p_min_eigenvalue, "> 0: P positive definite", p_min_eigenvalue > 0.0);
+  line("lambda_max(A'P + PA)", flow_max_eigenvalue, "< 0: (13), V_a and V_b decrease in flow", flow_max_eigenvalue < 0.0);
+  line("lambda_max(A'Q + QA), Q = G^-T P G^-1", flow_c_max_eigenvalue, "< 0: V_c decreases in flow", flow_c_max_eigenvalue < 0.0);
+  line("lambda_max(P^-1 G'PG)", jump_max_ratio, "<= 1: V does not rise at a second impact (10b, 10c)",
+       jump_max_ratio <= 1.0 + 1e-12);
+  line("max (V+ - V-)/V- over " + std::to_string(samples) + " sampled jumps with the model's impact law", sampled_jump_rise,
+       "<= 1e-9; the linearised map is exact for a linear model, at q* only otherwise", sampled_jump_rise <= 1e-9);
+  return s.str();
+}
+
+MechanicalTheoremTwoReport CheckMechanicalTheoremTwo(const MechanicalSwitchingLaw& law, const MechanicalModel& model,
+                                                     int samples, unsigned seed) {
+  MechanicalTheoremTwoReport r;
+  const MatrixXd& P = law.P();
+  const long n = law.kp().rows();
+  const MatrixXd A = ErrorDynamics(law.kp(), law.kd());
+  r.p_min_eigenvalue = Eigen::SelfAdjointEigenSolver<MatrixXd>(P).eigenvalues().minCoeff();
+  r.flow_max_eigenvalue = MaxEigenvalue(A.transpose() * P + P * A);
+  MatrixXd G = MatrixXd::Zero(2 * n, 2 * n), G_inverse = G;
+  G.topLeftCorner(n, n) = G.bottomRightCorner(n, n) = law.impact().Pi(law.restitution());
+  G_inverse.topLeftCorner(n, n) = G_inverse.bottomRightCorner(n, n) = law.impact().Pi(1.0 / law.restitution());
+  const MatrixXd Q = G_inverse.transpose() * P * G_inverse;
+  r.flow_c_max_eigenvalue = MaxEigenvalue(A.transpose() * Q + Q * A);
+  // λ_max(P⁻¹ĜᵀPĜ) = λ_max(L⁻¹ĜᵀPĜL⁻ᵀ) with P = LLᵀ.
+  const Eigen::LLT<MatrixXd> llt(0.5 * (P + P.transpose()));
+  if (llt.info() == Eigen::Success) {
+    const MatrixXd L_inverse = llt.matrixL().solve(MatrixXd::Identity(2 * n, 2 * n));
+    r.jump_max_ratio = MaxEigenvalue(L_inverse * G.transpose() * P * G * L_inverse.transpose());
+  } else {
+    r.jump_max_ratio = std::numeric_limits<double>::infinity();
+  }
+  // Sampled jumps: first impacts (the tracked error continuous) and second ones (V not rising).
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  auto random = [&](double scale) {
+    VectorXd x(n);
+    for (long i = 0; i < n; ++i) x(i) = scale * normal(rng);
+    return x;
+  };
+  const double eps = model.restitution();
+  auto impact_state = [&](VectorXd* q, VectorXd* v) {
+    *q = law.impact().q_star + random(0.05);
+    *v = random(1.0);
+    ProjectToImpactState(model, q, v);
+  };
+  auto rise = [&](double before, double after) {
+    if (before > 0.0) r.sampled_jump_rise = std::max(r.sampled_jump_rise, (after - before) / before);
+  };
+  for (int k = 0; k < samples; ++k) {
+    VectorXd rq, rv, xq, xv;
+    impact_state(&rq, &rv);
+    impact_state(&xq, &xv);
+    const VectorXd fq = law.impact().q_star + random(0.05).cwiseAbs(), fv = random(1.0);  // a copy in flight
+    const VectorXd rv_post = ApplyImpactLaw(model, rq, rv, eps).v_post;
+    const VectorXd xv_post = ApplyImpactLaw(model, xq, xv, eps).v_post;
+    rise(law.LyapunovFunctions(rq, rv, fq, fv)(0), law.LyapunovFunctions(rq, rv_post, fq, fv)(1));  // r first: a → b
+    rise(law.LyapunovFunctions(fq, fv, xq, xv)(0), law.LyapunovFunctions(fq, fv, xq, xv_post)(2));  // x first: a → c
+    rise(law.LyapunovFunctions(rq, rv_post, xq, xv)(1), law.LyapunovFunctions(rq, rv_post, xq, xv_post)(0));  // b → a
+    rise(law.LyapunovFunctions(rq, rv, xq, xv_post)(2), law.LyapunovFunctions(rq, rv_post, xq, xv_post)(0));  // c → a
+  }
+  r.samples = samples;
+  return r;
+}
+
+MatrixXd SynthesizeMechanicalP(const MatrixXd& kp, const MatrixXd& kd, const MatrixXd& m_star) {
+  const long n = kp.rows();
+  if (IsScalar(kp) && IsScalar(kd)) {
+    const Eigen::Matrix2d p2 = SynthesizeLyapunovMatrix(kp(0, 0), kd(0, 0), Eigen::Matrix2d::Identity());
+    return MechanicalSwitchingLaw::KroneckerP(p2, m_star);
+  }
+  const MatrixXd A = ErrorDynamics(kp, kd);
+  if (Eigen::EigenSolver<MatrixXd>(A).eigenvalues().real().maxCoeff() >= 0.0) {
+    throw std::invalid_argument("SynthesizeMechanicalP: A = [[0, I], [-K_p, -K_d]] is not Hurwitz: no P exists");
+  }
+  // AᵀP + PA = −Q as (I ⊗ Aᵀ + Aᵀ ⊗ I) vec(P) = −vec(Q).
+  const long m = 2 * n;
+  MatrixXd Q = MatrixXd::Zero(m, m);
+  Q.topLeftCorner(n, n) = Q.bottomRightCorner(n, n) = m_star;
+  MatrixXd K = MatrixXd::Zero(m * m, m * m);
+  const MatrixXd I = MatrixXd::Identity(m, m), At = A.transpose();
+  for (long i = 0; i < m; ++i) {
+    for (long j = 0; j < m; ++j) {
+      K.block(i * m, j * m, m, m) += I(i, j) * At;
+      K.block(i * m, j * m, m, m) += At(i, j) * I;
+    }
+  }
+  const VectorXd p = K.partialPivLu().solve(-Eigen::Map<const VectorXd>(Q.data(), m * m));
+  const MatrixXd P = Eigen::Map<const MatrixXd>(p.data(), m, m);
+  return 0.5 * (P + P.transpose());
+}
+
+}  // namespace hytrack

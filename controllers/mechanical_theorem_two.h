@@ -1,0 +1,54 @@
+#pragma once
+
+/// @file
+/// Theorem 2's conditions for the n-DOF laws (12) and mirror (issue 22, item 3; docs/n-dof.md).
+/// With A = [[0, I], [−K_p, −K_d]] the error dynamics of every mode between events and
+/// Ĝ = I₂ ⊗ Π_ε the linearised impact map on the error:
+///
+///  - P = Pᵀ ≻ 0;
+///  - flow, modes a and b: AᵀP + PA ≺ 0 (the LMI (13) with matrix gains);
+///  - flow, mode c: AᵀQ + QA ≺ 0 with Q = Ĝ⁻ᵀ P Ĝ⁻¹ (V_c = |Ĝ⁻¹ e_c|²_P);
+///  - jumps (10b)/(10c): at a first impact the tracked error is continuous (V_b⁺ = V_a⁻,
+///    V_c⁺ = V_a⁻) when the jump is G_ε, and at a second impact V_a⁺ = |Ĝ e|²_P ≤ |e|²_P when
+///    ĜᵀPĜ ⪯ P: λ_max(P⁻¹ĜᵀPĜ) ≤ 1;
+///  - and, because the plant's impact map is G_ε only at q* for a model whose M or W vary, the
+///    jump conditions checked numerically at seeded random states on the constraint near q*
+///    with the model's own impact law (both copies, first and second impacts).
+/// For scalar gains and P = P₂ ⊗ M* the first four hold whenever the 1-DOF (13) holds for P₂
+/// (proved in docs/n-dof.md); for a `linear` model the last is rounding.
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "hytrack/controllers/mechanical_switching_law.h"
+#include "hytrack/models/mechanical_model.h"
+
+namespace hytrack {
+
+struct MechanicalTheoremTwoReport {
+  double p_min_eigenvalue = 0.0;       ///< λ_min(P), > 0
+  double flow_max_eigenvalue = 0.0;    ///< λ_max(AᵀP + PA), < 0
+  double flow_c_max_eigenvalue = 0.0;  ///< λ_max(AᵀQ + QA), < 0
+  double jump_max_ratio = 0.0;         ///< λ_max(P⁻¹ĜᵀPĜ), ≤ 1
+  /// The largest relative rise (V⁺ − V⁻)/V⁻ over the sampled jumps with the model's impact law
+  /// (≤ 1e-9 for the conditions to hold), and how many were sampled.
+  double sampled_jump_rise = 0.0;
+  int samples = 0;
+
+  bool Holds() const;
+  /// One line per condition: its value, the rule, and whether it holds.
+  std::string Describe() const;
+};
+
+/// The conditions for `law` on `model`, the sampled ones at `samples` seeded random states.
+MechanicalTheoremTwoReport CheckMechanicalTheoremTwo(const MechanicalSwitchingLaw& law, const MechanicalModel& model,
+                                                     int samples = 200, unsigned seed = 1);
+
+/// A P for the gains: P₂ ⊗ M* (P₂ from the 1-DOF Lyapunov equation with Q = I) when K_p and K_d
+/// are multiples of I, which satisfies every condition above when (13) does; otherwise the
+/// solution of AᵀP + PA = −(I₂ ⊗ M*) (the flow LMI holds; the jump conditions are then for
+/// CheckMechanicalTheoremTwo to decide). @throws std::invalid_argument when A is not Hurwitz.
+Eigen::MatrixXd SynthesizeMechanicalP(const Eigen::MatrixXd& kp, const Eigen::MatrixXd& kd, const Eigen::MatrixXd& m_star);
+
+}  // namespace hytrack
