@@ -18,6 +18,8 @@
 
 #include "hytrack/controllers/controller_registry.h"
 #include "hytrack/controllers/lmi.h"
+#include "hytrack/controllers/mechanical_switching_law.h"
+#include "hytrack/controllers/mechanical_theorem_two.h"
 #include "hytrack/solver/hybrid_simulator.h"
 #include "hytrack/scenario/mechanical_scenario.h"
 #include "scenario_input.h"
@@ -78,9 +80,21 @@ int CheckMechanical(const MechanicalScenario& s) {
   const int n = p.model->num_dofs();
   std::cout << "Scenario '" << s.name << "': " << p.model->Describe() << ", n = " << n << ", t in [" << p.t0 << ", "
             << p.t_end << "]\n\n"
-            << "Theorem 2: the paper's switched laws are not carried over to n DOF yet (issue 22); the\n"
-            << "computed-torque PD makes no Lyapunov claim across impacts.\n\n"
-            << "Assumption 1 for the generated reference (period " << Num(ref.options().period) << " s):\n";
+            << "Theorem 2 in n DOF (docs/n-dof.md), for each law (12) / mirror law:\n";
+  for (const MechanicalScenario::Law& law : s.laws) {
+    const auto* switching = dynamic_cast<const MechanicalSwitchingLaw*>(law.law.get());
+    if (switching == nullptr) {
+      std::cout << "  " << law.name << ": computed-torque PD, no Lyapunov claim across impacts\n";
+      continue;
+    }
+    const MechanicalTheoremTwoReport t = CheckMechanicalTheoremTwo(*switching, *p.model);
+    std::cout << "  " << law.name << " (eps = " << Num(switching->restitution()) << "):\n" << t.Describe();
+    Line(t.Holds(), law.name, "Theorem 2's conditions",
+         t.Holds() ? (t.linearization_exact ? "proven for this model" : "at q*; away from it not proven (see above)")
+                   : "violated (see above)",
+         &failed);
+  }
+  std::cout << "\nAssumption 1 for the generated reference (period " << Num(ref.options().period) << " s):\n";
   Eigen::RowVectorXd W;
   p.model->CalcGapJacobian(ref.options().q_impact, &W);
   Line(ref.options().period > 0.0, "reference", "non-Zeno",

@@ -251,6 +251,8 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
         run["lyapunov"] = {{"V_initial", Number(begin.lyapunov)}, {"V_final", Number(end.lyapunov)},
                            {"rise_flow", Number(r.lyapunov_rise_flow)}, {"rise_jump", Number(r.lyapunov_rise_jump)}};
         run["theorem_two"] = {{"holds", t.Holds()},
+                              {"proven", t.Holds() && t.linearization_exact},
+                              {"restitution_matches", t.restitution_matches},
                               {"p_min_eigenvalue", t.p_min_eigenvalue},
                               {"flow_max_eigenvalue", t.flow_max_eigenvalue},
                               {"flow_c_max_eigenvalue", t.flow_c_max_eigenvalue},

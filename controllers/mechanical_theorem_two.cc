@@ -40,21 +40,28 @@ bool IsScalar(const MatrixXd& m) {
 
 bool MechanicalTheoremTwoReport::Holds() const {
   return p_min_eigenvalue > 0.0 && flow_max_eigenvalue < 0.0 && flow_c_max_eigenvalue < 0.0 &&
-         jump_max_ratio <= 1.0 + 1e-12 && sampled_jump_rise <= 1e-9;
+         jump_max_ratio <= 1.0 + 1e-12 && restitution_matches && (!linearization_exact || sampled_jump_rise <= 1e-9);
 }
 
 std::string MechanicalTheoremTwoReport::Describe() const {
   std::ostringstream s;
   auto line = [&](const std::string& what, double value, const std::string& rule, bool ok) {
-    s << "  " << (ok ? "ok  " : "FAIL") << " " << what << " = " << FormatShortest(value) << " (" << rule << ")\n";
+    s << "    " << (ok ? "ok  " : "FAIL") << " " << what << " = " << FormatShortest(value) << " (" << rule << ")\n";
   };
   line("lambda_min(P)", p_min_eigenvalue, "> 0: P positive definite", p_min_eigenvalue > 0.0);
   line("lambda_max(A'P + PA)", flow_max_eigenvalue, "< 0: (13), V_a and V_b decrease in flow", flow_max_eigenvalue < 0.0);
   line("lambda_max(A'Q + QA), Q = G^-T P G^-1", flow_c_max_eigenvalue, "< 0: V_c decreases in flow", flow_c_max_eigenvalue < 0.0);
   line("lambda_max(P^-1 G'PG)", jump_max_ratio, "<= 1: V does not rise at a second impact (10b, 10c)",
        jump_max_ratio <= 1.0 + 1e-12);
-  line("max (V+ - V-)/V- over " + std::to_string(samples) + " sampled jumps with the model's impact law", sampled_jump_rise,
-       "<= 1e-9; the linearised map is exact for a linear model, at q* only otherwise", sampled_jump_rise <= 1e-9);
+  s << "    " << (restitution_matches ? "ok  " : "FAIL") << " the law's restitution is the plant's (V continuous at first impacts)\n";
+  if (linearization_exact) {
+    line("max (V+ - V-)/V- over " + std::to_string(samples) + " sampled jumps with the model's impact law", sampled_jump_rise,
+         "<= 1e-9: the linearised map is the impact map", sampled_jump_rise <= 1e-9);
+  } else {
+    s << "    not proven: the impact map is linearised at q*; over " << samples
+      << " sampled jumps near q* with the model's impact law V rose by up to " << FormatShortest(sampled_jump_rise)
+      << " of itself (V is monitored along runs: summary.json lyapunov)\n";
+  }
   return s.str();
 }
 
@@ -109,6 +116,8 @@ MechanicalTheoremTwoReport CheckMechanicalTheoremTwo(const MechanicalSwitchingLa
     rise(law.LyapunovFunctions(rq, rv, xq, xv_post)(2), law.LyapunovFunctions(rq, rv_post, xq, xv_post)(0));  // c → a
   }
   r.samples = samples;
+  r.restitution_matches = std::abs(law.restitution() - eps) <= 1e-12;
+  r.linearization_exact = model.IsAffine();
   return r;
 }
 

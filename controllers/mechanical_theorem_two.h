@@ -35,7 +35,16 @@ struct MechanicalTheoremTwoReport {
   /// (≤ 1e-9 for the conditions to hold), and how many were sampled.
   double sampled_jump_rise = 0.0;
   int samples = 0;
+  /// The law's ε is the model's (else V is not continuous at first impacts: the mirror law on
+  /// a plant with ε < 1, as for 1 DOF).
+  bool restitution_matches = true;
+  /// The linearised map is the impact map wherever it applies (an affine model: constant M and
+  /// W); otherwise only at q*, and the sampled rise is an observation, not a condition.
+  bool linearization_exact = true;
 
+  /// Every condition: P ≻ 0, both flow LMIs, the jump bound, the law's ε, and for an exact
+  /// linearisation the sampled jumps. Theorem 2 then applies (linear model) or its conditions
+  /// hold at q* (other models: V is monitored along runs instead).
   bool Holds() const;
   /// One line per condition: its value, the rule, and whether it holds.
   std::string Describe() const;

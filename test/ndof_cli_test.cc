@@ -184,11 +184,17 @@ namespace {
 
 TEST(NDofCommand, CheckReportsAssumptionOneForTheGeneratedReference) {
   const CliRun r = Hytrack("check " + kExamples + "arm-floor.yaml");
-  EXPECT_EQ(r.code, 0) << r.output;
+  // As for 1 DOF, only the mirror law fails: its ε = 1 is not the arm's 0.7. Law (12) holds
+  // Theorem 2's conditions at q*, and away from it they are not proven (the arm's M and W vary).
+  EXPECT_EQ(r.code, 1) << r.output;
   for (const char* says : {"[holds] non-Zeno: one impact every 0.5 s", "[holds] bounded", "[holds] off the constraint",
-                           "[holds] M(q) > 0 along the reference", "[holds] unchanged by a jump of either copy or both"}) {
+                           "[holds] M(q) > 0 along the reference", "[holds] unchanged by a jump of either copy or both",
+                           "[holds] Theorem 2's conditions: at q*; away from it not proven", "not proven: the impact map is linearised at q*",
+                           "Not satisfied:\n  ideal: Theorem 2's conditions\n"}) {
     EXPECT_NE(r.output.find(says), std::string::npos) << says << "\n" << r.output;
   }
+  const CliRun linear = Hytrack("check " + kExamples + "two-mass.yaml");
+  EXPECT_NE(linear.output.find("[holds] Theorem 2's conditions: proven for this model"), std::string::npos) << linear.output;
 }
 
 }  // namespace
