@@ -175,13 +175,7 @@ int RunCompare(const CompareOptions& o, const std::string& command) {
       try {
         if (o.given.count("switching")) {
           throw std::invalid_argument("--switching = '" + o.switching + "'. Violated constraint: not for an n-DOF scenario "
-                                      "(its computed-torque PD does not switch).");
-        }
-        for (const std::string& c : o.controllers) {
-          if (c != "pd") {
-            throw std::invalid_argument("--controllers = '" + c + "'. Violated constraint: pd (the computed-torque PD) for an "
-                                        "n-DOF scenario; the paper's switched laws in n DOF are issue 22.");
-          }
+                                      "(its laws switch on their own switching functions).");
         }
         std::vector<ScenarioOverride> overrides = ParseSetArguments(o.sets);
         if (o.given.count("t_end")) overrides.emplace_back("t_end", o.t_end);
@@ -190,7 +184,14 @@ int RunCompare(const CompareOptions& o, const std::string& command) {
         if (o.given.count("atol")) overrides.emplace_back("solver.atol", o.atol);
         if (o.given.count("method")) overrides.emplace_back("solver.method", o.method);
         if (o.given.count("reference")) overrides.emplace_back("reference.source", o.reference);
-        const MechanicalScenario scenario = LoadMechanicalScenario(text, o.scenario, overrides);
+        MechanicalScenario scenario = LoadMechanicalScenario(text, o.scenario, overrides);
+        if (!o.controllers.empty()) {
+          try {
+            scenario.SelectLaws(o.controllers);
+          } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument("--" + std::string(e.what()));
+          }
+        }
         return RunMechanical(scenario, report, command);
       } catch (const std::invalid_argument& e) {
         std::cerr << "hytrack " << command << ": " << e.what() << "\n";

@@ -19,9 +19,6 @@ int RunMechanicalSweepCommand(const SweepCommandOptions& o, const std::string& t
     if (!o.x1.empty() || !o.x2.empty()) {
       throw std::invalid_argument("--x1/--x2 name the 1-DOF initial state; an n-DOF sweep takes --set x0.q.I=LO:HI:N and x0.v.I");
     }
-    for (const std::string& c : o.controllers) {
-      if (c != "pd") throw std::invalid_argument("--controllers = '" + c + "'. Violated constraint: pd for an n-DOF scenario.");
-    }
     for (const std::string& s : o.sets) options.axes.push_back(SweepAxis::Parse(s));
     if (options.axes.empty()) throw std::invalid_argument("an n-DOF sweep needs at least one --set KEY=LO:HI:N");
     options.threads = o.threads;
@@ -31,7 +28,15 @@ int RunMechanicalSweepCommand(const SweepCommandOptions& o, const std::string& t
     // The base scenario, with the method the sweep uses, is valid.
     std::vector<ScenarioOverride> method;
     if (!o.method.empty()) method.emplace_back("solver.method", o.method);
-    LoadMechanicalScenario(text, o.scenario, method);
+    MechanicalScenario base = LoadMechanicalScenario(text, o.scenario, method);
+    if (!o.controllers.empty()) {
+      try {
+        base.SelectLaws(o.controllers);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("--" + std::string(e.what()));
+      }
+    }
+    for (const MechanicalScenario::Law& l : base.laws) options.controllers.push_back(l.name);
   } catch (const std::invalid_argument& e) {
     if (root) err << "hytrack sweep: " << e.what() << "\n";
     return 2;
@@ -41,7 +46,7 @@ int RunMechanicalSweepCommand(const SweepCommandOptions& o, const std::string& t
   definition.scenario_file = o.scenario;
   definition.scenario = text;
   definition.axes = options.axes;
-  definition.controllers = {"pd"};
+  definition.controllers = options.controllers;
   definition.method = o.method;
   definition.version = HytrackVersion();
   try {
@@ -53,9 +58,19 @@ int RunMechanicalSweepCommand(const SweepCommandOptions& o, const std::string& t
   const SweepPointRunner run = [&](const std::vector<long>& points,
                                    const std::function<void(long, const std::string&)>& deliver,
                                    const std::function<bool()>& keep_going) {
+    std::string rows;
+    long in_point = 0;
     RunMechanicalSweep(
         text, o.scenario, options, points,
-        [&](const MechanicalSweepRow& r) { deliver(r.point, MechanicalSweepCsvLine(r)); }, keep_going);
+        [&](const MechanicalSweepRow& r) {
+          rows += MechanicalSweepCsvLine(r);
+          if (++in_point == static_cast<long>(options.controllers.size())) {
+            deliver(r.point, rows);
+            rows.clear();
+            in_point = 0;
+          }
+        },
+        keep_going);
   };
   return RunSweepSession(o, definition, run, rank, ranks);
 }

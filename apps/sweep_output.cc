@@ -86,6 +86,7 @@ void SweepOutput::AddLine(const std::string& line) {
   if (f.size() <= keys + 3) throw std::runtime_error("a sweep row has too few columns: " + line);
   // <axis values>,controller,status,converged,d_eps_final,...
   converged_ += f[keys + 2] == "1";
+  converged_by_law_[f[keys]] += f[keys + 2] == "1";
   reference_failures_ += f[keys + 1] == "reference_violates_assumption_1";
   if (!robustness_key_.empty()) AddRobustness(f);
   if (!heat_map_) return;
@@ -132,7 +133,7 @@ std::string SweepOutput::Finish(bool render) {
   if (heat_map_) {
     const std::pair<std::string, std::string> keys{definition_.axes[map_axes_.first].key,
                                                    definition_.axes[map_axes_.second].key};
-    note += ndof_ ? figures.WriteHeatMaps({"pd"}, "map_", keys, render, "d_{/Symbol e}")
+    note += ndof_ ? figures.WriteHeatMaps(definition_.controllers, "map_", keys, render, "d_{/Symbol e}")
                   : figures.WriteHeatMaps(definition_.controllers, map_prefix_, keys, render);
   }
   if (robustness_key_.empty()) return note;

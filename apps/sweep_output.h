@@ -38,6 +38,8 @@ class SweepOutput {
 
   long rows() const { return rows_; }
   long converged() const { return converged_; }
+  /// Rows with converged = 1, by law.
+  const std::map<std::string, long>& converged_by_law() const { return converged_by_law_; }
   /// Rows with status reference_violates_assumption_1 (1-DOF).
   long reference_failures() const { return reference_failures_; }
   /// What Finish() drew, for the summary line: " and the heat maps roa_*", or "".
@@ -57,6 +59,7 @@ class SweepOutput {
   bool ndof_ = false;
   std::ofstream csv_;
   long rows_ = 0, converged_ = 0, reference_failures_ = 0;
+  std::map<std::string, long> converged_by_law_;
   // heat map
   bool heat_map_ = false;
   std::pair<std::size_t, std::size_t> map_axes_{0, 1};

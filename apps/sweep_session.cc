@@ -178,7 +178,15 @@ int RunSweepSession(const SweepCommandOptions& o, const SweepDefinition& definit
               << seconds << " s (" << runs / std::max(seconds, 1e-9) << " runs/s, " << ranks << " process(es) x "
               << std::max(1, o.threads) << " thread(s))";
     if (recorded_before > 0) std::cout << "; " << recorded_before << " points were recorded before (--resume)";
-    if (definition.kind == "n-dof") std::cout << "; pd converged from " << output.converged();
+    if (definition.kind == "n-dof") {
+      std::cout << "; converged from";
+      for (const std::string& law : definition.controllers) {
+        const auto it = output.converged_by_law().find(law);
+        std::cout << (law == definition.controllers.front() ? " " : ", ") << law << " "
+                  << (it == output.converged_by_law().end() ? 0 : it->second);
+      }
+      std::cout << " of " << definition.Points() << " points";
+    }
     std::cout << "\nwrote " << (staged->target() / "sweep.csv").string();
     if (whole) {
       std::cout << output.FiguresWritten(!o.no_plots) << "\n";

@@ -103,10 +103,11 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
     }
     if (!yaml.empty() && IsMechanicalScenario(yaml)) {
       if (force || feedforward || laws || out) {
-        throw std::invalid_argument("an n-DOF scenario (model:) takes set=, model= and controllers=['pd'] only so far");
+        throw std::invalid_argument("an n-DOF scenario (model:) takes set=, model= and controllers= (pd, dissipative, ideal) only");
       }
-      return RunMechanicalScenario(
-          LoadMechanicalScenario(yaml, source, Overrides(set), model ? PythonMechanicalModel(*model) : nullptr));
+      MechanicalScenario s = LoadMechanicalScenario(yaml, source, Overrides(set), model ? PythonMechanicalModel(*model) : nullptr);
+      if (controllers) s.SelectLaws(*controllers);
+      return RunMechanicalScenario(s);
     }
   }
   for (const std::string& f : format) {
@@ -206,8 +207,10 @@ std::vector<Row> CollectRows(const std::function<void(const std::function<void(c
 
 // An n-DOF sweep as columns, as sweep.csv has them (MechanicalSweepCsvHeader).
 py::dict MechanicalSweepColumns(const std::string& yaml, const std::string& source,
-                                const std::map<std::string, std::vector<double>>& axes, int threads) {
+                                const std::map<std::string, std::vector<double>>& axes,
+                                const std::vector<std::string>& controllers, int threads) {
   MechanicalSweepOptions o;
+  o.controllers = controllers;
   for (const auto& [key, range] : axes) {
     if (range.size() != 3 || static_cast<double>(static_cast<int>(range[2])) != range[2]) {
       throw std::invalid_argument("axes['" + key + "'] must be (lo, hi, n) with an integer n");
@@ -233,14 +236,15 @@ py::dict MechanicalSweepColumns(const std::string& yaml, const std::string& sour
     for (const MechanicalSweepRow& r : rows) v.push_back(r.*field);
     return py::array(py::cast(v));
   };
-  std::vector<std::string> statuses, messages;
+  std::vector<std::string> statuses, messages, laws;
   std::vector<bool> converged;
   for (const MechanicalSweepRow& r : rows) {
+    laws.push_back(r.controller);
     statuses.push_back(r.status);
     messages.push_back(r.message);
     converged.push_back(r.converged);
   }
-  result["controller"] = std::vector<std::string>(rows.size(), "pd");
+  result["controller"] = laws;
   result["status"] = statuses;
   result["converged"] = py::array(py::cast(converged));
   result["d_eps_final"] = doubles(&MechanicalSweepRow::d_eps_final);
@@ -278,10 +282,10 @@ py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::
       source = "<text>";
     }
     if (!yaml.empty() && IsMechanicalScenario(yaml)) {
-      if (laws || !set.empty() || (!controllers.empty() && controllers != std::vector<std::string>{"pd"})) {
-        throw std::invalid_argument("an n-DOF sweep takes axes= and threads= (the computed-torque PD) only so far");
+      if (laws || !set.empty()) {
+        throw std::invalid_argument("an n-DOF sweep takes axes=, controllers= and threads= only");
       }
-      return MechanicalSweepColumns(yaml, source, axes, threads);
+      return MechanicalSweepColumns(yaml, source, axes, controllers, threads);
     }
   }
   ScenarioDocument doc = Document(file, text, scenario);

@@ -104,68 +104,78 @@ py::dict RunToDict(const ControllerRun& run) {
   return out;
 }
 
-// An n-DOF scenario's run as {"scenario": {...}, "runs": {"pd": {"arc": {t, j_r, j_x, r_q, r_v,
-// q, v, u (N × n), lambda, g_N, contact}, "events": [...], "summary": {...}}}}.
+// An n-DOF scenario's runs, one per law, as {"scenario": {...}, "runs": {law: {"arc": {t, j_r,
+// j_x, r_q, r_v, q, v, u (N × n), lambda, g_N, contact, mode, V}, "events": [...], "summary":
+// {...}}}}.
 py::dict RunMechanicalScenario(const MechanicalScenario& s) {
-  MechanicalResult r;
-  {
-    py::gil_scoped_release release;
-    r = MechanicalSimulator(s.solver).Simulate(s.problem);
-  }
-  const auto rows = static_cast<py::ssize_t>(r.samples.size());
   const py::ssize_t n = s.problem.model->num_dofs();
-  py::array_t<double> t(rows), lambda(rows), gap(rows);
-  py::array_t<int> j_r(rows), j_x(rows), contact(rows);
-  std::vector<py::array_t<double>> blocks;
-  for (int b = 0; b < 5; ++b) blocks.emplace_back(std::vector<py::ssize_t>{rows, n});
-  for (py::ssize_t k = 0; k < rows; ++k) {
-    const MechanicalSample& x = r.samples[static_cast<std::size_t>(k)];
-    t.mutable_data()[k] = x.t;
-    lambda.mutable_data()[k] = x.lambda;
-    gap.mutable_data()[k] = x.gap;
-    j_r.mutable_data()[k] = x.j_r;
-    j_x.mutable_data()[k] = x.j_x;
-    contact.mutable_data()[k] = x.contact ? 1 : 0;
-    const Eigen::VectorXd* parts[5] = {&x.r_q, &x.r_v, &x.x_q, &x.x_v, &x.u};
-    for (int b = 0; b < 5; ++b) {
-      auto v = blocks[static_cast<std::size_t>(b)].mutable_unchecked<2>();
-      for (py::ssize_t i = 0; i < n; ++i) v(k, i) = (*parts[b])(i);
+  py::dict runs;
+  for (std::size_t law = 0; law < s.laws.size(); ++law) {
+    const MechanicalProblem problem = s.ProblemFor(law);
+    MechanicalResult r;
+    {
+      py::gil_scoped_release release;
+      r = MechanicalSimulator(s.solver).Simulate(problem);
     }
+    const auto rows = static_cast<py::ssize_t>(r.samples.size());
+    py::array_t<double> t(rows), lambda(rows), gap(rows), lyapunov(rows);
+    py::array_t<int> j_r(rows), j_x(rows), contact(rows), mode(rows);
+    std::vector<py::array_t<double>> blocks;
+    for (int b = 0; b < 5; ++b) blocks.emplace_back(std::vector<py::ssize_t>{rows, n});
+    for (py::ssize_t k = 0; k < rows; ++k) {
+      const MechanicalSample& x = r.samples[static_cast<std::size_t>(k)];
+      t.mutable_data()[k] = x.t;
+      lambda.mutable_data()[k] = x.lambda;
+      gap.mutable_data()[k] = x.gap;
+      lyapunov.mutable_data()[k] = x.lyapunov;
+      j_r.mutable_data()[k] = x.j_r;
+      j_x.mutable_data()[k] = x.j_x;
+      contact.mutable_data()[k] = x.contact ? 1 : 0;
+      mode.mutable_data()[k] = x.mode;
+      const Eigen::VectorXd* parts[5] = {&x.r_q, &x.r_v, &x.x_q, &x.x_v, &x.u};
+      for (int b = 0; b < 5; ++b) {
+        auto v = blocks[static_cast<std::size_t>(b)].mutable_unchecked<2>();
+        for (py::ssize_t i = 0; i < n; ++i) v(k, i) = (*parts[b])(i);
+      }
+    }
+    py::dict arc;
+    arc["t"] = t;
+    arc["j_r"] = j_r;
+    arc["j_x"] = j_x;
+    const char* names[5] = {"r_q", "r_v", "q", "v", "u"};
+    for (int b = 0; b < 5; ++b) arc[names[b]] = blocks[static_cast<std::size_t>(b)];
+    arc["lambda"] = lambda;
+    arc["g_N"] = gap;
+    arc["contact"] = contact;
+    arc["mode"] = mode;
+    arc["V"] = lyapunov;
+    py::list events;
+    for (const MechanicalEvent& e : r.events) events.append(EventDict(e.t, e.kind, e.copy, e.j_r, e.j_x, e.value));
+    py::dict summary;
+    summary["status"] = ToString(r.status);
+    summary["message"] = r.message;
+    summary["end_time"] = r.end_time;
+    const TrackingEvaluation m = EvaluateImpacts(r, problem.t0, problem.t_end);
+    summary["reference_impacts"] = m.reference_impacts;  // as summary.json lists them
+    summary["plant_impacts"] = m.plant_impacts;
+    summary["missed_impacts"] = m.missed_impacts;
+    summary["extra_impacts"] = m.extra_impacts;
+    summary["contact_drift"] = py::make_tuple(r.contact_gap_drift, r.contact_velocity_drift);
+    summary["u_requested_max"] = r.u_requested_max;
+    summary["saturated_fraction"] = r.saturated_fraction;
+    summary["lyapunov_rise_flow"] = r.lyapunov_rise_flow;
+    summary["lyapunov_rise_jump"] = r.lyapunov_rise_jump;
+    py::dict run;
+    run["controller"] = s.laws[law].name;
+    run["arc"] = arc;
+    run["events"] = events;
+    run["summary"] = summary;
+    runs[py::str(s.laws[law].name)] = run;
   }
-  py::dict arc;
-  arc["t"] = t;
-  arc["j_r"] = j_r;
-  arc["j_x"] = j_x;
-  const char* names[5] = {"r_q", "r_v", "q", "v", "u"};
-  for (int b = 0; b < 5; ++b) arc[names[b]] = blocks[static_cast<std::size_t>(b)];
-  arc["lambda"] = lambda;
-  arc["g_N"] = gap;
-  arc["contact"] = contact;
-  py::list events;
-  for (const MechanicalEvent& e : r.events) events.append(EventDict(e.t, e.kind, e.copy, e.j_r, e.j_x, e.value));
-  py::dict summary;
-  summary["status"] = ToString(r.status);
-  summary["message"] = r.message;
-  summary["end_time"] = r.end_time;
-  const TrackingEvaluation m = EvaluateImpacts(r, s.problem.t0, s.problem.t_end);
-  summary["reference_impacts"] = m.reference_impacts;  // as summary.json lists them
-  summary["plant_impacts"] = m.plant_impacts;
-  summary["missed_impacts"] = m.missed_impacts;
-  summary["extra_impacts"] = m.extra_impacts;
-  summary["contact_drift"] = py::make_tuple(r.contact_gap_drift, r.contact_velocity_drift);
-  summary["u_requested_max"] = r.u_requested_max;
-  summary["saturated_fraction"] = r.saturated_fraction;
-  py::dict run;
-  run["controller"] = "pd";
-  run["arc"] = arc;
-  run["events"] = events;
-  run["summary"] = summary;
   py::dict scenario;
   scenario["name"] = s.name;
   scenario["model"] = s.problem.model->Describe();
   scenario["n"] = n;
-  py::dict runs;
-  runs["pd"] = run;
   py::dict result;
   result["scenario"] = scenario;
   result["runs"] = runs;

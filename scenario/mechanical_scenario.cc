@@ -343,6 +343,18 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   s.kd = r.Gain(gains["kd"], "gains.kd", n, 20.0);
   // The laws (issue 22): every one shares the gains; (12) and the mirror law track through the
   // impact map linearised at the reference's impact configuration q*.
+  s.available_laws.push_back({"pd", std::make_shared<ComputedTorquePd>(s.kp, s.kd)});
+  std::string switching_error;
+  try {
+    const ImpactLinearization impact = ImpactLinearization::At(*p.model, ro.q_impact);
+    const Eigen::MatrixXd P = SynthesizeMechanicalP(s.kp, s.kd, impact.m_star);
+    for (const char* name : {"dissipative", "ideal"}) {
+      const double eps = std::string(name) == "ideal" ? 1.0 : p.model->restitution();
+      s.available_laws.push_back({name, std::make_shared<MechanicalSwitchingLaw>(s.kp, s.kd, P, eps, impact, name)});
+    }
+  } catch (const std::invalid_argument& e) {
+    switching_error = e.what();
+  }
   std::vector<std::string> names = {"pd"};
   if (const YAML::Node c = root["controllers"]) {
     if (!c.IsSequence() || c.size() == 0) r.Fail(c, "controllers", YamlReader::TextOf(c), "a list of pd, dissipative, ideal");
@@ -355,25 +367,14 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
       if (std::find(names.begin(), names.end(), name) != names.end()) {
         r.Fail(c[i], "controllers." + std::to_string(i), "'" + name + "'", "each law once");
       }
+      if (name != "pd" && !switching_error.empty()) {
+        r.Fail(gains, "gains", "kp " + YamlReader::TextOf(gains["kp"]) + ", kd " + YamlReader::TextOf(gains["kd"]),
+               "gains for which law '" + name + "' has a Lyapunov matrix: " + switching_error);
+      }
       names.push_back(name);
     }
   }
-  for (const std::string& name : names) {
-    if (name == "pd") {
-      s.laws.push_back({name, std::make_shared<ComputedTorquePd>(s.kp, s.kd)});
-      continue;
-    }
-    try {
-      const ImpactLinearization impact = ImpactLinearization::At(*p.model, ro.q_impact);
-      const double eps = name == "ideal" ? 1.0 : p.model->restitution();
-      s.laws.push_back({name, std::make_shared<MechanicalSwitchingLaw>(
-                                  s.kp, s.kd, SynthesizeMechanicalP(s.kp, s.kd, impact.m_star), eps, impact, name)});
-    } catch (const std::invalid_argument& e) {
-      r.Fail(gains, "gains", "kp " + YamlReader::TextOf(gains["kp"]) + ", kd " + YamlReader::TextOf(gains["kd"]),
-             std::string("gains for which law '") + name + "' has a Lyapunov matrix: " + e.what());
-    }
-  }
-  p.law = s.laws.front().law;
+  s.SelectLaws(names);
   p.contact_stabilization = r.Number(root, "contact_stabilization", "", 10.0);
   p.implementation = r.Implementation(root["implementation"], n, p.model->num_inputs());
   const YAML::Node solver = root["solver"];
@@ -402,6 +403,22 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   }
   if (!p.IsValid(&error)) r.Relocate(x0, "x0.q", error);
   return s;
+}
+
+void MechanicalScenario::SelectLaws(const std::vector<std::string>& names) {
+  std::vector<Law> selected;
+  for (const std::string& name : names) {
+    const auto it = std::find_if(available_laws.begin(), available_laws.end(), [&](const Law& l) { return l.name == name; });
+    if (it == available_laws.end()) {
+      std::string known;
+      for (const Law& l : available_laws) known += (known.empty() ? "" : ", ") + l.name;
+      throw std::invalid_argument("controllers = '" + name + "'. Violated constraint: one of " + known + " for this n-DOF scenario.");
+    }
+    selected.push_back(*it);
+  }
+  if (selected.empty()) throw std::invalid_argument("controllers: none. Violated constraint: at least one law.");
+  laws = std::move(selected);
+  problem.law = laws.front().law;
 }
 
 }  // namespace hytrack

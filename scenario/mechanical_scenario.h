@@ -36,6 +36,12 @@ struct MechanicalScenario {
     std::shared_ptr<const MechanicalTrackingLaw> law;
   };
   std::vector<Law> laws;
+  /// Every law the scenario can run (pd, dissipative, ideal; the switching laws when the gains
+  /// give them a Lyapunov matrix), whatever `controllers:` selects.
+  std::vector<Law> available_laws;
+  /// Replaces `laws` (and problem.law) by `names`, in that order.
+  /// @throws std::invalid_argument naming a law that is not available.
+  void SelectLaws(const std::vector<std::string>& names);
   /// The problem with law `k` of `laws`.
   MechanicalProblem ProblemFor(std::size_t k) const {
     MechanicalProblem p = problem;

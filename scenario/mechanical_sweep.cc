@@ -6,6 +6,7 @@
 #include <exception>
 #include <condition_variable>
 #include <map>
+#include <optional>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -18,17 +19,18 @@
 namespace hytrack {
 namespace {
 
-MechanicalSweepRow RunPoint(const std::string& text, const std::string& source, const MechanicalSweepOptions& o,
-                            long point) {
+MechanicalSweepRow RunLaw(const MechanicalScenario* built, const std::string& error, std::size_t k, const std::string& name,
+                          const MechanicalSweepOptions& o, long point, const std::vector<double>& values) {
   MechanicalSweepRow row;
   row.point = point;
-  row.values = o.Values(point);
-  std::vector<ScenarioOverride> overrides;
-  for (std::size_t a = 0; a < row.values.size(); ++a) overrides.emplace_back(o.axes[a].key, row.values[a]);
+  row.values = values;
+  row.controller = name;
   try {
-    MechanicalScenario scenario = LoadMechanicalScenario(text, source, overrides);
+    if (built == nullptr) throw std::invalid_argument(error);
+    MechanicalScenario scenario = *built;
     // Every point has its own noise stream, whatever the threads or ranks that run it (as 1-DOF).
     scenario.problem.implementation.seed = PointSeed(scenario.problem.implementation.seed, static_cast<std::uint64_t>(point));
+    scenario.problem.law = scenario.laws.at(k).law;
     SimulatorOptions solver = scenario.solver;
     solver.output_dt = 0.0;  // the summary needs the start, the events and the end only
     if (o.method) solver.method = *o.method;
@@ -63,6 +65,40 @@ MechanicalSweepRow RunPoint(const std::string& text, const std::string& source, 
   }
   return row;
 }
+
+// The rows of one point, one per law; a point that does not build gives an invalid_input row
+// per law.
+std::vector<MechanicalSweepRow> RunPoint(const std::string& text, const std::string& source, const MechanicalSweepOptions& o,
+                                         long point) {
+  std::vector<ScenarioOverride> overrides;
+  const std::vector<double> values = o.Values(point);
+  for (std::size_t a = 0; a < values.size(); ++a) overrides.emplace_back(o.axes[a].key, values[a]);
+  std::vector<MechanicalSweepRow> rows;
+  std::optional<MechanicalScenario> scenario;
+  std::string error;
+  try {
+    scenario = LoadMechanicalScenario(text, source, overrides);
+    if (!o.controllers.empty()) scenario->SelectLaws(o.controllers);
+  } catch (const std::exception& e) {
+    scenario.reset();
+    error = e.what();
+  }
+  const std::vector<std::string> names = [&] {
+    if (!o.controllers.empty()) return o.controllers;
+    std::vector<std::string> n;
+    if (scenario) {
+      for (const MechanicalScenario::Law& l : scenario->laws) n.push_back(l.name);
+    } else {
+      n.push_back("pd");  // the scenario's laws are unknown when it does not build
+    }
+    return n;
+  }();
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    rows.push_back(RunLaw(scenario ? &*scenario : nullptr, error, k, names[k], o, point, values));
+  }
+  return rows;
+}
+
 
 }  // namespace
 
@@ -112,13 +148,21 @@ void RunMechanicalSweep(const std::string& text, const std::string& source, cons
                                   ". Violated constraint: increasing, in [0, " + std::to_string(options.Points()) + ").");
     }
   }
-  LoadMechanicalScenario(text, source);  // the base scenario is valid (throws otherwise)
+  // The base scenario is valid (throws otherwise) and names the laws when the options do not:
+  // every point gets the same laws, so that every point has the same rows.
+  MechanicalSweepOptions resolved = options;
+  MechanicalScenario base = LoadMechanicalScenario(text, source);
+  if (resolved.controllers.empty()) {
+    for (const MechanicalScenario::Law& l : base.laws) resolved.controllers.push_back(l.name);
+  } else {
+    base.SelectLaws(resolved.controllers);
+  }
   // Workers take the next point (in order); the calling thread delivers finished rows in grid
   // order. After a stop, the points already taken finish: they are contiguous, so every one of
   // them is delivered.
   std::mutex mutex;
   std::condition_variable changed;
-  std::map<std::size_t, MechanicalSweepRow> finished;
+  std::map<std::size_t, std::vector<MechanicalSweepRow>> finished;
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   int active = options.threads;
@@ -126,9 +170,9 @@ void RunMechanicalSweep(const std::string& text, const std::string& source, cons
     while (!stop) {
       const std::size_t k = next++;
       if (k >= mine.size()) break;
-      MechanicalSweepRow row = RunPoint(text, source, options, mine[k]);
+      std::vector<MechanicalSweepRow> rows = RunPoint(text, source, resolved, mine[k]);
       const std::lock_guard<std::mutex> lock(mutex);
-      finished.emplace(k, std::move(row));
+      finished.emplace(k, std::move(rows));
       changed.notify_one();
     }
     const std::lock_guard<std::mutex> lock(mutex);
@@ -144,11 +188,11 @@ void RunMechanicalSweep(const std::string& text, const std::string& source, cons
     changed.wait(lock, [&] { return finished.count(delivered) > 0 || active == 0; });
     auto it = finished.find(delivered);
     if (it == finished.end()) break;
-    MechanicalSweepRow row = std::move(it->second);
+    const std::vector<MechanicalSweepRow> rows = std::move(it->second);
     finished.erase(it);
     lock.unlock();
     try {
-      on_row(row);
+      for (const MechanicalSweepRow& row : rows) on_row(row);
       ++delivered;
       if (keep_going && !keep_going()) stop = true;
     } catch (...) {  // the caller stops the sweep (Python's KeyboardInterrupt): join, then rethrow
@@ -178,7 +222,7 @@ std::string MechanicalSweepCsvLine(const MechanicalSweepRow& r) {
   for (char& c : message) {
     if (c == ',' || c == '\n') c = ';';
   }
-  s << "pd," << r.status << "," << (r.converged ? 1 : 0) << "," << FormatShortest(r.d_eps_final) << ","
+  s << r.controller << "," << r.status << "," << (r.converged ? 1 : 0) << "," << FormatShortest(r.d_eps_final) << ","
     << FormatShortest(r.d_eps_initial) << "," << FormatShortest(r.e_final) << ","
     << FormatShortest(r.e_initial) << "," << r.reference_impacts << "," << r.plant_impacts << "," << r.missed_impacts << ","
     << r.extra_impacts << "," << FormatShortest(r.last_impact_mismatch) << "," << FormatShortest(r.max_impact_mismatch) << ","

@@ -20,6 +20,7 @@ namespace hytrack {
 struct MechanicalSweepRow {
   long point = 0;              ///< index of the grid point (first axis slowest)
   std::vector<double> values;  ///< the axis values, in axis order
+  std::string controller = "pd";  ///< the law (rows of one point: one per law, in the sweep's order)
   std::string status;          ///< SimulationStatus name, or "invalid_input" for a point that does not build
   /// As for one DOF: the run reached t_end, the plant is not in persistent contact at the end,
   /// and d_ε(t_end) ≤ 1e-3 · max(1, d_ε(t0)) (d_ε of MechanicalDistance).
@@ -38,6 +39,8 @@ struct MechanicalSweepOptions {
   std::vector<SweepAxis> axes;  ///< at least one; the first varies slowest
   int threads = 1;              ///< ≥ 1
   std::optional<IntegrationMethod> method;  ///< replaces the scenario's solver.method
+  /// The laws run at every point (MechanicalScenario::SelectLaws); empty: the scenario's.
+  std::vector<std::string> controllers;
   /// Valid axes (at least one), threads ≥ 1.
   bool IsValid(std::string* error) const;
   /// Number of grid points, the product of the axes' n.
@@ -46,7 +49,7 @@ struct MechanicalSweepOptions {
   std::vector<double> Values(long p) const;
 };
 
-/// Runs the points rank, rank + ranks, … of the grid (each with its own noise stream,
+/// Runs the points rank, rank + ranks, … of the grid (each point with every law, a row per law) (each with its own noise stream,
 /// PointSeed(implementation.seed, point)) (all of them by default) on
 /// options.threads threads and gives each row to `on_row` in grid order, from the calling
 /// thread. `keep_going` (optional) is asked before each new point; false stops the sweep (the

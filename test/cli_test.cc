@@ -254,7 +254,7 @@ TEST(SweepCommand, SignalKeepsTheCompletePointsSoFar) {
 TEST(SweepCommand, SignalKeepsTheNDofPointsSoFar) {
   const fs::path out = Temp("arm_sweep_interrupted");
   const CliRun r = SignalledRun("sweep --scenario " + std::string(HYTRACK_SOURCE_DIR) +
-                                    "/examples/scenarios/arm-floor.yaml --set x0.q.0=0.45:0.75:40 --set x0.q.1=-1.35:-1.05:40 "
+                                    "/examples/scenarios/arm-floor.yaml --controllers pd --set x0.q.0=0.45:0.75:40 --set x0.q.1=-1.35:-1.05:40 "
                                     "--set t_end=200:200:1 --no-plots -j 2 --out " + out.string(),
                                 "arm_sweep_interrupted", 1500, SIGTERM);
   ASSERT_EQ(r.code, 128 + SIGTERM) << r.output;

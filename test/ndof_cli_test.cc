@@ -205,7 +205,7 @@ namespace {
 
 TEST(NDofCommand, SweepOverTwoInitialJointAnglesDrawsAHeatMap) {
   const fs::path out = Temp("sweep");
-  const CliRun r = Hytrack("sweep --scenario " + kExamples + "arm-floor.yaml --set x0.q.0=0.55:0.7:4 --set x0.q.1=-1.25:-1.15:3 -j 2 --no-plots --out " + out.string());
+  const CliRun r = Hytrack("sweep --scenario " + kExamples + "arm-floor.yaml --controllers pd --set x0.q.0=0.55:0.7:4 --set x0.q.1=-1.25:-1.15:3 -j 2 --no-plots --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   std::string header;
   const auto rows = Rows(out / "sweep.csv", &header);
@@ -215,7 +215,7 @@ TEST(NDofCommand, SweepOverTwoInitialJointAnglesDrawsAHeatMap) {
   EXPECT_TRUE(fs::exists(out / "map_pd.gp"));
   // The rows do not depend on the thread count.
   const fs::path one = Temp("sweep1");
-  ASSERT_EQ(Hytrack("sweep --scenario " + kExamples + "arm-floor.yaml --set x0.q.0=0.55:0.7:4 --set x0.q.1=-1.25:-1.15:3 -j 1 --no-plots --out " + one.string()).code, 0);
+  ASSERT_EQ(Hytrack("sweep --scenario " + kExamples + "arm-floor.yaml --controllers pd --set x0.q.0=0.55:0.7:4 --set x0.q.1=-1.25:-1.15:3 -j 1 --no-plots --out " + one.string()).code, 0);
   EXPECT_EQ(cli_test::Read(out / "sweep.csv"), cli_test::Read(one / "sweep.csv"));
   fs::remove_all(out);
   fs::remove_all(one);

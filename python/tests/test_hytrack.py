@@ -463,7 +463,8 @@ def test_an_n_dof_sweep_from_python_equals_the_command_line(tmp_path):
     axes = {"x0.q.0": (0.5, 0.7, 3), "x0.q.1": (-1.3, -1.1, 3)}
     py = hytrack.sweep(file=arm, axes=axes, threads=2)
     assert list(py)[:2] == ["x0.q.0", "x0.q.1"]
-    assert len(py["status"]) == 9
+    assert len(py["status"]) == 27  # 9 points x the scenario's 3 laws
+    assert list(py["controller"][:3]) == ["pd", "dissipative", "ideal"]
     cli = os.path.join(os.path.dirname(hytrack.__file__), "..", "apps", "hytrack")
     if not os.path.exists(cli):
         pytest.skip("the hytrack command line is not built next to the module")
