@@ -558,14 +558,24 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
     // check and the first row. A plant that starts resting on the constraint starts in contact.
     run.StartMode(t, y.data());
     run.ServeSampleAt(t, y.data());
+    // A plant that starts on the constraint moving into it is in the jump set: it jumps at t0
+    // (the integrator could not see the crossing, the gap being zero where it starts).
+    bool starts_with_impact = false;
     {
       Eigen::RowVectorXd W;
       p.model->CalcGapJacobian(p.q0, &W);
-      if (std::fabs(p.model->CalcGap(p.q0)) <= 1e-12 && W.dot(p.v0) <= 0.0) {
+      if (std::fabs(p.model->CalcGap(p.q0)) <= 1e-12 && W.dot(p.v0) < 0.0) {
+        starts_with_impact = true;
+      } else if (std::fabs(p.model->CalcGap(p.q0)) <= 1e-12 && W.dot(p.v0) <= 0.0) {
         if (run.Accumulates(W.dot(p.v0), run.NormalAcceleration(t, y.data()))) run.EnterContact(t, y.data(), W.dot(p.v0));
       }
     }
     run.Push(run.Sample(t, y.data()));
+    if (starts_with_impact) {
+      run.PlantImpact(t, y.data());
+      run.SelectMode(t, y.data(), nullptr);
+      run.Push(run.Sample(t, y.data()));
+    }
   } catch (const std::exception& e) {
     return finish(SimulationStatus::kModelFailure, e.what());
   }

@@ -500,6 +500,40 @@ TEST(MechanicalSimulator, OneDofSwitchingLawsEqualTheOneDofLaws) {
   EXPECT_GE(switches_seen, 6);  // the modes b and c were used
 }
 
+// A plant that starts on the constraint moving into it is in the jump set: it jumps at t0, by
+// the impact law, under every method (the integrators cannot see a crossing that starts at 0).
+TEST(MechanicalSimulator, AStartOnTheConstraintMovingIntoItJumpsAtOnce) {
+  LinearMechanicalParameters lp;
+  lp.M = (MatrixXd(2, 2) << 1.0, 0.0, 0.0, 2.0).finished();
+  lp.force = (VectorXd(2) << -10.0, 0.0).finished();
+  lp.w = (VectorXd(2) << 1.0, 0.0).finished();
+  lp.restitution = 0.5;
+  auto model = std::make_shared<LinearMechanicalModel>(lp);
+  for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kAffine}) {
+    SCOPED_TRACE(ToString(m));
+    MechanicalProblem p;
+    p.model = model;
+    p.reference = AnyReference(model, VectorXd::Zero(2), (VectorXd(2) << -5.0, 0.0).finished(), 0.5);
+    p.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(2, 0.0, 0.0));
+    p.q0 = VectorXd::Zero(2);
+    p.v0 = (VectorXd(2) << -2.0, 0.3).finished();
+    p.t_end = 0.3;
+    SimulatorOptions o = Tight(m);
+    const MechanicalResult r = MechanicalSimulator(o).Simulate(p);
+    ASSERT_TRUE(r.ReachedEnd()) << r.message;
+    ASSERT_FALSE(r.events.empty());
+    EXPECT_EQ(r.events.front().t, 0.0);
+    EXPECT_EQ(r.events.front().copy, EventCopy::kPlant);
+    EXPECT_EQ(r.events.front().value, -2.0);  // the normal velocity before
+    // The rows before and after the jump, both at t0: v⁻ and v⁺ = (1, 0.3) (ε = 0.5, W = e1).
+    ASSERT_GE(r.samples.size(), 2u);
+    EXPECT_EQ(r.samples[1].t, 0.0);
+    EXPECT_EQ(r.samples[1].j_x, 1);
+    EXPECT_NEAR(r.samples[1].x_v(0), 1.0, 1e-15);
+    EXPECT_NEAR(r.samples[1].x_v(1), 0.3, 1e-15);
+  }
+}
+
 // The sampled PD with a zero-order hold on two free masses (M = diag(1, 2), no force, the
 // constraint 100 m away): between updates v̇ = M⁻¹u_k is constant, so the exact solution is
 // the recursion q ← q + v τ + ½M⁻¹u τ², v ← v + M⁻¹u τ over the pieces [t_k, t_k + d) (the
