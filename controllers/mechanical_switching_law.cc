@@ -79,6 +79,29 @@ void MechanicalSwitchingLaw::SwitchingFunctions(const MechanicalModel& /*model*/
   s[2] = v(2) - v(0);
 }
 
+bool MechanicalSwitchingLaw::SwitchingRates(const MechanicalModel& /*model*/, double /*t*/, const Eigen::VectorXd& r_q,
+                                            const Eigen::VectorXd& r_v, const Eigen::VectorXd& r_a,
+                                            const Eigen::VectorXd& x_q, const Eigen::VectorXd& x_v,
+                                            const Eigen::VectorXd& x_a, double* s_dot) const {
+  const long n = r_q.size();
+  Eigen::VectorXd e(2 * n), de(2 * n);
+  auto rate = [&] { return 2.0 * e.dot(P_ * de); };
+  e << x_q - r_q, x_v - r_v;
+  de << x_v - r_v, x_a - r_a;
+  const double va = rate();
+  const Eigen::VectorXd rq_star = r_q - impact_.q_star, xq_star = x_q - impact_.q_star;
+  e << xq_star - pi_inverse_ * rq_star, x_v - pi_inverse_ * r_v;  // x − G⁻¹ r
+  de << x_v - pi_inverse_ * r_v, x_a - pi_inverse_ * r_a;
+  const double vb = rate();
+  e << pi_inverse_ * xq_star - rq_star, pi_inverse_ * x_v - r_v;  // G⁻¹ x − r
+  de << pi_inverse_ * x_v - r_v, pi_inverse_ * x_a - r_a;
+  const double vc = rate();
+  s_dot[0] = impact_.w_star.dot(r_a);
+  s_dot[1] = vb - va;
+  s_dot[2] = vc - va;
+  return true;
+}
+
 int MechanicalSwitchingLaw::ModeFromSigns(const int* signs) const {
   if (signs[0] > 0) return signs[1] < 0 ? kModeB : kModeA;
   return signs[2] < 0 ? kModeC : kModeA;

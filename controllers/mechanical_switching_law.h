@@ -56,6 +56,10 @@ class MechanicalSwitchingLaw final : public MechanicalTrackingLaw {
   int NumSwitchingFunctions() const override { return 3; }
   void SwitchingFunctions(const MechanicalModel& model, double t, const Eigen::VectorXd& r_q, const Eigen::VectorXd& r_v,
                           const Eigen::VectorXd& x_q, const Eigen::VectorXd& x_v, double* s) const override;
+  /// ṡ_0 = W* r̈, ṡ_1 = V̇_b − V̇_a, ṡ_2 = V̇_c − V̇_a with V̇ = 2 eᵀP ė of each error.
+  bool SwitchingRates(const MechanicalModel& model, double t, const Eigen::VectorXd& r_q, const Eigen::VectorXd& r_v,
+                      const Eigen::VectorXd& r_a, const Eigen::VectorXd& x_q, const Eigen::VectorXd& x_v,
+                      const Eigen::VectorXd& x_a, double* s_dot) const override;
   int ModeFromSigns(const int* signs) const override;
   /// In the mode the state selects.
   Eigen::VectorXd Control(const MechanicalModel& model, double t, const Eigen::VectorXd& r_q, const Eigen::VectorXd& r_v,

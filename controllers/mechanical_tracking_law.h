@@ -44,6 +44,14 @@ class MechanicalTrackingLaw {
   virtual void SwitchingFunctions(const MechanicalModel& /*model*/, double /*t*/, const Eigen::VectorXd& /*r_q*/,
                                   const Eigen::VectorXd& /*r_v*/, const Eigen::VectorXd& /*x_q*/,
                                   const Eigen::VectorXd& /*x_v*/, double* /*s*/) const {}
+  /// ṡ_i along a motion with reference velocity/acceleration (r_v, r_a) and plant (x_v, x_a);
+  /// false when the law cannot give them (then no sliding motion is continued on its surfaces).
+  virtual bool SwitchingRates(const MechanicalModel& /*model*/, double /*t*/, const Eigen::VectorXd& /*r_q*/,
+                              const Eigen::VectorXd& /*r_v*/, const Eigen::VectorXd& /*r_a*/,
+                              const Eigen::VectorXd& /*x_q*/, const Eigen::VectorXd& /*x_v*/,
+                              const Eigen::VectorXd& /*x_a*/, double* /*s_dot*/) const {
+    return false;
+  }
   /// The mode for the signs (+1: s_i ≥ 0, −1: s_i < 0) of the switching functions.
   virtual int ModeFromSigns(const int* /*signs*/) const { return 0; }
   /// u in mode `mode` (Control() for a law of one mode).

@@ -15,6 +15,7 @@
 #include "hytrack/solver/event_coincidence.h"
 #include "hytrack/solver/mechanical_observer.h"
 #include "hytrack/solver/sampled_input.h"
+#include "hytrack/solver/sliding_motion.h"
 
 namespace hytrack {
 namespace {
@@ -113,7 +114,9 @@ class Run {
   // h(t, x) are computed once and shared with the law (PlantTerms).
   VectorXd Flow(double t, const double* y, VectorXd* u_out, double* lambda) const {
     PlantTerms x = Terms(t, Plant(y, 0), Plant(y, n_));
-    const VectorXd u = implementation().sampled() ? held_ : Saturate(LawInput(t, y, x, mode_));
+    const VectorXd u = implementation().sampled() ? held_
+                       : sliding_.active()       ? SlidingInput(t, y, x, nullptr)
+                                                 : Saturate(LawInput(t, y, x, mode_));
     const Eigen::LLT<Eigen::MatrixXd> llt(x.M);
     if (llt.info() != Eigen::Success) {
       throw std::runtime_error("M(q) is not positive definite at q = " + FormatVector(x.q) + ", t = " + FormatShortest(t));
@@ -164,6 +167,45 @@ class Run {
     return u.cwiseMax(-implementation().u_max).cwiseMin(implementation().u_max);
   }
 
+  // ṡ_i along the fields of modes m₊ and m₋ at (t, y) (the free flow, the saturated inputs),
+  // and the inputs; false when the law gives no rates.
+  bool RatesAcross(double t, const double* y, const PlantTerms& x, int i, int mode_positive, int mode_negative,
+                   SurfaceRates* rates, VectorXd* u_positive, VectorXd* u_negative) const {
+    VectorXd rq, rv, ra;
+    Reference(t, y, &rq, &rv, &ra);
+    Eigen::MatrixXd B;
+    p_.model->CalcInputMatrix(x.q, &B);
+    const Eigen::LLT<Eigen::MatrixXd> llt(x.M);
+    std::vector<double> s_dot(static_cast<std::size_t>(p_.law->NumSwitchingFunctions()));
+    double* out[2] = {&rates->positive, &rates->negative};
+    VectorXd* inputs[2] = {u_positive, u_negative};
+    const int modes[2] = {mode_positive, mode_negative};
+    for (int side = 0; side < 2; ++side) {
+      *inputs[side] = Saturate(LawInput(t, y, x, modes[side]));
+      const VectorXd a = llt.solve(B * *inputs[side] - x.h);
+      if (!p_.law->SwitchingRates(*p_.model, t, rq, rv, ra, x.q, x.v, a, s_dot.data())) return false;
+      *out[side] = s_dot[static_cast<std::size_t>(i)];
+    }
+    return true;
+  }
+
+  // Filippov's input on the surface of sliding_ (Utkin's equivalent control), α stabilised
+  // against drift (SlidingWeight); α is returned through `alpha`.
+  VectorXd SlidingInput(double t, const double* y, const PlantTerms& x, double* alpha) const {
+    SurfaceRates rates;
+    VectorXd u_positive, u_negative;
+    RatesAcross(t, y, x, sliding_.function, sliding_.mode_positive, sliding_.mode_negative, &rates, &u_positive, &u_negative);
+    VectorXd rq, rv, ra;
+    Reference(t, y, &rq, &rv, &ra);
+    std::vector<double> s(static_cast<std::size_t>(num_switching_));
+    p_.law->SwitchingFunctions(*p_.model, t, rq, rv, x.q, x.v, s.data());
+    double a = SlidingWeight(s[static_cast<std::size_t>(sliding_.function)], rates, o_.sliding_stabilization);
+    if (!std::isfinite(a)) a = 0.5;
+    if (alpha != nullptr) *alpha = a;
+    const double w = std::clamp(a, 0.0, 1.0);
+    return w * u_positive + (1.0 - w) * u_negative;
+  }
+
   // The mode the switching functions' signs select at (t, r, x) (+1 for s_i ≥ 0).
   int ModeAt(double t, const VectorXd& rq, const VectorXd& rv, const VectorXd& xq, const VectorXd& xv) const {
     const int k = p_.law->NumSwitchingFunctions();
@@ -175,6 +217,17 @@ class Run {
     return p_.law->ModeFromSigns(signs.data());
   }
 
+  // σ_i = sign s_i at (t, y), where a segment begins (the rates' orientation).
+  void SetSwitchSigns(double t, const double* y) {
+    if (num_switching_ == 0) return;
+    VectorXd rq, rv, ra;
+    Reference(t, y, &rq, &rv, &ra);
+    std::vector<double> s(static_cast<std::size_t>(num_switching_));
+    p_.law->SwitchingFunctions(*p_.model, t, rq, rv, Plant(y, 0), Plant(y, n_), s.data());
+    switch_sign_.resize(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) switch_sign_[i] = s[i] >= 0.0 ? 1 : -1;
+  }
+
   // The mode at t0, from the signs there (no event, as for 1-DOF).
   void StartMode(double t, const double* y) {
     if (num_switching_ == 0) return;
@@ -183,10 +236,8 @@ class Run {
     mode_ = ModeAt(t, rq, rv, Plant(y, 0), Plant(y, n_));
   }
 
-  // After a switching root (found[4 + i] the crossing's direction) or a jump (found null): the
-  // mode of the signs after it (a crossing function takes its new side), a mode-switch event
-  // when it changes. Returns false when the switches accumulate (chattering: a sliding motion
-  // on a switching surface, which n-DOF runs do not continue yet).
+  // After a jump: any sliding motion ends and the mode is the one of the signs there (a
+  // mode-switch event when it changes). Returns false when switches accumulate.
   bool SelectMode(double t, const double* y, const int* found) {
     if (num_switching_ == 0) return true;
     VectorXd rq, rv, ra;
@@ -198,16 +249,100 @@ class Run {
       const int crossed = found != nullptr ? found[4 + i] : 0;
       signs[static_cast<std::size_t>(i)] = crossed != 0 ? (crossed > 0 ? 1 : -1) : (s[static_cast<std::size_t>(i)] >= 0.0 ? 1 : -1);
     }
+    EndSliding(t);  // a jump ends a sliding motion
     const int mode = p_.law->ModeFromSigns(signs.data());
+    if (mode == mode_) return true;
+    SetMode(t, mode);
+    return CountSwitch(t);
+  }
+
+  // Counts a mode switch, a sliding entry or exit towards the chattering limit; false when they
+  // accumulate.
+  bool CountSwitch(double t) {
+    switch_times_.push_back(t);
+    const std::size_t limit = static_cast<std::size_t>(o_.chattering_switches);
+    if (switch_times_.size() <= limit) return true;
+    switch_times_.erase(switch_times_.begin(), switch_times_.end() - static_cast<long>(limit) - 1);
+    return t - switch_times_.front() > o_.chattering_window;
+  }
+
+  void EndSliding(double t) {
+    if (!sliding_.active()) return;
+    Event(t, EventKind::kSlidingEnd, EventCopy::kNone, static_cast<double>(sliding_.function));
+    sliding_ = Sliding();
+  }
+
+  // After a root of the switching functions or of a sliding motion's exits, at (t, y): the
+  // sliding motion ends (α = 0 or 1, or another function changed the law's partition), begins
+  // (both fields point into the surface that fired: Filippov), or the mode switches. Returns
+  // false when switches accumulate.
+  bool HandleSwitching(double t, const double* y, const int* found) {
+    VectorXd rq, rv, ra;
+    Reference(t, y, &rq, &rv, &ra);
+    const VectorXd xq = Plant(y, 0), xv = Plant(y, n_);
+    std::vector<double> s(static_cast<std::size_t>(num_switching_));
+    p_.law->SwitchingFunctions(*p_.model, t, rq, rv, xq, xv, s.data());
+    std::vector<int> signs(s.size());
+    bool fired = false;
+    for (int i = 0; i < num_switching_; ++i) {
+      const int crossed = found[4 + i];
+      fired = fired || (crossed != 0 && i != sliding_.function);
+      signs[static_cast<std::size_t>(i)] = crossed != 0 ? (crossed > 0 ? 1 : -1) : (s[static_cast<std::size_t>(i)] >= 0.0 ? 1 : -1);
+    }
+    if (sliding_.active()) {
+      const int i = sliding_.function;
+      const bool leave_positive = found[4 + num_switching_] != 0, leave_negative = found[5 + num_switching_] != 0;
+      if (!leave_positive && !leave_negative) {
+        // Another function crossed: the motion goes on unless the modes on the surface's two
+        // sides change (law (12): γ_r changing sign selects the other surface).
+        std::vector<int> plus = signs, minus = signs;
+        plus[static_cast<std::size_t>(i)] = 1;
+        minus[static_cast<std::size_t>(i)] = -1;
+        if (!fired || (p_.law->ModeFromSigns(plus.data()) == sliding_.mode_positive &&
+                       p_.law->ModeFromSigns(minus.data()) == sliding_.mode_negative)) {
+          return true;
+        }
+      }
+      int side = leave_positive ? 1 : -1;
+      if (!leave_positive && !leave_negative) {  // the partition changed: s_i takes F₊'s side
+        SurfaceRates rates;
+        VectorXd up, um;
+        RatesAcross(t, y, Terms(t, xq, xv), i, sliding_.mode_positive, sliding_.mode_negative, &rates, &up, &um);
+        side = rates.positive >= 0.0 ? 1 : -1;
+      }
+      EndSliding(t);
+      signs[static_cast<std::size_t>(i)] = side;
+      return SetMode(t, p_.law->ModeFromSigns(signs.data())) && CountSwitch(t);
+    }
+    if (!contact_ && o_.switching == SwitchingRule::kFilippov) {
+      for (int i = 0; i < num_switching_; ++i) {
+        if (found[4 + i] == 0) continue;
+        std::vector<int> plus = signs, minus = signs;
+        plus[static_cast<std::size_t>(i)] = 1;
+        minus[static_cast<std::size_t>(i)] = -1;
+        const int mode_positive = p_.law->ModeFromSigns(plus.data()), mode_negative = p_.law->ModeFromSigns(minus.data());
+        if (mode_positive == mode_negative) continue;
+        SurfaceRates rates;
+        VectorXd up, um;
+        if (!RatesAcross(t, y, Terms(t, xq, xv), i, mode_positive, mode_negative, &rates, &up, &um) ||
+            ClassifySurface(rates) != SurfaceKind::kAttractive) {
+          continue;
+        }
+        sliding_ = Sliding{i, mode_positive, mode_negative};
+        mode_ = mode_positive;  // recorded as the mode on the side s_i > 0 (as 1-DOF)
+        Event(t, EventKind::kSlidingStart, EventCopy::kNone, static_cast<double>(i));
+        return CountSwitch(t);
+      }
+    }
+    const int mode = p_.law->ModeFromSigns(signs.data());
+    return mode == mode_ || (SetMode(t, mode) && CountSwitch(t));
+  }
+
+  // The law's mode becomes `mode` (a mode-switch event when it changes).
+  bool SetMode(double t, int mode) {
     if (mode == mode_) return true;
     mode_ = mode;
     Event(t, EventKind::kModeSwitch, EventCopy::kNone, static_cast<double>(mode));
-    switch_times_.push_back(t);
-    const std::size_t limit = static_cast<std::size_t>(o_.chattering_switches);
-    if (switch_times_.size() > limit) {
-      switch_times_.erase(switch_times_.begin(), switch_times_.end() - static_cast<long>(limit) - 1);
-      if (t - switch_times_.front() <= o_.chattering_window) return false;
-    }
     return true;
   }
 
@@ -326,9 +461,41 @@ class Run {
         VectorXd rq, rv, ra;
         run.Reference(t, y, &rq, &rv, &ra);
         run.p_.law->SwitchingFunctions(*run.p_.model, t, rq, rv, run.Plant(y, 0), run.Plant(y, run.n_), g + 4);
+        // Sliding: its surface is not watched (s_i stays 0); α falling to 0 or 1 − α to 0 ends it.
+        double* exits = g + 4 + run.num_switching_;
+        exits[0] = exits[1] = 1.0;
+        // Under CVODE the rates σ_i ṡ_i (σ_i the sign s_i had where the segment began), watched
+        // rising through 0: a minimum of σ_i s_i, where a dip across the surface and back within
+        // one step is found (as for the gaps). The exact integrator decides the signs itself.
+        double* rates = g + 6 + run.num_switching_;
+        std::fill(rates, rates + run.num_switching_, 1.0);
+        if (!run.exact_segment_ && !run.switch_sign_.empty()) {
+          const VectorXd xq = run.Plant(y, 0), xv = run.Plant(y, run.n_);
+          const VectorXd xa = run.Flow(t, y, nullptr, nullptr);
+          std::vector<double> s_dot(static_cast<std::size_t>(run.num_switching_));
+          if (run.p_.law->SwitchingRates(*run.p_.model, t, rq, rv, ra, xq, xv, xa, s_dot.data())) {
+            for (int i = 0; i < run.num_switching_; ++i) {
+              if (i != run.sliding_.function) rates[i] = run.switch_sign_[static_cast<std::size_t>(i)] * s_dot[static_cast<std::size_t>(i)];
+            }
+          }
+        }
+        if (run.sliding_.active()) {
+          // α = (−k s − ṡ₋)/(ṡ₊ − ṡ₋) reaches 1 where ṡ₊ + k s = 0 (F₊ turns away: leave into
+          // s_i > 0) and 0 where ṡ₋ + k s = 0 (leave into s_i < 0). Those two are watched, not
+          // α itself: they are smooth where α, a ratio, can spike within a step.
+          const int i = run.sliding_.function;
+          SurfaceRates across;
+          VectorXd up, um;
+          run.RatesAcross(t, y, run.Terms(t, run.Plant(y, 0), run.Plant(y, run.n_)), i, run.sliding_.mode_positive,
+                          run.sliding_.mode_negative, &across, &up, &um);
+          const double ks = run.o_.sliding_stabilization * g[4 + i];
+          exits[0] = -(across.positive + ks);
+          exits[1] = across.negative + ks;
+          g[4 + i] = 1.0;
+        }
       }
       g[2] = g[3] = 1.0;
-      if (!run.affine_) {
+      if (!run.exact_segment_) {
         Eigen::RowVectorXd W;
         if (run.contact_) {
           g[2] = run.ContactForceRate(t, y);
@@ -422,6 +589,19 @@ class Run {
     if (Accumulates(out.normal_velocity_post, NormalAcceleration(t, y))) EnterContact(t, y, out.normal_velocity_post);
   }
 
+  // λ fell to zero: the plant leaves the constraint. The contact phase's drift may leave a
+  // slightly inward normal velocity; it is removed (along M⁻¹Wᵀ), so that the plant does not
+  // graze the constraint again within rounding of the lift-off.
+  void LiftOff(double t, double* y) {
+    contact_ = false;
+    const VectorXd q = Plant(y, 0);
+    Eigen::Map<VectorXd> v(y + plant_offset() + n_, n_);
+    Eigen::RowVectorXd W;
+    p_.model->CalcGapJacobian(q, &W);
+    if (W.dot(v) < 0.0) v = ApplyImpactLaw(*p_.model, q, v, 0.0).v_post;
+    Event(t, EventKind::kLiftOff, EventCopy::kPlant, 0.0);
+  }
+
   // Persistent contact: the normal velocity removed along M⁻¹Wᵀ (a plastic impact), if the
   // contact force then presses (λ ≥ 0).
   void EnterContact(double t, double* y, double gamma) {
@@ -445,6 +625,7 @@ class Run {
   const int n_;
   const bool integrated_;
   const bool affine_;
+  bool exact_segment_ = false;  // the segment's integrator decides the roots' signs (affine, not sliding)
   bool contact_ = false;
   long j_r_ = 0;
   long flight_ = 0;  // the closed form's flight the time basis describes (affine)
@@ -457,8 +638,15 @@ class Run {
   // chosen from the measured state at each sample (sampled); recent switch times (chattering).
   const int num_switching_;
   int mode_ = 0;
+  // An ongoing sliding motion on s_function = 0 between mode_positive and mode_negative.
+  struct Sliding {
+    int function = -1;
+    int mode_positive = 0, mode_negative = 0;
+    bool active() const { return function >= 0; }
+  } sliding_;
   int held_mode_ = 0;
   std::vector<double> switch_times_;
+  std::vector<int> switch_sign_;  // σ_i: the sign of s_i where the current segment began
   double first_v_ = std::numeric_limits<double>::quiet_NaN();
   double last_v_ = std::numeric_limits<double>::quiet_NaN();
   double last_v_t_ = 0.0;
@@ -506,6 +694,48 @@ void ResolveMissedCrossing(const Run& run, const SegmentIntegrator& integrator, 
   *t_new = best;
   *y_new = y;
   found[slot] = -1;
+}
+
+// After a root return at *t_new: a minimum of σ_i s_i (found[6 + k + i]) that lies below zero
+// means s_i crossed its surface and came back within the step. Its first crossing after t_step
+// is located by bisection on the dense output, to rounding, and becomes a switching root there
+// (found[4 + i] = −σ_i, the side it crossed to). A minimum on its own side is no event.
+void ResolveMissedSwitch(const Run& run, const SegmentIntegrator& integrator, double t_step, double* t_new,
+                         std::vector<double>* y_new, int* found) {
+  const int k = run.num_switching_;
+  if (k == 0 || run.switch_sign_.empty()) return;
+  auto value = [&](double t, const double* y, int i) {
+    VectorXd rq, rv, ra;
+    run.Reference(t, y, &rq, &rv, &ra);
+    std::vector<double> s(static_cast<std::size_t>(k));
+    run.p_.law->SwitchingFunctions(*run.p_.model, t, rq, rv, run.Plant(y, 0), run.Plant(y, run.n_), s.data());
+    return run.switch_sign_[static_cast<std::size_t>(i)] * s[static_cast<std::size_t>(i)];
+  };
+  std::vector<double> y(y_new->size());
+  double best = *t_new;
+  int slot = -1;
+  for (int i = 0; i < k; ++i) {
+    if (found[6 + k + i] == 0) continue;
+    found[6 + k + i] = 0;
+    if (found[4 + i] != 0 || value(*t_new, y_new->data(), i) >= 0.0) continue;  // reported, or no dip
+    double lo = t_step, hi = *t_new;
+    for (int n = 0; n < 200 && hi - lo > 4.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(hi)); ++n) {
+      const double mid = 0.5 * (lo + hi);
+      if (!integrator.Dense(mid, y.data())) break;
+      (value(mid, y.data(), i) > 0.0 ? lo : hi) = mid;
+    }
+    if (hi < best || slot < 0) {
+      best = hi;
+      slot = i;
+    }
+  }
+  if (slot < 0 || !integrator.Dense(best, y.data())) return;
+  if (best < *t_new) {  // an earlier event than the step's: what was found at its end comes later
+    for (std::size_t j = 0; j < 4 + static_cast<std::size_t>(k) + 2; ++j) found[j] = 0;
+  }
+  *t_new = best;
+  *y_new = y;
+  found[4 + slot] = -run.switch_sign_[static_cast<std::size_t>(slot)];
 }
 
 }  // namespace
@@ -586,13 +816,24 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
   system.data = &run;
   system.root_directions = {-1, -1, +1, +1};  // gaps closing; λ falling to zero (lift-off); gaps' minima
   system.root_directions.resize(static_cast<std::size_t>(4 + run.num_switching_), 0);  // a law's switching functions
+  if (run.num_switching_ > 0) {
+    system.root_directions.insert(system.root_directions.end(), {-1, -1});  // a sliding motion's exits
+    system.root_directions.resize(system.root_directions.size() + static_cast<std::size_t>(run.num_switching_), +1);  // minima of σ s
+  }
   std::unique_ptr<SegmentIntegrator> integrator_owner;
   if (options_.method == IntegrationMethod::kAffine) {
     integrator_owner = std::make_unique<WideAffineFlowIntegrator>(system, options_);
   } else {
     integrator_owner = std::make_unique<CvodeIntegrator>(system, options_, t, y.data(), p.t_end);
   }
-  SegmentIntegrator& integrator = *integrator_owner;
+  // Sliding motions follow Filippov's field, which is not affine: under method affine they are
+  // integrated by CVODE Adams with the run's tolerances (as 1-DOF).
+  std::unique_ptr<SegmentIntegrator> sliding_owner;
+  SegmentIntegrator* integrator = integrator_owner.get();
+  auto add_stats = [&] {
+    integrator_owner->AddStatistics(&out.stats);
+    if (sliding_owner) sliding_owner->AddStatistics(&out.stats);
+  };
   const double dt = options_.output_dt;
   long grid = 1;  // the next grid row is t0 + grid · dt
   long steps = 0;
@@ -618,51 +859,64 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
       flag = kStepStop;
     } else {
       run.SetBasis(t, y.data());
-      integrator.Restart(t, y.data(), stop);
+      integrator = integrator_owner.get();
+      run.exact_segment_ = run.affine_;
+      if (run.sliding_.active() && run.affine_) {
+        if (!sliding_owner) {
+          SimulatorOptions adams = options_;
+          adams.method = IntegrationMethod::kAdams;
+          sliding_owner = std::make_unique<CvodeIntegrator>(system, adams, t, y.data(), p.t_end);
+        }
+        integrator = sliding_owner.get();
+        run.exact_segment_ = false;
+      }
+      run.SetSwitchSigns(t, y.data());
+      integrator->Restart(t, y.data(), stop);
       out.stats.restarts += 1;
     }
     try {
       while (flag == kStepTaken) {
         if (++steps > options_.max_steps) {
-          integrator.AddStatistics(&out.stats);
+          add_stats();
           return finish(SimulationStatus::kSolverFailure, "CV_TOO_MUCH_WORK: more than solver.max_steps = " +
                                                                std::to_string(options_.max_steps) + " steps");
         }
-        flag = integrator.Step(&t_new, y_new.data());
+        flag = integrator->Step(&t_new, y_new.data());
         if (flag < 0) {
-          integrator.AddStatistics(&out.stats);
+          add_stats();
           if (!run.model_error_.empty()) return finish(SimulationStatus::kModelFailure, run.model_error_);
-          return finish(SimulationStatus::kSolverFailure, integrator.LastError() + " at t = " + FormatShortest(t));
+          return finish(SimulationStatus::kSolverFailure, integrator->LastError() + " at t = " + FormatShortest(t));
         }
         if (!run.model_error_.empty()) {
           // SUNDIALS' fixed-point iteration treats a failing right-hand side as recoverable and
           // would creep towards the failure with ever smaller steps: a model that threw or gave
           // NaN ends the run at the last step it accepted.
-          integrator.AddStatistics(&out.stats);
+          add_stats();
           t = t_new;
           y = y_new;
           run.Push(run.Sample(t, y.data()));
           return finish(SimulationStatus::kModelFailure, run.model_error_);
         }
         if (flag == kStepRoot) {
-          integrator.RootsFound(found);
-          ResolveMissedCrossing(run, integrator, t, &t_new, &y_new, found);
+          integrator->RootsFound(found);
+          ResolveMissedCrossing(run, *integrator, t, &t_new, &y_new, found);
+          ResolveMissedSwitch(run, *integrator, t, &t_new, &y_new, found);
         }
         for (; dt > 0.0 && p.t0 + grid * dt < t_new; ++grid) {
           const double tg = p.t0 + grid * dt;
-          if (integrator.Dense(tg, dense.data())) run.Push(run.Sample(tg, dense.data()));
+          if (integrator->Dense(tg, dense.data())) run.Push(run.Sample(tg, dense.data()));
         }
         if (!p.implementation.sampled()) run.TrackRequestedInput(t_new, y_new.data());
         t = t_new;
         y = y_new;
         if (observer != nullptr && !observer->KeepGoing(t)) {
-          integrator.AddStatistics(&out.stats);
+          add_stats();
           run.Push(run.Sample(t, y.data()));
           return finish(SimulationStatus::kInterrupted, "interrupted at t = " + FormatShortest(t));
         }
       }
     } catch (const std::exception& e) {
-      integrator.AddStatistics(&out.stats);
+      add_stats();
       return finish(SimulationStatus::kModelFailure, e.what());
     }
     try {
@@ -692,48 +946,52 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
         const VectorXd a = Acceleration(*p.model, t, rq, rv, p.reference->Feedforward(t), false);
         if (run.Accumulates(impact.normal_velocity_post, W.dot(a) + p.model->CalcGapBias(rq, rv))) {
           run.Push(run.Sample(t, y.data()));
-          integrator.AddStatistics(&out.stats);
+          add_stats();
           return finish(SimulationStatus::kReferenceViolatesAssumption1,
                         "the reference's impacts accumulate at t = " + FormatShortest(t) + " (its phase drifted from the closed form; use the closed form)");
         }
       }
       if (found[1] != 0) {
         if (run.contact_) {
-          run.contact_ = false;
-          run.Event(t, EventKind::kLiftOff, EventCopy::kPlant, 0.0);
+          run.LiftOff(t, y.data());
         } else {
+          // An impact, unless the normal velocity is at rounding level: a grazing touch (just
+          // after a lift-off, the contact's drift) changes v by (1 + ε)γ, nothing.
           Eigen::RowVectorXd W;
           p.model->CalcGapJacobian(run.Plant(y.data(), 0), &W);
-          if (W.dot(run.Plant(y.data(), n)) < 0.0) run.PlantImpact(t, y.data());
+          const VectorXd v = run.Plant(y.data(), n);
+          if (W.dot(v) < -1e-12 * (1.0 + v.norm())) run.PlantImpact(t, y.data());
         }
       }
       bool switching_root = false;
-      for (int i = 0; i < run.num_switching_; ++i) switching_root = switching_root || found[4 + i] != 0;
+      for (int i = 0; i < run.num_switching_ + (run.num_switching_ > 0 ? 2 : 0); ++i) {
+        switching_root = switching_root || found[4 + i] != 0;
+      }
       if ((jumps || switching_root) && t < p.t_end) {
-        const bool settled = run.SelectMode(t, y.data(), jumps ? nullptr : found);
+        const bool settled = jumps ? run.SelectMode(t, y.data(), nullptr) : run.HandleSwitching(t, y.data(), found);
         if (switching_root && !jumps) run.Push(run.Sample(t, y.data()));
         if (!settled) {
           run.Push(run.Sample(t, y.data()));
-          integrator.AddStatistics(&out.stats);
+          add_stats();
           return finish(SimulationStatus::kChattering,
                         "law '" + p.law->Name() + "': more than solver.chattering_switches = " +
                             std::to_string(options_.chattering_switches) + " mode switches within " +
                             FormatShortest(options_.chattering_window) + " s at t = " + FormatShortest(t) +
-                            " (a sliding motion on a switching surface; n-DOF runs do not continue it yet)");
+                            " (the switches accumulate: solver.chattering_switches, chattering_window)");
         }
       }
       if (jumps && t < p.t_end) run.Push(run.Sample(t, y.data()));
       if (t < p.t_end) run.ServeSampleAt(t, y.data());
     } catch (const std::exception& e) {
-      integrator.AddStatistics(&out.stats);
+      add_stats();
       return finish(SimulationStatus::kModelFailure, e.what());
     }
     if (static_cast<long>(out.events.size()) > options_.max_events) {
-      integrator.AddStatistics(&out.stats);
+      add_stats();
       return finish(SimulationStatus::kEventLimit, "more than solver.max_events = " + std::to_string(options_.max_events) + " events");
     }
   }
-  integrator.AddStatistics(&out.stats);
+  add_stats();
   return finish(SimulationStatus::kReachedEnd, "");
 }
 

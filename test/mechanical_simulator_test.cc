@@ -441,7 +441,7 @@ TEST(MechanicalSimulator, OneDofSwitchingLawsEqualTheOneDofLaws) {
     gains.kd = 4.0;
     gains.restitution = law_eps;
     gains.P = SynthesizeLyapunovMatrix(gains.kp, gains.kd, 0.5 * Eigen::Matrix2d::Identity());
-    for (const State x0 : {State(0.4, 1.0), State(0.8, -2.0), State(0.1, 3.0)}) {
+    for (const State& x0 : {State(0.4, 1.0), State(0.8, -2.0), State(0.1, 3.0)}) {
       SCOPED_TRACE("law eps = " + std::to_string(law_eps) + ", x0 = (" + std::to_string(x0(0)) + ", " + std::to_string(x0(1)) + ")");
       HybridProblem one;
       one.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(G)), eps);
