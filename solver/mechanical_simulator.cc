@@ -229,11 +229,42 @@ class Run {
   }
 
   // The mode at t0, from the signs there (no event, as for 1-DOF).
+  // A start on a switching surface (s_i zero to rounding) takes the side the fields point to,
+  // or, when both point into the surface, starts sliding on it (as 1-DOF).
   void StartMode(double t, const double* y) {
     if (num_switching_ == 0) return;
     VectorXd rq, rv, ra;
     Reference(t, y, &rq, &rv, &ra);
-    mode_ = ModeAt(t, rq, rv, Plant(y, 0), Plant(y, n_));
+    const VectorXd xq = Plant(y, 0), xv = Plant(y, n_);
+    std::vector<double> s(static_cast<std::size_t>(num_switching_));
+    p_.law->SwitchingFunctions(*p_.model, t, rq, rv, xq, xv, s.data());
+    std::vector<int> signs(s.size());
+    double scale = 0.0;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      signs[i] = s[i] >= 0.0 ? 1 : -1;
+      scale = std::max(scale, std::abs(s[i]));
+    }
+    const double V = p_.law->Lyapunov(*p_.model, t, rq, rv, xq, xv, 0);
+    const double zero = 64.0 * std::numeric_limits<double>::epsilon() * (std::isfinite(V) ? std::max(V, scale) : scale);
+    for (int i = 0; i < num_switching_ && !implementation().sampled(); ++i) {
+      if (std::abs(s[static_cast<std::size_t>(i)]) > zero) continue;
+      std::vector<int> plus = signs, minus = signs;
+      plus[static_cast<std::size_t>(i)] = 1;
+      minus[static_cast<std::size_t>(i)] = -1;
+      const int mode_positive = p_.law->ModeFromSigns(plus.data()), mode_negative = p_.law->ModeFromSigns(minus.data());
+      if (mode_positive == mode_negative) continue;
+      SurfaceRates rates;
+      VectorXd up, um;
+      if (!RatesAcross(t, y, Terms(t, xq, xv), i, mode_positive, mode_negative, &rates, &up, &um)) continue;
+      if (ClassifySurface(rates) == SurfaceKind::kAttractive && !contact_ && o_.switching == SwitchingRule::kFilippov) {
+        sliding_ = Sliding{i, mode_positive, mode_negative};
+        mode_ = mode_positive;
+        Event(t, EventKind::kSlidingStart, EventCopy::kNone, static_cast<double>(i));
+        return;
+      }
+      signs[static_cast<std::size_t>(i)] = rates.positive > 0.0 ? 1 : -1;  // the side the flow goes to
+    }
+    mode_ = p_.law->ModeFromSigns(signs.data());
   }
 
   // After a jump: any sliding motion ends and the mode is the one of the signs there (a

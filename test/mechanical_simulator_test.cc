@@ -500,6 +500,76 @@ TEST(MechanicalSimulator, OneDofSwitchingLawsEqualTheOneDofLaws) {
   EXPECT_GE(switches_seen, 6);  // the modes b and c were used
 }
 
+// Sliding motions (Filippov) in n DOF for n = 1 are the 1-DOF simulator's: on a paper-like
+// example (weak gains k_p = 0.2, k_d = 0.4, where law (12) and the ideal law slide on V_b = V_a
+// and V_c = V_a), the same sliding starts and ends and the same impacts, under CVODE and, for
+// the n-DOF run, the exact flow (its sliding segments on CVODE).
+TEST(MechanicalSimulator, OneDofSlidingMotionsEqualTheOneDofSimulators) {
+  const double G = 10.0, eps = 0.5;
+  LinearMechanicalParameters lp;
+  lp.M = MatrixXd::Identity(1, 1);
+  lp.force = VectorXd::Constant(1, -G);
+  lp.w = VectorXd::Constant(1, 1.0);
+  lp.restitution = eps;
+  auto model = std::make_shared<LinearMechanicalModel>(lp);
+  auto reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -10.0), 1.5);
+  const ImpactLinearization impact = ImpactLinearization::At(*model, VectorXd::Zero(1));
+  struct Case {
+    double law_eps;
+    State x0;
+  };
+  int slides = 0;
+  for (const Case& c : {Case{eps, State(1.2, -3.4)}, Case{1.0, State(0.6, -0.2)}, Case{eps, State(3.0, 5.0)}}) {
+    SCOPED_TRACE("law eps = " + std::to_string(c.law_eps) + ", x0 = (" + std::to_string(c.x0(0)) + ", " + std::to_string(c.x0(1)) + ")");
+    ControllerGains gains;
+    gains.kp = 0.2;
+    gains.kd = 0.4;
+    gains.restitution = c.law_eps;
+    gains.P = SynthesizeLyapunovMatrix(gains.kp, gains.kd, Eigen::Matrix2d::Identity());
+    HybridProblem one;
+    one.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(G)), eps);
+    one.feedforward = std::make_shared<GeneratedFeedforward1D>(reference);
+    one.closed_form_reference = std::make_shared<GeneratedReference1D>(reference);
+    one.reference_source = ReferenceSource::kClosedForm;
+    one.controller = std::make_shared<DissipativeTrackingController>(gains);
+    one.x0 = c.x0;
+    one.t_end = 10.0;
+    const SimulationResult a = HybridSimulator(Tight()).Simulate(one);
+    ASSERT_TRUE(a.ReachedEnd()) << a.message;
+    std::vector<std::pair<double, EventKind>> sa;
+    for (const HybridEvent& e : a.arc.events) {
+      if (e.kind == EventKind::kSlidingStart || e.kind == EventKind::kSlidingEnd) sa.emplace_back(e.t, e.kind);
+    }
+    for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kAffine}) {
+      SCOPED_TRACE(ToString(m));
+      MechanicalProblem n;
+      n.model = model;
+      n.reference = reference;
+      n.law = std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
+                                                       MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star), c.law_eps, impact);
+      n.q0 = VectorXd::Constant(1, c.x0(0));
+      n.v0 = VectorXd::Constant(1, c.x0(1));
+      n.t_end = one.t_end;
+      const MechanicalResult b = MechanicalSimulator(Tight(m)).Simulate(n);
+      ASSERT_TRUE(b.ReachedEnd()) << b.message;
+      std::vector<std::pair<double, EventKind>> sb;
+      for (const MechanicalEvent& e : b.events) {
+        if (e.kind == EventKind::kSlidingStart || e.kind == EventKind::kSlidingEnd) sb.emplace_back(e.t, e.kind);
+      }
+      ASSERT_EQ(sa.size(), sb.size());
+      for (std::size_t k = 0; k < sa.size(); ++k) {
+        EXPECT_EQ(sa[k].second, sb[k].second) << k;
+        EXPECT_NEAR(sa[k].first, sb[k].first, 1e-6) << k;
+      }
+      const std::vector<double> ta = a.arc.PlantImpactTimes(), tb = b.ImpactTimes(EventCopy::kPlant);
+      ASSERT_EQ(ta.size(), tb.size());
+      for (std::size_t k = 0; k < ta.size(); ++k) EXPECT_NEAR(ta[k], tb[k], 1e-6) << k;
+      slides += static_cast<int>(sb.size());
+    }
+  }
+  EXPECT_GE(slides, 8);
+}
+
 // A plant that starts on the constraint moving into it is in the jump set: it jumps at t0, by
 // the impact law, under every method (the integrators cannot see a crossing that starts at 0).
 TEST(MechanicalSimulator, AStartOnTheConstraintMovingIntoItJumpsAtOnce) {
