@@ -258,6 +258,7 @@ py::dict MechanicalSweepColumns(const std::string& yaml, const std::string& sour
   result["last_impact_mismatch"] = doubles(&MechanicalSweepRow::last_impact_mismatch);
   result["max_impact_mismatch"] = doubles(&MechanicalSweepRow::max_impact_mismatch);
   result["contacts"] = longs(&MechanicalSweepRow::contacts);
+  result["sliding"] = longs(&MechanicalSweepRow::sliding);
   result["end_time"] = doubles(&MechanicalSweepRow::end_time);
   result["u_requested_max"] = doubles(&MechanicalSweepRow::u_requested_max);
   result["saturated_fraction"] = doubles(&MechanicalSweepRow::saturated_fraction);
@@ -461,7 +462,7 @@ missed_impacts, extra_impacts, final_impact_mismatch, end_time, theorem_two ("1"
 message. For an n-DOF scenario (a top-level model: key; axes over any numeric key, e.g.
 "x0.q.0") the columns are those of its sweep.csv: the axis values, controller, status,
 converged, d_eps_final, d_eps_initial, e_euclid_final, e_euclid_initial, reference_impacts, plant_impacts, missed_impacts,
-extra_impacts, last_impact_mismatch, max_impact_mismatch, contacts, end_time, u_requested_max,
+extra_impacts, last_impact_mismatch, max_impact_mismatch, contacts, sliding, end_time, u_requested_max,
 saturated_fraction, message. laws= as in run(); name them in controllers= to sweep them. A Python law's callables get
 each point's values in params; a swept gain that a Python law never reads is warned about. A
 sweep of a Python law runs on one thread (each call holds the GIL), with a warning when

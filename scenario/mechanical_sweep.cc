@@ -50,7 +50,10 @@ MechanicalSweepRow RunLaw(const MechanicalScenario* built, const std::string& er
     row.extra_impacts = m.extra_impacts;
     row.last_impact_mismatch = m.last_matched.empty() ? std::nan("") : m.last_matched.back().mismatch;
     row.max_impact_mismatch = m.max_matched_mismatch;
-    for (const MechanicalEvent& e : r.events) row.contacts += e.kind == EventKind::kStick;
+    for (const MechanicalEvent& e : r.events) {
+      row.contacts += e.kind == EventKind::kStick;
+      row.sliding += e.kind == EventKind::kSlidingStart;
+    }
     row.end_time = r.end_time;
     row.u_requested_max = r.u_requested_max;
     row.saturated_fraction = r.saturated_fraction;
@@ -212,7 +215,7 @@ std::string MechanicalSweepCsvHeader(const std::vector<SweepAxis>& axes) {
   std::string h;
   for (const SweepAxis& a : axes) h += a.key + ",";
   return h + "controller,status,converged,d_eps_final,d_eps_initial,e_euclid_final,e_euclid_initial,reference_impacts,plant_impacts,missed_impacts,"
-             "extra_impacts,last_impact_mismatch,max_impact_mismatch,contacts,end_time,u_requested_max,saturated_fraction,message\n";
+             "extra_impacts,last_impact_mismatch,max_impact_mismatch,contacts,sliding,end_time,u_requested_max,saturated_fraction,message\n";
 }
 
 std::string MechanicalSweepCsvLine(const MechanicalSweepRow& r) {
@@ -226,7 +229,7 @@ std::string MechanicalSweepCsvLine(const MechanicalSweepRow& r) {
     << FormatShortest(r.d_eps_initial) << "," << FormatShortest(r.e_final) << ","
     << FormatShortest(r.e_initial) << "," << r.reference_impacts << "," << r.plant_impacts << "," << r.missed_impacts << ","
     << r.extra_impacts << "," << FormatShortest(r.last_impact_mismatch) << "," << FormatShortest(r.max_impact_mismatch) << ","
-    << r.contacts << "," << FormatShortest(r.end_time) << "," << FormatShortest(r.u_requested_max) << ","
+    << r.contacts << "," << r.sliding << "," << FormatShortest(r.end_time) << "," << FormatShortest(r.u_requested_max) << ","
     << FormatShortest(r.saturated_fraction) << "," << message << "\n";
   return s.str();
 }

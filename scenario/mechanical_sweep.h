@@ -30,6 +30,7 @@ struct MechanicalSweepRow {
   long reference_impacts = 0, plant_impacts = 0, missed_impacts = 0, extra_impacts = 0;
   double last_impact_mismatch = 0.0, max_impact_mismatch = 0.0;
   long contacts = 0;  ///< persistent-contact phases entered
+  long sliding = 0;   ///< sliding motions on the law's switching surfaces
   double end_time = 0.0, u_requested_max = 0.0, saturated_fraction = 0.0;
   std::string message;  ///< the run's message, or why the point is invalid
 };
