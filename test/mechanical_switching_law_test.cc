@@ -5,7 +5,10 @@
 // model V never rises beyond solver noise and d_ε converges, under Adams and the exact flow.
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -21,6 +24,7 @@
 #include "hytrack/models/impact_law.h"
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/periodic_impacting_reference.h"
+#include "hytrack/scenario/mechanical_sweep.h"
 #include "hytrack/solver/mechanical_simulator.h"
 
 namespace hytrack {
@@ -284,6 +288,48 @@ TEST(MechanicalTheoremTwo, HoldsForScalarGainsAndReportsWhatMatrixGainsAndTheArm
   EXPECT_LT(a.flow_max_eigenvalue, 0.0);
   EXPECT_LE(a.jump_max_ratio, 1.0 + 1e-12);
   EXPECT_GT(a.sampled_jump_rise, 1e-9) << a.Describe();  // not covered by Theorem 2 away from q*
+}
+
+// The three-way check of the 1-DOF sweeps on n-DOF sliding motions: bouncing-mass.yaml (n = 1,
+// the paper's weak gains) over 6 × 6 initial states, every law, under CVODE Adams, Adams with
+// max_step = 0.002 and the exact flow: every row has the same status, convergence, impact
+// counts, contacts and number of sliding motions, and some runs slide.
+TEST(MechanicalSwitchingLaw, SweepRowsAgreeUnderAdamsMaxStepAndTheExactFlowWithSlidingMotions) {
+  const std::string file = std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/bouncing-mass.yaml";
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto run = [&](const std::vector<SweepAxis>& extra, std::optional<IntegrationMethod> method) {
+    MechanicalSweepOptions o;
+    o.axes = {SweepAxis::Parse("x0.q.0=0:5:6"), SweepAxis::Parse("x0.v.0=-5:15:6"), SweepAxis::Parse("t_end=28.5")};
+    o.axes.insert(o.axes.end(), extra.begin(), extra.end());
+    o.threads = 2;
+    o.method = method;
+    std::vector<MechanicalSweepRow> rows;
+    RunMechanicalSweep(text, file, o, [&](const MechanicalSweepRow& r) { rows.push_back(r); });
+    return rows;
+  };
+  const std::vector<MechanicalSweepRow> adams = run({}, std::nullopt);
+  const std::vector<MechanicalSweepRow> max_step = run({SweepAxis::Parse("solver.max_step=0.002")}, std::nullopt);
+  const std::vector<MechanicalSweepRow> exact = run({}, IntegrationMethod::kAffine);
+  ASSERT_EQ(adams.size(), 108u);
+  long sliding = 0;
+  for (const std::vector<MechanicalSweepRow>* other : {&max_step, &exact}) {
+    ASSERT_EQ(other->size(), adams.size());
+    for (std::size_t k = 0; k < adams.size(); ++k) {
+      const MechanicalSweepRow &a = adams[k], &b = (*other)[k];
+      SCOPED_TRACE(a.controller + " from (" + std::to_string(a.values[0]) + ", " + std::to_string(a.values[1]) + ")");
+      EXPECT_EQ(a.status, b.status);
+      EXPECT_EQ(a.converged, b.converged);
+      EXPECT_EQ(a.plant_impacts, b.plant_impacts);
+      EXPECT_EQ(a.reference_impacts, b.reference_impacts);
+      EXPECT_EQ(a.missed_impacts, b.missed_impacts);
+      EXPECT_EQ(a.extra_impacts, b.extra_impacts);
+      EXPECT_EQ(a.contacts, b.contacts);
+      EXPECT_EQ(a.sliding, b.sliding);
+    }
+  }
+  for (const MechanicalSweepRow& r : adams) sliding += r.sliding;
+  EXPECT_GT(sliding, 10);
 }
 
 }  // namespace
