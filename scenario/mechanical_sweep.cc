@@ -120,14 +120,7 @@ long MechanicalSweepOptions::Points() const {
   return points;
 }
 
-std::vector<double> MechanicalSweepOptions::Values(long point) const {
-  std::vector<double> v(axes.size());
-  for (std::size_t a = axes.size(); a-- > 0;) {
-    v[a] = axes[a].Value(static_cast<int>(point % axes[a].n));
-    point /= axes[a].n;
-  }
-  return v;
-}
+std::vector<double> MechanicalSweepOptions::Values(long point) const { return GridValues(axes, point); }
 
 void RunMechanicalSweep(const std::string& text, const std::string& source, const MechanicalSweepOptions& options,
                         const std::function<void(const MechanicalSweepRow&)>& on_row, int rank, int ranks,

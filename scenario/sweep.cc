@@ -233,14 +233,16 @@ SweepGrid::SweepGrid(const SweepOptions& options, const State& x0) {
   }
 }
 
-std::vector<double> SweepGrid::Values(long point) const {
-  std::vector<double> values(axes_.size());
-  for (std::size_t a = axes_.size(); a-- > 0;) {
-    values[a] = axes_[a].Value(static_cast<int>(point % axes_[a].n));
-    point /= axes_[a].n;
+std::vector<double> GridValues(const std::vector<SweepAxis>& axes, long point) {
+  std::vector<double> values(axes.size());
+  for (std::size_t a = axes.size(); a-- > 0;) {
+    values[a] = axes[a].Value(static_cast<int>(point % axes[a].n));
+    point /= axes[a].n;
   }
   return values;
 }
+
+std::vector<double> SweepGrid::Values(long point) const { return GridValues(axes_, point); }
 
 std::string SweepCsvHeader(const SweepGrid& grid) {
   std::string h;

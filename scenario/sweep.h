@@ -82,6 +82,9 @@ struct SweepRow {
   std::string message;  ///< why the run ended early, or the build error of this point
 };
 
+/// The values of grid point `point` of the Cartesian grid of `axes` (first axis slowest).
+std::vector<double> GridValues(const std::vector<SweepAxis>& axes, long point);
+
 /// The sweep's grid and its point → values map.
 class SweepGrid {
  public:

@@ -109,14 +109,7 @@ long SweepDefinition::PartPoints() const {
   return first < points ? (points - first + parts - 1) / parts : 0;
 }
 
-std::vector<double> SweepDefinition::Values(long p) const {
-  std::vector<double> values(axes.size());
-  for (std::size_t a = axes.size(); a-- > 0;) {
-    values[a] = axes[a].Value(static_cast<int>(p % axes[a].n));
-    p /= axes[a].n;
-  }
-  return values;
-}
+std::vector<double> SweepDefinition::Values(long p) const { return GridValues(axes, p); }
 
 std::string SweepDefinition::Serialize() const {
   YAML::Emitter e;

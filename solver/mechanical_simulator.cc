@@ -229,6 +229,17 @@ class Run {
   }
 
   // The mode at t0, from the signs there (no event, as for 1-DOF).
+  // The law's modes on the two sides of s_i = 0 with the other functions' `signs`; false when
+  // they are the same mode (no surface between them).
+  bool SidesOf(const std::vector<int>& signs, int i, int* mode_positive, int* mode_negative) const {
+    std::vector<int> side = signs;
+    side[static_cast<std::size_t>(i)] = 1;
+    *mode_positive = p_.law->ModeFromSigns(side.data());
+    side[static_cast<std::size_t>(i)] = -1;
+    *mode_negative = p_.law->ModeFromSigns(side.data());
+    return *mode_positive != *mode_negative;
+  }
+
   // A start on a switching surface (s_i zero to rounding) takes the side the fields point to,
   // or, when both point into the surface, starts sliding on it (as 1-DOF).
   void StartMode(double t, const double* y) {
@@ -247,12 +258,8 @@ class Run {
     const double V = p_.law->Lyapunov(*p_.model, t, rq, rv, xq, xv, 0);
     const double zero = 64.0 * std::numeric_limits<double>::epsilon() * (std::isfinite(V) ? std::max(V, scale) : scale);
     for (int i = 0; i < num_switching_ && !implementation().sampled(); ++i) {
-      if (std::abs(s[static_cast<std::size_t>(i)]) > zero) continue;
-      std::vector<int> plus = signs, minus = signs;
-      plus[static_cast<std::size_t>(i)] = 1;
-      minus[static_cast<std::size_t>(i)] = -1;
-      const int mode_positive = p_.law->ModeFromSigns(plus.data()), mode_negative = p_.law->ModeFromSigns(minus.data());
-      if (mode_positive == mode_negative) continue;
+      int mode_positive = 0, mode_negative = 0;
+      if (std::abs(s[static_cast<std::size_t>(i)]) > zero || !SidesOf(signs, i, &mode_positive, &mode_negative)) continue;
       SurfaceRates rates;
       VectorXd up, um;
       if (!RatesAcross(t, y, Terms(t, xq, xv), i, mode_positive, mode_negative, &rates, &up, &um)) continue;
@@ -326,13 +333,9 @@ class Run {
       if (!leave_positive && !leave_negative) {
         // Another function crossed: the motion goes on unless the modes on the surface's two
         // sides change (law (12): γ_r changing sign selects the other surface).
-        std::vector<int> plus = signs, minus = signs;
-        plus[static_cast<std::size_t>(i)] = 1;
-        minus[static_cast<std::size_t>(i)] = -1;
-        if (!fired || (p_.law->ModeFromSigns(plus.data()) == sliding_.mode_positive &&
-                       p_.law->ModeFromSigns(minus.data()) == sliding_.mode_negative)) {
-          return true;
-        }
+        int mode_positive = 0, mode_negative = 0;
+        SidesOf(signs, i, &mode_positive, &mode_negative);
+        if (!fired || (mode_positive == sliding_.mode_positive && mode_negative == sliding_.mode_negative)) return true;
       }
       int side = leave_positive ? 1 : -1;
       if (!leave_positive && !leave_negative) {  // the partition changed: s_i takes F₊'s side
@@ -347,12 +350,8 @@ class Run {
     }
     if (!contact_ && o_.switching == SwitchingRule::kFilippov) {
       for (int i = 0; i < num_switching_; ++i) {
-        if (found[4 + i] == 0) continue;
-        std::vector<int> plus = signs, minus = signs;
-        plus[static_cast<std::size_t>(i)] = 1;
-        minus[static_cast<std::size_t>(i)] = -1;
-        const int mode_positive = p_.law->ModeFromSigns(plus.data()), mode_negative = p_.law->ModeFromSigns(minus.data());
-        if (mode_positive == mode_negative) continue;
+        int mode_positive = 0, mode_negative = 0;
+        if (found[4 + i] == 0 || !SidesOf(signs, i, &mode_positive, &mode_negative)) continue;
         SurfaceRates rates;
         VectorXd up, um;
         if (!RatesAcross(t, y, Terms(t, xq, xv), i, mode_positive, mode_negative, &rates, &up, &um) ||
