@@ -378,7 +378,8 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   p.contact_stabilization = r.Number(root, "contact_stabilization", "", 10.0);
   p.implementation = r.Implementation(root["implementation"], n, p.model->num_inputs());
   const YAML::Node solver = root["solver"];
-  r.Keys(solver, "solver", {"method", "rtol", "atol", "output_dt", "max_step", "zeno_height", "max_steps", "max_events"});
+  r.Keys(solver, "solver", {"method", "rtol", "atol", "output_dt", "max_step", "zeno_height", "max_steps", "max_events",
+                            "switching", "sliding_stabilization", "chattering_switches", "chattering_window"});
   s.solver.output_dt = 0.01;
   if (solver.IsMap()) {
     if (solver["method"]) {
@@ -395,6 +396,15 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
     s.solver.zeno_height = r.Number(solver, "zeno_height", "solver", s.solver.zeno_height);
     s.solver.max_steps = static_cast<long>(r.Number(solver, "max_steps", "solver", static_cast<double>(s.solver.max_steps)));
     s.solver.max_events = static_cast<long>(r.Number(solver, "max_events", "solver", static_cast<double>(s.solver.max_events)));
+    // Switched laws: sliding motions (filippov, or stop to end the run where one begins).
+    if (solver["switching"]) {
+      const std::string rule = r.Text(solver["switching"], "solver.switching");
+      if (rule != "filippov" && rule != "stop") r.Fail(solver["switching"], "solver.switching", "'" + rule + "'", "filippov or stop for an n-DOF scenario");
+      s.solver.switching = ParseSwitchingRule(rule);
+    }
+    s.solver.sliding_stabilization = r.Number(solver, "sliding_stabilization", "solver", s.solver.sliding_stabilization);
+    s.solver.chattering_switches = static_cast<int>(r.Number(solver, "chattering_switches", "solver", s.solver.chattering_switches));
+    s.solver.chattering_window = r.Number(solver, "chattering_window", "solver", s.solver.chattering_window);
   }
   std::string error;
   if (!s.solver.IsValid(&error)) r.Relocate(solver, "solver", error);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
@@ -348,7 +349,7 @@ class Run {
       signs[static_cast<std::size_t>(i)] = side;
       return SetMode(t, p_.law->ModeFromSigns(signs.data())) && CountSwitch(t);
     }
-    if (!contact_ && o_.switching == SwitchingRule::kFilippov) {
+    if (!contact_) {
       for (int i = 0; i < num_switching_; ++i) {
         int mode_positive = 0, mode_negative = 0;
         if (found[4 + i] == 0 || !SidesOf(signs, i, &mode_positive, &mode_negative)) continue;
@@ -357,6 +358,14 @@ class Run {
         if (!RatesAcross(t, y, Terms(t, xq, xv), i, mode_positive, mode_negative, &rates, &up, &um) ||
             ClassifySurface(rates) != SurfaceKind::kAttractive) {
           continue;
+        }
+        if (o_.switching == SwitchingRule::kStop) {
+          std::ostringstream m;
+          m << "a sliding motion begins on the switching surface s_" << i << " = 0 between modes " << mode_positive << " and "
+            << mode_negative << " (ds/dt = " << rates.positive << " and " << rates.negative << ") at t = " << FormatShortest(t)
+            << "; solver.switching = stop ends the run here";
+          stop_reason_ = m.str();
+          return false;
         }
         sliding_ = Sliding{i, mode_positive, mode_negative};
         mode_ = mode_positive;  // recorded as the mode on the side s_i > 0 (as 1-DOF)
@@ -677,6 +686,7 @@ class Run {
   int held_mode_ = 0;
   std::vector<double> switch_times_;
   std::vector<int> switch_sign_;  // σ_i: the sign of s_i where the current segment began
+  std::string stop_reason_;       // why a switched law's run stops (solver.switching = stop)
   double first_v_ = std::numeric_limits<double>::quiet_NaN();
   double last_v_ = std::numeric_limits<double>::quiet_NaN();
   double last_v_t_ = 0.0;
@@ -1003,6 +1013,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
         if (!settled) {
           run.Push(run.Sample(t, y.data()));
           add_stats();
+          if (!run.stop_reason_.empty()) return finish(SimulationStatus::kChattering, "law '" + p.law->Name() + "': " + run.stop_reason_);
           return finish(SimulationStatus::kChattering,
                         "law '" + p.law->Name() + "': more than solver.chattering_switches = " +
                             std::to_string(options_.chattering_switches) + " mode switches within " +

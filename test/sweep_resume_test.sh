@@ -11,7 +11,9 @@ trap 'rm -rf "$dir"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 
 args=(sweep --x1 0:5:16 --x2 -5:15:16 -j 2 --no-plots --progress-interval 1000)
+start=$(date +%s%N)
 "$hytrack" "${args[@]}" --out "$dir/ref" > /dev/null 2>&1 || fail "the uninterrupted sweep"
+duration_ms=$(( ($(date +%s%N) - start) / 1000000 ))  # about 400 ms on two cores; longer under sanitizers
 same_as_ref() {  # $1: a finished sweep's directory
   for f in sweep.csv roa_pd.dat roa_ideal.dat roa_dissipative.dat roa_pd.gp; do
     cmp -s "$dir/ref/$f" "$1/$f" || fail "$1/$f differs from the uninterrupted sweep's"
@@ -19,9 +21,12 @@ same_as_ref() {  # $1: a finished sweep's directory
   [ ! -e "$1.journal" ] || fail "$1.journal is left after the sweep finished"
 }
 
-# A seeded moment in [30, 330) ms (the sweep takes about 400 ms on two cores).
+# A seeded moment in [10 %, 85 %) of the uninterrupted sweep's duration.
 RANDOM=24
-moment() { printf '0.%03d' $((30 + RANDOM % 300)); }
+moment() {
+  local ms=$(( duration_ms / 10 + RANDOM % (duration_ms * 3 / 4 + 1) ))
+  printf '%d.%03d' $((ms / 1000)) $((ms % 1000))
+}
 
 if [ -z "$mpiexec" ]; then
 # 1. SIGKILL at 20 moments; every other trial kills the resumed run once more.
@@ -72,7 +77,7 @@ echo "parts 1/3, 2/3, 3/3 merged equal the undivided sweep; a missing part and a
 # 4. A resumed sweep whose scenario changed is refused, naming the key.
 printf 't_end: 30\ngains:\n  kd: 0.5\n' > "$dir/s.yaml"
 "$hytrack" sweep --scenario "$dir/s.yaml" --x1 0:5:16 --x2 -5:15:16 -j 2 --no-plots --out "$dir/changed" > /dev/null 2>&1 & pid=$!
-sleep 0.1; kill -9 "$pid" 2> /dev/null || true; wait "$pid" 2> /dev/null || true
+sleep "$(moment)"; kill -9 "$pid" 2> /dev/null || true; wait "$pid" 2> /dev/null || true
 if [ -e "$dir/changed.journal" ]; then
   printf 't_end: 30\ngains:\n  kd: 0.6\n' > "$dir/s.yaml"
   code=0; "$hytrack" sweep --scenario "$dir/s.yaml" --x1 0:5:16 --x2 -5:15:16 -j 2 --no-plots --out "$dir/changed" --resume > "$dir/log" 2>&1 || code=$?
