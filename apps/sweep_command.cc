@@ -20,6 +20,7 @@
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep.h"
 #include "hytrack/solver/hybrid_simulator.h"
+#include "interrupt_guard.h"
 #include "mechanical_sweep.h"
 #include "hytrack/scenario/mechanical_scenario.h"
 #include "scenario_input.h"
@@ -81,6 +82,10 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   }
 #endif
+  // SIGINT/SIGTERM from here on (after MPI_Init, which may install handlers of its own): during
+  // validation nothing is written and the exit is 128 + the signal; once the sweep runs,
+  // RunSweepSession keeps every finished point.
+  const InterruptGuard interrupt;
   if (!o.scenario.empty()) {  // an n-DOF scenario (a top-level model: key)
     std::ifstream in(o.scenario);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

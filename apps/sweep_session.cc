@@ -65,10 +65,16 @@ int RunSweepSession(const SweepCommandOptions& o, const SweepDefinition& definit
   std::ostream& err = std::cerr;
   const bool root = rank == 0;
   const std::filesystem::path journal_dir = SweepJournal::DirectoryFor(o.out);
-  // SIGINT/SIGTERM from here on (under mpirun every rank gets it): no new point starts, the
-  // running ones finish and are journaled, and rank 0 writes the rows recorded so far; a signal
-  // while the output is written does not cut it short.
-  const InterruptGuard interrupt;
+  // SIGINT/SIGTERM (the caller's InterruptGuard; under mpirun every rank gets it): no new point
+  // starts, the running ones finish and are journaled, and rank 0 writes the rows recorded so
+  // far; a signal while the output is written does not cut it short.
+  if (InterruptGuard::Received() != 0) {
+    if (root) {
+      err << "hytrack sweep: interrupted by " << InterruptGuard::Name(InterruptGuard::Received())
+          << " before the sweep started; nothing was written\n";
+    }
+    return InterruptGuard::ExitCode(InterruptGuard::Received());
+  }
 
   // Rank 0 checks --out and leads the journal; the others follow in the session it chose.
   std::unique_ptr<StagedDirectory> staged;

@@ -26,7 +26,8 @@ using SweepPointRunner = std::function<void(const std::vector<long>& points,
 /// a signal the rows recorded so far (the journal stays for --resume). The journal is removed
 /// once the complete output is in place.
 ///
-/// `note_for` gives extra lines for stderr from the finished output (1-DOF: runs ended by the
+/// The caller holds an InterruptGuard (from before the sweep's validation, so that a signal
+/// then is an orderly stop too). `note_for` gives extra lines for stderr from the finished output (1-DOF: runs ended by the
 /// reference). Returns the exit code: 0, 2 (refused: a journal of another sweep, an unfinished
 /// journal without --resume), 4 (output not written), 128 + signal.
 int RunSweepSession(const SweepCommandOptions& options, const SweepDefinition& definition,

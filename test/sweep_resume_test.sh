@@ -47,19 +47,22 @@ done
 echo "SIGKILL at 20 moments ($cut in the middle of the sweep): every resumed sweep equals the uninterrupted one"
 
 # 2. SIGTERM: the rows so far in sweep.csv, exit 143, then --resume.
+terminated=0
 for trial in 1 2 3; do
   out="$dir/term$trial"
   code=0
   "$hytrack" "${args[@]}" --out "$out" > "$dir/log" 2>&1 & pid=$!
-  sleep "$(moment)"; kill -TERM "$pid"; wait "$pid" || code=$?
-  if [ "$code" -eq 143 ]; then
-    grep -q -- "--resume" "$dir/log" || fail "the SIGTERM message does not name --resume"
+  sleep "$(moment)"; kill -TERM "$pid" 2> /dev/null || true; wait "$pid" || code=$?
+  [ "$code" -eq 0 ] || [ "$code" -eq 143 ] || { cat "$dir/log"; fail "SIGTERM gave exit $code"; }
+  [ "$code" -eq 143 ] && terminated=$((terminated + 1))
+  if [ "$code" -eq 143 ] && ! grep -q "before the sweep started; nothing was written" "$dir/log"; then
+    grep -q -- "--resume" "$dir/log" || { cat "$dir/log"; fail "the SIGTERM message does not name --resume"; }
     [ -s "$out/sweep.csv" ] || fail "no sweep.csv after SIGTERM"
   fi
   "$hytrack" "${args[@]}" --out "$out" --resume > /dev/null 2>&1 || fail "resume after SIGTERM $trial"
   same_as_ref "$out"
 done
-echo "SIGTERM at 3 moments: exit 143, then the resumed sweep equals the uninterrupted one"
+echo "SIGTERM at 3 moments ($terminated stopped it, exit 143): the resumed sweep equals the uninterrupted one"
 
 # 3. Parts, merged in any order, equal the undivided sweep; incomplete sets are refused.
 for k in 1 2 3; do "$hytrack" "${args[@]}" --part "$k/3" --out "$dir/part$k" > /dev/null 2>&1 || fail "part $k/3"; done
