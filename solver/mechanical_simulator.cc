@@ -221,15 +221,21 @@ class Run {
   // σ_i = sign s_i at (t, y), where a segment begins (the rates' orientation).
   void SetSwitchSigns(double t, const double* y) {
     if (num_switching_ == 0) return;
-    VectorXd rq, rv, ra;
-    Reference(t, y, &rq, &rv, &ra);
-    std::vector<double> s(static_cast<std::size_t>(num_switching_));
-    p_.law->SwitchingFunctions(*p_.model, t, rq, rv, Plant(y, 0), Plant(y, n_), s.data());
+    const std::vector<double> s = SwitchingValues(t, y);
     switch_sign_.resize(s.size());
     for (std::size_t i = 0; i < s.size(); ++i) switch_sign_[i] = s[i] >= 0.0 ? 1 : -1;
   }
 
   // The mode at t0, from the signs there (no event, as for 1-DOF).
+  // The law's switching functions s at (t, y) (NumSwitchingFunctions() values).
+  std::vector<double> SwitchingValues(double t, const double* y) const {
+    VectorXd rq, rv, ra;
+    Reference(t, y, &rq, &rv, &ra);
+    std::vector<double> s(static_cast<std::size_t>(p_.law->NumSwitchingFunctions()));
+    p_.law->SwitchingFunctions(*p_.model, t, rq, rv, Plant(y, 0), Plant(y, n_), s.data());
+    return s;
+  }
+
   // The law's modes on the two sides of s_i = 0 with the other functions' `signs`; false when
   // they are the same mode (no surface between them).
   bool SidesOf(const std::vector<int>& signs, int i, int* mode_positive, int* mode_negative) const {
@@ -248,8 +254,7 @@ class Run {
     VectorXd rq, rv, ra;
     Reference(t, y, &rq, &rv, &ra);
     const VectorXd xq = Plant(y, 0), xv = Plant(y, n_);
-    std::vector<double> s(static_cast<std::size_t>(num_switching_));
-    p_.law->SwitchingFunctions(*p_.model, t, rq, rv, xq, xv, s.data());
+    const std::vector<double> s = SwitchingValues(t, y);
     std::vector<int> signs(s.size());
     double scale = 0.0;
     for (std::size_t i = 0; i < s.size(); ++i) {
@@ -277,17 +282,11 @@ class Run {
 
   // After a jump: any sliding motion ends and the mode is the one of the signs there (a
   // mode-switch event when it changes). Returns false when switches accumulate.
-  bool SelectMode(double t, const double* y, const int* found) {
+  bool SelectMode(double t, const double* y) {
     if (num_switching_ == 0) return true;
-    VectorXd rq, rv, ra;
-    Reference(t, y, &rq, &rv, &ra);
-    std::vector<double> s(static_cast<std::size_t>(num_switching_));
+    const std::vector<double> s = SwitchingValues(t, y);
     std::vector<int> signs(s.size());
-    p_.law->SwitchingFunctions(*p_.model, t, rq, rv, Plant(y, 0), Plant(y, n_), s.data());
-    for (int i = 0; i < num_switching_; ++i) {
-      const int crossed = found != nullptr ? found[4 + i] : 0;
-      signs[static_cast<std::size_t>(i)] = crossed != 0 ? (crossed > 0 ? 1 : -1) : (s[static_cast<std::size_t>(i)] >= 0.0 ? 1 : -1);
-    }
+    for (std::size_t i = 0; i < s.size(); ++i) signs[i] = s[i] >= 0.0 ? 1 : -1;
     EndSliding(t);  // a jump ends a sliding motion
     const int mode = p_.law->ModeFromSigns(signs.data());
     if (mode == mode_) return true;
@@ -316,11 +315,8 @@ class Run {
   // (both fields point into the surface that fired: Filippov), or the mode switches. Returns
   // false when switches accumulate.
   bool HandleSwitching(double t, const double* y, const int* found) {
-    VectorXd rq, rv, ra;
-    Reference(t, y, &rq, &rv, &ra);
     const VectorXd xq = Plant(y, 0), xv = Plant(y, n_);
-    std::vector<double> s(static_cast<std::size_t>(num_switching_));
-    p_.law->SwitchingFunctions(*p_.model, t, rq, rv, xq, xv, s.data());
+    const std::vector<double> s = SwitchingValues(t, y);
     std::vector<int> signs(s.size());
     bool fired = false;
     for (int i = 0; i < num_switching_; ++i) {
@@ -745,11 +741,7 @@ void ResolveMissedSwitch(const Run& run, const SegmentIntegrator& integrator, do
   const int k = run.num_switching_;
   if (k == 0 || run.switch_sign_.empty()) return;
   auto value = [&](double t, const double* y, int i) {
-    VectorXd rq, rv, ra;
-    run.Reference(t, y, &rq, &rv, &ra);
-    std::vector<double> s(static_cast<std::size_t>(k));
-    run.p_.law->SwitchingFunctions(*run.p_.model, t, rq, rv, run.Plant(y, 0), run.Plant(y, run.n_), s.data());
-    return run.switch_sign_[static_cast<std::size_t>(i)] * s[static_cast<std::size_t>(i)];
+    return run.switch_sign_[static_cast<std::size_t>(i)] * run.SwitchingValues(t, y)[static_cast<std::size_t>(i)];
   };
   std::vector<double> y(y_new->size());
   double best = *t_new;
@@ -843,7 +835,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
     run.Push(run.Sample(t, y.data()));
     if (starts_with_impact) {
       run.PlantImpact(t, y.data());
-      run.SelectMode(t, y.data(), nullptr);
+      run.SelectMode(t, y.data());
       run.Push(run.Sample(t, y.data()));
     }
   } catch (const std::exception& e) {
@@ -1008,7 +1000,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
         switching_root = switching_root || found[4 + i] != 0;
       }
       if ((jumps || switching_root) && t < p.t_end) {
-        const bool settled = jumps ? run.SelectMode(t, y.data(), nullptr) : run.HandleSwitching(t, y.data(), found);
+        const bool settled = jumps ? run.SelectMode(t, y.data()) : run.HandleSwitching(t, y.data(), found);
         if (switching_root && !jumps) run.Push(run.Sample(t, y.data()));
         if (!settled) {
           run.Push(run.Sample(t, y.data()));
