@@ -58,6 +58,7 @@ add_library(hytrack
   solver/simulation_run.cc
   solver/simulation_run_events.cc
   solver/hybrid_simulator.cc
+  solver/extended_reference_builder.cc
   solver/mechanical_problem.cc
   solver/mechanical_simulator.cc
   models/validation.cc
@@ -87,6 +88,8 @@ add_library(hytrack
   controllers/mechanical_theorem_two.cc
   controllers/mechanical_distance.cc
   controllers/dissipative_tracking_controller.cc
+  controllers/extended_reference.cc
+  controllers/reference_spreading_law.cc
   controllers/controller_registry.cc
   controllers/error_measures.cc
   controllers/lyapunov.cc

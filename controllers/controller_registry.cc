@@ -7,6 +7,7 @@
 
 #include "hytrack/controllers/dissipative_tracking_controller.h"
 #include "hytrack/controllers/pd_controller.h"
+#include "hytrack/controllers/reference_spreading_law.h"
 
 namespace hytrack {
 
@@ -29,6 +30,20 @@ ControllerRegistry& ControllerRegistry::Global() {
                [](const ControllerGains& g) {
                  return std::make_shared<DissipativeTrackingController>(
                      g, "dissipative-printed", ModeBFeedforward::kPrinted);
+               });
+    r.Register("reference-spreading",
+               "reference spreading: PD on the extended reference of the plant's detected "
+               "contact state, interim mode (ante feedforward, no velocity feedback)",
+               [](const ControllerGains& g) {
+                 return std::make_shared<ReferenceSpreadingLaw>(
+                     g, ReferenceSpreadingPreset("reference-spreading"), "reference-spreading");
+               });
+    r.Register("hybrid-pd",
+               "hybrid PD with acceleration feedforward: the error switches at the detected "
+               "plant impact (reference spreading without the interim mode)",
+               [](const ControllerGains& g) {
+                 return std::make_shared<ReferenceSpreadingLaw>(
+                     g, ReferenceSpreadingPreset("hybrid-pd"), "hybrid-pd");
                });
     return r;
   }();

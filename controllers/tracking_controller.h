@@ -5,8 +5,11 @@
 /// the simulator locks the mode inside each CVODE segment and locates the end of a mode as a root
 /// of the law's smooth switching functions, so Control() is smooth in (t, r, x) for a fixed mode.
 
+#include <limits>
 #include <string>
 
+#include "hytrack/controllers/extended_reference.h"
+#include "hytrack/controllers/impact_history.h"
 #include "hytrack/models/force.h"
 
 namespace hytrack {
@@ -17,6 +20,8 @@ struct ModelTerms {
   double f_r = 0.0;   ///< f(t, r) [m/s^2]
   double f_x = 0.0;   ///< f(t, x) [m/s^2]
   double u_ff = 0.0;  ///< u_ff(t) [m/s^2]
+  /// The impacts so far and the extended references (the simulator's; null outside a run).
+  const ImpactHistory* history = nullptr;
 };
 
 /// A tracking law u(t, r, x) for the extended system (6), possibly switched: its mode is a
@@ -74,6 +79,24 @@ class TrackingController {
   /// f(t, r), f(t, x), u_ff that does not depend on t otherwise; with affine forces the closed
   /// loop can then run with IntegrationMethod::kAffine. The default is false.
   virtual bool IsAffine() const { return false; }
+
+  /// True for a law whose mode follows the impact history (reference spreading: which copy has
+  /// jumped, and when the plant's impact was detected) instead of switching functions. The
+  /// simulator then takes the mode from HistoryMode() at t0, at every impact and at every
+  /// NextHistoryTime(), logs each change as a mode switch, and passes the history to Control()
+  /// in ModelTerms::history. Such a law has no switching functions. The default is false.
+  virtual bool UsesImpactHistory() const { return false; }
+  /// The mode at time t after the events of `history` (UsesImpactHistory() laws).
+  virtual int HistoryMode(double /*t*/, const ImpactHistory& /*history*/) const { return 0; }
+  /// The next time after t at which HistoryMode() may change without an impact (a delayed
+  /// detection, the end of a window); +infinity when none. The simulator stops there.
+  virtual double NextHistoryTime(double /*t*/, const ImpactHistory& /*history*/) const {
+    return std::numeric_limits<double>::infinity();
+  }
+  /// The extended references the law tracks (reference spreading), or null (default) when it
+  /// needs none. The simulator builds them for the run when HybridProblem::extended_reference is
+  /// not given.
+  virtual const ExtensionRequest* ExtendedReferenceRequest() const { return nullptr; }
 
   /// A short name of a mode for reports; the default is "a", "b", "c", … .
   virtual std::string ModeName(int mode) const;

@@ -65,6 +65,10 @@ HybridProblem Scenario::MakeProblem(const ControllerSpec& controller) const {
 std::shared_ptr<const TrackingController> MakeController(const ControllerSpec& spec) {
   if (spec.factory) return spec.factory(spec);
   if (spec.expression) return std::make_shared<ExpressionLaw>(spec.expression, spec.gains);
+  if (IsReferenceSpreadingName(spec.name)) {
+    return std::make_shared<ReferenceSpreadingLaw>(
+        spec.gains, spec.spreading.value_or(ReferenceSpreadingPreset(spec.name)), spec.name);
+  }
   return ControllerRegistry::BuiltIn().Create(spec.name, spec.gains);
 }
 

@@ -16,6 +16,7 @@
 #include "hytrack/controllers/controller_gains.h"
 #include "hytrack/controllers/expression_law.h"
 #include "hytrack/controllers/lmi.h"
+#include "hytrack/controllers/reference_spreading_law.h"
 #include "hytrack/controllers/tracking_evaluation.h"
 #include "hytrack/models/paper_feedforward.h"
 #include "hytrack/models/plant.h"
@@ -30,6 +31,9 @@ struct ControllerSpec {
   std::string name;        ///< "pd", "ideal", "dissipative", "dissipative-printed"
   ControllerGains gains;   ///< k_p, k_d, P and the law's ε
   ImplementationOptions implementation;  ///< sampling, delay, saturation, noise
+  /// The options of "reference-spreading" and "hybrid-pd" (ignored by the other laws); unset
+  /// means ReferenceSpreadingPreset(name).
+  std::optional<ReferenceSpreadingOptions> spreading;
   /// Set for a law written in the scenario file (`type: expression`); the name is then its own.
   std::shared_ptr<const ExpressionLawDefinition> expression;
   /// Set for a law given by the caller (e.g. a Python law): builds it from this spec (its gains

@@ -61,6 +61,7 @@ ModelTerms ClosedLoopModel::Terms(double t, const State& r, const State& x) cons
   m.f_x = force_.Value(t, x(0), x(1), phase_.force_piece);
   m.u_ff = feedforward_ != nullptr ? feedforward_->Value(t, 0.0, 0.0, phase_.feedforward_piece)
                                    : 0.0;
+  m.history = &phase_.history;
   return m;
 }
 

@@ -30,6 +30,8 @@ struct SegmentPhase {
   /// mode changes only at updates, and no switching function is watched.
   bool sampled = false;
   double held_input = 0.0;     ///< the zero-order hold's u [m/s^2] (0 before the first update)
+  /// The impacts so far, for laws whose mode follows them (ModelTerms::history).
+  ImpactHistory history;
 };
 
 class ClosedLoopModel {

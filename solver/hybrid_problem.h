@@ -38,6 +38,11 @@ struct HybridProblem {
   double t_end = 30.0;  ///< > t0
   /// How the law is implemented: sampled with a zero-order hold, delayed, saturated, noisy.
   ImplementationOptions implementation;
+  /// The extended references for a law that asks for them
+  /// (TrackingController::ExtendedReferenceRequest(), reference spreading); null means the
+  /// simulator builds them for the run (BuildExtendedReference). Give them to share one table
+  /// among many runs of the same reference (a sweep over x0).
+  std::shared_ptr<const ExtendedReference> extended_reference;
 
   /// Checks presence of plant and controller, finite values, x(t0) ∈ C ∪ D, r(t0) ∈ C ∪ D,
   /// t_end > t0, and a closed form for kClosedForm.

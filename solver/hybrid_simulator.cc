@@ -4,6 +4,7 @@
 #include <string>
 
 #include "hytrack/models/validation.h"
+#include "hytrack/solver/extended_reference_builder.h"
 #include "hytrack/solver/simulation_run.h"
 
 namespace hytrack {
@@ -32,6 +33,13 @@ SimulationResult HybridSimulator::Simulate(const HybridProblem& problem,
         problem.controller->Name() + " has " + std::to_string(num_switching) +
         " switching functions, at most " + std::to_string(kMaxSmoothSwitching) +
         " can be blended (2^n modes)");
+  }
+  const ExtensionRequest* request = problem.controller->ExtendedReferenceRequest();
+  if (request != nullptr && problem.extended_reference == nullptr) {
+    HybridProblem extended = problem;
+    extended.extended_reference = BuildExtendedReference(problem, options_, *request);
+    SimulationRun run(extended, options_, observer);
+    return run.Run();
   }
   SimulationRun run(problem, options_, observer);
   return run.Run();

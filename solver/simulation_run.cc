@@ -30,6 +30,7 @@ SimulationRun::SimulationRun(const HybridProblem& problem, const SimulatorOption
       closed_form_(problem.closed_form_reference.get()),
       integrated_(problem.reference_source == ReferenceSource::kIntegrated),
       num_switching_(controller_.NumSwitchingFunctions()),
+      uses_history_(controller_.UsesImpactHistory()),
       model_(problem, options),
       phase_(model_.phase()),
       event_set_(model_, options),
@@ -74,6 +75,7 @@ void SimulationRun::Initialize() {
   phase_.reference_interval = reference_interval_offset_;
   r_ = integrated_ ? problem_.r0 : closed_form_->Evaluate(t_, reference_interval_offset_);
   FreezePieces();
+  phase_.history.extended_reference = problem_.extended_reference.get();
   phase_.mode = -1;  // no mode yet (TrackingController::NextMode)
   phase_.mode = SelectMode(t_, r_, x_, NextStopTime(), &phase_.signs);
 }
@@ -212,11 +214,13 @@ double SimulationRun::NextStopTime() const {
   if (feedforward_ != nullptr) stop = std::min(stop, feedforward_->NextBreakpoint(t_));
   if (!integrated_) stop = std::min(stop, closed_form_->ImpactTime(j_r_ + reference_interval_offset_));
   stop = std::min(stop, input_.NextStopTime());
+  if (uses_history_) stop = std::min(stop, controller_.NextHistoryTime(t_, phase_.history));
   return stop;
 }
 
 int SimulationRun::SelectMode(double t, const State& r, const State& x, double segment_end,
                               std::vector<int>* signs) const {
+  if (uses_history_) return controller_.HistoryMode(t, phase_.history);
   if (num_switching_ == 0) return controller_.NextMode(nullptr, phase_.mode);
   const std::vector<double>& s = model_.SwitchingFunctions(t, r, x);
   bool any_zero = false;
@@ -328,6 +332,8 @@ void SimulationRun::TakeSample() {
     std::vector<int> signs(num_switching_);
     for (int i = 0; i < num_switching_; ++i) signs[i] = s[i] >= 0.0 ? 1 : -1;
     mode = controller_.NextMode(signs.data(), phase_.mode);
+  } else if (uses_history_) {
+    mode = controller_.HistoryMode(t_, phase_.history);
   } else {
     mode = controller_.NextMode(nullptr, phase_.mode);
   }

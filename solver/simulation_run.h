@@ -101,6 +101,7 @@ class SimulationRun {
   const ReferenceTrajectory* closed_form_;
   const bool integrated_;
   const int num_switching_;
+  const bool uses_history_;  // the law's mode follows the impact history (reference spreading)
   ClosedLoopModel model_;
   SegmentPhase& phase_;  // the model's: mode, stuck, sliding, pieces, signs, watched
   SegmentEventSet event_set_;

@@ -224,6 +224,17 @@ void SimulationRun::ProcessStopAt(double t) {
     LogEvent(EventKind::kBreakpoint, EventCopy::kNone, r_, x_, phase_.mode, t);
   }
   if (implementation_.sampled()) ServeSampleAt(t);
+  if (uses_history_ && !phase_.sampled && !done_) {
+    // A delayed detection of the plant's impact, or the end of a window (reference spreading).
+    const int mode = controller_.HistoryMode(t, phase_.history);
+    if (mode != phase_.mode) {
+      const int old_mode = phase_.mode;
+      phase_.mode = mode;
+      LogEvent(EventKind::kModeSwitch, EventCopy::kNone, r_, x_, old_mode, 0.0);
+      ++event_count_;
+      CheckEventLimit();
+    }
+  }
 }
 
 void SimulationRun::ApplyImpacts(bool reference, bool plant) {
@@ -240,6 +251,7 @@ void SimulationRun::ApplyImpacts(bool reference, bool plant) {
       r_ = closed_form_->Evaluate(t_, j_r_ + 1 + reference_interval_offset_);
     }
     ++j_r_;
+    phase_.history.reference_jumps = j_r_;
     phase_.reference_interval = j_r_ + reference_interval_offset_;
     if (integrated_ && closed_form_ != nullptr) {
       const double exact = closed_form_->ImpactTime(j_r_ - 1 + reference_interval_offset_);
@@ -250,6 +262,7 @@ void SimulationRun::ApplyImpacts(bool reference, bool plant) {
   if (plant) {
     x_ = plant_.Jump(State(0.0, x_(1)));  // (6c); x ∈ D means x1 = 0
     ++j_x_;
+    phase_.history.AddPlantImpact(t_);
   }
   std::vector<int> signs(num_switching_, 1);
   if (!phase_.sampled) phase_.mode = SelectMode(t_, r_, x_, NextStopTime(), &signs);

@@ -68,7 +68,8 @@ TEST(PdLaw, IsTheFirstCaseEverywhere) {
 
 TEST(Registry, BuiltInLawsAndErrors) {
   const ControllerRegistry& reg = ControllerRegistry::BuiltIn();
-  EXPECT_EQ(reg.Names(), (std::vector<std::string>{"pd", "ideal", "dissipative", "dissipative-printed"}));
+  EXPECT_EQ(reg.Names(), (std::vector<std::string>{"pd", "ideal", "dissipative", "dissipative-printed",
+                                                "reference-spreading", "hybrid-pd"}));
   // "ideal" is (12) with ε = 1 whatever the gains say (Remark 1): V_b = V_c.
   const auto ideal = reg.Create("ideal", PaperGains());
   EXPECT_EQ(ideal->Restitution(), 1.0);

@@ -1,0 +1,136 @@
+#include "hytrack/controllers/reference_spreading_law.h"
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "hytrack/models/validation.h"
+
+namespace hytrack {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Times within this of each other are the same event (the simulator's stops land on them
+// exactly; the slack only absorbs the rounding of t_k ± Δ).
+double Slack(double t) { return 1e-12 * std::max(1.0, std::abs(t)); }
+
+}  // namespace
+
+ReferenceSpreadingOptions ReferenceSpreadingPreset(const std::string& name) {
+  ReferenceSpreadingOptions options;
+  options.interim = name == "reference-spreading";
+  return options;
+}
+
+bool IsReferenceSpreadingName(const std::string& name) {
+  return name == "reference-spreading" || name == "hybrid-pd";
+}
+
+bool ReferenceSpreadingOptions::IsValid(std::string* error) const {
+  if (!CheckNonNegative("ReferenceSpreadingOptions", "detection_delay", detection_delay, error)) {
+    return false;
+  }
+  return extension.IsValid(error);
+}
+
+ReferenceSpreadingLaw::ReferenceSpreadingLaw(const ControllerGains& gains,
+                                             const ReferenceSpreadingOptions& options,
+                                             std::string name)
+    : gains_(gains), options_(options), name_(std::move(name)) {
+  ThrowIfInvalid(gains_);
+  ThrowIfInvalid(options_);
+}
+
+bool ReferenceSpreadingLaw::DetectedSince(double from, double t,
+                                          const ImpactHistory& history) const {
+  const double d = options_.detection_delay;
+  for (double tau : {history.last_plant_impact, history.previous_plant_impact}) {
+    if (tau >= from - Slack(from) && tau + d <= t + Slack(t)) return true;
+  }
+  return false;
+}
+
+int ReferenceSpreadingLaw::HistoryMode(double t, const ImpactHistory& history) const {
+  const ExtendedReference* e = history.extended_reference;
+  if (e == nullptr) return kNominal;
+  const double window = e->window();
+  // The reference has jumped at t_k (its last impact) and the plant's impact that belongs to
+  // t_k is not detected yet: the ante-impact reference, until t_k + Δ.
+  const int last = history.reference_jumps - 1;
+  if (last >= 0 && last < e->NumImpacts()) {
+    const double tk = e->ImpactTime(last);
+    if (t < tk + window - Slack(tk) && !DetectedSince(tk - window, t, history)) {
+      return options_.interim ? kInterimReference : kAnte;
+    }
+  }
+  // The plant's impact is detected within the window before the reference's next impact.
+  const int next = history.reference_jumps;
+  if (next < e->NumImpacts()) {
+    const double tk = e->ImpactTime(next);
+    if (t >= tk - window - Slack(tk) && DetectedSince(tk - window, t, history)) {
+      return options_.interim ? kInterimPlant : kPost;
+    }
+  }
+  return kNominal;
+}
+
+double ReferenceSpreadingLaw::NextHistoryTime(double t, const ImpactHistory& history) const {
+  double next = kInf;
+  const double d = options_.detection_delay;
+  if (d > 0.0) {
+    for (double tau : {history.last_plant_impact, history.previous_plant_impact}) {
+      if (tau + d > t + Slack(t)) next = std::min(next, tau + d);
+    }
+  }
+  const ExtendedReference* e = history.extended_reference;
+  const int last = history.reference_jumps - 1;
+  if (e != nullptr && last >= 0 && last < e->NumImpacts()) {
+    const double end = e->ImpactTime(last) + e->window();
+    if (end > t + Slack(t)) next = std::min(next, end);
+  }
+  return next;
+}
+
+ReferenceSample ReferenceSpreadingLaw::Tracked(double t, const State& r, const ModelTerms& terms,
+                                               int mode) const {
+  const ExtendedReference* e = terms.history != nullptr ? terms.history->extended_reference : nullptr;
+  if (e != nullptr) {
+    const int last = terms.history->reference_jumps - 1;
+    const int next = terms.history->reference_jumps;
+    if ((mode == kAnte || mode == kInterimReference) && last >= 0 && last < e->NumImpacts()) {
+      return e->Ante(last, t);
+    }
+    if (mode == kPost && next < e->NumImpacts()) return e->Post(next, t);
+  }
+  ReferenceSample own;  // nominal, interim-x: r itself, r̈ = f(t, r) + u_ff (7)
+  own.r = r;
+  own.acceleration = terms.u_ff + terms.f_r;
+  return own;
+}
+
+double ReferenceSpreadingLaw::Control(double t, const State& r, const State& x,
+                                      const ModelTerms& terms, int mode) const {
+  const ReferenceSample rho = Tracked(t, r, terms, mode);
+  const bool interim = mode == kInterimReference || mode == kInterimPlant;
+  const double velocity_feedback = interim ? 0.0 : gains_.kd * (x(1) - rho.r(1));
+  return -terms.f_x + rho.acceleration - gains_.kp * (x(0) - rho.r(0)) - velocity_feedback;
+}
+
+std::string ReferenceSpreadingLaw::ModeName(int mode) const {
+  switch (mode) {
+    case kAnte:
+      return "ante";
+    case kPost:
+      return "post";
+    case kInterimReference:
+      return "interim-r";
+    case kInterimPlant:
+      return "interim-x";
+    default:
+      return "nominal";
+  }
+}
+
+}  // namespace hytrack

@@ -1,0 +1,89 @@
+#pragma once
+
+#include <string>
+
+#include "hytrack/controllers/controller_gains.h"
+#include "hytrack/controllers/extended_reference.h"
+#include "hytrack/controllers/tracking_controller.h"
+
+namespace hytrack {
+
+/// The options of reference spreading and of the hybrid PD (ReferenceSpreadingLaw).
+struct ReferenceSpreadingOptions {
+  /// The interim mode of QP-based reference spreading (van Steen et al., ACC 2022): between the
+  /// first and the second of the two impacts that belong to one reference impact t_k (the
+  /// reference's and the plant's detected one), u keeps the ante-impact feedforward and drops
+  /// the velocity feedback (position feedback on the ante-impact reference stays).
+  bool interim = false;
+  /// The plant's impact is detected this long after it happens (a force threshold, a filter)
+  /// [s] ≥ 0: the switch to the post-impact reference waits for the detection.
+  double detection_delay = 0.0;
+  /// The extended references' window Δ and source.
+  ExtensionRequest extension;
+
+  /// detection_delay finite and ≥ 0, and extension.IsValid(); the message names the field, its
+  /// value and the rule.
+  bool IsValid(std::string* error) const;
+};
+
+/// The presets of the two registered names: "reference-spreading" (interim mode on) and
+/// "hybrid-pd" (off); the defaults otherwise.
+ReferenceSpreadingOptions ReferenceSpreadingPreset(const std::string& name);
+/// True for "reference-spreading" and "hybrid-pd".
+bool IsReferenceSpreadingName(const std::string& name);
+
+/// Reference spreading (Saccon, van de Wouw, Nijmeijer, CDC 2014) for the 1-DOF plant, in
+/// computed-torque form on the reference of the plant's own (detected) contact state:
+///   u = −f(t, x) + ρ̈(t) − k_p (x1 − ρ1) − k_d (x2 − ρ2)
+/// where ρ is
+///   mode nominal: the reference r itself (both copies have had the impacts of t_k, or neither);
+///   mode ante:    the reference jumped at t_k, the plant's impact is not detected yet: the
+///                 ante-impact reference (the flight before t_k continued) on [t_k, t_k + Δ];
+///   mode post:    the plant's impact is detected in [t_k − Δ, t_k] before the reference's:
+///                 the post-impact reference (the flight after t_k run backwards);
+///   modes interim-r, interim-x (ReferenceSpreadingOptions::interim): in place of ante and post,
+///                 ρ is the ante-impact reference (after t_k its extension, before t_k r itself)
+///                 and k_d is dropped.
+/// A plant impact belongs to the reference impact t_k whose window [t_k − Δ, t_k + Δ] holds it;
+/// one outside every window changes nothing (the law tracks r, as PD does), and once t_k + Δ
+/// has passed the law tracks r whether or not the plant has jumped.
+///
+/// The hybrid PD with acceleration feedforward and impact detection (Incremona, Saccon, Ferrara,
+/// Nijmeijer) is the same law without the interim mode: its error is defined from the detected
+/// impact, with the detection delay of a force threshold. hytrack registers both names over this
+/// one class ("reference-spreading": interim mode on; "hybrid-pd": off).
+class ReferenceSpreadingLaw final : public TrackingController {
+ public:
+  enum Mode { kNominal = 0, kAnte = 1, kPost = 2, kInterimReference = 3, kInterimPlant = 4 };
+
+  /// @throws std::invalid_argument when `gains` or `options` is not valid.
+  ReferenceSpreadingLaw(const ControllerGains& gains, const ReferenceSpreadingOptions& options,
+                        std::string name = "reference-spreading");
+
+  std::string Name() const override { return name_; }
+  double Restitution() const override { return gains_.restitution; }
+  bool UsesImpactHistory() const override { return true; }
+  int HistoryMode(double t, const ImpactHistory& history) const override;
+  double NextHistoryTime(double t, const ImpactHistory& history) const override;
+  const ExtensionRequest* ExtendedReferenceRequest() const override { return &options_.extension; }
+  double Control(double t, const State& r, const State& x, const ModelTerms& terms,
+                 int mode) const override;
+  std::string ModeName(int mode) const override;
+
+  const ControllerGains& gains() const { return gains_; }
+  const ReferenceSpreadingOptions& options() const { return options_; }
+
+  /// The reference ρ the law tracks in `mode` at t and its acceleration ρ̈ (r and
+  /// u_ff + f(t, r) in the modes that track r itself).
+  ReferenceSample Tracked(double t, const State& r, const ModelTerms& terms, int mode) const;
+
+ private:
+  // Whether a plant impact at or after `from` has been detected by time t.
+  bool DetectedSince(double from, double t, const ImpactHistory& history) const;
+
+  ControllerGains gains_;
+  ReferenceSpreadingOptions options_;
+  std::string name_;
+};
+
+}  // namespace hytrack
