@@ -20,6 +20,7 @@
 #include "hytrack/controllers/tracking_evaluation.h"
 #include "hytrack/controllers/tracking_evaluator.h"
 #include "hytrack/models/validation.h"
+#include "hytrack/solver/extended_reference_builder.h"
 #include "hytrack/solver/hybrid_simulator.h"
 
 namespace hytrack {
@@ -35,6 +36,9 @@ struct PointRunner {
   std::optional<Scenario> cached;
   std::string cached_error;
   std::map<std::string, std::string> theorem_two;  // per law, for the cached scenario's gains
+  // Per law, the extended references of the cached scenario's reference (reference spreading):
+  // they do not depend on x0, so every point of an x0 map shares one table.
+  std::map<std::string, std::shared_ptr<const ExtendedReference>> extensions;
 
   std::vector<SweepRow> Run(long point) {
     const std::vector<double> values = grid.Values(point);
@@ -50,6 +54,7 @@ struct PointRunner {
       cached.reset();
       cached_error.clear();
       theorem_two.clear();
+      extensions.clear();
       try {
         cached = document.Build(overrides);
         if (options.method) {
@@ -105,7 +110,13 @@ struct PointRunner {
         row.theorem_two = theorem_two.at(name);
         // Streamed through the evaluator: nothing of the arc is kept, whatever the horizon.
         TrackingEvaluator evaluator(s.plant->restitution(), s.evaluation_P, evaluation, s.t0, s.t_end);
-        const SimulationResult result = HybridSimulator(solver).Simulate(s.MakeProblem(spec), &evaluator);
+        HybridProblem problem = s.MakeProblem(spec);
+        if (const ExtensionRequest* request = problem.controller->ExtendedReferenceRequest()) {
+          std::shared_ptr<const ExtendedReference>& table = extensions[name];
+          if (!table) table = BuildExtendedReference(problem, solver, *request);
+          problem.extended_reference = table;
+        }
+        const SimulationResult result = HybridSimulator(solver).Simulate(problem, &evaluator);
         const TrackingEvaluation e = evaluator.Finish(result);
         row.status = ToString(result.status);
         row.converged = e.converged;
