@@ -20,6 +20,7 @@
 #include "hytrack/controllers/lmi.h"
 #include "hytrack/controllers/mechanical_switching_law.h"
 #include "hytrack/controllers/mechanical_theorem_two.h"
+#include "hytrack/solver/extended_reference_builder.h"
 #include "hytrack/solver/hybrid_simulator.h"
 #include "hytrack/scenario/mechanical_scenario.h"
 #include "scenario_input.h"
@@ -127,6 +128,38 @@ int CheckMechanical(const MechanicalScenario& s) {
   return Verdict(failed);
 }
 
+// Reference spreading (issue 23): the window, and — with a closed form — how far the extended
+// references of the first reference impact t_k lie from law (12)'s linearisations −r/ε (after
+// t_k, the post-impact r) and −εr (before t_k, the pre-impact r), against the first-order
+// prediction: velocity differences (a⁻ + a⁺/ε)τ and −(a⁺ + εa⁻)τ, a∓ the two flights'
+// accelerations at t_k.
+void PrintSpreading(const Scenario& s, const ControllerSpec& c, const TrackingController& law) {
+  const HybridProblem problem = s.MakeProblem(c);
+  const auto table = BuildExtendedReference(problem, s.solver, *law.ExtendedReferenceRequest());
+  std::cout << "  [info ] " << table->Describe() << "\n";
+  const ReferenceTrajectory* cf = s.closed_form_reference.get();
+  if (cf == nullptr || table->NumImpacts() == 0) return;
+  const double eps = law.Restitution();
+  const int j = cf->IntervalAt(s.t0);
+  const double tk = cf->ImpactTime(j);
+  const double a_minus = table->Ante(0, tk).acceleration;
+  const double a_plus = table->Post(0, tk).acceleration;
+  std::cout << "  [info ] extended references at the impact t = " << Num(tk)
+            << " against (12)'s -r/eps and -eps*r (closed form; a- = " << Num(a_minus)
+            << ", a+ = " << Num(a_plus) << "):\n"
+            << "          tau [s]    ante - (-r/eps): dr1, dr2    predicted dr2   "
+               "post - (-eps*r): dr1, dr2     predicted dr2\n";
+  for (double tau : {0.001, 0.01, 0.1, 0.5 * table->window(), table->window()}) {
+    const State ante = table->Ante(0, tk + tau).r - (-cf->Evaluate(tk + tau, j + 1) / eps);
+    const State post = table->Post(0, tk - tau).r - (-eps * cf->Evaluate(tk - tau, j));
+    std::cout << "          " << std::left << std::setw(11) << Num(tau) << std::setw(14)
+              << Num(ante(0)) << std::setw(15) << Num(ante(1)) << std::setw(16)
+              << Num((a_minus + a_plus / eps) * tau) << std::setw(14) << Num(post(0))
+              << std::setw(16) << Num(post(1)) << Num(-(a_plus + eps * a_minus) * tau)
+              << std::right << "\n";
+  }
+}
+
 }  // namespace
 
 int RunCheck(const CheckOptions& o) {
@@ -161,6 +194,7 @@ int RunCheck(const CheckOptions& o) {
     const std::optional<LmiReport> report = TheoremTwoConditions(c);
     if (!report) {
       std::cout << "  [n/a  ] not a law (12); Theorem 2 makes no claim about it\n";
+      if (law->ExtendedReferenceRequest() != nullptr) PrintSpreading(s, c, *law);
       continue;
     }
     const LmiReport& r = *report;

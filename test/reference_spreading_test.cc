@@ -108,6 +108,25 @@ TEST(ExtendedReference, IntegratedExtensionsAgreeWithTheClosedForm) {
   }
 }
 
+// Law (12) is a linearised reference spreading: its cases b and c track −r/ε and −εr. On the
+// paper's example the extended references differ from them by exactly −G(1 + ε)τ (ante, after
+// t_k) and +εG(1 + ε)τ (post, before t_k) in velocity: a⁻ = −G, a⁺ = −Gε² (literature.md:
+// G τ (1 + 1/ε) when both flights have r̈ = −G).
+TEST(ExtendedReference, DiffersFromLaw12sLinearisationByTheFirstOrderTerm) {
+  const HybridProblem p = PaperProblem(FastGains(), ReferenceSpreadingOptions(),
+                                       ReferenceSource::kClosedForm, State(0.0, kV), 30.0);
+  const auto e = BuildExtendedReference(p, SimulatorOptions(), ExtensionRequest());
+  const PaperReference r(BouncingBallParameters{});
+  for (double tau : {0.0, 0.001, 0.1, 0.5, 0.75}) {
+    const State ante = e->Ante(0, kT + tau).r + r.Evaluate(kT + tau, 1) / kEps;
+    const State post = e->Post(0, kT - tau).r + kEps * r.Evaluate(kT - tau, 0);
+    EXPECT_NEAR(ante(1), -kG * (1.0 + kEps) * tau, 1e-12);
+    EXPECT_NEAR(ante(0), -0.5 * kG * (1.0 + kEps) * tau * tau, 1e-12);
+    EXPECT_NEAR(post(1), kEps * kG * (1.0 + kEps) * tau, 1e-12);
+    EXPECT_NEAR(post(0), -0.5 * kEps * kG * (1.0 + kEps) * tau * tau, 1e-12);
+  }
+}
+
 TEST(ExtendedReference, RequestIsValidatedWithTheFieldNamed) {
   ExtensionRequest r;
   r.window_fraction = 0.7;
