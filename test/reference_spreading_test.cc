@@ -212,6 +212,16 @@ TEST(ReferenceSpreading, ModeSwitchesOnThePlantsImpactAndFollowsTheErrorDynamics
   EXPECT_NEAR(impacts[1].pre(3), x_pre(1), 1e-8);
   // After the plant's impact: e⁺ = x⁺ − r(τ) on the post-impact flight, decaying as the closed form.
   const State e_plus = State(0.0, -kEps * x_pre(1)) - PostParabola(kT, tau);
+  // The jump of the error: e⁺ = −ε e⁻ + εG(1 + ε)(s²/2, s), s = τ − t_k, e⁻ = x⁻ − ρ_ante(τ)
+  // (README, "The other school"): law (12)'s exact contraction −ε e⁻ plus the ε-scaled gap
+  // between the ante-impact reference and −r/ε.
+  const double s = tau - kT;
+  const State e_minus = x_pre - AnteParabola(kT, tau);
+  const State predicted = -kEps * e_minus + kEps * kG * (1.0 + kEps) * State(0.5 * s * s, s);
+  const State e_event = State(impacts[1].post(2), impacts[1].post(3)) -
+                        State(impacts[1].post(0), impacts[1].post(1));
+  EXPECT_NEAR(e_event(0), predicted(0), 1e-9);
+  EXPECT_NEAR(e_event(1), predicted(1), 1e-8);
   const ArcSample& end = res.arc.samples.back();
   const State e_end = end.x - end.r;
   const State expected = ErrorAt(e_plus, end.t - tau);
