@@ -475,3 +475,20 @@ def test_an_n_dof_sweep_from_python_equals_the_command_line(tmp_path):
     assert np.array_equal([float(r["e_euclid_final"]) for r in rows], py["e_euclid_final"], equal_nan=True)
     assert np.array_equal([float(r["d_eps_final"]) for r in rows], py["d_eps_final"], equal_nan=True)
     assert [int(r["converged"]) for r in rows] == [int(c) for c in py["converged"]]
+
+
+def test_reference_spreading_runs_from_python_with_a_detection_delay():
+    # Issue 23: the spreading laws by name, their options through set=; with gains (4, 4) the
+    # plant lands before the reference and, detected 10 ms later, switches back to the nominal
+    # reference 10 ms after its own impact (a mode_switch event), not at the reference's.
+    strong = {"gains.kp": 4, "gains.kd": 4, "gains.P": "synthesize",
+              "controllers.hybrid-pd.detection_delay": 0.01}
+    res = hytrack.run(file=os.path.join(EXAMPLES, "schools.yaml"), set=strong,
+                      controllers=["hybrid-pd"], plots=False)
+    events = res["runs"]["hybrid-pd"]["events"]
+    plant = [e["t"] for e in events if e["kind"] == "impact" and e["copy"] == "plant"]
+    switches = [e for e in events if e["kind"] == "mode_switch"]
+    assert len(switches) >= 9
+    for s in switches:
+        assert s["mode_before"] == 1 and s["mode_after"] == 0  # ante -> nominal
+        assert min(abs(s["t"] - 0.01 - t) for t in plant) < 1e-12
