@@ -43,54 +43,84 @@ ReferenceSpreadingLaw::ReferenceSpreadingLaw(const ControllerGains& gains,
   ThrowIfInvalid(options_);
 }
 
-bool ReferenceSpreadingLaw::DetectedSince(double from, double t,
-                                          const ImpactHistory& history) const {
-  const double d = options_.detection_delay;
-  for (double tau : {history.last_plant_impact, history.previous_plant_impact}) {
-    if (tau >= from - Slack(from) && tau + d <= t + Slack(t)) return true;
+int SpreadingSchedule::Mode(double t, int reference_jumps, double last_plant_impact,
+                            double previous_plant_impact) const {
+  const double d = options.detection_delay;
+  // Whether a plant impact at or after `from` has been detected by t.
+  auto detected_since = [&](double from) {
+    for (double tau : {last_plant_impact, previous_plant_impact}) {
+      if (tau >= from - Slack(from) && tau + d <= t + Slack(t)) return true;
+    }
+    return false;
+  };
+  // The reference has jumped at t_k (its last impact) and the plant's impact that belongs to
+  // t_k is not detected yet: the ante-impact reference, until t_k + Δ.
+  const int last = reference_jumps - 1;
+  if (last >= 0 && last < num_impacts) {
+    const double tk = impact_time(last);
+    if (t < tk + window - Slack(tk) && !detected_since(tk - window)) {
+      return options.interim ? kSpreadInterimReference : kSpreadAnte;
+    }
   }
-  return false;
+  // The plant's impact is detected within the window before the reference's next impact.
+  const int next = reference_jumps;
+  if (next < num_impacts) {
+    const double tk = impact_time(next);
+    if (t >= tk - window - Slack(tk) && detected_since(tk - window)) {
+      return options.interim ? kSpreadInterimPlant : kSpreadPost;
+    }
+  }
+  return kSpreadNominal;
+}
+
+double SpreadingSchedule::NextTime(double t, int reference_jumps, double last_plant_impact,
+                                   double previous_plant_impact) const {
+  double next = kInf;
+  const double d = options.detection_delay;
+  if (d > 0.0) {
+    for (double tau : {last_plant_impact, previous_plant_impact}) {
+      if (tau + d > t + Slack(t)) next = std::min(next, tau + d);
+    }
+  }
+  const int last = reference_jumps - 1;
+  if (last >= 0 && last < num_impacts) {
+    const double end = impact_time(last) + window;
+    if (end > t + Slack(t)) next = std::min(next, end);
+  }
+  return next;
+}
+
+std::string SpreadingSchedule::ModeName(int mode) {
+  switch (mode) {
+    case kSpreadAnte:
+      return "ante";
+    case kSpreadPost:
+      return "post";
+    case kSpreadInterimReference:
+      return "interim-r";
+    case kSpreadInterimPlant:
+      return "interim-x";
+    default:
+      return "nominal";
+  }
 }
 
 int ReferenceSpreadingLaw::HistoryMode(double t, const ImpactHistory& history) const {
   const ExtendedReference* e = history.extended_reference;
   if (e == nullptr) return kNominal;
-  const double window = e->window();
-  // The reference has jumped at t_k (its last impact) and the plant's impact that belongs to
-  // t_k is not detected yet: the ante-impact reference, until t_k + Δ.
-  const int last = history.reference_jumps - 1;
-  if (last >= 0 && last < e->NumImpacts()) {
-    const double tk = e->ImpactTime(last);
-    if (t < tk + window - Slack(tk) && !DetectedSince(tk - window, t, history)) {
-      return options_.interim ? kInterimReference : kAnte;
-    }
-  }
-  // The plant's impact is detected within the window before the reference's next impact.
-  const int next = history.reference_jumps;
-  if (next < e->NumImpacts()) {
-    const double tk = e->ImpactTime(next);
-    if (t >= tk - window - Slack(tk) && DetectedSince(tk - window, t, history)) {
-      return options_.interim ? kInterimPlant : kPost;
-    }
-  }
-  return kNominal;
+  const SpreadingSchedule schedule{options_, e->window(), e->NumImpacts(),
+                                   [e](int k) { return e->ImpactTime(k); }};
+  return schedule.Mode(t, history.reference_jumps, history.last_plant_impact,
+                       history.previous_plant_impact);
 }
 
 double ReferenceSpreadingLaw::NextHistoryTime(double t, const ImpactHistory& history) const {
-  double next = kInf;
-  const double d = options_.detection_delay;
-  if (d > 0.0) {
-    for (double tau : {history.last_plant_impact, history.previous_plant_impact}) {
-      if (tau + d > t + Slack(t)) next = std::min(next, tau + d);
-    }
-  }
   const ExtendedReference* e = history.extended_reference;
-  const int last = history.reference_jumps - 1;
-  if (e != nullptr && last >= 0 && last < e->NumImpacts()) {
-    const double end = e->ImpactTime(last) + e->window();
-    if (end > t + Slack(t)) next = std::min(next, end);
-  }
-  return next;
+  if (e == nullptr) return kInf;
+  const SpreadingSchedule schedule{options_, e->window(), e->NumImpacts(),
+                                   [e](int k) { return e->ImpactTime(k); }};
+  return schedule.NextTime(t, history.reference_jumps, history.last_plant_impact,
+                           history.previous_plant_impact);
 }
 
 ReferenceSample ReferenceSpreadingLaw::Tracked(double t, const State& r, const ModelTerms& terms,
@@ -119,18 +149,7 @@ double ReferenceSpreadingLaw::Control(double t, const State& r, const State& x,
 }
 
 std::string ReferenceSpreadingLaw::ModeName(int mode) const {
-  switch (mode) {
-    case kAnte:
-      return "ante";
-    case kPost:
-      return "post";
-    case kInterimReference:
-      return "interim-r";
-    case kInterimPlant:
-      return "interim-x";
-    default:
-      return "nominal";
-  }
+  return SpreadingSchedule::ModeName(mode);
 }
 
 }  // namespace hytrack

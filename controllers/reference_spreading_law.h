@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "hytrack/controllers/controller_gains.h"
@@ -24,6 +25,27 @@ struct ReferenceSpreadingOptions {
   /// detection_delay finite and ≥ 0, and extension.IsValid(); the message names the field, its
   /// value and the rule.
   bool IsValid(std::string* error) const;
+};
+
+/// The modes of reference spreading, for the 1-DOF and the n-DOF law.
+enum SpreadingMode { kSpreadNominal = 0, kSpreadAnte = 1, kSpreadPost = 2, kSpreadInterimReference = 3, kSpreadInterimPlant = 4 };
+
+/// The mode rule of reference spreading, shared by ReferenceSpreadingLaw and
+/// MechanicalReferenceSpreadingLaw: the reference's impacts t_k (k < num_impacts, the k-th
+/// after t0) with window Δ, and what is known of the impacts so far.
+struct SpreadingSchedule {
+  const ReferenceSpreadingOptions& options;
+  double window;
+  int num_impacts;
+  std::function<double(int)> impact_time;
+
+  /// The mode at t (see ReferenceSpreadingLaw).
+  int Mode(double t, int reference_jumps, double last_plant_impact, double previous_plant_impact) const;
+  /// The next time after t at which Mode() may change without an impact: a detection, the end of
+  /// the last reference impact's window; +infinity when none.
+  double NextTime(double t, int reference_jumps, double last_plant_impact, double previous_plant_impact) const;
+  /// The name of a mode: "nominal", "ante", "post", "interim-r", "interim-x".
+  static std::string ModeName(int mode);
 };
 
 /// The presets of the two registered names: "reference-spreading" (interim mode on) and
@@ -54,7 +76,13 @@ bool IsReferenceSpreadingName(const std::string& name);
 /// one class ("reference-spreading": interim mode on; "hybrid-pd": off).
 class ReferenceSpreadingLaw final : public TrackingController {
  public:
-  enum Mode { kNominal = 0, kAnte = 1, kPost = 2, kInterimReference = 3, kInterimPlant = 4 };
+  enum Mode {
+    kNominal = kSpreadNominal,
+    kAnte = kSpreadAnte,
+    kPost = kSpreadPost,
+    kInterimReference = kSpreadInterimReference,
+    kInterimPlant = kSpreadInterimPlant,
+  };
 
   /// @throws std::invalid_argument when `gains` or `options` is not valid.
   ReferenceSpreadingLaw(const ControllerGains& gains, const ReferenceSpreadingOptions& options,
@@ -78,9 +106,6 @@ class ReferenceSpreadingLaw final : public TrackingController {
   ReferenceSample Tracked(double t, const State& r, const ModelTerms& terms, int mode) const;
 
  private:
-  // Whether a plant impact at or after `from` has been detected by time t.
-  bool DetectedSince(double from, double t, const ImpactHistory& history) const;
-
   ControllerGains gains_;
   ReferenceSpreadingOptions options_;
   std::string name_;
