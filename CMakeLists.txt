@@ -90,6 +90,7 @@ add_library(hytrack
   controllers/dissipative_tracking_controller.cc
   controllers/extended_reference.cc
   controllers/reference_spreading_law.cc
+  controllers/mechanical_reference_spreading_law.cc
   controllers/controller_registry.cc
   controllers/error_measures.cc
   controllers/lyapunov.cc

@@ -172,6 +172,8 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
   json runs = json::array(), not_run = json::array();
   std::vector<std::string> names, with_v;
   std::ostringstream table;
+  int name_width = 12;  // the names column: "dissipative" and a space, wider for longer names
+  for (const MechanicalScenario::Law& law : s.laws) name_width = std::max(name_width, static_cast<int>(law.name.size()) + 2);
   int signal = 0;
   std::string early;  // the first law that ended early, and why
   std::string stopped;  // where a signal stopped the laws
@@ -261,7 +263,7 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
         run["restitution"] = law->restitution();
       }
       runs.push_back(run);
-      table << std::left << std::setw(12) << name << std::setw(22) << ToString(r.status) << std::setw(12) << std::setprecision(3)
+      table << std::left << std::setw(name_width) << name << std::setw(22) << ToString(r.status) << std::setw(12) << std::setprecision(3)
             << std::scientific << d_final << std::setw(12) << end.EuclideanError() << std::setw(14)
             << (std::to_string(m.reference_impact_count) + "/" + std::to_string(m.plant_impact_count)) << std::setw(14)
             << (std::to_string(m.missed_impacts) + "/" + std::to_string(m.extra_impacts)) << std::setw(16) << last_mismatch
@@ -317,7 +319,7 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
     std::cout << "Scenario '" << s.name << "': " << base.model->Describe() << ", n = " << n << ", t in [" << base.t0 << ", "
               << base.t_end << "], reference " << (base.reference_source == ReferenceSource::kClosedForm ? "analytic" : "integrated")
               << ", " << ToString(s.solver.method) << "\n\n"
-              << std::left << std::setw(12) << "controller" << std::setw(22) << "status" << std::setw(12) << "d_eps end"
+              << std::left << std::setw(name_width) << "controller" << std::setw(22) << "status" << std::setw(12) << "d_eps end"
               << std::setw(12) << "|x-r| end"
               << std::setw(14) << "impacts r/x" << std::setw(14) << "missed/extra" << std::setw(16) << "last mismatch"
               << std::setw(10) << "contacts" << std::setw(10) << "steps" << "wall ms\n"

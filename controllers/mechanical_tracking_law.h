@@ -12,12 +12,28 @@
 
 namespace hytrack {
 
+/// What the n-DOF simulator tells a law about the impacts so far (the n-DOF ImpactHistory).
+struct MechanicalImpactHistory {
+  int reference_jumps = 0;  ///< j_r
+  int plant_jumps = 0;      ///< j_x
+  double last_plant_impact = -std::numeric_limits<double>::infinity();
+  double previous_plant_impact = -std::numeric_limits<double>::infinity();
+
+  void AddPlantImpact(double t) {
+    previous_plant_impact = last_plant_impact;
+    last_plant_impact = t;
+    ++plant_jumps;
+  }
+};
+
 /// The plant's state and its model terms at (t, x), computed once per evaluation by the
 /// simulator and shared with the law (computed-torque laws need M and h, as the flow does).
 struct PlantTerms {
   Eigen::VectorXd q, v;  ///< x = (q, v)
   Eigen::MatrixXd M;     ///< M(q)
   Eigen::VectorXd h;     ///< h(t, q, v)
+  /// The impacts so far (the simulator's; null outside a run).
+  const MechanicalImpactHistory* history = nullptr;
 };
 
 /// A tracking law u(t, r, x) for an n-DOF model; stateless and thread-safe.
@@ -60,6 +76,15 @@ class MechanicalTrackingLaw {
                                         int /*mode*/) const {
     return Control(model, t, r_q, r_v, r_a, x);
   }
+  /// A law whose mode follows the impact history (reference spreading) instead of switching
+  /// functions, as TrackingController::UsesImpactHistory() for 1-DOF: the simulator takes the
+  /// mode from HistoryMode() at t0, after every impact, at samples and at NextHistoryTime().
+  virtual bool UsesImpactHistory() const { return false; }
+  virtual int HistoryMode(double /*t*/, const MechanicalImpactHistory& /*history*/) const { return 0; }
+  virtual double NextHistoryTime(double /*t*/, const MechanicalImpactHistory& /*history*/) const {
+    return std::numeric_limits<double>::infinity();
+  }
+
   /// The law's Lyapunov function in `mode` (Theorem 2's V, monitored along runs), or NaN when it
   /// has none (PD).
   virtual double Lyapunov(const MechanicalModel& /*model*/, double /*t*/, const Eigen::VectorXd& /*r_q*/,

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
+#include "hytrack/controllers/mechanical_reference_spreading_law.h"
 #include "hytrack/controllers/mechanical_switching_law.h"
 #include "hytrack/controllers/mechanical_theorem_two.h"
 #include "hytrack/controllers/tracking_evaluator.h"
@@ -356,23 +358,55 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
     switching_error = e.what();
   }
   std::vector<std::string> names = {"pd"};
+  // Reference spreading and the hybrid PD (issue 23) with their presets, or with the options a
+  // controller entry `{name: hybrid-pd, detection_delay: 0.01, …}` gives.
+  std::map<std::string, ReferenceSpreadingOptions> spreading;
+  for (const char* name : {"reference-spreading", "hybrid-pd"}) spreading[name] = ReferenceSpreadingPreset(name);
+  const char* known = "pd, dissipative, ideal, reference-spreading or hybrid-pd for an n-DOF scenario";
   if (const YAML::Node c = root["controllers"]) {
-    if (!c.IsSequence() || c.size() == 0) r.Fail(c, "controllers", YamlReader::TextOf(c), "a list of pd, dissipative, ideal");
+    if (!c.IsSequence() || c.size() == 0) r.Fail(c, "controllers", YamlReader::TextOf(c), "a list of pd, dissipative, ideal, reference-spreading, hybrid-pd");
     names.clear();
     for (std::size_t i = 0; i < c.size(); ++i) {
-      const std::string name = r.Text(c[i], "controllers." + std::to_string(i));
-      if (name != "pd" && name != "dissipative" && name != "ideal") {
-        r.Fail(c[i], "controllers." + std::to_string(i), "'" + name + "'", "pd, dissipative or ideal for an n-DOF scenario");
+      const std::string key = "controllers." + std::to_string(i);
+      const YAML::Node entry = c[i];
+      const YAML::Node name_node = entry.IsMap() ? entry["name"] : entry;
+      if (entry.IsMap() && !name_node) r.Fail(entry, key + ".name", "missing", "every controller has a name");
+      const std::string name = r.Text(name_node, key + (entry.IsMap() ? ".name" : ""));
+      if (name != "pd" && name != "dissipative" && name != "ideal" && !IsReferenceSpreadingName(name)) {
+        r.Fail(name_node, key, "'" + name + "'", known);
+      }
+      if (entry.IsMap()) {
+        if (!IsReferenceSpreadingName(name)) r.Keys(entry, key, {"name"});
+        r.Keys(entry, key, {"name", "interim", "detection_delay", "window", "window_fraction"});
+        ReferenceSpreadingOptions& o = spreading[name];
+        if (entry["interim"]) {
+          const std::string text = r.Text(entry["interim"], key + ".interim");
+          if (text != "true" && text != "false") r.Fail(entry["interim"], key + ".interim", text, "true or false");
+          o.interim = text == "true";
+        }
+        o.detection_delay = r.Number(entry, "detection_delay", key, o.detection_delay);
+        o.extension.window = r.Number(entry, "window", key, o.extension.window);
+        o.extension.window_fraction = r.Number(entry, "window_fraction", key, o.extension.window_fraction);
+        std::string error;
+        if (!o.IsValid(&error)) {
+          // "Owner::field = …": the message names the entry's key that set it.
+          const std::size_t scope = error.find("::"), end = error.find(" = ");
+          const std::string field = scope != std::string::npos && end != std::string::npos ? error.substr(scope + 2, end - scope - 2) : "";
+          r.Relocate(entry[field], key + "." + field, error);
+        }
       }
       if (std::find(names.begin(), names.end(), name) != names.end()) {
-        r.Fail(c[i], "controllers." + std::to_string(i), "'" + name + "'", "each law once");
+        r.Fail(name_node, key, "'" + name + "'", "each law once");
       }
-      if (name != "pd" && !switching_error.empty()) {
+      if ((name == "dissipative" || name == "ideal") && !switching_error.empty()) {
         r.Fail(gains, "gains", "kp " + YamlReader::TextOf(gains["kp"]) + ", kd " + YamlReader::TextOf(gains["kd"]),
                "gains for which law '" + name + "' has a Lyapunov matrix: " + switching_error);
       }
       names.push_back(name);
     }
+  }
+  for (const auto& [name, options] : spreading) {
+    s.available_laws.push_back({name, std::make_shared<MechanicalReferenceSpreadingLaw>(s.kp, s.kd, p.reference, options, name)});
   }
   s.SelectLaws(names);
   p.contact_stabilization = r.Number(root, "contact_stabilization", "", 10.0);

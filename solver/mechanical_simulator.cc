@@ -41,7 +41,8 @@ class Run {
         input_(p.t0, p.implementation.sample_period, p.implementation.delay,
                p.implementation.noise_std, p.implementation.seed),
         held_(VectorXd::Zero(p.model->num_inputs())),
-        num_switching_(p.implementation.sample_period > 0.0 ? 0 : p.law->NumSwitchingFunctions()) {
+        num_switching_(p.implementation.sample_period > 0.0 ? 0 : p.law->NumSwitchingFunctions()),
+        uses_history_(p.law->UsesImpactHistory()) {
     if (affine_) {
       // FromBasis's matrices, once per run: column k of each multiplies z_k.
       const Eigen::MatrixXd& c = p_.reference->coefficients();
@@ -148,6 +149,7 @@ class Run {
     x.v = v;
     p_.model->CalcMassMatrix(x.q, &x.M);
     p_.model->CalcBiasTerm(t, x.q, x.v, &x.h);
+    x.history = &history_;
     return x;
   }
 
@@ -250,6 +252,7 @@ class Run {
   // A start on a switching surface (s_i zero to rounding) takes the side the fields point to,
   // or, when both point into the surface, starts sliding on it (as 1-DOF).
   void StartMode(double t, const double* y) {
+    if (uses_history_) mode_ = p_.law->HistoryMode(t, history_);
     if (num_switching_ == 0) return;
     VectorXd rq, rv, ra;
     Reference(t, y, &rq, &rv, &ra);
@@ -283,6 +286,7 @@ class Run {
   // After a jump: any sliding motion ends and the mode is the one of the signs there (a
   // mode-switch event when it changes). Returns false when switches accumulate.
   bool SelectMode(double t, const double* y) {
+    if (uses_history_ && !implementation().sampled()) return SetMode(t, p_.law->HistoryMode(t, history_));
     if (num_switching_ == 0) return true;
     const std::vector<double> s = SwitchingValues(t, y);
     std::vector<int> signs(s.size());
@@ -401,7 +405,8 @@ class Run {
     // A sampled switched law reads its mode from the measured state, as a rig would.
     VectorXd rq, rv, ra;
     Reference(t, y, &rq, &rv, &ra);
-    held_mode_ = ModeAt(t, rq, rv, measured.head(n_), measured.tail(n_));
+    held_mode_ = uses_history_ ? p_.law->HistoryMode(t, history_)
+                               : ModeAt(t, rq, rv, measured.head(n_), measured.tail(n_));
     const VectorXd u = LawInput(t, y, Terms(t, measured.head(n_), measured.tail(n_)), held_mode_);
     out_->u_requested_max = std::max(out_->u_requested_max, u.lpNorm<Eigen::Infinity>());
     SampledInput::Update update;
@@ -620,6 +625,7 @@ class Run {
     const ImpactOutcome out = ApplyImpactLaw(*p_.model, q, v, p_.model->restitution());
     v = out.v_post;
     ++j_x_;
+    history_.AddPlantImpact(t);
     Event(t, EventKind::kImpact, EventCopy::kPlant, out.normal_velocity_pre);
     if (Accumulates(out.normal_velocity_post, NormalAcceleration(t, y))) EnterContact(t, y, out.normal_velocity_post);
   }
@@ -672,6 +678,8 @@ class Run {
   // Switched laws: the mode, frozen between the switching roots and jumps (continuous law) or
   // chosen from the measured state at each sample (sampled); recent switch times (chattering).
   const int num_switching_;
+  const bool uses_history_;  // the law's mode follows the impact history (reference spreading)
+  MechanicalImpactHistory history_;
   int mode_ = 0;
   // An ongoing sliding motion on s_function = 0 between mode_positive and mode_negative.
   struct Sliding {
@@ -876,6 +884,9 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
     double stop = std::min(p.t_end, run.input_.NextStopTime());
     if (!run.integrated_) stop = std::min(stop, p.reference->ImpactTime(run.j_r_));
     if (run.affine_) stop = std::min(stop, run.FlightEnd());
+    if (run.uses_history_ && !p.implementation.sampled()) {
+      stop = std::min(stop, p.law->NextHistoryTime(t, run.history_));  // a detection, a window's end
+    }
     return stop;
   };
   while (t < p.t_end) {
@@ -960,6 +971,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
       if (jumps || t >= p.t_end) run.Push(run.Sample(t, y.data()));
       if (reference_due) {
         ++run.j_r_;
+        run.history_.reference_jumps = static_cast<int>(run.j_r_);
         run.Event(t, EventKind::kImpact, EventCopy::kReference, 0.0);
       }
       if (run.affine_ && t >= run.FlightEnd() - Coincidence(t)) {  // a new flight: its basis
@@ -972,6 +984,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
         const ImpactOutcome impact = ApplyImpactLaw(*p.model, rq, rv, p.model->restitution());
         rv = impact.v_post;
         ++run.j_r_;
+        run.history_.reference_jumps = static_cast<int>(run.j_r_);
         run.Event(t, EventKind::kImpact, EventCopy::kReference, impact.normal_velocity_pre);
         Eigen::RowVectorXd W;
         p.model->CalcGapJacobian(rq, &W);
@@ -1015,6 +1028,9 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
       }
       if (jumps && t < p.t_end) run.Push(run.Sample(t, y.data()));
       if (t < p.t_end) run.ServeSampleAt(t, y.data());
+      if (run.uses_history_ && !p.implementation.sampled() && t < p.t_end) {
+        run.SetMode(t, p.law->HistoryMode(t, run.history_));  // a detection, a window's end
+      }
     } catch (const std::exception& e) {
       add_stats();
       return finish(SimulationStatus::kModelFailure, e.what());

@@ -23,6 +23,7 @@ add_executable(hytrack_tests
   sweep_journal_test.cc
   mechanical_switching_law_test.cc
   reference_spreading_test.cc
+  mechanical_reference_spreading_test.cc
 )
 target_link_libraries(hytrack_tests PRIVATE hytrack GTest::gtest_main)
 # The custom-law example's law, tested as a user would write it.

@@ -1,0 +1,129 @@
+// Reference spreading and the hybrid PD for n-DOF models (issue 23) against closed forms: the
+// computed-torque error to the tracked flight obeys ë = −K_p e − K_d ė exactly, so a lagging
+// plant's impact time is the root of ρ_ante(t) + e(t) with ρ_ante the reference's flight continued.
+
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "hytrack/controllers/reference_spreading_law.h"
+#include "hytrack/scenario/mechanical_scenario.h"
+#include "hytrack/solver/mechanical_simulator.h"
+
+namespace hytrack {
+namespace {
+
+// A unit mass under gravity above a stop at q = 0 (the paper's kind of plant as a linear model),
+// a generated reference that impacts every 1.5 s at v⁻ = −10, gains with ë = −2e − 3ė.
+std::string BouncingMass(const std::string& x0, const std::string& controllers) {
+  return "name: rs\n"
+         "model: {type: linear, M: [[1.0]], C: [[0.0]], K: [[0.0]], force: [-10.0], w: [1.0], c: 0.0, restitution: 0.5}\n"
+         "reference: {q_impact: [0.0], v_pre: [-10.0], period: 1.5}\n" +
+         x0 + "gains: {kp: 2, kd: 3}\ncontrollers: " + controllers + "\nt_end: 2.5\n";
+}
+
+// e(t) of ë = −2e − 3ė from e(0) = (e1, e2): A e^{−t} + B e^{−2t}.
+Eigen::Vector2d ErrorAt(const Eigen::Vector2d& e0, double dt) {
+  const double B = -(e0(0) + e0(1));
+  const double A = e0(0) - B;
+  return {A * std::exp(-dt) + B * std::exp(-2.0 * dt), -A * std::exp(-dt) - 2.0 * B * std::exp(-2.0 * dt)};
+}
+
+MechanicalResult RunLaw(const MechanicalScenario& s, const std::string& name) {
+  for (std::size_t k = 0; k < s.laws.size(); ++k) {
+    if (s.laws[k].name == name) return MechanicalSimulator(s.solver).Simulate(s.ProblemFor(k));
+  }
+  ADD_FAILURE() << "no law " << name;
+  return {};
+}
+
+TEST(MechanicalReferenceSpreading, OnTheReferenceTheInputIsTheFeedforward) {
+  const MechanicalScenario s = LoadMechanicalScenario(BouncingMass("", "[reference-spreading, hybrid-pd]"), "rs.yaml");
+  for (const char* name : {"reference-spreading", "hybrid-pd"}) {
+    const MechanicalResult r = RunLaw(s, name);
+    ASSERT_EQ(r.status, SimulationStatus::kReachedEnd) << r.message;
+    for (const MechanicalSample& row : r.samples) {
+      if (row.j_r != row.j_x) continue;  // between the two copies' impacts of one t_k (rounding)
+      EXPECT_EQ(row.mode, kSpreadNominal) << name << " t = " << row.t;
+      EXPECT_NEAR((row.x_q - row.r_q).norm() + (row.x_v - row.r_v).norm(), 0.0, 1e-9) << row.t;
+      const double phase = std::fmod(row.t, 1.5);
+      if (std::min(phase, 1.5 - phase) < 1e-6) continue;
+      EXPECT_NEAR((row.u - s.problem.reference->Feedforward(row.t)).norm(), 0.0, 1e-9) << row.t;
+    }
+  }
+}
+
+// The plant starts 1 cm above the reference: the law tracks the flight continued past t = 1.5
+// until the plant's own impact, which the closed-form error dynamics place exactly.
+TEST(MechanicalReferenceSpreading, LaggingPlantFollowsTheContinuedFlight) {
+  const MechanicalScenario s =
+      LoadMechanicalScenario(BouncingMass("x0: {q: [0.01], v: [5.0]}\n", "[hybrid-pd]"), "rs.yaml");
+  const MechanicalResult r = RunLaw(s, "hybrid-pd");
+  ASSERT_EQ(r.status, SimulationStatus::kReachedEnd) << r.message;
+  const PeriodicImpactingReference& ref = *s.problem.reference;
+  const Eigen::Vector2d e0(0.01, 0.0);
+  double tau = 1.5;
+  for (int i = 0; i < 50; ++i) {
+    Eigen::VectorXd q, v, a;
+    ref.EvaluateOnFlight(tau, 0, &q, &v, &a);
+    const Eigen::Vector2d e = ErrorAt(e0, tau);
+    tau -= (q(0) + e(0)) / (v(0) + e(1));
+  }
+  ASSERT_GT(tau, 1.5);
+  std::vector<MechanicalEvent> log;
+  for (const MechanicalEvent& e : r.events) {
+    if (e.kind == EventKind::kImpact || e.kind == EventKind::kModeSwitch) log.push_back(e);
+  }
+  ASSERT_GE(log.size(), 4u);
+  EXPECT_EQ(log[0].kind, EventKind::kImpact);
+  EXPECT_EQ(log[0].copy, EventCopy::kReference);
+  EXPECT_EQ(log[1].kind, EventKind::kModeSwitch);
+  EXPECT_EQ(log[1].value, kSpreadAnte);
+  EXPECT_EQ(log[2].kind, EventKind::kImpact);
+  EXPECT_EQ(log[2].copy, EventCopy::kPlant);
+  EXPECT_NEAR(log[2].t, tau, 1e-9);
+  EXPECT_EQ(log[3].kind, EventKind::kModeSwitch);
+  EXPECT_EQ(log[3].value, kSpreadNominal);
+  EXPECT_EQ(log[3].t, log[2].t);
+}
+
+// The plant leads (v(0) = 4.5): its impact is detected d = 1 ms after it, the law then tracks
+// the next flight run backwards until the reference's impact.
+TEST(MechanicalReferenceSpreading, DelayedDetectionSwitchesAtTheDetectionTime) {
+  const MechanicalScenario s = LoadMechanicalScenario(
+      BouncingMass("x0: {q: [0.0], v: [4.5]}\n", "[{name: hybrid-pd, detection_delay: 0.001}]"), "rs.yaml");
+  const MechanicalResult r = RunLaw(s, "hybrid-pd");
+  ASSERT_EQ(r.status, SimulationStatus::kReachedEnd) << r.message;
+  std::vector<MechanicalEvent> log;
+  for (const MechanicalEvent& e : r.events) {
+    if (e.kind == EventKind::kImpact || e.kind == EventKind::kModeSwitch) log.push_back(e);
+  }
+  ASSERT_GE(log.size(), 4u);
+  EXPECT_EQ(log[0].copy, EventCopy::kPlant);
+  EXPECT_LT(log[0].t, 1.5 - 0.001);
+  EXPECT_EQ(log[1].kind, EventKind::kModeSwitch);
+  EXPECT_DOUBLE_EQ(log[1].t, log[0].t + 0.001);
+  EXPECT_EQ(log[1].value, kSpreadPost);
+  EXPECT_EQ(log[2].copy, EventCopy::kReference);
+  EXPECT_EQ(log[3].kind, EventKind::kModeSwitch);
+  EXPECT_EQ(log[3].value, kSpreadNominal);
+}
+
+TEST(MechanicalReferenceSpreading, OptionsAreCheckedWithTheKeyNamed) {
+  try {
+    LoadMechanicalScenario(BouncingMass("", "[{name: hybrid-pd, window_fraction: 0.9}]"), "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("controllers.0.window_fraction = 0.9"), std::string::npos) << e.what();
+  }
+  try {
+    LoadMechanicalScenario(BouncingMass("", "[{name: pd, detection_delay: 0.1}]"), "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("detection_delay"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace hytrack
