@@ -105,22 +105,18 @@ std::string SpreadingSchedule::ModeName(int mode) {
   }
 }
 
-int ReferenceSpreadingLaw::HistoryMode(double t, const ImpactHistory& history) const {
-  const ExtendedReference* e = history.extended_reference;
-  if (e == nullptr) return kNominal;
-  const SpreadingSchedule schedule{options_, e->window(), e->NumImpacts(),
-                                   [e](int k) { return e->ImpactTime(k); }};
-  return schedule.Mode(t, history.reference_jumps, history.last_plant_impact,
-                       history.previous_plant_impact);
+SpreadingSchedule ReferenceSpreadingLaw::Schedule(const ExtendedReference& e) const {
+  return SpreadingSchedule{options_, e.window(), e.NumImpacts(), [&e](int k) { return e.ImpactTime(k); }};
 }
 
-double ReferenceSpreadingLaw::NextHistoryTime(double t, const ImpactHistory& history) const {
-  const ExtendedReference* e = history.extended_reference;
-  if (e == nullptr) return kInf;
-  const SpreadingSchedule schedule{options_, e->window(), e->NumImpacts(),
-                                   [e](int k) { return e->ImpactTime(k); }};
-  return schedule.NextTime(t, history.reference_jumps, history.last_plant_impact,
-                           history.previous_plant_impact);
+int ReferenceSpreadingLaw::HistoryMode(double t, const ImpactHistory& h) const {
+  if (h.extended_reference == nullptr) return kNominal;
+  return Schedule(*h.extended_reference).Mode(t, h.reference_jumps, h.last_plant_impact, h.previous_plant_impact);
+}
+
+double ReferenceSpreadingLaw::NextHistoryTime(double t, const ImpactHistory& h) const {
+  if (h.extended_reference == nullptr) return kInf;
+  return Schedule(*h.extended_reference).NextTime(t, h.reference_jumps, h.last_plant_impact, h.previous_plant_impact);
 }
 
 ReferenceSample ReferenceSpreadingLaw::Tracked(double t, const State& r, const ModelTerms& terms,

@@ -106,6 +106,9 @@ class ReferenceSpreadingLaw final : public TrackingController {
   ReferenceSample Tracked(double t, const State& r, const ModelTerms& terms, int mode) const;
 
  private:
+  // The mode rule on the impacts of `e`.
+  SpreadingSchedule Schedule(const ExtendedReference& e) const;
+
   ControllerGains gains_;
   ReferenceSpreadingOptions options_;
   std::string name_;
