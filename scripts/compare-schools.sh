@@ -35,6 +35,50 @@ run $hytrack sweep --scenario $scenario -j2 "${strong[@]}" --set implementation.
 run $hytrack sweep --scenario $scenario -j2 "${strong[@]}" --set reference.source=analytic \
   --set plant.restitution=0.3:0.7:17 --out "$out/plant_eps"
 
+# The error each law feeds back (paper's gains), from its CSV: PD x − r; law (12) x − r, x + r/ε
+# or x + εr by its mode; the spreading laws x − ρ, ρ the extended reference of their mode (the
+# parabolas of (15) continued: G = 10, ε = 1/2, v = 5, impacts at 3k).
+/usr/bin/python3 - "$out" <<'PY'
+import csv, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+out = sys.argv[1]
+G, EPS, V, T = 10.0, 0.5, 5.0, 3.0
+def ante(tk, t):  # the flight ending at t_k, continued
+    s = t - tk
+    return (-V / EPS * s - 0.5 * G * s * s, -V / EPS - G * s)
+def post(tk, t):  # the flight starting at t_k, run backwards
+    s = t - tk
+    return (V * s - 0.5 * G * EPS * EPS * s * s, V - G * EPS * EPS * s)
+fig, ax = plt.subplots(figsize=(10, 4.5))
+for law, colour in (("pd", "tab:purple"), ("dissipative", "tab:green"), ("reference-spreading", "tab:blue")):
+    t, e = [], []
+    for row in csv.DictReader(open(f"{out}/paper/{law}.csv")):
+        tt, jr, mode = float(row["t"]), int(row["j_r"]), int(row["mode"])
+        r = (float(row["r1"]), float(row["r2"]))
+        x = (float(row["x1"]), float(row["x2"]))
+        rho = r
+        if law == "dissipative" and mode == 1:
+            rho = (-r[0] / EPS, -r[1] / EPS)
+        elif law == "dissipative" and mode == 2:
+            rho = (-EPS * r[0], -EPS * r[1])
+        elif law == "reference-spreading" and mode in (1, 3):
+            rho = ante(T * jr, tt)
+        elif law == "reference-spreading" and mode == 2:
+            rho = post(T * (jr + 1), tt)
+        t.append(tt)
+        e.append(max(1e-16, ((x[0] - rho[0]) ** 2 + (x[1] - rho[1]) ** 2) ** 0.5))
+    ax.semilogy(t, e, color=colour, lw=1.2, label=law)
+ax.set_xlabel("t [s]")
+ax.set_ylabel("|error the law feeds back| (m and m/s)")
+ax.set_title("the error each law regulates: PD x − r; (12) x − r, x + r/ε, x + εr; reference spreading x − ρ")
+ax.grid(True, which="both", alpha=0.3)
+ax.legend()
+fig.tight_layout()
+fig.savefig(f"{out}/feedback_error.png", dpi=100)
+PY
+
 /usr/bin/python3 - "$out" <<'PY'
 import csv, json, math, sys
 out = sys.argv[1]
