@@ -18,6 +18,7 @@
 
 #include "hytrack/controllers/controller_registry.h"
 #include "hytrack/controllers/lmi.h"
+#include "hytrack/controllers/mechanical_reference_spreading_law.h"
 #include "hytrack/controllers/mechanical_switching_law.h"
 #include "hytrack/controllers/mechanical_theorem_two.h"
 #include "hytrack/solver/extended_reference_builder.h"
@@ -84,6 +85,13 @@ int CheckMechanical(const MechanicalScenario& s) {
             << "Theorem 2 in n DOF (docs/n-dof.md), for each law (12) / mirror law:\n";
   for (const MechanicalScenario::Law& law : s.laws) {
     const auto* switching = dynamic_cast<const MechanicalSwitchingLaw*>(law.law.get());
+    if (const auto* spreading = dynamic_cast<const MechanicalReferenceSpreadingLaw*>(law.law.get())) {
+      std::cout << "  " << law.name << ": reference spreading on the generator's flights continued, window "
+                << Num(spreading->window()) << " s, detection delay " << Num(spreading->options().detection_delay)
+                << " s, interim mode " << (spreading->options().interim ? "on" : "off")
+                << "; no Lyapunov claim (README, \"The other school\")\n";
+      continue;
+    }
     if (switching == nullptr) {
       std::cout << "  " << law.name << ": computed-torque PD, no Lyapunov claim across impacts\n";
       continue;
