@@ -19,7 +19,8 @@ class ControllerRegistry {
   using Factory = std::function<std::shared_ptr<const TrackingController>(const ControllerGains&)>;
 
   /// The registry every facility looks laws up in: the built-in laws "pd", "ideal",
-  /// "dissipative", "dissipative-printed", then those a program registered. Register before any
+  /// "dissipative", "dissipative-printed", "reference-spreading", "hybrid-pd", then those a
+  /// program registered. Register before any
   /// run starts: lookups from running threads are not synchronised with registration.
   static const ControllerRegistry& BuiltIn() { return Global(); }
   /// The same registry, for Register().
@@ -34,7 +35,7 @@ class ControllerRegistry {
   bool Contains(const std::string& name) const;
   /// Names in registration order.
   std::vector<std::string> Names() const;
-  /// The names joined for messages: "pd, ideal, dissipative, dissipative-printed".
+  /// The names joined for messages: "pd, ideal, dissipative, dissipative-printed, …".
   std::string NameList() const;
   /// True when `name` is registered; otherwise false with
   /// "owner::field = 'name'. Violated constraint: one of <NameList()>." in *error.
