@@ -323,7 +323,7 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options, con
   std::atomic<long> next_task{0};
   std::exception_ptr failure;
   auto worker = [&]() {
-    PointRunner runner{document.Copy(), grid, options, controllers, {}, {}, {}, {}};
+    PointRunner runner{document.Copy(), grid, options, controllers, {}, {}, {}, {}, {}};
     for (long k = next_task++; k < count; k = next_task++) {
       std::vector<SweepRow> rows = runner.Run(points[static_cast<std::size_t>(k)]);
       const std::lock_guard<std::mutex> lock(mutex);
