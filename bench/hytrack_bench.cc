@@ -16,6 +16,7 @@
 #include "hytrack/controllers/computed_torque_pd.h"
 #include "hytrack/models/periodic_impacting_reference.h"
 #include "hytrack/models/planar_arm.h"
+#include "hytrack/solver/extended_reference_builder.h"
 #include "hytrack/solver/mechanical_simulator.h"
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -74,6 +75,23 @@ void BM_PaperScenario(benchmark::State& state, const std::string& law) {
 BENCHMARK_CAPTURE(BM_PaperScenario, pd, std::string("pd"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_PaperScenario, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_PaperScenario, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
+
+// Reference spreading (issue 23) on the paper scenario, against law (12) in the same run: with
+// the extended references built by every run (shared:0, a single `compare` run: one more
+// integration of the reference over twice the horizon) or built once and shared (shared:1, as a
+// sweep over x0 does).
+void BM_ReferenceSpreading(benchmark::State& state) {
+  Scenario scenario = Scenario::Paper();
+  HybridProblem problem = scenario.MakeProblem(scenario.SpecFor("reference-spreading"));
+  const HybridSimulator sim(PaperOptions(1e-10));
+  if (state.range(0) == 1) {
+    problem.extended_reference =
+        BuildExtendedReference(problem, sim.options(), *problem.controller->ExtendedReferenceRequest());
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(sim.Simulate(problem));
+  state.counters["runs/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ReferenceSpreading)->ArgName("shared")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_PaperScenarioAffine(benchmark::State& state, const std::string& law) {
   RunPaperScenario(state, law, IntegrationMethod::kAffine);
