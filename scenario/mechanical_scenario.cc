@@ -18,6 +18,7 @@
 #include "hytrack/models/planar_arm.h"
 #include "hytrack/models/urdf_arm.h"
 #include "hytrack/models/validation.h"
+#include "hytrack/scenario/spreading_reader.h"
 #include "hytrack/scenario/yaml_reader.h"
 
 namespace hytrack {
@@ -376,24 +377,13 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
         r.Fail(name_node, key, "'" + name + "'", known);
       }
       if (entry.IsMap()) {
-        if (!IsReferenceSpreadingName(name)) r.Keys(entry, key, {"name"});
-        r.Keys(entry, key, {"name", "interim", "detection_delay", "window", "window_fraction"});
-        ReferenceSpreadingOptions& o = spreading[name];
-        if (entry["interim"]) {
-          const std::string text = r.Text(entry["interim"], key + ".interim");
-          if (text != "true" && text != "false") r.Fail(entry["interim"], key + ".interim", text, "true or false");
-          o.interim = text == "true";
+        std::set<std::string> allowed = {"name"};
+        if (IsReferenceSpreadingName(name)) {
+          allowed.insert(SpreadingKeys().begin(), SpreadingKeys().end());
+          allowed.erase("extension");  // n DOF: always the generator's flights
         }
-        o.detection_delay = r.Number(entry, "detection_delay", key, o.detection_delay);
-        o.extension.window = r.Number(entry, "window", key, o.extension.window);
-        o.extension.window_fraction = r.Number(entry, "window_fraction", key, o.extension.window_fraction);
-        std::string error;
-        if (!o.IsValid(&error)) {
-          // "Owner::field = …": the message names the entry's key that set it.
-          const std::size_t scope = error.find("::"), end = error.find(" = ");
-          const std::string field = scope != std::string::npos && end != std::string::npos ? error.substr(scope + 2, end - scope - 2) : "";
-          r.Relocate(entry[field], key + "." + field, error);
-        }
+        r.Keys(entry, key, allowed);
+        if (IsReferenceSpreadingName(name)) spreading[name] = ReadSpreadingOptions(r, entry, key, name);
       }
       if (std::find(names.begin(), names.end(), name) != names.end()) {
         r.Fail(name_node, key, "'" + name + "'", "each law once");

@@ -21,6 +21,7 @@
 #include "hytrack/models/standard_force.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/scenario_document.h"
+#include "hytrack/scenario/spreading_reader.h"
 #include "hytrack/scenario/yaml_reader.h"
 
 namespace hytrack {
@@ -372,15 +373,6 @@ class Builder : public YamlReader {
     }
   };
 
-  static std::string FieldOf(const std::string& message) {
-    // "Owner::field = …" or "Owner::field[0] = …" → "field"
-    const std::size_t scope = message.find("::");
-    if (scope == std::string::npos) return "";
-    std::size_t end = scope + 2;
-    while (end < message.size() && (std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '_')) ++end;
-    return message.substr(scope + 2, end - scope - 2);
-  }
-
   // `type: expression`: switching functions and modes {signs, control} as muparser text.
   std::shared_ptr<const ExpressionLawDefinition> ReadExpressionLaw(Fields& f, const std::string& key,
                                                                   const std::string& name,
@@ -429,42 +421,6 @@ class Builder : public YamlReader {
     return law;
   }
 
-  // The options of reference spreading and the hybrid PD, on the preset of the law's name.
-  ReferenceSpreadingOptions ReadSpreading(Fields& f, const std::string& key,
-                                          const std::string& name) const {
-    ReferenceSpreadingOptions o = ReferenceSpreadingPreset(name);
-    if (f.Has("interim")) {
-      const YAML::Node n = f.Get("interim");
-      const std::string text = Text(n, f.Key("interim"));
-      if (text == "true" || text == "1") {
-        o.interim = true;
-      } else if (text == "false" || text == "0") {
-        o.interim = false;
-      } else {
-        Fail(n, f.Key("interim"), text, "true or false");
-      }
-    }
-    o.detection_delay = f.Number("detection_delay", o.detection_delay);
-    o.extension.window = f.Number("window", o.extension.window);
-    o.extension.window_fraction = f.Number("window_fraction", o.extension.window_fraction);
-    if (f.Has("extension")) {
-      const YAML::Node n = f.Get("extension");
-      const std::string text = Text(n, f.Key("extension"));
-      try {
-        o.extension.source = ParseExtensionSource(text);
-      } catch (const std::invalid_argument&) {
-        Fail(n, f.Key("extension"), text, "one of auto, integrated, analytic");
-      }
-    }
-    std::string error;
-    if (!o.IsValid(&error)) {
-      std::string field = FieldOf(error);
-      const YAML::Node n = f.Get(field);
-      Relocate(error, Present(n) ? n : YAML::Node(), key + "." + field);
-    }
-    return o;
-  }
-
   ControllerSpec MakeController(const YAML::Node& node, const std::string& key,
                                 const GainSource& defaults,
                                 const ImplementationSource& implementation) const {
@@ -481,7 +437,10 @@ class Builder : public YamlReader {
       spec.name = Text(name_node, key + ".name");
       own.Read(*this, f);
       own_implementation.Read(*this, f);
-      if (IsReferenceSpreadingName(spec.name)) spec.spreading = ReadSpreading(f, key, spec.name);
+      if (IsReferenceSpreadingName(spec.name)) {
+        for (const std::string& k : SpreadingKeys()) f.Get(k);  // known keys of this law
+        spec.spreading = ReadSpreadingOptions(*this, node, key, spec.name);
+      }
       if (f.Has("type")) {
         const YAML::Node type = f.Get("type");
         if (Text(type, key + ".type") != "expression") {

@@ -1,5 +1,7 @@
 #include "hytrack/scenario/yaml_reader.h"
 
+#include <cctype>
+
 #include <cmath>
 #include <sstream>
 #include <utility>
@@ -42,6 +44,14 @@ double YamlReader::Number(const YAML::Node& map, const char* field, const std::s
   if (!map.IsDefined() || !map.IsMap()) return fallback;
   const YAML::Node n = map[field];
   return Present(n) ? Number(n, prefix.empty() ? field : prefix + "." + field) : fallback;
+}
+
+std::string YamlReader::FieldOf(const std::string& message) {
+  const std::size_t scope = message.find("::");
+  if (scope == std::string::npos) return "";
+  std::size_t end = scope + 2;
+  while (end < message.size() && (std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '_')) ++end;
+  return message.substr(scope + 2, end - scope - 2);
 }
 
 long YamlReader::Integer(const YAML::Node& node, const std::string& key) const {

@@ -48,6 +48,9 @@ class YamlReader {
   static std::string TextOf(const YAML::Node& node);
   /// "a, b, c".
   static std::string Join(const std::vector<std::string>& items);
+  /// The C++ field a library message names: "Owner::field = …" or "Owner::field[0] = …" →
+  /// "field"; "" for another message.
+  static std::string FieldOf(const std::string& message);
 
   /// The keys of one map at `path`: Get() marks a key as known, Done() rejects the others.
   class Fields {

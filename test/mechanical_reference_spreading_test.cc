@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "hytrack/controllers/mechanical_reference_spreading_law.h"
 #include "hytrack/controllers/reference_spreading_law.h"
 #include "hytrack/scenario/mechanical_scenario.h"
 #include "hytrack/solver/mechanical_simulator.h"
@@ -111,6 +112,19 @@ TEST(MechanicalReferenceSpreading, DelayedDetectionSwitchesAtTheDetectionTime) {
 }
 
 TEST(MechanicalReferenceSpreading, OptionsAreCheckedWithTheKeyNamed) {
+  // interim as --set writes it (a number), read as in 1-DOF scenarios.
+  const MechanicalScenario s = LoadMechanicalScenario(
+      BouncingMass("", "[{name: hybrid-pd, interim: 1, window: 0.2}]"), "rs.yaml");
+  const auto* law = dynamic_cast<const MechanicalReferenceSpreadingLaw*>(s.laws.at(0).law.get());
+  ASSERT_NE(law, nullptr);
+  EXPECT_TRUE(law->options().interim);
+  EXPECT_EQ(law->window(), 0.2);
+  try {  // n DOF: the extensions are always the generator's flights
+    LoadMechanicalScenario(BouncingMass("", "[{name: hybrid-pd, extension: integrated}]"), "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("extension"), std::string::npos) << e.what();
+  }
   try {
     LoadMechanicalScenario(BouncingMass("", "[{name: hybrid-pd, window_fraction: 0.9}]"), "bad.yaml");
     FAIL() << "accepted";
