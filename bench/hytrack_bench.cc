@@ -78,7 +78,7 @@ BENCHMARK_CAPTURE(BM_PaperScenario, dissipative, std::string("dissipative"))->Un
 
 // Reference spreading (issue 23) on the paper scenario, against law (12) in the same run: with
 // the extended references built by every run (shared:0, a single `compare` run: one more
-// integration of the reference over twice the horizon) or built once and shared (shared:1, as a
+// integration of the reference over the horizon and a window more) or built once and shared (shared:1, as a
 // sweep over x0 does).
 void BM_ReferenceSpreading(benchmark::State& state) {
   Scenario scenario = Scenario::Paper();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -74,13 +75,29 @@ class ExtensionFlow {
   int feedforward_piece_;
 };
 
-ExtendedReference::Node MakeNode(double t, const State& r, double acceleration) {
-  ExtendedReference::Node n;
-  n.t = t;
-  n.position = r(0);
-  n.velocity = r(1);
-  n.acceleration = acceleration;
-  return n;
+// One extension from t_k over `span` (> 0: the ante-impact one forwards from the pre-impact
+// state; < 0: the post-impact one backwards from the post-impact state) at n equally spaced
+// nodes, returned in increasing t. With `closed_form` the nodes are its values, else the flow's.
+std::vector<ExtendedReference::Node> Tabulate(const ExtensionFlow& flow, State r, double tk, double span, int n,
+                                              const std::function<State(double)>& closed_form) {
+  std::vector<ExtendedReference::Node> nodes(static_cast<std::size_t>(n));
+  double t_previous = tk;
+  for (int i = 0; i < n; ++i) {
+    const double t = tk + span * i / (n - 1);
+    if (closed_form) {
+      r = closed_form(t);
+    } else if (i > 0) {
+      r = flow.Advance(t_previous, r, t);
+    }
+    ExtendedReference::Node& node = nodes[static_cast<std::size_t>(i)];
+    node.t = t;
+    node.position = r(0);
+    node.velocity = r(1);
+    node.acceleration = flow.Acceleration(t, r);
+    t_previous = t;
+  }
+  if (span < 0.0) std::reverse(nodes.begin(), nodes.end());
+  return nodes;
 }
 
 // The impacts of the reference integrated under u_ff over [t0, t_end]: the simulator's own run
@@ -128,9 +145,9 @@ std::shared_ptr<const ExtendedReference> BuildExtendedReference(const HybridProb
         "extension = analytic. Violated constraint: the scenario's reference has a closed form "
         "(reference.closed_form)");
   }
-  // The impacts up to t_end plus one horizon more, so that Δ, found from them, is covered.
+  // The impacts up to t_end + Δ, Δ at most request.window or window_fraction × the span.
   const double span = problem.t_end - problem.t0;
-  const double horizon = problem.t_end + span;
+  const double horizon = problem.t_end + (request.window > 0.0 ? request.window : request.window_fraction * span);
   std::vector<ImpactStates> impacts;
   const int offset = cf != nullptr ? cf->IntervalAt(problem.t0) : 0;
   if (source == ExtensionSource::kAnalytic) {
@@ -142,12 +159,15 @@ std::shared_ptr<const ExtendedReference> BuildExtendedReference(const HybridProb
   } else {
     impacts = IntegratedImpacts(problem, options, horizon);
   }
-  double shortest = impacts.empty() ? span : impacts.front().time - problem.t0;
-  if (impacts.size() >= 2) {
-    shortest = impacts[1].time - impacts[0].time;
-    for (std::size_t k = 2; k < impacts.size(); ++k) {
-      shortest = std::min(shortest, impacts[k].time - impacts[k - 1].time);
-    }
+  // The shortest interval between consecutive impacts in [t0, t_end]; with fewer than two there,
+  // from t0 to the first one, or the span: so Δ ≤ window_fraction × span, which `horizon` covers.
+  double shortest = span;
+  if (!impacts.empty() && impacts.front().time <= problem.t_end) shortest = impacts.front().time - problem.t0;
+  bool pair = false;
+  for (std::size_t k = 1; k < impacts.size() && impacts[k].time <= problem.t_end; ++k) {
+    const double interval = impacts[k].time - impacts[k - 1].time;
+    shortest = pair ? std::min(shortest, interval) : interval;
+    pair = true;
   }
   double window = request.window > 0.0 ? request.window : request.window_fraction * shortest;
   if (!(window > 0.0)) window = request.window_fraction * span;
@@ -155,7 +175,6 @@ std::shared_ptr<const ExtendedReference> BuildExtendedReference(const HybridProb
 
   const Force& force = problem.plant->force();
   const Force* ff = problem.feedforward.get();
-  const int n = request.nodes;
   std::vector<ExtendedReference::Impact> table;
   table.reserve(impacts.size());
   for (std::size_t k = 0; k < impacts.size(); ++k) {
@@ -163,29 +182,16 @@ std::shared_ptr<const ExtendedReference> BuildExtendedReference(const HybridProb
     const double tk = impact.time;
     const ExtensionFlow ante(force, ff, ff != nullptr ? PieceAt(*ff, tk - Probe(tk)) : 0);
     const ExtensionFlow post(force, ff, ff != nullptr ? PieceAt(*ff, tk + Probe(tk)) : 0);
+    std::function<State(double)> ante_flight, post_flight;  // the closed form's flights k and k + 1
+    if (source == ExtensionSource::kAnalytic) {
+      const int j = offset + static_cast<int>(k);
+      ante_flight = [cf, j](double t) { return cf->Evaluate(t, j); };
+      post_flight = [cf, j](double t) { return cf->Evaluate(t, j + 1); };
+    }
     ExtendedReference::Impact out;
     out.time = tk;
-    out.ante.resize(n);
-    out.post.resize(n);
-    State r_ante = impact.pre, r_post = impact.post;
-    for (int i = 0; i < n; ++i) {
-      const double t_ante = tk + window * i / (n - 1);
-      const double t_post = tk - window * (n - 1 - i) / (n - 1);  // filled from the end
-      const double t_back = tk - window * i / (n - 1);
-      if (source == ExtensionSource::kAnalytic) {
-        const State a = cf->Evaluate(t_ante, offset + static_cast<int>(k));
-        const State p = cf->Evaluate(t_post, offset + static_cast<int>(k) + 1);
-        out.ante[i] = MakeNode(t_ante, a, ante.Acceleration(t_ante, a));
-        out.post[i] = MakeNode(t_post, p, post.Acceleration(t_post, p));
-      } else {
-        if (i > 0) {
-          r_ante = ante.Advance(tk + window * (i - 1) / (n - 1), r_ante, t_ante);
-          r_post = post.Advance(tk - window * (i - 1) / (n - 1), r_post, t_back);
-        }
-        out.ante[i] = MakeNode(t_ante, r_ante, ante.Acceleration(t_ante, r_ante));
-        out.post[n - 1 - i] = MakeNode(t_back, r_post, post.Acceleration(t_back, r_post));
-      }
-    }
+    out.ante = Tabulate(ante, impact.pre, tk, window, request.nodes, ante_flight);
+    out.post = Tabulate(post, impact.post, tk, -window, request.nodes, post_flight);
     table.push_back(std::move(out));
   }
   std::ostringstream describe;

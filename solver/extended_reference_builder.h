@@ -18,7 +18,8 @@ namespace hytrack {
 ///    from the reference integrated under u_ff by HybridSimulator with `options` (kIntegrated,
 ///    or kAuto with an integrated reference), which locates its impacts as in every run;
 ///  - Δ = request.window, or request.window_fraction × the shortest interval between
-///    consecutive reference impacts (with one impact: between t0 and it);
+///    consecutive reference impacts in [t0, t_end] (with one impact there: between t0 and it;
+///    with none: t_end − t0);
 ///  - each extension: the analytic flight itself, or the flow ṙ = (r2, f(t, r) + u_ff) from the
 ///    impact's pre-impact state forwards (ante) or its post-impact state backwards (post),
 ///    integrated by the classical Runge–Kutta method (exact for (15)'s parabolas), split at the
