@@ -34,14 +34,14 @@ SimulationResult HybridSimulator::Simulate(const HybridProblem& problem,
         " switching functions, at most " + std::to_string(kMaxSmoothSwitching) +
         " can be blended (2^n modes)");
   }
+  // A law that tracks extended references gets them built for this run unless they are given.
   const ExtensionRequest* request = problem.controller->ExtendedReferenceRequest();
+  HybridProblem extended;
   if (request != nullptr && problem.extended_reference == nullptr) {
-    HybridProblem extended = problem;
+    extended = problem;
     extended.extended_reference = BuildExtendedReference(problem, options_, *request);
-    SimulationRun run(extended, options_, observer);
-    return run.Run();
   }
-  SimulationRun run(problem, options_, observer);
+  SimulationRun run(extended.controller ? extended : problem, options_, observer);
   return run.Run();
 }
 

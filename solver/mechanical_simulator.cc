@@ -228,7 +228,6 @@ class Run {
     for (std::size_t i = 0; i < s.size(); ++i) switch_sign_[i] = s[i] >= 0.0 ? 1 : -1;
   }
 
-  // The mode at t0, from the signs there (no event, as for 1-DOF).
   // The law's switching functions s at (t, y) (NumSwitchingFunctions() values).
   std::vector<double> SwitchingValues(double t, const double* y) const {
     VectorXd rq, rv, ra;
