@@ -37,11 +37,13 @@ SimulationResult HybridSimulator::Simulate(const HybridProblem& problem,
   // A law that tracks extended references gets them built for this run unless they are given.
   const ExtensionRequest* request = problem.controller->ExtendedReferenceRequest();
   HybridProblem extended;
+  const HybridProblem* run_problem = &problem;
   if (request != nullptr && problem.extended_reference == nullptr) {
     extended = problem;
     extended.extended_reference = BuildExtendedReference(problem, options_, *request);
+    run_problem = &extended;
   }
-  SimulationRun run(extended.controller ? extended : problem, options_, observer);
+  SimulationRun run(*run_problem, options_, observer);  // it keeps a reference to the problem
   return run.Run();
 }
 
