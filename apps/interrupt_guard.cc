@@ -13,12 +13,12 @@ extern "C" void RecordSignal(int signal) { g_received = signal; }
 
 }  // namespace
 
-InterruptGuard::InterruptGuard() {
+InterruptGuard::InterruptGuard(Repeat repeat) {
   g_received = 0;
   struct sigaction action {};
   action.sa_handler = RecordSignal;
   sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;
+  action.sa_flags = repeat == Repeat::kKill ? SA_RESETHAND : 0;
   sigaction(SIGINT, &action, &g_previous_int);
   sigaction(SIGTERM, &action, &g_previous_term);
 }

@@ -6,9 +6,18 @@ namespace hytrack::app {
 /// can stop cleanly and write what it computed (status `interrupted`). The handler is reset by
 /// the first signal (SA_RESETHAND): a second Ctrl-C kills at once. The previous handlers are
 /// restored by the destructor. One guard at a time.
+///
+/// Under mpirun a second signal must not kill: the launcher forwards the user's signal and then
+/// aborts the ranks still running with SIGTERM of its own (and SIGKILL after its timeout), which
+/// would kill rank 0 while it writes the rows recorded so far. `Repeat::kRecord` keeps the
+/// handler after the first signal.
 class InterruptGuard {
  public:
-  InterruptGuard();
+  enum class Repeat {
+    kKill,    ///< the first signal resets the handler: a second one kills (interactive use)
+    kRecord,  ///< every signal is recorded (under mpirun)
+  };
+  explicit InterruptGuard(Repeat repeat = Repeat::kKill);
   ~InterruptGuard();
   InterruptGuard(const InterruptGuard&) = delete;
   InterruptGuard& operator=(const InterruptGuard&) = delete;

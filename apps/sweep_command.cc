@@ -72,6 +72,14 @@ int RunSweepCommand(const SweepCommandOptions& o) {
 #ifdef HYTRACK_WITH_MPI
   // Only under mpirun: a plain `hytrack sweep` must not need an MPI runtime.
   const bool use_mpi = std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMI_SIZE") != nullptr;
+#else
+  const bool use_mpi = false;
+#endif
+  // SIGINT/SIGTERM from here on, MPI_Init included (Open MPI installs no handler for them):
+  // during validation nothing is written and the exit is 128 + the signal; once the sweep runs,
+  // RunSweepSession keeps every finished point. The guard outlives MPI_Finalize (declared first).
+  const InterruptGuard interrupt(use_mpi ? InterruptGuard::Repeat::kRecord : InterruptGuard::Repeat::kKill);
+#ifdef HYTRACK_WITH_MPI
   struct MpiSession {
     bool active;
     explicit MpiSession(bool a) : active(a) { if (active) MPI_Init(nullptr, nullptr); }
@@ -82,10 +90,6 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   }
 #endif
-  // SIGINT/SIGTERM from here on (after MPI_Init, which may install handlers of its own): during
-  // validation nothing is written and the exit is 128 + the signal; once the sweep runs,
-  // RunSweepSession keeps every finished point.
-  const InterruptGuard interrupt;
   if (!o.scenario.empty()) {  // an n-DOF scenario (a top-level model: key)
     std::ifstream in(o.scenario);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -41,6 +41,68 @@ void MaxOverRanks(int* values, int count, int ranks) {
 
 std::string PartName(const SweepDefinition& d) { return std::to_string(d.part) + "/" + std::to_string(d.parts); }
 
+// Rank 0: the output from the journal, in grid order (sweep.csv alone, the rows recorded so far,
+// when the sweep is incomplete). `outcome`: the largest error code and signal over the ranks.
+int WriteOutput(const SweepCommandOptions& o, const SweepDefinition& definition, SweepJournal& journal,
+                StagedDirectory& staged, const int outcome[2], long recorded_before, double seconds, int ranks,
+                const std::function<std::string(long, long)>& note_for) {
+  std::ostream& err = std::cerr;
+  const std::filesystem::path journal_dir = SweepJournal::DirectoryFor(o.out);
+  try {
+    const bool whole = definition.parts == 1;
+    const long recorded = journal.Replay([](long, const std::string&) {});  // counts
+    // A signal after the last point changes nothing: the sweep is complete.
+    const bool complete = recorded == definition.PartPoints() && outcome[0] == 0;
+    const long ran = recorded - recorded_before;
+    SweepOutput output(staged.path(), definition, complete && whole);
+    journal.Replay([&](long, const std::string& rows) { output.Add(rows); });
+    if (!complete) {
+      output.Finish(false);
+      staged.Commit();  // sweep.csv alone: the rows recorded so far, in grid order
+      const std::string why = outcome[1] != 0 ? std::string("interrupted by ") + InterruptGuard::Name(outcome[1])
+                                              : std::string("stopped by an error");
+      err << "hytrack sweep: " << why << " after " << recorded << " of " << definition.PartPoints() << " points"
+          << (recorded_before > 0 ? " (" + std::to_string(ran) + " of them in this run)" : std::string()) << "; wrote their rows to "
+          << (staged.target() / "sweep.csv").string() << "; `--resume` with the same arguments runs the other "
+          << definition.PartPoints() - recorded << " from the journal " << journal_dir.string() << "\n";
+      return outcome[1] != 0 ? InterruptGuard::ExitCode(outcome[1]) : 4;
+    }
+    std::string note;
+    if (note_for) note += note_for(output.reference_failures(), output.rows());
+    note += output.Finish(!o.no_plots);
+    if (!whole) WriteFileAtomically(staged.path() / "part.yaml", definition.Serialize());
+    staged.Commit();
+    journal.Remove();
+    const long runs = ran * definition.RowsPerPoint();
+    std::cout << "sweep: " << (whole ? "" : "part " + PartName(definition) + ": " + std::to_string(definition.PartPoints()) + " of ")
+              << definition.Points() << " points x " << definition.RowsPerPoint()
+              << (definition.RowsPerPoint() == 1 ? " controller" : " controllers") << " = " << runs << " runs in "
+              << seconds << " s (" << runs / std::max(seconds, 1e-9) << " runs/s, " << ranks << " process(es) x "
+              << std::max(1, o.threads) << " thread(s))";
+    if (recorded_before > 0) std::cout << "; " << recorded_before << " points were recorded before (--resume)";
+    if (definition.kind == "n-dof") {
+      std::cout << "; converged from";
+      for (const std::string& law : definition.controllers) {
+        const auto it = output.converged_by_law().find(law);
+        std::cout << (law == definition.controllers.front() ? " " : ", ") << law << " "
+                  << (it == output.converged_by_law().end() ? 0 : it->second);
+      }
+      std::cout << " of " << definition.Points() << " points";
+    }
+    std::cout << "\nwrote " << (staged.target() / "sweep.csv").string();
+    if (whole) {
+      std::cout << output.FiguresWritten(!o.no_plots) << "\n";
+    } else {
+      std::cout << " and part.yaml; join the " << definition.parts << " parts with `hytrack sweep-merge DIR... --out DIR`\n";
+    }
+    if (!note.empty()) err << note;
+  } catch (const std::exception& e) {
+    err << "hytrack sweep: " << e.what() << " (the journal " << journal_dir.string() << " is kept: --resume)\n";
+    return 4;
+  }
+  return 0;
+}
+
 }  // namespace
 
 std::pair<int, int> ParsePart(const std::string& text) {
@@ -67,13 +129,17 @@ int RunSweepSession(const SweepCommandOptions& o, const SweepDefinition& definit
   const std::filesystem::path journal_dir = SweepJournal::DirectoryFor(o.out);
   // SIGINT/SIGTERM (the caller's InterruptGuard; under mpirun every rank gets it): no new point
   // starts, the running ones finish and are journaled, and rank 0 writes the rows recorded so
-  // far; a signal while the output is written does not cut it short.
-  if (InterruptGuard::Received() != 0) {
+  // far; a signal while the output is written does not cut it short. Under mpirun the job's exit
+  // code is rank 0's: the other ranks wait until rank 0 has written the output and then exit 0,
+  // since a rank that exits first with 143 makes the launcher abort rank 0 (Open MPI 4.1's mpirun
+  // then also crashes in its own PMIx finalize).
+  int early = InterruptGuard::Received();  // the same decision at every rank
+  MaxOverRanks(&early, 1, ranks);
+  if (early != 0) {
     if (root) {
-      err << "hytrack sweep: interrupted by " << InterruptGuard::Name(InterruptGuard::Received())
-          << " before the sweep started; nothing was written\n";
+      err << "hytrack sweep: interrupted by " << InterruptGuard::Name(early) << " before the sweep started; nothing was written\n";
     }
-    return InterruptGuard::ExitCode(InterruptGuard::Received());
+    return root ? InterruptGuard::ExitCode(early) : 0;
   }
 
   // Rank 0 checks --out and leads the journal; the others follow in the session it chose.
@@ -148,63 +214,10 @@ int RunSweepSession(const SweepCommandOptions& o, const SweepDefinition& definit
   }
   if (!root) journal.reset();  // closed before rank 0 reads every file
   MaxOverRanks(outcome, 2, ranks);
-  if (!root) return outcome[0] != 0 ? outcome[0] : outcome[1] != 0 ? InterruptGuard::ExitCode(outcome[1]) : 0;
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-
-  // Rank 0: the output from the journal, in grid order.
-  try {
-    const bool whole = definition.parts == 1;
-    const long recorded = journal->Replay([](long, const std::string&) {});  // counts
-    // A signal after the last point changes nothing: the sweep is complete.
-    const bool complete = recorded == definition.PartPoints() && outcome[0] == 0;
-    const long ran = recorded - recorded_before;
-    SweepOutput output(staged->path(), definition, complete && whole);
-    journal->Replay([&](long, const std::string& rows) { output.Add(rows); });
-    if (!complete) {
-      output.Finish(false);
-      staged->Commit();  // sweep.csv alone: the rows recorded so far, in grid order
-      const std::string why = outcome[1] != 0 ? std::string("interrupted by ") + InterruptGuard::Name(outcome[1])
-                                              : std::string("stopped by an error");
-      err << "hytrack sweep: " << why << " after " << recorded << " of " << definition.PartPoints() << " points"
-          << (recorded_before > 0 ? " (" + std::to_string(ran) + " of them in this run)" : std::string()) << "; wrote their rows to "
-          << (staged->target() / "sweep.csv").string() << "; `--resume` with the same arguments runs the other "
-          << definition.PartPoints() - recorded << " from the journal " << journal_dir.string() << "\n";
-      return outcome[1] != 0 ? InterruptGuard::ExitCode(outcome[1]) : 4;
-    }
-    std::string note;
-    if (note_for) note += note_for(output.reference_failures(), output.rows());
-    note += output.Finish(!o.no_plots);
-    if (!whole) WriteFileAtomically(staged->path() / "part.yaml", definition.Serialize());
-    staged->Commit();
-    journal->Remove();
-    const long runs = ran * definition.RowsPerPoint();
-    std::cout << "sweep: " << (whole ? "" : "part " + PartName(definition) + ": " + std::to_string(definition.PartPoints()) + " of ")
-              << definition.Points() << " points x " << definition.RowsPerPoint()
-              << (definition.RowsPerPoint() == 1 ? " controller" : " controllers") << " = " << runs << " runs in "
-              << seconds << " s (" << runs / std::max(seconds, 1e-9) << " runs/s, " << ranks << " process(es) x "
-              << std::max(1, o.threads) << " thread(s))";
-    if (recorded_before > 0) std::cout << "; " << recorded_before << " points were recorded before (--resume)";
-    if (definition.kind == "n-dof") {
-      std::cout << "; converged from";
-      for (const std::string& law : definition.controllers) {
-        const auto it = output.converged_by_law().find(law);
-        std::cout << (law == definition.controllers.front() ? " " : ", ") << law << " "
-                  << (it == output.converged_by_law().end() ? 0 : it->second);
-      }
-      std::cout << " of " << definition.Points() << " points";
-    }
-    std::cout << "\nwrote " << (staged->target() / "sweep.csv").string();
-    if (whole) {
-      std::cout << output.FiguresWritten(!o.no_plots) << "\n";
-    } else {
-      std::cout << " and part.yaml; join the " << definition.parts << " parts with `hytrack sweep-merge DIR... --out DIR`\n";
-    }
-    if (!note.empty()) err << note;
-  } catch (const std::exception& e) {
-    err << "hytrack sweep: " << e.what() << " (the journal " << journal_dir.string() << " is kept: --resume)\n";
-    return 4;
-  }
-  return 0;
+  int code = root ? WriteOutput(o, definition, *journal, *staged, outcome, recorded_before, seconds, ranks, note_for) : 0;
+  Broadcast(&code, 1, ranks);  // the other ranks wait for rank 0's output
+  return root ? code : 0;
 }
 
 }  // namespace hytrack::app

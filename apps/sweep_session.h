@@ -29,7 +29,10 @@ using SweepPointRunner = std::function<void(const std::vector<long>& points,
 /// The caller holds an InterruptGuard (from before the sweep's validation, so that a signal
 /// then is an orderly stop too). `note_for` gives extra lines for stderr from the finished output (1-DOF: runs ended by the
 /// reference). Returns the exit code: 0, 2 (refused: a journal of another sweep, an unfinished
-/// journal without --resume), 4 (output not written), 128 + signal.
+/// journal without --resume), 4 (output not written), 128 + signal. Under MPI that is rank 0's
+/// code; the other ranks return it only for an error before the points run, and otherwise wait
+/// until rank 0 has written the output and return 0 (the caller's guard then has
+/// InterruptGuard::Repeat::kRecord, so that mpirun's own abort signal cannot kill rank 0).
 int RunSweepSession(const SweepCommandOptions& options, const SweepDefinition& definition,
                     const SweepPointRunner& run, int rank, int ranks,
                     const std::function<std::string(long reference_failures, long rows)>& note_for = nullptr);

@@ -101,10 +101,17 @@ if [ -n "$mpiexec" ]; then
     "${mpi[@]}" "$hytrack" "${margs[@]}" --out "$out" > "$dir/log" 2>&1 & pid=$!
     sleep "0.$((3 + trial))"
     pkill -TERM -P "$pid" -x hytrack 2> /dev/null || true
+    # Further SIGTERMs, as mpirun sends them to abort the ranks still running, are only recorded:
+    # in trial 2 they come every millisecond until the job ends.
+    if [ "$trial" -eq 2 ]; then
+      while kill -0 "$pid" 2> /dev/null; do pkill -TERM -P "$pid" -x hytrack 2> /dev/null || true; sleep 0.001; done
+    fi
     wait "$pid" || code=$?
     if [ "$code" -ne 0 ]; then
       stopped=$((stopped + 1))
       [ "$code" -eq 143 ] || { cat "$dir/log"; fail "mpirun exited $code after SIGTERM to the ranks"; }
+      # No rank dies of a signal (mpirun aborts the others once one exits non-zero).
+      ! grep -q "exited on signal" "$dir/log" || { cat "$dir/log"; fail "a rank was killed by a signal"; }
       # (a signal before the sweep started its journal leaves nothing to write)
       [ ! -e "$out.journal" ] || grep -q "interrupted by SIGTERM" "$dir/log" || { cat "$dir/log"; fail "rank 0 did not write the rows so far"; }
     fi
@@ -112,5 +119,5 @@ if [ -n "$mpiexec" ]; then
     same_as_ref "$out"
   done
   [ "$stopped" -ge 2 ] || fail "only $stopped of 3 SIGTERMs stopped the MPI sweep"
-  echo "SIGTERM to 2 MPI ranks at 3 moments ($stopped stopped it): exit 143, every rank's rows kept, the resumed sweep equals the threaded one"
+  echo "SIGTERM to 2 MPI ranks at 3 moments, once repeated until it ended ($stopped stopped it): exit 143, every rank's rows kept, the resumed sweep equals the threaded one"
 fi
