@@ -61,6 +61,11 @@ add_library(hytrack
   solver/extended_reference_builder.cc
   solver/mechanical_problem.cc
   solver/mechanical_simulator.cc
+  solver/mechanical_run.cc
+  solver/mechanical_run_flow.cc
+  solver/mechanical_run_modes.cc
+  solver/mechanical_run_events.cc
+  solver/reference_time_basis.cc
   models/validation.cc
   models/force.cc
   models/standard_force.cc

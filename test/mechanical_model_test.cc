@@ -21,6 +21,7 @@
 #include "hytrack/models/planar_arm.h"
 #include "hytrack/models/urdf_arm.h"
 #include "hytrack/scenario/mechanical_scenario.h"
+#include "hytrack/solver/reference_time_basis.h"
 
 namespace hytrack {
 namespace {
@@ -376,6 +377,39 @@ TEST(PeriodicReference, MeetsItsImpactConditionsAndItsFeedforwardDrivesTheModelA
   EXPECT_LT((v - a.v_pre).cwiseAbs().maxCoeff(), 1e-8);
   EXPECT_GT(arm_ref.min_gap(), 0.0);
   EXPECT_DOUBLE_EQ(arm_ref.ImpactTime(2), 3 * 0.5);
+}
+
+TEST(PeriodicReference, TheTimeBasisGivesTheFlightsAndTheirDerivatives) {
+  // The exact integrator's basis z = (1, s, …, s⁵), s = τ/T: (Q, V, A) z is flight k's (q, v, q̈)
+  // at every τ, also past its ends, and ż = (0, z_0/T, 2 z_1/T, …) is d z/dt of the powers.
+  PeriodicReferenceOptions a;
+  a.q_impact = (VectorXd(2) << 0.6, -1.2).finished();
+  a.v_pre = (VectorXd(2) << -2.0, 0.0).finished();
+  a.period = 0.5;
+  a.t0 = 0.3;
+  const PeriodicImpactingReference ref(std::make_shared<PlanarArm>(), a);
+  const ReferenceTimeBasis basis(ref);
+  double z[ReferenceTimeBasis::kSize], dz[ReferenceTimeBasis::kSize], z_plus[ReferenceTimeBasis::kSize];
+  for (const long k : {0L, 3L}) {
+    for (const double tau : {-0.1, 0.0, 0.17, 0.5, 0.6}) {
+      const double t = a.t0 + k * a.period + tau;
+      basis.Set(t, k, z);
+      VectorXd q, v, acc, q_ref, v_ref, a_ref;
+      basis.Evaluate(z, &q, &v, &acc);
+      ref.EvaluateOnFlight(t, k, &q_ref, &v_ref, &a_ref);
+      EXPECT_LT((q - q_ref).cwiseAbs().maxCoeff(), 1e-12) << "k " << k << " tau " << tau;
+      EXPECT_LT((v - v_ref).cwiseAbs().maxCoeff(), 1e-11) << "k " << k << " tau " << tau;
+      EXPECT_LT((acc - a_ref).cwiseAbs().maxCoeff(), 1e-10) << "k " << k << " tau " << tau;
+      basis.Derivative(z, dz);
+      const double h = 1e-6;
+      basis.Set(t + h, k, z_plus);
+      double z_minus[ReferenceTimeBasis::kSize];
+      basis.Set(t - h, k, z_minus);
+      for (int i = 0; i < ReferenceTimeBasis::kSize; ++i) {
+        EXPECT_NEAR(dz[i], (z_plus[i] - z_minus[i]) / (2.0 * h), 1e-7) << "z_" << i;
+      }
+    }
+  }
 }
 
 TEST(PeriodicReference, RefusesAFlightThatTouchesTheConstraint) {

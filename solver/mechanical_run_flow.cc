@@ -1,0 +1,205 @@
+#include "hytrack/solver/mechanical_run.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "hytrack/models/impact_law.h"
+#include "hytrack/models/validation.h"
+
+namespace hytrack {
+
+using Eigen::VectorXd;
+
+void MechanicalRun::Reference(double t, const double* y, VectorXd* q, VectorXd* v, VectorXd* a) const {
+  if (integrated_) {
+    *q = Eigen::Map<const VectorXd>(y, n_);
+    *v = Eigen::Map<const VectorXd>(y + n_, n_);
+    *a = Acceleration(*p_.model, t, *q, *v, Feedforward(t, y), false);
+  } else if (affine_) {
+    basis_->Evaluate(y + basis_offset(), q, v, a);
+  } else {
+    p_.reference->EvaluateOnFlight(t, j_r_, q, v, a);
+  }
+}
+
+VectorXd MechanicalRun::Feedforward(double t, const double* y) const {
+  if (!affine_) return p_.reference->Feedforward(t);
+  VectorXd q, v, a;
+  basis_->Evaluate(y + basis_offset(), &q, &v, &a);
+  Eigen::MatrixXd M;
+  VectorXd h;
+  p_.model->CalcMassMatrix(q, &M);
+  p_.model->CalcBiasTerm(t, q, v, &h);
+  return M * a + h;
+}
+
+VectorXd MechanicalRun::Flow(double t, const double* y, VectorXd* u_out, double* lambda) const {
+  PlantTerms x = Terms(t, Plant(y, 0), Plant(y, n_));
+  const VectorXd u = implementation().sampled() ? held_
+                     : sliding_.active()       ? SlidingInput(t, y, x, nullptr)
+                                               : Saturate(LawInput(t, y, x, mode_));
+  const Eigen::LLT<Eigen::MatrixXd> llt(x.M);
+  if (llt.info() != Eigen::Success) {
+    throw std::runtime_error("M(q) is not positive definite at q = " + FormatVector(x.q) + ", t = " + FormatShortest(t));
+  }
+  Eigen::MatrixXd B;
+  p_.model->CalcInputMatrix(x.q, &B);
+  VectorXd force = B * u - x.h;
+  double l = 0.0;
+  if (contact_) {
+    Eigen::RowVectorXd W;
+    p_.model->CalcGapJacobian(x.q, &W);
+    const double a = p_.contact_stabilization;
+    const double target = -2.0 * a * W.dot(x.v) - a * a * p_.model->CalcGap(x.q);
+    l = (target - W.dot(llt.solve(force)) - p_.model->CalcGapBias(x.q, x.v)) / W.dot(llt.solve(W.transpose()));
+    force += W.transpose() * l;
+  }
+  if (lambda != nullptr) *lambda = l;
+  if (u_out != nullptr) *u_out = u;
+  return llt.solve(force);
+}
+
+PlantTerms MechanicalRun::Terms(double t, const VectorXd& q, const VectorXd& v) const {
+  PlantTerms x;
+  x.q = q;
+  x.v = v;
+  p_.model->CalcMassMatrix(x.q, &x.M);
+  p_.model->CalcBiasTerm(t, x.q, x.v, &x.h);
+  x.history = &history_;
+  return x;
+}
+
+VectorXd MechanicalRun::LawInput(double t, const double* y, const PlantTerms& x, int mode) const {
+  VectorXd rq, rv, ra;
+  Reference(t, y, &rq, &rv, &ra);
+  const VectorXd u = p_.law->ControlInMode(*p_.model, t, rq, rv, ra, x, mode);
+  if (!u.allFinite()) {
+    throw std::runtime_error("law '" + p_.law->Name() + "' returned u = " + FormatVector(u) + " at t = " + FormatShortest(t));
+  }
+  return u;
+}
+
+VectorXd MechanicalRun::Saturate(const VectorXd& u) const {
+  if (!implementation().saturated()) return u;
+  return u.cwiseMax(-implementation().u_max).cwiseMin(implementation().u_max);
+}
+
+double MechanicalRun::NormalAcceleration(double t, const double* y) const {
+  const VectorXd q = Plant(y, 0), v = Plant(y, n_);
+  Eigen::RowVectorXd W;
+  p_.model->CalcGapJacobian(q, &W);
+  return W.dot(Flow(t, y, nullptr, nullptr)) + p_.model->CalcGapBias(q, v);
+}
+
+double MechanicalRun::ContactForceRate(double t, const double* y) const {
+  const int m = size();
+  std::vector<double> ydot(static_cast<std::size_t>(m)), plus(ydot.size()), minus(ydot.size());
+  if (Rhs(t, y, ydot.data(), const_cast<MechanicalRun*>(this)) != 0) throw std::runtime_error(model_error_);
+  const double h = 1e-7 * std::max(1.0, std::abs(t));
+  for (int i = 0; i < m; ++i) {
+    plus[static_cast<std::size_t>(i)] = y[i] + h * ydot[static_cast<std::size_t>(i)];
+    minus[static_cast<std::size_t>(i)] = y[i] - h * ydot[static_cast<std::size_t>(i)];
+  }
+  double l_plus = 0.0, l_minus = 0.0;
+  Flow(t + h, plus.data(), nullptr, &l_plus);
+  Flow(t - h, minus.data(), nullptr, &l_minus);
+  return (l_plus - l_minus) / (2.0 * h);
+}
+
+int MechanicalRun::Rhs(double t, const double* y, double* ydot, void* data) {
+  MechanicalRun& run = *static_cast<MechanicalRun*>(data);
+  try {
+    const int n = run.n_;
+    if (run.integrated_) {
+      VectorXd rq, rv, ra;
+      run.Reference(t, y, &rq, &rv, &ra);
+      Eigen::Map<VectorXd>(ydot, n) = rv;
+      Eigen::Map<VectorXd>(ydot + n, n) = ra;
+    }
+    const VectorXd a = run.Flow(t, y, nullptr, nullptr);
+    Eigen::Map<VectorXd>(ydot + run.plant_offset(), n) = run.Plant(y, n);
+    Eigen::Map<VectorXd>(ydot + run.plant_offset() + n, n) = a;
+    if (run.affine_) run.basis_->Derivative(y + run.basis_offset(), ydot + run.basis_offset());
+    if (!a.allFinite()) {
+      run.model_error_ = "the plant's acceleration is not finite at t = " + FormatShortest(t);
+      return -1;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    run.model_error_ = e.what();
+    return -1;
+  }
+}
+
+int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
+  MechanicalRun& run = *static_cast<MechanicalRun*>(data);
+  try {
+    g[0] = run.integrated_ ? run.p_.model->CalcGap(Eigen::Map<const VectorXd>(y, run.n_)) : 1.0;
+    if (run.contact_) {
+      run.Flow(t, y, nullptr, &g[1]);  // λ
+    } else {
+      g[1] = run.p_.model->CalcGap(run.Plant(y, 0));
+    }
+    if (run.num_switching_ > 0) {
+      VectorXd rq, rv, ra;
+      run.Reference(t, y, &rq, &rv, &ra);
+      run.p_.law->SwitchingFunctions(*run.p_.model, t, rq, rv, run.Plant(y, 0), run.Plant(y, run.n_), g + 4);
+      // Sliding: its surface is not watched (s_i stays 0); α falling to 0 or 1 − α to 0 ends it.
+      double* exits = g + 4 + run.num_switching_;
+      exits[0] = exits[1] = 1.0;
+      // Under CVODE the rates σ_i ṡ_i (σ_i the sign s_i had where the segment began), watched
+      // rising through 0: a minimum of σ_i s_i, where a dip across the surface and back within
+      // one step is found (as for the gaps). The exact integrator decides the signs itself.
+      double* rates = g + 6 + run.num_switching_;
+      std::fill(rates, rates + run.num_switching_, 1.0);
+      if (!run.exact_segment_ && !run.switch_sign_.empty()) {
+        const VectorXd xq = run.Plant(y, 0), xv = run.Plant(y, run.n_);
+        const VectorXd xa = run.Flow(t, y, nullptr, nullptr);
+        std::vector<double> s_dot(static_cast<std::size_t>(run.num_switching_));
+        if (run.p_.law->SwitchingRates(*run.p_.model, t, rq, rv, ra, xq, xv, xa, s_dot.data())) {
+          for (int i = 0; i < run.num_switching_; ++i) {
+            if (i != run.sliding_.function) rates[i] = run.switch_sign_[static_cast<std::size_t>(i)] * s_dot[static_cast<std::size_t>(i)];
+          }
+        }
+      }
+      if (run.sliding_.active()) {
+        // α = (−k s − ṡ₋)/(ṡ₊ − ṡ₋) reaches 1 where ṡ₊ + k s = 0 (F₊ turns away: leave into
+        // s_i > 0) and 0 where ṡ₋ + k s = 0 (leave into s_i < 0). Those two are watched, not
+        // α itself: they are smooth where α, a ratio, can spike within a step.
+        const int i = run.sliding_.function;
+        SurfaceRates across;
+        VectorXd up, um;
+        run.RatesAcross(t, y, run.Terms(t, run.Plant(y, 0), run.Plant(y, run.n_)), i, run.sliding_.mode_positive,
+                        run.sliding_.mode_negative, &across, &up, &um);
+        const double ks = run.o_.sliding_stabilization * g[4 + i];
+        exits[0] = -(across.positive + ks);
+        exits[1] = across.negative + ks;
+        g[4 + i] = 1.0;
+      }
+    }
+    g[2] = g[3] = 1.0;
+    if (!run.exact_segment_) {
+      Eigen::RowVectorXd W;
+      if (run.contact_) {
+        g[2] = run.ContactForceRate(t, y);
+      } else {
+        run.p_.model->CalcGapJacobian(run.Plant(y, 0), &W);
+        g[2] = W.dot(run.Plant(y, run.n_));
+      }
+      if (run.integrated_) {
+        run.p_.model->CalcGapJacobian(Eigen::Map<const VectorXd>(y, run.n_), &W);
+        g[3] = W.dot(Eigen::Map<const VectorXd>(y + run.n_, run.n_));
+      }
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    run.model_error_ = e.what();
+    return -1;
+  }
+}
+
+}  // namespace hytrack
