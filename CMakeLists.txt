@@ -107,6 +107,7 @@ add_library(hytrack
   scenario/comparison.cc
   scenario/yaml_reader.cc
   scenario/scenario_builder.cc
+  scenario/force_reader.cc
   scenario/spreading_reader.cc
   scenario/scenario_document.cc
   scenario/sweep.cc

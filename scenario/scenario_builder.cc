@@ -20,6 +20,7 @@
 #include "hytrack/models/paper_reference.h"
 #include "hytrack/models/standard_force.h"
 #include "hytrack/models/validation.h"
+#include "hytrack/scenario/force_reader.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/spreading_reader.h"
 #include "hytrack/scenario/yaml_reader.h"
@@ -112,7 +113,7 @@ class Builder : public YamlReader {
 
     std::shared_ptr<const Force> force;
     if (plant.Has("force")) {
-      force = MakeForce(plant.Get("force"), "plant.force", /*feedforward=*/false, ball);
+      force = ReadForce(*this, plant.Get("force"), "plant.force", /*feedforward=*/false, ball, constants_);
     } else {
       force = std::make_shared<StandardForce>(StandardForce::Gravity(ball.gravity));
     }
@@ -128,7 +129,7 @@ class Builder : public YamlReader {
       const YAML::Node ff = ref.Get("feedforward");
       const YAML::Node type = ff.IsMap() ? ff["type"] : YAML::Node(YAML::NodeType::Undefined);
       feedforward_type = type.IsDefined() && type.IsScalar() ? type.Scalar() : "expression";
-      s.feedforward = MakeForce(ff, "reference.feedforward", /*feedforward=*/true, ball);
+      s.feedforward = ReadForce(*this, ff, "reference.feedforward", /*feedforward=*/true, ball, constants_);
     } else {
       s.feedforward = std::make_shared<PaperFeedforward>(ball);
     }
@@ -471,91 +472,6 @@ class Builder : public YamlReader {
       }
     }
     return spec;
-  }
-
-  std::shared_ptr<const Force> MakeForce(const YAML::Node& node, const std::string& key,
-                                         bool feedforward, const BouncingBallParameters& ball) const {
-    if (node.IsScalar()) {
-      double value = 0.0;
-      if (YAML::convert<double>::decode(node, value)) {
-        StandardForceParameters p;
-        p.constant = Number(node, key);
-        return std::make_shared<StandardForce>(p);
-      }
-      return MakeExpression(node, key, feedforward, {});
-    }
-    Fields f(*this, node, key);
-    const std::string type = f.Text("type", f.Has("expression") ? "expression" : "");
-    std::shared_ptr<const Force> force;
-    if (type == "standard") {
-      StandardForceParameters p;
-      p.constant = f.Number("constant", p.constant);
-      p.stiffness = f.Number("stiffness", p.stiffness);
-      p.rest_position = f.Number("rest_position", p.rest_position);
-      p.damping = f.Number("damping", p.damping);
-      p.amplitude = f.Number("amplitude", p.amplitude);
-      p.frequency = f.Number("frequency", p.frequency);
-      p.phase = f.Number("phase", p.phase);
-      std::string error;
-      if (!p.IsValid(&error)) {
-        const std::string field = FieldOf(error);
-        Relocate(error, f.Get(field), f.Key(field));
-      }
-      if (feedforward && (p.stiffness != 0.0 || p.damping != 0.0)) {
-        const char* field = p.stiffness != 0.0 ? "stiffness" : "damping";
-        Fail(f.Get(field), f.Key(field), FormatShortest(p.stiffness != 0.0 ? p.stiffness : p.damping),
-             "0 for a feedforward u_ff(t), which cannot depend on the state");
-      }
-      force = std::make_shared<StandardForce>(p);
-    } else if (type == "expression") {
-      if (!f.Has("expression")) Fail(node, f.Key("expression"), "missing", "given for type expression");
-      BreakpointSchedule schedule;
-      const YAML::Node times = f.Get("breakpoints");
-      if (Present(times)) {
-        if (!times.IsSequence()) Fail(times, f.Key("breakpoints"), TextOf(times), "a list of times");
-        for (std::size_t i = 0; i < times.size(); ++i) {
-          schedule.times.push_back(Number(times[i], f.Key("breakpoints") + "[" + std::to_string(i) + "]"));
-        }
-      }
-      schedule.period = f.Number("period", 0.0);
-      std::string error;
-      if (!schedule.IsValid(&error)) {
-        const std::string field = FieldOf(error);
-        Relocate(error, f.Get(field == "period" ? "period" : "breakpoints"),
-                 f.Key(field == "period" ? "period" : "breakpoints"));
-      }
-      force = MakeExpression(f.Get("expression"), f.Key("expression"), feedforward, schedule);
-    } else if (type == "bouncing_ball") {
-      if (!feedforward) Fail(f.Get("type"), f.Key("type"), "'bouncing_ball'", "a feedforward type (use standard for the plant)");
-      force = std::make_shared<PaperFeedforward>(ball);
-    } else if (type == "zero") {
-      force = std::make_shared<StandardForce>(StandardForceParameters{});
-    } else {
-      Fail(f.Get("type"), f.Key("type"), "'" + type + "'",
-           feedforward ? "one of standard, expression, bouncing_ball, zero"
-                       : "one of standard, expression, zero");
-    }
-    f.Done();
-    return force;
-  }
-
-  std::shared_ptr<const Force> MakeExpression(const YAML::Node& text_node, const std::string& key,
-                                              bool feedforward,
-                                              const BreakpointSchedule& schedule) const {
-    const std::string text = Text(text_node, key);
-    std::shared_ptr<const ExpressionForce> e;
-    try {
-      e = std::make_shared<ExpressionForce>(text, constants_, schedule);
-    } catch (const std::invalid_argument& error) {
-      std::string why = error.what();
-      const std::string prefix = "expression '" + text + "' is invalid: ";
-      if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
-      Fail(text_node, key, "'" + text + "'", "a valid expression in t, x1, x2, piece, tau and the constants (" + why + ")");
-    }
-    if (feedforward && e->DependsOnState()) {
-      Fail(text_node, key, "'" + text + "'", "a feedforward u_ff(t) depends on t, piece, tau only (not x1, x2)");
-    }
-    return e;
   }
 
   std::map<std::string, double> constants_;
