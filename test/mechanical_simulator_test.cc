@@ -24,12 +24,15 @@
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/planar_arm.h"
 #include "hytrack/solver/mechanical_simulator.h"
+#include "mechanical_test_support.h"
 
 namespace hytrack {
 namespace {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
+using testing::AnyReference;
+using testing::Tight;
 
 // u(t) given as a function of t and the plant only: open-loop inputs and joint-space PDs.
 class PlantLaw final : public MechanicalTrackingLaw {
@@ -46,24 +49,6 @@ class PlantLaw final : public MechanicalTrackingLaw {
   Function f_;
 };
 
-SimulatorOptions Tight(IntegrationMethod method = IntegrationMethod::kAdams) {
-  SimulatorOptions o;
-  o.method = method;
-  o.rtol = 1e-11;
-  o.atol = 1e-11;
-  o.output_dt = 0.01;
-  return o;
-}
-
-// A reference the open-loop tests do not use but the problem needs: impacts of q1 at 0.
-std::shared_ptr<const PeriodicImpactingReference> AnyReference(std::shared_ptr<const MechanicalModel> model,
-                                                              VectorXd q_impact, VectorXd v_pre, double period) {
-  PeriodicReferenceOptions o;
-  o.q_impact = std::move(q_impact);
-  o.v_pre = std::move(v_pre);
-  o.period = period;
-  return std::make_shared<PeriodicImpactingReference>(model, o);
-}
 
 TEST(MechanicalSimulator, TwoUncoupledMassesOneBouncingMatchTheirClosedForms) {
   // Mass 1 falls under G = 10 onto the stop q1 = 0 (ε = 0.5); mass 2 oscillates on a spring
@@ -327,251 +312,6 @@ TEST(MechanicalSimulator, LinearModelBouncesRestsAndLiftsOffAlikeUnderAdamsBdfAn
 // with the computed-torque PD, which is that PD for n = 1. Two implementations of the hybrid loop
 // (segments, roots, impact maps) must give the same impacts and the same arc (measured: impact
 // times agree to 3e-13).
-class GeneratedReference1D final : public ReferenceTrajectory {
- public:
-  explicit GeneratedReference1D(std::shared_ptr<const PeriodicImpactingReference> r) : r_(std::move(r)) {}
-  State Evaluate(double t, int j) const override {
-    VectorXd q, v, a;
-    r_->EvaluateOnFlight(t, j, &q, &v, &a);
-    return State(q(0), v(0));
-  }
-  double ImpactTime(int j) const override { return r_->ImpactTime(j); }
-  int IntervalAt(double t) const override {
-    return static_cast<int>(std::floor((t - r_->options().t0) / r_->options().period));
-  }
-  std::string Describe() const override { return "generated"; }
-
- private:
-  std::shared_ptr<const PeriodicImpactingReference> r_;
-};
-
-class GeneratedFeedforward1D final : public Force {
- public:
-  explicit GeneratedFeedforward1D(std::shared_ptr<const PeriodicImpactingReference> r) : r_(std::move(r)) {}
-  double Value(double t, double, double, int) const override { return r_->Feedforward(t)(0); }
-  std::string Describe() const override { return "generated u_ff"; }
-
- private:
-  std::shared_ptr<const PeriodicImpactingReference> r_;
-};
-
-TEST(MechanicalSimulator, OneDofLinearModelEqualsTheOneDofSimulator) {
-  const double G = 10.0, eps = 0.5;
-  LinearMechanicalParameters lp;
-  lp.M = MatrixXd::Identity(1, 1);
-  lp.force = VectorXd::Constant(1, -G);
-  lp.w = VectorXd::Constant(1, 1.0);
-  lp.restitution = eps;
-  auto model = std::make_shared<LinearMechanicalModel>(lp);
-  auto reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -5.0), 1.2);
-  ControllerGains gains;
-  gains.kp = 4.0;
-  gains.kd = 4.0;
-  gains.restitution = eps;
-  gains.P = SynthesizeLyapunovMatrix(gains.kp, gains.kd, 0.5 * Eigen::Matrix2d::Identity());  // PD ignores P
-  HybridProblem one;
-  one.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(G)), eps);
-  one.feedforward = std::make_shared<GeneratedFeedforward1D>(reference);
-  one.closed_form_reference = std::make_shared<GeneratedReference1D>(reference);
-  one.reference_source = ReferenceSource::kClosedForm;
-  one.controller = std::make_shared<PdController>(gains);
-  one.x0 = State(0.4, 1.0);
-  one.t_end = 7.0;
-  MechanicalProblem n;
-  n.model = model;
-  n.reference = reference;
-  n.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd));
-  n.q0 = VectorXd::Constant(1, one.x0(0));
-  n.v0 = VectorXd::Constant(1, one.x0(1));
-  n.t_end = one.t_end;
-  for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kBdf}) {
-    SCOPED_TRACE(ToString(m));
-    SimulatorOptions o = Tight(m);
-    o.output_dt = 0.05;
-    const SimulationResult a = HybridSimulator(o).Simulate(one);
-    const MechanicalResult b = MechanicalSimulator(o).Simulate(n);
-    ASSERT_TRUE(a.ReachedEnd()) << a.message;
-    ASSERT_TRUE(b.ReachedEnd()) << b.message;
-    const std::vector<double> ta = a.arc.PlantImpactTimes(), tb = b.ImpactTimes(EventCopy::kPlant);
-    const std::vector<double> ra = a.arc.ReferenceImpactTimes(), rb = b.ImpactTimes(EventCopy::kReference);
-    ASSERT_GE(ta.size(), 5u);
-    ASSERT_EQ(ta.size(), tb.size());
-    for (std::size_t k = 0; k < ta.size(); ++k) EXPECT_NEAR(ta[k], tb[k], 1e-10) << k;
-    ASSERT_EQ(ra.size(), rb.size());
-    for (std::size_t k = 0; k < ra.size(); ++k) EXPECT_NEAR(ra[k], rb[k], 1e-12) << k;
-    // The grid rows: the plant's state and the input agree.
-    std::vector<const ArcSample*> grid;
-    for (const ArcSample& s : a.arc.samples) {
-      if (s.kind == SampleKind::kGrid) grid.push_back(&s);
-    }
-    int compared = 0;
-    for (const MechanicalSample& s : b.samples) {
-      for (const ArcSample* g : grid) {
-        if (std::abs(g->t - s.t) > 1e-12 || g->j_x != s.j_x || g->j_r != s.j_r) continue;
-        EXPECT_NEAR(g->x(0), s.x_q(0), 1e-9) << s.t;
-        EXPECT_NEAR(g->x(1), s.x_v(0), 1e-9) << s.t;
-        EXPECT_NEAR(g->r(0), s.r_q(0), 1e-12) << s.t;
-        EXPECT_NEAR(g->u, s.u(0), 1e-8) << s.t;
-        ++compared;
-        break;
-      }
-    }
-    EXPECT_GE(compared, 100);
-  }
-}
-
-// Law (12) and the mirror law in n DOF (issue 22) for n = 1 are the 1-DOF laws: on the 1-DOF
-// linear model (M = 1, gravity, w = 1) with the generated reference, MechanicalSwitchingLaw
-// (P = P₂ ⊗ M* = P₂, q* = 0) and DissipativeTrackingController give the same impacts, the same
-// mode switches at the same times, and the same rows.
-TEST(MechanicalSimulator, OneDofSwitchingLawsEqualTheOneDofLaws) {
-  const double G = 10.0, eps = 0.5;
-  LinearMechanicalParameters lp;
-  lp.M = MatrixXd::Identity(1, 1);
-  lp.force = VectorXd::Constant(1, -G);
-  lp.w = VectorXd::Constant(1, 1.0);
-  lp.restitution = eps;
-  auto model = std::make_shared<LinearMechanicalModel>(lp);
-  auto reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -5.0), 1.2);
-  const ImpactLinearization impact = ImpactLinearization::At(*model, VectorXd::Zero(1));
-  int switches_seen = 0;
-  for (const double law_eps : {eps, 1.0}) {
-    ControllerGains gains;
-    gains.kp = 4.0;
-    gains.kd = 4.0;
-    gains.restitution = law_eps;
-    gains.P = SynthesizeLyapunovMatrix(gains.kp, gains.kd, 0.5 * Eigen::Matrix2d::Identity());
-    for (const State& x0 : {State(0.4, 1.0), State(0.8, -2.0), State(0.1, 3.0)}) {
-      SCOPED_TRACE("law eps = " + std::to_string(law_eps) + ", x0 = (" + std::to_string(x0(0)) + ", " + std::to_string(x0(1)) + ")");
-      HybridProblem one;
-      one.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(G)), eps);
-      one.feedforward = std::make_shared<GeneratedFeedforward1D>(reference);
-      one.closed_form_reference = std::make_shared<GeneratedReference1D>(reference);
-      one.reference_source = ReferenceSource::kClosedForm;
-      one.controller = std::make_shared<DissipativeTrackingController>(gains);
-      one.x0 = x0;
-      one.t_end = 7.0;
-      MechanicalProblem n;
-      n.model = model;
-      n.reference = reference;
-      n.law = std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
-                                                       MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star), law_eps, impact);
-      n.q0 = VectorXd::Constant(1, x0(0));
-      n.v0 = VectorXd::Constant(1, x0(1));
-      n.t_end = one.t_end;
-      SimulatorOptions o = Tight();
-      o.output_dt = 0.05;
-      const SimulationResult a = HybridSimulator(o).Simulate(one);
-      const MechanicalResult b = MechanicalSimulator(o).Simulate(n);
-      ASSERT_TRUE(a.ReachedEnd()) << a.message;
-      ASSERT_TRUE(b.ReachedEnd()) << b.message;
-      EXPECT_EQ(a.arc.Count(EventKind::kSlidingStart), 0);
-      const std::vector<double> ta = a.arc.PlantImpactTimes(), tb = b.ImpactTimes(EventCopy::kPlant);
-      ASSERT_EQ(ta.size(), tb.size());
-      for (std::size_t k = 0; k < ta.size(); ++k) EXPECT_NEAR(ta[k], tb[k], 1e-9) << k;
-      std::vector<std::pair<double, int>> sa, sb;
-      for (const HybridEvent& e : a.arc.events) {  // at a switching root or with a jump
-        if (e.mode_after != e.mode_before) sa.emplace_back(e.t, e.mode_after);
-      }
-      for (const MechanicalEvent& e : b.events) {
-        if (e.kind == EventKind::kModeSwitch) sb.emplace_back(e.t, static_cast<int>(e.value));
-      }
-      ASSERT_EQ(sa.size(), sb.size());
-      for (std::size_t k = 0; k < sa.size(); ++k) {
-        EXPECT_NEAR(sa[k].first, sb[k].first, 1e-9) << k;
-        EXPECT_EQ(sa[k].second, sb[k].second) << k;
-      }
-      switches_seen += static_cast<int>(sa.size());
-      int compared = 0;
-      for (const MechanicalSample& s : b.samples) {
-        for (const ArcSample& g : a.arc.samples) {
-          if (g.kind != SampleKind::kGrid || std::abs(g.t - s.t) > 1e-12 || g.j_x != s.j_x || g.j_r != s.j_r) continue;
-          EXPECT_NEAR(g.x(0), s.x_q(0), 1e-8) << s.t;
-          EXPECT_NEAR(g.x(1), s.x_v(0), 1e-8) << s.t;
-          EXPECT_NEAR(g.u, s.u(0), 1e-7) << s.t;
-          EXPECT_EQ(g.mode, s.mode) << s.t;
-          ++compared;
-          break;
-        }
-      }
-      EXPECT_GE(compared, 100);
-    }
-  }
-  EXPECT_GE(switches_seen, 6);  // the modes b and c were used
-}
-
-// Sliding motions (Filippov) in n DOF for n = 1 are the 1-DOF simulator's: on a paper-like
-// example (weak gains k_p = 0.2, k_d = 0.4, where law (12) and the ideal law slide on V_b = V_a
-// and V_c = V_a), the same sliding starts and ends and the same impacts, under CVODE and, for
-// the n-DOF run, the exact flow (its sliding segments on CVODE).
-TEST(MechanicalSimulator, OneDofSlidingMotionsEqualTheOneDofSimulators) {
-  const double G = 10.0, eps = 0.5;
-  LinearMechanicalParameters lp;
-  lp.M = MatrixXd::Identity(1, 1);
-  lp.force = VectorXd::Constant(1, -G);
-  lp.w = VectorXd::Constant(1, 1.0);
-  lp.restitution = eps;
-  auto model = std::make_shared<LinearMechanicalModel>(lp);
-  auto reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -10.0), 1.5);
-  const ImpactLinearization impact = ImpactLinearization::At(*model, VectorXd::Zero(1));
-  struct Case {
-    double law_eps;
-    State x0;
-  };
-  int slides = 0;
-  for (const Case& c : {Case{eps, State(1.2, -3.4)}, Case{1.0, State(0.6, -0.2)}, Case{eps, State(3.0, 5.0)}}) {
-    SCOPED_TRACE("law eps = " + std::to_string(c.law_eps) + ", x0 = (" + std::to_string(c.x0(0)) + ", " + std::to_string(c.x0(1)) + ")");
-    ControllerGains gains;
-    gains.kp = 0.2;
-    gains.kd = 0.4;
-    gains.restitution = c.law_eps;
-    gains.P = SynthesizeLyapunovMatrix(gains.kp, gains.kd, Eigen::Matrix2d::Identity());
-    HybridProblem one;
-    one.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(G)), eps);
-    one.feedforward = std::make_shared<GeneratedFeedforward1D>(reference);
-    one.closed_form_reference = std::make_shared<GeneratedReference1D>(reference);
-    one.reference_source = ReferenceSource::kClosedForm;
-    one.controller = std::make_shared<DissipativeTrackingController>(gains);
-    one.x0 = c.x0;
-    one.t_end = 10.0;
-    const SimulationResult a = HybridSimulator(Tight()).Simulate(one);
-    ASSERT_TRUE(a.ReachedEnd()) << a.message;
-    std::vector<std::pair<double, EventKind>> sa;
-    for (const HybridEvent& e : a.arc.events) {
-      if (e.kind == EventKind::kSlidingStart || e.kind == EventKind::kSlidingEnd) sa.emplace_back(e.t, e.kind);
-    }
-    for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kAffine}) {
-      SCOPED_TRACE(ToString(m));
-      MechanicalProblem n;
-      n.model = model;
-      n.reference = reference;
-      n.law = std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
-                                                       MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star), c.law_eps, impact);
-      n.q0 = VectorXd::Constant(1, c.x0(0));
-      n.v0 = VectorXd::Constant(1, c.x0(1));
-      n.t_end = one.t_end;
-      const MechanicalResult b = MechanicalSimulator(Tight(m)).Simulate(n);
-      ASSERT_TRUE(b.ReachedEnd()) << b.message;
-      std::vector<std::pair<double, EventKind>> sb;
-      for (const MechanicalEvent& e : b.events) {
-        if (e.kind == EventKind::kSlidingStart || e.kind == EventKind::kSlidingEnd) sb.emplace_back(e.t, e.kind);
-      }
-      ASSERT_EQ(sa.size(), sb.size());
-      for (std::size_t k = 0; k < sa.size(); ++k) {
-        EXPECT_EQ(sa[k].second, sb[k].second) << k;
-        EXPECT_NEAR(sa[k].first, sb[k].first, 1e-6) << k;
-      }
-      const std::vector<double> ta = a.arc.PlantImpactTimes(), tb = b.ImpactTimes(EventCopy::kPlant);
-      ASSERT_EQ(ta.size(), tb.size());
-      for (std::size_t k = 0; k < ta.size(); ++k) EXPECT_NEAR(ta[k], tb[k], 1e-6) << k;
-      slides += static_cast<int>(sb.size());
-    }
-  }
-  EXPECT_GE(slides, 8);
-}
-
-// A plant that starts on the constraint moving into it is in the jump set: it jumps at t0, by
-// the impact law, under every method (the integrators cannot see a crossing that starts at 0).
 TEST(MechanicalSimulator, AStartOnTheConstraintMovingIntoItJumpsAtOnce) {
   LinearMechanicalParameters lp;
   lp.M = (MatrixXd(2, 2) << 1.0, 0.0, 0.0, 2.0).finished();
