@@ -99,7 +99,10 @@ if [ -n "$mpiexec" ]; then
     out="$dir/mpi$trial"
     code=0
     "${mpi[@]}" "$hytrack" "${margs[@]}" --out "$out" > "$dir/log" 2>&1 & pid=$!
-    sleep "0.$((3 + trial))"
+    # Once the journal exists every rank handles the signal (its guard is installed before
+    # MPI_Init); a signal before a rank's main() would kill it, as it kills any program.
+    for _ in $(seq 1 2000); do [ -e "$out.journal" ] || ! kill -0 "$pid" 2> /dev/null && break; sleep 0.01; done
+    sleep "0.0$((2 * trial + 1))"
     pkill -TERM -P "$pid" -x hytrack 2> /dev/null || true
     # Further SIGTERMs, as mpirun sends them to abort the ranks still running, are only recorded:
     # in trial 2 they come every millisecond until the job ends.
