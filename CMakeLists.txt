@@ -84,6 +84,8 @@ add_library(hytrack
   models/expression_mechanical_model.cc
   models/callable_mechanical_model.cc
   models/periodic_impacting_reference.cc
+  models/plant_mechanical_model.cc
+  models/trajectory_mechanical_reference.cc
   controllers/tracking_controller.cc
   controllers/controller_gains.cc
   controllers/pd_controller.cc

@@ -78,7 +78,7 @@ namespace {
 int CheckMechanical(const MechanicalScenario& s) {
   std::vector<std::string> failed;
   const MechanicalProblem& p = s.problem;
-  const PeriodicImpactingReference& ref = *p.reference;
+  const PeriodicImpactingReference& ref = *s.generated;
   const int n = p.model->num_dofs();
   std::cout << "Scenario '" << s.name << "': " << p.model->Describe() << ", n = " << n << ", t in [" << p.t0 << ", "
             << p.t_end << "]\n\n"

@@ -275,14 +275,14 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
       kp.push_back(VectorJson(s.kp.row(i).transpose()));
       kd.push_back(VectorJson(s.kd.row(i).transpose()));
     }
-    const PeriodicReferenceOptions& ro = base.reference->options();
+    const PeriodicReferenceOptions& ro = s.generated->options();
     json scenario = {{"name", s.name},
                      {"model", {{"type", s.model_type}, {"n", n}, {"describe", base.model->Describe()},
                                 {"restitution", base.model->restitution()}}},
                      {"reference", {{"q_impact", VectorJson(ro.q_impact)}, {"v_pre", VectorJson(ro.v_pre)},
-                                    {"v_post", VectorJson(base.reference->v_post())}, {"period", ro.period},
+                                    {"v_post", VectorJson(s.generated->v_post())}, {"period", ro.period},
                                     {"source", base.reference_source == ReferenceSource::kClosedForm ? "analytic" : "integrated"},
-                                    {"min_gap", Number(base.reference->min_gap())}}},
+                                    {"min_gap", Number(s.generated->min_gap())}}},
                      {"x0", {{"q", VectorJson(base.q0)}, {"v", VectorJson(base.v0)}}},
                      {"t0", base.t0},
                      {"t_end", base.t_end},

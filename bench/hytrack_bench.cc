@@ -394,10 +394,11 @@ void BM_ArmTracking(benchmark::State& state) {
   o.period = 0.5;
   MechanicalProblem p;
   p.model = arm;
-  p.reference = std::make_shared<PeriodicImpactingReference>(arm, o);
+  const auto reference = std::make_shared<PeriodicImpactingReference>(arm, o);
+  p.reference = reference;
   p.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(2, 100.0, 20.0));
   p.q0 = (Eigen::VectorXd(2) << 0.62, -1.21).finished();
-  p.v0 = p.reference->v_post();
+  p.v0 = reference->v_post();
   p.t_end = 4.8;
   SimulatorOptions options;
   options.output_dt = 0.0;

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include "hytrack/models/mechanical_model.h"
+#include "hytrack/models/mechanical_reference.h"
 
 namespace hytrack {
 
@@ -29,15 +30,16 @@ struct PeriodicReferenceOptions {
 /// vanishes at the impacts and is bounded. Refused when a flight touches the constraint inside
 /// (0, T), naming the time and g_N there; Assumption 1 then holds by construction (no Zeno,
 /// bounded, away from the origin of the gap's normal velocity at every impact).
-class PeriodicImpactingReference {
+class PeriodicImpactingReference final : public MechanicalReference {
  public:
   /// @throws std::invalid_argument for invalid options, q* off the constraint, W v⁻ ≥ 0, or a
   ///         flight that touches the constraint (message names the time and the gap).
   PeriodicImpactingReference(std::shared_ptr<const MechanicalModel> model, const PeriodicReferenceOptions& options);
 
+  int num_dofs() const override { return static_cast<int>(options_.q_impact.size()); }
   /// (q, v) at time t on the flight that contains t (right-continuous: at an impact time the
   /// flight that starts there, with v⁺).
-  void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const;
+  void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const override;
   /// (q*, v⁻) at an impact time, else as Evaluate(): the left limit (the row before a jump).
   void EvaluateBefore(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const;
   /// (q, v, q̈) on flight k (from t0 + k T to t0 + (k + 1) T) at time t, extended past its ends
@@ -45,12 +47,18 @@ class PeriodicImpactingReference {
   void EvaluateOnFlight(double t, long k, Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const {
     Flight(t - options_.t0 - static_cast<double>(k) * options_.period, q, v, a);
   }
+  /// The same (the flights are smooth: one piece).
+  void EvaluateOnFlight(double t, long k, int /*piece*/, Eigen::VectorXd* q, Eigen::VectorXd* v,
+                        Eigen::VectorXd* a) const override {
+    EvaluateOnFlight(t, k, q, v, a);
+  }
   /// q̈ at time t.
   Eigen::VectorXd Acceleration(double t) const;
   /// u_ff(t) = M(q) q̈ + h(t, q, v): the input under which the model follows the reference.
   Eigen::VectorXd Feedforward(double t) const;
+  Eigen::VectorXd Feedforward(double t, int /*piece*/) const override { return Feedforward(t); }
   /// The k-th impact time (k ≥ 0): t0 + (k + 1) T, where the flight starting at t0 ends.
-  double ImpactTime(long k) const { return options_.t0 + static_cast<double>(k + 1) * options_.period; }
+  double ImpactTime(long k) const override { return options_.t0 + static_cast<double>(k + 1) * options_.period; }
   /// The smallest interior local minimum of g_N on a flight and where (τ in (0, T)); +inf when
   /// g_N has none (it rises, then falls).
   double min_gap() const { return min_gap_; }
@@ -60,7 +68,7 @@ class PeriodicImpactingReference {
   /// every flight.
   const Eigen::MatrixXd& coefficients() const { return coefficients_; }
   const PeriodicReferenceOptions& options() const { return options_; }
-  std::string Describe() const;
+  std::string Describe() const override;
 
  private:
   // Position, velocity, acceleration of the quintic flight at τ ∈ [0, T].

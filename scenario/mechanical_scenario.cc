@@ -267,7 +267,7 @@ TrackingEvaluation EvaluateImpacts(const MechanicalResult& run, double t0, doubl
 
 MechanicalDistance DistanceOf(const MechanicalScenario& scenario) {
   const MechanicalProblem& p = scenario.problem;
-  return MechanicalDistance(p.model, p.reference->options().q_impact, p.model->restitution());
+  return MechanicalDistance(p.model, scenario.generated->options().q_impact, p.model->restitution());
 }
 
 bool IsMechanicalScenario(const std::string& text) {
@@ -324,7 +324,8 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
   ro.period = r.Number(ref, "period", "reference", 1.0);
   ro.t0 = p.t0;
   try {
-    p.reference = std::make_shared<PeriodicImpactingReference>(p.model, ro);
+    s.generated = std::make_shared<PeriodicImpactingReference>(p.model, ro);
+    p.reference = s.generated;
   } catch (const std::invalid_argument& e) {
     r.Fail(ref, "reference", "q_impact " + YamlReader::TextOf(ref["q_impact"]) + ", v_pre " + YamlReader::TextOf(ref["v_pre"]), e.what());
   }
@@ -396,7 +397,7 @@ MechanicalScenario LoadMechanicalScenario(const std::string& text, const std::st
     }
   }
   for (const auto& [name, options] : spreading) {
-    s.available_laws.push_back({name, std::make_shared<MechanicalReferenceSpreadingLaw>(s.kp, s.kd, p.reference, options, name)});
+    s.available_laws.push_back({name, std::make_shared<MechanicalReferenceSpreadingLaw>(s.kp, s.kd, s.generated, options, name)});
   }
   s.SelectLaws(names);
   p.contact_stabilization = r.Number(root, "contact_stabilization", "", 10.0);

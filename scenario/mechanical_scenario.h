@@ -14,6 +14,7 @@
 
 #include "hytrack/controllers/mechanical_distance.h"
 #include "hytrack/controllers/tracking_evaluation.h"
+#include "hytrack/models/periodic_impacting_reference.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/solver/mechanical_simulator.h"
 
@@ -25,6 +26,8 @@ struct MechanicalScenario {
   std::string source;  ///< the file it came from, for messages
   std::string model_type;  ///< linear, planar_arm, urdf, expression or python
   MechanicalProblem problem;  ///< model, reference, law (the first of `laws`), x0, horizon
+  /// The file's generated reference (`reference:`), which problem.reference is.
+  std::shared_ptr<const PeriodicImpactingReference> generated;
   SimulatorOptions solver;
   Eigen::MatrixXd kp, kd;  ///< the gains (n × n), shared by every law
   /// `controllers:` in the file's order (default: pd): "pd" the computed-torque PD,

@@ -47,6 +47,9 @@ bool MechanicalProblem::IsValid(std::string* error) const {
   if (!reference) return Violation(k, "reference", "null", "a reference", error);
   if (!law) return Violation(k, "law", "null", "a tracking law", error);
   const int n = model->num_dofs();
+  if (reference->num_dofs() != n) {
+    return Violation(k, "reference", "one of " + std::to_string(reference->num_dofs()) + " DOF", "n = " + std::to_string(n) + " as the model", error);
+  }
   for (const auto& [name, x] : {std::pair<const char*, const VectorXd*>{"q0", &q0}, {"v0", &v0}}) {
     if (x->size() != n) {
       return Violation(k, name, "a vector of length " + std::to_string(x->size()), "length n = " + std::to_string(n), error);

@@ -15,7 +15,7 @@
 
 #include "hytrack/controllers/computed_torque_pd.h"
 #include "hytrack/models/mechanical_model.h"
-#include "hytrack/models/periodic_impacting_reference.h"
+#include "hytrack/models/mechanical_reference.h"
 #include "hytrack/solver/hybrid_arc.h"
 #include "hytrack/solver/hybrid_problem.h"
 #include "hytrack/solver/simulation_result.h"
@@ -53,8 +53,9 @@ struct MechanicalImplementation {
 struct MechanicalProblem {
   std::shared_ptr<const MechanicalModel> model;
   /// The reference: its closed form (kClosedForm) or the reference copy integrated from its
-  /// start under its u_ff (kIntegrated), as in (6).
-  std::shared_ptr<const PeriodicImpactingReference> reference;
+  /// start under its u_ff (kIntegrated), as in (6). Method affine needs the generated
+  /// PeriodicImpactingReference (its flights are polynomials in t).
+  std::shared_ptr<const MechanicalReference> reference;
   ReferenceSource reference_source = ReferenceSource::kClosedForm;
   std::shared_ptr<const MechanicalTrackingLaw> law;
   Eigen::VectorXd q0, v0;  ///< the plant's initial state, g_N(q0) ≥ 0

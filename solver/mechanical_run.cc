@@ -24,7 +24,9 @@ MechanicalRun::MechanicalRun(const MechanicalProblem& p, const SimulatorOptions&
       held_(VectorXd::Zero(p.model->num_inputs())),
       num_switching_(p.implementation.sample_period > 0.0 ? 0 : p.law->NumSwitchingFunctions()),
       uses_history_(p.law->UsesImpactHistory()), t_(p.t0) {
-  if (affine_) basis_ = std::make_unique<const ReferenceTimeBasis>(*p_.reference);
+  if (affine_) {  // MechanicalSimulator has checked that it is the generated reference
+    basis_ = std::make_unique<const ReferenceTimeBasis>(dynamic_cast<const PeriodicImpactingReference&>(*p_.reference));
+  }
 }
 
 void MechanicalRun::Execute() {
@@ -65,6 +67,7 @@ bool MechanicalRun::Begin() {
   Eigen::Map<VectorXd>(y_.data() + plant_offset(), n_) = p_.q0;
   Eigen::Map<VectorXd>(y_.data() + plant_offset() + n_, n_) = p_.v0;
   SetBasis(t_, y_.data());
+  FreezePiece(t_);
   try {
     // A sampled law reads its first sample at t0 (with d = 0 it acts at once), before the rest
     // check and the first row.
@@ -118,7 +121,7 @@ void MechanicalRun::MakeIntegrators() {
 // A segment ends at a root (an impact, a lift-off), the closed-form reference's next impact,
 // a sample or a delayed update, or t_end.
 double MechanicalRun::StopTime() const {
-  double stop = std::min(p_.t_end, input_.NextStopTime());
+  double stop = std::min({p_.t_end, input_.NextStopTime(), p_.reference->NextBreakpoint(t_)});
   if (!integrated_) stop = std::min(stop, p_.reference->ImpactTime(j_r_));
   if (affine_) stop = std::min(stop, FlightEnd());
   if (uses_history_ && !p_.implementation.sampled()) {
@@ -140,6 +143,7 @@ bool MechanicalRun::IntegrateSegment(int* found) {
     flag = kStepStop;
   } else {
     SetBasis(t_, y_.data());
+    piece_ = p_.reference->Piece(t_, stop);
     integrator_ = integrator_owner_.get();
     exact_segment_ = affine_;
     if (sliding_.active() && affine_) {
@@ -216,6 +220,7 @@ bool MechanicalRun::HandleStop(const int* found) {
     const bool reference_due = !integrated_ && t < p_.t_end && t >= p_.reference->ImpactTime(j_r_) - Coincidence(t);
     const bool jumps = reference_due || found[0] != 0 || found[1] != 0;
     if (jumps || t >= p_.t_end) Push(Sample(t, y));
+    FreezePiece(t);  // the rows after the stop see the piece that starts here
     if (reference_due) {
       ++j_r_;
       history_.reference_jumps = static_cast<int>(j_r_);
@@ -235,7 +240,7 @@ bool MechanicalRun::HandleStop(const int* found) {
       Event(t, EventKind::kImpact, EventCopy::kReference, impact.normal_velocity_pre);
       Eigen::RowVectorXd W;
       p_.model->CalcGapJacobian(rq, &W);
-      const VectorXd a = Acceleration(*p_.model, t, rq, rv, p_.reference->Feedforward(t), false);
+      const VectorXd a = Acceleration(*p_.model, t, rq, rv, p_.reference->Feedforward(t, piece_), false);
       if (Accumulates(impact.normal_velocity_post, W.dot(a) + p_.model->CalcGapBias(rq, rv))) {
         Push(Sample(t, y));
         Finish(SimulationStatus::kReferenceViolatesAssumption1,

@@ -79,6 +79,8 @@ class MechanicalRun {
   void SetBasis(double t, double* y) const {
     if (affine_) basis_->Set(t, flight_, y + basis_offset());
   }
+  // The reference's piece from t on (to its next breakpoint): at a stop, after the rows before it.
+  void FreezePiece(double t) { piece_ = p_.reference->Piece(t, p_.reference->NextBreakpoint(t)); }
   // The end of the flight the basis describes: a stop of the integrated reference under affine
   // (the closed form's flights end at its impacts, which are stops anyway).
   double FlightEnd() const { return p_.reference->ImpactTime(flight_); }
@@ -222,6 +224,7 @@ class MechanicalRun {
   const bool integrated_;
   const bool affine_;
   std::unique_ptr<const ReferenceTimeBasis> basis_;  // affine only
+  int piece_ = 0;  // the reference's piece on the current segment (MechanicalReference::Piece)
   bool exact_segment_ = false;  // the segment's integrator decides the roots' signs (affine, not sliding)
   bool contact_ = false;
   long j_r_ = 0;

@@ -22,12 +22,12 @@ void MechanicalRun::Reference(double t, const double* y, VectorXd* q, VectorXd* 
   } else if (affine_) {
     basis_->Evaluate(y + basis_offset(), q, v, a);
   } else {
-    p_.reference->EvaluateOnFlight(t, j_r_, q, v, a);
+    p_.reference->EvaluateOnFlight(t, j_r_, piece_, q, v, a);
   }
 }
 
 VectorXd MechanicalRun::Feedforward(double t, const double* y) const {
-  if (!affine_) return p_.reference->Feedforward(t);
+  if (!affine_) return p_.reference->Feedforward(t, piece_);
   VectorXd q, v, a;
   basis_->Evaluate(y + basis_offset(), &q, &v, &a);
   Eigen::MatrixXd M;

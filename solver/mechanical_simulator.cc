@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "hytrack/models/periodic_impacting_reference.h"
 #include "hytrack/solver/mechanical_run.h"
 #include "hytrack/solver/reference_time_basis.h"
 
@@ -21,6 +22,9 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
     const int states = (p.reference_source == ReferenceSource::kIntegrated ? 4 : 2) * n + ReferenceTimeBasis::kSize;
     std::string why;
     if (!p.model->IsAffine()) why = "an affine model (linear); " + p.model->Describe() + " is not";
+    else if (dynamic_cast<const PeriodicImpactingReference*>(p.reference.get()) == nullptr) {
+      why = "the generated reference (polynomial flights); " + p.reference->Describe() + " is not";
+    }
     else if (!p.law->IsAffine()) why = "a law affine in the state; '" + p.law->Name() + "' is not declared affine";
     else if (states > 16) {
       why = "at most 16 states: " + std::to_string(states) + " here (" + std::to_string(n) +

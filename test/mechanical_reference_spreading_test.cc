@@ -50,7 +50,7 @@ TEST(MechanicalReferenceSpreading, OnTheReferenceTheInputIsTheFeedforward) {
       EXPECT_NEAR((row.x_q - row.r_q).norm() + (row.x_v - row.r_v).norm(), 0.0, 1e-9) << row.t;
       const double phase = std::fmod(row.t, 1.5);
       if (std::min(phase, 1.5 - phase) < 1e-6) continue;
-      EXPECT_NEAR((row.u - s.problem.reference->Feedforward(row.t)).norm(), 0.0, 1e-9) << row.t;
+      EXPECT_NEAR((row.u - s.generated->Feedforward(row.t)).norm(), 0.0, 1e-9) << row.t;
     }
   }
 }
@@ -62,7 +62,7 @@ TEST(MechanicalReferenceSpreading, LaggingPlantFollowsTheContinuedFlight) {
       LoadMechanicalScenario(BouncingMass("x0: {q: [0.01], v: [5.0]}\n", "[hybrid-pd]"), "rs.yaml");
   const MechanicalResult r = RunLaw(s, "hybrid-pd");
   ASSERT_EQ(r.status, SimulationStatus::kReachedEnd) << r.message;
-  const PeriodicImpactingReference& ref = *s.problem.reference;
+  const PeriodicImpactingReference& ref = *s.generated;
   const Eigen::Vector2d e0(0.01, 0.0);
   double tau = 1.5;
   for (int i = 0; i < 50; ++i) {

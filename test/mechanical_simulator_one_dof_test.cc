@@ -16,7 +16,10 @@
 #include "hytrack/controllers/mechanical_switching_law.h"
 #include "hytrack/controllers/pd_controller.h"
 #include "hytrack/models/linear_mechanical_model.h"
+#include "hytrack/models/paper_example.h"
+#include "hytrack/models/plant_mechanical_model.h"
 #include "hytrack/models/standard_force.h"
+#include "hytrack/models/trajectory_mechanical_reference.h"
 #include "hytrack/solver/hybrid_simulator.h"
 #include "hytrack/solver/mechanical_simulator.h"
 #include "mechanical_test_support.h"
@@ -274,5 +277,101 @@ TEST(MechanicalSimulator, OneDofSlidingMotionsEqualTheOneDofSimulators) {
 
 // A plant that starts on the constraint moving into it is in the jump set: it jumps at t0, by
 // the impact law, under every method (the integrators cannot see a crossing that starts at 0).
+// The paper's example itself (Section V: gravity, the feedforward (14) with its apex breakpoint,
+// the closed-form reference (15), x0 = (2, 10); 28.5 s, so that no impact falls on the horizon)
+// reaches MechanicalSimulator as the n = 1
+// case: the plant through PlantMechanicalModel, the reference through
+// TrajectoryMechanicalReference. With the closed form and with the integrated reference, PD
+// (computed torque for M = 1, h = G: the paper's u_ff − k_p e − k_d ė) and law (12)
+// (MechanicalSwitchingLaw with P₂ ⊗ M* = P₂, q* = 0) give the 1-DOF simulator's impacts of
+// both copies, mode switches and rows.
+TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
+  const PaperExample paper;
+  const ControllerGains gains = paper.MatchedGains();
+  const auto plant = paper.MakePlant();
+  const auto model = std::make_shared<PlantMechanicalModel>(plant);
+  const auto reference = std::make_shared<TrajectoryMechanicalReference>(paper.MakeReference(), paper.MakeFeedforward(), plant->force_ptr());
+  const ImpactLinearization impact = ImpactLinearization::At(*model, VectorXd::Zero(1));
+  EXPECT_THROW(PlantMechanicalModel(std::make_shared<Plant>(paper.MakeFeedforward(), 0.5)), std::invalid_argument);  // pieces
+  for (const ReferenceSource source : {ReferenceSource::kClosedForm, ReferenceSource::kIntegrated}) {
+    for (const bool switched : {false, true}) {
+      SCOPED_TRACE(std::string(source == ReferenceSource::kClosedForm ? "closed form" : "integrated") + (switched ? ", law (12)" : ", PD"));
+      HybridProblem one;
+      one.plant = plant;
+      one.feedforward = paper.MakeFeedforward();
+      one.closed_form_reference = paper.MakeReference();
+      one.reference_source = source;
+      one.r0 = paper.ReferenceStart();
+      one.x0 = paper.x0;
+      one.t_end = 28.5;
+      MechanicalProblem n;
+      n.model = model;
+      n.reference = reference;
+      n.reference_source = source;
+      n.q0 = VectorXd::Constant(1, paper.x0(0));
+      n.v0 = VectorXd::Constant(1, paper.x0(1));
+      n.t_end = one.t_end;
+      if (switched) {
+        one.controller = std::make_shared<DissipativeTrackingController>(gains);
+        n.law = std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
+                                                         MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star),
+                                                         gains.restitution, impact);
+      } else {
+        one.controller = std::make_shared<PdController>(gains);
+        n.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd));
+      }
+      SimulatorOptions o = Tight();
+      o.output_dt = 0.05;
+      const SimulationResult a = HybridSimulator(o).Simulate(one);
+      const MechanicalResult b = MechanicalSimulator(o).Simulate(n);
+      ASSERT_TRUE(a.ReachedEnd()) << a.message;
+      ASSERT_TRUE(b.ReachedEnd()) << b.message;
+      // The integrated reference is open-loop unstable in its impact times: u_ff switches at
+      // fixed times, and an impact δ early comes about 3.4 δ early one period later (observed in
+      // both simulators). Under law (12) the n-DOF run's first reference impact is 1e-11 s early
+      // (within rtol = 1e-11; the segments differ: the plant's mode switches restart both
+      // copies), and the gap to the 1-DOF run grows to 3e-7 s by t = 27.
+      const double tolerance = source == ReferenceSource::kIntegrated && switched ? 1e-6 : 1e-9;
+      for (const EventCopy copy : {EventCopy::kReference, EventCopy::kPlant}) {
+        const std::vector<double> ta = copy == EventCopy::kPlant ? a.arc.PlantImpactTimes() : a.arc.ReferenceImpactTimes();
+        const std::vector<double> tb = b.ImpactTimes(copy);
+        ASSERT_GE(ta.size(), 9u);
+        ASSERT_EQ(ta.size(), tb.size());
+        for (std::size_t k = 0; k < ta.size(); ++k) EXPECT_NEAR(ta[k], tb[k], tolerance) << k;
+      }
+      std::vector<double> sa, sb;
+      for (const HybridEvent& e : a.arc.events) {
+        if (e.mode_after != e.mode_before) sa.push_back(e.t);
+      }
+      for (const MechanicalEvent& e : b.events) {
+        if (e.kind == EventKind::kModeSwitch) sb.push_back(e.t);
+      }
+      ASSERT_EQ(sa.size(), sb.size());
+      if (switched) EXPECT_GE(sa.size(), 5u);
+      for (std::size_t k = 0; k < sa.size(); ++k) EXPECT_NEAR(sa[k], sb[k], tolerance) << k;
+      int compared = 0;
+      double worst = 0.0;
+      for (const MechanicalSample& s : b.samples) {
+        for (const ArcSample& g : a.arc.samples) {
+          if (g.kind != SampleKind::kGrid || std::abs(g.t - s.t) > 1e-12 || g.j_x != s.j_x || g.j_r != s.j_r) continue;
+          worst = std::max({worst, std::abs(g.x(0) - s.x_q(0)), std::abs(g.x(1) - s.x_v(0)), std::abs(g.r(0) - s.r_q(0)),
+                            std::abs(g.r(1) - s.r_v(0))});
+          // u at a breakpoint of (14) is two-valued: the 1-DOF grid row there has the piece
+          // before it, the n-DOF one the piece after.
+          const double apex = std::fmod(s.t, paper.ball.Period()) - paper.ball.ApexTime();
+          if (std::abs(apex) > 1e-9 && std::abs(std::remainder(s.t, paper.ball.Period())) > 1e-9) {
+            EXPECT_NEAR(g.u, s.u(0), 100.0 * tolerance) << s.t;
+          }
+          EXPECT_EQ(g.mode, s.mode) << s.t;
+          ++compared;
+          break;
+        }
+      }
+      EXPECT_GE(compared, 500);
+      EXPECT_LT(worst, 10.0 * tolerance);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace hytrack

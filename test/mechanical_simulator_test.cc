@@ -137,10 +137,11 @@ TEST(MechanicalSimulator, ComputedTorquePdConvergesOnTheArmsGeneratedReference) 
   o.period = 0.5;
   MechanicalProblem p;
   p.model = arm;
-  p.reference = std::make_shared<PeriodicImpactingReference>(arm, o);
+  const auto reference = std::make_shared<PeriodicImpactingReference>(arm, o);
+  p.reference = reference;
   p.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(2, 100.0, 20.0));
   p.q0 = (VectorXd(2) << 0.62, -1.21).finished();
-  p.v0 = p.reference->v_post();
+  p.v0 = reference->v_post();
   p.t_end = 4.8;  // between impacts: at 5.0 = 10 T the horizon would cut a pair in two
   for (ReferenceSource source : {ReferenceSource::kClosedForm, ReferenceSource::kIntegrated}) {
     p.reference_source = source;

@@ -1,0 +1,47 @@
+#pragma once
+
+/// @file
+/// The reference r of an n-DOF run (issue 21): an impacting trajectory known in closed form
+/// with its impact times and feedforward u_ff, the n-DOF counterpart of ReferenceTrajectory.
+/// MechanicalSimulator integrates the plant against it (or the reference copy from its start
+/// under u_ff, as in (6)) and counts its jumps in j_r.
+
+#include <limits>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace hytrack {
+
+/// Flight k runs from ImpactTime(k − 1) to ImpactTime(k) (flight 0 from the start of time); the
+/// reference jumps at the end of each. Within a flight q̈ and u_ff may jump at breakpoints
+/// (NextBreakpoint); a `piece` (as Force::Piece) names the part between two of them, so that
+/// the value at a breakpoint itself is never ambiguous: the simulator fixes the piece for each
+/// segment it integrates. Implementations are stateless and thread-safe (const).
+class MechanicalReference {
+ public:
+  virtual ~MechanicalReference() = default;
+
+  /// n, the size of q and v.
+  virtual int num_dofs() const = 0;
+  /// The time of the (k+1)-th impact (k ≥ 0), the end of flight k; increasing in k.
+  virtual double ImpactTime(long k) const = 0;
+  /// (q, v) at time t on the flight that contains t (right-continuous: at an impact time the
+  /// flight that starts there).
+  virtual void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const = 0;
+  /// (q, v, q̈) on flight k, piece `piece`, at time t, extended smoothly past the flight's ends
+  /// (what an integrator needs near an impact).
+  virtual void EvaluateOnFlight(double t, long k, int piece, Eigen::VectorXd* q, Eigen::VectorXd* v,
+                                Eigen::VectorXd* a) const = 0;
+  /// u_ff at time t on piece `piece`: the input (B = I) under which the model follows the
+  /// reference, M(q) q̈ + h(t, q, v).
+  virtual Eigen::VectorXd Feedforward(double t, int piece) const = 0;
+  /// The piece of [t_begin, t_end], an interval no breakpoint splits; 0 without breakpoints.
+  virtual int Piece(double /*t_begin*/, double /*t_end*/) const { return 0; }
+  /// The first breakpoint after t; +infinity when there is none.
+  virtual double NextBreakpoint(double /*t*/) const { return std::numeric_limits<double>::infinity(); }
+  /// One line for reports.
+  virtual std::string Describe() const = 0;
+};
+
+}  // namespace hytrack
