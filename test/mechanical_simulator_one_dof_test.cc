@@ -279,12 +279,11 @@ TEST(MechanicalSimulator, OneDofSlidingMotionsEqualTheOneDofSimulators) {
 // the impact law, under every method (the integrators cannot see a crossing that starts at 0).
 // The paper's example itself (Section V: gravity, the feedforward (14) with its apex breakpoint,
 // the closed-form reference (15), x0 = (2, 10); 28.5 s, so that no impact falls on the horizon)
-// reaches MechanicalSimulator as the n = 1
-// case: the plant through PlantMechanicalModel, the reference through
-// TrajectoryMechanicalReference. With the closed form and with the integrated reference, PD
-// (computed torque for M = 1, h = G: the paper's u_ff − k_p e − k_d ė) and law (12)
-// (MechanicalSwitchingLaw with P₂ ⊗ M* = P₂, q* = 0) give the 1-DOF simulator's impacts of
-// both copies, mode switches and rows.
+// reaches MechanicalSimulator as the n = 1 case: the plant through PlantMechanicalModel, the
+// reference through TrajectoryMechanicalReference. With the closed form and with the integrated
+// reference, PD (computed torque for M = 1, h = G: the paper's u_ff − k_p e − k_d ė), law (12)
+// and the mirror law (MechanicalSwitchingLaw with P₂ ⊗ M* = P₂, q* = 0; ε and 1) give the 1-DOF
+// simulator's impacts of both copies, mode switches and rows.
 TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
   const PaperExample paper;
   const ControllerGains gains = paper.MatchedGains();
@@ -294,8 +293,10 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
   const ImpactLinearization impact = ImpactLinearization::At(*model, VectorXd::Zero(1));
   EXPECT_THROW(PlantMechanicalModel(std::make_shared<Plant>(paper.MakeFeedforward(), 0.5)), std::invalid_argument);  // pieces
   for (const ReferenceSource source : {ReferenceSource::kClosedForm, ReferenceSource::kIntegrated}) {
-    for (const bool switched : {false, true}) {
-      SCOPED_TRACE(std::string(source == ReferenceSource::kClosedForm ? "closed form" : "integrated") + (switched ? ", law (12)" : ", PD"));
+    for (const double law_eps : {0.0, gains.restitution, 1.0}) {  // PD, law (12), the mirror law
+      const bool switched = law_eps > 0.0;
+      SCOPED_TRACE(std::string(source == ReferenceSource::kClosedForm ? "closed form" : "integrated") +
+                   (switched ? ", switched law with eps " + std::to_string(law_eps) : ", PD"));
       HybridProblem one;
       one.plant = plant;
       one.feedforward = paper.MakeFeedforward();
@@ -312,10 +313,12 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
       n.v0 = VectorXd::Constant(1, paper.x0(1));
       n.t_end = one.t_end;
       if (switched) {
-        one.controller = std::make_shared<DissipativeTrackingController>(gains);
+        ControllerGains law_gains = gains;
+        law_gains.restitution = law_eps;
+        one.controller = std::make_shared<DissipativeTrackingController>(law_gains);
         n.law = std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
-                                                         MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star),
-                                                         gains.restitution, impact);
+                                                         MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star), law_eps,
+                                                         impact);
       } else {
         one.controller = std::make_shared<PdController>(gains);
         n.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd));
