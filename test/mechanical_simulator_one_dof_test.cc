@@ -374,6 +374,21 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
       EXPECT_LT(worst, 10.0 * tolerance);
     }
   }
+  // The exact flow needs polynomial flights (ReferenceTimeBasis): refused for (15), by name.
+  MechanicalProblem n;
+  n.model = model;
+  n.reference = reference;
+  n.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd));
+  n.q0 = VectorXd::Constant(1, paper.x0(0));
+  n.v0 = VectorXd::Constant(1, paper.x0(1));
+  SimulatorOptions affine;
+  affine.method = IntegrationMethod::kAffine;
+  try {
+    MechanicalSimulator(affine).Simulate(n);
+    ADD_FAILURE() << "affine accepted the closed form (15)";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("Violated constraint: the generated reference (polynomial flights)"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -590,6 +590,14 @@ TEST(MechanicalSimulator, RefusesBadInputBeforeRunning) {
   refused("noise only with sample_period > 0");
   p.implementation.noise_std = VectorXd::Constant(2, 0.1);
   refused("2n = 4 deviations");
+  p.implementation.noise_std.resize(0);
+  const auto reference = p.reference;
+  LinearMechanicalParameters ball;
+  ball.M = MatrixXd::Identity(1, 1);
+  ball.w = VectorXd::Ones(1);
+  p.reference = AnyReference(std::make_shared<LinearMechanicalModel>(ball), VectorXd::Zero(1), VectorXd::Constant(1, -1.0), 1.0);
+  refused("MechanicalProblem::reference = one of 1 DOF. Violated constraint: n = 2 as the model");
+  p.reference = reference;
   p.q0 = (VectorXd(2) << 0.6, -1.0).finished();
   SimulatorOptions affine;
   affine.method = IntegrationMethod::kAffine;
