@@ -159,9 +159,15 @@ TEST(CompareCommand, SignalStopsCleanlyAndWritesTheArcSoFar) {
   for (const int signal : {SIGINT, SIGTERM}) {
     const fs::path out = Temp("interrupted");
     const fs::path log = Temp("interrupted_log");
+    fs::remove(log);  // the previous signal's log must not count as this run's progress
     Child c = Spawn("compare --reference analytic --controllers dissipative,pd --t-end 1e6 --dt 0.1 "
                     "--progress-interval 0.2 --out " + out.string(), log);
-    std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+    // The signal once a progress line is out (a run reports after 2 s of wall time; under the
+    // sanitizers and a loaded machine the process may need seconds more to get there).
+    for (int i = 0; i < 600 && Read(log).find("simulated s/s, ETA ") == std::string::npos; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
     ::kill(c.pid, signal);
     Wait(&c);
     const std::string output = Read(log);
