@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -60,28 +61,73 @@ class GeneratedFeedforward1D final : public Force {
   std::shared_ptr<const PeriodicImpactingReference> r_;
 };
 
-TEST(MechanicalSimulator, OneDofLinearModelEqualsTheOneDofSimulator) {
-  const double G = 10.0, eps = 0.5;
+// The 1-DOF problem on the generated reference `reference` (closed form): the plant (1) under
+// gravity G with restitution ε, `controller`, from x0 to t_end.
+HybridProblem OnTheGeneratedReference(const std::shared_ptr<const PeriodicImpactingReference>& reference, double G,
+                                      double eps, std::shared_ptr<const TrackingController> controller, const State& x0,
+                                      double t_end) {
+  HybridProblem one;
+  one.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(G)), eps);
+  one.feedforward = std::make_shared<GeneratedFeedforward1D>(reference);
+  one.closed_form_reference = std::make_shared<GeneratedReference1D>(reference);
+  one.reference_source = ReferenceSource::kClosedForm;
+  one.controller = std::move(controller);
+  one.x0 = x0;
+  one.t_end = t_end;
+  return one;
+}
+
+// The plant (1) under gravity G as a `linear` model: M = 1, h = G, g_N = q, restitution ε.
+std::shared_ptr<const LinearMechanicalModel> FallingMass(double G, double eps) {
   LinearMechanicalParameters lp;
   lp.M = MatrixXd::Identity(1, 1);
   lp.force = VectorXd::Constant(1, -G);
   lp.w = VectorXd::Constant(1, 1.0);
   lp.restitution = eps;
-  auto model = std::make_shared<LinearMechanicalModel>(lp);
+  return std::make_shared<LinearMechanicalModel>(lp);
+}
+
+// The grid rows both runs have at the same time with the same jump counters.
+std::vector<std::pair<const ArcSample*, const MechanicalSample*>> MatchedRows(const SimulationResult& a,
+                                                                               const MechanicalResult& b) {
+  std::vector<std::pair<const ArcSample*, const MechanicalSample*>> rows;
+  for (const MechanicalSample& s : b.samples) {
+    for (const ArcSample& g : a.arc.samples) {
+      if (g.kind != SampleKind::kGrid || std::abs(g.t - s.t) > 1e-12 || g.j_x != s.j_x || g.j_r != s.j_r) continue;
+      rows.emplace_back(&g, &s);
+      break;
+    }
+  }
+  return rows;
+}
+
+// (time, mode after) of every mode change: the 1-DOF run's at switching roots or with a jump,
+// the n-DOF run's mode-switch events.
+std::vector<std::pair<double, int>> ModeChanges(const SimulationResult& a) {
+  std::vector<std::pair<double, int>> changes;
+  for (const HybridEvent& e : a.arc.events) {
+    if (e.mode_after != e.mode_before) changes.emplace_back(e.t, e.mode_after);
+  }
+  return changes;
+}
+std::vector<std::pair<double, int>> ModeChanges(const MechanicalResult& b) {
+  std::vector<std::pair<double, int>> changes;
+  for (const MechanicalEvent& e : b.events) {
+    if (e.kind == EventKind::kModeSwitch) changes.emplace_back(e.t, static_cast<int>(e.value));
+  }
+  return changes;
+}
+
+TEST(MechanicalSimulator, OneDofLinearModelEqualsTheOneDofSimulator) {
+  const double G = 10.0, eps = 0.5;
+  const auto model = FallingMass(G, eps);
   auto reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -5.0), 1.2);
   ControllerGains gains;
   gains.kp = 4.0;
   gains.kd = 4.0;
   gains.restitution = eps;
   gains.P = SynthesizeLyapunovMatrix(gains.kp, gains.kd, 0.5 * Eigen::Matrix2d::Identity());  // PD ignores P
-  HybridProblem one;
-  one.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(G)), eps);
-  one.feedforward = std::make_shared<GeneratedFeedforward1D>(reference);
-  one.closed_form_reference = std::make_shared<GeneratedReference1D>(reference);
-  one.reference_source = ReferenceSource::kClosedForm;
-  one.controller = std::make_shared<PdController>(gains);
-  one.x0 = State(0.4, 1.0);
-  one.t_end = 7.0;
+  const HybridProblem one = OnTheGeneratedReference(reference, G, eps, std::make_shared<PdController>(gains), State(0.4, 1.0), 7.0);
   MechanicalProblem n;
   n.model = model;
   n.reference = reference;
@@ -105,23 +151,14 @@ TEST(MechanicalSimulator, OneDofLinearModelEqualsTheOneDofSimulator) {
     ASSERT_EQ(ra.size(), rb.size());
     for (std::size_t k = 0; k < ra.size(); ++k) EXPECT_NEAR(ra[k], rb[k], 1e-12) << k;
     // The grid rows: the plant's state and the input agree.
-    std::vector<const ArcSample*> grid;
-    for (const ArcSample& s : a.arc.samples) {
-      if (s.kind == SampleKind::kGrid) grid.push_back(&s);
+    const auto rows = MatchedRows(a, b);
+    for (const auto& [g, s] : rows) {
+      EXPECT_NEAR(g->x(0), s->x_q(0), 1e-9) << s->t;
+      EXPECT_NEAR(g->x(1), s->x_v(0), 1e-9) << s->t;
+      EXPECT_NEAR(g->r(0), s->r_q(0), 1e-12) << s->t;
+      EXPECT_NEAR(g->u, s->u(0), 1e-8) << s->t;
     }
-    int compared = 0;
-    for (const MechanicalSample& s : b.samples) {
-      for (const ArcSample* g : grid) {
-        if (std::abs(g->t - s.t) > 1e-12 || g->j_x != s.j_x || g->j_r != s.j_r) continue;
-        EXPECT_NEAR(g->x(0), s.x_q(0), 1e-9) << s.t;
-        EXPECT_NEAR(g->x(1), s.x_v(0), 1e-9) << s.t;
-        EXPECT_NEAR(g->r(0), s.r_q(0), 1e-12) << s.t;
-        EXPECT_NEAR(g->u, s.u(0), 1e-8) << s.t;
-        ++compared;
-        break;
-      }
-    }
-    EXPECT_GE(compared, 100);
+    EXPECT_GE(rows.size(), 100u);
   }
 }
 
@@ -131,12 +168,7 @@ TEST(MechanicalSimulator, OneDofLinearModelEqualsTheOneDofSimulator) {
 // mode switches at the same times, and the same rows.
 TEST(MechanicalSimulator, OneDofSwitchingLawsEqualTheOneDofLaws) {
   const double G = 10.0, eps = 0.5;
-  LinearMechanicalParameters lp;
-  lp.M = MatrixXd::Identity(1, 1);
-  lp.force = VectorXd::Constant(1, -G);
-  lp.w = VectorXd::Constant(1, 1.0);
-  lp.restitution = eps;
-  auto model = std::make_shared<LinearMechanicalModel>(lp);
+  const auto model = FallingMass(G, eps);
   auto reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -5.0), 1.2);
   const ImpactLinearization impact = ImpactLinearization::At(*model, VectorXd::Zero(1));
   int switches_seen = 0;
@@ -148,14 +180,7 @@ TEST(MechanicalSimulator, OneDofSwitchingLawsEqualTheOneDofLaws) {
     gains.P = SynthesizeLyapunovMatrix(gains.kp, gains.kd, 0.5 * Eigen::Matrix2d::Identity());
     for (const State& x0 : {State(0.4, 1.0), State(0.8, -2.0), State(0.1, 3.0)}) {
       SCOPED_TRACE("law eps = " + std::to_string(law_eps) + ", x0 = (" + std::to_string(x0(0)) + ", " + std::to_string(x0(1)) + ")");
-      HybridProblem one;
-      one.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(G)), eps);
-      one.feedforward = std::make_shared<GeneratedFeedforward1D>(reference);
-      one.closed_form_reference = std::make_shared<GeneratedReference1D>(reference);
-      one.reference_source = ReferenceSource::kClosedForm;
-      one.controller = std::make_shared<DissipativeTrackingController>(gains);
-      one.x0 = x0;
-      one.t_end = 7.0;
+      const HybridProblem one = OnTheGeneratedReference(reference, G, eps, std::make_shared<DissipativeTrackingController>(gains), x0, 7.0);
       MechanicalProblem n;
       n.model = model;
       n.reference = reference;
@@ -174,32 +199,21 @@ TEST(MechanicalSimulator, OneDofSwitchingLawsEqualTheOneDofLaws) {
       const std::vector<double> ta = a.arc.PlantImpactTimes(), tb = b.ImpactTimes(EventCopy::kPlant);
       ASSERT_EQ(ta.size(), tb.size());
       for (std::size_t k = 0; k < ta.size(); ++k) EXPECT_NEAR(ta[k], tb[k], 1e-9) << k;
-      std::vector<std::pair<double, int>> sa, sb;
-      for (const HybridEvent& e : a.arc.events) {  // at a switching root or with a jump
-        if (e.mode_after != e.mode_before) sa.emplace_back(e.t, e.mode_after);
-      }
-      for (const MechanicalEvent& e : b.events) {
-        if (e.kind == EventKind::kModeSwitch) sb.emplace_back(e.t, static_cast<int>(e.value));
-      }
+      const auto sa = ModeChanges(a), sb = ModeChanges(b);
       ASSERT_EQ(sa.size(), sb.size());
       for (std::size_t k = 0; k < sa.size(); ++k) {
         EXPECT_NEAR(sa[k].first, sb[k].first, 1e-9) << k;
         EXPECT_EQ(sa[k].second, sb[k].second) << k;
       }
       switches_seen += static_cast<int>(sa.size());
-      int compared = 0;
-      for (const MechanicalSample& s : b.samples) {
-        for (const ArcSample& g : a.arc.samples) {
-          if (g.kind != SampleKind::kGrid || std::abs(g.t - s.t) > 1e-12 || g.j_x != s.j_x || g.j_r != s.j_r) continue;
-          EXPECT_NEAR(g.x(0), s.x_q(0), 1e-8) << s.t;
-          EXPECT_NEAR(g.x(1), s.x_v(0), 1e-8) << s.t;
-          EXPECT_NEAR(g.u, s.u(0), 1e-7) << s.t;
-          EXPECT_EQ(g.mode, s.mode) << s.t;
-          ++compared;
-          break;
-        }
+      const auto rows = MatchedRows(a, b);
+      for (const auto& [g, s] : rows) {
+        EXPECT_NEAR(g->x(0), s->x_q(0), 1e-8) << s->t;
+        EXPECT_NEAR(g->x(1), s->x_v(0), 1e-8) << s->t;
+        EXPECT_NEAR(g->u, s->u(0), 1e-7) << s->t;
+        EXPECT_EQ(g->mode, s->mode) << s->t;
       }
-      EXPECT_GE(compared, 100);
+      EXPECT_GE(rows.size(), 100u);
     }
   }
   EXPECT_GE(switches_seen, 6);  // the modes b and c were used
@@ -211,12 +225,7 @@ TEST(MechanicalSimulator, OneDofSwitchingLawsEqualTheOneDofLaws) {
 // the n-DOF run, the exact flow (its sliding segments on CVODE).
 TEST(MechanicalSimulator, OneDofSlidingMotionsEqualTheOneDofSimulators) {
   const double G = 10.0, eps = 0.5;
-  LinearMechanicalParameters lp;
-  lp.M = MatrixXd::Identity(1, 1);
-  lp.force = VectorXd::Constant(1, -G);
-  lp.w = VectorXd::Constant(1, 1.0);
-  lp.restitution = eps;
-  auto model = std::make_shared<LinearMechanicalModel>(lp);
+  const auto model = FallingMass(G, eps);
   auto reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -10.0), 1.5);
   const ImpactLinearization impact = ImpactLinearization::At(*model, VectorXd::Zero(1));
   struct Case {
@@ -231,14 +240,7 @@ TEST(MechanicalSimulator, OneDofSlidingMotionsEqualTheOneDofSimulators) {
     gains.kd = 0.4;
     gains.restitution = c.law_eps;
     gains.P = SynthesizeLyapunovMatrix(gains.kp, gains.kd, Eigen::Matrix2d::Identity());
-    HybridProblem one;
-    one.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(G)), eps);
-    one.feedforward = std::make_shared<GeneratedFeedforward1D>(reference);
-    one.closed_form_reference = std::make_shared<GeneratedReference1D>(reference);
-    one.reference_source = ReferenceSource::kClosedForm;
-    one.controller = std::make_shared<DissipativeTrackingController>(gains);
-    one.x0 = c.x0;
-    one.t_end = 10.0;
+    const HybridProblem one = OnTheGeneratedReference(reference, G, eps, std::make_shared<DissipativeTrackingController>(gains), c.x0, 10.0);
     const SimulationResult a = HybridSimulator(Tight()).Simulate(one);
     ASSERT_TRUE(a.ReachedEnd()) << a.message;
     std::vector<std::pair<double, EventKind>> sa;
@@ -342,35 +344,29 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
         ASSERT_EQ(ta.size(), tb.size());
         for (std::size_t k = 0; k < ta.size(); ++k) EXPECT_NEAR(ta[k], tb[k], tolerance) << k;
       }
-      std::vector<double> sa, sb;
-      for (const HybridEvent& e : a.arc.events) {
-        if (e.mode_after != e.mode_before) sa.push_back(e.t);
-      }
-      for (const MechanicalEvent& e : b.events) {
-        if (e.kind == EventKind::kModeSwitch) sb.push_back(e.t);
-      }
+      const auto sa = ModeChanges(a), sb = ModeChanges(b);
       ASSERT_EQ(sa.size(), sb.size());
-      if (switched) EXPECT_GE(sa.size(), 5u);
-      for (std::size_t k = 0; k < sa.size(); ++k) EXPECT_NEAR(sa[k], sb[k], tolerance) << k;
-      int compared = 0;
-      double worst = 0.0;
-      for (const MechanicalSample& s : b.samples) {
-        for (const ArcSample& g : a.arc.samples) {
-          if (g.kind != SampleKind::kGrid || std::abs(g.t - s.t) > 1e-12 || g.j_x != s.j_x || g.j_r != s.j_r) continue;
-          worst = std::max({worst, std::abs(g.x(0) - s.x_q(0)), std::abs(g.x(1) - s.x_v(0)), std::abs(g.r(0) - s.r_q(0)),
-                            std::abs(g.r(1) - s.r_v(0))});
-          // u at a breakpoint of (14) is two-valued: the 1-DOF grid row there has the piece
-          // before it, the n-DOF one the piece after.
-          const double apex = std::fmod(s.t, paper.ball.Period()) - paper.ball.ApexTime();
-          if (std::abs(apex) > 1e-9 && std::abs(std::remainder(s.t, paper.ball.Period())) > 1e-9) {
-            EXPECT_NEAR(g.u, s.u(0), 100.0 * tolerance) << s.t;
-          }
-          EXPECT_EQ(g.mode, s.mode) << s.t;
-          ++compared;
-          break;
-        }
+      if (switched) {
+        EXPECT_GE(sa.size(), 5u);
       }
-      EXPECT_GE(compared, 500);
+      for (std::size_t k = 0; k < sa.size(); ++k) {
+        EXPECT_NEAR(sa[k].first, sb[k].first, tolerance) << k;
+        EXPECT_EQ(sa[k].second, sb[k].second) << k;
+      }
+      const auto rows = MatchedRows(a, b);
+      double worst = 0.0;
+      for (const auto& [g, s] : rows) {
+        worst = std::max({worst, std::abs(g->x(0) - s->x_q(0)), std::abs(g->x(1) - s->x_v(0)), std::abs(g->r(0) - s->r_q(0)),
+                          std::abs(g->r(1) - s->r_v(0))});
+        // u at a breakpoint of (14) is two-valued: the 1-DOF grid row there has the piece
+        // before it, the n-DOF one the piece after.
+        const double apex = std::fmod(s->t, paper.ball.Period()) - paper.ball.ApexTime();
+        if (std::abs(apex) > 1e-9 && std::abs(std::remainder(s->t, paper.ball.Period())) > 1e-9) {
+          EXPECT_NEAR(g->u, s->u(0), 100.0 * tolerance) << s->t;
+        }
+        EXPECT_EQ(g->mode, s->mode) << s->t;
+      }
+      EXPECT_GE(rows.size(), 500u);
       EXPECT_LT(worst, 10.0 * tolerance);
     }
   }
