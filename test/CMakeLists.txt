@@ -7,6 +7,7 @@ add_executable(hytrack_tests
   mechanical_model_test.cc
   mechanical_simulator_test.cc
   mechanical_simulator_one_dof_test.cc
+  mechanical_simulator_robustness_test.cc
   affine_flow_test.cc
   error_measures_test.cc
   lmi_test.cc
