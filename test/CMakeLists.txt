@@ -5,6 +5,7 @@ include(GoogleTest)
 add_executable(hytrack_tests
   simulator_test.cc
   mechanical_model_test.cc
+  periodic_reference_test.cc
   mechanical_simulator_test.cc
   mechanical_simulator_one_dof_test.cc
   mechanical_simulator_robustness_test.cc
