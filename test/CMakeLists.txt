@@ -36,7 +36,7 @@ target_compile_options(hytrack_tests PRIVATE ${HYTRACK_WARNINGS})
 gtest_discover_tests(hytrack_tests DISCOVERY_TIMEOUT 60)
 
 if(HYTRACK_BUILD_APPS)
-  add_executable(hytrack_app_tests compare_app_test.cc cli_test.cc new_user_test.cc ndof_cli_test.cc
+  add_executable(hytrack_app_tests compare_app_test.cc cli_test.cc cli_signal_test.cc new_user_test.cc ndof_cli_test.cc
                                  golden_test.cc)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
