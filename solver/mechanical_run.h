@@ -34,14 +34,16 @@
 namespace hytrack {
 
 // The loop steps the segment's integrator up to the next stop: t_end, a sample or a delayed
-// update, the closed-form reference's next impact (and, under affine, its flight's end), a
-// reference-spreading law's next detection or window end. A return is
+// update, the closed-form reference's next impact (and, under affine, its flight's end), the
+// reference's next breakpoint (its piece is fixed per segment), a reference-spreading law's
+// next detection or window end. A return is
 //  - a step: record the output grid up to it and go on;
 //  - a root: an impact of either copy, a lift-off (λ falls to zero), a switching surface
 //    crossed or a sliding motion's exit (a minimum of a gap or of σ s below zero is first
 //    located where it crossed);
 //  - the stop time.
-// HandleStop then applies, in this order: the reference's impact, the plant's impact or
+// HandleStop then applies, in this order: the rows before the stop, the reference's piece
+// from the stop on, the reference's impact, the plant's impact or
 // lift-off (and accumulation into contact), the law's new mode or sliding motion, the sample
 // or update due, and the impact history's mode.
 class MechanicalRun {
