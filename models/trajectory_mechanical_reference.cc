@@ -25,12 +25,12 @@ void TrajectoryMechanicalReference::EvaluateOnFlight(double t, long k, int piece
   *q = Eigen::VectorXd::Constant(1, r(0));
   *v = Eigen::VectorXd::Constant(1, r(1));
   // (1a) for the reference: r̈ = f(t, r) + u_ff(t).
-  *a = Eigen::VectorXd::Constant(1, force_->Value(t, r(0), r(1), 0) + feedforward_->Value(t, r(0), r(1), piece));
+  *a = Eigen::VectorXd::Constant(1, force_->Value(t, r(0), r(1), 0) + Feedforward(t, piece)(0));
 }
 
 Eigen::VectorXd TrajectoryMechanicalReference::Feedforward(double t, int piece) const {
-  const State r = trajectory_->Evaluate(t, trajectory_->IntervalAt(t));  // for a u_ff that reads r
-  return Eigen::VectorXd::Constant(1, feedforward_->Value(t, r(0), r(1), piece));
+  // A function of t alone, evaluated at x = 0 as the 1-DOF simulator does (ClosedLoopModel).
+  return Eigen::VectorXd::Constant(1, feedforward_->Value(t, 0.0, 0.0, piece));
 }
 
 std::string TrajectoryMechanicalReference::Describe() const {
