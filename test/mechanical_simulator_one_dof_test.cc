@@ -87,6 +87,22 @@ std::shared_ptr<const LinearMechanicalModel> FallingMass(double G, double eps) {
   return std::make_shared<LinearMechanicalModel>(lp);
 }
 
+// The n = 1 problem of the 1-DOF problem `one`: its initial state and horizon, `model`,
+// `reference` and `law`.
+MechanicalProblem AsNDof(const HybridProblem& one, std::shared_ptr<const MechanicalModel> model,
+                         std::shared_ptr<const MechanicalReference> reference, std::shared_ptr<const MechanicalTrackingLaw> law) {
+  MechanicalProblem n;
+  n.model = std::move(model);
+  n.reference = std::move(reference);
+  n.reference_source = one.reference_source;
+  n.law = std::move(law);
+  n.q0 = VectorXd::Constant(1, one.x0(0));
+  n.v0 = VectorXd::Constant(1, one.x0(1));
+  n.t0 = one.t0;
+  n.t_end = one.t_end;
+  return n;
+}
+
 // The grid rows both runs have at the same time with the same jump counters.
 std::vector<std::pair<const ArcSample*, const MechanicalSample*>> MatchedRows(const SimulationResult& a,
                                                                                const MechanicalResult& b) {
@@ -128,13 +144,7 @@ TEST(MechanicalSimulator, OneDofLinearModelEqualsTheOneDofSimulator) {
   gains.restitution = eps;
   gains.P = SynthesizeLyapunovMatrix(gains.kp, gains.kd, 0.5 * Eigen::Matrix2d::Identity());  // PD ignores P
   const HybridProblem one = OnTheGeneratedReference(reference, G, eps, std::make_shared<PdController>(gains), State(0.4, 1.0), 7.0);
-  MechanicalProblem n;
-  n.model = model;
-  n.reference = reference;
-  n.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd));
-  n.q0 = VectorXd::Constant(1, one.x0(0));
-  n.v0 = VectorXd::Constant(1, one.x0(1));
-  n.t_end = one.t_end;
+  const MechanicalProblem n = AsNDof(one, model, reference, std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd)));
   for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kBdf}) {
     SCOPED_TRACE(ToString(m));
     SimulatorOptions o = Tight(m);
@@ -181,14 +191,10 @@ TEST(MechanicalSimulator, OneDofSwitchingLawsEqualTheOneDofLaws) {
     for (const State& x0 : {State(0.4, 1.0), State(0.8, -2.0), State(0.1, 3.0)}) {
       SCOPED_TRACE("law eps = " + std::to_string(law_eps) + ", x0 = (" + std::to_string(x0(0)) + ", " + std::to_string(x0(1)) + ")");
       const HybridProblem one = OnTheGeneratedReference(reference, G, eps, std::make_shared<DissipativeTrackingController>(gains), x0, 7.0);
-      MechanicalProblem n;
-      n.model = model;
-      n.reference = reference;
-      n.law = std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
-                                                       MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star), law_eps, impact);
-      n.q0 = VectorXd::Constant(1, x0(0));
-      n.v0 = VectorXd::Constant(1, x0(1));
-      n.t_end = one.t_end;
+      const MechanicalProblem n = AsNDof(
+          one, model, reference,
+          std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
+                                                   MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star), law_eps, impact));
       SimulatorOptions o = Tight();
       o.output_dt = 0.05;
       const SimulationResult a = HybridSimulator(o).Simulate(one);
@@ -249,14 +255,10 @@ TEST(MechanicalSimulator, OneDofSlidingMotionsEqualTheOneDofSimulators) {
     }
     for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kAffine}) {
       SCOPED_TRACE(ToString(m));
-      MechanicalProblem n;
-      n.model = model;
-      n.reference = reference;
-      n.law = std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
-                                                       MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star), c.law_eps, impact);
-      n.q0 = VectorXd::Constant(1, c.x0(0));
-      n.v0 = VectorXd::Constant(1, c.x0(1));
-      n.t_end = one.t_end;
+      const MechanicalProblem n = AsNDof(
+          one, model, reference,
+          std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
+                                                   MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star), c.law_eps, impact));
       const MechanicalResult b = MechanicalSimulator(Tight(m)).Simulate(n);
       ASSERT_TRUE(b.ReachedEnd()) << b.message;
       std::vector<std::pair<double, EventKind>> sb;
@@ -307,13 +309,7 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
       one.r0 = paper.ReferenceStart();
       one.x0 = paper.x0;
       one.t_end = 28.5;
-      MechanicalProblem n;
-      n.model = model;
-      n.reference = reference;
-      n.reference_source = source;
-      n.q0 = VectorXd::Constant(1, paper.x0(0));
-      n.v0 = VectorXd::Constant(1, paper.x0(1));
-      n.t_end = one.t_end;
+      MechanicalProblem n = AsNDof(one, model, reference, nullptr);
       if (switched) {
         ControllerGains law_gains = gains;
         law_gains.restitution = law_eps;
@@ -371,12 +367,9 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
     }
   }
   // The exact flow needs polynomial flights (ReferenceTimeBasis): refused for (15), by name.
-  MechanicalProblem n;
-  n.model = model;
-  n.reference = reference;
-  n.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd));
-  n.q0 = VectorXd::Constant(1, paper.x0(0));
-  n.v0 = VectorXd::Constant(1, paper.x0(1));
+  HybridProblem one;
+  one.x0 = paper.x0;
+  const MechanicalProblem n = AsNDof(one, model, reference, std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd)));
   SimulatorOptions affine;
   affine.method = IntegrationMethod::kAffine;
   try {
