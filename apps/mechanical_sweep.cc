@@ -7,6 +7,7 @@
 #include "hytrack/scenario/mechanical_scenario.h"
 #include "hytrack/scenario/mechanical_sweep.h"
 #include "hytrack/scenario/sweep_definition.h"
+#include "scenario_input.h"
 #include "sweep_session.h"
 
 namespace hytrack::app {
@@ -15,18 +16,31 @@ int RunMechanicalSweepCommand(const SweepCommandOptions& o, const std::string& t
   std::ostream& err = std::cerr;
   const bool root = rank == 0;
   MechanicalSweepOptions options;
+  std::vector<std::string> fixed_sets;  // --set KEY=WORD as given
   try {
     if (!o.x1.empty() || !o.x2.empty()) {
       throw std::invalid_argument("--x1/--x2 name the 1-DOF initial state; an n-DOF sweep takes --set x0.q.I=LO:HI:N and x0.v.I");
     }
-    for (const std::string& s : o.sets) options.axes.push_back(SweepAxis::Parse(s));
+    for (const std::string& s : o.sets) {
+      // KEY=WORD (solver.method=bdf): the same at every point; KEY=LO:HI:N or KEY=NUMBER: an axis.
+      const std::size_t eq = s.find('=');
+      if (eq != std::string::npos && s.find(':', eq) == std::string::npos) {
+        const std::vector<ScenarioOverride> one = ParseSetArguments({s});
+        if (!one[0].text.empty()) {
+          options.fixed.push_back(one[0]);
+          fixed_sets.push_back(s);
+          continue;
+        }
+      }
+      options.axes.push_back(SweepAxis::Parse(s));
+    }
     if (options.axes.empty()) throw std::invalid_argument("an n-DOF sweep needs at least one --set KEY=LO:HI:N");
     options.threads = o.threads;
     if (!o.method.empty()) options.method = ParseIntegrationMethod(o.method);
     std::string error;
     if (!options.IsValid(&error)) throw std::invalid_argument(error);
     // The base scenario, with the method the sweep uses, is valid.
-    std::vector<ScenarioOverride> method;
+    std::vector<ScenarioOverride> method = options.fixed;
     if (!o.method.empty()) method.emplace_back("solver.method", o.method);
     MechanicalScenario base = LoadMechanicalScenario(text, o.scenario, method);
     if (!o.controllers.empty()) {
@@ -37,6 +51,19 @@ int RunMechanicalSweepCommand(const SweepCommandOptions& o, const std::string& t
       }
     }
     for (const MechanicalScenario::Law& l : base.laws) options.controllers.push_back(l.name);
+    // An axis whose key cannot be set in this scenario (a law it does not list, an index past a
+    // list's end) would make every point invalid: refused here, with the key's own message.
+    for (const SweepAxis& a : options.axes) {
+      std::vector<ScenarioOverride> one = method;
+      one.emplace_back(a.key, a.lo);
+      try {
+        LoadMechanicalScenario(text, o.scenario, one);
+      } catch (const ScenarioFileError& e) {
+        if (std::string(e.what()).find(": --set " + a.key + " = ") != std::string::npos) throw std::invalid_argument(e.what());
+      } catch (const std::exception&) {
+        // a value that makes this point invalid: an invalid_input row, as for any point
+      }
+    }
   } catch (const std::invalid_argument& e) {
     if (root) err << "hytrack sweep: " << e.what() << "\n";
     return 2;
@@ -46,6 +73,7 @@ int RunMechanicalSweepCommand(const SweepCommandOptions& o, const std::string& t
   definition.scenario_file = o.scenario;
   definition.scenario = text;
   definition.axes = options.axes;
+  definition.fixed = fixed_sets;
   definition.controllers = options.controllers;
   definition.method = o.method;
   definition.version = HytrackVersion();

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <functional>
 #include <map>
+#include <set>
 #include <memory>
 #include <optional>
 #include <string>
@@ -80,9 +81,68 @@ std::map<std::string, double> NumericValues(const std::vector<ScenarioOverride>&
   return values;
 }
 
+// controllers=: law names, or maps {"name": law, option: value, ...} as a scenario file's
+// `controllers:` entries are (the spreading laws' options). `names` lists every law in order;
+// when an entry is a map, `entries` is the list of the built-in laws' entries as YAML (JSON) text,
+// for the override "controllers" that replaces the scenario's list. Python laws (`python_laws`)
+// are named by a string and take their parameters through params.
+struct LawSelection {
+  std::vector<std::string> names;
+  std::optional<std::string> entries;
+};
+
+LawSelection SelectionOf(const py::object& controllers, const std::set<std::string>& python_laws = {}) {
+  LawSelection selection;
+  if (controllers.is_none()) return selection;
+  if (!py::isinstance<py::list>(controllers) && !py::isinstance<py::tuple>(controllers)) {
+    throw std::invalid_argument("controllers = " + py::repr(controllers).cast<std::string>() +
+                                ". Violated constraint: a list of law names or {\"name\": law, option: value} dicts.");
+  }
+  py::list builtin;
+  bool maps = false;
+  const py::sequence items = controllers.cast<py::sequence>();
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const py::object entry = items[i];
+    const std::string where = "controllers[" + std::to_string(i) + "]";
+    if (py::isinstance<py::str>(entry)) {
+      const std::string name = entry.cast<std::string>();
+      selection.names.push_back(name);
+      if (!python_laws.count(name)) builtin.append(entry);
+      continue;
+    }
+    if (!py::isinstance<py::dict>(entry)) {
+      throw std::invalid_argument(where + " = " + py::repr(entry).cast<std::string>() +
+                                  ". Violated constraint: a law's name or a dict with \"name\".");
+    }
+    const py::dict d = entry.cast<py::dict>();
+    if (!d.contains("name") || !py::isinstance<py::str>(d["name"])) {
+      throw std::invalid_argument(where + " = " + py::repr(entry).cast<std::string>() +
+                                  ". Violated constraint: a dict with \"name\": the law's name.");
+    }
+    const std::string name = d["name"].cast<std::string>();
+    if (python_laws.count(name)) {
+      throw std::invalid_argument(where + ".name = '" + name +
+                                  "'. Violated constraint: a built-in law; a Python law is named by a string and reads its parameters from params.");
+    }
+    for (const auto& kv : d) {
+      const py::handle v = kv.second;
+      const bool scalar = py::isinstance<py::str>(v) || py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v);
+      if (!scalar) {
+        throw std::invalid_argument(where + "." + py::str(kv.first).cast<std::string>() + " = " +
+                                    py::repr(v).cast<std::string>() + ". Violated constraint: a number, a bool or a word.");
+      }
+    }
+    selection.names.push_back(name);
+    builtin.append(entry);
+    maps = true;
+  }
+  if (maps) selection.entries = py::module_::import("json").attr("dumps")(builtin).cast<std::string>();
+  return selection;
+}
+
 py::dict Run(const std::optional<std::string>& file, const std::optional<std::string>& text,
              const std::optional<py::dict>& scenario, const std::map<std::string, py::object>& set,
-             const std::optional<std::vector<std::string>>& controllers,
+             const py::object& controllers,
              const std::optional<py::function>& force, const std::optional<py::function>& feedforward,
              const std::optional<py::dict>& laws, const std::optional<std::string>& out,
              const std::vector<std::string>& format, bool plots, const std::optional<py::dict>& model) {
@@ -103,10 +163,13 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
     }
     if (!yaml.empty() && IsMechanicalScenario(yaml)) {
       if (force || feedforward || laws || out) {
-        throw std::invalid_argument("an n-DOF scenario (model:) takes set=, model= and controllers= (pd, dissipative, ideal) only");
+        throw std::invalid_argument("an n-DOF scenario (model:) takes set=, model= and controllers= only");
       }
-      MechanicalScenario s = LoadMechanicalScenario(yaml, source, Overrides(set), model ? PythonMechanicalModel(*model) : nullptr);
-      if (controllers) s.SelectLaws(*controllers);
+      const LawSelection selection = SelectionOf(controllers);
+      std::vector<ScenarioOverride> overrides = Overrides(set);
+      if (selection.entries) overrides.emplace_back("controllers", *selection.entries);
+      MechanicalScenario s = LoadMechanicalScenario(yaml, source, overrides, model ? PythonMechanicalModel(*model) : nullptr);
+      if (!controllers.is_none()) s.SelectLaws(selection.names);
       return RunMechanicalScenario(s);
     }
   }
@@ -115,16 +178,21 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
       throw std::invalid_argument("format = '" + f + "'. Violated constraint: csv or mat.");
     }
   }
-  const std::vector<ScenarioOverride> overrides = Overrides(set);
-  Scenario s = Document(file, text, scenario).Build(overrides);
   const std::map<std::string, LawFactory> python_laws = PythonLaws(laws);
+  std::set<std::string> python_names;
+  for (const auto& [name, factory] : python_laws) python_names.insert(name);
+  const LawSelection selection = SelectionOf(controllers, python_names);
+  std::vector<ScenarioOverride> overrides = Overrides(set);
+  std::vector<ScenarioOverride> with_list = overrides;
+  if (selection.entries) with_list.emplace_back("controllers", *selection.entries);
+  Scenario s = Document(file, text, scenario).Build(with_list);
   if (force) s.plant = std::make_shared<Plant>(PythonForce(*force, "force= f(t, x1, x2)"), s.plant->restitution());
   if (feedforward) {
     s.feedforward = PythonFeedforward(*feedforward);
     s.closed_form_reference = nullptr;  // a user u_ff has no known closed form
     s.reference_source = ReferenceSource::kIntegrated;
   }
-  if (controllers) s.SelectControllers(*controllers);
+  if (!controllers.is_none()) s.SelectControllers(selection.names);
   for (const auto& [name, factory] : python_laws) {
     bool listed = false;
     for (ControllerSpec& c : s.controllers) {
@@ -133,7 +201,7 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
         listed = true;
       }
     }
-    if (!controllers && !listed) {  // no selection: run the Python laws after the scenario's
+    if (controllers.is_none() && !listed) {  // no selection: run the Python laws after the scenario's
       ControllerSpec spec = s.SpecFor(name);
       spec.factory = factory;
       s.controllers.push_back(spec);
@@ -208,9 +276,13 @@ std::vector<Row> CollectRows(const std::function<void(const std::function<void(c
 // An n-DOF sweep as columns, as sweep.csv has them (MechanicalSweepCsvHeader).
 py::dict MechanicalSweepColumns(const std::string& yaml, const std::string& source,
                                 const std::map<std::string, std::vector<double>>& axes,
-                                const std::vector<std::string>& controllers, int threads) {
+                                const py::object& controllers, int threads,
+                                const std::map<std::string, py::object>& set) {
   MechanicalSweepOptions o;
-  o.controllers = controllers;
+  const LawSelection selection = SelectionOf(controllers);
+  o.controllers = selection.names;
+  o.fixed = Overrides(set);
+  if (selection.entries) o.fixed.emplace_back("controllers", *selection.entries);
   for (const auto& [key, range] : axes) {
     if (range.size() != 3 || static_cast<double>(static_cast<int>(range[2])) != range[2]) {
       throw std::invalid_argument("axes['" + key + "'] must be (lo, hi, n) with an integer n");
@@ -269,7 +341,7 @@ py::dict MechanicalSweepColumns(const std::string& yaml, const std::string& sour
 py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::string>& text,
                const std::optional<py::dict>& scenario,
                const std::map<std::string, std::vector<double>>& axes,
-               const std::vector<std::string>& controllers, int threads,
+               const py::object& controllers, int threads,
                const std::optional<py::dict>& laws, const std::map<std::string, py::object>& set) {
   {
     // An n-DOF scenario (a top-level `model:` key): RunMechanicalSweep, computed-torque PD.
@@ -283,17 +355,20 @@ py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::
       source = "<text>";
     }
     if (!yaml.empty() && IsMechanicalScenario(yaml)) {
-      if (laws || !set.empty()) {
-        throw std::invalid_argument("an n-DOF sweep takes axes=, controllers= and threads= only");
-      }
-      return MechanicalSweepColumns(yaml, source, axes, controllers, threads);
+      if (laws) throw std::invalid_argument("an n-DOF sweep takes axes=, set=, controllers= and threads= (laws= are 1-DOF)");
+      return MechanicalSweepColumns(yaml, source, axes, controllers, threads, set);
     }
   }
   ScenarioDocument doc = Document(file, text, scenario);
-  doc.Fix(Overrides(set));
   SweepOptions o;
   py::dict reads;
   o.extra_laws = PythonLaws(laws, &reads);
+  std::set<std::string> python_names;
+  for (const auto& [name, factory] : o.extra_laws) python_names.insert(name);
+  const LawSelection selection = SelectionOf(controllers, python_names);
+  std::vector<ScenarioOverride> fixed = Overrides(set);
+  if (selection.entries) fixed.emplace_back("controllers", *selection.entries);
+  doc.Fix(fixed);
   for (const auto& [key, range] : axes) {
     if (range.size() != 3) {
       throw std::invalid_argument("axes['" + key + "'] must be (lo, hi, n)");
@@ -302,10 +377,10 @@ py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::
     if (static_cast<double>(a.n) != range[2]) throw std::invalid_argument("axes['" + key + "']: n must be an integer");
     o.axes.push_back(a);
   }
-  o.controllers = controllers;
+  o.controllers = selection.names;
   o.threads = threads;
   const Scenario base = doc.Build();
-  std::vector<std::string> swept = controllers;
+  std::vector<std::string> swept = selection.names;
   if (swept.empty()) {
     for (const ControllerSpec& c : base.controllers) swept.push_back(c.name);
   }
@@ -418,7 +493,9 @@ PYBIND11_MODULE(hytrack, m) {
 
 The scenario is a YAML file (file=), YAML text (text=), a dict with the scenario-file keys
 (scenario=), or the paper's Section V example when none is given; set= overrides keys with
-numbers or words ({"gains.kp": 0.3, "gains.P": "synthesize"}); controllers= selects laws.
+numbers or words ({"gains.kp": 0.3, "gains.P": "synthesize"}); controllers= selects laws, by
+name or as a scenario file's entries with options: ["pd", {"name": "hybrid-pd",
+"detection_delay": 0.01}] (a dict replaces the scenario's controllers: list with these entries).
 force= replaces f by a Python callable f(t, x1, x2) -> float and feedforward= u_ff by a callable
 u_ff(t) -> float (or u_ff(t, x1, x2)): the slow path (one Python call per evaluation).
 laws= adds tracking laws defined in Python, {name: {"control": ..., "n_switching": n,
@@ -450,7 +527,7 @@ Ctrl-C during a run raises KeyboardInterrupt (checked every 4096 integrator step
   m.def("sweep", &Sweep, py::kw_only(), py::arg("file") = py::none(), py::arg("text") = py::none(),
         py::arg("scenario") = py::none(),
         py::arg("axes") = std::map<std::string, std::vector<double>>{},
-        py::arg("controllers") = std::vector<std::string>{}, py::arg("threads") = 1,
+        py::arg("controllers") = py::none(), py::arg("threads") = 1,
         py::arg("laws") = py::none(), py::arg("set") = std::map<std::string, py::object>{},
         R"doc(Run a sweep: axes maps "x1_0", "x2_0" or any numeric scenario key to (lo, hi, n)
 (inclusive); set= fixes keys at every point (numbers or words: {"gains.P": "synthesize"}).
@@ -463,7 +540,8 @@ message. For an n-DOF scenario (a top-level model: key; axes over any numeric ke
 "x0.q.0") the columns are those of its sweep.csv: the axis values, controller, status,
 converged, d_eps_final, d_eps_initial, e_euclid_final, e_euclid_initial, reference_impacts, plant_impacts, missed_impacts,
 extra_impacts, last_impact_mismatch, max_impact_mismatch, contacts, sliding, end_time, u_requested_max,
-saturated_fraction, message. laws= as in run(); name them in controllers= to sweep them. A Python law's callables get
+saturated_fraction, message; set= fixes keys at every point there too. controllers= as in run()
+(names, or dicts with a law's options). laws= as in run(); name them in controllers= to sweep them. A Python law's callables get
 each point's values in params; a swept gain that a Python law never reads is warned about. A
 sweep of a Python law runs on one thread (each call holds the GIL), with a warning when
 threads > 1. Ctrl-C raises KeyboardInterrupt once the points running finish.)doc");

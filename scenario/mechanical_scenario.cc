@@ -208,21 +208,55 @@ class Reader : public YamlReader {
 
 };
 
-// Sets a dotted key ("gains.kp", "x0.q.0") of the document to a number or a word.
+// The law's name of a `controllers:` entry: the entry itself or its `name:`.
+std::string EntryName(const YAML::Node& entry) {
+  if (entry.IsScalar()) return entry.Scalar();
+  if (entry.IsMap() && entry["name"] && entry["name"].IsScalar()) return entry["name"].Scalar();
+  return "";
+}
+
+// The index of the entry of `list` whose law is `name`, or -1.
+long EntryNamed(const YAML::Node& list, const std::string& name) {
+  for (std::size_t j = 0; j < list.size(); ++j) {
+    if (EntryName(list[j]) == name) return static_cast<long>(j);
+  }
+  return -1;
+}
+
+// Sets a dotted key ("gains.kp", "x0.q.0", "controllers.hybrid-pd.window") of the document to a
+// number or a word; the key "controllers" replaces the whole list (YAML text).
 void Apply(YAML::Node root, const ScenarioOverride& o, const std::string& source) {
   std::vector<std::string> parts;
   std::stringstream ss(o.key);
   for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
   const std::string value = o.text.empty() ? FormatShortest(o.value) : o.text;
+  if (o.key == "controllers") {  // the whole list, as YAML text: [pd, {name: hybrid-pd, window: 0.1}]
+    root["controllers"] = YamlReader(source).ControllerList(value);
+    return;
+  }
   YAML::Node node = root;
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const bool last = i + 1 == parts.size();
     if (node.IsSequence()) {
       char* end = nullptr;
-      const long k = std::strtol(parts[i].c_str(), &end, 10);
-      if (*end != '\0' || k < 0 || k >= static_cast<long>(node.size())) {
+      long k = std::strtol(parts[i].c_str(), &end, 10);
+      // A controller entry may also be addressed by its law's name: controllers.hybrid-pd.window.
+      const bool by_name = i == 1 && parts[0] == "controllers" && (*end != '\0' || parts[i].empty());
+      if (by_name) k = EntryNamed(node, parts[i]);
+      const bool entry = i == 1 && parts[0] == "controllers" && !last;
+      if (entry && k >= 0 && k < static_cast<long>(node.size()) && node[static_cast<std::size_t>(k)].IsScalar()) {
+        YAML::Node map(YAML::NodeType::Map);  // `hybrid-pd` becomes {name: hybrid-pd} to take an option
+        map["name"] = node[static_cast<std::size_t>(k)].Scalar();
+        node[static_cast<std::size_t>(k)] = map;
+      }
+      if ((!by_name && *end != '\0') || k < 0 || k >= static_cast<long>(node.size())) {
+        std::string names;
+        if (parts[0] == "controllers" && i == 1) {
+          for (std::size_t j = 0; j < node.size(); ++j) names += (j ? ", " : "") + EntryName(node[j]);
+        }
         throw ScenarioFileError(source + ": --set " + o.key + " = " + value + ". Violated constraint: '" + parts[i] +
-                                    "' is an index of the list (0 to " + std::to_string(node.size()) + " - 1).",
+                                    "' is an index of the list (0 to " + std::to_string(node.size()) + " - 1)" +
+                                    (names.empty() ? std::string() : " or the name of a law in it (" + names + ")") + ".",
                                 o.key, 0);
       }
       if (last) {

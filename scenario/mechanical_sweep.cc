@@ -73,7 +73,7 @@ MechanicalSweepRow RunLaw(const MechanicalScenario* built, const std::string& er
 // per law.
 std::vector<MechanicalSweepRow> RunPoint(const std::string& text, const std::string& source, const MechanicalSweepOptions& o,
                                          long point) {
-  std::vector<ScenarioOverride> overrides;
+  std::vector<ScenarioOverride> overrides = o.fixed;
   const std::vector<double> values = o.Values(point);
   for (std::size_t a = 0; a < values.size(); ++a) overrides.emplace_back(o.axes[a].key, values[a]);
   std::vector<MechanicalSweepRow> rows;
@@ -147,7 +147,7 @@ void RunMechanicalSweep(const std::string& text, const std::string& source, cons
   // The base scenario is valid (throws otherwise) and names the laws when the options do not:
   // every point gets the same laws, so that every point has the same rows.
   MechanicalSweepOptions resolved = options;
-  MechanicalScenario base = LoadMechanicalScenario(text, source);
+  MechanicalScenario base = LoadMechanicalScenario(text, source, options.fixed);
   if (resolved.controllers.empty()) {
     for (const MechanicalScenario::Law& l : base.laws) resolved.controllers.push_back(l.name);
   } else {

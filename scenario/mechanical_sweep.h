@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep.h"
 #include "hytrack/solver/simulator_options.h"
 
@@ -42,6 +43,9 @@ struct MechanicalSweepOptions {
   std::optional<IntegrationMethod> method;  ///< replaces the scenario's solver.method
   /// The laws run at every point (MechanicalScenario::SelectLaws); empty: the scenario's.
   std::vector<std::string> controllers;
+  /// Keys set to the same value at every point, before the axes' values (`--set KEY=WORD`,
+  /// Python's set= and controllers= entries with options).
+  std::vector<ScenarioOverride> fixed;
   /// Valid axes (at least one), threads ≥ 1.
   bool IsValid(std::string* error) const;
   /// Number of grid points, the product of the axes' n.

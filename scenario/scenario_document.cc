@@ -66,8 +66,12 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
     x0[o.key == "x1_0" ? 0 : 1] = value;
     return;
   }
+  if (o.key == "controllers") {  // the whole list, as YAML text: [pd, {name: hybrid-pd, window: 0.1}]
+    root["controllers"] = Reader(source).ControllerList(value);
+    return;
+  }
   if (parts[0] == "controllers") {
-    if (parts.size() != 2 && parts.size() != 3) fail("controllers.FIELD or controllers.NAME.FIELD");
+    if (parts.size() != 2 && parts.size() != 3) fail("controllers (a list), controllers.FIELD or controllers.NAME.FIELD");
     YAML::Node list = root["controllers"];
     if (!Reader::Present(list)) {
       list.reset(YAML::Node(YAML::NodeType::Sequence));

@@ -46,6 +46,38 @@ double YamlReader::Number(const YAML::Node& map, const char* field, const std::s
   return Present(n) ? Number(n, prefix.empty() ? field : prefix + "." + field) : fallback;
 }
 
+namespace {
+
+// A copy of `node` without marks, so that messages say "(set on the command line)", not a line.
+YAML::Node Unmarked(const YAML::Node& node) {
+  if (node.IsScalar()) return YAML::Node(node.Scalar());
+  YAML::Node copy(node.Type());
+  if (node.IsSequence()) {
+    for (const YAML::Node& item : node) copy.push_back(Unmarked(item));
+  } else if (node.IsMap()) {
+    for (const auto& kv : node) copy[kv.first.Scalar()] = Unmarked(kv.second);
+  }
+  return copy;
+}
+
+}  // namespace
+
+YAML::Node YamlReader::ControllerList(const std::string& text) const {
+  YAML::Node list;
+  try {
+    list = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioFileError(source_ + ": --set controllers = " + text + ". Violated constraint: a YAML list (" + e.msg + ").",
+                            "controllers", 0);
+  }
+  if (!list.IsSequence() || list.size() == 0) {
+    throw ScenarioFileError(source_ + ": --set controllers = " + text +
+                                ". Violated constraint: a non-empty list of laws, [pd, {name: hybrid-pd, detection_delay: 0.01}].",
+                            "controllers", 0);
+  }
+  return Unmarked(list);
+}
+
 std::string YamlReader::FieldOf(const std::string& message) {
   const std::size_t scope = message.find("::");
   if (scope == std::string::npos) return "";

@@ -39,6 +39,10 @@ class YamlReader {
   std::string Text(const YAML::Node& node, const std::string& key) const;
   /// Every key of the map `map` (at `key`; "" for the document) is one of `known`.
   void Keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const;
+  /// The value of `--set controllers=…` (or Python's controllers=): a YAML list of law names
+  /// and maps, "[pd, {name: hybrid-pd, detection_delay: 0.01}]", that replaces the scenario's.
+  /// @throws ScenarioFileError when the text is not YAML or not a non-empty list.
+  YAML::Node ControllerList(const std::string& text) const;
 
   /// A node that holds a value (yaml-cpp's default-constructed node is a defined null).
   static bool Present(const YAML::Node& node) { return node.IsDefined() && !node.IsNull(); }

@@ -139,5 +139,55 @@ TEST(MechanicalReferenceSpreading, OptionsAreCheckedWithTheKeyNamed) {
   }
 }
 
+TEST(MechanicalReferenceSpreading, SetReachesAnEntryByTheLawsNameOrReplacesTheList) {
+  auto window_of = [](const MechanicalScenario& s, const std::string& name) {
+    for (const MechanicalScenario::Law& l : s.laws) {
+      if (l.name == name) return dynamic_cast<const MechanicalReferenceSpreadingLaw&>(*l.law).window();
+    }
+    ADD_FAILURE() << "no law " << name;
+    return 0.0;
+  };
+  const std::string text = BouncingMass("", "[pd, {name: hybrid-pd, window: 0.2}, reference-spreading]");
+  // By name, as by index: an entry written as a map, and one written as a bare name.
+  const MechanicalScenario by_name = LoadMechanicalScenario(
+      text, "rs.yaml", {{"controllers.hybrid-pd.window", 0.3}, {"controllers.reference-spreading.window", 0.1}});
+  const MechanicalScenario by_index =
+      LoadMechanicalScenario(text, "rs.yaml", {{"controllers.1.window", 0.3}, {"controllers.2.window", 0.1}});
+  EXPECT_EQ(window_of(by_name, "hybrid-pd"), 0.3);
+  EXPECT_EQ(window_of(by_name, "reference-spreading"), 0.1);
+  EXPECT_EQ(window_of(by_index, "hybrid-pd"), 0.3);
+  EXPECT_EQ(window_of(by_index, "reference-spreading"), 0.1);
+  ASSERT_EQ(by_name.laws.size(), 3u);
+  EXPECT_EQ(by_name.laws[2].name, "reference-spreading");
+  try {
+    LoadMechanicalScenario(text, "rs.yaml", {{"controllers.ideal.window", 0.3}});
+    FAIL() << "accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("'ideal' is an index of the list (0 to 3 - 1) or the name of a law in it "
+                                         "(pd, hybrid-pd, reference-spreading)"),
+              std::string::npos)
+        << e.what();
+  }
+  // The whole list, as Python's controllers= entries write it.
+  const MechanicalScenario list = LoadMechanicalScenario(
+      text, "rs.yaml", {ScenarioOverride("controllers", "[\"dissipative\", {\"name\": \"hybrid-pd\", \"window\": 0.25}]")});
+  ASSERT_EQ(list.laws.size(), 2u);
+  EXPECT_EQ(list.laws[0].name, "dissipative");
+  EXPECT_EQ(window_of(list, "hybrid-pd"), 0.25);
+  try {
+    LoadMechanicalScenario(text, "rs.yaml", {ScenarioOverride("controllers", "[{name: hybrid-pd, window: -1}]")});
+    FAIL() << "accepted";
+  } catch (const ScenarioFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("controllers.0.window = -1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("set on the command line"), std::string::npos) << e.what();
+  }
+  try {
+    LoadMechanicalScenario(text, "rs.yaml", {ScenarioOverride("controllers", "pd")});
+    FAIL() << "accepted";
+  } catch (const ScenarioFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("a non-empty list of laws"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace hytrack

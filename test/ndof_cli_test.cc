@@ -241,5 +241,57 @@ TEST(NDofCommand, MatlabExportHoldsTheNColumns) {
   fs::remove_all(out);
 }
 
+// A law's option as a sweep axis, addressed by the law's name, and a fixed word (--set
+// solver.method=bdf) that the sweep's definition records.
+TEST(NDofCommand, SweepReachesALawsOptionByNameAndKeepsFixedWords) {
+  std::string text = cli_test::Read(kExamples + "two-mass.yaml");
+  const std::string listed = "controllers: [pd, dissipative, ideal]";
+  ASSERT_NE(text.find(listed), std::string::npos);
+  const fs::path file = Temp("rs.yaml"), written = Temp("rs_written.yaml");
+  std::ofstream(file) << std::string(text).replace(text.find(listed), listed.size(), "controllers: [pd, hybrid-pd]");
+  std::ofstream(written) << std::string(text).replace(text.find(listed), listed.size(),
+                                                      "controllers: [pd, {name: hybrid-pd, detection_delay: 0.002}]");
+  const fs::path out = Temp("rs_sweep"), one = Temp("rs_one");
+  CliRun r = Hytrack("sweep --scenario " + file.string() + " --set x0.q.0=0.05:0.1:2 --set controllers.hybrid-pd.detection_delay=0:0.002:2" +
+                     " --set solver.method=bdf --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::string header;
+  const auto rows = Rows(out / "sweep.csv", &header);
+  EXPECT_EQ(header.rfind("x0.q.0,controllers.hybrid-pd.detection_delay,controller,", 0), 0u) << header;
+  ASSERT_EQ(rows.size(), 8u);  // 2 x 2 points, 2 laws
+  r = Hytrack("sweep --scenario " + written.string() + " --set x0.q.0=0.05:0.1:2 --set solver.method=bdf --no-plots --out " + one.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto direct = Rows(one / "sweep.csv", &header);
+  ASSERT_EQ(direct.size(), 4u);
+  // Rows (x0.q.0, 0.002, law) of the first sweep are the second's (x0.q.0, law), column for column.
+  for (int point = 0; point < 2; ++point) {
+    for (int law = 0; law < 2; ++law) {
+      const std::vector<double>& a = rows[static_cast<std::size_t>(point * 4 + 2 + law)];
+      const std::vector<double>& b = direct[static_cast<std::size_t>(point * 2 + law)];
+      ASSERT_EQ(a.size(), b.size() + 1);
+      EXPECT_EQ(a[1], 0.002);
+      for (std::size_t c = 2; c < a.size(); ++c) {
+        if (!(std::isnan(a[c]) && std::isnan(b[c - 1]))) EXPECT_EQ(a[c], b[c - 1]) << "point " << point << " law " << law << " column " << c;
+      }
+    }
+  }
+  // A law the scenario does not list: refused before any point runs, naming the key.
+  r = Hytrack("sweep --scenario " + file.string() + " --set controllers.ideal.window=0:0.1:2 --no-plots --out " + Temp("rs_bad").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--set controllers.ideal.window = 0. Violated constraint: 'ideal' is an index of the list (0 to 2 - 1) "
+                          "or the name of a law in it (pd, hybrid-pd)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(Temp("rs_bad")));
+  // Parts with different fixed words are different sweeps: the merge names the difference.
+  const fs::path p1 = Temp("rs_p1"), p2 = Temp("rs_p2"), merged = Temp("rs_merged");
+  ASSERT_EQ(Hytrack("sweep --scenario " + file.string() + " --set x0.q.0=0.05:0.1:2 --set solver.method=bdf --part 1/2 --no-plots --out " + p1.string()).code, 0);
+  ASSERT_EQ(Hytrack("sweep --scenario " + file.string() + " --set x0.q.0=0.05:0.1:2 --part 2/2 --no-plots --out " + p2.string()).code, 0);
+  r = Hytrack("sweep-merge " + p1.string() + " " + p2.string() + " --out " + merged.string());
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("solver.method=bdf"), std::string::npos) << r.output;
+  for (const fs::path& p : {file, written, out, one, p1, p2, merged}) fs::remove_all(p);
+}
+
 }  // namespace
 }  // namespace hytrack

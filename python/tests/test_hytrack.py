@@ -492,3 +492,39 @@ def test_reference_spreading_runs_from_python_with_a_detection_delay():
     for s in switches:
         assert s["mode_before"] == 1 and s["mode_after"] == 0  # ante -> nominal
         assert min(abs(s["t"] - 0.01 - t) for t in plant) < 1e-12
+
+
+def test_controllers_take_a_laws_options_as_scenario_entries():
+    # controllers= entries as a scenario file's: a dict with the law's options replaces the
+    # scenario's list, for 1-DOF and n-DOF scenarios, in run() and sweep(); the same run as the
+    # file with that list.
+    entries = ["pd", {"name": "hybrid-pd", "detection_delay": 0.01, "interim": True}]
+    given = hytrack.run(controllers=entries, set={"t_end": 6}, plots=False)["runs"]
+    written = hytrack.run(text="t_end: 6\ncontrollers: [pd, {name: hybrid-pd, detection_delay: 0.01, interim: true}]\n",
+                          plots=False)["runs"]
+    assert list(given) == ["pd", "hybrid-pd"]
+    for name in given:
+        assert np.array_equal(given[name]["arc"]["x"], written[name]["arc"]["x"])
+        assert given[name]["events"] == written[name]["events"]
+    switches = [e for e in given["hybrid-pd"]["events"] if e["kind"] == "mode_switch"]
+    assert switches, "the hybrid PD switches its mode at a detection"
+    # n DOF: the two-mass oscillator with the hybrid PD's options, and a sweep of it.
+    text = _two_mass_text("model: {type: linear, M: [[1.0, 0.0], [0.0, 0.5]], C: [[0.1, 0.0], [0.0, 0.05]], "
+                          "K: [[60.0, -20.0], [-20.0, 20.0]], force: [-9.81, -4.905], w: [1.0, 0.0], restitution: 0.6}")
+    n_given = hytrack.run(text=text, controllers=[{"name": "hybrid-pd", "detection_delay": 0.002}])["runs"]
+    n_written = hytrack.run(text=text.replace("controllers: [pd, dissipative, ideal]",
+                                              "controllers: [{name: hybrid-pd, detection_delay: 0.002}]"))["runs"]
+    assert list(n_given) == ["hybrid-pd"]
+    assert np.array_equal(n_given["hybrid-pd"]["arc"]["q"], n_written["hybrid-pd"]["arc"]["q"])
+    swept = hytrack.sweep(text=text, axes={"x0.q.0": (0.05, 0.1, 2)},
+                          controllers=["pd", {"name": "hybrid-pd", "detection_delay": 0.002}])
+    assert list(swept["controller"]) == ["pd", "hybrid-pd"] * 2
+    swept_written = hytrack.sweep(text=text.replace("controllers: [pd, dissipative, ideal]",
+                                                    "controllers: [pd, {name: hybrid-pd, detection_delay: 0.002}]"),
+                                  axes={"x0.q.0": (0.05, 0.1, 2)})
+    assert np.array_equal(swept["d_eps_final"], swept_written["d_eps_final"])
+    assert np.array_equal(swept["plant_impacts"], swept_written["plant_impacts"])
+    with pytest.raises(ValueError, match=r"controllers\[1\] = .*a dict with \"name\""):
+        hytrack.run(controllers=["pd", {"detection_delay": 0.01}])
+    with pytest.raises(ValueError, match=r"controllers\[1\]\.detection_delay = -1"):
+        hytrack.run(controllers=["pd", {"name": "hybrid-pd", "detection_delay": -1}])
