@@ -1,5 +1,6 @@
 #include "hytrack/models/validation.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,12 +9,21 @@ namespace hytrack {
 
 std::string FormatShortest(double value) {
   char buffer[32];
-  // %.15g is exact for most decimal inputs (0.1, 10, 1e-10); otherwise 16 or 17 digits.
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof buffer, "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value || !std::isfinite(value)) break;
+  if (!std::isfinite(value)) {
+    std::snprintf(buffer, sizeof buffer, "%.15g", value);  // inf, -inf, nan as printf writes them
+    return buffer;
   }
-  return buffer;
+  // %.15g is exact for most decimal inputs (0.1, 10, 1e-10); otherwise 16 or 17 digits.
+  // std::to_chars with a precision is printf's %.*g (C++17 [charconv]), without its locale and
+  // format parsing: sweeps write a few hundred thousand numbers a second.
+  std::to_chars_result written{};
+  for (int precision = 15; precision <= 17; ++precision) {
+    written = std::to_chars(buffer, buffer + sizeof buffer - 1, value, std::chars_format::general, precision);
+    double back = 0.0;
+    std::from_chars(buffer, written.ptr, back);
+    if (back == value) break;
+  }
+  return std::string(buffer, written.ptr);
 }
 
 std::string FormatVector(const Eigen::VectorXd& x) {

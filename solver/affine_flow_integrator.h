@@ -36,6 +36,7 @@
 /// fails the fit (a user's non-polynomial law) is sampled kSamples times per step together with
 /// its companion, the same safeguard as CVODE's.
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -77,11 +78,15 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   // The rigorous part (see the file comment).
   int FitRootModels();            // at a restart; a negative flag on failure
   bool ReuseRootModels();         // the previous models still hold: moved to the new centre
+  void Stash(int k);              // keeps slot k's model (with its centre) for its next use
   void Displacement(double h);    // e_ and reach_ of the current step
   bool Excluded(int i) const;     // g keeps its sign on the step, by a bound on the model
   void PolynomialOf(int i, double* p, int* degree, double* margin) const;
   void SignPoints(double h);      // the pieces' ends of every fitted function into points_
   void Activate(const double* g);                  // CVODE's rule for roots that start at zero
+  // The lanes the root models' loops run over: all four for the 1-DOF system (a constant the
+  // compiler unrolls), n for the wide one. Lanes past n are zero in e_, grad and hessian.
+  int Lanes() const { return kMaxSize == 4 ? 4 : n_; }
 
   const SegmentSystem system_;
   const SimulatorOptions options_;
@@ -111,10 +116,15 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
     double g0 = 0.0;
     double grad[kMaxSize] = {};
     double hessian[kMaxSize][kMaxSize] = {};
+    double hessian_norm = 0.0;  // ‖H‖∞, the largest row sum of |H|
     double scale = 0.0;         // the largest |g| at the fit's probes
     double fit_error = 0.0;     // its error at the verification probe
   };
   std::vector<RootModel> models_;
+  std::vector<RootModel> stashed_;  // per slot: the function's model while the slot is unused
+  std::vector<std::array<double, kMaxSize>> stash_center_;
+  std::vector<char> have_stash_;
+  std::vector<char> reuse_change_;  // ReuseRootModels' scratch
   double y0_[kMaxSize] = {};
   double probe_scale_[kMaxSize] = {};
   bool all_fitted_ = false;      // no function needs the regular samples

@@ -27,6 +27,9 @@ int BasicAffineFlowIntegrator<kMaxSize>::FitRootModels() {
     return 0;
   }
   if (have_models_ && ReuseRootModels()) return 0;
+  if (have_models_) {  // keep each function's model for when its slot comes back (ReuseRootModels)
+    for (int k = 0; k < m; ++k) Stash(k);
+  }
   std::fill(ignored_.begin(), ignored_.end(), 0);  // the probes see every function
   std::copy(y_, y_ + n_, y0_);
   for (int i = 0; i < n_; ++i) probe_scale_[i] = std::max(1.0, std::abs(y_[i]));
@@ -100,6 +103,11 @@ int BasicAffineFlowIntegrator<kMaxSize>::FitRootModels() {
       for (int j = 0; j < n_; ++j) model.linear = model.linear && model.hessian[i][j] == 0.0;
     }
     model.fit_error = std::abs(v[k] - predicted);
+    for (int a = 0; a < n_; ++a) {
+      double row = 0.0;
+      for (int b = 0; b < n_; ++b) row += std::abs(model.hessian[a][b]);
+      model.hessian_norm = std::max(model.hessian_norm, row);
+    }
     model.fitted = std::isfinite(predicted) &&
                    model.fit_error <= kAffineTolerance * std::max(model.scale, 1e-300);
     model.constant = model.linear;
@@ -110,50 +118,112 @@ int BasicAffineFlowIntegrator<kMaxSize>::FitRootModels() {
   return 0;
 }
 
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::Stash(int k) {
+  const RootModel& model = models_[k];
+  if (!model.fitted || model.constant || ignored_[k]) return;
+  stashed_[k] = model;
+  std::copy(y0_, y0_ + kMaxSize, stash_center_[k].begin());
+  have_stash_[k] = 1;
+}
+
 // Most restarts change no root function (r1, x1 and a law's s_i are the same functions all run
-// long; only masks and pieces change). The previous models, moved to the new centre y, are kept
-// when they reproduce g at y and at the same kind of verification probe a fit gets; otherwise
-// FitRootModels fits anew. Ignored companions are not checked (they are not used).
+// long). The previous models, moved to the new centre y, are kept when they reproduce g at y and
+// at the same kind of verification probe a fit gets; otherwise FitRootModels fits anew. What
+// does change at restarts is which slots are in use: the event set holds an unused slot at a
+// constant, and uses it again later with the same function. So a slot whose model fails is
+// given (a) a constant model when g is the same at y, at the probe and at a third state (the
+// probe mirrored, at t), keeping its function's model aside (Stash), or (b) that model, when it
+// reproduces g at y and the probe. Ignored companions are not checked (they are not used).
 template <int kMaxSize>
 bool BasicAffineFlowIntegrator<kMaxSize>::ReuseRootModels() {
   if (!all_fitted_) return false;
   const int m = num_roots_;
-  double d_center[kMaxSize], d_probe[kMaxSize], y[kMaxSize], scale[kMaxSize];
+  double y[kMaxSize], scale[kMaxSize];
   for (int i = 0; i < n_; ++i) {
     scale[i] = std::max(1.0, std::abs(y_[i]));
     y[i] = y_[i] + CheckDirection(i) * scale[i];
-    d_center[i] = y_[i] - y0_[i];
-    d_probe[i] = y[i] - y0_[i];
   }
   std::vector<double>& v = fit_check_;
   v.resize(m);
   if (Roots(t_ + 0.5 * std::min(1.0, stop_time_ - t_), y, v.data()) != 0) return false;
-  auto predict = [&](const RootModel& model, const double* d) {
-    double value = model.g0;
+  // g − model at y and at the probe, for a model centred at `center`.
+  auto error_of = [&](const RootModel& model, const double* center, int k) {
+    double dc[kMaxSize], dp[kMaxSize];
     for (int a = 0; a < n_; ++a) {
-      value += model.grad[a] * d[a];
-      for (int b = 0; b < n_; ++b) value += 0.5 * d[a] * model.hessian[a][b] * d[b];
+      dc[a] = y_[a] - center[a];
+      dp[a] = y[a] - center[a];
     }
-    return value;
+    auto predict = [&](const double* d) {
+      double value = model.g0;
+      for (int a = 0; a < n_; ++a) {
+        value += model.grad[a] * d[a];
+        if (!model.linear) {
+          for (int b = 0; b < n_; ++b) value += 0.5 * d[a] * model.hessian[a][b] * d[b];
+        }
+      }
+      return value;
+    };
+    return std::max(std::abs(predict(dc) - g_lo_[k]), std::abs(predict(dp) - v[k]));
+  };
+  auto holds = [&](const RootModel& model, int k, double error) {
+    const double size = std::max({model.scale, std::abs(g_lo_[k]), std::abs(v[k]), 1e-300});
+    return error <= kAffineTolerance * size;
   };
   std::vector<double>& errors = fit_plus_;  // reused as scratch: the models' errors here
   errors.resize(m);
+  std::vector<char>& change = reuse_change_;  // 0 keep, 1 constant, 2 the stashed model
+  change.assign(m, 0);
+  bool any_constant = false;
   for (int k = 0; k < m; ++k) {
     if (ignored_[k]) continue;
-    const RootModel& model = models_[k];
-    const double at_center = predict(model, d_center), at_probe = predict(model, d_probe);
-    const double size = std::max({model.scale, std::abs(g_lo_[k]), std::abs(v[k]), 1e-300});
-    errors[k] = std::max(std::abs(at_center - g_lo_[k]), std::abs(at_probe - v[k]));
-    if (!(errors[k] <= kAffineTolerance * size)) return false;
+    errors[k] = error_of(models_[k], y0_, k);
+    if (holds(models_[k], k, errors[k])) continue;
+    if (g_lo_[k] == v[k]) {
+      change[k] = 1;
+      any_constant = true;
+      continue;
+    }
+    if (have_stash_[k]) {
+      errors[k] = error_of(stashed_[k], stash_center_[k].data(), k);
+      if (holds(stashed_[k], k, errors[k])) {
+        change[k] = 2;
+        continue;
+      }
+    }
+    return false;
+  }
+  if (any_constant) {  // a third state for the slots that look constant
+    double y3[kMaxSize];
+    for (int i = 0; i < n_; ++i) y3[i] = y_[i] - CheckDirection(i) * scale[i];
+    std::vector<double>& g3 = fit_minus_;
+    g3.resize(m);
+    if (Roots(t_, y3, g3.data()) != 0) return false;
+    for (int k = 0; k < m; ++k) {
+      if (change[k] == 1 && g3[k] != g_lo_[k]) return false;
+    }
   }
   // Move every model to the new centre: g0 ← g(y), ∇g ← ∇g + H d; H is unchanged.
   for (int k = 0; k < m; ++k) {
     if (ignored_[k]) continue;
+    if (change[k] == 1) {
+      Stash(k);
+      RootModel constant;
+      constant.fitted = constant.linear = constant.constant = true;
+      constant.g0 = g_lo_[k];
+      constant.scale = std::abs(g_lo_[k]);
+      models_[k] = constant;
+      continue;
+    }
+    if (change[k] == 2) models_[k] = stashed_[k];
+    const double* center = change[k] == 2 ? stash_center_[k].data() : y0_;
     RootModel& model = models_[k];
     double grad[kMaxSize];
     for (int a = 0; a < n_; ++a) {
       grad[a] = model.grad[a];
-      for (int b = 0; b < n_; ++b) grad[a] += model.hessian[a][b] * d_center[b];
+      if (!model.linear) {
+        for (int b = 0; b < n_; ++b) grad[a] += model.hessian[a][b] * (y_[b] - center[b]);
+      }
     }
     model.g0 = g_lo_[k];
     std::copy(grad, grad + n_, model.grad);
@@ -172,8 +242,10 @@ template <int kMaxSize>
 void BasicAffineFlowIntegrator<kMaxSize>::Displacement(double h) {
   reach_ = 0.0;
   step_ = h;
-  for (int k = 0; k < num_terms_; ++k) {
-    for (int j = 0; j < n_; ++j) e_[k][j] = coefficients_[k][j] - (k == 0 ? y0_[j] : 0.0);
+  const int lanes = Lanes();
+  for (int j = 0; j < lanes; ++j) e_[0][j] = coefficients_[0][j] - y0_[j];
+  for (int k = 1; k < num_terms_; ++k) {
+    for (int j = 0; j < lanes; ++j) e_[k][j] = coefficients_[k][j];
   }
   for (int j = 0; j < n_; ++j) {
     double moved = 0.0, power = 1.0;
@@ -193,12 +265,19 @@ template <int kMaxSize>
 bool BasicAffineFlowIntegrator<kMaxSize>::Excluded(int i) const {
   const RootModel& model = models_[i];
   double g_s = model.g0, variation = 0.0;
-  for (int a = 0; a < n_; ++a) {
-    double grad_s = model.grad[a];
-    for (int b = 0; b < n_; ++b) grad_s += model.hessian[a][b] * e_[0][b];
-    g_s += (model.grad[a] + 0.5 * (grad_s - model.grad[a])) * e_[0][a];
-    variation += std::abs(grad_s) * delta_[a];
-    for (int b = 0; b < n_; ++b) variation += 0.5 * std::abs(model.hessian[a][b]) * delta_[a] * delta_[b];
+  if (model.linear) {  // H = 0: the terms below without it
+    for (int a = 0; a < n_; ++a) {
+      g_s += model.grad[a] * e_[0][a];
+      variation += std::abs(model.grad[a]) * delta_[a];
+    }
+  } else {
+    for (int a = 0; a < n_; ++a) {
+      double grad_s = model.grad[a];
+      for (int b = 0; b < n_; ++b) grad_s += model.hessian[a][b] * e_[0][b];
+      g_s += (model.grad[a] + 0.5 * (grad_s - model.grad[a])) * e_[0][a];
+      variation += std::abs(grad_s) * delta_[a];
+      for (int b = 0; b < n_; ++b) variation += 0.5 * std::abs(model.hessian[a][b]) * delta_[a] * delta_[b];
+    }
   }
   const double growth = (1.0 + reach_) * (1.0 + reach_);
   const double margin = growth * (64.0 * kEps * model.scale + 4.0 * model.fit_error);
@@ -209,35 +288,88 @@ template <int kMaxSize>
 void BasicAffineFlowIntegrator<kMaxSize>::PolynomialOf(int i, double* p, int* degree, double* margin) const {
   const RootModel& model = models_[i];
   const int terms = num_terms_;
+  const int lanes = Lanes();
   const auto& e = e_;
   const double reach = reach_;
   *degree = model.linear ? terms - 1 : 2 * (terms - 1);
   for (int k = 0; k <= *degree; ++k) p[k] = 0.0;
   p[0] = model.g0;
   for (int k = 0; k < terms; ++k) {
-    for (int j = 0; j < n_; ++j) p[k] += model.grad[j] * e[k][j];
-  }
-  if (!model.linear) {
-    double he[kMaxTerms][kMaxSize];
-    for (int l = 0; l < terms; ++l) {
-      for (int a = 0; a < n_; ++a) {
-        double sum = 0.0;
-        for (int b = 0; b < n_; ++b) sum += model.hessian[a][b] * e[l][b];
-        he[l][a] = sum;
-      }
-    }
-    for (int k = 0; k < terms; ++k) {
-      for (int l = 0; l < terms; ++l) {
-        double dot = 0.0;
-        for (int a = 0; a < n_; ++a) dot += e[k][a] * he[l][a];
-        p[k + l] += 0.5 * dot;
-      }
-    }
+    double sum = 0.0;
+    for (int j = 0; j < lanes; ++j) sum += model.grad[j] * e[k][j];
+    p[k] += sum;
   }
   // The fitted coefficients carry rounding of relative size ~ε·scale per order of |d|/s; the
   // verified fit error grows at most like (1 + reach)² away from y0.
   const double growth = (1.0 + reach) * (1.0 + reach);
   *margin = growth * (64.0 * kEps * model.scale + 4.0 * model.fit_error);
+  if (!model.linear) {
+    // ½ Σ_{k,l} e_kᵀH e_l τ^{k+l}. The series falls like (‖A‖h)^k/k!, so the pairs with large
+    // k + l are below rounding: with ν_k = Σ_a |e_k,a| h^k and μ_l = ‖H‖∞ max_a |e_l,a| h^l,
+    // |e_kᵀH e_l| h^{k+l} ≤ ν_k μ_l. The pairs with k + l > D are dropped when the sum of those
+    // bounds is at most a few ulp of the polynomial's size, and that bound joins the margin.
+    // The kept pairs are summed once each (e_kᵀH e_l = e_lᵀH e_k: H is symmetric).
+    double nu[kMaxTerms], suffix[kMaxTerms + 1];
+    double power = 1.0, size = 0.0;
+    suffix[terms] = 0.0;
+    double mu[kMaxTerms];
+    for (int l = 0; l < terms; ++l, power *= step_) {
+      double largest = 0.0, l1 = 0.0;
+      for (int a = 0; a < lanes; ++a) {
+        largest = std::max(largest, std::abs(e[l][a]));
+        l1 += std::abs(e[l][a]);
+      }
+      nu[l] = l1 * power;
+      mu[l] = model.hessian_norm * largest * power;
+      size += std::abs(p[l]) * power;  // the linear part's size (see below)
+    }
+    for (int l = terms - 1; l >= 0; --l) suffix[l] = suffix[l + 1] + mu[l];
+    // The bound of the dropped pairs (k, l), k + l > d, over ordered pairs with the factor ½.
+    auto dropped = [&](int d) {
+      double bound = 0.0;
+      for (int k = 0; k < terms; ++k) {
+        const int first = std::max(0, d - k + 1);
+        if (first < terms) bound += nu[k] * suffix[first];
+      }
+      return 0.5 * bound * (1.0 + 1e-10);
+    };
+    // `size`, the linear part's Σ|p_m| h^m, estimates the whole; it errs low when the quadratic
+    // part dominates, which only keeps more pairs. The smallest d whose dropped pairs are below
+    // the threshold, by bisection (dropped() decreases in d).
+    const double threshold = 4.0 * kEps * std::max(size, *margin);
+    int lo = 1, hi = 2 * (terms - 1);  // dropped(hi) = 0
+    while (lo < hi) {
+      const int mid = (lo + hi) / 2;
+      if (dropped(mid) <= threshold) {
+        hi = mid;
+      } else {
+        lo = mid + 1;
+      }
+    }
+    const int d = hi;
+    const double tail = dropped(d);
+    double he[kMaxTerms][kMaxSize];
+    const int used = std::min(terms, d + 1);
+    for (int l = 0; l < used; ++l) {
+      for (int a = 0; a < lanes; ++a) {
+        double sum = 0.0;
+        for (int b = 0; b < lanes; ++b) sum += model.hessian[a][b] * e[l][b];
+        he[l][a] = sum;
+      }
+    }
+    for (int k = 0; k < used && 2 * k <= d; ++k) {
+      double dot = 0.0;
+      for (int a = 0; a < lanes; ++a) dot += e[k][a] * he[k][a];
+      p[2 * k] += 0.5 * dot;
+      for (int l = k + 1; l < used && k + l <= d; ++l) {
+        double cross = 0.0;
+        for (int a = 0; a < lanes; ++a) cross += e[k][a] * he[l][a];
+        p[k + l] += cross;
+      }
+    }
+    *degree = std::max(d, terms - 1);  // above d only the linear part's terms
+    *margin += tail;
+  }
   // The scaled coefficients |p_m| h^m fall super-exponentially: drop the tail below a few ulp
   // of the whole and add it to the margin (a bound on it for |τ| ≤ h), so that the shifts in
   // CertifiedSign work on about half the degree.
@@ -310,12 +442,14 @@ void BasicAffineFlowIntegrator<kMaxSize>::SignPoints(double h) {
 // The members above for both lane counts (the rest: affine_flow_integrator.cc).
 template int BasicAffineFlowIntegrator<4>::FitRootModels();
 template bool BasicAffineFlowIntegrator<4>::ReuseRootModels();
+template void BasicAffineFlowIntegrator<4>::Stash(int);
 template void BasicAffineFlowIntegrator<4>::Displacement(double);
 template bool BasicAffineFlowIntegrator<4>::Excluded(int) const;
 template void BasicAffineFlowIntegrator<4>::PolynomialOf(int, double*, int*, double*) const;
 template void BasicAffineFlowIntegrator<4>::SignPoints(double);
 template int BasicAffineFlowIntegrator<16>::FitRootModels();
 template bool BasicAffineFlowIntegrator<16>::ReuseRootModels();
+template void BasicAffineFlowIntegrator<16>::Stash(int);
 template void BasicAffineFlowIntegrator<16>::Displacement(double);
 template bool BasicAffineFlowIntegrator<16>::Excluded(int) const;
 template void BasicAffineFlowIntegrator<16>::PolynomialOf(int, double*, int*, double*) const;

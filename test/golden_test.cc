@@ -112,6 +112,13 @@ void CompareJson(const nlohmann::json& a, const nlohmann::json& b, const std::st
   if (a.is_object()) {
     for (auto it = a.begin(); it != a.end(); ++it) {
       if (it.key() == "wall_seconds") continue;  // a clock, not a result
+      // The work of finding the events, not their outcome (issue 24's throughput work evaluates
+      // root functions less often for the same events): counted, not compared. The steps and
+      // restarts, which are the integration's own decisions, are compared.
+      if (where.size() >= 6 && where.compare(where.size() - 6, 6, ".stats") == 0 &&
+          (it.key() == "root_evals" || it.key() == "rhs_evals")) {
+        continue;
+      }
       if (!b.contains(it.key())) {
         differ("key '" + it.key() + "' is gone");
         continue;
