@@ -10,6 +10,7 @@ add_executable(hytrack_tests
   mechanical_simulator_one_dof_test.cc
   mechanical_simulator_robustness_test.cc
   affine_flow_test.cc
+  affine_root_models_test.cc
   error_measures_test.cc
   lmi_test.cc
   controllers_test.cc
