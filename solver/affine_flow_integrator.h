@@ -24,13 +24,16 @@
 /// quadratic model in the state, g(y0 + d) = g0 + ∇gᵀd + ½dᵀHd, from 1 + 2n + n(n−1)/2
 /// evaluations, and the fit is verified at a further state and a later time. On a step the state
 /// is the series y(τ) = Σ c_k τ^k, so such a g is the polynomial g(y(τ)) with coefficients from
-/// the series (a Cauchy product). Each step is split until, on every piece, each such g is
+/// the series (a Cauchy product; its pairs below a few ulp of the whole are dropped and their
+/// bound joins the margin). Each step is split until, on every piece, each such g is
 /// either of one certified sign or certified monotone (CertifiedSign on g and on ġ, from Taylor
 /// coefficients with a bound on the rest); the pieces' ends are sample points. Every sign change
 /// of such a g within the step is therefore seen, with at most one root per piece, and the
 /// earliest is located — no crossing is stepped over, up to rounding: a tangency where g and ġ
 /// both stay within the rounding bound for 2^-40 of a step is not split further (it is not a
-/// crossing that can be decided in floating point). The paper's root functions all qualify:
+/// crossing that can be decided in floating point). At a restart the models are reused when they
+/// still reproduce g (ReuseRootModels), also across a slot that the event set holds constant
+/// while unused and uses again later. The paper's root functions all qualify:
 /// r1, x1 and lift-off are linear in the state, law (12)'s switching functions quadratic. Their
 /// companions (SegmentSystem::companion_of) are then not needed and are ignored. A function that
 /// fails the fit (a user's non-polynomial law) is sampled kSamples times per step together with
