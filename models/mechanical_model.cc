@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "hytrack/models/validation.h"
 
 namespace hytrack {
+
+double MechanicalModel::NextBreakpoint(double /*t*/) const { return std::numeric_limits<double>::infinity(); }
 
 void MechanicalModel::CalcInputMatrix(const Eigen::VectorXd& /*q*/, Eigen::MatrixXd* B) const {
   *B = Eigen::MatrixXd::Identity(num_dofs(), num_inputs());

@@ -35,6 +35,21 @@ class MechanicalModel {
   virtual void CalcBiasTerm(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                             Eigen::VectorXd* h) const = 0;
 
+  /// h on one smooth piece in t (issue 21): a model whose h jumps at isolated times (a 1-DOF
+  /// force with breakpoints, PlantMechanicalModel) is smooth on each piece between consecutive
+  /// breakpoints and extends each piece smoothly past them, as Force requires. The simulator
+  /// freezes the piece on each segment (FrozenPieceModel) and stops at every breakpoint. The
+  /// default: a model without breakpoints, whose h on any piece is CalcBiasTerm.
+  virtual void CalcBiasTermOnPiece(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, int /*piece*/,
+                                   Eigen::VectorXd* h) const {
+    CalcBiasTerm(t, q, v, h);
+  }
+  /// The piece that holds on the open interval (t_begin, t_end) between two breakpoints; 0 by
+  /// default.
+  virtual int Piece(double /*t_begin*/, double /*t_end*/) const { return 0; }
+  /// The smallest breakpoint strictly greater than t; +infinity by default.
+  virtual double NextBreakpoint(double t) const;
+
   /// B(q) (n × num_inputs()); the identity by default.
   virtual void CalcInputMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* B) const;
 

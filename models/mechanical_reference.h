@@ -36,6 +36,11 @@ class MechanicalReference {
   /// u_ff at time t on piece `piece`: the input (B = I) under which the model follows the
   /// reference, M(q) q̈ + h(t, q, v).
   virtual Eigen::VectorXd Feedforward(double t, int piece) const = 0;
+  /// True when q̈ is defined by the model's dynamics under u_ff, M(q)⁻¹(u_ff − h(t, q, v)), as
+  /// for a 1-DOF closed form r̈ = f(t, r) + u_ff: the simulator then computes q̈ from the model on
+  /// the segment's piece (a force with breakpoints), not from EvaluateOnFlight. False by
+  /// default (q̈ is the reference's own, as a generated flight's).
+  virtual bool AccelerationFromTheModel() const { return false; }
   /// The piece of [t_begin, t_end], an interval no breakpoint splits; 0 without breakpoints.
   virtual int Piece(double /*t_begin*/, double /*t_end*/) const { return 0; }
   /// The first breakpoint after t; +infinity when there is none.

@@ -9,12 +9,6 @@ namespace hytrack {
 
 PlantMechanicalModel::PlantMechanicalModel(std::shared_ptr<const Plant> plant) : plant_(std::move(plant)) {
   if (!plant_) throw std::invalid_argument("PlantMechanicalModel: plant = null. Violated constraint: a plant.");
-  const double breakpoint = plant_->force().NextBreakpoint(0.0);
-  if (std::isfinite(breakpoint)) {
-    throw std::invalid_argument("PlantMechanicalModel: force = " + plant_->force().Describe() +
-                                ". Violated constraint: no breakpoints (MechanicalModel has no pieces; the first is at t = " +
-                                FormatShortest(breakpoint) + ").");
-  }
 }
 
 void PlantMechanicalModel::CalcMassMatrix(const Eigen::VectorXd& /*q*/, Eigen::MatrixXd* M) const {
@@ -23,7 +17,12 @@ void PlantMechanicalModel::CalcMassMatrix(const Eigen::VectorXd& /*q*/, Eigen::M
 
 void PlantMechanicalModel::CalcBiasTerm(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                         Eigen::VectorXd* h) const {
-  *h = Eigen::VectorXd::Constant(1, -plant_->force().Value(t, q(0), v(0), 0));  // (1a): ẍ = f + u
+  CalcBiasTermOnPiece(t, q, v, Piece(t, NextBreakpoint(t)), h);
+}
+
+void PlantMechanicalModel::CalcBiasTermOnPiece(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, int piece,
+                                               Eigen::VectorXd* h) const {
+  *h = Eigen::VectorXd::Constant(1, -plant_->force().Value(t, q(0), v(0), piece));  // (1a): ẍ = f + u
 }
 
 void PlantMechanicalModel::CalcGapJacobian(const Eigen::VectorXd& /*q*/, Eigen::RowVectorXd* W) const {

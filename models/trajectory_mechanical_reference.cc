@@ -24,8 +24,10 @@ void TrajectoryMechanicalReference::EvaluateOnFlight(double t, long k, int piece
   const State r = trajectory_->Evaluate(t, static_cast<int>(k));
   *q = Eigen::VectorXd::Constant(1, r(0));
   *v = Eigen::VectorXd::Constant(1, r(1));
-  // (1a) for the reference: r̈ = f(t, r) + u_ff(t).
-  *a = Eigen::VectorXd::Constant(1, force_->Value(t, r(0), r(1), 0) + Feedforward(t, piece)(0));
+  // (1a) for the reference: r̈ = f(t, r) + u_ff(t), f on its piece just after t (a simulator
+  // takes the segment's piece instead: AccelerationFromTheModel).
+  const int force_piece = force_->Piece(t, force_->NextBreakpoint(t));
+  *a = Eigen::VectorXd::Constant(1, force_->Value(t, r(0), r(1), force_piece) + Feedforward(t, piece)(0));
 }
 
 Eigen::VectorXd TrajectoryMechanicalReference::Feedforward(double t, int piece) const {

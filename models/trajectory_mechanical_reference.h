@@ -15,8 +15,8 @@ namespace hytrack {
 
 /// Flight k is the trajectory's flow interval k; q̈ = u_ff + f on it (the reference is the
 /// plant (1) under u_ff) and u_ff is the feedforward's value, with the feedforward's pieces and
-/// breakpoints (a piece of (14): before or after the apex). The plant force f must be smooth
-/// (one piece), as PlantMechanicalModel requires.
+/// breakpoints (a piece of (14): before or after the apex). A force f with breakpoints is
+/// evaluated on the simulator's segment piece (AccelerationFromTheModel, PlantMechanicalModel).
 class TrajectoryMechanicalReference final : public MechanicalReference {
  public:
   /// @throws std::invalid_argument when an argument is null.
@@ -29,6 +29,8 @@ class TrajectoryMechanicalReference final : public MechanicalReference {
   void EvaluateOnFlight(double t, long k, int piece, Eigen::VectorXd* q, Eigen::VectorXd* v,
                         Eigen::VectorXd* a) const override;
   Eigen::VectorXd Feedforward(double t, int piece) const override;
+  /// r̈ = f(t, r) + u_ff on the force's piece of the segment: the simulator's, from the model.
+  bool AccelerationFromTheModel() const override { return true; }
   int Piece(double t_begin, double t_end) const override { return feedforward_->Piece(t_begin, t_end); }
   double NextBreakpoint(double t) const override { return feedforward_->NextBreakpoint(t); }
   std::string Describe() const override;

@@ -16,7 +16,7 @@ using Eigen::VectorXd;
 
 MechanicalRun::MechanicalRun(const MechanicalProblem& p, const SimulatorOptions& o, MechanicalResult* out,
                              MechanicalObserver* observer)
-    : p_(p), o_(o), out_(out), observer_(observer), n_(p.model->num_dofs()),
+    : p_(p), o_(o), out_(out), observer_(observer), model_(*p.model), n_(p.model->num_dofs()),
       integrated_(p.reference_source == ReferenceSource::kIntegrated),
       affine_(o.method == IntegrationMethod::kAffine),
       input_(p.t0, p.implementation.sample_period, p.implementation.delay, p.implementation.noise_std,
@@ -75,10 +75,10 @@ bool MechanicalRun::Begin() {
     ServeSampleAt(t_, y_.data());
     bool starts_with_impact = false;
     Eigen::RowVectorXd W;
-    p_.model->CalcGapJacobian(p_.q0, &W);
-    if (std::fabs(p_.model->CalcGap(p_.q0)) <= 1e-12 && W.dot(p_.v0) < 0.0) {
+    model_.CalcGapJacobian(p_.q0, &W);
+    if (std::fabs(model_.CalcGap(p_.q0)) <= 1e-12 && W.dot(p_.v0) < 0.0) {
       starts_with_impact = true;
-    } else if (std::fabs(p_.model->CalcGap(p_.q0)) <= 1e-12 && W.dot(p_.v0) <= 0.0) {
+    } else if (std::fabs(model_.CalcGap(p_.q0)) <= 1e-12 && W.dot(p_.v0) <= 0.0) {
       if (Accumulates(W.dot(p_.v0), NormalAcceleration(t_, y_.data()))) EnterContact(t_, y_.data(), W.dot(p_.v0));
     }
     Push(Sample(t_, y_.data()));
@@ -118,10 +118,11 @@ void MechanicalRun::MakeIntegrators() {
   dense_.resize(y_.size());
 }
 
-// A segment ends at a root (an impact, a lift-off), the closed-form reference's next impact,
+// A segment ends at a root (an impact, a lift-off), a breakpoint of the reference or of the
+// model (a force with pieces), the closed-form reference's next impact,
 // a sample or a delayed update, or t_end.
 double MechanicalRun::StopTime() const {
-  double stop = std::min({p_.t_end, input_.NextStopTime(), p_.reference->NextBreakpoint(t_)});
+  double stop = std::min({p_.t_end, input_.NextStopTime(), p_.reference->NextBreakpoint(t_), p_.model->NextBreakpoint(t_)});
   if (!integrated_) stop = std::min(stop, p_.reference->ImpactTime(j_r_));
   if (affine_) stop = std::min(stop, FlightEnd());
   if (uses_history_ && !p_.implementation.sampled()) {
@@ -144,6 +145,7 @@ bool MechanicalRun::IntegrateSegment(int* found) {
   } else {
     SetBasis(t_, y_.data());
     piece_ = p_.reference->Piece(t_, stop);
+    model_.set_piece(p_.model->Piece(t_, stop));
     integrator_ = integrator_owner_.get();
     exact_segment_ = affine_;
     if (sliding_.active() && affine_) {
@@ -233,15 +235,15 @@ bool MechanicalRun::HandleStop(const int* found) {
     if (found[0] != 0) {  // the integrated reference reaches the constraint
       const VectorXd rq = Eigen::Map<const VectorXd>(y, n_);
       Eigen::Map<VectorXd> rv(y + n_, n_);
-      const ImpactOutcome impact = ApplyImpactLaw(*p_.model, rq, rv, p_.model->restitution());
+      const ImpactOutcome impact = ApplyImpactLaw(model_, rq, rv, model_.restitution());
       rv = impact.v_post;
       ++j_r_;
       history_.reference_jumps = static_cast<int>(j_r_);
       Event(t, EventKind::kImpact, EventCopy::kReference, impact.normal_velocity_pre);
       Eigen::RowVectorXd W;
-      p_.model->CalcGapJacobian(rq, &W);
-      const VectorXd a = Acceleration(*p_.model, t, rq, rv, p_.reference->Feedforward(t, piece_), false);
-      if (Accumulates(impact.normal_velocity_post, W.dot(a) + p_.model->CalcGapBias(rq, rv))) {
+      model_.CalcGapJacobian(rq, &W);
+      const VectorXd a = Acceleration(model_, t, rq, rv, p_.reference->Feedforward(t, piece_), false);
+      if (Accumulates(impact.normal_velocity_post, W.dot(a) + model_.CalcGapBias(rq, rv))) {
         Push(Sample(t, y));
         Finish(SimulationStatus::kReferenceViolatesAssumption1,
                "the reference's impacts accumulate at t = " + FormatShortest(t) +
@@ -256,7 +258,7 @@ bool MechanicalRun::HandleStop(const int* found) {
         // An impact, unless the normal velocity is at rounding level: a grazing touch (just
         // after a lift-off, the contact's drift) changes v by (1 + ε)γ, nothing.
         Eigen::RowVectorXd W;
-        p_.model->CalcGapJacobian(Plant(y, 0), &W);
+        model_.CalcGapJacobian(Plant(y, 0), &W);
         const VectorXd v = Plant(y, n_);
         if (W.dot(v) < -1e-12 * (1.0 + v.norm())) PlantImpact(t, y);
       }

@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 
 #include "hytrack/controllers/mechanical_tracking_law.h"
+#include "hytrack/models/frozen_piece_model.h"
 #include "hytrack/solver/mechanical_observer.h"
 #include "hytrack/solver/mechanical_problem.h"
 #include "hytrack/solver/reference_time_basis.h"
@@ -35,7 +36,7 @@ namespace hytrack {
 
 // The loop steps the segment's integrator up to the next stop: t_end, a sample or a delayed
 // update, the closed-form reference's next impact (and, under affine, its flight's end), the
-// reference's next breakpoint (its piece is fixed per segment), a reference-spreading law's
+// reference's or the model's next breakpoint (their pieces are fixed per segment), a reference-spreading law's
 // next detection or window end. A return is
 //  - a step: record the output grid up to it and go on;
 //  - a root: an impact of either copy, a lift-off (λ falls to zero), a switching surface
@@ -82,7 +83,11 @@ class MechanicalRun {
     if (affine_) basis_->Set(t, flight_, y + basis_offset());
   }
   // The reference's piece from t on (to its next breakpoint): at a stop, after the rows before it.
-  void FreezePiece(double t) { piece_ = p_.reference->Piece(t, p_.reference->NextBreakpoint(t)); }
+  // The model's piece likewise (a force with breakpoints, MechanicalModel::Piece).
+  void FreezePiece(double t) {
+    piece_ = p_.reference->Piece(t, p_.reference->NextBreakpoint(t));
+    model_.set_piece(p_.model->Piece(t, p_.model->NextBreakpoint(t)));
+  }
   // The end of the flight the basis describes: a stop of the integrated reference under affine
   // (the closed form's flights end at its impacts, which are stops anyway).
   double FlightEnd() const { return p_.reference->ImpactTime(flight_); }
@@ -222,6 +227,9 @@ class MechanicalRun {
   const SimulatorOptions& o_;
   MechanicalResult* out_;
   MechanicalObserver* const observer_;
+  // The model on the current segment's piece: every law, impact and contact computation of the
+  // run goes through it.
+  FrozenPieceModel model_;
   const int n_;
   const bool integrated_;
   const bool affine_;

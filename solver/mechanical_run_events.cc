@@ -57,7 +57,7 @@ bool MechanicalRun::Accumulates(double gamma_post, double normal_acceleration) c
 void MechanicalRun::PlantImpact(double t, double* y) {
   const VectorXd q = Plant(y, 0);
   Eigen::Map<VectorXd> v(y + plant_offset() + n_, n_);
-  const ImpactOutcome out = ApplyImpactLaw(*p_.model, q, v, p_.model->restitution());
+  const ImpactOutcome out = ApplyImpactLaw(model_, q, v, model_.restitution());
   v = out.v_post;
   ++j_x_;
   history_.AddPlantImpact(t);
@@ -70,15 +70,15 @@ void MechanicalRun::LiftOff(double t, double* y) {
   const VectorXd q = Plant(y, 0);
   Eigen::Map<VectorXd> v(y + plant_offset() + n_, n_);
   Eigen::RowVectorXd W;
-  p_.model->CalcGapJacobian(q, &W);
-  if (W.dot(v) < 0.0) v = ApplyImpactLaw(*p_.model, q, v, 0.0).v_post;
+  model_.CalcGapJacobian(q, &W);
+  if (W.dot(v) < 0.0) v = ApplyImpactLaw(model_, q, v, 0.0).v_post;
   Event(t, EventKind::kLiftOff, EventCopy::kPlant, 0.0);
 }
 
 void MechanicalRun::EnterContact(double t, double* y, double gamma) {
   const VectorXd q = Plant(y, 0);
   Eigen::Map<VectorXd> v(y + plant_offset() + n_, n_);
-  v = ApplyImpactLaw(*p_.model, q, v, 0.0).v_post;
+  v = ApplyImpactLaw(model_, q, v, 0.0).v_post;
   contact_ = true;
   double lambda = 0.0;
   Flow(t, y, nullptr, &lambda);
@@ -99,13 +99,13 @@ MechanicalSample MechanicalRun::Sample(double t, const double* y) const {
   s.x_q = Plant(y, 0);
   s.x_v = Plant(y, n_);
   Flow(t, y, &s.u, &s.lambda);
-  s.gap = p_.model->CalcGap(s.x_q);
+  s.gap = model_.CalcGap(s.x_q);
   s.contact = contact_;
   s.mode = implementation().sampled() ? held_mode_ : mode_;
-  s.lyapunov = p_.law->Lyapunov(*p_.model, t, s.r_q, s.r_v, s.x_q, s.x_v, s.mode);
+  s.lyapunov = p_.law->Lyapunov(model_, t, s.r_q, s.r_v, s.x_q, s.x_v, s.mode);
   if (contact_) {
     Eigen::RowVectorXd W;
-    p_.model->CalcGapJacobian(s.x_q, &W);
+    model_.CalcGapJacobian(s.x_q, &W);
     out_->contact_gap_drift = std::max(out_->contact_gap_drift, std::fabs(s.gap));
     out_->contact_velocity_drift = std::max(out_->contact_velocity_drift, std::fabs(W.dot(s.x_v)));
   }
@@ -149,8 +149,8 @@ void MechanicalRun::ResolveMissedCrossing(const SegmentIntegrator& integrator, d
   // The plant's watched function: its gap, or λ in contact (at time t: λ depends on the law).
   double t_eval = *t_new;
   auto gap = [&](const double* y, bool reference) {
-    if (reference) return p_.model->CalcGap(Eigen::Map<const VectorXd>(y, n_));
-    if (!contact_) return p_.model->CalcGap(Plant(y, 0));
+    if (reference) return model_.CalcGap(Eigen::Map<const VectorXd>(y, n_));
+    if (!contact_) return model_.CalcGap(Plant(y, 0));
     double lambda = 0.0;
     Flow(t_eval, y, nullptr, &lambda);
     return lambda;

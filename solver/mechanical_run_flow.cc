@@ -18,11 +18,12 @@ void MechanicalRun::Reference(double t, const double* y, VectorXd* q, VectorXd* 
   if (integrated_) {
     *q = Eigen::Map<const VectorXd>(y, n_);
     *v = Eigen::Map<const VectorXd>(y + n_, n_);
-    *a = Acceleration(*p_.model, t, *q, *v, Feedforward(t, y), false);
+    *a = Acceleration(model_, t, *q, *v, Feedforward(t, y), false);
   } else if (affine_) {
     basis_->Evaluate(y + basis_offset(), q, v, a);
   } else {
     p_.reference->EvaluateOnFlight(t, j_r_, piece_, q, v, a);
+    if (p_.reference->AccelerationFromTheModel()) *a = Acceleration(model_, t, *q, *v, Feedforward(t, y), false);
   }
 }
 
@@ -32,8 +33,8 @@ VectorXd MechanicalRun::Feedforward(double t, const double* y) const {
   basis_->Evaluate(y + basis_offset(), &q, &v, &a);
   Eigen::MatrixXd M;
   VectorXd h;
-  p_.model->CalcMassMatrix(q, &M);
-  p_.model->CalcBiasTerm(t, q, v, &h);
+  model_.CalcMassMatrix(q, &M);
+  model_.CalcBiasTerm(t, q, v, &h);
   return M * a + h;
 }
 
@@ -47,15 +48,15 @@ VectorXd MechanicalRun::Flow(double t, const double* y, VectorXd* u_out, double*
     throw std::runtime_error("M(q) is not positive definite at q = " + FormatVector(x.q) + ", t = " + FormatShortest(t));
   }
   Eigen::MatrixXd B;
-  p_.model->CalcInputMatrix(x.q, &B);
+  model_.CalcInputMatrix(x.q, &B);
   VectorXd force = B * u - x.h;
   double l = 0.0;
   if (contact_) {
     Eigen::RowVectorXd W;
-    p_.model->CalcGapJacobian(x.q, &W);
+    model_.CalcGapJacobian(x.q, &W);
     const double a = p_.contact_stabilization;
-    const double target = -2.0 * a * W.dot(x.v) - a * a * p_.model->CalcGap(x.q);
-    l = (target - W.dot(llt.solve(force)) - p_.model->CalcGapBias(x.q, x.v)) / W.dot(llt.solve(W.transpose()));
+    const double target = -2.0 * a * W.dot(x.v) - a * a * model_.CalcGap(x.q);
+    l = (target - W.dot(llt.solve(force)) - model_.CalcGapBias(x.q, x.v)) / W.dot(llt.solve(W.transpose()));
     force += W.transpose() * l;
   }
   if (lambda != nullptr) *lambda = l;
@@ -67,8 +68,8 @@ PlantTerms MechanicalRun::Terms(double t, const VectorXd& q, const VectorXd& v) 
   PlantTerms x;
   x.q = q;
   x.v = v;
-  p_.model->CalcMassMatrix(x.q, &x.M);
-  p_.model->CalcBiasTerm(t, x.q, x.v, &x.h);
+  model_.CalcMassMatrix(x.q, &x.M);
+  model_.CalcBiasTerm(t, x.q, x.v, &x.h);
   x.history = &history_;
   return x;
 }
@@ -76,7 +77,7 @@ PlantTerms MechanicalRun::Terms(double t, const VectorXd& q, const VectorXd& v) 
 VectorXd MechanicalRun::LawInput(double t, const double* y, const PlantTerms& x, int mode) const {
   VectorXd rq, rv, ra;
   Reference(t, y, &rq, &rv, &ra);
-  const VectorXd u = p_.law->ControlInMode(*p_.model, t, rq, rv, ra, x, mode);
+  const VectorXd u = p_.law->ControlInMode(model_, t, rq, rv, ra, x, mode);
   if (!u.allFinite()) {
     throw std::runtime_error("law '" + p_.law->Name() + "' returned u = " + FormatVector(u) + " at t = " + FormatShortest(t));
   }
@@ -91,8 +92,8 @@ VectorXd MechanicalRun::Saturate(const VectorXd& u) const {
 double MechanicalRun::NormalAcceleration(double t, const double* y) const {
   const VectorXd q = Plant(y, 0), v = Plant(y, n_);
   Eigen::RowVectorXd W;
-  p_.model->CalcGapJacobian(q, &W);
-  return W.dot(Flow(t, y, nullptr, nullptr)) + p_.model->CalcGapBias(q, v);
+  model_.CalcGapJacobian(q, &W);
+  return W.dot(Flow(t, y, nullptr, nullptr)) + model_.CalcGapBias(q, v);
 }
 
 double MechanicalRun::ContactForceRate(double t, const double* y) const {
@@ -138,16 +139,16 @@ int MechanicalRun::Rhs(double t, const double* y, double* ydot, void* data) {
 int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
   MechanicalRun& run = *static_cast<MechanicalRun*>(data);
   try {
-    g[0] = run.integrated_ ? run.p_.model->CalcGap(Eigen::Map<const VectorXd>(y, run.n_)) : 1.0;
+    g[0] = run.integrated_ ? run.model_.CalcGap(Eigen::Map<const VectorXd>(y, run.n_)) : 1.0;
     if (run.contact_) {
       run.Flow(t, y, nullptr, &g[1]);  // λ
     } else {
-      g[1] = run.p_.model->CalcGap(run.Plant(y, 0));
+      g[1] = run.model_.CalcGap(run.Plant(y, 0));
     }
     if (run.num_switching_ > 0) {
       VectorXd rq, rv, ra;
       run.Reference(t, y, &rq, &rv, &ra);
-      run.p_.law->SwitchingFunctions(*run.p_.model, t, rq, rv, run.Plant(y, 0), run.Plant(y, run.n_), g + 4);
+      run.p_.law->SwitchingFunctions(run.model_, t, rq, rv, run.Plant(y, 0), run.Plant(y, run.n_), g + 4);
       // Sliding: its surface is not watched (s_i stays 0); α falling to 0 or 1 − α to 0 ends it.
       double* exits = g + 4 + run.num_switching_;
       exits[0] = exits[1] = 1.0;
@@ -160,7 +161,7 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
         const VectorXd xq = run.Plant(y, 0), xv = run.Plant(y, run.n_);
         const VectorXd xa = run.Flow(t, y, nullptr, nullptr);
         std::vector<double> s_dot(static_cast<std::size_t>(run.num_switching_));
-        if (run.p_.law->SwitchingRates(*run.p_.model, t, rq, rv, ra, xq, xv, xa, s_dot.data())) {
+        if (run.p_.law->SwitchingRates(run.model_, t, rq, rv, ra, xq, xv, xa, s_dot.data())) {
           for (int i = 0; i < run.num_switching_; ++i) {
             if (i != run.sliding_.function) rates[i] = run.switch_sign_[static_cast<std::size_t>(i)] * s_dot[static_cast<std::size_t>(i)];
           }
@@ -187,11 +188,11 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
       if (run.contact_) {
         g[2] = run.ContactForceRate(t, y);
       } else {
-        run.p_.model->CalcGapJacobian(run.Plant(y, 0), &W);
+        run.model_.CalcGapJacobian(run.Plant(y, 0), &W);
         g[2] = W.dot(run.Plant(y, run.n_));
       }
       if (run.integrated_) {
-        run.p_.model->CalcGapJacobian(Eigen::Map<const VectorXd>(y, run.n_), &W);
+        run.model_.CalcGapJacobian(Eigen::Map<const VectorXd>(y, run.n_), &W);
         g[3] = W.dot(Eigen::Map<const VectorXd>(y + run.n_, run.n_));
       }
     }

@@ -19,7 +19,7 @@ bool MechanicalRun::RatesAcross(double t, const double* y, const PlantTerms& x, 
   VectorXd rq, rv, ra;
   Reference(t, y, &rq, &rv, &ra);
   Eigen::MatrixXd B;
-  p_.model->CalcInputMatrix(x.q, &B);
+  model_.CalcInputMatrix(x.q, &B);
   const Eigen::LLT<Eigen::MatrixXd> llt(x.M);
   std::vector<double> s_dot(static_cast<std::size_t>(p_.law->NumSwitchingFunctions()));
   double* out[2] = {&rates->positive, &rates->negative};
@@ -28,7 +28,7 @@ bool MechanicalRun::RatesAcross(double t, const double* y, const PlantTerms& x, 
   for (int side = 0; side < 2; ++side) {
     *inputs[side] = Saturate(LawInput(t, y, x, modes[side]));
     const VectorXd a = llt.solve(B * *inputs[side] - x.h);
-    if (!p_.law->SwitchingRates(*p_.model, t, rq, rv, ra, x.q, x.v, a, s_dot.data())) return false;
+    if (!p_.law->SwitchingRates(model_, t, rq, rv, ra, x.q, x.v, a, s_dot.data())) return false;
     *out[side] = s_dot[static_cast<std::size_t>(i)];
   }
   return true;
@@ -41,7 +41,7 @@ VectorXd MechanicalRun::SlidingInput(double t, const double* y, const PlantTerms
   VectorXd rq, rv, ra;
   Reference(t, y, &rq, &rv, &ra);
   std::vector<double> s(static_cast<std::size_t>(num_switching_));
-  p_.law->SwitchingFunctions(*p_.model, t, rq, rv, x.q, x.v, s.data());
+  p_.law->SwitchingFunctions(model_, t, rq, rv, x.q, x.v, s.data());
   double a = SlidingWeight(s[static_cast<std::size_t>(sliding_.function)], rates, o_.sliding_stabilization);
   if (!std::isfinite(a)) a = 0.5;
   if (alpha != nullptr) *alpha = a;
@@ -54,7 +54,7 @@ int MechanicalRun::ModeAt(double t, const VectorXd& rq, const VectorXd& rv, cons
   if (k == 0) return 0;
   std::vector<double> s(static_cast<std::size_t>(k));
   std::vector<int> signs(s.size());
-  p_.law->SwitchingFunctions(*p_.model, t, rq, rv, xq, xv, s.data());
+  p_.law->SwitchingFunctions(model_, t, rq, rv, xq, xv, s.data());
   for (std::size_t i = 0; i < s.size(); ++i) signs[i] = s[i] >= 0.0 ? 1 : -1;
   return p_.law->ModeFromSigns(signs.data());
 }
@@ -70,7 +70,7 @@ std::vector<double> MechanicalRun::SwitchingValues(double t, const double* y) co
   VectorXd rq, rv, ra;
   Reference(t, y, &rq, &rv, &ra);
   std::vector<double> s(static_cast<std::size_t>(p_.law->NumSwitchingFunctions()));
-  p_.law->SwitchingFunctions(*p_.model, t, rq, rv, Plant(y, 0), Plant(y, n_), s.data());
+  p_.law->SwitchingFunctions(model_, t, rq, rv, Plant(y, 0), Plant(y, n_), s.data());
   return s;
 }
 
@@ -96,7 +96,7 @@ void MechanicalRun::StartMode(double t, const double* y) {
     signs[i] = s[i] >= 0.0 ? 1 : -1;
     scale = std::max(scale, std::abs(s[i]));
   }
-  const double V = p_.law->Lyapunov(*p_.model, t, rq, rv, xq, xv, 0);
+  const double V = p_.law->Lyapunov(model_, t, rq, rv, xq, xv, 0);
   const double zero = 64.0 * std::numeric_limits<double>::epsilon() * (std::isfinite(V) ? std::max(V, scale) : scale);
   for (int i = 0; i < num_switching_ && !implementation().sampled(); ++i) {
     int mode_positive = 0, mode_negative = 0;

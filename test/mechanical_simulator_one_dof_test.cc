@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -16,6 +18,7 @@
 #include "hytrack/controllers/lmi.h"
 #include "hytrack/controllers/mechanical_switching_law.h"
 #include "hytrack/controllers/pd_controller.h"
+#include "hytrack/models/expression_force.h"
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/paper_example.h"
 #include "hytrack/models/plant_mechanical_model.h"
@@ -279,6 +282,45 @@ TEST(MechanicalSimulator, OneDofSlidingMotionsEqualTheOneDofSimulators) {
   EXPECT_GE(slides, 8);
 }
 
+// Runs `one` with HybridSimulator and `n` with MechanicalSimulator (rtol = atol = 1e-11, rows
+// every 0.05 s) and expects the same run: every impact of both copies (at least `min_impacts`
+// each) and every mode switch (at least `min_switches`) within `tolerance` in time, and the rows within 10·tolerance (u
+// within 100·tolerance where `u_is_one_valued(t)`; at a breakpoint u may take either piece's).
+void ExpectTheSameRun(const HybridProblem& one, const MechanicalProblem& n, double tolerance, std::size_t min_impacts,
+                      std::size_t min_switches,
+                      const std::function<bool(double)>& u_is_one_valued) {
+  SimulatorOptions o = Tight();
+  o.output_dt = 0.05;
+  const SimulationResult a = HybridSimulator(o).Simulate(one);
+  const MechanicalResult b = MechanicalSimulator(o).Simulate(n);
+  ASSERT_TRUE(a.ReachedEnd()) << a.message;
+  ASSERT_TRUE(b.ReachedEnd()) << b.message;
+  for (const EventCopy copy : {EventCopy::kReference, EventCopy::kPlant}) {
+    const std::vector<double> ta = copy == EventCopy::kPlant ? a.arc.PlantImpactTimes() : a.arc.ReferenceImpactTimes();
+    const std::vector<double> tb = b.ImpactTimes(copy);
+    ASSERT_GE(ta.size(), min_impacts);
+    ASSERT_EQ(ta.size(), tb.size());
+    for (std::size_t k = 0; k < ta.size(); ++k) EXPECT_NEAR(ta[k], tb[k], tolerance) << k;
+  }
+  const auto sa = ModeChanges(a), sb = ModeChanges(b);
+  ASSERT_EQ(sa.size(), sb.size());
+  EXPECT_GE(sa.size(), min_switches);
+  for (std::size_t k = 0; k < sa.size(); ++k) {
+    EXPECT_NEAR(sa[k].first, sb[k].first, tolerance) << k;
+    EXPECT_EQ(sa[k].second, sb[k].second) << k;
+  }
+  const auto rows = MatchedRows(a, b);
+  double worst = 0.0;
+  for (const auto& [g, s] : rows) {
+    worst = std::max({worst, std::abs(g->x(0) - s->x_q(0)), std::abs(g->x(1) - s->x_v(0)), std::abs(g->r(0) - s->r_q(0)),
+                      std::abs(g->r(1) - s->r_v(0))});
+    if (u_is_one_valued(s->t)) EXPECT_NEAR(g->u, s->u(0), 100.0 * tolerance) << s->t;
+    EXPECT_EQ(g->mode, s->mode) << s->t;
+  }
+  EXPECT_GE(rows.size(), static_cast<std::size_t>(0.9 * (one.t_end - one.t0) / o.output_dt));
+  EXPECT_LT(worst, 10.0 * tolerance);
+}
+
 // A plant that starts on the constraint moving into it is in the jump set: it jumps at t0, by
 // the impact law, under every method (the integrators cannot see a crossing that starts at 0).
 // The paper's example itself (Section V: gravity, the feedforward (14) with its apex breakpoint,
@@ -295,7 +337,6 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
   const auto model = std::make_shared<PlantMechanicalModel>(plant);
   const auto reference = std::make_shared<TrajectoryMechanicalReference>(paper.MakeReference(), paper.MakeFeedforward(), plant->force_ptr());
   const ImpactLinearization impact = ImpactLinearization::At(*model, VectorXd::Zero(1));
-  EXPECT_THROW(PlantMechanicalModel(std::make_shared<Plant>(paper.MakeFeedforward(), 0.5)), std::invalid_argument);  // pieces
   for (const ReferenceSource source : {ReferenceSource::kClosedForm, ReferenceSource::kIntegrated}) {
     for (const double law_eps : {0.0, gains.restitution, 1.0}) {  // PD, law (12), the mirror law
       const bool switched = law_eps > 0.0;
@@ -321,49 +362,18 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
         one.controller = std::make_shared<PdController>(gains);
         n.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd));
       }
-      SimulatorOptions o = Tight();
-      o.output_dt = 0.05;
-      const SimulationResult a = HybridSimulator(o).Simulate(one);
-      const MechanicalResult b = MechanicalSimulator(o).Simulate(n);
-      ASSERT_TRUE(a.ReachedEnd()) << a.message;
-      ASSERT_TRUE(b.ReachedEnd()) << b.message;
       // The integrated reference is open-loop unstable in its impact times: u_ff switches at
       // fixed times, and an impact δ early comes about 3.4 δ early one period later (observed in
       // both simulators). Under law (12) the n-DOF run's first reference impact is 1e-11 s early
       // (within rtol = 1e-11; the segments differ: the plant's mode switches restart both
       // copies), and the gap to the 1-DOF run grows to 3e-7 s by t = 27.
       const double tolerance = source == ReferenceSource::kIntegrated && switched ? 1e-6 : 1e-9;
-      for (const EventCopy copy : {EventCopy::kReference, EventCopy::kPlant}) {
-        const std::vector<double> ta = copy == EventCopy::kPlant ? a.arc.PlantImpactTimes() : a.arc.ReferenceImpactTimes();
-        const std::vector<double> tb = b.ImpactTimes(copy);
-        ASSERT_GE(ta.size(), 9u);
-        ASSERT_EQ(ta.size(), tb.size());
-        for (std::size_t k = 0; k < ta.size(); ++k) EXPECT_NEAR(ta[k], tb[k], tolerance) << k;
-      }
-      const auto sa = ModeChanges(a), sb = ModeChanges(b);
-      ASSERT_EQ(sa.size(), sb.size());
-      if (switched) {
-        EXPECT_GE(sa.size(), 5u);
-      }
-      for (std::size_t k = 0; k < sa.size(); ++k) {
-        EXPECT_NEAR(sa[k].first, sb[k].first, tolerance) << k;
-        EXPECT_EQ(sa[k].second, sb[k].second) << k;
-      }
-      const auto rows = MatchedRows(a, b);
-      double worst = 0.0;
-      for (const auto& [g, s] : rows) {
-        worst = std::max({worst, std::abs(g->x(0) - s->x_q(0)), std::abs(g->x(1) - s->x_v(0)), std::abs(g->r(0) - s->r_q(0)),
-                          std::abs(g->r(1) - s->r_v(0))});
-        // u at a breakpoint of (14) is two-valued: the 1-DOF grid row there has the piece
-        // before it, the n-DOF one the piece after.
-        const double apex = std::fmod(s->t, paper.ball.Period()) - paper.ball.ApexTime();
-        if (std::abs(apex) > 1e-9 && std::abs(std::remainder(s->t, paper.ball.Period())) > 1e-9) {
-          EXPECT_NEAR(g->u, s->u(0), 100.0 * tolerance) << s->t;
-        }
-        EXPECT_EQ(g->mode, s->mode) << s->t;
-      }
-      EXPECT_GE(rows.size(), 500u);
-      EXPECT_LT(worst, 10.0 * tolerance);
+      // u at a breakpoint of (14) is two-valued: the 1-DOF grid row there has the piece before
+      // it, the n-DOF one the piece after.
+      ExpectTheSameRun(one, n, tolerance, 9, switched ? 5 : 0, [&](double t) {
+        const double apex = std::fmod(t, paper.ball.Period()) - paper.ball.ApexTime();
+        return std::abs(apex) > 1e-9 && std::abs(std::remainder(t, paper.ball.Period())) > 1e-9;
+      });
     }
   }
   // The exact flow needs polynomial flights (ReferenceTimeBasis): refused for (15), by name.
@@ -377,6 +387,63 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
     ADD_FAILURE() << "affine accepted the closed form (15)";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("Violated constraint: the generated reference (polynomial flights)"), std::string::npos) << e.what();
+  }
+}
+
+// A plant force with breakpoints (a lift of 1 m/s² from t = 4.3, a damper from t = 13.1) reaches
+// MechanicalSimulator through PlantMechanicalModel's pieces: the run stops at each breakpoint and
+// every h of a segment is its piece, in the plant's flow, the law's computed torque and the
+// closed-form reference's r̈ = f + u_ff, as in the 1-DOF simulator.
+TEST(MechanicalSimulator, APlantForceWithBreakpointsIsTheNEqualsOneCase) {
+  const PaperExample paper;
+  const ControllerGains gains = paper.MatchedGains();
+  const auto force = std::make_shared<ExpressionForce>("piece == 1 ? -G + 1 : (piece == 2 ? -G - 0.05 * x2 : -G)",
+                                                       std::map<std::string, double>{{"G", 10.0}},
+                                                       BreakpointSchedule{{4.3, 13.1}, 0.0});
+  const auto plant = std::make_shared<Plant>(force, paper.ball.restitution);
+  const auto model = std::make_shared<PlantMechanicalModel>(plant);
+  EXPECT_EQ(model->NextBreakpoint(0.0), 4.3);
+  EXPECT_EQ(model->Piece(4.3, 13.1), 1);
+  VectorXd h;
+  model->CalcBiasTermOnPiece(5.0, VectorXd::Constant(1, 1.0), VectorXd::Constant(1, 2.0), 2, &h);
+  EXPECT_DOUBLE_EQ(h(0), 10.0 + 0.1);
+  model->CalcBiasTerm(13.1, VectorXd::Constant(1, 1.0), VectorXd::Constant(1, 2.0), &h);  // the piece after t
+  EXPECT_DOUBLE_EQ(h(0), 10.0 + 0.1);
+  const auto reference = std::make_shared<TrajectoryMechanicalReference>(paper.MakeReference(), paper.MakeFeedforward(), force);
+  const ImpactLinearization impact = ImpactLinearization::At(*model, VectorXd::Zero(1));
+  for (const ReferenceSource source : {ReferenceSource::kClosedForm, ReferenceSource::kIntegrated}) {
+    for (const bool switched : {false, true}) {
+      SCOPED_TRACE(std::string(source == ReferenceSource::kClosedForm ? "closed form" : "integrated") +
+                   (switched ? ", law (12)" : ", PD"));
+      HybridProblem one;
+      one.plant = plant;
+      one.feedforward = paper.MakeFeedforward();
+      one.closed_form_reference = paper.MakeReference();
+      one.reference_source = source;
+      one.r0 = paper.ReferenceStart();
+      one.x0 = paper.x0;
+      // The integrated reference follows the changed force, under a u_ff made for f = −G: it
+      // loses height at every impact after 4.3 s and violates Assumption 1 at t = 20.3.
+      one.t_end = source == ReferenceSource::kIntegrated ? 19.0 : 28.5;
+      MechanicalProblem n = AsNDof(one, model, reference, nullptr);
+      if (switched) {
+        one.controller = std::make_shared<DissipativeTrackingController>(gains);
+        n.law = std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
+                                                         MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star),
+                                                         gains.restitution, impact);
+      } else {
+        one.controller = std::make_shared<PdController>(gains);
+        n.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd));
+      }
+      // As on the paper's example: the integrated reference's impact times drift apart under
+      // the switched law at integration accuracy (open-loop unstable).
+      const double tolerance = source == ReferenceSource::kIntegrated && switched ? 1e-6 : 1e-9;
+      ExpectTheSameRun(one, n, tolerance, 6, 0, [&](double t) {
+        const double apex = std::fmod(t, paper.ball.Period()) - paper.ball.ApexTime();
+        return std::abs(apex) > 1e-9 && std::abs(std::remainder(t, paper.ball.Period())) > 1e-9 &&
+               std::abs(t - 4.3) > 1e-9 && std::abs(t - 13.1) > 1e-9;
+      });
+    }
   }
 }
 
