@@ -175,6 +175,17 @@ TEST(MechanicalSimulator, OneDofLinearModelEqualsTheOneDofSimulator) {
   }
 }
 
+// Rows every kRowStep seconds in the runs that compare the two simulators.
+constexpr double kRowStep = 0.05;
+
+// `one` under HybridSimulator and `n` under MechanicalSimulator, both at rtol = atol = 1e-11
+// with rows every kRowStep.
+std::pair<SimulationResult, MechanicalResult> RunBoth(const HybridProblem& one, const MechanicalProblem& n) {
+  SimulatorOptions o = Tight();
+  o.output_dt = kRowStep;
+  return {HybridSimulator(o).Simulate(one), MechanicalSimulator(o).Simulate(n)};
+}
+
 // Law (12) and the mirror law in n DOF (issue 22) for n = 1 are the 1-DOF laws: on the 1-DOF
 // linear model (M = 1, gravity, w = 1) with the generated reference, MechanicalSwitchingLaw
 // (P = P₂ ⊗ M* = P₂, q* = 0) and DissipativeTrackingController give the same impacts, the same
@@ -198,10 +209,7 @@ TEST(MechanicalSimulator, OneDofSwitchingLawsEqualTheOneDofLaws) {
           one, model, reference,
           std::make_shared<MechanicalSwitchingLaw>(MatrixXd::Constant(1, 1, gains.kp), MatrixXd::Constant(1, 1, gains.kd),
                                                    MechanicalSwitchingLaw::KroneckerP(gains.P, impact.m_star), law_eps, impact));
-      SimulatorOptions o = Tight();
-      o.output_dt = 0.05;
-      const SimulationResult a = HybridSimulator(o).Simulate(one);
-      const MechanicalResult b = MechanicalSimulator(o).Simulate(n);
+      const auto [a, b] = RunBoth(one, n);
       ASSERT_TRUE(a.ReachedEnd()) << a.message;
       ASSERT_TRUE(b.ReachedEnd()) << b.message;
       EXPECT_EQ(a.arc.Count(EventKind::kSlidingStart), 0);
@@ -282,6 +290,18 @@ TEST(MechanicalSimulator, OneDofSlidingMotionsEqualTheOneDofSimulators) {
   EXPECT_GE(slides, 8);
 }
 
+// The paper's example (Section V) for `plant`: (14), (15), x0 = (2, 10), from `source`.
+HybridProblem PaperProblem(const PaperExample& paper, std::shared_ptr<const Plant> plant, ReferenceSource source) {
+  HybridProblem one;
+  one.plant = std::move(plant);
+  one.feedforward = paper.MakeFeedforward();
+  one.closed_form_reference = paper.MakeReference();
+  one.reference_source = source;
+  one.r0 = paper.ReferenceStart();
+  one.x0 = paper.x0;
+  return one;
+}
+
 // Runs `one` with HybridSimulator and `n` with MechanicalSimulator (rtol = atol = 1e-11, rows
 // every 0.05 s) and expects the same run: every impact of both copies (at least `min_impacts`
 // each) and every mode switch (at least `min_switches`) within `tolerance` in time, and the rows within 10·tolerance (u
@@ -289,10 +309,7 @@ TEST(MechanicalSimulator, OneDofSlidingMotionsEqualTheOneDofSimulators) {
 void ExpectTheSameRun(const HybridProblem& one, const MechanicalProblem& n, double tolerance, std::size_t min_impacts,
                       std::size_t min_switches,
                       const std::function<bool(double)>& u_is_one_valued) {
-  SimulatorOptions o = Tight();
-  o.output_dt = 0.05;
-  const SimulationResult a = HybridSimulator(o).Simulate(one);
-  const MechanicalResult b = MechanicalSimulator(o).Simulate(n);
+  const auto [a, b] = RunBoth(one, n);
   ASSERT_TRUE(a.ReachedEnd()) << a.message;
   ASSERT_TRUE(b.ReachedEnd()) << b.message;
   for (const EventCopy copy : {EventCopy::kReference, EventCopy::kPlant}) {
@@ -317,7 +334,7 @@ void ExpectTheSameRun(const HybridProblem& one, const MechanicalProblem& n, doub
     if (u_is_one_valued(s->t)) EXPECT_NEAR(g->u, s->u(0), 100.0 * tolerance) << s->t;
     EXPECT_EQ(g->mode, s->mode) << s->t;
   }
-  EXPECT_GE(rows.size(), static_cast<std::size_t>(0.9 * (one.t_end - one.t0) / o.output_dt));
+  EXPECT_GE(rows.size(), static_cast<std::size_t>(0.9 * (one.t_end - one.t0) / kRowStep));
   EXPECT_LT(worst, 10.0 * tolerance);
 }
 
@@ -342,13 +359,7 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
       const bool switched = law_eps > 0.0;
       SCOPED_TRACE(std::string(source == ReferenceSource::kClosedForm ? "closed form" : "integrated") +
                    (switched ? ", switched law with eps " + std::to_string(law_eps) : ", PD"));
-      HybridProblem one;
-      one.plant = plant;
-      one.feedforward = paper.MakeFeedforward();
-      one.closed_form_reference = paper.MakeReference();
-      one.reference_source = source;
-      one.r0 = paper.ReferenceStart();
-      one.x0 = paper.x0;
+      HybridProblem one = PaperProblem(paper, plant, source);
       one.t_end = 28.5;
       MechanicalProblem n = AsNDof(one, model, reference, nullptr);
       if (switched) {
@@ -415,13 +426,7 @@ TEST(MechanicalSimulator, APlantForceWithBreakpointsIsTheNEqualsOneCase) {
     for (const bool switched : {false, true}) {
       SCOPED_TRACE(std::string(source == ReferenceSource::kClosedForm ? "closed form" : "integrated") +
                    (switched ? ", law (12)" : ", PD"));
-      HybridProblem one;
-      one.plant = plant;
-      one.feedforward = paper.MakeFeedforward();
-      one.closed_form_reference = paper.MakeReference();
-      one.reference_source = source;
-      one.r0 = paper.ReferenceStart();
-      one.x0 = paper.x0;
+      HybridProblem one = PaperProblem(paper, plant, source);
       // The integrated reference follows the changed force, under a u_ff made for f = −G: it
       // loses height at every impact after 4.3 s and violates Assumption 1 at t = 20.3.
       one.t_end = source == ReferenceSource::kIntegrated ? 19.0 : 28.5;
