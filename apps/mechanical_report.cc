@@ -213,7 +213,7 @@ int RunMechanical(const MechanicalScenario& s, const ReportOptions& options, con
       WriteFileAtomically(dir / (name + ".events.csv"), events.str());
       json contact = json::array();
       for (const MechanicalEvent& e : r.events) {
-        if (e.kind == EventKind::kStick) contact.push_back({{"start", e.t}, {"end", nullptr}});
+        if (e.kind == EventKind::kStick) contact.push_back({{"start", e.value}, {"end", nullptr}});  // t∞
         if (e.kind == EventKind::kLiftOff && !contact.empty()) contact.back()["end"] = e.t;
       }
       const MechanicalSample& end = rows.last();

@@ -79,7 +79,7 @@ bool MechanicalRun::Begin() {
     if (std::fabs(model_.CalcGap(p_.q0)) <= 1e-12 && W.dot(p_.v0) < 0.0) {
       starts_with_impact = true;
     } else if (std::fabs(model_.CalcGap(p_.q0)) <= 1e-12 && W.dot(p_.v0) <= 0.0) {
-      if (Accumulates(W.dot(p_.v0), NormalAcceleration(t_, y_.data()))) EnterContact(t_, y_.data(), W.dot(p_.v0));
+      if (Accumulates(W.dot(p_.v0), NormalAcceleration(t_, y_.data()))) EnterContact(t_, y_.data(), t_, false);
     }
     Push(Sample(t_, y_.data()));
     if (starts_with_impact) {

@@ -205,7 +205,10 @@ class MechanicalRun {
 
   // Persistent contact: the normal velocity removed along M⁻¹Wᵀ (a plastic impact), if the
   // contact force then presses (λ ≥ 0).
-  void EnterContact(double t, double* y, double gamma);
+  // Persistent contact from t (the normal velocity removed), whose start is `start_time`: t∞
+  // after accumulated impacts (a zeno event first, as in 1 DOF), t for a start at rest. Both
+  // events carry start_time as their value.
+  void EnterContact(double t, double* y, double start_time, bool accumulated);
 
   MechanicalSample Sample(double t, const double* y) const;
 

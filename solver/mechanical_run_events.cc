@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "hytrack/models/impact_law.h"
+#include "hytrack/solver/contact_phase.h"
 #include "hytrack/solver/event_coincidence.h"
 
 namespace hytrack {
@@ -62,7 +63,12 @@ void MechanicalRun::PlantImpact(double t, double* y) {
   ++j_x_;
   history_.AddPlantImpact(t);
   Event(t, EventKind::kImpact, EventCopy::kPlant, out.normal_velocity_pre);
-  if (Accumulates(out.normal_velocity_post, NormalAcceleration(t, y))) EnterContact(t, y, out.normal_velocity_post);
+  const double gamma_dot = NormalAcceleration(t, y);
+  if (Accumulates(out.normal_velocity_post, gamma_dot)) {
+    // The 1-DOF rule in the normal direction: the remaining bounces under a constant γ̇ < 0 form
+    // a geometric series that ends at t∞ = t + 2γ⁺/(|γ̇|(1 − ε)), the contact's start.
+    EnterContact(t, y, AccumulationTime(t, out.normal_velocity_post, gamma_dot, model_.restitution()), true);
+  }
 }
 
 void MechanicalRun::LiftOff(double t, double* y) {
@@ -75,7 +81,7 @@ void MechanicalRun::LiftOff(double t, double* y) {
   Event(t, EventKind::kLiftOff, EventCopy::kPlant, 0.0);
 }
 
-void MechanicalRun::EnterContact(double t, double* y, double gamma) {
+void MechanicalRun::EnterContact(double t, double* y, double start_time, bool accumulated) {
   const VectorXd q = Plant(y, 0);
   Eigen::Map<VectorXd> v(y + plant_offset() + n_, n_);
   v = ApplyImpactLaw(model_, q, v, 0.0).v_post;
@@ -86,7 +92,8 @@ void MechanicalRun::EnterContact(double t, double* y, double gamma) {
     contact_ = false;  // it would pull: the plant leaves at once
     return;
   }
-  Event(t, EventKind::kStick, EventCopy::kPlant, gamma);
+  if (accumulated) Event(t, EventKind::kZeno, EventCopy::kPlant, start_time);
+  Event(t, EventKind::kStick, EventCopy::kPlant, start_time);
 }
 
 MechanicalSample MechanicalRun::Sample(double t, const double* y) const {

@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -135,6 +136,27 @@ std::vector<std::pair<double, int>> ModeChanges(const MechanicalResult& b) {
     if (e.kind == EventKind::kModeSwitch) changes.emplace_back(e.t, static_cast<int>(e.value));
   }
   return changes;
+}
+
+// The contact events (zeno, stick, lift_off) of a run: kind, time and value (t∞ for zeno and
+// stick).
+std::vector<std::tuple<EventKind, double, double>> ContactEvents(const SimulationResult& a) {
+  std::vector<std::tuple<EventKind, double, double>> events;
+  for (const HybridEvent& e : a.arc.events) {
+    if (e.kind == EventKind::kZeno || e.kind == EventKind::kStick || e.kind == EventKind::kLiftOff) {
+      events.emplace_back(e.kind, e.t, e.kind == EventKind::kLiftOff ? e.t : e.value);
+    }
+  }
+  return events;
+}
+std::vector<std::tuple<EventKind, double, double>> ContactEvents(const MechanicalResult& b) {
+  std::vector<std::tuple<EventKind, double, double>> events;
+  for (const MechanicalEvent& e : b.events) {
+    if (e.kind == EventKind::kZeno || e.kind == EventKind::kStick || e.kind == EventKind::kLiftOff) {
+      events.emplace_back(e.kind, e.t, e.kind == EventKind::kLiftOff ? e.t : e.value);
+    }
+  }
+  return events;
 }
 
 TEST(MechanicalSimulator, OneDofLinearModelEqualsTheOneDofSimulator) {
@@ -307,8 +329,8 @@ HybridProblem PaperProblem(const PaperExample& paper, std::shared_ptr<const Plan
 // each) and every mode switch (at least `min_switches`) within `tolerance` in time, and the rows within 10·tolerance (u
 // within 100·tolerance where `u_is_one_valued(t)`; at a breakpoint u may take either piece's).
 void ExpectTheSameRun(const HybridProblem& one, const MechanicalProblem& n, double tolerance, std::size_t min_impacts,
-                      std::size_t min_switches,
-                      const std::function<bool(double)>& u_is_one_valued) {
+                      std::size_t min_switches, const std::function<bool(double)>& u_is_one_valued,
+                      std::size_t* contact_events = nullptr) {
   const auto [a, b] = RunBoth(one, n);
   ASSERT_TRUE(a.ReachedEnd()) << a.message;
   ASSERT_TRUE(b.ReachedEnd()) << b.message;
@@ -322,6 +344,14 @@ void ExpectTheSameRun(const HybridProblem& one, const MechanicalProblem& n, doub
   const auto sa = ModeChanges(a), sb = ModeChanges(b);
   ASSERT_EQ(sa.size(), sb.size());
   EXPECT_GE(sa.size(), min_switches);
+  const auto ca = ContactEvents(a), cb = ContactEvents(b);
+  ASSERT_EQ(ca.size(), cb.size());
+  if (contact_events != nullptr) *contact_events = ca.size();
+  for (std::size_t k = 0; k < ca.size(); ++k) {
+    EXPECT_EQ(std::get<0>(ca[k]), std::get<0>(cb[k])) << k;
+    EXPECT_NEAR(std::get<1>(ca[k]), std::get<1>(cb[k]), tolerance) << k;
+    EXPECT_NEAR(std::get<2>(ca[k]), std::get<2>(cb[k]), tolerance) << k;  // t∞ of the geometric series
+  }
   for (std::size_t k = 0; k < sa.size(); ++k) {
     EXPECT_NEAR(sa[k].first, sb[k].first, tolerance) << k;
     EXPECT_EQ(sa[k].second, sb[k].second) << k;
@@ -381,10 +411,16 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
       const double tolerance = source == ReferenceSource::kIntegrated && switched ? 1e-6 : 1e-9;
       // u at a breakpoint of (14) is two-valued: the 1-DOF grid row there has the piece before
       // it, the n-DOF one the piece after.
-      ExpectTheSameRun(one, n, tolerance, 9, switched ? 5 : 0, [&](double t) {
-        const double apex = std::fmod(t, paper.ball.Period()) - paper.ball.ApexTime();
-        return std::abs(apex) > 1e-9 && std::abs(std::remainder(t, paper.ball.Period())) > 1e-9;
-      });
+      std::size_t contact_events = 0;
+      ExpectTheSameRun(
+          one, n, tolerance, 9, switched ? 5 : 0,
+          [&](double t) {
+            const double apex = std::fmod(t, paper.ball.Period()) - paper.ball.ApexTime();
+            return std::abs(apex) > 1e-9 && std::abs(std::remainder(t, paper.ball.Period())) > 1e-9;
+          },
+          &contact_events);
+      // The PD's impacts accumulate: zeno, then stick from t∞ (it stays on the constraint).
+      if (!switched) EXPECT_EQ(contact_events, 2u);
     }
   }
   // The exact flow needs polynomial flights (ReferenceTimeBasis): refused for (15), by name.
