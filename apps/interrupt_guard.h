@@ -4,13 +4,14 @@ namespace hytrack::app {
 
 /// While alive, SIGINT and SIGTERM do not kill the process but are recorded, so that a long run
 /// can stop cleanly and write what it computed (status `interrupted`). The handler is reset by
-/// the first signal (SA_RESETHAND): a second Ctrl-C kills at once. The previous handlers are
-/// restored by the destructor. One guard at a time.
+/// the first signal (SA_RESETHAND): a second Ctrl-C kills at once. With `Repeat::kKill` the
+/// destructor restores the previous handlers. One guard at a time.
 ///
 /// Under mpirun a second signal must not kill: the launcher forwards the user's signal and then
 /// aborts the ranks still running with SIGTERM of its own (and SIGKILL after its timeout), which
 /// would kill rank 0 while it writes the rows recorded so far. `Repeat::kRecord` keeps the
-/// handler after the first signal.
+/// handler after the first signal, and after the guard too: a rank that has finished must not
+/// die of a signal while it exits (its exit code is the job's).
 class InterruptGuard {
  public:
   enum class Repeat {
