@@ -90,6 +90,7 @@ add_library(hytrack
   controllers/controller_gains.cc
   controllers/pd_controller.cc
   controllers/computed_torque_pd.cc
+  controllers/one_dof_tracking_law.cc
   controllers/impact_linearization.cc
   controllers/mechanical_switching_law.cc
   controllers/mechanical_theorem_two.cc

@@ -70,6 +70,10 @@ class MechanicalTrackingLaw {
   }
   /// The mode for the signs (+1: s_i ≥ 0, −1: s_i < 0) of the switching functions.
   virtual int ModeFromSigns(const int* /*signs*/) const { return 0; }
+  /// The mode for the signs when the law is in mode `current` (−1 at the start, before it has
+  /// one), as TrackingController::NextMode: a law with memory (hysteresis) overrides it. The
+  /// simulator calls it wherever it selects a mode; the default is ModeFromSigns().
+  virtual int NextMode(const int* signs, int /*current*/) const { return ModeFromSigns(signs); }
   /// u in mode `mode` (Control() for a law of one mode).
   virtual Eigen::VectorXd ControlInMode(const MechanicalModel& model, double t, const Eigen::VectorXd& r_q,
                                         const Eigen::VectorXd& r_v, const Eigen::VectorXd& r_a, const PlantTerms& x,

@@ -137,7 +137,7 @@ class MechanicalRun {
   VectorXd SlidingInput(double t, const double* y, const PlantTerms& x, double* alpha) const;
 
   // The mode the switching functions' signs select at (t, r, x) (+1 for s_i ≥ 0).
-  int ModeAt(double t, const VectorXd& rq, const VectorXd& rv, const VectorXd& xq, const VectorXd& xv) const;
+  int ModeAt(double t, const VectorXd& rq, const VectorXd& rv, const VectorXd& xq, const VectorXd& xv, int current) const;
 
   // σ_i = sign s_i at (t, y), where a segment begins (the rates' orientation).
   void SetSwitchSigns(double t, const double* y);
@@ -147,7 +147,7 @@ class MechanicalRun {
 
   // The law's modes on the two sides of s_i = 0 with the other functions' `signs`; false when
   // they are the same mode (no surface between them).
-  bool SidesOf(const std::vector<int>& signs, int i, int* mode_positive, int* mode_negative) const;
+  bool SidesOf(const std::vector<int>& signs, int i, int current, int* mode_positive, int* mode_negative) const;
 
   // A start on a switching surface (s_i zero to rounding) takes the side the fields point to,
   // or, when both point into the surface, starts sliding on it (as 1-DOF).
@@ -258,7 +258,7 @@ class MechanicalRun {
     int mode_positive = 0, mode_negative = 0;
     bool active() const { return function >= 0; }
   } sliding_;
-  int held_mode_ = 0;
+  int held_mode_ = -1;  // the sampled law's mode (−1 before the first sample, at t0)
   std::vector<double> switch_times_;
   std::vector<int> switch_sign_;  // σ_i: the sign of s_i where the current segment began
   std::string stop_reason_;       // why a switched law's run stops (solver.switching = stop)

@@ -30,7 +30,7 @@ void MechanicalRun::ServeSampleAt(double t, const double* y) {
   VectorXd rq, rv, ra;
   Reference(t, y, &rq, &rv, &ra);
   held_mode_ = uses_history_ ? p_.law->HistoryMode(t, history_)
-                             : ModeAt(t, rq, rv, measured.head(n_), measured.tail(n_));
+                             : ModeAt(t, rq, rv, measured.head(n_), measured.tail(n_), held_mode_);
   const VectorXd u = LawInput(t, y, Terms(t, measured.head(n_), measured.tail(n_)), held_mode_);
   out_->u_requested_max = std::max(out_->u_requested_max, u.lpNorm<Eigen::Infinity>());
   SampledInput::Update update;

@@ -49,14 +49,15 @@ VectorXd MechanicalRun::SlidingInput(double t, const double* y, const PlantTerms
   return w * u_positive + (1.0 - w) * u_negative;
 }
 
-int MechanicalRun::ModeAt(double t, const VectorXd& rq, const VectorXd& rv, const VectorXd& xq, const VectorXd& xv) const {
+int MechanicalRun::ModeAt(double t, const VectorXd& rq, const VectorXd& rv, const VectorXd& xq, const VectorXd& xv,
+                          int current) const {
   const int k = p_.law->NumSwitchingFunctions();
   if (k == 0) return 0;
   std::vector<double> s(static_cast<std::size_t>(k));
   std::vector<int> signs(s.size());
   p_.law->SwitchingFunctions(model_, t, rq, rv, xq, xv, s.data());
   for (std::size_t i = 0; i < s.size(); ++i) signs[i] = s[i] >= 0.0 ? 1 : -1;
-  return p_.law->ModeFromSigns(signs.data());
+  return p_.law->NextMode(signs.data(), current);
 }
 
 void MechanicalRun::SetSwitchSigns(double t, const double* y) {
@@ -74,12 +75,12 @@ std::vector<double> MechanicalRun::SwitchingValues(double t, const double* y) co
   return s;
 }
 
-bool MechanicalRun::SidesOf(const std::vector<int>& signs, int i, int* mode_positive, int* mode_negative) const {
+bool MechanicalRun::SidesOf(const std::vector<int>& signs, int i, int current, int* mode_positive, int* mode_negative) const {
   std::vector<int> side = signs;
   side[static_cast<std::size_t>(i)] = 1;
-  *mode_positive = p_.law->ModeFromSigns(side.data());
+  *mode_positive = p_.law->NextMode(side.data(), current);
   side[static_cast<std::size_t>(i)] = -1;
-  *mode_negative = p_.law->ModeFromSigns(side.data());
+  *mode_negative = p_.law->NextMode(side.data(), current);
   return *mode_positive != *mode_negative;
 }
 
@@ -100,7 +101,7 @@ void MechanicalRun::StartMode(double t, const double* y) {
   const double zero = 64.0 * std::numeric_limits<double>::epsilon() * (std::isfinite(V) ? std::max(V, scale) : scale);
   for (int i = 0; i < num_switching_ && !implementation().sampled(); ++i) {
     int mode_positive = 0, mode_negative = 0;
-    if (std::abs(s[static_cast<std::size_t>(i)]) > zero || !SidesOf(signs, i, &mode_positive, &mode_negative)) continue;
+    if (std::abs(s[static_cast<std::size_t>(i)]) > zero || !SidesOf(signs, i, -1, &mode_positive, &mode_negative)) continue;
     SurfaceRates rates;
     VectorXd up, um;
     if (!RatesAcross(t, y, Terms(t, xq, xv), i, mode_positive, mode_negative, &rates, &up, &um)) continue;
@@ -112,7 +113,7 @@ void MechanicalRun::StartMode(double t, const double* y) {
     }
     signs[static_cast<std::size_t>(i)] = rates.positive > 0.0 ? 1 : -1;  // the side the flow goes to
   }
-  mode_ = p_.law->ModeFromSigns(signs.data());
+  mode_ = p_.law->NextMode(signs.data(), -1);  // no mode yet
 }
 
 bool MechanicalRun::SelectMode(double t, const double* y) {
@@ -122,7 +123,7 @@ bool MechanicalRun::SelectMode(double t, const double* y) {
   std::vector<int> signs(s.size());
   for (std::size_t i = 0; i < s.size(); ++i) signs[i] = s[i] >= 0.0 ? 1 : -1;
   EndSliding(t);  // a jump ends a sliding motion
-  const int mode = p_.law->ModeFromSigns(signs.data());
+  const int mode = p_.law->NextMode(signs.data(), mode_);
   if (mode == mode_) return true;
   SetMode(t, mode);
   return CountSwitch(t);
@@ -159,7 +160,7 @@ bool MechanicalRun::HandleSwitching(double t, const double* y, const int* found)
       // Another function crossed: the motion goes on unless the modes on the surface's two
       // sides change (law (12): γ_r changing sign selects the other surface).
       int mode_positive = 0, mode_negative = 0;
-      SidesOf(signs, i, &mode_positive, &mode_negative);
+      SidesOf(signs, i, mode_, &mode_positive, &mode_negative);
       if (!fired || (mode_positive == sliding_.mode_positive && mode_negative == sliding_.mode_negative)) return true;
     }
     int side = leave_positive ? 1 : -1;
@@ -171,12 +172,12 @@ bool MechanicalRun::HandleSwitching(double t, const double* y, const int* found)
     }
     EndSliding(t);
     signs[static_cast<std::size_t>(i)] = side;
-    return SetMode(t, p_.law->ModeFromSigns(signs.data())) && CountSwitch(t);
+    return SetMode(t, p_.law->NextMode(signs.data(), mode_)) && CountSwitch(t);
   }
   if (!contact_) {
     for (int i = 0; i < num_switching_; ++i) {
       int mode_positive = 0, mode_negative = 0;
-      if (found[4 + i] == 0 || !SidesOf(signs, i, &mode_positive, &mode_negative)) continue;
+      if (found[4 + i] == 0 || !SidesOf(signs, i, mode_, &mode_positive, &mode_negative)) continue;
       SurfaceRates rates;
       VectorXd up, um;
       if (!RatesAcross(t, y, Terms(t, xq, xv), i, mode_positive, mode_negative, &rates, &up, &um) ||
@@ -197,7 +198,7 @@ bool MechanicalRun::HandleSwitching(double t, const double* y, const int* found)
       return CountSwitch(t);
     }
   }
-  const int mode = p_.law->ModeFromSigns(signs.data());
+  const int mode = p_.law->NextMode(signs.data(), mode_);
   return mode == mode_ || (SetMode(t, mode) && CountSwitch(t));
 }
 

@@ -288,11 +288,19 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
       forced = true;
     }
   }
+  const int mode_before = phase_.mode;
   if (forced) {
     phase_.signs = signs;
     phase_.mode = controller_.NextMode(num_switching_ > 0 ? phase_.signs.data() : nullptr, phase_.mode);
   } else if (!phase_.sliding.active() && !phase_.sampled) {
     phase_.mode = SelectMode(t_, r_, x_, stop_time_, &phase_.signs);
+  }
+  if (stopped && !forced && mode_before >= 0 && phase_.mode != mode_before && !done_) {
+    // A switching function that crosses exactly at a stop (law (12)'s s_0 = r2 at the apex
+    // breakpoint of (14)) changes the mode here, not at a root: logged as the switch it is.
+    LogEvent(EventKind::kModeSwitch, EventCopy::kNone, r_, x_, mode_before, 0.0);
+    ++event_count_;
+    CheckEventLimit();
   }
   UpdateWatched();
 

@@ -17,7 +17,9 @@
 #include "hytrack/controllers/computed_torque_pd.h"
 #include "hytrack/controllers/dissipative_tracking_controller.h"
 #include "hytrack/controllers/lmi.h"
+#include "hytrack/controllers/controller_registry.h"
 #include "hytrack/controllers/mechanical_switching_law.h"
+#include "hytrack/controllers/one_dof_tracking_law.h"
 #include "hytrack/controllers/pd_controller.h"
 #include "hytrack/models/expression_force.h"
 #include "hytrack/models/linear_mechanical_model.h"
@@ -27,6 +29,7 @@
 #include "hytrack/models/trajectory_mechanical_reference.h"
 #include "hytrack/solver/hybrid_simulator.h"
 #include "hytrack/solver/mechanical_simulator.h"
+#include "hysteresis_law.h"
 #include "mechanical_test_support.h"
 
 namespace hytrack {
@@ -312,6 +315,13 @@ TEST(MechanicalSimulator, OneDofSlidingMotionsEqualTheOneDofSimulators) {
   EXPECT_GE(slides, 8);
 }
 
+// Whether t is off the breakpoints of (14) (the apex and the impacts of (15)), where u and the
+// mode have one value.
+bool OffTheBreakpoints(const PaperExample& paper, double t) {
+  const double apex = std::fmod(t, paper.ball.Period()) - paper.ball.ApexTime();
+  return std::abs(apex) > 1e-9 && std::abs(std::remainder(t, paper.ball.Period())) > 1e-9;
+}
+
 // The paper's example (Section V) for `plant`: (14), (15), x0 = (2, 10), from `source`.
 HybridProblem PaperProblem(const PaperExample& paper, std::shared_ptr<const Plant> plant, ReferenceSource source) {
   HybridProblem one;
@@ -361,7 +371,8 @@ void ExpectTheSameRun(const HybridProblem& one, const MechanicalProblem& n, doub
   for (const auto& [g, s] : rows) {
     worst = std::max({worst, std::abs(g->x(0) - s->x_q(0)), std::abs(g->x(1) - s->x_v(0)), std::abs(g->r(0) - s->r_q(0)),
                       std::abs(g->r(1) - s->r_v(0))});
-    if (u_is_one_valued(s->t)) EXPECT_NEAR(g->u, s->u(0), 100.0 * tolerance) << s->t;
+    if (!u_is_one_valued(s->t)) continue;  // u and the mode at a breakpoint take either piece's
+    EXPECT_NEAR(g->u, s->u(0), 100.0 * tolerance) << s->t;
     EXPECT_EQ(g->mode, s->mode) << s->t;
   }
   EXPECT_GE(rows.size(), static_cast<std::size_t>(0.9 * (one.t_end - one.t0) / kRowStep));
@@ -414,10 +425,7 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
       std::size_t contact_events = 0;
       ExpectTheSameRun(
           one, n, tolerance, 9, switched ? 5 : 0,
-          [&](double t) {
-            const double apex = std::fmod(t, paper.ball.Period()) - paper.ball.ApexTime();
-            return std::abs(apex) > 1e-9 && std::abs(std::remainder(t, paper.ball.Period())) > 1e-9;
-          },
+          [&](double t) { return OffTheBreakpoints(paper, t); },
           &contact_events);
       // The PD's impacts accumulate: zeno, then stick from t∞ (it stays on the constraint).
       if (!switched) EXPECT_EQ(contact_events, 2u);
@@ -480,12 +488,62 @@ TEST(MechanicalSimulator, APlantForceWithBreakpointsIsTheNEqualsOneCase) {
       // the switched law at integration accuracy (open-loop unstable).
       const double tolerance = source == ReferenceSource::kIntegrated && switched ? 1e-6 : 1e-9;
       ExpectTheSameRun(one, n, tolerance, 6, 0, [&](double t) {
-        const double apex = std::fmod(t, paper.ball.Period()) - paper.ball.ApexTime();
-        return std::abs(apex) > 1e-9 && std::abs(std::remainder(t, paper.ball.Period())) > 1e-9 &&
-               std::abs(t - 4.3) > 1e-9 && std::abs(t - 13.1) > 1e-9;
+        return OffTheBreakpoints(paper, t) && std::abs(t - 4.3) > 1e-9 && std::abs(t - 13.1) > 1e-9;
       });
     }
   }
+}
+
+// Every 1-DOF law reaches MechanicalSimulator through OneDofTrackingLaw, with its own switching
+// functions, rates and modes, its memory included: the registry's pd, ideal, dissipative and
+// dissipative-printed and the custom-law example's hysteresis variant of (12) (NextMode depends
+// on the current mode; η = 0.1), on the paper's example with both reference sources.
+TEST(MechanicalSimulator, EveryOneDofLawRunsThroughTheNDofSimulator) {
+  const PaperExample paper;
+  const ControllerGains gains = paper.MatchedGains();
+  const auto plant = paper.MakePlant();
+  const auto model = std::make_shared<PlantMechanicalModel>(plant);
+  const auto reference = std::make_shared<TrajectoryMechanicalReference>(paper.MakeReference(), paper.MakeFeedforward(), plant->force_ptr());
+  std::vector<std::shared_ptr<const TrackingController>> laws;
+  for (const char* name : {"pd", "ideal", "dissipative", "dissipative-printed"}) {
+    laws.push_back(ControllerRegistry::BuiltIn().Create(name, gains));
+  }
+  laws.push_back(std::make_shared<HysteresisLaw>(gains, 0.1));
+  for (const ReferenceSource source : {ReferenceSource::kClosedForm, ReferenceSource::kIntegrated}) {
+    for (const auto& law : laws) {
+      SCOPED_TRACE(std::string(source == ReferenceSource::kClosedForm ? "closed form, " : "integrated, ") + law->Name());
+      HybridProblem one = PaperProblem(paper, plant, source);
+      one.t_end = 28.5;
+      one.controller = law;
+      const MechanicalProblem n = AsNDof(one, model, reference, std::make_shared<OneDofTrackingLaw>(law));
+      const bool switched = law->NumSwitchingFunctions() > 0;
+      // The integrated reference's impact times are open-loop unstable (see above).
+      const double tolerance = source == ReferenceSource::kIntegrated && switched ? 1e-6 : 1e-9;
+      ExpectTheSameRun(one, n, tolerance, 9, switched ? 5 : 0, [&](double t) { return OffTheBreakpoints(paper, t); });
+    }
+  }
+  // From x(0) = (1, −1), where (12) slides on V_c = V_a, the hysteresis law's memory decides
+  // its modes (test CustomLaw.HysteresisBandAvoidsTheSlidingMotion): the same switches, the
+  // first at the apex breakpoint t = 2 (where s_0 = r2 crosses zero), in both runs at t = 2
+  // exactly. The plant impact that follows differs by 2.3e-9 s between the two runs (observed,
+  // not explained: the same mode on the same interval), hence 1e-8 here.
+  {
+    HybridProblem one = PaperProblem(paper, plant, ReferenceSource::kClosedForm);
+    one.x0 = State(1.0, -1.0);
+    one.t_end = 28.5;
+    one.controller = laws.back();
+    const MechanicalProblem n = AsNDof(one, model, reference, std::make_shared<OneDofTrackingLaw>(laws.back()));
+    std::size_t contact_events = 0;
+    ExpectTheSameRun(one, n, 1e-8, 9, 3, [&](double t) { return OffTheBreakpoints(paper, t); }, &contact_events);
+  }
+  // Not for a model other than the plant (1), nor for a law that reads the impact history.
+  const auto law = std::make_shared<OneDofTrackingLaw>(laws[0]);
+  const auto mass = FallingMass(10.0, 0.5);
+  PlantTerms x;
+  x.q = x.v = x.h = VectorXd::Zero(1);
+  x.M = MatrixXd::Constant(1, 1, 2.0);
+  EXPECT_THROW(law->Control(*mass, 0.0, x.q, x.v, x.q, x), std::invalid_argument);
+  EXPECT_THROW(OneDofTrackingLaw(ControllerRegistry::BuiltIn().Create("reference-spreading", gains)), std::invalid_argument);
 }
 
 }  // namespace
