@@ -203,10 +203,12 @@ TEST(MechanicalSimulator, OneDofLinearModelEqualsTheOneDofSimulator) {
 // Rows every kRowStep seconds in the runs that compare the two simulators.
 constexpr double kRowStep = 0.05;
 
-// `one` under HybridSimulator and `n` under MechanicalSimulator, both at rtol = atol = 1e-11
+// `one` under HybridSimulator and `n` under MechanicalSimulator, both at rtol = atol = `rtol`
 // with rows every kRowStep.
-std::pair<SimulationResult, MechanicalResult> RunBoth(const HybridProblem& one, const MechanicalProblem& n) {
+std::pair<SimulationResult, MechanicalResult> RunBoth(const HybridProblem& one, const MechanicalProblem& n,
+                                                      double rtol = 1e-11) {
   SimulatorOptions o = Tight();
+  o.rtol = o.atol = rtol;
   o.output_dt = kRowStep;
   return {HybridSimulator(o).Simulate(one), MechanicalSimulator(o).Simulate(n)};
 }
@@ -334,14 +336,14 @@ HybridProblem PaperProblem(const PaperExample& paper, std::shared_ptr<const Plan
   return one;
 }
 
-// Runs `one` with HybridSimulator and `n` with MechanicalSimulator (rtol = atol = 1e-11, rows
+// Runs `one` with HybridSimulator and `n` with MechanicalSimulator (rtol = atol = `rtol`, rows
 // every 0.05 s) and expects the same run: every impact of both copies (at least `min_impacts`
 // each) and every mode switch (at least `min_switches`) within `tolerance` in time, and the rows within 10·tolerance (u
 // within 100·tolerance where `u_is_one_valued(t)`; at a breakpoint u may take either piece's).
 void ExpectTheSameRun(const HybridProblem& one, const MechanicalProblem& n, double tolerance, std::size_t min_impacts,
                       std::size_t min_switches, const std::function<bool(double)>& u_is_one_valued,
-                      std::size_t* contact_events = nullptr) {
-  const auto [a, b] = RunBoth(one, n);
+                      std::size_t* contact_events = nullptr, double rtol = 1e-11) {
+  const auto [a, b] = RunBoth(one, n, rtol);
   ASSERT_TRUE(a.ReachedEnd()) << a.message;
   ASSERT_TRUE(b.ReachedEnd()) << b.message;
   for (const EventCopy copy : {EventCopy::kReference, EventCopy::kPlant}) {
@@ -525,8 +527,8 @@ TEST(MechanicalSimulator, EveryOneDofLawRunsThroughTheNDofSimulator) {
   // From x(0) = (1, −1), where (12) slides on V_c = V_a, the hysteresis law's memory decides
   // its modes (test CustomLaw.HysteresisBandAvoidsTheSlidingMotion): the same switches, the
   // first at the apex breakpoint t = 2 (where s_0 = r2 crosses zero), in both runs at t = 2
-  // exactly. The plant impact that follows differs by 2.3e-9 s between the two runs (observed,
-  // not explained: the same mode on the same interval), hence 1e-8 here.
+  // exactly. At rtol = 1e-11 the plant impact that follows differs by 2.3e-9 s: integration
+  // error (the two loops restart at different roots), which falls below 1e-10 at 1e-13.
   {
     HybridProblem one = PaperProblem(paper, plant, ReferenceSource::kClosedForm);
     one.x0 = State(1.0, -1.0);
@@ -534,7 +536,8 @@ TEST(MechanicalSimulator, EveryOneDofLawRunsThroughTheNDofSimulator) {
     one.controller = laws.back();
     const MechanicalProblem n = AsNDof(one, model, reference, std::make_shared<OneDofTrackingLaw>(laws.back()));
     std::size_t contact_events = 0;
-    ExpectTheSameRun(one, n, 1e-8, 9, 3, [&](double t) { return OffTheBreakpoints(paper, t); }, &contact_events);
+    ExpectTheSameRun(
+        one, n, 1e-10, 9, 3, [&](double t) { return OffTheBreakpoints(paper, t); }, &contact_events, 1e-13);
   }
   // Not for a model other than the plant (1), nor for a law that reads the impact history.
   const auto law = std::make_shared<OneDofTrackingLaw>(laws[0]);
