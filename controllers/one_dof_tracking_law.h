@@ -41,8 +41,6 @@ class OneDofTrackingLaw final : public MechanicalTrackingLaw {
   int ModeFromSigns(const int* signs) const override { return law_->ModeFromSigns(signs); }
   int NextMode(const int* signs, int current) const override { return law_->NextMode(signs, current); }
 
-  const TrackingController& law() const { return *law_; }
-
  private:
   std::shared_ptr<const TrackingController> law_;
 };

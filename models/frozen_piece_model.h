@@ -19,8 +19,6 @@ class FrozenPieceModel final : public MechanicalModel {
   explicit FrozenPieceModel(const MechanicalModel& model) : model_(model) {}
 
   void set_piece(int piece) { piece_ = piece; }
-  int piece() const { return piece_; }
-  const MechanicalModel& model() const { return model_; }
 
   int num_dofs() const override { return model_.num_dofs(); }
   int num_inputs() const override { return model_.num_inputs(); }

@@ -30,7 +30,8 @@ class MechanicalReference {
   /// flight that starts there).
   virtual void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const = 0;
   /// (q, v, q̈) on flight k, piece `piece`, at time t, extended smoothly past the flight's ends
-  /// (what an integrator needs near an impact).
+  /// (what an integrator needs near an impact). A reference whose
+  /// AccelerationFromTheModel() is true also takes a null `a` (the simulator computes q̈).
   virtual void EvaluateOnFlight(double t, long k, int piece, Eigen::VectorXd* q, Eigen::VectorXd* v,
                                 Eigen::VectorXd* a) const = 0;
   /// u_ff at time t on piece `piece`: the input (B = I) under which the model follows the

@@ -26,6 +26,7 @@ void TrajectoryMechanicalReference::EvaluateOnFlight(double t, long k, int piece
   *v = Eigen::VectorXd::Constant(1, r(1));
   // (1a) for the reference: r̈ = f(t, r) + u_ff(t), f on its piece just after t (a simulator
   // takes the segment's piece instead: AccelerationFromTheModel).
+  if (a == nullptr) return;
   const int force_piece = force_->Piece(t, force_->NextBreakpoint(t));
   *a = Eigen::VectorXd::Constant(1, force_->Value(t, r(0), r(1), force_piece) + Feedforward(t, piece)(0));
 }

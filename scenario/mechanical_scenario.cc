@@ -208,17 +208,10 @@ class Reader : public YamlReader {
 
 };
 
-// The law's name of a `controllers:` entry: the entry itself or its `name:`.
-std::string EntryName(const YAML::Node& entry) {
-  if (entry.IsScalar()) return entry.Scalar();
-  if (entry.IsMap() && entry["name"] && entry["name"].IsScalar()) return entry["name"].Scalar();
-  return "";
-}
-
 // The index of the entry of `list` whose law is `name`, or -1.
 long EntryNamed(const YAML::Node& list, const std::string& name) {
   for (std::size_t j = 0; j < list.size(); ++j) {
-    if (EntryName(list[j]) == name) return static_cast<long>(j);
+    if (YamlReader::EntryName(list[j]) == name) return static_cast<long>(j);
   }
   return -1;
 }
@@ -252,7 +245,7 @@ void Apply(YAML::Node root, const ScenarioOverride& o, const std::string& source
       if ((!by_name && *end != '\0') || k < 0 || k >= static_cast<long>(node.size())) {
         std::string names;
         if (parts[0] == "controllers" && i == 1) {
-          for (std::size_t j = 0; j < node.size(); ++j) names += (j ? ", " : "") + EntryName(node[j]);
+          for (std::size_t j = 0; j < node.size(); ++j) names += (j ? ", " : "") + YamlReader::EntryName(node[j]);
         }
         throw ScenarioFileError(source + ": --set " + o.key + " = " + value + ". Violated constraint: '" + parts[i] +
                                     "' is an index of the list (0 to " + std::to_string(node.size()) + " - 1)" +

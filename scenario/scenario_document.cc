@@ -82,7 +82,7 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
     bool found = false;
     for (std::size_t i = 0; i < list.size(); ++i) {
       YAML::Node c = list[i];
-      const std::string name = c.IsScalar() ? c.Scalar() : (c.IsMap() && c["name"] ? c["name"].Scalar() : "");
+      const std::string name = Reader::EntryName(c);
       if (parts.size() == 3 && name != parts[1]) continue;
       if (c.IsScalar()) {
         YAML::Node m(YAML::NodeType::Map);

@@ -62,6 +62,12 @@ YAML::Node Unmarked(const YAML::Node& node) {
 
 }  // namespace
 
+std::string YamlReader::EntryName(const YAML::Node& entry) {
+  if (entry.IsScalar()) return entry.Scalar();
+  if (entry.IsMap() && entry["name"] && entry["name"].IsScalar()) return entry["name"].Scalar();
+  return "";
+}
+
 YAML::Node YamlReader::ControllerList(const std::string& text) const {
   YAML::Node list;
   try {

@@ -50,6 +50,9 @@ class YamlReader {
   static int LineOf(const YAML::Node& node);
   /// A value as written: 'scalar', or a list or map in flow style cut at 80 characters.
   static std::string TextOf(const YAML::Node& node);
+  /// The law's name of a `controllers:` entry: the entry itself (`pd`) or its `name:`; "" for
+  /// anything else.
+  static std::string EntryName(const YAML::Node& entry);
   /// "a, b, c".
   static std::string Join(const std::vector<std::string>& items);
   /// The C++ field a library message names: "Owner::field = …" or "Owner::field[0] = …" →

@@ -309,10 +309,8 @@ void BasicAffineFlowIntegrator<kMaxSize>::PolynomialOf(int i, double* p, int* de
     // |e_kᵀH e_l| h^{k+l} ≤ ν_k μ_l. The pairs with k + l > D are dropped when the sum of those
     // bounds is at most a few ulp of the polynomial's size, and that bound joins the margin.
     // The kept pairs are summed once each (e_kᵀH e_l = e_lᵀH e_k: H is symmetric).
-    double nu[kMaxTerms], suffix[kMaxTerms + 1];
+    double nu[kMaxTerms], mu[kMaxTerms], suffix[kMaxTerms + 1];
     double power = 1.0, size = 0.0;
-    suffix[terms] = 0.0;
-    double mu[kMaxTerms];
     for (int l = 0; l < terms; ++l, power *= step_) {
       double largest = 0.0, l1 = 0.0;
       for (int a = 0; a < lanes; ++a) {
@@ -323,6 +321,7 @@ void BasicAffineFlowIntegrator<kMaxSize>::PolynomialOf(int i, double* p, int* de
       mu[l] = model.hessian_norm * largest * power;
       size += std::abs(p[l]) * power;  // the linear part's size (see below)
     }
+    suffix[terms] = 0.0;
     for (int l = terms - 1; l >= 0; --l) suffix[l] = suffix[l + 1] + mu[l];
     // The bound of the dropped pairs (k, l), k + l > d, over ordered pairs with the factor ½.
     auto dropped = [&](int d) {

@@ -22,8 +22,9 @@ void MechanicalRun::Reference(double t, const double* y, VectorXd* q, VectorXd* 
   } else if (affine_) {
     basis_->Evaluate(y + basis_offset(), q, v, a);
   } else {
-    p_.reference->EvaluateOnFlight(t, j_r_, piece_, q, v, a);
-    if (p_.reference->AccelerationFromTheModel()) *a = Acceleration(model_, t, *q, *v, Feedforward(t, y), false);
+    const bool from_model = p_.reference->AccelerationFromTheModel();
+    p_.reference->EvaluateOnFlight(t, j_r_, piece_, q, v, from_model ? nullptr : a);
+    if (from_model) *a = Acceleration(model_, t, *q, *v, Feedforward(t, y), false);
   }
 }
 

@@ -430,7 +430,9 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
           [&](double t) { return OffTheBreakpoints(paper, t); },
           &contact_events);
       // The PD's impacts accumulate: zeno, then stick from t∞ (it stays on the constraint).
-      if (!switched) EXPECT_EQ(contact_events, 2u);
+      if (!switched) {
+        EXPECT_EQ(contact_events, 2u);
+      }
     }
   }
   // The exact flow needs polynomial flights (ReferenceTimeBasis): refused for (15), by name.
