@@ -51,15 +51,20 @@ int RunMechanicalSweepCommand(const SweepCommandOptions& o, const std::string& t
       }
     }
     for (const MechanicalScenario::Law& l : base.laws) options.controllers.push_back(l.name);
-    // An axis whose key cannot be set in this scenario (a law it does not list, an index past a
-    // list's end) would make every point invalid: refused here, with the key's own message.
+    // An axis whose key cannot be set in this scenario (a key the scenario format does not have,
+    // a law it does not list, an index past a list's end) would make every point invalid:
+    // refused here, with the key's own message. The base scenario loaded, so an unknown key is
+    // the axis's.
     for (const SweepAxis& a : options.axes) {
       std::vector<ScenarioOverride> one = method;
       one.emplace_back(a.key, a.lo);
       try {
         LoadMechanicalScenario(text, o.scenario, one);
       } catch (const ScenarioFileError& e) {
-        if (std::string(e.what()).find(": --set " + a.key + " = ") != std::string::npos) throw std::invalid_argument(e.what());
+        const std::string what = e.what();
+        if (what.find(": --set " + a.key + " = ") != std::string::npos || what.find("(unknown key)") != std::string::npos) {
+          throw std::invalid_argument(what);
+        }
       } catch (const std::exception&) {
         // a value that makes this point invalid: an invalid_input row, as for any point
       }

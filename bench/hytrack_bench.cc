@@ -14,6 +14,9 @@
 #include <benchmark/benchmark.h>
 
 #include "hytrack/controllers/computed_torque_pd.h"
+#include "hytrack/controllers/one_dof_tracking_law.h"
+#include "hytrack/models/plant_mechanical_model.h"
+#include "hytrack/models/trajectory_mechanical_reference.h"
 #include "hytrack/models/periodic_impacting_reference.h"
 #include "hytrack/models/planar_arm.h"
 #include "hytrack/solver/extended_reference_builder.h"
@@ -75,6 +78,45 @@ void BM_PaperScenario(benchmark::State& state, const std::string& law) {
 BENCHMARK_CAPTURE(BM_PaperScenario, pd, std::string("pd"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_PaperScenario, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_PaperScenario, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
+
+// The same run as the n = 1 case of the n-DOF simulator (PlantMechanicalModel,
+// TrajectoryMechanicalReference, OneDofTrackingLaw; issue 21): what the CLI's 1-DOF scenarios
+// would cost on MechanicalSimulator, next to BM_PaperScenario (and, under the exact flow, next to
+// BM_PaperScenarioAffine).
+void RunPaperScenarioNDof(benchmark::State& state, const std::string& law, IntegrationMethod method) {
+  Scenario scenario = Scenario::Paper();
+  const HybridProblem one = scenario.MakeProblem(scenario.SpecFor(law));
+  MechanicalProblem p;
+  p.model = std::make_shared<PlantMechanicalModel>(one.plant);
+  p.reference = std::make_shared<TrajectoryMechanicalReference>(one.closed_form_reference, one.feedforward,
+                                                                one.plant->force_ptr());
+  p.reference_source = one.reference_source;
+  p.law = std::make_shared<OneDofTrackingLaw>(one.controller);
+  p.q0 = Eigen::VectorXd::Constant(1, one.x0(0));
+  p.v0 = Eigen::VectorXd::Constant(1, one.x0(1));
+  p.t0 = one.t0;
+  p.t_end = one.t_end;
+  const MechanicalSimulator sim(PaperOptions(1e-10, method));
+  long impacts = 0;
+  for (auto _ : state) {
+    const MechanicalResult r = sim.Simulate(p);
+    impacts = static_cast<long>(r.ImpactTimes(EventCopy::kPlant).size() + r.ImpactTimes(EventCopy::kReference).size());
+    benchmark::DoNotOptimize(r.end_time);
+  }
+  state.counters["impacts"] = static_cast<double>(impacts);
+}
+void BM_PaperScenarioNDof(benchmark::State& state, const std::string& law) {
+  RunPaperScenarioNDof(state, law, IntegrationMethod::kAdams);
+}
+void BM_PaperScenarioNDofAffine(benchmark::State& state, const std::string& law) {
+  RunPaperScenarioNDof(state, law, IntegrationMethod::kAffine);
+}
+BENCHMARK_CAPTURE(BM_PaperScenarioNDofAffine, pd, std::string("pd"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioNDofAffine, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioNDofAffine, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioNDof, pd, std::string("pd"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioNDof, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioNDof, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
 
 // Reference spreading (issue 23) on the paper scenario, against law (12) in the same run: with
 // the extended references built by every run (shared:0, a single `compare` run: one more

@@ -14,13 +14,33 @@ namespace {
 // |W| at or below this is a vanishing constraint gradient: the impact's normal is undefined.
 constexpr double kZeroGradient = 1e-12;
 
-// M's Cholesky factor at q, or a refusal naming q.
+// Whether M is square, not empty, finite and symmetric: what CheckMassMatrix asks besides the
+// factor's success.
+bool IsSymmetricFinite(const Eigen::MatrixXd& M) {
+  if (M.rows() != M.cols() || M.rows() == 0 || !M.allFinite()) return false;
+  return (M - M.transpose()).cwiseAbs().maxCoeff() <= 1e-10 * M.cwiseAbs().maxCoeff();
+}
+
+// M(q) and its Cholesky factor into *M and *llt (their storage reused), or a refusal naming q.
+// Called on every right-hand side: M is factored once, and the message (q formatted) is built
+// only when M fails a rule.
+void FactorInto(const MechanicalModel& model, const Eigen::VectorXd& q, Eigen::MatrixXd* M,
+                Eigen::LLT<Eigen::MatrixXd>* llt) {
+  model.CalcMassMatrix(q, M);
+  const bool shaped = IsSymmetricFinite(*M);
+  if (shaped) llt->compute(*M);
+  if (!shaped || llt->info() != Eigen::Success) {
+    std::string error;
+    CheckMassMatrix(*M, "M(q) at q = " + FormatVector(q), &error);
+    throw std::invalid_argument(error);
+  }
+}
+
 Eigen::LLT<Eigen::MatrixXd> Factor(const MechanicalModel& model, const Eigen::VectorXd& q) {
   Eigen::MatrixXd M;
-  model.CalcMassMatrix(q, &M);
-  std::string error;
-  if (!CheckMassMatrix(M, "M(q) at q = " + FormatVector(q), &error)) throw std::invalid_argument(error);
-  return Eigen::LLT<Eigen::MatrixXd>(M);
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  FactorInto(model, q, &M, &llt);
+  return llt;
 }
 
 }  // namespace
@@ -32,8 +52,7 @@ bool CheckMassMatrix(const Eigen::MatrixXd& M, const std::string& where, std::st
   };
   if (M.rows() != M.cols() || M.rows() == 0) return fail("M is square and not empty");
   if (!M.allFinite()) return fail("M is finite");
-  const double scale = M.cwiseAbs().maxCoeff();
-  if ((M - M.transpose()).cwiseAbs().maxCoeff() > 1e-10 * scale) return fail("M is symmetric");
+  if (!IsSymmetricFinite(M)) return fail("M is symmetric");
   Eigen::LLT<Eigen::MatrixXd> llt(M);
   if (llt.info() != Eigen::Success) return fail("M is positive definite");
   return true;
@@ -78,12 +97,21 @@ double ContactForce(const MechanicalModel& model, double t, const Eigen::VectorX
 Eigen::VectorXd Acceleration(const MechanicalModel& model, double t, const Eigen::VectorXd& q,
                              const Eigen::VectorXd& v, const Eigen::VectorXd& u, bool in_contact,
                              double* lambda) {
-  const Eigen::LLT<Eigen::MatrixXd> llt = Factor(model, q);
-  Eigen::MatrixXd B;
-  model.CalcInputMatrix(q, &B);
-  Eigen::VectorXd h;
-  model.CalcBiasTerm(t, q, v, &h);
-  Eigen::VectorXd force = B * u - h;
+  AccelerationWorkspace workspace;
+  Eigen::VectorXd a;
+  Acceleration(model, t, q, v, u, in_contact, lambda, &workspace, &a);
+  return a;
+}
+
+void Acceleration(const MechanicalModel& model, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                  const Eigen::VectorXd& u, bool in_contact, double* lambda, AccelerationWorkspace* ws,
+                  Eigen::VectorXd* a) {
+  FactorInto(model, q, &ws->M, &ws->llt);
+  const Eigen::LLT<Eigen::MatrixXd>& llt = ws->llt;
+  model.CalcInputMatrix(q, &ws->B);
+  model.CalcBiasTerm(t, q, v, &ws->h);
+  Eigen::VectorXd& force = ws->force;
+  force = ws->B * u - ws->h;
   double l = 0.0;
   if (in_contact) {
     Eigen::RowVectorXd W;
@@ -93,7 +121,7 @@ Eigen::VectorXd Acceleration(const MechanicalModel& model, double t, const Eigen
     force += W.transpose() * l;
   }
   if (lambda != nullptr) *lambda = l;
-  return llt.solve(force);
+  *a = llt.solve(force);
 }
 
 double KineticEnergy(const MechanicalModel& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {

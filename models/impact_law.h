@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "hytrack/models/mechanical_model.h"
@@ -39,6 +40,20 @@ double ContactForce(const MechanicalModel& model, double t, const Eigen::VectorX
 Eigen::VectorXd Acceleration(const MechanicalModel& model, double t, const Eigen::VectorXd& q,
                              const Eigen::VectorXd& v, const Eigen::VectorXd& u, bool in_contact,
                              double* lambda = nullptr);
+
+/// The storage Acceleration() works in, kept by a caller that evaluates it at every right-hand
+/// side so that nothing is allocated after the first call.
+struct AccelerationWorkspace {
+  Eigen::MatrixXd M, B;
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  Eigen::VectorXd h, force;
+};
+
+/// Acceleration() into *a, in `workspace`: the same numbers, without allocations once the
+/// workspace and *a have their sizes.
+void Acceleration(const MechanicalModel& model, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                  const Eigen::VectorXd& u, bool in_contact, double* lambda, AccelerationWorkspace* workspace,
+                  Eigen::VectorXd* a);
 
 /// Kinetic energy ½ vᵀ M(q) v [J].
 double KineticEnergy(const MechanicalModel& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v);

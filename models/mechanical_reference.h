@@ -42,6 +42,9 @@ class MechanicalReference {
   /// the segment's piece (a force with breakpoints), not from EvaluateOnFlight. False by
   /// default (q̈ is the reference's own, as a generated flight's).
   virtual bool AccelerationFromTheModel() const { return false; }
+  /// True when u_ff is constant on each piece (a function of t that changes only at
+  /// breakpoints): then the integrated reference copy needs no time basis under method affine.
+  virtual bool FeedforwardConstantOnPieces() const { return false; }
   /// The piece of [t_begin, t_end], an interval no breakpoint splits; 0 without breakpoints.
   virtual int Piece(double /*t_begin*/, double /*t_end*/) const { return 0; }
   /// The first breakpoint after t; +infinity when there is none.

@@ -31,6 +31,8 @@ class TrajectoryMechanicalReference final : public MechanicalReference {
   Eigen::VectorXd Feedforward(double t, int piece) const override;
   /// r̈ = f(t, r) + u_ff on the force's piece of the segment: the simulator's, from the model.
   bool AccelerationFromTheModel() const override { return true; }
+  /// The feedforward's own declaration (Force::IsAffine: constant on its pieces, as (14)).
+  bool FeedforwardConstantOnPieces() const override { return feedforward_->IsAffine(); }
   int Piece(double t_begin, double t_end) const override { return feedforward_->Piece(t_begin, t_end); }
   double NextBreakpoint(double t) const override { return feedforward_->NextBreakpoint(t); }
   std::string Describe() const override;

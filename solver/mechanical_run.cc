@@ -24,7 +24,11 @@ MechanicalRun::MechanicalRun(const MechanicalProblem& p, const SimulatorOptions&
       held_(VectorXd::Zero(p.model->num_inputs())),
       num_switching_(p.implementation.sample_period > 0.0 ? 0 : p.law->NumSwitchingFunctions()),
       uses_history_(p.law->UsesImpactHistory()), t_(p.t0) {
-  if (affine_) {  // MechanicalSimulator has checked that it is the generated reference
+  // Under method affine the closed form, or the integrated copy under a u_ff that varies within a
+  // piece, needs the time basis; MechanicalSimulator has checked that it is then the generated
+  // reference. The integrated copy under a u_ff constant on its pieces (the paper's (14)) is
+  // affine as it stands.
+  if (affine_ && !(integrated_ && p_.reference->FeedforwardConstantOnPieces())) {
     basis_ = std::make_unique<const ReferenceTimeBasis>(dynamic_cast<const PeriodicImpactingReference&>(*p_.reference));
   }
 }
@@ -108,7 +112,9 @@ void MechanicalRun::MakeIntegrators() {
     system_.root_directions.insert(system_.root_directions.end(), {-1, -1});  // a sliding motion's exits
     system_.root_directions.resize(system_.root_directions.size() + static_cast<std::size_t>(num_switching_), +1);  // minima of σ s
   }
-  if (affine_) {
+  if (affine_ && size() <= 4) {  // n = 1 with the integrated reference: the 1-DOF lanes
+    integrator_owner_ = std::make_unique<AffineFlowIntegrator>(system_, o_);
+  } else if (affine_) {
     integrator_owner_ = std::make_unique<WideAffineFlowIntegrator>(system_, o_);
   } else {
     integrator_owner_ = std::make_unique<CvodeIntegrator>(system_, o_, t_, y_.data(), p_.t_end);
@@ -124,7 +130,7 @@ void MechanicalRun::MakeIntegrators() {
 double MechanicalRun::StopTime() const {
   double stop = std::min({p_.t_end, input_.NextStopTime(), p_.reference->NextBreakpoint(t_), p_.model->NextBreakpoint(t_)});
   if (!integrated_) stop = std::min(stop, p_.reference->ImpactTime(j_r_));
-  if (affine_) stop = std::min(stop, FlightEnd());
+  if (basis_) stop = std::min(stop, FlightEnd());
   if (uses_history_ && !p_.implementation.sampled()) {
     stop = std::min(stop, p_.law->NextHistoryTime(t_, history_));  // a detection, a window's end
   }
@@ -228,7 +234,7 @@ bool MechanicalRun::HandleStop(const int* found) {
       history_.reference_jumps = static_cast<int>(j_r_);
       Event(t, EventKind::kImpact, EventCopy::kReference, 0.0);
     }
-    if (affine_ && t >= FlightEnd() - Coincidence(t)) {  // a new flight: its basis
+    if (basis_ && t >= FlightEnd() - Coincidence(t)) {  // a new flight: its basis
       ++flight_;
       SetBasis(t, y);
     }

@@ -20,10 +20,12 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "hytrack/controllers/mechanical_tracking_law.h"
 #include "hytrack/models/frozen_piece_model.h"
+#include "hytrack/models/impact_law.h"
 #include "hytrack/solver/mechanical_observer.h"
 #include "hytrack/solver/mechanical_problem.h"
 #include "hytrack/solver/reference_time_basis.h"
@@ -71,8 +73,8 @@ class MechanicalRun {
   void Finish(SimulationStatus status, std::string message);
 
   // The layout of y = (r_q, r_v, x_q, x_v) with the integrated reference, (x_q, x_v) with its
-  // closed form, and under method affine the time basis z after them.
-  int size() const { return (integrated_ ? 4 : 2) * n_ + (affine_ ? ReferenceTimeBasis::kSize : 0); }
+  // closed form, and under method affine, when the reference needs it, the time basis z after them.
+  int size() const { return (integrated_ ? 4 : 2) * n_ + (basis_ ? ReferenceTimeBasis::kSize : 0); }
   int plant_offset() const { return integrated_ ? 2 * n_ : 0; }
   int basis_offset() const { return (integrated_ ? 4 : 2) * n_; }
   VectorXd Plant(const double* y, int part) const { return Eigen::Map<const VectorXd>(y + plant_offset() + part, n_); }
@@ -80,7 +82,7 @@ class MechanicalRun {
 
   // The basis at time t on the current flight (affine; set at every restart).
   void SetBasis(double t, double* y) const {
-    if (affine_) basis_->Set(t, flight_, y + basis_offset());
+    if (basis_) basis_->Set(t, flight_, y + basis_offset());
   }
   // The reference's piece from t on (to its next breakpoint): at a stop, after the rows before it.
   // The model's piece likewise (a force with breakpoints, MechanicalModel::Piece).
@@ -93,6 +95,9 @@ class MechanicalRun {
   double FlightEnd() const { return p_.reference->ImpactTime(flight_); }
 
   // The reference at (t, y): (q, v) and its acceleration.
+  struct ReferenceAt {
+    VectorXd q, v, a;
+  };
   void Reference(double t, const double* y, VectorXd* q, VectorXd* v, VectorXd* a) const;
 
   // u_ff of the closed form, at t or (affine) from the time basis in y: M q̈ + h of the flight.
@@ -101,16 +106,21 @@ class MechanicalRun {
   // The plant's acceleration at (t, y), with the law's input `u` and, in contact, the
   // stabilised contact force λ = −(W M⁻¹(B u − h) + Ẇ v + 2αγ + α² g_N) / (W M⁻¹Wᵀ). M(x) and
   // h(t, x) are computed once and shared with the law (PlantTerms).
-  VectorXd Flow(double t, const double* y, VectorXd* u_out, double* lambda) const;
+  // `reference`, when given, is Reference(t, y), computed by the caller (the right-hand side
+  // and the root functions need it too).
+  VectorXd Flow(double t, const double* y, VectorXd* u_out, double* lambda,
+                const ReferenceAt* reference = nullptr) const;
 
   // M(q) and h(t, q, v) of the plant at (q, v), for the flow and the law.
-  PlantTerms Terms(double t, const VectorXd& q, const VectorXd& v) const;
+  PlantTerms Terms(double t, VectorXd q, VectorXd v) const;
 
-  // What the law asks for at time t with the reference of y and the plant (measured) in `x`.
-  VectorXd LawInput(double t, const double* y, const PlantTerms& x, int mode) const;
+  // What the law asks for at time t with the reference of y (or `reference`, Reference(t, y))
+  // and the plant (measured) in `x`.
+  VectorXd LawInput(double t, const double* y, const PlantTerms& x, int mode,
+                    const ReferenceAt* reference = nullptr) const;
 
   // |u_i| ≤ u_max_i.
-  VectorXd Saturate(const VectorXd& u) const;
+  VectorXd Saturate(VectorXd u) const;
 
   // The normal acceleration γ̇ = W v̇ + Ẇ v of the plant's free flow at (t, y).
   double NormalAcceleration(double t, const double* y) const;
@@ -236,7 +246,7 @@ class MechanicalRun {
   const int n_;
   const bool integrated_;
   const bool affine_;
-  std::unique_ptr<const ReferenceTimeBasis> basis_;  // affine only
+  std::unique_ptr<const ReferenceTimeBasis> basis_;  // affine only, when the reference needs it
   int piece_ = 0;  // the reference's piece on the current segment (MechanicalReference::Piece)
   bool exact_segment_ = false;  // the segment's integrator decides the roots' signs (affine, not sliding)
   bool contact_ = false;
@@ -244,6 +254,22 @@ class MechanicalRun {
   long flight_ = 0;  // the closed form's flight the time basis describes (affine)
   int j_x_ = 0;
   std::string model_error_;
+  // Storage the right-hand side reuses (Flow; the integrated or model-driven reference's q̈).
+  struct FlowWorkspace {
+    PlantTerms x;
+    Eigen::LLT<Eigen::MatrixXd> llt;
+    Eigen::MatrixXd B;
+    VectorXd force;
+  };
+  mutable FlowWorkspace flow_workspace_;
+  mutable AccelerationWorkspace reference_workspace_;
+  ReferenceAt rhs_reference_;
+  struct RootsWorkspace {
+    VectorXd x_q, x_v, r_q, r_v;
+    ReferenceAt reference;
+    Eigen::RowVectorXd W;
+    std::vector<double> s_dot;
+  } roots_workspace_;
   SampledInput input_;
   VectorXd held_;  // the zero-order hold's input (0 before the first update)
   // Switched laws: the mode, frozen between the switching roots and jumps (continuous law) or

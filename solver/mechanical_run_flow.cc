@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -18,18 +19,18 @@ void MechanicalRun::Reference(double t, const double* y, VectorXd* q, VectorXd* 
   if (integrated_) {
     *q = Eigen::Map<const VectorXd>(y, n_);
     *v = Eigen::Map<const VectorXd>(y + n_, n_);
-    *a = Acceleration(model_, t, *q, *v, Feedforward(t, y), false);
-  } else if (affine_) {
+    Acceleration(model_, t, *q, *v, Feedforward(t, y), false, nullptr, &reference_workspace_, a);
+  } else if (basis_) {
     basis_->Evaluate(y + basis_offset(), q, v, a);
   } else {
     const bool from_model = p_.reference->AccelerationFromTheModel();
     p_.reference->EvaluateOnFlight(t, j_r_, piece_, q, v, from_model ? nullptr : a);
-    if (from_model) *a = Acceleration(model_, t, *q, *v, Feedforward(t, y), false);
+    if (from_model) Acceleration(model_, t, *q, *v, Feedforward(t, y), false, nullptr, &reference_workspace_, a);
   }
 }
 
 VectorXd MechanicalRun::Feedforward(double t, const double* y) const {
-  if (!affine_) return p_.reference->Feedforward(t, piece_);
+  if (!basis_) return p_.reference->Feedforward(t, piece_);
   VectorXd q, v, a;
   basis_->Evaluate(y + basis_offset(), &q, &v, &a);
   Eigen::MatrixXd M;
@@ -39,18 +40,28 @@ VectorXd MechanicalRun::Feedforward(double t, const double* y) const {
   return M * a + h;
 }
 
-VectorXd MechanicalRun::Flow(double t, const double* y, VectorXd* u_out, double* lambda) const {
-  PlantTerms x = Terms(t, Plant(y, 0), Plant(y, n_));
+VectorXd MechanicalRun::Flow(double t, const double* y, VectorXd* u_out, double* lambda,
+                             const ReferenceAt* reference) const {
+  // In the flow's workspace (the right-hand side's and the root functions' hot path): M, h,
+  // the factor, B and the force keep their storage from call to call.
+  PlantTerms& x = flow_workspace_.x;
+  x.q = Eigen::Map<const VectorXd>(y + plant_offset(), n_);
+  x.v = Eigen::Map<const VectorXd>(y + plant_offset() + n_, n_);
+  model_.CalcMassMatrix(x.q, &x.M);
+  model_.CalcBiasTerm(t, x.q, x.v, &x.h);
+  x.history = &history_;
   const VectorXd u = implementation().sampled() ? held_
                      : sliding_.active()       ? SlidingInput(t, y, x, nullptr)
-                                               : Saturate(LawInput(t, y, x, mode_));
-  const Eigen::LLT<Eigen::MatrixXd> llt(x.M);
+                                               : Saturate(LawInput(t, y, x, mode_, reference));
+  Eigen::LLT<Eigen::MatrixXd>& llt = flow_workspace_.llt;
+  llt.compute(x.M);
   if (llt.info() != Eigen::Success) {
     throw std::runtime_error("M(q) is not positive definite at q = " + FormatVector(x.q) + ", t = " + FormatShortest(t));
   }
-  Eigen::MatrixXd B;
+  Eigen::MatrixXd& B = flow_workspace_.B;
   model_.CalcInputMatrix(x.q, &B);
-  VectorXd force = B * u - x.h;
+  VectorXd& force = flow_workspace_.force;
+  force = B * u - x.h;
   double l = 0.0;
   if (contact_) {
     Eigen::RowVectorXd W;
@@ -65,27 +76,31 @@ VectorXd MechanicalRun::Flow(double t, const double* y, VectorXd* u_out, double*
   return llt.solve(force);
 }
 
-PlantTerms MechanicalRun::Terms(double t, const VectorXd& q, const VectorXd& v) const {
+PlantTerms MechanicalRun::Terms(double t, VectorXd q, VectorXd v) const {
   PlantTerms x;
-  x.q = q;
-  x.v = v;
+  x.q = std::move(q);
+  x.v = std::move(v);
   model_.CalcMassMatrix(x.q, &x.M);
   model_.CalcBiasTerm(t, x.q, x.v, &x.h);
   x.history = &history_;
   return x;
 }
 
-VectorXd MechanicalRun::LawInput(double t, const double* y, const PlantTerms& x, int mode) const {
-  VectorXd rq, rv, ra;
-  Reference(t, y, &rq, &rv, &ra);
-  const VectorXd u = p_.law->ControlInMode(model_, t, rq, rv, ra, x, mode);
+VectorXd MechanicalRun::LawInput(double t, const double* y, const PlantTerms& x, int mode,
+                                 const ReferenceAt* reference) const {
+  ReferenceAt own;
+  if (reference == nullptr) {
+    Reference(t, y, &own.q, &own.v, &own.a);
+    reference = &own;
+  }
+  const VectorXd u = p_.law->ControlInMode(model_, t, reference->q, reference->v, reference->a, x, mode);
   if (!u.allFinite()) {
     throw std::runtime_error("law '" + p_.law->Name() + "' returned u = " + FormatVector(u) + " at t = " + FormatShortest(t));
   }
   return u;
 }
 
-VectorXd MechanicalRun::Saturate(const VectorXd& u) const {
+VectorXd MechanicalRun::Saturate(VectorXd u) const {
   if (!implementation().saturated()) return u;
   return u.cwiseMax(-implementation().u_max).cwiseMin(implementation().u_max);
 }
@@ -116,16 +131,19 @@ int MechanicalRun::Rhs(double t, const double* y, double* ydot, void* data) {
   MechanicalRun& run = *static_cast<MechanicalRun*>(data);
   try {
     const int n = run.n_;
+    // The reference once, for its own rows of ẏ and for the law (which a held or sliding input
+    // does not call).
+    const bool law_reads_it = !run.implementation().sampled() && !run.sliding_.active();
+    ReferenceAt& reference = run.rhs_reference_;
+    if (run.integrated_ || law_reads_it) run.Reference(t, y, &reference.q, &reference.v, &reference.a);
     if (run.integrated_) {
-      VectorXd rq, rv, ra;
-      run.Reference(t, y, &rq, &rv, &ra);
-      Eigen::Map<VectorXd>(ydot, n) = rv;
-      Eigen::Map<VectorXd>(ydot + n, n) = ra;
+      Eigen::Map<VectorXd>(ydot, n) = reference.v;
+      Eigen::Map<VectorXd>(ydot + n, n) = reference.a;
     }
-    const VectorXd a = run.Flow(t, y, nullptr, nullptr);
+    const VectorXd a = run.Flow(t, y, nullptr, nullptr, law_reads_it ? &reference : nullptr);
     Eigen::Map<VectorXd>(ydot + run.plant_offset(), n) = run.Plant(y, n);
     Eigen::Map<VectorXd>(ydot + run.plant_offset() + n, n) = a;
-    if (run.affine_) run.basis_->Derivative(y + run.basis_offset(), ydot + run.basis_offset());
+    if (run.basis_) run.basis_->Derivative(y + run.basis_offset(), ydot + run.basis_offset());
     if (!a.allFinite()) {
       run.model_error_ = "the plant's acceleration is not finite at t = " + FormatShortest(t);
       return -1;
@@ -140,16 +158,25 @@ int MechanicalRun::Rhs(double t, const double* y, double* ydot, void* data) {
 int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
   MechanicalRun& run = *static_cast<MechanicalRun*>(data);
   try {
-    g[0] = run.integrated_ ? run.model_.CalcGap(Eigen::Map<const VectorXd>(y, run.n_)) : 1.0;
+    // In the root functions' workspace: the states and the reference keep their storage.
+    RootsWorkspace& ws = run.roots_workspace_;
+    const VectorXd& xq = ws.x_q = Eigen::Map<const VectorXd>(y + run.plant_offset(), run.n_);
+    const VectorXd& xv = ws.x_v = Eigen::Map<const VectorXd>(y + run.plant_offset() + run.n_, run.n_);
+    if (run.integrated_) {
+      ws.r_q = Eigen::Map<const VectorXd>(y, run.n_);
+      ws.r_v = Eigen::Map<const VectorXd>(y + run.n_, run.n_);
+    }
+    g[0] = run.integrated_ ? run.model_.CalcGap(ws.r_q) : 1.0;
     if (run.contact_) {
       run.Flow(t, y, nullptr, &g[1]);  // λ
     } else {
-      g[1] = run.model_.CalcGap(run.Plant(y, 0));
+      g[1] = run.model_.CalcGap(xq);
     }
     if (run.num_switching_ > 0) {
-      VectorXd rq, rv, ra;
-      run.Reference(t, y, &rq, &rv, &ra);
-      run.p_.law->SwitchingFunctions(run.model_, t, rq, rv, run.Plant(y, 0), run.Plant(y, run.n_), g + 4);
+      ReferenceAt& reference = ws.reference;
+      run.Reference(t, y, &reference.q, &reference.v, &reference.a);
+      const VectorXd &rq = reference.q, &rv = reference.v, &ra = reference.a;
+      run.p_.law->SwitchingFunctions(run.model_, t, rq, rv, xq, xv, g + 4);
       // Sliding: its surface is not watched (s_i stays 0); α falling to 0 or 1 − α to 0 ends it.
       double* exits = g + 4 + run.num_switching_;
       exits[0] = exits[1] = 1.0;
@@ -159,9 +186,9 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
       double* rates = g + 6 + run.num_switching_;
       std::fill(rates, rates + run.num_switching_, 1.0);
       if (!run.exact_segment_ && !run.switch_sign_.empty()) {
-        const VectorXd xq = run.Plant(y, 0), xv = run.Plant(y, run.n_);
-        const VectorXd xa = run.Flow(t, y, nullptr, nullptr);
-        std::vector<double> s_dot(static_cast<std::size_t>(run.num_switching_));
+        const VectorXd xa = run.Flow(t, y, nullptr, nullptr, &reference);
+        std::vector<double>& s_dot = ws.s_dot;
+        s_dot.resize(static_cast<std::size_t>(run.num_switching_));
         if (run.p_.law->SwitchingRates(run.model_, t, rq, rv, ra, xq, xv, xa, s_dot.data())) {
           for (int i = 0; i < run.num_switching_; ++i) {
             if (i != run.sliding_.function) rates[i] = run.switch_sign_[static_cast<std::size_t>(i)] * s_dot[static_cast<std::size_t>(i)];
@@ -175,7 +202,7 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
         const int i = run.sliding_.function;
         SurfaceRates across;
         VectorXd up, um;
-        run.RatesAcross(t, y, run.Terms(t, run.Plant(y, 0), run.Plant(y, run.n_)), i, run.sliding_.mode_positive,
+        run.RatesAcross(t, y, run.Terms(t, xq, xv), i, run.sliding_.mode_positive,
                         run.sliding_.mode_negative, &across, &up, &um);
         const double ks = run.o_.sliding_stabilization * g[4 + i];
         exits[0] = -(across.positive + ks);
@@ -185,16 +212,16 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
     }
     g[2] = g[3] = 1.0;
     if (!run.exact_segment_) {
-      Eigen::RowVectorXd W;
+      Eigen::RowVectorXd& W = ws.W;
       if (run.contact_) {
         g[2] = run.ContactForceRate(t, y);
       } else {
-        run.model_.CalcGapJacobian(run.Plant(y, 0), &W);
-        g[2] = W.dot(run.Plant(y, run.n_));
+        run.model_.CalcGapJacobian(xq, &W);
+        g[2] = W.dot(xv);
       }
       if (run.integrated_) {
-        run.model_.CalcGapJacobian(Eigen::Map<const VectorXd>(y, run.n_), &W);
-        g[3] = W.dot(Eigen::Map<const VectorXd>(y + run.n_, run.n_));
+        run.model_.CalcGapJacobian(ws.r_q, &W);
+        g[3] = W.dot(ws.r_v);
       }
     }
     return 0;

@@ -19,16 +19,21 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
   if (!p.IsValid(&error)) throw std::invalid_argument(error);
   if (options_.method == IntegrationMethod::kAffine) {
     const int n = p.model->num_dofs();
-    const int states = (p.reference_source == ReferenceSource::kIntegrated ? 4 : 2) * n + ReferenceTimeBasis::kSize;
+    const bool integrated = p.reference_source == ReferenceSource::kIntegrated;
+    // The integrated copy under a u_ff constant on its pieces is affine as it stands; otherwise
+    // the reference's flights enter through the time basis, which the generated reference has.
+    const bool basis = !(integrated && p.reference->FeedforwardConstantOnPieces());
+    const int states = (integrated ? 4 : 2) * n + (basis ? ReferenceTimeBasis::kSize : 0);
     std::string why;
     if (!p.model->IsAffine()) why = "an affine model (linear); " + p.model->Describe() + " is not";
-    else if (dynamic_cast<const PeriodicImpactingReference*>(p.reference.get()) == nullptr) {
-      why = "the generated reference (polynomial flights); " + p.reference->Describe() + " is not";
+    else if (basis && dynamic_cast<const PeriodicImpactingReference*>(p.reference.get()) == nullptr) {
+      why = "the generated reference (polynomial flights), or the integrated reference under a feedforward "
+            "constant on its pieces; " + p.reference->Describe() + " is neither";
     }
     else if (!p.law->IsAffine()) why = "a law affine in the state; '" + p.law->Name() + "' is not declared affine";
     else if (states > 16) {
       why = "at most 16 states: " + std::to_string(states) + " here (" + std::to_string(n) +
-            " DOF, the time basis of 6" + (p.reference_source == ReferenceSource::kIntegrated ? ", the integrated reference" : "") + ")";
+            " DOF" + (basis ? ", the time basis of 6" : "") + (integrated ? ", the integrated reference" : "") + ")";
     }
     if (!why.empty()) throw std::invalid_argument("SimulatorOptions::method = affine. Violated constraint: " + why + " (use adams or bdf).");
   }

@@ -206,8 +206,10 @@ constexpr double kRowStep = 0.05;
 // `one` under HybridSimulator and `n` under MechanicalSimulator, both at rtol = atol = `rtol`
 // with rows every kRowStep.
 std::pair<SimulationResult, MechanicalResult> RunBoth(const HybridProblem& one, const MechanicalProblem& n,
-                                                      double rtol = 1e-11) {
+                                                      double rtol = 1e-11,
+                                                      IntegrationMethod method = IntegrationMethod::kAdams) {
   SimulatorOptions o = Tight();
+  o.method = method;
   o.rtol = o.atol = rtol;
   o.output_dt = kRowStep;
   return {HybridSimulator(o).Simulate(one), MechanicalSimulator(o).Simulate(n)};
@@ -342,8 +344,9 @@ HybridProblem PaperProblem(const PaperExample& paper, std::shared_ptr<const Plan
 // within 100·tolerance where `u_is_one_valued(t)`; at a breakpoint u may take either piece's).
 void ExpectTheSameRun(const HybridProblem& one, const MechanicalProblem& n, double tolerance, std::size_t min_impacts,
                       std::size_t min_switches, const std::function<bool(double)>& u_is_one_valued,
-                      std::size_t* contact_events = nullptr, double rtol = 1e-11) {
-  const auto [a, b] = RunBoth(one, n, rtol);
+                      std::size_t* contact_events = nullptr, double rtol = 1e-11,
+                      IntegrationMethod method = IntegrationMethod::kAdams) {
+  const auto [a, b] = RunBoth(one, n, rtol, method);
   ASSERT_TRUE(a.ReachedEnd()) << a.message;
   ASSERT_TRUE(b.ReachedEnd()) << b.message;
   for (const EventCopy copy : {EventCopy::kReference, EventCopy::kPlant}) {
@@ -435,8 +438,10 @@ TEST(MechanicalSimulator, ThePapersExampleIsTheNEqualsOneCase) {
       }
     }
   }
-  // The exact flow needs polynomial flights (ReferenceTimeBasis): refused for (15), by name.
+  // The exact flow needs polynomial flights (ReferenceTimeBasis) for a closed form: refused for
+  // (15), by name. (The integrated copy under (14) needs none: the test below.)
   HybridProblem one;
+  one.reference_source = ReferenceSource::kClosedForm;
   one.x0 = paper.x0;
   const MechanicalProblem n = AsNDof(one, model, reference, std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(1, gains.kp, gains.kd)));
   SimulatorOptions affine;
@@ -543,12 +548,64 @@ TEST(MechanicalSimulator, EveryOneDofLawRunsThroughTheNDofSimulator) {
   }
   // Not for a model other than the plant (1), nor for a law that reads the impact history.
   const auto law = std::make_shared<OneDofTrackingLaw>(laws[0]);
+  // (The exact flow: ThePapersExampleUnderTheExactFlowIsTheNEqualsOneCase.)
   const auto mass = FallingMass(10.0, 0.5);
   PlantTerms x;
   x.q = x.v = x.h = VectorXd::Zero(1);
   x.M = MatrixXd::Constant(1, 1, 2.0);
   EXPECT_THROW(law->Control(*mass, 0.0, x.q, x.v, x.q, x), std::invalid_argument);
   EXPECT_THROW(OneDofTrackingLaw(ControllerRegistry::BuiltIn().Create("reference-spreading", gains)), std::invalid_argument);
+}
+
+// Under method affine the paper's example with the integrated reference is affine as it stands
+// (gravity, u_ff of (14) constant on its pieces, every built-in law affine between events), so
+// the n-DOF run needs no time basis: the 4-state extended system (6), as in 1 DOF. Both runs are
+// the exact flow with certified roots, so they agree to rounding, amplified only by the
+// integrated reference's open-loop growth (≈ 3.4× per period). Every impact of both copies,
+// every mode switch, the PD's zeno and stick at t∞ agree to 1e-11 (observed: 2e-13 for the PD,
+// 1e-14 for the switched laws), the rows to 1e-10.
+TEST(MechanicalSimulator, ThePapersExampleUnderTheExactFlowIsTheNEqualsOneCase) {
+  const PaperExample paper;
+  const ControllerGains gains = paper.MatchedGains();
+  const auto plant = paper.MakePlant();
+  const auto model = std::make_shared<PlantMechanicalModel>(plant);
+  const auto reference = std::make_shared<TrajectoryMechanicalReference>(paper.MakeReference(), paper.MakeFeedforward(), plant->force_ptr());
+  ASSERT_TRUE(reference->FeedforwardConstantOnPieces());
+  for (const char* name : {"pd", "ideal", "dissipative", "dissipative-printed"}) {
+    SCOPED_TRACE(name);
+    const auto law = ControllerRegistry::BuiltIn().Create(name, gains);
+    HybridProblem one = PaperProblem(paper, plant, ReferenceSource::kIntegrated);
+    one.t_end = 28.5;
+    one.controller = law;
+    const MechanicalProblem n = AsNDof(one, model, reference, std::make_shared<OneDofTrackingLaw>(law));
+    const bool switched = law->NumSwitchingFunctions() > 0;
+    std::size_t contact_events = 0;
+    ExpectTheSameRun(
+        one, n, 1e-11, 9, switched ? 5 : 0, [&](double t) { return OffTheBreakpoints(paper, t); }, &contact_events, 1e-11,
+        IntegrationMethod::kAffine);
+    if (!switched) {
+      EXPECT_EQ(contact_events, 2u);  // zeno, then stick
+    }
+  }
+  // A feedforward that is not constant on its pieces still needs the generated reference's
+  // basis: refused, naming both ways out.
+  const auto ramp = std::make_shared<ExpressionForce>("0.1 * t", std::map<std::string, double>{});
+  ASSERT_FALSE(ramp->IsAffine());
+  HybridProblem one = PaperProblem(paper, plant, ReferenceSource::kIntegrated);
+  one.controller = ControllerRegistry::BuiltIn().Create("pd", gains);
+  const MechanicalProblem n = AsNDof(
+      one, model, std::make_shared<TrajectoryMechanicalReference>(paper.MakeReference(), ramp, plant->force_ptr()),
+      std::make_shared<OneDofTrackingLaw>(one.controller));
+  SimulatorOptions affine;
+  affine.method = IntegrationMethod::kAffine;
+  try {
+    MechanicalSimulator(affine).Simulate(n);
+    ADD_FAILURE() << "affine accepted a feedforward that varies within its pieces";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("or the integrated reference under a feedforward constant on its pieces"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

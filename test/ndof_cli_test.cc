@@ -271,7 +271,9 @@ TEST(NDofCommand, SweepReachesALawsOptionByNameAndKeepsFixedWords) {
       ASSERT_EQ(a.size(), b.size() + 1);
       EXPECT_EQ(a[1], 0.002);
       for (std::size_t c = 2; c < a.size(); ++c) {
-        if (!(std::isnan(a[c]) && std::isnan(b[c - 1]))) EXPECT_EQ(a[c], b[c - 1]) << "point " << point << " law " << law << " column " << c;
+        if (!(std::isnan(a[c]) && std::isnan(b[c - 1]))) {
+          EXPECT_EQ(a[c], b[c - 1]) << "point " << point << " law " << law << " column " << c;
+        }
       }
     }
   }
@@ -282,6 +284,12 @@ TEST(NDofCommand, SweepReachesALawsOptionByNameAndKeepsFixedWords) {
                           "or the name of a law in it (pd, hybrid-pd)"),
             std::string::npos)
       << r.output;
+  EXPECT_FALSE(fs::exists(Temp("rs_bad")));
+  // A key the scenario format does not have (q0 for x0.q): refused likewise, where every point
+  // used to come out invalid_input with exit status 0.
+  r = Hytrack("sweep --scenario " + file.string() + " --set q0.0=0:0.1:2 --no-plots --out " + Temp("rs_bad").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("q0 = (unknown key). Violated constraint: one of "), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(Temp("rs_bad")));
   // Parts with different fixed words are different sweeps: the merge names the difference.
   const fs::path p1 = Temp("rs_p1"), p2 = Temp("rs_p2"), merged = Temp("rs_merged");
