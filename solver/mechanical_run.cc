@@ -198,6 +198,10 @@ bool MechanicalRun::IntegrateSegment(int* found) {
         integrator_->RootsFound(found);
         ResolveMissedCrossing(*integrator_, t_, &t_new, &y_new_, found);
         ResolveMissedSwitch(*integrator_, t_, &t_new, &y_new_, found);
+        // Only an extremum that stayed on its side (the resolutions cleared its flag): the
+        // segment goes on without a restart (as in 1 DOF), the integrator continuing its step
+        // sequence past the return.
+        if (std::all_of(found, found + system_.root_directions.size(), [](int f) { return f == 0; })) flag = kStepTaken;
       }
       for (; dt > 0.0 && p_.t0 + grid_ * dt < t_new; ++grid_) {
         const double tg = p_.t0 + grid_ * dt;
@@ -292,6 +296,17 @@ bool MechanicalRun::HandleStop(const int* found) {
     if (t < p_.t_end) ServeSampleAt(t, y);
     if (uses_history_ && !p_.implementation.sampled() && t < p_.t_end) {
       SetMode(t, p_.law->HistoryMode(t, history_));  // a detection, a window's end
+    }
+    if (contact_ && t < p_.t_end) {
+      // The plant stays on the constraint while λ ≥ 0. A new mode, piece or input that makes
+      // the contact force pull at this stop moves λ across zero where no integrator step sees
+      // it cross: the plant is released here (a sampled update releases it in ApplyUpdate).
+      double lambda = 0.0;
+      Flow(t, y, nullptr, &lambda);
+      if (lambda < 0.0) {
+        LiftOff(t, y);
+        Push(Sample(t, y));
+      }
     }
   } catch (const std::exception& e) {
     Finish(SimulationStatus::kModelFailure, e.what());

@@ -111,6 +111,12 @@ class MechanicalRun {
   VectorXd Flow(double t, const double* y, VectorXd* u_out, double* lambda,
                 const ReferenceAt* reference = nullptr) const;
 
+  // The plant's state as the law sees it: y's, and in contact the state on the constraint (the
+  // stabilisation's drift removed along M⁻¹Wᵀ: g_N and W v to first order, exactly for a linear
+  // constraint; for n = 1 exactly (0, 0) as in 1 DOF). A law's switching functions can vanish
+  // identically there (law (12)'s V_c − V_a at x = 0), and the drift's sign must not decide them.
+  void LawState(const double* y, VectorXd* q, VectorXd* v) const;
+
   // M(q) and h(t, q, v) of the plant at (q, v), for the flow and the law.
   PlantTerms Terms(double t, VectorXd q, VectorXd v) const;
 
@@ -265,7 +271,7 @@ class MechanicalRun {
   mutable AccelerationWorkspace reference_workspace_;
   ReferenceAt rhs_reference_;
   struct RootsWorkspace {
-    VectorXd x_q, x_v, r_q, r_v;
+    VectorXd x_q, x_v, r_q, r_v, law_q, law_v;
     ReferenceAt reference;
     Eigen::RowVectorXd W;
     std::vector<double> s_dot;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "hytrack/models/impact_law.h"
@@ -14,7 +15,9 @@ namespace hytrack {
 using Eigen::VectorXd;
 
 void MechanicalRun::TrackRequestedInput(double t, const double* y) {
-  const VectorXd u = LawInput(t, y, Terms(t, Plant(y, 0), Plant(y, n_)), mode_);
+  VectorXd q, v;
+  LawState(y, &q, &v);
+  const VectorXd u = LawInput(t, y, Terms(t, std::move(q), std::move(v)), mode_);
   out_->u_requested_max = std::max(out_->u_requested_max, u.lpNorm<Eigen::Infinity>());
   input_.TrackContinuous(t, implementation().saturated() && Saturate(u) != u);
 }
@@ -23,8 +26,9 @@ void MechanicalRun::ServeSampleAt(double t, const double* y) {
   if (input_.UpdateDueAt(t, Coincidence(t))) ApplyUpdate(t, y);
   if (!input_.SampleDueAt(t, Coincidence(t))) return;
   // u_k = law(t_k, r(t_k), x̃(t_k)), x̃ = x + noise, M and h at x̃; saturated; acts at t_k + d.
-  VectorXd state(2 * n_);
-  state << Plant(y, 0), Plant(y, n_);
+  VectorXd q, v, state(2 * n_);
+  LawState(y, &q, &v);
+  state << q, v;
   const VectorXd measured = input_.Measure(state);
   // A sampled switched law reads its mode from the measured state, as a rig would.
   VectorXd rq, rv, ra;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -40,13 +41,29 @@ VectorXd MechanicalRun::Feedforward(double t, const double* y) const {
   return M * a + h;
 }
 
+void MechanicalRun::LawState(const double* y, VectorXd* q, VectorXd* v) const {
+  *q = Eigen::Map<const VectorXd>(y + plant_offset(), n_);
+  *v = Eigen::Map<const VectorXd>(y + plant_offset() + n_, n_);
+  if (!contact_) return;
+  Eigen::MatrixXd M;
+  model_.CalcMassMatrix(*q, &M);
+  const Eigen::LLT<Eigen::MatrixXd> llt(M);
+  Eigen::RowVectorXd W;
+  model_.CalcGapJacobian(*q, &W);
+  const VectorXd minv_wt = llt.solve(W.transpose());
+  const double wmw = W.dot(minv_wt);
+  if (llt.info() != Eigen::Success || !(wmw > 0.0)) return;  // the flow reports such a model
+  const double gap = model_.CalcGap(*q), normal_velocity = W.dot(*v);
+  *q -= (gap / wmw) * minv_wt;
+  *v -= (normal_velocity / wmw) * minv_wt;
+}
+
 VectorXd MechanicalRun::Flow(double t, const double* y, VectorXd* u_out, double* lambda,
                              const ReferenceAt* reference) const {
   // In the flow's workspace (the right-hand side's and the root functions' hot path): M, h,
   // the factor, B and the force keep their storage from call to call.
   PlantTerms& x = flow_workspace_.x;
-  x.q = Eigen::Map<const VectorXd>(y + plant_offset(), n_);
-  x.v = Eigen::Map<const VectorXd>(y + plant_offset() + n_, n_);
+  LawState(y, &x.q, &x.v);
   model_.CalcMassMatrix(x.q, &x.M);
   model_.CalcBiasTerm(t, x.q, x.v, &x.h);
   x.history = &history_;
@@ -64,10 +81,12 @@ VectorXd MechanicalRun::Flow(double t, const double* y, VectorXd* u_out, double*
   force = B * u - x.h;
   double l = 0.0;
   if (contact_) {
+    // The stabilisation acts on y's drift (x holds the state on the constraint).
+    const Eigen::Map<const VectorXd> q(y + plant_offset(), n_), v(y + plant_offset() + n_, n_);
     Eigen::RowVectorXd W;
-    model_.CalcGapJacobian(x.q, &W);
+    model_.CalcGapJacobian(q, &W);
     const double a = p_.contact_stabilization;
-    const double target = -2.0 * a * W.dot(x.v) - a * a * model_.CalcGap(x.q);
+    const double target = -2.0 * a * W.dot(v) - a * a * model_.CalcGap(q);
     l = (target - W.dot(llt.solve(force)) - model_.CalcGapBias(x.q, x.v)) / W.dot(llt.solve(W.transpose()));
     force += W.transpose() * l;
   }
@@ -176,7 +195,10 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
       ReferenceAt& reference = ws.reference;
       run.Reference(t, y, &reference.q, &reference.v, &reference.a);
       const VectorXd &rq = reference.q, &rv = reference.v, &ra = reference.a;
-      run.p_.law->SwitchingFunctions(run.model_, t, rq, rv, xq, xv, g + 4);
+      if (run.contact_) run.LawState(y, &ws.law_q, &ws.law_v);
+      const VectorXd& lq = run.contact_ ? ws.law_q : xq;
+      const VectorXd& lv = run.contact_ ? ws.law_v : xv;
+      run.p_.law->SwitchingFunctions(run.model_, t, rq, rv, lq, lv, g + 4);
       // Sliding: its surface is not watched (s_i stays 0); α falling to 0 or 1 − α to 0 ends it.
       double* exits = g + 4 + run.num_switching_;
       exits[0] = exits[1] = 1.0;
@@ -189,7 +211,7 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
         const VectorXd xa = run.Flow(t, y, nullptr, nullptr, &reference);
         std::vector<double>& s_dot = ws.s_dot;
         s_dot.resize(static_cast<std::size_t>(run.num_switching_));
-        if (run.p_.law->SwitchingRates(run.model_, t, rq, rv, ra, xq, xv, xa, s_dot.data())) {
+        if (run.p_.law->SwitchingRates(run.model_, t, rq, rv, ra, lq, lv, xa, s_dot.data())) {
           for (int i = 0; i < run.num_switching_; ++i) {
             if (i != run.sliding_.function) rates[i] = run.switch_sign_[static_cast<std::size_t>(i)] * s_dot[static_cast<std::size_t>(i)];
           }
@@ -202,7 +224,7 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
         const int i = run.sliding_.function;
         SurfaceRates across;
         VectorXd up, um;
-        run.RatesAcross(t, y, run.Terms(t, xq, xv), i, run.sliding_.mode_positive,
+        run.RatesAcross(t, y, run.Terms(t, lq, lv), i, run.sliding_.mode_positive,
                         run.sliding_.mode_negative, &across, &up, &um);
         const double ks = run.o_.sliding_stabilization * g[4 + i];
         exits[0] = -(across.positive + ks);
@@ -224,6 +246,16 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
         g[3] = W.dot(ws.r_v);
       }
     }
+    // A rate that is exactly zero (a copy at rest, a flat stretch) reports +DBL_MIN: a root
+    // function that stays exactly zero at and just after a root return is an error for CVODE
+    // (cvRcheck2) when the segment goes on past an extremum, and ±DBL_MIN is lost in any
+    // nonzero value (as SegmentEventSet does in 1 DOF).
+    auto nonzero = [](double& c) {
+      if (c == 0.0) c = std::numeric_limits<double>::min();
+    };
+    nonzero(g[2]);
+    nonzero(g[3]);
+    for (int i = 0; i < run.num_switching_; ++i) nonzero(g[6 + run.num_switching_ + i]);
     return 0;
   } catch (const std::exception& e) {
     run.model_error_ = e.what();

@@ -71,7 +71,9 @@ std::vector<double> MechanicalRun::SwitchingValues(double t, const double* y) co
   VectorXd rq, rv, ra;
   Reference(t, y, &rq, &rv, &ra);
   std::vector<double> s(static_cast<std::size_t>(p_.law->NumSwitchingFunctions()));
-  p_.law->SwitchingFunctions(model_, t, rq, rv, Plant(y, 0), Plant(y, n_), s.data());
+  VectorXd xq, xv;
+  LawState(y, &xq, &xv);
+  p_.law->SwitchingFunctions(model_, t, rq, rv, xq, xv, s.data());
   return s;
 }
 
@@ -89,7 +91,8 @@ void MechanicalRun::StartMode(double t, const double* y) {
   if (num_switching_ == 0) return;
   VectorXd rq, rv, ra;
   Reference(t, y, &rq, &rv, &ra);
-  const VectorXd xq = Plant(y, 0), xv = Plant(y, n_);
+  VectorXd xq, xv;
+  LawState(y, &xq, &xv);
   const std::vector<double> s = SwitchingValues(t, y);
   std::vector<int> signs(s.size());
   double scale = 0.0;
@@ -144,7 +147,8 @@ void MechanicalRun::EndSliding(double t) {
 }
 
 bool MechanicalRun::HandleSwitching(double t, const double* y, const int* found) {
-  const VectorXd xq = Plant(y, 0), xv = Plant(y, n_);
+  VectorXd xq, xv;
+  LawState(y, &xq, &xv);
   const std::vector<double> s = SwitchingValues(t, y);
   std::vector<int> signs(s.size());
   bool fired = false;

@@ -302,6 +302,16 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
     ++event_count_;
     CheckEventLimit();
   }
+  if (phase_.stuck && !done_) {
+    // The plant rests on the constraint while f + u ≤ 0 (2). A new mode or piece that makes
+    // f + u > 0 at this stop moves the lift-off function across zero where no integrator step
+    // sees it cross: the plant is released here, as an update of a sampled law releases it.
+    const ModelTerms m = model_.Terms(t_, r_, x_);
+    if (m.f_x + model_.Control(t_, r_, x_, m) > 0.0) {
+      phase_.stuck = false;
+      LogEvent(EventKind::kLiftOff, EventCopy::kPlant, r_, x_, phase_.mode, t_);
+    }
+  }
   UpdateWatched();
 
   // Every segment restarts the integrator: the state may have jumped and the right-hand side

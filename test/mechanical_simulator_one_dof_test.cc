@@ -608,5 +608,63 @@ TEST(MechanicalSimulator, ThePapersExampleUnderTheExactFlowIsTheNEqualsOneCase) 
   }
 }
 
+// A law whose mode switches at t = 1 (s = t − 1) from u = 0 to u = 20 under gravity G = 10: the
+// plant rests on the constraint (f + u = −10 ≤ 0, (2); λ = 10 in n DOF) until the switch makes
+// f + u = 10 > 0 (λ = −10), which must release it at once: x1(t) = 5 (t − 1)² after. The
+// lift-off function jumps across zero at the switch, where no integrator step sees it cross;
+// both simulators used to keep the plant on the constraint, pulled up by u = 20, to the horizon.
+class ReleaseAtOneSecond final : public TrackingController {
+ public:
+  std::string Name() const override { return "release"; }
+  double Restitution() const override { return 0.5; }
+  int NumSwitchingFunctions() const override { return 1; }
+  void SwitchingFunctions(double t, const State&, const State&, double* s) const override { s[0] = t - 1.0; }
+  bool SwitchingRates(double, const State&, const State&, const State&, const State&, double* s_dot) const override {
+    s_dot[0] = 1.0;
+    return true;
+  }
+  int ModeFromSigns(const int* signs) const override { return signs[0] >= 0 ? 1 : 0; }
+  double Control(double, const State&, const State&, const ModelTerms&, int mode) const override {
+    return mode == 1 ? 20.0 : 0.0;
+  }
+};
+
+TEST(MechanicalSimulator, AModeSwitchThatMakesTheContactForcePullReleasesThePlantInBothSimulators) {
+  const PaperExample paper;
+  const auto plant = paper.MakePlant();
+  HybridProblem one = PaperProblem(paper, plant, ReferenceSource::kClosedForm);
+  one.controller = std::make_shared<ReleaseAtOneSecond>();
+  one.x0 = State(0.0, 0.0);
+  one.t_end = 2.0;
+  const MechanicalProblem n = AsNDof(
+      one, std::make_shared<PlantMechanicalModel>(plant),
+      std::make_shared<TrajectoryMechanicalReference>(paper.MakeReference(), paper.MakeFeedforward(), plant->force_ptr()),
+      std::make_shared<OneDofTrackingLaw>(one.controller));
+  const auto [a, b] = RunBoth(one, n);
+  ASSERT_TRUE(a.ReachedEnd()) << a.message;
+  ASSERT_TRUE(b.ReachedEnd()) << b.message;
+  auto lift_off = [](auto events) {
+    for (const auto& e : events) {
+      if (e.kind == EventKind::kLiftOff) return e.t;
+    }
+    return -1.0;
+  };
+  EXPECT_NEAR(lift_off(a.arc.events), 1.0, 1e-12);
+  EXPECT_NEAR(lift_off(b.events), 1.0, 1e-12);
+  int rows = 0;
+  for (const ArcSample& g : a.arc.samples) {
+    if (g.kind != SampleKind::kGrid || g.t <= 1.0) continue;
+    EXPECT_NEAR(g.x(0), 5.0 * (g.t - 1.0) * (g.t - 1.0), 1e-8) << g.t;
+    ++rows;
+  }
+  for (const MechanicalSample& s : b.samples) {
+    if (s.t <= 1.0) continue;
+    EXPECT_NEAR(s.x_q(0), 5.0 * (s.t - 1.0) * (s.t - 1.0), 1e-8) << s.t;
+    EXPECT_FALSE(s.contact) << s.t;
+    ++rows;
+  }
+  EXPECT_GE(rows, 30);
+}
+
 }  // namespace
 }  // namespace hytrack
