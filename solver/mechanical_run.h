@@ -269,6 +269,13 @@ class MechanicalRun {
   };
   mutable FlowWorkspace flow_workspace_;
   mutable AccelerationWorkspace reference_workspace_;
+  struct ContactWorkspace {  // LawState's
+    Eigen::MatrixXd M;
+    Eigen::LLT<Eigen::MatrixXd> llt;
+    Eigen::RowVectorXd W;
+    VectorXd minv_wt;
+  };
+  mutable ContactWorkspace contact_workspace_;
   ReferenceAt rhs_reference_;
   struct RootsWorkspace {
     VectorXd x_q, x_v, r_q, r_v, law_q, law_v;

@@ -45,12 +45,14 @@ void MechanicalRun::LawState(const double* y, VectorXd* q, VectorXd* v) const {
   *q = Eigen::Map<const VectorXd>(y + plant_offset(), n_);
   *v = Eigen::Map<const VectorXd>(y + plant_offset() + n_, n_);
   if (!contact_) return;
-  Eigen::MatrixXd M;
-  model_.CalcMassMatrix(*q, &M);
-  const Eigen::LLT<Eigen::MatrixXd> llt(M);
-  Eigen::RowVectorXd W;
+  ContactWorkspace& ws = contact_workspace_;
+  model_.CalcMassMatrix(*q, &ws.M);
+  Eigen::LLT<Eigen::MatrixXd>& llt = ws.llt;
+  llt.compute(ws.M);
+  Eigen::RowVectorXd& W = ws.W;
   model_.CalcGapJacobian(*q, &W);
-  const VectorXd minv_wt = llt.solve(W.transpose());
+  VectorXd& minv_wt = ws.minv_wt;
+  minv_wt = llt.solve(W.transpose());
   const double wmw = W.dot(minv_wt);
   if (llt.info() != Eigen::Success || !(wmw > 0.0)) return;  // the flow reports such a model
   const double gap = model_.CalcGap(*q), normal_velocity = W.dot(*v);
