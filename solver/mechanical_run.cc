@@ -163,6 +163,15 @@ bool MechanicalRun::IntegrateSegment(int* found) {
       integrator_ = sliding_owner_.get();
       exact_segment_ = false;
     }
+    if (contact_ && exact_segment_) {
+      // The exact flow keeps the contact's g_N = 0 and W v = 0 to rounding without
+      // stabilisation (Flow); each restart puts the state back on the constraint, exactly for
+      // the linear constraint of an affine model.
+      VectorXd q, v;
+      LawState(y_.data(), &q, &v);
+      Eigen::Map<VectorXd>(y_.data() + plant_offset(), n_) = q;
+      Eigen::Map<VectorXd>(y_.data() + plant_offset() + n_, n_) = v;
+    }
     SetSwitchSigns(t_, y_.data());
     integrator_->Restart(t_, y_.data(), stop);
     out_->stats.restarts += 1;

@@ -87,7 +87,10 @@ VectorXd MechanicalRun::Flow(double t, const double* y, VectorXd* u_out, double*
     const Eigen::Map<const VectorXd> q(y + plant_offset(), n_), v(y + plant_offset() + n_, n_);
     Eigen::RowVectorXd W;
     model_.CalcGapJacobian(q, &W);
-    const double a = p_.contact_stabilization;
+    // Under the exact flow g_N and γ are invariants of the contact's field (an affine model has
+    // a constant M and a linear constraint, Ẇ = 0): nothing to stabilise, and α would bound
+    // its steps by 1/(2‖A‖) ≈ 1/(2α²). The restarts project the state instead.
+    const double a = exact_segment_ ? 0.0 : p_.contact_stabilization;
     const double target = -2.0 * a * W.dot(v) - a * a * model_.CalcGap(q);
     l = (target - W.dot(llt.solve(force)) - model_.CalcGapBias(x.q, x.v)) / W.dot(llt.solve(W.transpose()));
     force += W.transpose() * l;
