@@ -45,6 +45,7 @@ add_library(hytrack
   solver/simulation_result.cc
   solver/hybrid_problem.cc
   solver/cvode_integrator.cc
+  solver/small_vector_operations.cc
   solver/affine_flow_integrator.cc
   solver/affine_root_models.cc
   solver/implementation_options.cc

@@ -8,6 +8,8 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include "hytrack/solver/small_vector_operations.h"
+
 namespace hytrack {
 namespace {
 
@@ -28,6 +30,8 @@ CvodeIntegrator::CvodeIntegrator(const SegmentSystem& system, const SimulatorOpt
   y_.reset(N_VNew_Serial(n, context_));
   dky_.reset(N_VNew_Serial(n, context_));
   if (!y_ || !dky_) throw std::runtime_error("N_VNew_Serial failed");
+  UseSmallVectorOperations(y_.get());  // before CVODE and its solver clone it
+  UseSmallVectorOperations(dky_.get());  // the dense output's (CVodeGetDky's linear combination)
   std::copy(y0, y0 + n, N_VGetArrayPointer(y_.get()));
   const int lmm = options_.method == IntegrationMethod::kBdf ? CV_BDF : CV_ADAMS;
   cvode_.reset(CVodeCreate(lmm, context_));

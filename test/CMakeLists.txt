@@ -4,6 +4,7 @@ include(GoogleTest)
 
 add_executable(hytrack_tests
   simulator_test.cc
+  small_vector_operations_test.cc
   mechanical_model_test.cc
   periodic_reference_test.cc
   mechanical_simulator_test.cc
