@@ -309,7 +309,7 @@ bool MechanicalRun::HandleStop(const int* found) {
     if (contact_ && t < p_.t_end) {
       // The plant stays on the constraint while λ ≥ 0. A new mode, piece or input that makes
       // the contact force pull at this stop moves λ across zero where no integrator step sees
-      // it cross: the plant is released here (a sampled update releases it in ApplyUpdate).
+      // it cross: the plant is released here (also by a sampled law's new held input).
       double lambda = 0.0;
       Flow(t, y, nullptr, &lambda);
       if (lambda < 0.0) {

@@ -115,6 +115,7 @@ class MechanicalRun {
   // stabilisation's drift removed along M⁻¹Wᵀ: g_N and W v to first order, exactly for a linear
   // constraint; for n = 1 exactly (0, 0) as in 1 DOF). A law's switching functions can vanish
   // identically there (law (12)'s V_c − V_a at x = 0), and the drift's sign must not decide them.
+  // Under the exact flow the restarts in contact also put y itself there.
   void LawState(const double* y, VectorXd* q, VectorXd* v) const;
 
   // M(q) and h(t, q, v) of the plant at (q, v), for the flow and the law.
@@ -203,8 +204,8 @@ class MechanicalRun {
   // taken (so that with d = h the update of t_k lands at t_{k+1} before that sample's).
   void ServeSampleAt(double t, const double* y);
 
-  // The held input changes; in contact it may release the plant at once (λ < 0).
-  void ApplyUpdate(double t, const double* y);
+  // The held input changes (a release from contact follows in HandleStop).
+  void ApplyUpdate(double t);
 
   // Whether a copy leaving an impact with normal velocity γ⁺ and normal acceleration a_N
   // accumulates: the next flight would rise less than zeno_height (the 1-DOF rule, in the

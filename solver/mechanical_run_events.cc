@@ -23,7 +23,7 @@ void MechanicalRun::TrackRequestedInput(double t, const double* y) {
 }
 
 void MechanicalRun::ServeSampleAt(double t, const double* y) {
-  if (input_.UpdateDueAt(t, Coincidence(t))) ApplyUpdate(t, y);
+  if (input_.UpdateDueAt(t, Coincidence(t))) ApplyUpdate(t);
   if (!input_.SampleDueAt(t, Coincidence(t))) return;
   // u_k = law(t_k, r(t_k), x̃(t_k)), x̃ = x + noise, M and h at x̃; saturated; acts at t_k + d.
   VectorXd q, v, state(2 * n_);
@@ -41,18 +41,11 @@ void MechanicalRun::ServeSampleAt(double t, const double* y) {
   update.u = Saturate(u);
   update.saturated = update.u != u;
   input_.Schedule(t, update);
-  if (implementation().delay == 0.0) ApplyUpdate(t, y);
+  if (implementation().delay == 0.0) ApplyUpdate(t);
 }
 
-void MechanicalRun::ApplyUpdate(double t, const double* y) {
-  held_ = input_.Apply(t).u;
-  if (!contact_) return;
-  double lambda = 0.0;
-  Flow(t, y, nullptr, &lambda);
-  if (lambda < 0.0) {
-    contact_ = false;
-    Event(t, EventKind::kLiftOff, EventCopy::kPlant, 0.0);
-  }
+void MechanicalRun::ApplyUpdate(double t) {
+  held_ = input_.Apply(t).u;  // a release in contact: HandleStop, after every stop at t
 }
 
 bool MechanicalRun::Accumulates(double gamma_post, double normal_acceleration) const {

@@ -191,14 +191,16 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
       ws.r_v = Eigen::Map<const VectorXd>(y + run.n_, run.n_);
     }
     g[0] = run.integrated_ ? run.model_.CalcGap(ws.r_q) : 1.0;
+    ReferenceAt& reference = ws.reference;
+    if (run.num_switching_ > 0) run.Reference(t, y, &reference.q, &reference.v, &reference.a);
+    // The plant's acceleration, once: in contact its flow gives λ, and the switching rates need it.
+    VectorXd xa;
     if (run.contact_) {
-      run.Flow(t, y, nullptr, &g[1]);  // λ
+      xa = run.Flow(t, y, nullptr, &g[1], run.num_switching_ > 0 ? &reference : nullptr);  // λ
     } else {
       g[1] = run.model_.CalcGap(xq);
     }
     if (run.num_switching_ > 0) {
-      ReferenceAt& reference = ws.reference;
-      run.Reference(t, y, &reference.q, &reference.v, &reference.a);
       const VectorXd &rq = reference.q, &rv = reference.v, &ra = reference.a;
       if (run.contact_) run.LawState(y, &ws.law_q, &ws.law_v);
       const VectorXd& lq = run.contact_ ? ws.law_q : xq;
@@ -213,7 +215,7 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
       double* rates = g + 6 + run.num_switching_;
       std::fill(rates, rates + run.num_switching_, 1.0);
       if (!run.exact_segment_ && !run.switch_sign_.empty()) {
-        const VectorXd xa = run.Flow(t, y, nullptr, nullptr, &reference);
+        if (!run.contact_) xa = run.Flow(t, y, nullptr, nullptr, &reference);
         std::vector<double>& s_dot = ws.s_dot;
         s_dot.resize(static_cast<std::size_t>(run.num_switching_));
         if (run.p_.law->SwitchingRates(run.model_, t, rq, rv, ra, lq, lv, xa, s_dot.data())) {

@@ -305,7 +305,7 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   if (phase_.stuck && !done_) {
     // The plant rests on the constraint while f + u ≤ 0 (2). A new mode or piece that makes
     // f + u > 0 at this stop moves the lift-off function across zero where no integrator step
-    // sees it cross: the plant is released here, as an update of a sampled law releases it.
+    // sees it cross: the plant is released here (also by a sampled law's new held input).
     const ModelTerms m = model_.Terms(t_, r_, x_);
     if (m.f_x + model_.Control(t_, r_, x_, m) > 0.0) {
       phase_.stuck = false;
@@ -373,16 +373,9 @@ void SimulationRun::TakeSample() {
 
 void SimulationRun::ApplyUpdate() {
   const SampledInput::Update update = input_.Apply(t_);
-  const int mode_before = phase_.mode;
   phase_.held_input = update.u(0);
   phase_.mode = update.mode;
-  if (phase_.stuck) {  // a new input may release the plant at once (2)
-    const ModelTerms m = model_.Terms(t_, r_, x_);
-    if (m.f_x + phase_.held_input > 0.0) {
-      phase_.stuck = false;
-      LogEvent(EventKind::kLiftOff, EventCopy::kPlant, r_, x_, mode_before, t_);
-    }
-  }
+  // A held input that releases a stuck plant does so in BeginSegment, after every stop at t_.
 }
 
 void SimulationRun::TrackRequestedInput(double t) {

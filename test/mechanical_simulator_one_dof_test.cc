@@ -613,6 +613,8 @@ TEST(MechanicalSimulator, ThePapersExampleUnderTheExactFlowIsTheNEqualsOneCase) 
 // f + u = 10 > 0 (λ = −10), which must release it at once: x1(t) = 5 (t − 1)² after. The
 // lift-off function jumps across zero at the switch, where no integrator step sees it cross;
 // both simulators used to keep the plant on the constraint, pulled up by u = 20, to the horizon.
+// The sampled law's update releases it at the same stop, by the same rule (one place in each
+// loop: the segment's start after every stop at that time).
 class ReleaseAtOneSecond final : public TrackingController {
  public:
   std::string Name() const override { return "release"; }
@@ -632,38 +634,46 @@ class ReleaseAtOneSecond final : public TrackingController {
 TEST(MechanicalSimulator, AModeSwitchThatMakesTheContactForcePullReleasesThePlantInBothSimulators) {
   const PaperExample paper;
   const auto plant = paper.MakePlant();
-  HybridProblem one = PaperProblem(paper, plant, ReferenceSource::kClosedForm);
-  one.controller = std::make_shared<ReleaseAtOneSecond>();
-  one.x0 = State(0.0, 0.0);
-  one.t_end = 2.0;
-  const MechanicalProblem n = AsNDof(
-      one, std::make_shared<PlantMechanicalModel>(plant),
-      std::make_shared<TrajectoryMechanicalReference>(paper.MakeReference(), paper.MakeFeedforward(), plant->force_ptr()),
-      std::make_shared<OneDofTrackingLaw>(one.controller));
-  const auto [a, b] = RunBoth(one, n);
-  ASSERT_TRUE(a.ReachedEnd()) << a.message;
-  ASSERT_TRUE(b.ReachedEnd()) << b.message;
   auto lift_off = [](auto events) {
     for (const auto& e : events) {
       if (e.kind == EventKind::kLiftOff) return e.t;
     }
     return -1.0;
   };
-  EXPECT_NEAR(lift_off(a.arc.events), 1.0, 1e-12);
-  EXPECT_NEAR(lift_off(b.events), 1.0, 1e-12);
-  int rows = 0;
-  for (const ArcSample& g : a.arc.samples) {
-    if (g.kind != SampleKind::kGrid || g.t <= 1.0) continue;
-    EXPECT_NEAR(g.x(0), 5.0 * (g.t - 1.0) * (g.t - 1.0), 1e-8) << g.t;
-    ++rows;
+  // The continuous law (the switch at a root), and the law sampled every 0.25 s (its update at
+  // t = 1 the stop that releases the plant).
+  for (const double h : {0.0, 0.25}) {
+    SCOPED_TRACE("sample period " + std::to_string(h));
+    HybridProblem one = PaperProblem(paper, plant, ReferenceSource::kClosedForm);
+    one.controller = std::make_shared<ReleaseAtOneSecond>();
+    one.x0 = State(0.0, 0.0);
+    one.t_end = 2.0;
+    one.implementation.sample_period = h;
+    MechanicalProblem n = AsNDof(
+        one, std::make_shared<PlantMechanicalModel>(plant),
+        std::make_shared<TrajectoryMechanicalReference>(paper.MakeReference(), paper.MakeFeedforward(), plant->force_ptr()),
+        std::make_shared<OneDofTrackingLaw>(one.controller));
+    n.implementation.sample_period = h;
+    const auto [a, b] = RunBoth(one, n);
+    ASSERT_TRUE(a.ReachedEnd()) << a.message;
+    ASSERT_TRUE(b.ReachedEnd()) << b.message;
+    EXPECT_NEAR(lift_off(a.arc.events), 1.0, 1e-12);
+    EXPECT_NEAR(lift_off(b.events), 1.0, 1e-12);
+    EXPECT_EQ(a.arc.Count(EventKind::kLiftOff), 1);
+    int rows = 0;
+    for (const ArcSample& g : a.arc.samples) {
+      if (g.kind != SampleKind::kGrid || g.t <= 1.0) continue;
+      EXPECT_NEAR(g.x(0), 5.0 * (g.t - 1.0) * (g.t - 1.0), 1e-8) << g.t;
+      ++rows;
+    }
+    for (const MechanicalSample& s : b.samples) {
+      if (s.t <= 1.0) continue;
+      EXPECT_NEAR(s.x_q(0), 5.0 * (s.t - 1.0) * (s.t - 1.0), 1e-8) << s.t;
+      EXPECT_FALSE(s.contact) << s.t;
+      ++rows;
+    }
+    EXPECT_GE(rows, 30);
   }
-  for (const MechanicalSample& s : b.samples) {
-    if (s.t <= 1.0) continue;
-    EXPECT_NEAR(s.x_q(0), 5.0 * (s.t - 1.0) * (s.t - 1.0), 1e-8) << s.t;
-    EXPECT_FALSE(s.contact) << s.t;
-    ++rows;
-  }
-  EXPECT_GE(rows, 30);
 }
 
 }  // namespace
