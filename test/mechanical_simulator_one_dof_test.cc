@@ -660,6 +660,7 @@ TEST(MechanicalSimulator, AModeSwitchThatMakesTheContactForcePullReleasesThePlan
     EXPECT_NEAR(lift_off(a.arc.events), 1.0, 1e-12);
     EXPECT_NEAR(lift_off(b.events), 1.0, 1e-12);
     EXPECT_EQ(a.arc.Count(EventKind::kLiftOff), 1);
+    EXPECT_EQ(std::count_if(b.events.begin(), b.events.end(), [](const MechanicalEvent& e) { return e.kind == EventKind::kLiftOff; }), 1);
     int rows = 0;
     for (const ArcSample& g : a.arc.samples) {
       if (g.kind != SampleKind::kGrid || g.t <= 1.0) continue;
