@@ -412,6 +412,14 @@ void BasicAffineFlowIntegrator<kMaxSize>::SignPoints(double h) {
     Derivative(p, degree, dp);
     const int d_degree = std::max(degree - 1, 0);
     const double d_margin = 2.0 * margin / h;  // a crude bound on the model error's rate
+    // The whole step first, by the cheap bound on p′ at τ = 0: monotone on [0, h] gives the
+    // points a one-sign step would (0 and h are sample points anyway), so the Taylor shifts
+    // below are needed only when this fails.
+    if (CertifiedSignFromZero(dp, d_degree, h, d_margin) != 0) {
+      points_.push_back(0.0);
+      points_.push_back(h);
+      continue;
+    }
     stack.assign(1, Piece{0.0, h, 0});
     int pieces = 0;
     while (!stack.empty()) {
