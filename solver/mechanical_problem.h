@@ -71,6 +71,13 @@ struct MechanicalProblem {
   /// constraint); t_end > t0; M(q0) symmetric positive definite; the implementation valid.
   /// Messages name the field.
   bool IsValid(std::string* error) const;
+  /// Under method affine, whether the reference enters through ReferenceTimeBasis (its flights
+  /// as polynomials in the time since the flight began): the closed form, or the integrated copy
+  /// under a u_ff that varies within a piece. The integrated copy under a u_ff constant on its
+  /// pieces (the paper's (14)) is affine as it stands.
+  bool NeedsReferenceTimeBasis() const {
+    return !(reference_source == ReferenceSource::kIntegrated && reference->FeedforwardConstantOnPieces());
+  }
 };
 
 /// One row of an n-DOF arc.

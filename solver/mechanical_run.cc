@@ -24,11 +24,8 @@ MechanicalRun::MechanicalRun(const MechanicalProblem& p, const SimulatorOptions&
       held_(VectorXd::Zero(p.model->num_inputs())),
       num_switching_(p.implementation.sample_period > 0.0 ? 0 : p.law->NumSwitchingFunctions()),
       uses_history_(p.law->UsesImpactHistory()), t_(p.t0) {
-  // Under method affine the closed form, or the integrated copy under a u_ff that varies within a
-  // piece, needs the time basis; MechanicalSimulator has checked that it is then the generated
-  // reference. The integrated copy under a u_ff constant on its pieces (the paper's (14)) is
-  // affine as it stands.
-  if (affine_ && !(integrated_ && p_.reference->FeedforwardConstantOnPieces())) {
+  // MechanicalSimulator has checked that a reference that needs the basis is the generated one.
+  if (affine_ && p_.NeedsReferenceTimeBasis()) {
     basis_ = std::make_unique<const ReferenceTimeBasis>(dynamic_cast<const PeriodicImpactingReference&>(*p_.reference));
   }
 }

@@ -202,7 +202,10 @@ int MechanicalRun::Roots(double t, const double* y, double* g, void* data) {
     }
     if (run.num_switching_ > 0) {
       const VectorXd &rq = reference.q, &rv = reference.v, &ra = reference.a;
-      if (run.contact_) run.LawState(y, &ws.law_q, &ws.law_v);
+      if (run.contact_) {  // the state on the constraint, which the flow above computed (LawState)
+        ws.law_q = run.flow_workspace_.x.q;
+        ws.law_v = run.flow_workspace_.x.v;
+      }
       const VectorXd& lq = run.contact_ ? ws.law_q : xq;
       const VectorXd& lv = run.contact_ ? ws.law_v : xv;
       run.p_.law->SwitchingFunctions(run.model_, t, rq, rv, lq, lv, g + 4);

@@ -20,9 +20,7 @@ MechanicalResult MechanicalSimulator::Simulate(const MechanicalProblem& p, Mecha
   if (options_.method == IntegrationMethod::kAffine) {
     const int n = p.model->num_dofs();
     const bool integrated = p.reference_source == ReferenceSource::kIntegrated;
-    // The integrated copy under a u_ff constant on its pieces is affine as it stands; otherwise
-    // the reference's flights enter through the time basis, which the generated reference has.
-    const bool basis = !(integrated && p.reference->FeedforwardConstantOnPieces());
+    const bool basis = p.NeedsReferenceTimeBasis();  // which the generated reference has
     const int states = (integrated ? 4 : 2) * n + (basis ? ReferenceTimeBasis::kSize : 0);
     std::string why;
     if (!p.model->IsAffine()) why = "an affine model (linear); " + p.model->Describe() + " is not";

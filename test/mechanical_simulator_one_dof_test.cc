@@ -634,7 +634,7 @@ class ReleaseAtOneSecond final : public TrackingController {
 TEST(MechanicalSimulator, AModeSwitchThatMakesTheContactForcePullReleasesThePlantInBothSimulators) {
   const PaperExample paper;
   const auto plant = paper.MakePlant();
-  auto lift_off = [](auto events) {
+  auto lift_off = [](const auto& events) {
     for (const auto& e : events) {
       if (e.kind == EventKind::kLiftOff) return e.t;
     }
