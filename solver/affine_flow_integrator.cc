@@ -57,34 +57,43 @@ int BasicAffineFlowIntegrator<kMaxSize>::Linearize() {
   }
 
   // The checks: F at a further state, and at a later time, against A y + b.
-  auto check = [&](double t, const double* y, const char* what) {
-    double f[kMaxSize];
-    ++rhs_evals_;
-    if (system_.rhs(t, y, f, system_.data) != 0) return CV_RHSFUNC_FAIL;
-    for (int j = 0; j < n_; ++j) {
-      double predicted = b_[j], size = std::abs(b_[j]) + std::abs(f0[j]);
-      for (int i = 0; i < n_; ++i) {
-        predicted += a_[j][i] * y[i];
-        size += std::abs(a_[j][i]) * scale[i];
-      }
-      if (std::abs(f[j] - predicted) > kAffineTolerance * std::max(size, 1.0)) {
-        std::ostringstream m;
-        m.precision(17);
-        m << "method affine: the right-hand side is not " << what << " at t = " << t_
-          << ": component " << j << " is " << f[j] << " where the affine fit gives " << predicted
-          << " (use adams or bdf for this model)";
-        error_ = m.str();
-        return CV_ILL_INPUT;
-      }
-    }
-    return 0;
-  };
   for (int i = 0; i < n_; ++i) yp[i] = y_[i] + CheckDirection(i) * scale[i];
-  int flag = check(t_, yp, "affine in the state");
+  int flag = CheckAffine(t_, yp, f0, scale, "affine in the state");
   if (flag != 0) return flag;
-  flag = check(t_ + 0.5 * std::min(1.0, stop_time_ - t_), y_, "constant in time");
+  flag = CheckAffine(t_ + 0.5 * std::min(1.0, stop_time_ - t_), y_, f0, scale, "constant in time");
   if (flag != 0) return flag;
+  return BoundStep();
+}
 
+// F at (t, y) against A y + b, to kAffineTolerance of the terms' size (f0: F where A, b were
+// found; scale: the probes' sizes).
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::CheckAffine(double t, const double* y, const double* f0,
+                                                     const double* scale, const char* what) {
+  double f[kMaxSize];
+  ++rhs_evals_;
+  if (system_.rhs(t, y, f, system_.data) != 0) return CV_RHSFUNC_FAIL;
+  for (int j = 0; j < n_; ++j) {
+    double predicted = b_[j], size = std::abs(b_[j]) + std::abs(f0 != nullptr ? f0[j] : f[j]);
+    for (int i = 0; i < n_; ++i) {
+      predicted += a_[j][i] * y[i];
+      size += std::abs(a_[j][i]) * scale[i];
+    }
+    if (std::abs(f[j] - predicted) > kAffineTolerance * std::max(size, 1.0)) {
+      std::ostringstream m;
+      m.precision(17);
+      m << "method affine: the right-hand side is not " << what << " at t = " << t_
+        << ": component " << j << " is " << f[j] << " where the affine fit gives " << predicted
+        << " (use adams or bdf for this model)";
+      error_ = m.str();
+      return CV_ILL_INPUT;
+    }
+  }
+  return 0;
+}
+
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::BoundStep() {
   // Step bound: ‖A h‖∞ ≤ 1/2, so the terms of the series fall at least like 2^-k / k!.
   double norm = 0.0;
   for (int j = 0; j < n_; ++j) {
@@ -113,6 +122,7 @@ template <int kMaxSize>
 void BasicAffineFlowIntegrator<kMaxSize>::Restart(double t, const double* y, double stop_time) {
   t_ = t;
   stop_time_ = stop_time;
+  stop_window_ = 0.0;
   std::copy(y, y + n_, y_);
   error_.clear();
   // Until the first step the dense output is the initial state.
@@ -120,14 +130,110 @@ void BasicAffineFlowIntegrator<kMaxSize>::Restart(double t, const double* y, dou
   h_step_ = 0.0;
   num_terms_ = 1;
   std::copy(y_, y_ + n_, coefficients_[0]);
-  pending_flag_ = Linearize();
+  SegmentMemo* memo = FindMemo();
+  const bool field_kept = memo != nullptr && FieldFromMemo(*memo);
+  pending_flag_ = field_kept ? BoundStep() : Linearize();
   if (pending_flag_ == 0) pending_flag_ = Roots(t_, y_, g_lo_.data());
-  if (pending_flag_ == 0) pending_flag_ = FitRootModels();
+  const bool models_kept = pending_flag_ == 0 && memo != nullptr && ModelsFromMemo(*memo);
+  if (pending_flag_ == 0 && !models_kept) pending_flag_ = FitRootModels();
+  if (pending_flag_ == 0 && !key_.empty() && !(field_kept && models_kept)) Remember(memo);
+  key_.clear();
   if (pending_flag_ == 0) {
     std::fill(active_.begin(), active_.end(), 1);
     Activate(g_lo_.data());
   }
   fresh_ = true;
+}
+
+template <int kMaxSize>
+typename BasicAffineFlowIntegrator<kMaxSize>::SegmentMemo* BasicAffineFlowIntegrator<kMaxSize>::FindMemo() {
+  if (key_.empty()) return nullptr;
+  for (SegmentMemo& memo : memos_) {
+    if (memo.key == key_) return &memo;
+  }
+  return nullptr;
+}
+
+// The same F as at the memo's restart (the key says so): A and b as found there, checked by one
+// evaluation of F at the new state. A failed check falls back to Linearize, which finds A and b
+// anew and reports a model that is not affine.
+template <int kMaxSize>
+bool BasicAffineFlowIntegrator<kMaxSize>::FieldFromMemo(const SegmentMemo& memo) {
+  std::copy(&memo.a[0][0], &memo.a[0][0] + kMaxSize * kMaxSize, &a_[0][0]);
+  std::copy(memo.b, memo.b + kMaxSize, b_);
+  double scale[kMaxSize];
+  for (int i = 0; i < n_; ++i) scale[i] = std::max(1.0, std::abs(y_[i]));
+  if (CheckAffine(t_, y_, nullptr, scale, "affine in the state") != 0) {
+    error_.clear();
+    return false;
+  }
+  return true;
+}
+
+// The same root functions as at the memo's restart: its models, moved to the new centre as
+// ReuseRootModels moves them, when each reproduces g at the new state.
+template <int kMaxSize>
+bool BasicAffineFlowIntegrator<kMaxSize>::ModelsFromMemo(const SegmentMemo& memo) {
+  if (!memo.have_models || !options_.certify_roots) return false;
+  const int m = num_roots_;
+  double d[kMaxSize];
+  for (int a = 0; a < n_; ++a) d[a] = y_[a] - memo.center[a];
+  std::vector<double>& errors = fit_plus_;  // scratch
+  errors.resize(m);
+  for (int k = 0; k < m; ++k) {
+    if (memo.ignored[k]) continue;
+    const RootModel& model = memo.models[k];
+    double value = model.g0;
+    for (int a = 0; a < n_; ++a) {
+      value += model.grad[a] * d[a];
+      if (!model.linear) {
+        for (int b = 0; b < n_; ++b) value += 0.5 * d[a] * model.hessian[a][b] * d[b];
+      }
+    }
+    errors[k] = std::abs(value - g_lo_[k]);
+    const double size = std::max({model.scale, std::abs(g_lo_[k]), 1e-300});
+    if (!(errors[k] <= kAffineTolerance * size)) return false;
+  }
+  ignored_ = memo.ignored;
+  for (int k = 0; k < m; ++k) {
+    if (ignored_[k]) continue;  // not used: its model stays as it is
+    RootModel& model = models_[k];
+    model = memo.models[k];
+    if (!model.linear) {
+      for (int a = 0; a < n_; ++a) {
+        for (int b = 0; b < n_; ++b) model.grad[a] += model.hessian[a][b] * d[b];
+      }
+    }
+    model.g0 = g_lo_[k];
+    model.scale = std::max(model.scale, std::abs(g_lo_[k]));
+    model.fit_error = std::max(model.fit_error, errors[k]);
+  }
+  all_fitted_ = true;
+  have_models_ = true;
+  std::copy(y_, y_ + n_, y0_);
+  for (int i = 0; i < n_; ++i) probe_scale_[i] = std::max(1.0, std::abs(y_[i]));
+  return true;
+}
+
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::Remember(SegmentMemo* memo) {
+  if (memo == nullptr) {
+    if (static_cast<int>(memos_.size()) < kMaxMemos) {
+      memo = &memos_.emplace_back();
+    } else {
+      memo = &memos_[next_memo_];
+      next_memo_ = (next_memo_ + 1) % kMaxMemos;
+    }
+    memo->key = key_;
+  }
+  std::copy(&a_[0][0], &a_[0][0] + kMaxSize * kMaxSize, &memo->a[0][0]);
+  std::copy(b_, b_ + kMaxSize, memo->b);
+  memo->have_models = options_.certify_roots && have_models_ && all_fitted_;
+  if (memo->have_models) {
+    memo->models = models_;
+    memo->ignored = ignored_;
+    std::copy(y0_, y0_ + kMaxSize, memo->center);
+  }
 }
 
 template <int kMaxSize>
@@ -204,12 +310,20 @@ int BasicAffineFlowIntegrator<kMaxSize>::Step(double* t, double* y) {
   if (pending_flag_ != 0) return pending_flag_;
   const bool to_stop = stop_time_ - t_ <= h_max_;
   const double h = to_stop ? stop_time_ - t_ : h_max_;
+  if (h <= 0.0) {  // a root in the stop window was reported at the stop, and the segment went on
+    *t = t_ = stop_time_;
+    std::copy(y_, y_ + n_, y);
+    return kStepStop;
+  }
   Expand(h);
   ++steps_;
   int flag = ActivateAhead(h);
   double lo = 0.0, hi = 0.0, y_hi[kMaxSize];
   bool crossed = false;
   if (flag == 0) flag = Sample(h, &lo, &hi, y_hi, &crossed);
+  if (flag == 0 && !crossed && to_stop && stop_window_ > 0.0) {
+    flag = SampleBeyondStop(h, &lo, &hi, y_hi, &crossed);
+  }
   if (flag == 0 && crossed) flag = Refine(&lo, &hi, y_hi);
   if (flag != 0) return flag;
 
@@ -219,8 +333,11 @@ int BasicAffineFlowIntegrator<kMaxSize>::Step(double* t, double* y) {
     for (int i = 0; i < num_roots_; ++i) {
       found_[i] = Reportable(i, g_lo_[i], g_hi_[i]) ? (g_lo_[i] < g_hi_[i] ? 1 : -1) : 0;
     }
-    t_ += hi;
-    h_step_ = hi;
+    // A root in the stop window is reported at the stop itself, with the state where it
+    // crossed: the same event time, as a root that lands just before a stop is taken with it.
+    const bool beyond = hi > h;
+    t_ = beyond ? stop_time_ : t_ + hi;
+    h_step_ = beyond ? h : hi;
     g_lo_.swap(g_hi_);
     Activate(g_lo_.data());
     fresh_ = true;
@@ -293,6 +410,30 @@ int BasicAffineFlowIntegrator<kMaxSize>::Sample(double h, double* lo, double* hi
       }
       g_lo_.swap(g_hi_);
     }
+  }
+  return 0;
+}
+
+// A root that crosses within the stop window after the stop is the stop's own event time: one
+// more sample at the window's end finds it from this step's series (valid there: the window is
+// a few dozen ulp), instead of a restart at the stop whose first step would find it again.
+// y_hi keeps the state at the stop unless the window's sample crossed.
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::SampleBeyondStop(double h, double* lo, double* hi,
+                                                          double* y_hi, bool* crossed) {
+  const double beyond = h + stop_window_;
+  double y_beyond[kMaxSize];
+  Evaluate(beyond, y_beyond);
+  const int flag = Roots(t_ + beyond, y_beyond, g_mid_.data());
+  if (flag != 0) return flag;
+  for (int i = 0; i < num_roots_; ++i) {
+    if (Reportable(i, g_lo_[i], g_mid_[i])) *crossed = true;
+  }
+  if (*crossed) {
+    *lo = h;
+    *hi = beyond;
+    g_hi_.swap(g_mid_);
+    std::copy(y_beyond, y_beyond + n_, y_hi);
   }
   return 0;
 }

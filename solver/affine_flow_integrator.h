@@ -62,6 +62,8 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   bool Dense(double t, double* y) const override;
   std::string LastError() const override { return error_; }
   bool Ignores(int i) const override { return ignored_[i] != 0; }
+  void SetStopWindow(double window) override { stop_window_ = window; }
+  void SetSegmentKey(const std::vector<double>& key) override { key_ = key; }
   void AddStatistics(SimulationStatistics* stats) const override;
 
  private:
@@ -70,12 +72,15 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   static constexpr int kEarlySamples = 3;  // extra samples early in a segment's first step
 
   int Linearize();                                // A, b at (t_, y_); a negative flag on failure
+  int CheckAffine(double t, const double* y, const double* f0, const double* scale, const char* what);
+  int BoundStep();                                // h_max_ from A; a negative flag on failure
   void Expand(double h);                          // the series at t_ for a step of length h
   void Evaluate(double tau, double* y) const;     // the series at t_step_ + tau, kMaxSize entries
   int Roots(double t, const double* y, double* g);  // g, counted; the callback's flag
   // The three parts of a step; each returns 0 or a negative flag.
   int ActivateAhead(double h);  // inactive functions take their value just ahead
   int Sample(double h, double* lo, double* hi, double* y_hi, bool* crossed);  // bracket a root
+  int SampleBeyondStop(double h, double* lo, double* hi, double* y_hi, bool* crossed);
   int Refine(double* lo, double* hi, double* y_hi);  // shrink the bracket to a few ulp
   bool Reportable(int i, double before, double after) const;
   // The rigorous part (see the file comment).
@@ -87,6 +92,14 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   void PolynomialOf(int i, double* p, int* degree, double* margin) const;
   void SignPoints(double h);      // the pieces' ends of every fitted function into points_
   void Activate(const double* g);                  // CVODE's rule for roots that start at zero
+  // What a restart derived for a segment key (SetSegmentKey), used again at the next restart
+  // with an equal key instead of the n + 3 evaluations of Linearize and the probe of
+  // ReuseRootModels; each is checked at the new state first.
+  struct SegmentMemo;
+  SegmentMemo* FindMemo();
+  bool FieldFromMemo(const SegmentMemo& memo);   // A, b, checked by F at y0; false: Linearize
+  bool ModelsFromMemo(const SegmentMemo& memo);  // moved to y0, checked by g(y0); false: fit
+  void Remember(SegmentMemo* memo);
   // The lanes the root models' loops run over: all four for the 1-DOF system (a constant the
   // compiler unrolls), n for the wide one. Lanes past n are zero in e_, grad and hessian.
   int Lanes() const { return kMaxSize == 4 ? 4 : n_; }
@@ -101,6 +114,7 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   double h_max_ = 0.0;
   double t_ = 0.0;
   double stop_time_ = 0.0;
+  double stop_window_ = 0.0;  // SetStopWindow
   double y_[kMaxSize] = {};
   int pending_flag_ = 0;  // a failure found by Restart, returned by the next Step
   bool fresh_ = true;     // no step since the last restart or root
@@ -140,6 +154,20 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   double step_ = 0.0;                   // h of the step SignPoints works on
   mutable std::vector<double> scaled_;  // PolynomialOf's |p_m| h^m
   std::vector<double> fit_plus_, fit_minus_, fit_both_, fit_check_;  // FitRootModels' probes
+
+  struct SegmentMemo {
+    std::vector<double> key;
+    double a[kMaxSize][kMaxSize] = {};
+    double b[kMaxSize] = {};
+    bool have_models = false;  // fitted models of every function (else only A, b are kept)
+    std::vector<RootModel> models;
+    std::vector<char> ignored;
+    double center[kMaxSize] = {};
+  };
+  static constexpr int kMaxMemos = 16;  // then the oldest is replaced
+  std::vector<double> key_;             // the next restart's key (SetSegmentKey); empty: none
+  std::vector<SegmentMemo> memos_;
+  int next_memo_ = 0;
 
   std::vector<double> g_lo_, g_hi_, g_mid_;
   std::vector<char> active_;

@@ -58,6 +58,19 @@ class SegmentIntegrator {
   /// The state at time t inside the last step (dense output); false when t is outside it.
   virtual bool Dense(double t, double* y) const = 0;
 
+  /// Roots up to `window` after the stop time of the current segment count as at the stop: an
+  /// integrator that can see them from its last step (AffineFlowIntegrator) reports such a root
+  /// instead of the stop, and the caller processes the stop at the root's time (the same event
+  /// time, as for a root that lands just before a stop). Reset to 0 by every Restart; an
+  /// integrator that cannot look past its stop ignores it.
+  virtual void SetStopWindow(double /*window*/) {}
+
+  /// Declares that the next segment's right-hand side and root functions are the same functions
+  /// as those of every segment restarted with an equal `key` (the discrete phase that selects
+  /// them), so that the integrator may use again what it derived from them at an earlier
+  /// restart. An empty key promises nothing. Applies to the next Restart only.
+  virtual void SetSegmentKey(const std::vector<double>& /*key*/) {}
+
   /// True when the integrator does not use root function `i` in the current segment (a
   /// companion whose function it decides rigorously); the system may then skip computing it.
   virtual bool Ignores(int /*i*/) const { return false; }

@@ -218,6 +218,39 @@ double SimulationRun::NextStopTime() const {
   return stop;
 }
 
+// A root that follows a breakpoint of the force or of (14) within Coincidence is the same event
+// time, as one that lands just before it already is: the integrator reports it at the stop, with
+// the state where it crossed (SegmentIntegrator::SetStopWindow), and BeginSegment takes the
+// stop with it, as for a root that lands on the stop time itself. That saves a restart whose
+// first step would find the root again: the reference's impacts follow (14)'s nominal
+// breakpoints k·T by an ulp or two, and law (12)'s s_0 = r2 crosses an ulp after the apex
+// breakpoint. The breakpoint itself stays at its time, so (14) keeps its period and the
+// integrated reference its phase. Not for the horizon (a root after t_end is not the run's), a
+// sample, a delayed detection or a closed-form impact: those are met at their own time.
+double SimulationRun::StopWindow() const {
+  if (implementation_.sampled() || uses_history_ || !integrated_) return 0.0;
+  if (stop_time_ >= problem_.t_end - Coincidence(problem_.t_end)) return 0.0;
+  return Coincidence(stop_time_);
+}
+
+// The discrete phase that selects the segment's right-hand side and root functions: the mode,
+// the force's and the feedforward's pieces, a stuck plant, the held input and the switching
+// functions' signs and watch flags (which slots the event set uses). Empty, so that nothing is
+// kept, while sliding (Filippov's field) and for laws whose mode follows the impact history.
+const std::vector<double>& SimulationRun::SegmentKey() {
+  segment_key_.clear();
+  if (phase_.sliding.active() || uses_history_ || !integrated_) return segment_key_;
+  segment_key_.assign({static_cast<double>(phase_.mode), phase_.stuck ? 1.0 : 0.0,
+                       static_cast<double>(phase_.force_piece),
+                       static_cast<double>(phase_.feedforward_piece), phase_.sampled ? 1.0 : 0.0,
+                       phase_.held_input});
+  for (int i = 0; i < num_switching_; ++i) {
+    segment_key_.push_back(phase_.signs[i]);
+    segment_key_.push_back(phase_.watched[i]);
+  }
+  return segment_key_;
+}
+
 int SimulationRun::SelectMode(double t, const State& r, const State& x, double segment_end,
                               std::vector<int>* signs) const {
   if (uses_history_) return controller_.HistoryMode(t, phase_.history);
@@ -320,7 +353,9 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   event_set_.set_integrator(nullptr);  // the restart sees every companion
   event_set_.Freeze();
   model_.Pack(r_, x_, y_);
+  integrator_->SetSegmentKey(SegmentKey());
   integrator_->Restart(t_, y_, stop_time_);
+  integrator_->SetStopWindow(StopWindow());
   event_set_.set_integrator(integrator_);
   event_set_.Freeze();
   last_return_ = t_;
