@@ -49,6 +49,7 @@ add_library(hytrack
   solver/affine_flow_integrator.cc
   solver/affine_root_models.cc
   solver/implementation_options.cc
+  solver/reference_flow.cc
   solver/sliding_motion.cc
   solver/missed_root_search.cc
   solver/polynomial_sign.cc

@@ -35,7 +35,7 @@ ClosedLoopModel::ClosedLoopModel(const HybridProblem& problem, const SimulatorOp
 
 void ClosedLoopModel::Unpack(double t, const double* y, State* r, State* x) const {
   if (integrated_) {
-    *r = State(y[0], y[1]);
+    *r = reference_flow_ != nullptr ? reference_flow_->At(t) : State(y[0], y[1]);
     *x = State(y[2], y[3]);
   } else {
     *r = closed_form_->Evaluate(t, phase_.reference_interval);

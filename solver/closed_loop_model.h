@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "hytrack/solver/hybrid_problem.h"
+#include "hytrack/solver/reference_flow.h"
 #include "hytrack/solver/simulator_options.h"
 #include "hytrack/solver/sliding_motion.h"
 
@@ -47,6 +48,7 @@ class ClosedLoopModel {
   SegmentPhase& phase() { return phase_; }
   const SegmentPhase& phase() const { return phase_; }
 
+  /// r and x from the integrator's state (with a reference flow set, r is that flow at t).
   void Unpack(double t, const double* y, State* r, State* x) const;
   void Pack(const State& r, const State& x, double* y) const;
   /// f(t, r), f(t, x), u_ff(t) with the frozen pieces.
@@ -76,6 +78,10 @@ class ClosedLoopModel {
 
   /// ẏ = F(t, y) on raw arrays: 0, or −1 with the reason in error().
   int RightHandSide(double t, const double* y, double* ydot) const;
+  /// While set (not null), the integrated reference r is read from `flow` instead of the
+  /// integrator's state: method affine's sliding segments, which CVODE integrates (ReferenceFlow).
+  void set_reference_flow(const ReferenceFlow* flow) { reference_flow_ = flow; }
+
   /// The last failure of the model (a throw, a NaN), or "".
   const std::string& error() const { return error_; }
   void set_error(const std::string& error) const { error_ = error; }
@@ -94,6 +100,7 @@ class ClosedLoopModel {
   const double sliding_stabilization_;
   const double u_max_;
   SegmentPhase phase_;
+  const ReferenceFlow* reference_flow_ = nullptr;
   mutable std::vector<double> s_, s_dot_;
   mutable std::vector<int> smooth_signs_;
   mutable std::string error_;

@@ -209,6 +209,23 @@ SegmentIntegrator* SimulationRun::SlidingIntegrator() {
   return sliding_integrator_.get();
 }
 
+// Under method affine the reference copy follows its exact flow on a sliding segment too, which
+// CVODE integrates (ReferenceFlow); on the other segments the affine integrator's own series
+// carries it. Without this, CVODE's error in r (~rtol) would grow ~3.5× per period afterwards.
+void SimulationRun::FollowExactReference() {
+  model_.set_reference_flow(nullptr);
+  if (options_.method != IntegrationMethod::kAffine || !integrated_ || !phase_.sliding.active()) {
+    return;
+  }
+  const State x = x_;
+  const double t = t_;
+  auto field = [this, x, t](const State& r) {
+    const ModelTerms m = model_.Terms(t, r, x);
+    return State(r(1), m.f_r + m.u_ff);
+  };
+  if (reference_flow_.Start(t_, r_, field)) model_.set_reference_flow(&reference_flow_);
+}
+
 double SimulationRun::NextStopTime() const {
   double stop = std::min(problem_.t_end, force_.NextBreakpoint(t_));
   if (feedforward_ != nullptr) stop = std::min(stop, feedforward_->NextBreakpoint(t_));
@@ -350,6 +367,7 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   // Every segment restarts the integrator: the state may have jumped and the right-hand side
   // changed.
   integrator_ = phase_.sliding.active() ? SlidingIntegrator() : flow_integrator_.get();
+  FollowExactReference();
   event_set_.set_integrator(nullptr);  // the restart sees every companion
   event_set_.Freeze();
   model_.Pack(r_, x_, y_);

@@ -68,6 +68,7 @@ class SimulationRun {
   double NextStopTime() const;
   double StopWindow() const;  // SegmentIntegrator::SetStopWindow for the current segment
   const std::vector<double>& SegmentKey();  // SegmentIntegrator::SetSegmentKey, the same
+  void FollowExactReference();  // the reference's exact flow on a sliding segment (affine)
 
   // Events: what ends a segment, and what happens then (simulation_run_events.cc).
   void HandleRoots(double t);
@@ -122,6 +123,7 @@ class SimulationRun {
   // Hybrid state at the current event time; inside a segment the continuous state is in y_.
   double t_ = 0.0;
   std::vector<double> segment_key_;
+  ReferenceFlow reference_flow_;  // FollowExactReference
   double last_return_ = 0.0;  // the integrator's previous return in this segment
   State r_ = State::Zero();
   State x_ = State::Zero();

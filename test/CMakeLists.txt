@@ -12,6 +12,7 @@ add_executable(hytrack_tests
   mechanical_simulator_robustness_test.cc
   affine_flow_test.cc
   affine_root_models_test.cc
+  reference_flow_test.cc
   error_measures_test.cc
   lmi_test.cc
   controllers_test.cc

@@ -315,6 +315,40 @@ TEST(AffineFlow, SlidingOnASwitchingSurfaceOfLawTwelveUnderBothIntegrators) {
   }
 }
 
+// Under method affine CVODE integrates a sliding motion, but the reference copy follows its exact
+// flow there too (ReferenceFlow): its impacts stay on (14)'s period k·T = 3k to rounding after the
+// sliding motion, where CVODE's own r (error ~rtol) drifted ~3.5× per period, to 5e-7 s by t = 30
+// and d_eps(30) 11 % off on this run. The run agrees with the closed-form reference (15) under
+// Adams at 1e-13, which has no such drift.
+TEST(AffineFlow, TheReferenceStaysExactAcrossASlidingMotion) {
+  Scenario scenario = Scenario::Paper();
+  scenario.x0 = State(2.6666666666666665, -3.4615384615384617);
+  const HybridProblem p = scenario.MakeProblem(scenario.SpecFor("ideal"));
+  const SimulationResult res = HybridSimulator(Affine()).Simulate(p);
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  ASSERT_FALSE(res.arc.SlidingIntervals().empty());
+  int k = 0;
+  for (const HybridEvent& e : res.arc.events) {
+    if (e.kind != EventKind::kImpact || e.copy == EventCopy::kPlant) continue;
+    ++k;
+    EXPECT_NEAR(e.t, 3.0 * k, 64.0 * 2.2e-16 * 3.0 * k) << "reference impact " << k;
+  }
+  EXPECT_EQ(k, 9);
+  SimulatorOptions tight;
+  tight.output_dt = 0.0;
+  tight.rtol = tight.atol = 1e-13;
+  HybridProblem analytic = p;
+  analytic.reference_source = ReferenceSource::kClosedForm;
+  ASSERT_NE(analytic.closed_form_reference, nullptr);
+  const SimulationResult closed_form = HybridSimulator(tight).Simulate(analytic);
+  ASSERT_TRUE(closed_form.ReachedEnd()) << closed_form.message;
+  const State e_affine = res.arc.samples.back().x - res.arc.samples.back().r;
+  const State e_closed = closed_form.arc.samples.back().x - closed_form.arc.samples.back().r;
+  EXPECT_NEAR(e_affine(0), e_closed(0), 1e-10);
+  EXPECT_NEAR(e_affine(1), e_closed(1), 1e-9);
+  EXPECT_EQ(res.arc.PlantImpactTimes().size(), closed_form.arc.PlantImpactTimes().size());
+}
+
 // Sticking and lift-off under the PD law: the plant at rest on the constraint under f = −G, a
 // reference launched from r(0) = (0, 5) with u_ff = 0, k_p = 100, k_d = 1. At x = 0,
 // f + u = f_r + k_p r1 + k_d r2 = −10 + 100 (5t − 5t²) + (5 − 10t) = −5 + 490 t − 500 t², which

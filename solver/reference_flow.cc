@@ -1,0 +1,71 @@
+#include "hytrack/solver/reference_flow.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hytrack {
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kAffineTolerance = 1e-9;  // as AffineFlowIntegrator's check
+constexpr int kMaxTerms = 48;
+
+}  // namespace
+
+bool ReferenceFlow::Start(double t0, const State& r0, const Field& field) {
+  knots_.clear();
+  const State f0 = field(r0);
+  State scale(std::max(1.0, std::abs(r0(0))), std::max(1.0, std::abs(r0(1))));
+  for (int i = 0; i < 2; ++i) {
+    State r = r0;
+    r(i) += scale(i);
+    a_.col(i) = (field(r) - f0) / scale(i);
+  }
+  b_ = f0 - a_ * r0;
+  // The check: F at a further state against A r + b (the probe direction of the method's).
+  const State probe = r0 + State(0.6180339887498949 * scale(0), -0.4142135623730950 * scale(1));
+  const State f = field(probe);
+  const State predicted = a_ * probe + b_;
+  for (int j = 0; j < 2; ++j) {
+    const double size = std::abs(b_(j)) + std::abs(f0(j)) + a_.row(j).cwiseAbs().dot(scale);
+    if (!std::isfinite(f(j)) || !std::isfinite(predicted(j)) ||
+        std::abs(f(j) - predicted(j)) > kAffineTolerance * std::max(size, 1.0)) {
+      return false;
+    }
+  }
+  const double norm = a_.cwiseAbs().rowwise().sum().maxCoeff();
+  h_max_ = norm > 0.0 ? 0.5 / norm : std::numeric_limits<double>::infinity();
+  t0_ = t0;
+  knots_.push_back(r0);
+  return true;
+}
+
+State ReferenceFlow::Advance(const State& z, double tau) const {
+  State c = a_ * z + b_;  // c_1
+  State sum = z + c * tau;
+  double power = tau, largest = std::max(z.cwiseAbs().maxCoeff(), c.cwiseAbs().maxCoeff() * std::abs(tau));
+  int small_in_a_row = 0;
+  for (int k = 1; k + 1 < kMaxTerms; ++k) {
+    c = a_ * c / static_cast<double>(k + 1);
+    power *= tau;
+    const State term = c * power;
+    sum += term;
+    const double size = term.cwiseAbs().maxCoeff();
+    largest = std::max(largest, size);
+    // Two negligible terms in a row, as in AffineFlowIntegrator::Expand.
+    small_in_a_row = size <= 0.25 * kEps * largest ? small_in_a_row + 1 : 0;
+    if (small_in_a_row == 2) break;
+  }
+  return sum;
+}
+
+State ReferenceFlow::At(double t) const {
+  const double dt = t - t0_;
+  if (!(dt > 0.0) || !std::isfinite(h_max_)) return Advance(knots_.front(), dt);
+  const auto k = static_cast<std::size_t>(std::floor(dt / h_max_));
+  while (knots_.size() <= k) knots_.push_back(Advance(knots_.back(), h_max_));
+  return Advance(knots_[k], dt - static_cast<double>(k) * h_max_);
+}
+
+}  // namespace hytrack
