@@ -36,8 +36,18 @@ TrackingEvaluator::TrackingEvaluator(double epsilon, const Eigen::Matrix2d& P,
   ev_.max_matched_mismatch = kNaN;
 }
 
+const RowMeasures& TrackingEvaluator::last() const {
+  if (euclidean_stale_) {
+    last_.euclidean = EuclideanError(previous_.r, previous_.x);
+    euclidean_stale_ = false;
+  }
+  return last_;
+}
+
 void TrackingEvaluator::OnSample(const ArcSample& s) {
-  last_.euclidean = EuclideanError(s.r, s.x);
+  // A streamed sweep row needs d_ε and V of every row, |x − r| of none: it is computed when asked.
+  euclidean_stale_ = !options_.keep_series;
+  if (options_.keep_series) last_.euclidean = EuclideanError(s.r, s.x);
   last_.d_eps = DissipativeDistance(s.r, s.x, epsilon_);
   last_.lyapunov = TheoremTwoLyapunov(s.r, s.x, P_, epsilon_);
   if (options_.keep_series) {

@@ -43,7 +43,7 @@ class TrackingEvaluator : public ArcObserver {
   void OnEvent(const HybridEvent& event) override;
 
   /// The measures of the last row given to OnSample().
-  const RowMeasures& last() const { return last_; }
+  const RowMeasures& last() const;
 
   /// The evaluation of the run that produced the rows and events so far; `result` gives the
   /// status and the end time. Call once, after the run.
@@ -78,7 +78,8 @@ class TrackingEvaluator : public ArcObserver {
   const double fit_from_;  // grid rows at or after it enter the decay-rate fit
   const double horizon_from_;  // impacts after it are at the horizon (not counted)
   TrackingEvaluation ev_;
-  RowMeasures last_;
+  mutable RowMeasures last_;     // |x − r| only when kept or asked for (last())
+  mutable bool euclidean_stale_ = false;
 
   // Rows (their count is ev_.rows).
   ArcSample previous_;

@@ -138,6 +138,10 @@ void BasicAffineFlowIntegrator<kMaxSize>::Restart(double t, const double* y, dou
   if (pending_flag_ == 0 && !models_kept) pending_flag_ = FitRootModels();
   if (pending_flag_ == 0 && !key_.empty() && !(field_kept && models_kept)) Remember(memo);
   key_.clear();
+  live_.clear();
+  for (int i = 0; i < num_roots_; ++i) {
+    if (!ignored_[i]) live_.push_back(i);
+  }
   if (pending_flag_ == 0) {
     std::fill(active_.begin(), active_.end(), 1);
     Activate(g_lo_.data());
@@ -330,7 +334,8 @@ int BasicAffineFlowIntegrator<kMaxSize>::Step(double* t, double* y) {
   if (crossed) {
     // The root is reported at the bracket's right end, where the function has crossed (CVODE
     // returns the same end), with every function that crosses in the final bracket.
-    for (int i = 0; i < num_roots_; ++i) {
+    std::fill(found_.begin(), found_.end(), 0);
+    for (const int i : live_) {
       found_[i] = Reportable(i, g_lo_[i], g_hi_[i]) ? (g_lo_[i] < g_hi_[i] ? 1 : -1) : 0;
     }
     // A root in the stop window is reported at the stop itself, with the state where it
@@ -352,7 +357,9 @@ int BasicAffineFlowIntegrator<kMaxSize>::Step(double* t, double* y) {
 
 template <int kMaxSize>
 int BasicAffineFlowIntegrator<kMaxSize>::ActivateAhead(double h) {
-  if (std::find(active_.begin(), active_.end(), 0) == active_.end()) return 0;
+  bool any_inactive = false;
+  for (const int i : live_) any_inactive = any_inactive || !active_[i];
+  if (!any_inactive) return 0;
   // A function that is zero at the start takes its value just ahead along the flow (CVODE
   // probes the same way): after an impact x1 = 0, and a small bounce may end within the first
   // sample interval, so waiting for the first sample would miss the next impact.
@@ -361,7 +368,7 @@ int BasicAffineFlowIntegrator<kMaxSize>::ActivateAhead(double h) {
   Evaluate(probe, y_probe);
   const int flag = Roots(t_ + probe, y_probe, g_mid_.data());
   if (flag != 0) return flag;
-  for (int i = 0; i < num_roots_; ++i) {
+  for (const int i : live_) {
     if (!active_[i] && g_mid_[i] != 0.0) {
       active_[i] = 1;
       g_lo_[i] = g_mid_[i];
@@ -389,23 +396,23 @@ int BasicAffineFlowIntegrator<kMaxSize>::Sample(double h, double* lo, double* hi
   SignPoints(h);
   points_.push_back(h);
   std::sort(points_.begin(), points_.end());
-  points_.erase(std::unique(points_.begin(), points_.end()), points_.end());
-  while (!points_.empty() && points_.front() <= 0.0) points_.erase(points_.begin());
-  const int num_points = static_cast<int>(points_.size());
+  const auto end = std::unique(points_.begin(), points_.end());
+  const int first = static_cast<int>(std::upper_bound(points_.begin(), end, 0.0) - points_.begin());
+  const int num_points = static_cast<int>(end - points_.begin());
 
   *crossed = false;
-  for (int s = 0; s < num_points && !*crossed; ++s) {
+  for (int s = first; s < num_points && !*crossed; ++s) {
     *lo = *hi;
     *hi = points_[s];
     Evaluate(*hi, y_hi);
     const int flag = Roots(t_ + *hi, y_hi, g_hi_.data());
     if (flag != 0) return flag;
-    for (int i = 0; i < num_roots_; ++i) {
+    for (const int i : live_) {
       if (Reportable(i, g_lo_[i], g_hi_[i])) *crossed = true;
     }
     if (!*crossed) {
       // Functions that were zero become active once they leave zero (CVODE's rule).
-      for (int i = 0; i < num_roots_; ++i) {
+      for (const int i : live_) {
         if (!active_[i] && g_hi_[i] != 0.0) active_[i] = 1;
       }
       g_lo_.swap(g_hi_);
@@ -426,7 +433,7 @@ int BasicAffineFlowIntegrator<kMaxSize>::SampleBeyondStop(double h, double* lo, 
   Evaluate(beyond, y_beyond);
   const int flag = Roots(t_ + beyond, y_beyond, g_mid_.data());
   if (flag != 0) return flag;
-  for (int i = 0; i < num_roots_; ++i) {
+  for (const int i : live_) {
     if (Reportable(i, g_lo_[i], g_mid_[i])) *crossed = true;
   }
   if (*crossed) {
@@ -449,7 +456,7 @@ int BasicAffineFlowIntegrator<kMaxSize>::Refine(double* lo, double* hi, double* 
   double y_mid[kMaxSize];
   while (*hi - *lo > tolerance) {
     double estimate = *hi;
-    for (int i = 0; i < num_roots_; ++i) {
+    for (const int i : live_) {
       if (!Reportable(i, g_lo_[i], g_hi_[i])) continue;
       const double a = weight_lo * g_lo_[i], b = weight_hi * g_hi_[i];
       const double root = b == 0.0 ? *hi : *hi - b * (*hi - *lo) / (b - a);
@@ -462,7 +469,7 @@ int BasicAffineFlowIntegrator<kMaxSize>::Refine(double* lo, double* hi, double* 
     const int flag = Roots(t_ + estimate, y_mid, g_mid_.data());
     if (flag != 0) return flag;
     bool before = false;
-    for (int i = 0; i < num_roots_; ++i) {
+    for (const int i : live_) {
       if (Reportable(i, g_lo_[i], g_mid_[i])) before = true;
     }
     if (before) {

@@ -147,7 +147,13 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   bool all_fitted_ = false;      // no function needs the regular samples
   bool have_models_ = false;     // models_ hold a fit
   std::vector<char> ignored_;    // companions of fitted functions
+  std::vector<int> live_;        // the other slots: the ones a step checks for crossings
   std::vector<double> points_;   // this step's sample points
+  struct Piece {                 // SignPoints' pieces of a step still to decide
+    double a, b;
+    int depth;
+  };
+  std::vector<Piece> pieces_;
   double e_[kMaxTerms][kMaxSize] = {};  // the step's series of y(τ) − y0
   double reach_ = 0.0;                  // max_i |y_i(τ) − y0_i| / s_i over the step, a bound
   double delta_[kMaxSize] = {};         // Σ_{k≥1} |c_k,i| h^k: how far y_i moves in the step

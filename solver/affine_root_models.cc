@@ -389,11 +389,7 @@ void BasicAffineFlowIntegrator<kMaxSize>::SignPoints(double h) {
   constexpr int kMaxPieces = 256;
   bool sample = false;
   double p[kMaxPolynomialDegree + 1], dp[kMaxPolynomialDegree + 1];
-  struct Piece {
-    double a, b;
-    int depth;
-  };
-  std::vector<Piece> stack;
+  std::vector<Piece>& stack = pieces_;
   bool displaced = false;
   for (int i = 0; i < num_roots_; ++i) {
     if (!models_[i].fitted || ignored_[i] || models_[i].constant) continue;
