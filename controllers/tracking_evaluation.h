@@ -39,6 +39,10 @@ struct TrackingEvaluationOptions {
   /// Keep d_ε, |x − r| and V per row (TrackingEvaluation::d_eps, …). False for a streamed run,
   /// whose rows are written as they come (TrackingEvaluator::last()).
   bool keep_series = true;
+  /// Evaluate Theorem 2's V on every row and its largest relative rises
+  /// (TrackingEvaluation::lyapunov_max_rise_*). False leaves them NaN (and V in the rows 0): a
+  /// sweep, whose rows do not report them.
+  bool lyapunov = true;
   /// Impacts of either copy later than t_end − horizon_tolerance · max(1 s, t_end − t0) are at
   /// the horizon: they are in the arc and the event log but not in the impact lists, counts and
   /// matching. Whether an impact that close to t_end falls before or after it is decided by the

@@ -49,7 +49,7 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   euclidean_stale_ = !options_.keep_series;
   if (options_.keep_series) last_.euclidean = EuclideanError(s.r, s.x);
   last_.d_eps = DissipativeDistance(s.r, s.x, epsilon_);
-  last_.lyapunov = TheoremTwoLyapunov(s.r, s.x, P_, epsilon_);
+  last_.lyapunov = options_.lyapunov ? TheoremTwoLyapunov(s.r, s.x, P_, epsilon_) : 0.0;
   if (options_.keep_series) {
     ev_.euclidean_error.push_back(last_.euclidean);
     ev_.d_eps.push_back(last_.d_eps);
@@ -58,7 +58,7 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   if (ev_.rows == 0) {
     ev_.d_eps_initial = last_.d_eps;
     floor_ = options_.lyapunov_floor * last_.lyapunov;
-  } else if (previous_v_ >= floor_ && previous_v_ > 0.0) {
+  } else if (options_.lyapunov && previous_v_ >= floor_ && previous_v_ > 0.0) {
     // The relative rise of V from the previous row: across a jump, or along one flow interval.
     const ArcSample& a = previous_;
     const double rise = (last_.lyapunov - previous_v_) / previous_v_;

@@ -96,6 +96,7 @@ struct PointRunner {
         // d_eps_ultimate needs d_ε over the last window: a grid there only (300 rows).
         TrackingEvaluationOptions streamed;
         streamed.keep_series = false;
+        streamed.lyapunov = false;  // no rise of V is in a sweep row
         const TrackingEvaluationOptions evaluation = EvaluationOptionsFor(s, spec, streamed);
         if (solver.output_dt <= 0.0) {
           solver.output_dt = evaluation.ultimate_window / 300.0;
