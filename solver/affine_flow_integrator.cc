@@ -314,11 +314,6 @@ int BasicAffineFlowIntegrator<kMaxSize>::Step(double* t, double* y) {
   if (pending_flag_ != 0) return pending_flag_;
   const bool to_stop = stop_time_ - t_ <= h_max_;
   const double h = to_stop ? stop_time_ - t_ : h_max_;
-  if (h <= 0.0) {  // a root in the stop window was reported at the stop, and the segment went on
-    *t = t_ = stop_time_;
-    std::copy(y_, y_ + n_, y);
-    return kStepStop;
-  }
   Expand(h);
   ++steps_;
   int flag = ActivateAhead(h);
@@ -338,11 +333,9 @@ int BasicAffineFlowIntegrator<kMaxSize>::Step(double* t, double* y) {
     for (const int i : live_) {
       found_[i] = Reportable(i, g_lo_[i], g_hi_[i]) ? (g_lo_[i] < g_hi_[i] ? 1 : -1) : 0;
     }
-    // A root in the stop window is reported at the stop itself, with the state where it
-    // crossed: the same event time, as a root that lands just before a stop is taken with it.
-    const bool beyond = hi > h;
-    t_ = beyond ? stop_time_ : t_ + hi;
-    h_step_ = beyond ? h : hi;
+    // (A root in the stop window lies past the stop: SegmentIntegrator::SetStopWindow.)
+    t_ += hi;
+    h_step_ = hi;
     g_lo_.swap(g_hi_);
     Activate(g_lo_.data());
     fresh_ = true;

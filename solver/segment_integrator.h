@@ -58,11 +58,10 @@ class SegmentIntegrator {
   /// The state at time t inside the last step (dense output); false when t is outside it.
   virtual bool Dense(double t, double* y) const = 0;
 
-  /// Roots up to `window` after the stop time of the current segment count as at the stop: an
-  /// integrator that can see them from its last step (AffineFlowIntegrator) reports such a root
-  /// instead of the stop, and the caller processes the stop at the root's time (the same event
-  /// time, as for a root that lands just before a stop). Reset to 0 by every Restart; an
-  /// integrator that cannot look past its stop ignores it.
+  /// Roots up to `window` after the stop time of the current segment are the stop's event time:
+  /// an integrator that can see them from its last step (AffineFlowIntegrator) reports such a
+  /// root, at its own time past the stop, instead of the stop, and the caller takes the stop with
+  /// it. Reset to 0 by every Restart; an integrator that cannot look past its stop ignores it.
   virtual void SetStopWindow(double /*window*/) {}
 
   /// Declares that the next segment's right-hand side and root functions are the same functions

@@ -134,6 +134,9 @@ void SimulationRun::Step() {
   const bool plain = flag != kStepRoot && flag != kStepStop;
   if (flag == kStepRoot) {
     HandleRoots(tret);
+    // A root in the stop window whose handling went on in the same segment: the pieces changed
+    // at the breakpoint it took with it, so a segment begins.
+    if (!done_ && stop_in_root_) BeginSegment();
   } else if (flag == kStepStop) {
     HandleStop(tret);
   } else {
@@ -236,14 +239,13 @@ double SimulationRun::NextStopTime() const {
 }
 
 // A root that follows a breakpoint of the force or of (14) within Coincidence is the same event
-// time, as one that lands just before it already is: the integrator reports it at the stop, with
-// the state where it crossed (SegmentIntegrator::SetStopWindow), and BeginSegment takes the
-// stop with it, as for a root that lands on the stop time itself. That saves a restart whose
-// first step would find the root again: the reference's impacts follow (14)'s nominal
-// breakpoints k·T by an ulp or two, and law (12)'s s_0 = r2 crosses an ulp after the apex
-// breakpoint. The breakpoint itself stays at its time, so (14) keeps its period and the
-// integrated reference its phase. Not for the horizon (a root after t_end is not the run's), a
-// sample, a delayed detection or a closed-form impact: those are met at their own time.
+// time, as one that lands just before it already is: the integrator reports it past the stop
+// (SegmentIntegrator::SetStopWindow) and HandleRoots takes the breakpoint first
+// (TakeStopBeforeRoot). That saves a restart whose first step would find the root again: the
+// integrated reference lands an ulp or two after (14)'s breakpoints k·T, and law (12)'s
+// s_0 = r2 crosses an ulp after the apex breakpoint. Not for the horizon (a root after t_end is
+// not the run's), a sample, a delayed detection or a closed-form impact: those are met at their
+// own time.
 double SimulationRun::StopWindow() const {
   if (implementation_.sampled() || uses_history_ || !integrated_) return 0.0;
   if (stop_time_ >= problem_.t_end - Coincidence(problem_.t_end)) return 0.0;
@@ -312,7 +314,8 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   bool forced = forced_signs != nullptr;
   // Stops reached by the last return (a root may land on the stop time itself) or coinciding
   // with the current time are processed here, without an integrator step.
-  bool stopped = false;
+  bool stopped = stop_in_root_;  // a breakpoint taken with the root that ended the last segment
+  stop_in_root_ = false;
   while (!done_) {
     const double stop = stop_time_ - t_ <= Coincidence(t_) ? stop_time_ : NextStopTime();
     if (stop - t_ > Coincidence(t_)) break;

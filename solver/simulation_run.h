@@ -67,6 +67,7 @@ class SimulationRun {
   void UpdateWatched();
   double NextStopTime() const;
   double StopWindow() const;  // SegmentIntegrator::SetStopWindow for the current segment
+  void TakeStopBeforeRoot();   // a root past the stop, within the window
   const std::vector<double>& SegmentKey();  // SegmentIntegrator::SetSegmentKey, the same
   void FollowExactReference();  // the reference's exact flow on a sliding segment (affine)
 
@@ -123,6 +124,7 @@ class SimulationRun {
   // Hybrid state at the current event time; inside a segment the continuous state is in y_.
   double t_ = 0.0;
   std::vector<double> segment_key_;
+  bool stop_in_root_ = false;  // HandleRoots took a breakpoint in the window (TakeStopBeforeRoot)
   ReferenceFlow reference_flow_;  // FollowExactReference
   double last_return_ = 0.0;  // the integrator's previous return in this segment
   State r_ = State::Zero();

@@ -28,12 +28,14 @@ void SimulationRun::HandleRoots(double t) {
     if (!event_set_.CertifyExtremum(*integrator_, last_return_, t, y_, &roots_found_, &t)) {
       SampleGridUpTo(t);  // it stayed on its side: the segment goes on
       t_ = last_return_ = t;
+      if (t_ > stop_time_) HandleStop(t_);  // the return lay in the stop window
       return;
     }
     ++result_.stats.certified_roots;
   }
   SampleGridUpTo(t);  // the grid up to the event, from the step's dense output
   t_ = t;
+  if (t_ > stop_time_) TakeStopBeforeRoot();
   model_.Unpack(t_, y_, &r_, &x_);
   const bool reference_impact = integrated_ && roots_found_[RootLayout::kReference] < 0;
   const bool plant_impact = !phase_.stuck && roots_found_[RootLayout::kPlant] < 0;
@@ -197,6 +199,30 @@ void SimulationRun::EndSliding(const char* reason, const SurfaceRates& rates) {
   const SlidingInfo info = MakeSlidingInfo(phase_.sliding, rates, reason);
   phase_.sliding = SlidingSurface();
   LogEvent(EventKind::kSlidingEnd, EventCopy::kNone, r_, x_, phase_.mode, 0.0, &info);
+}
+
+// A root in the stop window (StopWindow) lies δ = t_ − stop_time_ ≤ 64 ulp past the breakpoint,
+// found on the old pieces' flow. The breakpoint comes first, at its own time, as when the root is
+// found after a restart there: it is logged at stop_time_, the new pieces are frozen, and the
+// state is moved to the new pieces' flow, y += δ (F_new(y) − F_old(y)) (exact to O(δ²): a piece
+// changes only b of ẏ = A y + b), so that neither copy is re-phased by the merge. The jump or
+// switch that follows sees the new pieces; a segment begins after it in any case.
+void SimulationRun::TakeStopBeforeRoot() {
+  const double t_root = t_;
+  const double delta = t_root - stop_time_;
+  double f_old[4], f_new[4];
+  const bool corrected = model_.RightHandSide(t_root, y_, f_old) == 0;
+  t_ = stop_time_;
+  model_.Unpack(t_, y_, &r_, &x_);
+  ProcessStopAt(t_);
+  t_ = t_root;
+  stop_time_ = kInf;  // consumed
+  stop_in_root_ = true;
+  if (done_) return;
+  FreezePieces();
+  if (corrected && model_.RightHandSide(t_root, y_, f_new) == 0) {
+    for (int i = 0; i < model_.Size(); ++i) y_[i] += delta * (f_new[i] - f_old[i]);
+  }
 }
 
 void SimulationRun::HandleStop(double t) {

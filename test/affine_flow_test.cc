@@ -315,6 +315,35 @@ TEST(AffineFlow, SlidingOnASwitchingSurfaceOfLawTwelveUnderBothIntegrators) {
   }
 }
 
+// A root within 64 ulp after a breakpoint is taken with it (SegmentIntegrator::SetStopWindow),
+// without re-phasing either copy: (14)'s breakpoints are logged at their own times k·T and
+// k·T + 2, and the integrated reference's impacts stay within rounding of k·T over 1000 s. (A
+// version that reported such a root at the breakpoint with the state where it crossed let the
+// reference run ahead by up to the window every period: 1.3e-11 s by t = 891.)
+TEST(AffineFlow, RootsMergedWithABreakpointKeepBothCopiesInPhase) {
+  Scenario scenario = Scenario::Paper();
+  scenario.t_end = 1000.0;
+  const HybridProblem p = scenario.MakeProblem(scenario.SpecFor("dissipative"));
+  const SimulationResult res = HybridSimulator(Affine()).Simulate(p);
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  int breakpoints = 0, reference_impacts = 0;
+  for (const HybridEvent& e : res.arc.events) {
+    if (e.kind == EventKind::kBreakpoint) {
+      ++breakpoints;
+      const double tau = std::fmod(e.t, 3.0);
+      EXPECT_TRUE(std::abs(tau) < 1e-12 || std::abs(tau - 2.0) < 1e-12 || std::abs(tau - 3.0) < 1e-12)
+          << "breakpoint at " << e.t;
+      EXPECT_EQ(e.t, p.feedforward->NextBreakpoint(e.t - 0.5)) << "breakpoint at " << e.t;
+    } else if (e.kind == EventKind::kImpact && e.copy != EventCopy::kPlant) {
+      ++reference_impacts;
+      EXPECT_NEAR(e.t, 3.0 * std::round(e.t / 3.0), 1e-12) << "reference impact " << reference_impacts;
+    }
+  }
+  EXPECT_EQ(reference_impacts, 333);
+  EXPECT_GE(breakpoints, 660);
+  EXPECT_LT(res.stats.restarts, 800);  // the merged roots restart no segment of their own
+}
+
 // Under method affine CVODE integrates a sliding motion, but the reference copy follows its exact
 // flow there too (ReferenceFlow): its impacts stay on (14)'s period k·T = 3k to rounding after the
 // sliding motion, where CVODE's own r (error ~rtol) drifted ~3.5× per period, to 5e-7 s by t = 30

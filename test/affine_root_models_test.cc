@@ -140,9 +140,9 @@ SimulatorOptions AffineOptions() {
   return options;
 }
 
-// A root a few ulp after the stop time is the stop's event time: with the window it is reported
-// at the stop itself, with the state where it crossed; beyond the window, or without one, the
-// segment ends at the stop and the root is the next segment's.
+// A root a few ulp after the stop time is the stop's event time: with the window the step that
+// ends at the stop reports it, at its own time past the stop; beyond the window, or without one,
+// the segment ends at the stop and the root is the next segment's.
 TEST(AffineRootModels, ARootWithinTheStopWindowIsReportedAtTheStop) {
   constexpr double kEps = std::numeric_limits<double>::epsilon();
   const double stop = 3.0, window = 64.0 * kEps * stop;
@@ -156,15 +156,17 @@ TEST(AffineRootModels, ARootWithinTheStopWindowIsReportedAtTheStop) {
       if (with_window) integrator.SetStopWindow(window);
       int flag = kStepTaken;
       while (flag == kStepTaken) flag = integrator.Step(&t, y);
-      EXPECT_EQ(t, stop) << "after " << after;
       if (with_window && after <= window) {
         ASSERT_EQ(flag, kStepRoot) << "after " << after;
         int found = 0;
         integrator.RootsFound(&found);
         EXPECT_EQ(found, 1);
+        EXPECT_GT(t, stop);
+        EXPECT_NEAR(t, data.target, 4.0 * kEps * stop);
         EXPECT_GE(y[1], data.target);  // crossed
         EXPECT_NEAR(y[1], data.target, 8.0 * kEps * stop);
       } else {
+        EXPECT_EQ(t, stop) << "after " << after;
         ASSERT_EQ(flag, kStepStop) << "after " << after << (with_window ? " with" : " without");
         EXPECT_NEAR(y[1], stop, 4.0 * kEps * stop);
         integrator.Restart(t, y, 10.0);  // a new segment finds the root
