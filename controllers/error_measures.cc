@@ -1,6 +1,7 @@
 #include "hytrack/controllers/error_measures.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace hytrack {
 
@@ -18,7 +19,9 @@ State DissipativeCoordinates(const State& x, double epsilon) {
 double DissipativeDistance(const State& r, const State& x, double epsilon) {
   const State mx = DissipativeCoordinates(x, epsilon);
   const State mr = DissipativeCoordinates(r, epsilon);
-  return std::min((mx - mr).norm(), (mx + mr).norm());  // (5)
+  // (5); the root of the smaller square is the smaller root (sqrt is monotone and correctly
+  // rounded), one square root instead of two.
+  return std::sqrt(std::min((mx - mr).squaredNorm(), (mx + mr).squaredNorm()));
 }
 
 }  // namespace hytrack

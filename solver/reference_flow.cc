@@ -38,6 +38,9 @@ bool ReferenceFlow::Start(double t0, const State& r0, const Field& field) {
   h_max_ = norm > 0.0 ? 0.5 / norm : std::numeric_limits<double>::infinity();
   t0_ = t0;
   knots_.push_back(r0);
+  polynomial_ = (a_ * a_).isZero(0.0);
+  c1_ = a_ * r0 + b_;
+  c2_ = a_ * c1_ / 2.0;
   return true;
 }
 
@@ -62,6 +65,7 @@ State ReferenceFlow::Advance(const State& z, double tau) const {
 
 State ReferenceFlow::At(double t) const {
   const double dt = t - t0_;
+  if (polynomial_) return knots_.front() + c1_ * dt + c2_ * (dt * dt);
   if (!(dt > 0.0) || !std::isfinite(h_max_)) return Advance(knots_.front(), dt);
   const auto k = static_cast<std::size_t>(std::floor(dt / h_max_));
   while (knots_.size() <= k) knots_.push_back(Advance(knots_.back(), h_max_));

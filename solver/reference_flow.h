@@ -39,6 +39,9 @@ class ReferenceFlow {
 
   double t0_ = 0.0;
   double h_max_ = 0.0;  // 1/(2‖A‖∞): the terms fall at least like 2^-k/k!
+  // A² = 0 (free flight: r̈ constant on the segment): the series ends, r = r0 + c_1 τ + c_2 τ².
+  bool polynomial_ = false;
+  State c1_ = State::Zero(), c2_ = State::Zero();
   Eigen::Matrix2d a_ = Eigen::Matrix2d::Zero();
   State b_ = State::Zero();
   // r at t0 + k·h_max_, k = 0, 1, …, extended as later times are asked for.
