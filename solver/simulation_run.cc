@@ -310,7 +310,8 @@ void SimulationRun::FreezePieces() {
 }
 
 void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
-  std::vector<int> signs = forced_signs != nullptr ? *forced_signs : phase_.signs;
+  std::vector<int>& signs = segment_signs_;
+  signs = forced_signs != nullptr ? *forced_signs : phase_.signs;
   bool forced = forced_signs != nullptr;
   // Stops reached by the last return (a root may land on the stop time itself) or coinciding
   // with the current time are processed here, without an integrator step.

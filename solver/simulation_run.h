@@ -124,6 +124,9 @@ class SimulationRun {
   // Hybrid state at the current event time; inside a segment the continuous state is in y_.
   double t_ = 0.0;
   std::vector<double> segment_key_;
+  // Scratch signs of BeginSegment and of the events that call it (one each: they nest).
+  std::vector<int> segment_signs_, exit_signs_, switch_signs_, plus_signs_, minus_signs_,
+      sliding_signs_, impact_signs_;
   bool stop_in_root_ = false;  // HandleRoots took a breakpoint in the window (TakeStopBeforeRoot)
   ReferenceFlow reference_flow_;  // FollowExactReference
   double last_return_ = 0.0;  // the integrator's previous return in this segment

@@ -59,7 +59,8 @@ void SimulationRun::HandleRoots(double t) {
       // α reached 1 (F₊ turns away from the surface) or 0 (F₋ does): leave into that side.
       const int i = phase_.sliding.function;
       EndSliding(leave_positive ? "alpha = 1" : "alpha = 0", model_.SlidingRates(t_, r_, x_));
-      std::vector<int> signs = phase_.signs;
+      std::vector<int>& signs = exit_signs_;  // scratch members: no allocation per event
+      signs = phase_.signs;
       signs[i] = leave_positive ? 1 : -1;
       if (CountSwitch()) BeginSegment(&signs);
       return;
@@ -71,7 +72,8 @@ void SimulationRun::HandleRoots(double t) {
 void SimulationRun::HandleSwitchingRoots() {
   if (num_switching_ == 0) return;
   bool fired = false;
-  std::vector<int> signs = phase_.signs;
+  std::vector<int>& signs = switch_signs_;
+  signs = phase_.signs;
   const std::vector<double>& s = model_.SwitchingFunctions(t_, r_, x_);
   for (int i = 0; i < num_switching_; ++i) {
     const int found = roots_found_[event_set_.layout().Switch(i)];
@@ -99,7 +101,10 @@ void SimulationRun::HandleSwitchingRoots() {
   if (!phase_.stuck) {
     for (int i = 0; i < num_switching_; ++i) {
       if (roots_found_[event_set_.layout().Switch(i)] == 0) continue;
-      std::vector<int> plus = signs, minus = signs;
+      std::vector<int>& plus = plus_signs_;
+      std::vector<int>& minus = minus_signs_;
+      plus = signs;
+      minus = signs;
       plus[i] = 1;
       minus[i] = -1;
       const int mode_positive = controller_.NextMode(plus.data(), phase_.mode);
@@ -190,7 +195,8 @@ void SimulationRun::EnterSliding(int i, int mode_positive, int mode_negative,
   ++event_count_;
   if (!CountSwitch()) return;
   CheckEventLimit();
-  std::vector<int> signs = phase_.signs;
+  std::vector<int>& signs = sliding_signs_;
+  signs = phase_.signs;
   signs[i] = 1;
   if (!done_) BeginSegment(&signs);
 }
@@ -290,7 +296,8 @@ void SimulationRun::ApplyImpacts(bool reference, bool plant) {
     ++j_x_;
     phase_.history.AddPlantImpact(t_);
   }
-  std::vector<int> signs(num_switching_, 1);
+  std::vector<int>& signs = impact_signs_;
+  signs.assign(num_switching_, 1);
   if (!phase_.sampled) phase_.mode = SelectMode(t_, r_, x_, NextStopTime(), &signs);
   Record(t_, r_, x_, SampleKind::kPostJump);
   const EventCopy copy = reference && plant ? EventCopy::kBoth
