@@ -15,10 +15,13 @@
 /// method, and nothing restarts at order 1 after an event (the cost CvodeIntegrator pays at
 /// every one of the run's restarts).
 ///
-/// A and b are found at each restart from n + 1 evaluations of F, and two more evaluations
-/// check that F is affine in y and does not depend on t; a right-hand side that fails the check
-/// ends the run with a solver failure naming the component, so a wrong IsAffine() declaration
-/// cannot pass silently. rtol, atol and min_step do not apply; max_step bounds the step.
+/// A and b are found at a restart from n + 1 evaluations of F, and two more evaluations check
+/// that F is affine in y and does not depend on t; a right-hand side that fails the check ends
+/// the run with a solver failure naming the component, so a wrong IsAffine() declaration cannot
+/// pass silently. A restart whose segment key (SetSegmentKey) was seen before takes A, b and the
+/// root models from that restart instead, checked by F and g at the new state (a failed check
+/// linearises and fits anew). rtol, atol and min_step do not apply; max_step bounds the step. A
+/// step that ends at the stop time also samples the stop window past it (SetStopWindow).
 ///
 /// **Root functions: the guarantee.** At each restart every root function g is fitted by a
 /// quadratic model in the state, g(y0 + d) = g0 + ∇gᵀd + ½dᵀHd, from 1 + 2n + n(n−1)/2
