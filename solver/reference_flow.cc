@@ -4,11 +4,14 @@
 #include <cmath>
 #include <limits>
 
+#include "hytrack/solver/affine_flow_probes.h"
+
 namespace hytrack {
 namespace {
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-constexpr double kAffineTolerance = 1e-9;  // as AffineFlowIntegrator's check
+using affine_flow::CheckDirection;
+using affine_flow::kAffineTolerance;
+using affine_flow::kEps;
 constexpr int kMaxTerms = 48;
 
 }  // namespace
@@ -23,8 +26,8 @@ bool ReferenceFlow::Start(double t0, const State& r0, const Field& field) {
     a_.col(i) = (field(r) - f0) / scale(i);
   }
   b_ = f0 - a_ * r0;
-  // The check: F at a further state against A r + b (the probe direction of the method's).
-  const State probe = r0 + State(0.6180339887498949 * scale(0), -0.4142135623730950 * scale(1));
+  // The check: F at a further state against A r + b (AffineFlowIntegrator's probe direction).
+  const State probe = r0 + State(CheckDirection(0) * scale(0), CheckDirection(1) * scale(1));
   const State f = field(probe);
   const State predicted = a_ * probe + b_;
   for (int j = 0; j < 2; ++j) {

@@ -255,10 +255,14 @@ double SimulationRun::StopWindow() const {
 // The discrete phase that selects the segment's right-hand side and root functions: the mode,
 // the force's and the feedforward's pieces, a stuck plant, the held input and the switching
 // functions' signs and watch flags (which slots the event set uses). Empty, so that nothing is
-// kept, while sliding (Filippov's field) and for laws whose mode follows the impact history.
+// kept, while sliding (Filippov's field) and for laws whose mode follows the impact history;
+// and not computed for CVODE, which keeps nothing across restarts.
 const std::vector<double>& SimulationRun::SegmentKey() {
   segment_key_.clear();
-  if (phase_.sliding.active() || uses_history_ || !integrated_) return segment_key_;
+  if (options_.method != IntegrationMethod::kAffine || phase_.sliding.active() || uses_history_ ||
+      !integrated_) {
+    return segment_key_;
+  }
   segment_key_.assign({static_cast<double>(phase_.mode), phase_.stuck ? 1.0 : 0.0,
                        static_cast<double>(phase_.force_piece),
                        static_cast<double>(phase_.feedforward_piece), phase_.sampled ? 1.0 : 0.0,

@@ -28,7 +28,10 @@ void SimulationRun::HandleRoots(double t) {
     if (!event_set_.CertifyExtremum(*integrator_, last_return_, t, y_, &roots_found_, &t)) {
       SampleGridUpTo(t);  // it stayed on its side: the segment goes on
       t_ = last_return_ = t;
-      if (t_ > stop_time_) HandleStop(t_);  // the return lay in the stop window
+      if (t_ > stop_time_) {  // the return lay in the stop window: Step begins a segment
+        TakeStopBeforeRoot();
+        model_.Unpack(t_, y_, &r_, &x_);
+      }
       return;
     }
     ++result_.stats.certified_roots;

@@ -339,9 +339,14 @@ TEST(AffineFlow, RootsMergedWithABreakpointKeepBothCopiesInPhase) {
       EXPECT_NEAR(e.t, 3.0 * std::round(e.t / 3.0), 1e-12) << "reference impact " << reference_impacts;
     }
   }
+  // T = 3: impacts at 3k for k = 1 … 333; breakpoints at 3k (k = 1 … 333) and 3k + 2
+  // (k = 0 … 332), none at t_end = 1000.
   EXPECT_EQ(reference_impacts, 333);
-  EXPECT_GE(breakpoints, 660);
-  EXPECT_LT(res.stats.restarts, 800);  // the merged roots restart no segment of their own
+  EXPECT_EQ(breakpoints, 666);
+  // A period has the apex breakpoint, the reference's and the plant's impacts, and the (12)
+  // switches that coincide with them; the reference's landing an ulp after k·T added a restart of
+  // its own (4 per period, 1 333 here, before the merge). Merged, fewer than 3 per period remain.
+  EXPECT_LT(res.stats.restarts, 3 * reference_impacts);
 }
 
 // Under method affine CVODE integrates a sliding motion, but the reference copy follows its exact

@@ -1,6 +1,7 @@
 // The 1-DOF outputs stay as they are (issue 21): every case of test/golden/cases.txt is run again
 // and its CSVs and summary.json are compared with the files scripts/record-golden.sh recorded
-// before the n-DOF generalisation: every status, count, mode, event kind and word identical, every
+// before the n-DOF generalisation (the three affine cases re-recorded since, on purpose: see
+// test/golden/cases.txt): every status, count, mode, event kind and word identical, every
 // number within 1e-9 relative. These are regression files, not an oracle: what the numbers
 // should be is tested against closed forms and Theorem 2 elsewhere (simulator_test.cc,
 // theorem_two_test.cc, sliding_test.cc); here only "the same as before" is checked.
