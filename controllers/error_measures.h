@@ -20,4 +20,9 @@ State DissipativeCoordinates(const State& x, double epsilon);
 /// either argument with the same ε, and continuous on (C ∪ D)².
 double DissipativeDistance(const State& r, const State& x, double epsilon);
 
+/// d_ε(r, x)² with α's 1/ε given: for a caller that evaluates d_ε row after row (one division
+/// per run instead of two per row). sqrt of it is DissipativeDistance(r, x, 1 / inverse_epsilon)
+/// to the bit.
+double SquaredDissipativeDistance(const State& r, const State& x, double inverse_epsilon);
+
 }  // namespace hytrack

@@ -43,6 +43,11 @@ struct TrackingEvaluationOptions {
   /// (TrackingEvaluation::lyapunov_max_rise_*). False leaves them NaN (and V in the rows 0): a
   /// sweep, whose rows do not report them.
   bool lyapunov = true;
+  /// Fit TrackingEvaluation::observed_rate for every run. False fits it only when the verdict
+  /// needs it (a run that reached t_end neither converged nor stuck), NaN otherwise: a sweep,
+  /// whose rows report the verdict and time_to_converge but no rate. The rows of the last
+  /// ultimate_window then cost no square root and no logarithm each (the same numbers to the bit).
+  bool always_fit_rate = true;
   /// Impacts of either copy later than t_end − horizon_tolerance · max(1 s, t_end − t0) are at
   /// the horizon: they are in the arc and the event log but not in the impact lists, counts and
   /// matching. Whether an impact that close to t_end falls before or after it is decided by the

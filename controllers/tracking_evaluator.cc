@@ -23,10 +23,13 @@ TrackingEvaluator::TrackingEvaluator(double epsilon, const Eigen::Matrix2d& P,
                                      const TrackingEvaluationOptions& options, double t0,
                                      double t_end)
     : epsilon_(epsilon),
+      inverse_epsilon_(1.0 / epsilon),
       P_(P),
       options_((ThrowIfInvalid(options), options)),
       fit_from_(t0 + options.rate_fit_start * (t_end - t0)),
-      horizon_from_(t_end - options.horizon_tolerance * std::max(1.0, t_end - t0)) {
+      horizon_from_(t_end - options.horizon_tolerance * std::max(1.0, t_end - t0)),
+      late_from_(t_end - options.ultimate_window),
+      deferred_(!options.keep_series && !options.always_fit_rate) {
   ev_.ultimate_window = options.ultimate_window;
   ev_.ideal_implementation = options.ideal_implementation;
   ev_.list_cap = options.list_cap;
@@ -41,6 +44,10 @@ const RowMeasures& TrackingEvaluator::last() const {
     last_.euclidean = EuclideanError(previous_.r, previous_.x);
     euclidean_stale_ = false;
   }
+  if (d_eps_stale_) {
+    last_.d_eps = std::sqrt(late_rows_.back().value);
+    d_eps_stale_ = false;
+  }
   return last_;
 }
 
@@ -48,7 +55,10 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   // A streamed sweep row needs d_ε and V of every row, |x − r| of none: it is computed when asked.
   euclidean_stale_ = !options_.keep_series;
   if (options_.keep_series) last_.euclidean = EuclideanError(s.r, s.x);
-  last_.d_eps = DissipativeDistance(s.r, s.x, epsilon_);
+  const double squared = SquaredDissipativeDistance(s.r, s.x, inverse_epsilon_);  // (5)
+  const bool late = s.t >= late_from_;
+  d_eps_stale_ = late && deferred_ && ev_.rows > 0;  // its root when asked (last(), Finish)
+  if (!d_eps_stale_) last_.d_eps = std::sqrt(squared);
   last_.lyapunov = options_.lyapunov ? TheoremTwoLyapunov(s.r, s.x, P_, epsilon_) : 0.0;
   if (options_.keep_series) {
     ev_.euclidean_error.push_back(last_.euclidean);
@@ -71,23 +81,42 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
       }
     }
   }
-  // The least-squares sums of log d_ε against t (d ≈ C e^{−rate t}) over the fit window.
-  if (s.kind == SampleKind::kGrid && s.t >= fit_from_ && last_.d_eps > 0.0) {
-    const double y = std::log(last_.d_eps);
-    fit_n_ += 1;
-    fit_t_ += s.t;
-    fit_y_ += y;
-    fit_tt_ += s.t * s.t;
-    fit_ty_ += s.t * y;
+  const bool grid = s.kind == SampleKind::kGrid;
+  if (late) {
+    late_rows_.push_back(LateRow{s.t, deferred_ ? squared : last_.d_eps, grid});
+    if (!deferred_ && grid) AddToFit(s.t, last_.d_eps);
+  } else {
+    if (grid) AddToFit(s.t, last_.d_eps);
+    // A row older than ultimate_window before this one can never be in the final window.
+    while (!window_max_.empty() && window_max_.back().second <= last_.d_eps) window_max_.pop_back();
+    window_max_.emplace_back(s.t, last_.d_eps);
+    while (window_max_.front().first < s.t - options_.ultimate_window) window_max_.pop_front();
   }
-  // A row older than ultimate_window before this one can never be in the final window.
-  while (!window_max_.empty() && window_max_.back().second <= last_.d_eps) window_max_.pop_back();
-  window_max_.emplace_back(s.t, last_.d_eps);
-  while (window_max_.front().first < s.t - options_.ultimate_window) window_max_.pop_front();
-  ev_.d_eps_final = last_.d_eps;
+  if (!d_eps_stale_) ev_.d_eps_final = last_.d_eps;
   previous_ = s;
   previous_v_ = last_.lyapunov;
   ++ev_.rows;
+}
+
+// The least-squares sums of log d_ε against t (d ≈ C e^{−rate t}) over the fit window.
+void TrackingEvaluator::AddToFit(double t, double d_eps) {
+  if (t < fit_from_ || !(d_eps > 0.0)) return;
+  const double y = std::log(d_eps);
+  fit_n_ += 1;
+  fit_t_ += t;
+  fit_y_ += y;
+  fit_tt_ += t * t;
+  fit_ty_ += t * y;
+}
+
+// The largest d_ε of the late rows at or after `from`: one root of the largest square when they
+// are deferred (sqrt is monotone and correctly rounded: the same number as the largest root).
+double TrackingEvaluator::DeferredMax(double from) const {
+  double largest = 0.0;
+  for (const LateRow& row : late_rows_) {
+    if (row.t >= from) largest = std::max(largest, row.value);
+  }
+  return deferred_ ? std::sqrt(largest) : largest;
 }
 
 void TrackingEvaluator::OnEvent(const HybridEvent& e) {
@@ -228,20 +257,31 @@ TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
   Settle(true);
   ev_.extra_impacts = ev_.plant_impact_count - matched_;
   if (sliding_open_) ev_.sliding_time += result.end_time - last_sliding_start_;
+  if (d_eps_stale_) ev_.d_eps_final = last().d_eps;
   ev_.d_eps_ultimate = ev_.d_eps_final;
   if (ev_.rows > 0 && options_.ultimate_window > 0.0) {
     const double from = previous_.t - options_.ultimate_window;
     for (const auto& [t, d] : window_max_) {
       if (t >= from) ev_.d_eps_ultimate = std::max(ev_.d_eps_ultimate, d);
     }
+    ev_.d_eps_ultimate = std::max(ev_.d_eps_ultimate, DeferredMax(from));
   }
   ev_.lyapunov_max_rise_flow = NegInfToNaN(ev_.lyapunov_max_rise_flow);
   ev_.lyapunov_max_rise_jump = NegInfToNaN(ev_.lyapunov_max_rise_jump);
   ev_.lyapunov_max_rise_sliding = NegInfToNaN(ev_.lyapunov_max_rise_sliding);
-  const double den = fit_n_ * fit_tt_ - fit_t_ * fit_t_;
-  ev_.observed_rate = (fit_n_ < 3 || den <= 0.0) ? kNaN : -(fit_n_ * fit_ty_ - fit_t_ * fit_y_) / den;
   const double target = options_.converged_ratio * std::max(1.0, ev_.d_eps_initial);
   ev_.converged = ev_.rows > 0 && result.ReachedEnd() && !ev_.StuckAtEnd() && ev_.d_eps_final <= target;
+  const bool rate_decides = !ev_.converged && ev_.rows > 0 && result.ReachedEnd() && !ev_.StuckAtEnd();
+  ev_.observed_rate = kNaN;
+  if (options_.always_fit_rate || rate_decides) {
+    if (deferred_) {
+      for (const LateRow& row : late_rows_) {  // in row order, after the earlier rows' sums
+        if (row.grid) AddToFit(row.t, std::sqrt(row.value));
+      }
+    }
+    const double den = fit_n_ * fit_tt_ - fit_t_ * fit_t_;
+    ev_.observed_rate = (fit_n_ < 3 || den <= 0.0) ? kNaN : -(fit_n_ * fit_ty_ - fit_t_ * fit_y_) / den;
+  }
   ev_.time_to_converge = kNaN;
   if (ev_.converged) {
     ev_.verdict = "converged";

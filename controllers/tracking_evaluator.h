@@ -73,21 +73,38 @@ class TrackingEvaluator : public ArcObserver {
   }
 
   const double epsilon_;
+  const double inverse_epsilon_;  // 1/ε, α of (4) for x2 > 0
   const Eigen::Matrix2d P_;
   const TrackingEvaluationOptions options_;
   const double fit_from_;  // grid rows at or after it enter the decay-rate fit
   const double horizon_from_;  // impacts after it are at the horizon (not counted)
   TrackingEvaluation ev_;
-  mutable RowMeasures last_;     // |x − r| only when kept or asked for (last())
+  mutable RowMeasures last_;     // |x − r| (and a late row's d_ε) only when kept or asked for
   mutable bool euclidean_stale_ = false;
+  mutable bool d_eps_stale_ = false;
 
   // Rows (their count is ev_.rows).
   ArcSample previous_;
   double previous_v_ = 0.0;
   double floor_ = 0.0;  // options.lyapunov_floor · V(t0)
   double fit_n_ = 0.0, fit_t_ = 0.0, fit_y_ = 0.0, fit_tt_ = 0.0, fit_ty_ = 0.0;
-  // d_ε over the trailing ultimate_window: a decreasing deque of (t, d_ε), front the max.
+  // d_ε over the trailing ultimate_window: a decreasing deque of (t, d_ε), front the max, for
+  // the rows before t_end − ultimate_window. The rows after it (late_from_), which are in the
+  // final window whenever the run reaches t_end, are kept as they come, without comparisons,
+  // and Finish takes the max over both of the rows in the final window.
   std::deque<std::pair<double, double>> window_max_;
+  const double late_from_;
+  // A late row: with `deferred` (no series kept, always_fit_rate false) only d_ε², whose root
+  // and logarithm Finish takes when it needs them, in row order (the same sums to the bit).
+  struct LateRow {
+    double t = 0.0;
+    double value = 0.0;  // d_ε, or d_ε² when deferred_
+    bool grid = false;
+  };
+  const bool deferred_;
+  std::vector<LateRow> late_rows_;
+  void AddToFit(double t, double d_eps);
+  double DeferredMax(double from) const;
 
   // Impacts.
   std::deque<PendingReference> pending_;

@@ -97,6 +97,7 @@ struct PointRunner {
         TrackingEvaluationOptions streamed;
         streamed.keep_series = false;
         streamed.lyapunov = false;  // no rise of V is in a sweep row
+        streamed.always_fit_rate = false;  // nor a rate: fitted only when the verdict needs it
         const TrackingEvaluationOptions evaluation = EvaluationOptionsFor(s, spec, streamed);
         if (solver.output_dt <= 0.0) {
           solver.output_dt = evaluation.ultimate_window / 300.0;

@@ -157,6 +157,23 @@ TEST(StreamedRun, EvaluationEqualsTheBatchEvaluation) {
         EXPECT_TRUE(e.d_eps.empty());
         EXPECT_EQ(batch.d_eps.size(), kept.arc.samples.size());
         EXPECT_EQ(e.Narrative(streamed), batch.Narrative(kept));
+        // A sweep's evaluator: the last window's d_ε² kept, roots and logarithms at the end,
+        // the rate only when the verdict needs it; every other number the same to the bit.
+        TrackingEvaluationOptions sweep = streaming;
+        sweep.always_fit_rate = false;
+        TrackingEvaluator deferred(s.plant->restitution(), s.evaluation_P, sweep, s.t0, s.t_end);
+        const TrackingEvaluation d = deferred.Finish(sim.Simulate(s.MakeProblem(spec), &deferred));
+        const bool rate_decides = batch.verdict == "converging" || batch.verdict == "not_converging";
+        if (rate_decides) {
+          ExpectSameEvaluation(d, batch);
+        } else {
+          EXPECT_TRUE(std::isnan(d.observed_rate));
+          TrackingEvaluation without_rate = batch;
+          without_rate.observed_rate = std::numeric_limits<double>::quiet_NaN();
+          ExpectSameEvaluation(d, without_rate);
+        }
+        EXPECT_EQ(d.verdict, batch.verdict);
+        ExpectSame(d.time_to_converge, batch.time_to_converge, "time_to_converge");
       }
     }
   }
