@@ -48,6 +48,7 @@ add_library(hytrack
   solver/small_vector_operations.cc
   solver/affine_flow_integrator.cc
   solver/affine_root_models.cc
+  solver/affine_sliding_flow.cc
   solver/implementation_options.cc
   solver/reference_flow.cc
   solver/sliding_motion.cc

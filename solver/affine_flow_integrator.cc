@@ -22,6 +22,7 @@ BasicAffineFlowIntegrator<kMaxSize>::BasicAffineFlowIntegrator(const SegmentSyst
       options_(options),
       n_(system.size),
       num_roots_(static_cast<int>(system.root_directions.size())),
+      sliding_(system.side_rhs != nullptr && system.surface != nullptr),
       models_(num_roots_),
       stashed_(num_roots_),
       stash_center_(num_roots_),
@@ -130,9 +131,9 @@ void BasicAffineFlowIntegrator<kMaxSize>::Restart(double t, const double* y, dou
   h_step_ = 0.0;
   num_terms_ = 1;
   std::copy(y_, y_ + n_, coefficients_[0]);
-  SegmentMemo* memo = FindMemo();
+  SegmentMemo* memo = sliding_ ? nullptr : FindMemo();
   const bool field_kept = memo != nullptr && FieldFromMemo(*memo);
-  pending_flag_ = field_kept ? BoundStep() : Linearize();
+  pending_flag_ = sliding_ ? FitSlidingField() : field_kept ? BoundStep() : Linearize();
   if (pending_flag_ == 0) pending_flag_ = Roots(t_, y_, g_lo_.data());
   const bool models_kept = pending_flag_ == 0 && memo != nullptr && ModelsFromMemo(*memo);
   if (pending_flag_ == 0 && !models_kept) pending_flag_ = FitRootModels();
@@ -312,9 +313,21 @@ void BasicAffineFlowIntegrator<kMaxSize>::Evaluate(double tau, double* y) const 
 template <int kMaxSize>
 int BasicAffineFlowIntegrator<kMaxSize>::Step(double* t, double* y) {
   if (pending_flag_ != 0) return pending_flag_;
-  const bool to_stop = stop_time_ - t_ <= h_max_;
-  const double h = to_stop ? stop_time_ - t_ : h_max_;
-  Expand(h);
+  bool to_stop = stop_time_ - t_ <= h_max_;
+  double h = to_stop ? stop_time_ - t_ : h_max_;
+  if (sliding_) {
+    const double allowed = ExpandSliding(h);
+    if (!(allowed > 0.0)) {
+      error_ = "method affine: the sliding field's series is not finite at t = " + std::to_string(t_);
+      return CV_CONV_FAILURE;
+    }
+    if (allowed < h) {
+      h = allowed;
+      to_stop = false;
+    }
+  } else {
+    Expand(h);
+  }
   ++steps_;
   int flag = ActivateAhead(h);
   double lo = 0.0, hi = 0.0, y_hi[kMaxSize];

@@ -68,6 +68,9 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   void SetStopWindow(double window) override { stop_window_ = window; }
   void SetSegmentKey(const std::vector<double>& key) override { key_ = key; }
   void AddStatistics(SimulationStatistics* stats) const override;
+  /// Whether the last Restart derived the segment's field; false: the next Step fails with
+  /// LastError() (a caller with another integrator for the segment may use that instead).
+  bool Ready() const { return pending_flag_ == 0; }
 
  private:
   static constexpr int kMaxTerms = 48;
@@ -103,6 +106,12 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   bool FieldFromMemo(const SegmentMemo& memo);   // A, b, checked by F at y0; false: Linearize
   bool ModelsFromMemo(const SegmentMemo& memo);  // moved to y0, checked by g(y0); false: fit
   void Remember(SegmentMemo* memo);
+  // A sliding segment (system_.side_rhs set; affine_sliding_flow.cc): Filippov's field from
+  // the two sides' affine fields and the surface's quadratic model, and its Taylor series by the
+  // recursion for the ratio α = N/D, order by order.
+  int FitSlidingField();                                  // at a restart; a negative flag on failure
+  void SlidingField(const double* y, double* f) const;   // the model's F at y
+  double ExpandSliding(double h);  // the series at t_ for a step of at most h; the step it allows
   // The lanes the root models' loops run over: all four for the 1-DOF system (a constant the
   // compiler unrolls), n for the wide one. Lanes past n are zero in e_, grad and hessian.
   int Lanes() const { return kMaxSize == 4 ? 4 : n_; }
@@ -114,6 +123,18 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
 
   double a_[kMaxSize][kMaxSize] = {};
   double b_[kMaxSize] = {};
+  // While sliding: F₊ = a_plus y + b_plus, F₋ = a_ y + b_ (so that the rest of the class sees
+  // the negative side's field), s = s0 + gᵀd + ½ dᵀH d with d = y − center, k.
+  const bool sliding_;
+  struct SlidingModel {
+    double a_plus[kMaxSize][kMaxSize] = {};
+    double b_plus[kMaxSize] = {};
+    double s0 = 0.0;
+    double grad[kMaxSize] = {};
+    double hessian[kMaxSize][kMaxSize] = {};
+    double center[kMaxSize] = {};
+    double stabilization = 0.0;
+  } sliding_model_;
   double h_max_ = 0.0;
   double t_ = 0.0;
   double stop_time_ = 0.0;

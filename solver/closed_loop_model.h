@@ -81,6 +81,8 @@ class ClosedLoopModel {
   /// While set (not null), the integrated reference r is read from `flow` instead of the
   /// integrator's state: method affine's sliding segments, which CVODE integrates (ReferenceFlow).
   void set_reference_flow(const ReferenceFlow* flow) { reference_flow_ = flow; }
+  /// Baumgarte's k of the sliding weight (SimulatorOptions::sliding_stabilization).
+  double sliding_stabilization() const { return sliding_stabilization_; }
 
   /// The last failure of the model (a throw, a NaN), or "".
   const std::string& error() const { return error_; }

@@ -30,6 +30,17 @@ struct SegmentSystem {
   /// that function's extrema, RootLayout), or −1. Empty: none. An integrator that decides a
   /// function's sign rigorously (AffineFlowIntegrator) may ignore its companion.
   std::vector<int> companion_of;
+
+  /// Filippov sliding on a surface s = 0 (optional: SimulationRun sets them for the sliding
+  /// segments of method affine). side_rhs gives F₊ (side +1) or F₋ (side −1), the fields of the
+  /// modes on the two sides, and surface gives s, so that an integrator can carry the sliding
+  /// field F = F₋ + α (F₊ − F₋), α = (−k s − ṡ₋)/(ṡ₊ − ṡ₋) (SlidingWeight, k the
+  /// stabilization), as a series (AffineFlowIntegrator) instead of sampling rhs.
+  using SideRightHandSide = int (*)(double t, const double* y, int side, double* ydot, void* data);
+  using SurfaceFunction = int (*)(double t, const double* y, double* s, void* data);
+  SideRightHandSide side_rhs = nullptr;
+  SurfaceFunction surface = nullptr;
+  double sliding_stabilization = 0.0;
 };
 
 /// Return flags of SegmentIntegrator::Step, the same values as CVODE's.

@@ -47,6 +47,33 @@ int SimulationRun::RootFunctions(double t, const double* y, double* g, void* dat
   return static_cast<SimulationRun*>(data)->event_set_.Evaluate(t, y, g);
 }
 
+int SimulationRun::SideRightHandSide(double t, const double* y, int side, double* ydot, void* data) {
+  SimulationRun& run = *static_cast<SimulationRun*>(data);
+  try {
+    State r, x, dr, dx;
+    run.model_.Unpack(t, y, &r, &x);
+    const SlidingSurface& sliding = run.phase_.sliding;
+    run.model_.ModeDerivatives(t, r, x, side > 0 ? sliding.mode_positive : sliding.mode_negative, &dr, &dx);
+    if (!dr.allFinite() || !dx.allFinite()) return -1;
+    run.model_.Pack(dr, dx, ydot);
+    return 0;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+int SimulationRun::SurfaceFunction(double t, const double* y, double* s, void* data) {
+  SimulationRun& run = *static_cast<SimulationRun*>(data);
+  try {
+    State r, x;
+    run.model_.Unpack(t, y, &r, &x);
+    *s = run.model_.SwitchingFunctions(t, r, x)[run.phase_.sliding.function];
+    return std::isfinite(*s) ? 0 : -1;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The loop
 
@@ -172,6 +199,7 @@ void SimulationRun::StepFailed(int flag) {
 void SimulationRun::Finish() {
   if (t_ > problem_.t0) result_.saturated_fraction = input_.SaturatedTime(t_) / (t_ - problem_.t0);
   if (flow_integrator_) flow_integrator_->AddStatistics(&result_.stats);
+  if (sliding_series_) sliding_series_->AddStatistics(&result_.stats);
   if (sliding_integrator_) sliding_integrator_->AddStatistics(&result_.stats);
   result_.end_time = t_;
   result_.start_time = problem_.t0;
@@ -200,10 +228,24 @@ void SimulationRun::CreateIntegrators() {
   event_set_.set_integrator(integrator_);
 }
 
-// Filippov's field is not affine (α is a ratio of the two rates): under method affine, sliding
-// segments are integrated by CVODE Adams with the run's tolerances.
+// Filippov's field is not affine (α is a ratio of the two rates), but under method affine it is
+// built from affine fields and a quadratic surface: its series (AffineFlowIntegrator with the
+// sides' fields, affine_sliding_flow.cc) carries a sliding segment like any other. A segment
+// whose field is not of that kind (a saturating input, a user's law) is integrated by CVODE
+// Adams with the run's tolerances instead (RestartIntegrator).
 SegmentIntegrator* SimulationRun::SlidingIntegrator() {
   if (options_.method != IntegrationMethod::kAffine) return flow_integrator_.get();
+  if (!sliding_series_) {
+    sliding_system_ = system_;
+    sliding_system_.side_rhs = &SimulationRun::SideRightHandSide;
+    sliding_system_.surface = &SimulationRun::SurfaceFunction;
+    sliding_system_.sliding_stabilization = model_.sliding_stabilization();
+    sliding_series_ = std::make_unique<AffineFlowIntegrator>(sliding_system_, options_);
+  }
+  return sliding_series_.get();
+}
+
+SegmentIntegrator* SimulationRun::CvodeSlidingIntegrator() {
   if (!sliding_integrator_) {
     SimulatorOptions adams = options_;
     adams.method = IntegrationMethod::kAdams;
@@ -212,12 +254,14 @@ SegmentIntegrator* SimulationRun::SlidingIntegrator() {
   return sliding_integrator_.get();
 }
 
-// Under method affine the reference copy follows its exact flow on a sliding segment too, which
-// CVODE integrates (ReferenceFlow); on the other segments the affine integrator's own series
-// carries it. Without this, CVODE's error in r (~rtol) would grow ~3.5× per period afterwards.
+// Under method affine the reference copy follows its exact flow on a sliding segment that
+// CVODE integrates, too (ReferenceFlow); on the other segments the affine integrator's own
+// series carries it. Without this, CVODE's error in r (~rtol) would grow ~3.5× per period
+// afterwards.
 void SimulationRun::FollowExactReference() {
   model_.set_reference_flow(nullptr);
-  if (options_.method != IntegrationMethod::kAffine || !integrated_ || !phase_.sliding.active()) {
+  if (options_.method != IntegrationMethod::kAffine || !integrated_ || !phase_.sliding.active() ||
+      integrator_ != sliding_integrator_.get()) {
     return;
   }
   const State x = x_;
@@ -374,7 +418,16 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
 
   // Every segment restarts the integrator: the state may have jumped and the right-hand side
   // changed.
-  integrator_ = phase_.sliding.active() ? SlidingIntegrator() : flow_integrator_.get();
+  RestartIntegrator(phase_.sliding.active() ? SlidingIntegrator() : flow_integrator_.get());
+  if (integrator_ == sliding_series_.get() && !sliding_series_->Ready()) {
+    RestartIntegrator(CvodeSlidingIntegrator());  // a sliding field the series cannot carry
+  }
+  last_return_ = t_;
+  if (segments_++ > 0) ++result_.stats.restarts;
+}
+
+void SimulationRun::RestartIntegrator(SegmentIntegrator* integrator) {
+  integrator_ = integrator;
   FollowExactReference();
   event_set_.set_integrator(nullptr);  // the restart sees every companion
   event_set_.Freeze();
@@ -384,8 +437,6 @@ void SimulationRun::BeginSegment(const std::vector<int>* forced_signs) {
   integrator_->SetStopWindow(StopWindow());
   event_set_.set_integrator(integrator_);
   event_set_.Freeze();
-  last_return_ = t_;
-  if (segments_++ > 0) ++result_.stats.restarts;
 }
 
 // ---------------------------------------------------------------------------------------------

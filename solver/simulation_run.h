@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "hytrack/solver/affine_flow_integrator.h"
 #include "hytrack/solver/arc_observer.h"
 #include "hytrack/solver/arc_recorder.h"
 #include "hytrack/solver/closed_loop_model.h"
@@ -49,6 +50,9 @@ class SimulationRun {
   // SegmentSystem callbacks: the closed loop (7) and the segment's event set.
   static int RightHandSide(double t, const double* y, double* ydot, void* data);
   static int RootFunctions(double t, const double* y, double* g, void* data);
+  // While sliding (method affine): the two sides' fields and the surface (SegmentSystem).
+  static int SideRightHandSide(double t, const double* y, int side, double* ydot, void* data);
+  static int SurfaceFunction(double t, const double* y, double* s, void* data);
 
   // The loop (simulation_run.cc).
   void Initialize();
@@ -60,6 +64,8 @@ class SimulationRun {
   // Segments.
   void CreateIntegrators();
   SegmentIntegrator* SlidingIntegrator();
+  SegmentIntegrator* CvodeSlidingIntegrator();
+  void RestartIntegrator(SegmentIntegrator* integrator);
   void BeginSegment(const std::vector<int>* forced_signs = nullptr);
   void FreezePieces();
   int SelectMode(double t, const State& r, const State& x, double segment_end,
@@ -117,7 +123,11 @@ class SimulationRun {
 
   SegmentSystem system_;
   std::unique_ptr<SegmentIntegrator> flow_integrator_;     // the method's integrator
-  std::unique_ptr<SegmentIntegrator> sliding_integrator_;  // CVODE Adams for sliding, affine only
+  // Method affine while sliding: the sliding field's series (AffineFlowIntegrator over
+  // sliding_system_), and CVODE Adams for a segment whose field it cannot build.
+  SegmentSystem sliding_system_;
+  std::unique_ptr<AffineFlowIntegrator> sliding_series_;
+  std::unique_ptr<SegmentIntegrator> sliding_integrator_;
   SegmentIntegrator* integrator_ = nullptr;                // the current segment's
   double y_[4] = {0.0, 0.0, 0.0, 0.0};  // the integrator's state: (r, x) or x
 

@@ -25,6 +25,7 @@ namespace hytrack {
 namespace {
 
 using testing::BangBangController;
+using testing::RelayController;
 using testing::ZeroController;
 
 constexpr double kG = 10.0;
@@ -349,11 +350,12 @@ TEST(AffineFlow, RootsMergedWithABreakpointKeepBothCopiesInPhase) {
   EXPECT_LT(res.stats.restarts, 3 * reference_impacts);
 }
 
-// Under method affine CVODE integrates a sliding motion, but the reference copy follows its exact
-// flow there too (ReferenceFlow): its impacts stay on (14)'s period k·T = 3k to rounding after the
-// sliding motion, where CVODE's own r (error ~rtol) drifted ~3.5× per period, to 5e-7 s by t = 30
-// and d_eps(30) 11 % off on this run. The run agrees with the closed-form reference (15) under
-// Adams at 1e-13, which has no such drift.
+// Under method affine the reference copy stays on its exact flow through a sliding motion (the
+// sliding field's series carries r like the affine segments do; ReferenceFlow when CVODE has to):
+// its impacts stay on (14)'s period k·T = 3k to rounding after the sliding motion, where CVODE's
+// own r (error ~rtol) drifted ~3.5× per period, to 5e-7 s by t = 30 and d_eps(30) 11 % off on
+// this run. The run agrees with the closed-form reference (15) under Adams at 1e-13, which has no
+// such drift.
 TEST(AffineFlow, TheReferenceStaysExactAcrossASlidingMotion) {
   Scenario scenario = Scenario::Paper();
   scenario.x0 = State(2.6666666666666665, -3.4615384615384617);
@@ -412,6 +414,104 @@ TEST(AffineFlow, StickAndLiftOffUnderPdMatchClosedForm) {
           << ToString(o.method) << " t = " << s.t;
     }
   }
+}
+
+// A relay whose surface is not quadratic, s = e + x2 + e³/10 with e = x1 − L: on it
+// ė = −e (1 + e²/10), so e²/(1 + e²/10) falls like e^{−2t}. Its fields are affine (u = ∓U), so
+// method affine runs it, but the sliding field's series needs a quadratic s and falls back to
+// CVODE for the sliding segment.
+class CubicRelay final : public TrackingController {
+ public:
+  CubicRelay(double level, double u_max) : level_(level), u_max_(u_max) {}
+  std::string Name() const override { return "cubic-relay"; }
+  double Restitution() const override { return 1.0; }
+  bool IsAffine() const override { return true; }
+  int NumSwitchingFunctions() const override { return 1; }
+  void SwitchingFunctions(double, const State&, const State& x, double* s) const override {
+    const double e = x(0) - level_;
+    s[0] = e + x(1) + 0.1 * e * e * e;
+  }
+  bool SwitchingRates(double, const State&, const State& x, const State&, const State& x_dot,
+                      double* s_dot) const override {
+    const double e = x(0) - level_;
+    s_dot[0] = x_dot(0) * (1.0 + 0.3 * e * e) + x_dot(1);
+    return true;
+  }
+  int ModeFromSigns(const int* signs) const override { return signs[0] >= 0 ? 0 : 1; }
+  double Control(double, const State&, const State&, const ModelTerms&, int mode) const override {
+    return mode == 0 ? -u_max_ : u_max_;
+  }
+
+ private:
+  double level_, u_max_;
+};
+
+HybridProblem RelayPlant(std::shared_ptr<const TrackingController> controller, State x0) {
+  StandardForceParameters f;
+  f.constant = 1.5;
+  HybridProblem p = FreePlant(std::make_shared<StandardForce>(f), 0.5, x0, 3.0);
+  p.controller = std::move(controller);
+  return p;
+}
+
+// The relay of Sliding.RelayEntryAndExitMatchClosedForm (ẍ = 3/2 + u, u = ∓1 on
+// s = (x1 − 5) + x2): the sliding motion e = φ e^{−(t − t_e)}, t_e = 3 − √5, until α = 1 at
+// t_e + ln 2φ. Under method affine the sliding field's series carries it to rounding, where CVODE
+// (which method affine used for sliding segments before) is at its tolerance: entry and exit
+// times, the grid rows and Utkin's u_eq to 1e-13, in a few steps.
+TEST(AffineFlow, ASlidingMotionFollowsItsSeriesToRounding) {
+  const double L = 5.0;
+  const double phi = 0.5 * (1.0 + std::sqrt(5.0));
+  const double t_enter = 3.0 - std::sqrt(5.0), t_exit = t_enter + std::log(2.0 * phi);
+  const SimulationResult res =
+      HybridSimulator(Affine(0.01)).Simulate(RelayPlant(std::make_shared<RelayController>(L, 1.0), State(L + 3.0, -2.0)));
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  const std::vector<SlidingInterval> sliding = res.arc.SlidingIntervals();
+  ASSERT_EQ(sliding.size(), 1u);
+  EXPECT_NEAR(sliding[0].start, t_enter, 1e-14);
+  EXPECT_NEAR(sliding[0].end, t_exit, 1e-13);
+  int checked = 0;
+  for (const ArcSample& s : res.arc.samples) {
+    if (s.kind != SampleKind::kGrid || !s.sliding()) continue;
+    const double e = phi * std::exp(-(s.t - t_enter));
+    EXPECT_NEAR(s.x(0) - L, e, 1e-13) << "t = " << s.t;
+    EXPECT_NEAR(s.x(1), -e, 1e-13) << "t = " << s.t;
+    EXPECT_NEAR(s.u, e - 1.5, 1e-13) << "t = " << s.t;
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+  // The whole run: two affine segments and the sliding one, none of CVODE's start-up steps.
+  EXPECT_LT(res.stats.steps, 40);
+}
+
+// A surface the series cannot carry: the sliding segment falls back to CVODE (the run's
+// tolerances), and still follows the closed form e²/(1 + e²/10) = C e^{−2(t − t_s)} from where
+// it entered.
+TEST(AffineFlow, ASlidingFieldWithoutItsSeriesFallsBackToCvode) {
+  const double L = 5.0;
+  SimulatorOptions o = Affine(0.01);
+  o.rtol = o.atol = 1e-12;
+  const SimulationResult res =
+      HybridSimulator(o).Simulate(RelayPlant(std::make_shared<CubicRelay>(L, 1.0), State(L + 3.0, -2.0)));
+  ASSERT_TRUE(res.ReachedEnd()) << res.message;
+  const std::vector<SlidingInterval> sliding = res.arc.SlidingIntervals();
+  ASSERT_EQ(sliding.size(), 1u);
+  const HybridEvent* entry = nullptr;
+  for (const HybridEvent& e : res.arc.events) {
+    if (e.kind == EventKind::kSlidingStart) entry = &e;
+  }
+  ASSERT_NE(entry, nullptr);
+  const double e_s = entry->post(2) - L;
+  const double c = e_s * e_s / (1.0 + 0.1 * e_s * e_s);
+  int checked = 0;
+  for (const ArcSample& s : res.arc.samples) {
+    if (s.kind != SampleKind::kGrid || !s.sliding()) continue;
+    const double q = c * std::exp(-2.0 * (s.t - entry->t));
+    EXPECT_NEAR(s.x(0) - L, std::sqrt(q / (1.0 - 0.1 * q)), 1e-9) << "t = " << s.t;
+    ++checked;
+  }
+  EXPECT_GT(checked, 20);
+  EXPECT_GT(res.stats.steps, 40);  // CVODE's steps on the sliding segment
 }
 
 }  // namespace
