@@ -30,6 +30,7 @@ TrackingEvaluator::TrackingEvaluator(double epsilon, const Eigen::Matrix2d& P,
       horizon_from_(t_end - options.horizon_tolerance * std::max(1.0, t_end - t0)),
       late_from_(t_end - options.ultimate_window),
       deferred_(!options.keep_series && !options.always_fit_rate) {
+  if (deferred_) late_rows_.reserve(512);  // a sweep's last window: 300 grid rows and the jumps'
   ev_.ultimate_window = options.ultimate_window;
   ev_.ideal_implementation = options.ideal_implementation;
   ev_.list_cap = options.list_cap;

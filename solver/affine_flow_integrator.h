@@ -182,7 +182,6 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   double reach_ = 0.0;                  // max_i |y_i(τ) − y0_i| / s_i over the step, a bound
   double delta_[kMaxSize] = {};         // Σ_{k≥1} |c_k,i| h^k: how far y_i moves in the step
   double step_ = 0.0;                   // h of the step SignPoints works on
-  mutable std::vector<double> scaled_;  // PolynomialOf's |p_m| h^m
   std::vector<double> fit_plus_, fit_minus_, fit_both_, fit_check_;  // FitRootModels' probes
 
   struct SegmentMemo {

@@ -247,14 +247,16 @@ void BasicAffineFlowIntegrator<kMaxSize>::Displacement(double h) {
   for (int k = 1; k < num_terms_; ++k) {
     for (int j = 0; j < lanes; ++j) e_[k][j] = coefficients_[k][j];
   }
+  // Δ_j = Σ_{k≥1} |c_k,j| h^k, summed over k for all lanes at once (the same order per lane).
+  double moved[kMaxSize] = {};
+  double power = 1.0;
+  for (int k = 1; k < num_terms_; ++k) {
+    power *= h;
+    for (int j = 0; j < lanes; ++j) moved[j] += std::abs(e_[k][j]) * power;
+  }
   for (int j = 0; j < n_; ++j) {
-    double moved = 0.0, power = 1.0;
-    for (int k = 1; k < num_terms_; ++k) {
-      power *= h;
-      moved += std::abs(e_[k][j]) * power;
-    }
-    delta_[j] = moved;
-    reach_ = std::max(reach_, (std::abs(e_[0][j]) + moved) / probe_scale_[j]);
+    delta_[j] = moved[j];
+    reach_ = std::max(reach_, (std::abs(e_[0][j]) + moved[j]) / probe_scale_[j]);
   }
 }
 
@@ -373,8 +375,7 @@ void BasicAffineFlowIntegrator<kMaxSize>::PolynomialOf(int i, double* p, int* de
   // of the whole and add it to the margin (a bound on it for |τ| ≤ h), so that the shifts in
   // CertifiedSign work on about half the degree.
   double total = 0.0, power = 1.0;
-  std::vector<double>& scaled = scaled_;
-  scaled.resize(*degree + 1);
+  double scaled[kMaxPolynomialDegree + 1];
   for (int k = 0; k <= *degree; ++k, power *= step_) total += scaled[k] = std::abs(p[k]) * power;
   double tail = 0.0;
   while (*degree > 1 && tail + scaled[*degree] <= 4.0 * kEps * total) tail += scaled[(*degree)--];

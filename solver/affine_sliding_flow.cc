@@ -178,6 +178,7 @@ void BasicAffineFlowIntegrator<kMaxSize>::SlidingField(const double* y, double* 
 // the series is not finite.
 template <int kMaxSize>
 double BasicAffineFlowIntegrator<kMaxSize>::ExpandSliding(double h) {
+  constexpr int kShortenAt = 24;  // terms after which a step that has not converged is shortened
   const SlidingModel& m = sliding_model_;
   double d0[kMaxSize];                // d_0 = c_0 − center (d_k = c_k for k ≥ 1)
   double hd[kMaxTerms][kMaxSize];     // H d_k
@@ -188,10 +189,33 @@ double BasicAffineFlowIntegrator<kMaxSize>::ExpandSliding(double h) {
   double (*c)[kMaxSize] = coefficients_;
   std::copy(y_, y_ + kMaxSize, c[0]);
   for (int i = 0; i < kMaxSize; ++i) d0[i] = i < n_ ? c[0][i] - m.center[i] : 0.0;
+  // Expand's stopping rule, kept as the terms come: two negligible in a row at h.
   double largest = 0.0, power = 1.0;
-  for (int i = 0; i < kMaxSize; ++i) largest = std::max(largest, std::abs(c[0][i]));
-  int small_in_a_row = 0, terms = 0, k = 0;
-  for (; k + 1 < kMaxTerms; ++k) {
+  int small_in_a_row = 0, terms = 0;
+  auto size_of = [&](int t) {
+    double size = 0.0;
+    for (int i = 0; i < kMaxSize; ++i) size = std::max(size, std::abs(c[t][i]));
+    return size;
+  };
+  auto add_term = [&](int t) {  // c_t at h; power = h^t
+    const double term = size_of(t) * power;
+    largest = std::max(largest, term);
+    small_in_a_row = t >= 2 && term <= 0.25 * kEps * largest ? small_in_a_row + 1 : 0;
+    return small_in_a_row == 2;
+  };
+  auto rescan = [&](int count) {  // the rule from c_0 for a new h over `count` terms
+    largest = 0.0;
+    power = 1.0;
+    small_in_a_row = 0;
+    for (int t = 0; t < count; ++t) {
+      if (t > 0) power *= h;
+      if (add_term(t)) return t + 1;
+    }
+    return 0;
+  };
+  add_term(0);
+  const double floor = std::max(size_of(0), 1e-300);
+  for (int k = 0; k + 1 < kMaxTerms; ++k) {
     const double* d = k == 0 ? d0 : c[k];
     double s = k == 0 ? m.s0 : 0.0;
     for (int i = 0; i < kMaxSize; ++i) {
@@ -226,41 +250,36 @@ double BasicAffineFlowIntegrator<kMaxSize>::ExpandSliding(double h) {
     for (int j = 1; j <= k; ++j) numerator -= spread[j] * alpha[k - j];
     alpha[k] = numerator / spread[0];
     const double inverse = 1.0 / (k + 1);
-    double size = 0.0;
     for (int i = 0; i < kMaxSize; ++i) {
       double f = minus[k][i];
       for (int a = 0; a <= k; ++a) f += alpha[a] * delta[k - a][i];
       c[k + 1][i] = f * inverse;
-      size = std::max(size, std::abs(c[k + 1][i]));
     }
-    // Two negligible terms in a row at h end the series (as in Expand).
+    if (!std::isfinite(size_of(k + 1))) return 0.0;  // α's denominator vanished: no series
     power *= h;
-    const double term = size * power;
-    largest = std::max(largest, term);
-    small_in_a_row = k + 1 >= 2 && term <= 0.25 * kEps * largest ? small_in_a_row + 1 : 0;
-    if (small_in_a_row == 2) {
+    if (add_term(k + 1)) {
       terms = k + 2;
       break;
     }
+    // Not converged by kShortenAt terms (α's poles are near): the step that makes the last two
+    // negligible, |c_j| h^j ≤ ε/4 · |c_0|, on the same coefficients, instead of more terms.
+    if (k + 2 == kShortenAt) {
+      double shorter = h;
+      for (const int j : {k, k + 1}) {
+        const double size_j = size_of(j);
+        if (size_j > 0.0) shorter = std::min(shorter, std::pow(0.25 * kEps * floor / size_j, 1.0 / j));
+      }
+      if (shorter < h) {
+        h = shorter;
+        terms = rescan(k + 2);
+        if (terms > 0) break;
+      }
+    }
   }
-  if (!std::isfinite(largest)) return 0.0;  // α's denominator vanished: no series here
   // Not converged within kMaxTerms at h: shorter steps on the same coefficients.
   while (terms == 0) {
     h *= 0.5;
-    largest = 0.0;
-    power = 1.0;
-    small_in_a_row = 0;
-    for (int t = 0; t < kMaxTerms; ++t, power *= h) {
-      double size = 0.0;
-      for (int i = 0; i < kMaxSize; ++i) size = std::max(size, std::abs(c[t][i]));
-      const double term = size * power;
-      largest = std::max(largest, term);
-      small_in_a_row = t >= 2 && term <= 0.25 * kEps * largest ? small_in_a_row + 1 : 0;
-      if (small_in_a_row == 2) {
-        terms = t + 1;
-        break;
-      }
-    }
+    terms = rescan(kMaxTerms);
   }
   num_terms_ = terms;
   t_step_ = t_;

@@ -359,7 +359,8 @@ TEST(AffineFlow, RootsMergedWithABreakpointKeepBothCopiesInPhase) {
 TEST(AffineFlow, TheReferenceStaysExactAcrossASlidingMotion) {
   Scenario scenario = Scenario::Paper();
   scenario.x0 = State(2.6666666666666665, -3.4615384615384617);
-  const HybridProblem p = scenario.MakeProblem(scenario.SpecFor("ideal"));
+  HybridProblem p = scenario.MakeProblem(scenario.SpecFor("ideal"));
+  p.t_end = 29.5;  // between impacts: the reference's impact at 10 T = 30 is not a rounding call
   const SimulationResult res = HybridSimulator(Affine()).Simulate(p);
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   ASSERT_FALSE(res.arc.SlidingIntervals().empty());
