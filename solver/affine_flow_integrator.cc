@@ -357,7 +357,7 @@ int BasicAffineFlowIntegrator<kMaxSize>::Step(double* t, double* y) {
   }
   std::copy(y_hi, y_hi + n_, y_);
   *t = t_;
-  std::copy(y_, y_ + n_, y);
+  CopyState(y_, y);
   return crossed ? kStepRoot : (to_stop ? kStepStop : kStepTaken);
 }
 
@@ -509,7 +509,7 @@ bool BasicAffineFlowIntegrator<kMaxSize>::Dense(double t, double* y) const {
   if (t < t_step_ - fuzz || t > t_step_ + h_step_ + fuzz) return false;
   double v[kMaxSize];
   Evaluate(t - t_step_, v);
-  std::copy(v, v + n_, y);
+  CopyState(v, y);
   return true;
 }
 

@@ -42,6 +42,7 @@
 /// fails the fit (a user's non-polynomial law) is sampled kSamples times per step together with
 /// its companion, the same safeguard as CVODE's.
 
+#include <algorithm>
 #include <array>
 #include <string>
 #include <vector>
@@ -115,6 +116,14 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   // The lanes the root models' loops run over: all four for the 1-DOF system (a constant the
   // compiler unrolls), n for the wide one. Lanes past n are zero in e_, grad and hessian.
   int Lanes() const { return kMaxSize == 4 ? 4 : n_; }
+  // The n_ states out to a caller's array (a fixed-size copy for the common n_ = kMaxSize).
+  void CopyState(const double* from, double* to) const {
+    if (n_ == kMaxSize) {
+      std::copy(from, from + kMaxSize, to);
+    } else {
+      std::copy(from, from + n_, to);
+    }
+  }
 
   const SegmentSystem system_;
   const SimulatorOptions options_;
