@@ -142,6 +142,26 @@ BENCHMARK_CAPTURE(BM_PaperScenarioAffine, pd, std::string("pd"))->Unit(benchmark
 BENCHMARK_CAPTURE(BM_PaperScenarioAffine, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_PaperScenarioAffine, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
 
+// A run with a sliding motion: the mirror law from (2.67, −3.46) slides 0.09 s on its surface.
+// Under method affine the sliding segments are carried by the sliding field's Taylor series
+// (issue 24, item 5; CVODE's start-up steps at every sliding restart before); Adams is the
+// baseline in the same run. The steps counter is the run's.
+void BM_SlidingRun(benchmark::State& state, IntegrationMethod method) {
+  Scenario scenario = Scenario::Paper();
+  scenario.x0 = State(2.6666666666666665, -3.4615384615384617);
+  const HybridProblem problem = scenario.MakeProblem(scenario.SpecFor("ideal"));
+  const HybridSimulator sim(PaperOptions(1e-10, method));
+  long steps = 0;
+  for (auto _ : state) {
+    SimulationResult r = sim.Simulate(problem);
+    steps = r.stats.steps;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["steps"] = static_cast<double>(steps);
+}
+BENCHMARK_CAPTURE(BM_SlidingRun, adams, IntegrationMethod::kAdams)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_SlidingRun, affine, IntegrationMethod::kAffine)->Unit(benchmark::kMicrosecond);
+
 // The paper run with law (12) sampled at h = 0.01 s (3 000 samples in 30 s, zero-order hold):
 // the cost per sample of the sampled-data implementation (issue #14's goal: ≤ 5 ms with affine).
 void BM_PaperScenarioSampled(benchmark::State& state, IntegrationMethod method) {

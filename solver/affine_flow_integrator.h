@@ -23,6 +23,13 @@
 /// linearises and fits anew). rtol, atol and min_step do not apply; max_step bounds the step. A
 /// step that ends at the stop time also samples the stop window past it (SetStopWindow).
 ///
+/// **Sliding segments.** Given the two sides' fields and the surface (SegmentSystem::side_rhs,
+/// surface), the integrator carries Filippov's field F = F₋ + α (F₊ − F₋) instead: F± are fitted
+/// as affine and s as quadratic at the restart, the assembled field is checked against rhs, and
+/// each step's series comes from the recursion for α = (−k s − ṡ₋)/(ṡ₊ − ṡ₋) order by order
+/// (affine_sliding_flow.cc). Everything below then works on that series unchanged. A field that
+/// fails the checks makes Ready() false (SimulationRun then uses CVODE for the segment).
+///
 /// **Root functions: the guarantee.** At each restart every root function g is fitted by a
 /// quadratic model in the state, g(y0 + d) = g0 + ∇gᵀd + ½dᵀHd, from 1 + 2n + n(n−1)/2
 /// evaluations, and the fit is verified at a further state and a later time. On a step the state
