@@ -231,8 +231,8 @@ void SimulationRun::CreateIntegrators() {
 // Filippov's field is not affine (α is a ratio of the two rates), but under method affine it is
 // built from affine fields and a quadratic surface: its series (AffineFlowIntegrator with the
 // sides' fields, affine_sliding_flow.cc) carries a sliding segment like any other. A segment
-// whose field is not of that kind (a saturating input, a user's law) is integrated by CVODE
-// Adams with the run's tolerances instead (RestartIntegrator).
+// whose field is not of that kind (a user's law whose surface is not quadratic in the state) is
+// integrated by CVODE Adams with the run's tolerances instead (BeginSegment).
 SegmentIntegrator* SimulationRun::SlidingIntegrator() {
   if (options_.method != IntegrationMethod::kAffine) return flow_integrator_.get();
   if (!sliding_series_) {

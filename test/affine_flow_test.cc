@@ -417,36 +417,6 @@ TEST(AffineFlow, StickAndLiftOffUnderPdMatchClosedForm) {
   }
 }
 
-// A relay whose surface is not quadratic, s = e + x2 + e³/10 with e = x1 − L: on it
-// ė = −e (1 + e²/10), so e²/(1 + e²/10) falls like e^{−2t}. Its fields are affine (u = ∓U), so
-// method affine runs it, but the sliding field's series needs a quadratic s and falls back to
-// CVODE for the sliding segment.
-class CubicRelay final : public TrackingController {
- public:
-  CubicRelay(double level, double u_max) : level_(level), u_max_(u_max) {}
-  std::string Name() const override { return "cubic-relay"; }
-  double Restitution() const override { return 1.0; }
-  bool IsAffine() const override { return true; }
-  int NumSwitchingFunctions() const override { return 1; }
-  void SwitchingFunctions(double, const State&, const State& x, double* s) const override {
-    const double e = x(0) - level_;
-    s[0] = e + x(1) + 0.1 * e * e * e;
-  }
-  bool SwitchingRates(double, const State&, const State& x, const State&, const State& x_dot,
-                      double* s_dot) const override {
-    const double e = x(0) - level_;
-    s_dot[0] = x_dot(0) * (1.0 + 0.3 * e * e) + x_dot(1);
-    return true;
-  }
-  int ModeFromSigns(const int* signs) const override { return signs[0] >= 0 ? 0 : 1; }
-  double Control(double, const State&, const State&, const ModelTerms&, int mode) const override {
-    return mode == 0 ? -u_max_ : u_max_;
-  }
-
- private:
-  double level_, u_max_;
-};
-
 HybridProblem RelayPlant(std::shared_ptr<const TrackingController> controller, State x0) {
   StandardForceParameters f;
   f.constant = 1.5;
@@ -485,15 +455,16 @@ TEST(AffineFlow, ASlidingMotionFollowsItsSeriesToRounding) {
   EXPECT_LT(res.stats.steps, 40);
 }
 
-// A surface the series cannot carry: the sliding segment falls back to CVODE (the run's
-// tolerances), and still follows the closed form e²/(1 + e²/10) = C e^{−2(t − t_s)} from where
-// it entered.
+// A surface the series cannot carry, the relay's with s = e + x2 + e³/10 (e = x1 − L; its fields
+// are affine, u = ∓U, so method affine runs it): the sliding segment falls back to CVODE (the
+// run's tolerances). On the surface ė = −e (1 + e²/10), so e²/(1 + e²/10) = C e^{−2(t − t_s)}
+// from where it entered.
 TEST(AffineFlow, ASlidingFieldWithoutItsSeriesFallsBackToCvode) {
   const double L = 5.0;
   SimulatorOptions o = Affine(0.01);
   o.rtol = o.atol = 1e-12;
   const SimulationResult res =
-      HybridSimulator(o).Simulate(RelayPlant(std::make_shared<CubicRelay>(L, 1.0), State(L + 3.0, -2.0)));
+      HybridSimulator(o).Simulate(RelayPlant(std::make_shared<RelayController>(L, 1.0, 0.1), State(L + 3.0, -2.0)));
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   const std::vector<SlidingInterval> sliding = res.arc.SlidingIntervals();
   ASSERT_EQ(sliding.size(), 1u);

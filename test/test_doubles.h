@@ -58,22 +58,26 @@ class BangBangController final : public TrackingController {
   bool on_velocity_;
 };
 
-/// A relay on the surface s = (x1 − level) + x2: mode 0 (s ≥ 0) applies −u_max, mode 1 applies
-/// +u_max, and ṡ = ẋ1 + ẋ2 along any field (SwitchingRates), so its sliding motions can be
-/// continued. On the surface the plant ẍ = c + u slides with x2 = −(x1 − level).
+/// A relay on the surface s = (x1 − level) + x2 (+ cubic · (x1 − level)³): mode 0 (s ≥ 0)
+/// applies −u_max, mode 1 applies +u_max, and ṡ along any field is given (SwitchingRates), so its
+/// sliding motions can be continued. On the surface the plant ẍ = c + u slides with
+/// x2 = −(x1 − level) (cubic = 0; a cubic surface is not quadratic in the state, on purpose).
 class RelayController final : public TrackingController {
  public:
-  RelayController(double level, double u_max) : level_(level), u_max_(u_max) {}
+  RelayController(double level, double u_max, double cubic = 0.0)
+      : level_(level), u_max_(u_max), cubic_(cubic) {}
   std::string Name() const override { return "relay"; }
   double Restitution() const override { return 1.0; }
   bool IsAffine() const override { return true; }
   int NumSwitchingFunctions() const override { return 1; }
   void SwitchingFunctions(double, const State&, const State& x, double* s) const override {
-    s[0] = x(0) - level_ + x(1);
+    const double e = x(0) - level_;
+    s[0] = e + x(1) + cubic_ * e * e * e;
   }
-  bool SwitchingRates(double, const State&, const State&, const State&, const State& x_dot,
+  bool SwitchingRates(double, const State&, const State& x, const State&, const State& x_dot,
                       double* s_dot) const override {
-    s_dot[0] = x_dot(0) + x_dot(1);
+    const double e = x(0) - level_;
+    s_dot[0] = x_dot(0) * (1.0 + 3.0 * cubic_ * e * e) + x_dot(1);
     return true;
   }
   int ModeFromSigns(const int* signs) const override { return signs[0] >= 0 ? 0 : 1; }
@@ -82,7 +86,7 @@ class RelayController final : public TrackingController {
   }
 
  private:
-  double level_, u_max_;
+  double level_, u_max_, cubic_;
 };
 
 /// A reference that hovers at a fixed state and never impacts (not a solution of (3); used to
