@@ -46,7 +46,7 @@ const RowMeasures& TrackingEvaluator::last() const {
     euclidean_stale_ = false;
   }
   if (d_eps_stale_) {
-    last_.d_eps = std::sqrt(late_rows_.back().value);
+    last_.d_eps = std::sqrt(late_rows_.back().squared);
     d_eps_stale_ = false;
   }
   return last_;
@@ -84,7 +84,7 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   }
   const bool grid = s.kind == SampleKind::kGrid;
   if (late) {
-    late_rows_.push_back(LateRow{s.t, deferred_ ? squared : last_.d_eps, grid});
+    late_rows_.push_back(LateRow{s.t, squared, grid});
     if (!deferred_ && grid) AddToFit(s.t, last_.d_eps);
   } else {
     if (grid) AddToFit(s.t, last_.d_eps);
@@ -110,14 +110,14 @@ void TrackingEvaluator::AddToFit(double t, double d_eps) {
   fit_ty_ += t * y;
 }
 
-// The largest d_ε of the late rows at or after `from`: one root of the largest square when they
-// are deferred (sqrt is monotone and correctly rounded: the same number as the largest root).
-double TrackingEvaluator::DeferredMax(double from) const {
+// The largest d_ε of the late rows at or after `from`: the root of the largest square (sqrt is
+// monotone and correctly rounded: the same number as the largest root).
+double TrackingEvaluator::LateMax(double from) const {
   double largest = 0.0;
   for (const LateRow& row : late_rows_) {
-    if (row.t >= from) largest = std::max(largest, row.value);
+    if (row.t >= from) largest = std::max(largest, row.squared);
   }
-  return deferred_ ? std::sqrt(largest) : largest;
+  return std::sqrt(largest);
 }
 
 void TrackingEvaluator::OnEvent(const HybridEvent& e) {
@@ -265,7 +265,7 @@ TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
     for (const auto& [t, d] : window_max_) {
       if (t >= from) ev_.d_eps_ultimate = std::max(ev_.d_eps_ultimate, d);
     }
-    ev_.d_eps_ultimate = std::max(ev_.d_eps_ultimate, DeferredMax(from));
+    ev_.d_eps_ultimate = std::max(ev_.d_eps_ultimate, LateMax(from));
   }
   ev_.lyapunov_max_rise_flow = NegInfToNaN(ev_.lyapunov_max_rise_flow);
   ev_.lyapunov_max_rise_jump = NegInfToNaN(ev_.lyapunov_max_rise_jump);
@@ -277,7 +277,7 @@ TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
   if (options_.always_fit_rate || rate_decides) {
     if (deferred_) {
       for (const LateRow& row : late_rows_) {  // in row order, after the earlier rows' sums
-        if (row.grid) AddToFit(row.t, std::sqrt(row.value));
+        if (row.grid) AddToFit(row.t, std::sqrt(row.squared));
       }
     }
     const double den = fit_n_ * fit_tt_ - fit_t_ * fit_t_;

@@ -94,17 +94,18 @@ class TrackingEvaluator : public ArcObserver {
   // and Finish takes the max over both of the rows in the final window.
   std::deque<std::pair<double, double>> window_max_;
   const double late_from_;
-  // A late row: with `deferred` (no series kept, always_fit_rate false) only d_ε², whose root
-  // and logarithm Finish takes when it needs them, in row order (the same sums to the bit).
+  // A late row keeps d_ε²: its root is taken when asked (last(), LateMax); with `deferred_` (no
+  // series kept, always_fit_rate false) the row's logarithm for the fit too, at Finish in row
+  // order (the same sums to the bit).
   struct LateRow {
     double t = 0.0;
-    double value = 0.0;  // d_ε, or d_ε² when deferred_
+    double squared = 0.0;
     bool grid = false;
   };
   const bool deferred_;
   std::vector<LateRow> late_rows_;
   void AddToFit(double t, double d_eps);
-  double DeferredMax(double from) const;
+  double LateMax(double from) const;
 
   // Impacts.
   std::deque<PendingReference> pending_;

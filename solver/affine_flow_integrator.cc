@@ -39,53 +39,67 @@ BasicAffineFlowIntegrator<kMaxSize>::BasicAffineFlowIntegrator(const SegmentSyst
   }
 }
 
+// F of the segment (side 0), or while sliding the field F₊ or F₋ of a side (+1, −1); counted.
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::Field(int side, double t, const double* y, double* f) {
+  ++rhs_evals_;
+  const int flag = side == 0 ? system_.rhs(t, y, f, system_.data)
+                             : system_.side_rhs(t, y, side, f, system_.data);
+  return flag != 0 ? CV_RHSFUNC_FAIL : 0;
+}
+
 template <int kMaxSize>
 int BasicAffineFlowIntegrator<kMaxSize>::Linearize() {
+  const int flag = LinearizeField(0, a_, b_);
+  return flag != 0 ? flag : BoundStep();
+}
+
+// a, b of the field `side` at (t_, y_) from n + 1 evaluations, and the checks: the field at a
+// further state, and at a later time, against a y + b.
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::LinearizeField(int side, double (*a)[kMaxSize], double* b) {
   double f0[kMaxSize], yp[kMaxSize], fp[kMaxSize], scale[kMaxSize];
-  ++rhs_evals_;
-  if (system_.rhs(t_, y_, f0, system_.data) != 0) return CV_RHSFUNC_FAIL;
+  int flag = Field(side, t_, y_, f0);
+  if (flag != 0) return flag;
   for (int i = 0; i < n_; ++i) {
     scale[i] = std::max(1.0, std::abs(y_[i]));
     std::copy(y_, y_ + n_, yp);
     yp[i] += scale[i];
-    ++rhs_evals_;
-    if (system_.rhs(t_, yp, fp, system_.data) != 0) return CV_RHSFUNC_FAIL;
-    for (int j = 0; j < n_; ++j) a_[j][i] = (fp[j] - f0[j]) / scale[i];
+    flag = Field(side, t_, yp, fp);
+    if (flag != 0) return flag;
+    for (int j = 0; j < n_; ++j) a[j][i] = (fp[j] - f0[j]) / scale[i];
   }
   for (int j = 0; j < n_; ++j) {
-    b_[j] = f0[j];
-    for (int i = 0; i < n_; ++i) b_[j] -= a_[j][i] * y_[i];
+    b[j] = f0[j];
+    for (int i = 0; i < n_; ++i) b[j] -= a[j][i] * y_[i];
   }
-
-  // The checks: F at a further state, and at a later time, against A y + b.
   for (int i = 0; i < n_; ++i) yp[i] = y_[i] + CheckDirection(i) * scale[i];
-  int flag = CheckAffine(t_, yp, f0, scale, "affine in the state");
+  flag = CheckAffine(side, a, b, t_, yp, f0, scale, "affine in the state");
   if (flag != 0) return flag;
-  flag = CheckAffine(t_ + 0.5 * std::min(1.0, stop_time_ - t_), y_, f0, scale, "constant in time");
-  if (flag != 0) return flag;
-  return BoundStep();
+  return CheckAffine(side, a, b, t_ + 0.5 * std::min(1.0, stop_time_ - t_), y_, f0, scale, "constant in time");
 }
 
-// F at (t, y) against A y + b, to kAffineTolerance of the terms' size (f0: F where A, b were
-// found; scale: the probes' sizes).
+// The field `side` at (t, y) against a y + b, to kAffineTolerance of the terms' size (f0: the
+// field where a, b were found; scale: the probes' sizes).
 template <int kMaxSize>
-int BasicAffineFlowIntegrator<kMaxSize>::CheckAffine(double t, const double* y, const double* f0,
+int BasicAffineFlowIntegrator<kMaxSize>::CheckAffine(int side, const double (*a)[kMaxSize], const double* b,
+                                                     double t, const double* y, const double* f0,
                                                      const double* scale, const char* what) {
   double f[kMaxSize];
-  ++rhs_evals_;
-  if (system_.rhs(t, y, f, system_.data) != 0) return CV_RHSFUNC_FAIL;
+  const int flag = Field(side, t, y, f);
+  if (flag != 0) return flag;
   for (int j = 0; j < n_; ++j) {
-    double predicted = b_[j], size = std::abs(b_[j]) + std::abs(f0 != nullptr ? f0[j] : f[j]);
+    double predicted = b[j], size = std::abs(b[j]) + std::abs(f0 != nullptr ? f0[j] : f[j]);
     for (int i = 0; i < n_; ++i) {
-      predicted += a_[j][i] * y[i];
-      size += std::abs(a_[j][i]) * scale[i];
+      predicted += a[j][i] * y[i];
+      size += std::abs(a[j][i]) * scale[i];
     }
     if (std::abs(f[j] - predicted) > kAffineTolerance * std::max(size, 1.0)) {
       std::ostringstream m;
       m.precision(17);
-      m << "method affine: the right-hand side is not " << what << " at t = " << t_
-        << ": component " << j << " is " << f[j] << " where the affine fit gives " << predicted
-        << " (use adams or bdf for this model)";
+      m << "method affine: the " << (side == 0 ? "right-hand side" : side > 0 ? "field F+" : "field F-")
+        << " is not " << what << " at t = " << t_ << ": component " << j << " is " << f[j]
+        << " where the affine fit gives " << predicted << " (use adams or bdf for this model)";
       error_ = m.str();
       return CV_ILL_INPUT;
     }
@@ -95,13 +109,19 @@ int BasicAffineFlowIntegrator<kMaxSize>::CheckAffine(double t, const double* y, 
 
 template <int kMaxSize>
 int BasicAffineFlowIntegrator<kMaxSize>::BoundStep() {
-  // Step bound: ‖A h‖∞ ≤ 1/2, so the terms of the series fall at least like 2^-k / k!.
-  double norm = 0.0;
-  for (int j = 0; j < n_; ++j) {
-    double row = 0.0;
-    for (int i = 0; i < n_; ++i) row += std::abs(a_[j][i]);
-    norm = std::max(norm, row);
-  }
+  // Step bound: ‖A h‖∞ ≤ 1/2, so the terms of the series fall at least like 2^-k / k! (while
+  // sliding, for the faster of the two sides' fields).
+  auto row_sum_norm = [this](const double (*a)[kMaxSize]) {
+    double norm = 0.0;
+    for (int j = 0; j < n_; ++j) {
+      double row = 0.0;
+      for (int i = 0; i < n_; ++i) row += std::abs(a[j][i]);
+      norm = std::max(norm, row);
+    }
+    return norm;
+  };
+  double norm = row_sum_norm(a_);
+  if (sliding_) norm = std::max(norm, row_sum_norm(sliding_model_.a_plus));
   h_max_ = norm > 0.0 ? 0.5 / norm : std::numeric_limits<double>::infinity();
   if (options_.max_step > 0.0) h_max_ = std::min(h_max_, options_.max_step);
   // A stiff segment (a large ‖A‖) would need more steps than the run may take: say so now.
@@ -168,7 +188,7 @@ bool BasicAffineFlowIntegrator<kMaxSize>::FieldFromMemo(const SegmentMemo& memo)
   std::copy(memo.b, memo.b + kMaxSize, b_);
   double scale[kMaxSize];
   for (int i = 0; i < n_; ++i) scale[i] = std::max(1.0, std::abs(y_[i]));
-  if (CheckAffine(t_, y_, nullptr, scale, "affine in the state") != 0) {
+  if (CheckAffine(0, a_, b_, t_, y_, nullptr, scale, "affine in the state") != 0) {
     error_.clear();
     return false;
   }
@@ -188,14 +208,7 @@ bool BasicAffineFlowIntegrator<kMaxSize>::ModelsFromMemo(const SegmentMemo& memo
   for (int k = 0; k < m; ++k) {
     if (memo.ignored[k]) continue;
     const RootModel& model = memo.models[k];
-    double value = model.g0;
-    for (int a = 0; a < n_; ++a) {
-      value += model.grad[a] * d[a];
-      if (!model.linear) {
-        for (int b = 0; b < n_; ++b) value += 0.5 * d[a] * model.hessian[a][b] * d[b];
-      }
-    }
-    errors[k] = std::abs(value - g_lo_[k]);
+    errors[k] = std::abs(model.At(d, n_) - g_lo_[k]);
     const double size = std::max({model.scale, std::abs(g_lo_[k]), 1e-300});
     if (!(errors[k] <= kAffineTolerance * size)) return false;
   }
@@ -204,11 +217,7 @@ bool BasicAffineFlowIntegrator<kMaxSize>::ModelsFromMemo(const SegmentMemo& memo
     if (ignored_[k]) continue;  // not used: its model stays as it is
     RootModel& model = models_[k];
     model = memo.models[k];
-    if (!model.linear) {
-      for (int a = 0; a < n_; ++a) {
-        for (int b = 0; b < n_; ++b) model.grad[a] += model.hessian[a][b] * d[b];
-      }
-    }
+    model.MoveGradient(d, n_);
     model.g0 = g_lo_[k];
     model.scale = std::max(model.scale, std::abs(g_lo_[k]));
     model.fit_error = std::max(model.fit_error, errors[k]);
@@ -318,7 +327,11 @@ int BasicAffineFlowIntegrator<kMaxSize>::Step(double* t, double* y) {
   if (sliding_) {
     const double allowed = ExpandSliding(h);
     if (!(allowed > 0.0)) {
-      error_ = "method affine: the sliding field's series is not finite at t = " + std::to_string(t_);
+      std::ostringstream m;
+      m.precision(17);
+      m << "method affine: the sliding field's series is not finite at t = " << t_
+        << " (the two sides' rates of the surface are equal there)";
+      error_ = m.str();
       return CV_CONV_FAILURE;
     }
     if (allowed < h) {

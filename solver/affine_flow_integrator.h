@@ -85,8 +85,11 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   static constexpr int kSamples = 16;      // root-function samples per step
   static constexpr int kEarlySamples = 3;  // extra samples early in a segment's first step
 
+  int Field(int side, double t, const double* y, double* f);  // F (0) or a sliding side's F± (±1)
   int Linearize();                                // A, b at (t_, y_); a negative flag on failure
-  int CheckAffine(double t, const double* y, const double* f0, const double* scale, const char* what);
+  int LinearizeField(int side, double (*a)[kMaxSize], double* b);  // the same for any Field
+  int CheckAffine(int side, const double (*a)[kMaxSize], const double* b, double t, const double* y,
+                  const double* f0, const double* scale, const char* what);
   int BoundStep();                                // h_max_ from A; a negative flag on failure
   void Expand(double h);                          // the series at t_ for a step of length h
   void Evaluate(double tau, double* y) const;     // the series at t_step_ + tau, kMaxSize entries
@@ -98,7 +101,13 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   int Refine(double* lo, double* hi, double* y_hi);  // shrink the bracket to a few ulp
   bool Reportable(int i, double before, double after) const;
   // The rigorous part (see the file comment).
+  struct RootModel;
   int FitRootModels();            // at a restart; a negative flag on failure
+  // The fit's probes of the m root functions (surface: of the sliding surface) around `center`
+  // with sizes `scale`, into fit_plus_, fit_minus_, fit_both_ and fit_check_ (the verification
+  // state center + d at a later time); then one function's model from them.
+  int ProbeModels(bool surface, int m, const double* center, const double* scale, double* d);
+  void FitModel(int k, int m, double g0, const double* scale, const double* d, RootModel* model) const;
   bool ReuseRootModels();         // the previous models still hold: moved to the new centre
   void Stash(int k);              // keeps slot k's model (with its centre) for its next use
   void Displacement(double h);    // e_ and reach_ of the current step
@@ -139,18 +148,8 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
 
   double a_[kMaxSize][kMaxSize] = {};
   double b_[kMaxSize] = {};
-  // While sliding: F₊ = a_plus y + b_plus, F₋ = a_ y + b_ (so that the rest of the class sees
-  // the negative side's field), s = s0 + gᵀd + ½ dᵀH d with d = y − center, k.
-  const bool sliding_;
-  struct SlidingModel {
-    double a_plus[kMaxSize][kMaxSize] = {};
-    double b_plus[kMaxSize] = {};
-    double s0 = 0.0;
-    double grad[kMaxSize] = {};
-    double hessian[kMaxSize][kMaxSize] = {};
-    double center[kMaxSize] = {};
-    double stabilization = 0.0;
-  } sliding_model_;
+  const bool sliding_;  // the system has side_rhs and surface: every segment slides
+
   double h_max_ = 0.0;
   double t_ = 0.0;
   double stop_time_ = 0.0;
@@ -176,7 +175,34 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
     double hessian_norm = 0.0;  // ‖H‖∞, the largest row sum of |H|
     double scale = 0.0;         // the largest |g| at the fit's probes
     double fit_error = 0.0;     // its error at the verification probe
+    // g at the centre + d.
+    double At(const double* d, int n) const {
+      double value = g0;
+      for (int a = 0; a < n; ++a) {
+        value += grad[a] * d[a];
+        if (!linear) {
+          for (int b = 0; b < n; ++b) value += 0.5 * d[a] * hessian[a][b] * d[b];
+        }
+      }
+      return value;
+    }
+    // ∇g moved to the centre + d (H is unchanged; g0 is the caller's).
+    void MoveGradient(const double* d, int n) {
+      if (linear) return;
+      for (int a = 0; a < n; ++a) {
+        for (int b = 0; b < n; ++b) grad[a] += hessian[a][b] * d[b];
+      }
+    }
   };
+  // While sliding: F₊ = a_plus y + b_plus, F₋ = a_ y + b_ (so that the rest of the class sees
+  // the negative side's field), s's quadratic model around `center`, and k.
+  struct SlidingModel {
+    double a_plus[kMaxSize][kMaxSize] = {};
+    double b_plus[kMaxSize] = {};
+    RootModel surface;
+    double center[kMaxSize] = {};
+    double stabilization = 0.0;
+  } sliding_model_;
   std::vector<RootModel> models_;
   std::vector<RootModel> stashed_;  // per slot: the function's model while the slot is unused
   std::vector<std::array<double, kMaxSize>> stash_center_;

@@ -33,40 +33,8 @@ int BasicAffineFlowIntegrator<kMaxSize>::FitRootModels() {
   std::fill(ignored_.begin(), ignored_.end(), 0);  // the probes see every function
   std::copy(y_, y_ + n_, y0_);
   for (int i = 0; i < n_; ++i) probe_scale_[i] = std::max(1.0, std::abs(y_[i]));
-  // g at y0 ± s_i e_i and y0 + s_i e_i + s_j e_j: central differences give ∇g and H exactly for
-  // a quadratic g, up to rounding.
-  std::vector<double>& plus = fit_plus_;
-  std::vector<double>& minus = fit_minus_;
-  std::vector<double>& both = fit_both_;
-  std::vector<double>& v = fit_check_;
-  plus.resize(n_ * m);
-  minus.resize(n_ * m);
-  both.resize(n_ * n_ * m);
-  v.resize(m);
-  double y[kMaxSize];
-  for (int i = 0; i < n_; ++i) {
-    std::copy(y0_, y0_ + n_, y);
-    y[i] = y0_[i] + probe_scale_[i];
-    int flag = Roots(t_, y, &plus[i * m]);
-    if (flag != 0) return flag;
-    y[i] = y0_[i] - probe_scale_[i];
-    flag = Roots(t_, y, &minus[i * m]);
-    if (flag != 0) return flag;
-    for (int j = i + 1; j < n_; ++j) {
-      std::copy(y0_, y0_ + n_, y);
-      y[i] += probe_scale_[i];
-      y[j] += probe_scale_[j];
-      flag = Roots(t_, y, &both[(i * n_ + j) * m]);
-      if (flag != 0) return flag;
-    }
-  }
-  // The verification: a further state, at a later time (the functions must not depend on t).
   double d[kMaxSize];
-  for (int i = 0; i < n_; ++i) {
-    d[i] = CheckDirection(i) * probe_scale_[i];
-    y[i] = y0_[i] + d[i];
-  }
-  const int flag = Roots(t_ + 0.5 * std::min(1.0, stop_time_ - t_), y, v.data());
+  const int flag = ProbeModels(false, m, y0_, probe_scale_, d);
   if (flag != 0) return flag;
   all_fitted_ = true;
   for (int k = 0; k < m; ++k) {
@@ -78,44 +46,98 @@ int BasicAffineFlowIntegrator<kMaxSize>::FitRootModels() {
       ignored_[k] = 1;
       continue;
     }
-    model.g0 = g_lo_[k];
-    model.scale = std::abs(model.g0);
-    for (int i = 0; i < n_; ++i) {
-      const double gp = plus[i * m + k], gm = minus[i * m + k], si = probe_scale_[i];
-      model.scale = std::max({model.scale, std::abs(gp), std::abs(gm)});
-      model.grad[i] = (gp - gm) / (2.0 * si);
-      model.hessian[i][i] = (gp - 2.0 * model.g0 + gm) / (si * si);
-    }
-    for (int i = 0; i < n_; ++i) {
-      for (int j = i + 1; j < n_; ++j) {
-        const double gij = both[(i * n_ + j) * m + k];
-        model.scale = std::max(model.scale, std::abs(gij));
-        const double h = (gij - plus[i * m + k] - plus[j * m + k] + model.g0) /
-                         (probe_scale_[i] * probe_scale_[j]);
-        model.hessian[i][j] = model.hessian[j][i] = h;
-      }
-    }
-    double predicted = model.g0, hd[kMaxSize] = {};
-    for (int i = 0; i < n_; ++i) {
-      predicted += model.grad[i] * d[i];
-      for (int j = 0; j < n_; ++j) hd[i] += model.hessian[i][j] * d[j];
-      predicted += 0.5 * d[i] * hd[i];
-      for (int j = 0; j < n_; ++j) model.linear = model.linear && model.hessian[i][j] == 0.0;
-    }
-    model.fit_error = std::abs(v[k] - predicted);
-    for (int a = 0; a < n_; ++a) {
-      double row = 0.0;
-      for (int b = 0; b < n_; ++b) row += std::abs(model.hessian[a][b]);
-      model.hessian_norm = std::max(model.hessian_norm, row);
-    }
-    model.fitted = std::isfinite(predicted) &&
-                   model.fit_error <= kAffineTolerance * std::max(model.scale, 1e-300);
-    model.constant = model.linear;
-    for (int i = 0; i < n_; ++i) model.constant = model.constant && model.grad[i] == 0.0;
+    FitModel(k, m, g_lo_[k], probe_scale_, d, &model);
   }
   for (int k = 0; k < m; ++k) all_fitted_ = all_fitted_ && (models_[k].fitted || ignored_[k]);
   have_models_ = true;
   return 0;
+}
+
+// g at center ± s_i e_i and center + s_i e_i + s_j e_j (central differences give ∇g and H
+// exactly for a quadratic g, up to rounding), and at the verification state center + d at a
+// later time (the functions must not depend on t).
+template <int kMaxSize>
+int BasicAffineFlowIntegrator<kMaxSize>::ProbeModels(bool surface, int m, const double* center,
+                                                     const double* scale, double* d) {
+  std::vector<double>& plus = fit_plus_;
+  std::vector<double>& minus = fit_minus_;
+  std::vector<double>& both = fit_both_;
+  std::vector<double>& v = fit_check_;
+  plus.resize(n_ * m);
+  minus.resize(n_ * m);
+  both.resize(n_ * n_ * m);
+  v.resize(m);
+  auto g = [&](double t, const double* y, double* out) {
+    if (!surface) return Roots(t, y, out);
+    return system_.surface(t, y, out, system_.data) != 0 ? CV_RTFUNC_FAIL : 0;
+  };
+  double y[kMaxSize];
+  for (int i = 0; i < n_; ++i) {
+    std::copy(center, center + n_, y);
+    y[i] = center[i] + scale[i];
+    int flag = g(t_, y, &plus[i * m]);
+    if (flag != 0) return flag;
+    y[i] = center[i] - scale[i];
+    flag = g(t_, y, &minus[i * m]);
+    if (flag != 0) return flag;
+    for (int j = i + 1; j < n_; ++j) {
+      std::copy(center, center + n_, y);
+      y[i] += scale[i];
+      y[j] += scale[j];
+      flag = g(t_, y, &both[(i * n_ + j) * m]);
+      if (flag != 0) return flag;
+    }
+  }
+  for (int i = 0; i < n_; ++i) {
+    d[i] = CheckDirection(i) * scale[i];
+    y[i] = center[i] + d[i];
+  }
+  return g(t_ + 0.5 * std::min(1.0, stop_time_ - t_), y, v.data());
+}
+
+// Function k's model from ProbeModels' values (g0 its value at the centre), verified at the
+// further state.
+template <int kMaxSize>
+void BasicAffineFlowIntegrator<kMaxSize>::FitModel(int k, int m, double g0, const double* scale,
+                                                   const double* d, RootModel* out) const {
+  const std::vector<double>& plus = fit_plus_;
+  const std::vector<double>& minus = fit_minus_;
+  const std::vector<double>& both = fit_both_;
+  const std::vector<double>& v = fit_check_;
+  RootModel& model = *out;
+  model.g0 = g0;
+  model.scale = std::abs(model.g0);
+  for (int i = 0; i < n_; ++i) {
+    const double gp = plus[i * m + k], gm = minus[i * m + k], si = scale[i];
+    model.scale = std::max({model.scale, std::abs(gp), std::abs(gm)});
+    model.grad[i] = (gp - gm) / (2.0 * si);
+    model.hessian[i][i] = (gp - 2.0 * model.g0 + gm) / (si * si);
+  }
+  for (int i = 0; i < n_; ++i) {
+    for (int j = i + 1; j < n_; ++j) {
+      const double gij = both[(i * n_ + j) * m + k];
+      model.scale = std::max(model.scale, std::abs(gij));
+      const double h = (gij - plus[i * m + k] - plus[j * m + k] + model.g0) / (scale[i] * scale[j]);
+      model.hessian[i][j] = model.hessian[j][i] = h;
+    }
+  }
+  double predicted = model.g0, hd[kMaxSize] = {};
+  for (int i = 0; i < n_; ++i) {
+    predicted += model.grad[i] * d[i];
+    for (int j = 0; j < n_; ++j) hd[i] += model.hessian[i][j] * d[j];
+    predicted += 0.5 * d[i] * hd[i];
+    for (int j = 0; j < n_; ++j) model.linear = model.linear && model.hessian[i][j] == 0.0;
+  }
+  model.fit_error = std::abs(v[k] - predicted);
+  for (int a = 0; a < n_; ++a) {
+    double row = 0.0;
+    for (int b = 0; b < n_; ++b) row += std::abs(model.hessian[a][b]);
+    model.hessian_norm = std::max(model.hessian_norm, row);
+  }
+  model.fitted = std::isfinite(predicted) &&
+                 model.fit_error <= kAffineTolerance * std::max(model.scale, 1e-300);
+  model.constant = model.linear;
+  for (int i = 0; i < n_; ++i) model.constant = model.constant && model.grad[i] == 0.0;
 }
 
 template <int kMaxSize>
@@ -154,17 +176,7 @@ bool BasicAffineFlowIntegrator<kMaxSize>::ReuseRootModels() {
       dc[a] = y_[a] - center[a];
       dp[a] = y[a] - center[a];
     }
-    auto predict = [&](const double* d) {
-      double value = model.g0;
-      for (int a = 0; a < n_; ++a) {
-        value += model.grad[a] * d[a];
-        if (!model.linear) {
-          for (int b = 0; b < n_; ++b) value += 0.5 * d[a] * model.hessian[a][b] * d[b];
-        }
-      }
-      return value;
-    };
-    return std::max(std::abs(predict(dc) - g_lo_[k]), std::abs(predict(dp) - v[k]));
+    return std::max(std::abs(model.At(dc, n_) - g_lo_[k]), std::abs(model.At(dp, n_) - v[k]));
   };
   auto holds = [&](const RootModel& model, int k, double error) {
     const double size = std::max({model.scale, std::abs(g_lo_[k]), std::abs(v[k]), 1e-300});
@@ -218,15 +230,10 @@ bool BasicAffineFlowIntegrator<kMaxSize>::ReuseRootModels() {
     if (change[k] == 2) models_[k] = stashed_[k];
     const double* center = change[k] == 2 ? stash_center_[k].data() : y0_;
     RootModel& model = models_[k];
-    double grad[kMaxSize];
-    for (int a = 0; a < n_; ++a) {
-      grad[a] = model.grad[a];
-      if (!model.linear) {
-        for (int b = 0; b < n_; ++b) grad[a] += model.hessian[a][b] * (y_[b] - center[b]);
-      }
-    }
+    double d[kMaxSize];
+    for (int a = 0; a < n_; ++a) d[a] = y_[a] - center[a];
+    model.MoveGradient(d, n_);
     model.g0 = g_lo_[k];
-    std::copy(grad, grad + n_, model.grad);
     model.scale = std::max({model.scale, std::abs(g_lo_[k]), std::abs(v[k])});
     model.fit_error = std::max(model.fit_error, errors[k]);
   }
@@ -445,6 +452,8 @@ void BasicAffineFlowIntegrator<kMaxSize>::SignPoints(double h) {
 
 // The members above for both lane counts (the rest: affine_flow_integrator.cc).
 template int BasicAffineFlowIntegrator<4>::FitRootModels();
+template int BasicAffineFlowIntegrator<4>::ProbeModels(bool, int, const double*, const double*, double*);
+template void BasicAffineFlowIntegrator<4>::FitModel(int, int, double, const double*, const double*, RootModel*) const;
 template bool BasicAffineFlowIntegrator<4>::ReuseRootModels();
 template void BasicAffineFlowIntegrator<4>::Stash(int);
 template void BasicAffineFlowIntegrator<4>::Displacement(double);
@@ -452,6 +461,8 @@ template bool BasicAffineFlowIntegrator<4>::Excluded(int) const;
 template void BasicAffineFlowIntegrator<4>::PolynomialOf(int, double*, int*, double*) const;
 template void BasicAffineFlowIntegrator<4>::SignPoints(double);
 template int BasicAffineFlowIntegrator<16>::FitRootModels();
+template int BasicAffineFlowIntegrator<16>::ProbeModels(bool, int, const double*, const double*, double*);
+template void BasicAffineFlowIntegrator<16>::FitModel(int, int, double, const double*, const double*, RootModel*) const;
 template bool BasicAffineFlowIntegrator<16>::ReuseRootModels();
 template void BasicAffineFlowIntegrator<16>::Stash(int);
 template void BasicAffineFlowIntegrator<16>::Displacement(double);

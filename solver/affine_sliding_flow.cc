@@ -17,9 +17,9 @@
 // recursion for a product and for a ratio of series), so the step's series is the solution to
 // rounding as on the affine segments, and the root functions' certified signs, the root
 // location and the dense output work on it unchanged. The models are fitted at the restart and
-// checked there: F± at a further state and a later time as Linearize checks F, the quadratic s
-// at a further state, and the assembled F against the run's own sliding right-hand side at y0
-// and at a further state. A failure is reported by the next Step, and SimulationRun integrates
+// checked there: F± at a further state and a later time as Linearize checks F (LinearizeField),
+// s by the root functions' own quadratic fit and verification (ProbeModels, FitModel), and the
+// assembled F against the run's own sliding right-hand side at y0 and at a further state. A failure is reported by the next Step, and SimulationRun integrates
 // that segment with CVODE instead.
 
 namespace hytrack {
@@ -30,9 +30,7 @@ template <int kMaxSize>
 int BasicAffineFlowIntegrator<kMaxSize>::FitSlidingField() {
   SlidingModel& m = sliding_model_;
   m.stabilization = system_.sliding_stabilization;
-  double scale[kMaxSize] = {}, yp[kMaxSize] = {}, f0[kMaxSize] = {}, fp[kMaxSize] = {};
-  for (int i = 0; i < n_; ++i) scale[i] = std::max(1.0, std::abs(y_[i]));
-  auto fail = [this](const std::string& what) {
+  auto fail = [this](const char* what) {
     std::ostringstream text;
     text.precision(17);
     text << "method affine: the sliding field at t = " << t_ << " is not built from affine "
@@ -40,128 +38,56 @@ int BasicAffineFlowIntegrator<kMaxSize>::FitSlidingField() {
     error_ = text.str();
     return CV_ILL_INPUT;
   };
-  // F₊ into a_plus, b_plus and F₋ into a_, b_ (n + 1 evaluations each), each checked at a
-  // further state and at a later time.
-  for (const int side : {+1, -1}) {
-    double(*a)[kMaxSize] = side > 0 ? m.a_plus : a_;
-    double* b = side > 0 ? m.b_plus : b_;
-    rhs_evals_ += n_ + 3;
-    if (system_.side_rhs(t_, y_, side, f0, system_.data) != 0) return CV_RHSFUNC_FAIL;
-    for (int i = 0; i < n_; ++i) {
-      std::copy(y_, y_ + n_, yp);
-      yp[i] += scale[i];
-      if (system_.side_rhs(t_, yp, side, fp, system_.data) != 0) return CV_RHSFUNC_FAIL;
-      for (int j = 0; j < n_; ++j) a[j][i] = (fp[j] - f0[j]) / scale[i];
-    }
-    for (int j = 0; j < n_; ++j) {
-      b[j] = f0[j];
-      for (int i = 0; i < n_; ++i) b[j] -= a[j][i] * y_[i];
-    }
-    for (int check = 0; check < 2; ++check) {
-      const double t = check == 0 ? t_ : t_ + 0.5 * std::min(1.0, stop_time_ - t_);
-      for (int i = 0; i < n_; ++i) yp[i] = y_[i] + (check == 0 ? CheckDirection(i) * scale[i] : 0.0);
-      if (system_.side_rhs(t, yp, side, fp, system_.data) != 0) return CV_RHSFUNC_FAIL;
-      for (int j = 0; j < n_; ++j) {
-        double predicted = b[j], size = std::abs(b[j]) + std::abs(f0[j]);
-        for (int i = 0; i < n_; ++i) {
-          predicted += a[j][i] * yp[i];
-          size += std::abs(a[j][i]) * scale[i];
-        }
-        if (std::abs(fp[j] - predicted) > kAffineTolerance * std::max(size, 1.0)) {
-          return fail(std::string(side > 0 ? "F+" : "F-") + (check == 0 ? " is not affine" : " depends on t"));
-        }
-      }
-    }
-  }
-  // s by central differences, exact for a quadratic up to rounding, checked at a further state.
-  double sp[kMaxSize] = {}, sm[kMaxSize] = {};
-  if (system_.surface(t_, y_, &m.s0, system_.data) != 0) return CV_RTFUNC_FAIL;
+  // F₊ into a_plus, b_plus and F₋ into a_, b_, each checked as Linearize checks F.
+  int flag = LinearizeField(+1, m.a_plus, m.b_plus);
+  if (flag == 0) flag = LinearizeField(-1, a_, b_);
+  if (flag != 0) return flag;
+  // s fitted and verified as the root functions are (FitRootModels), around y_.
+  double scale[kMaxSize], d[kMaxSize], s0 = 0.0;
+  for (int i = 0; i < n_; ++i) scale[i] = std::max(1.0, std::abs(y_[i]));
+  if (system_.surface(t_, y_, &s0, system_.data) != 0) return CV_RTFUNC_FAIL;
+  flag = ProbeModels(true, 1, y_, scale, d);
+  if (flag != 0) return flag;
+  m.surface = RootModel();
+  FitModel(0, 1, s0, scale, d, &m.surface);
+  if (!m.surface.fitted) return fail("s is not quadratic");
   std::copy(y_, y_ + n_, m.center);
-  for (int i = 0; i < n_; ++i) {
-    std::copy(y_, y_ + n_, yp);
-    yp[i] = y_[i] + scale[i];
-    if (system_.surface(t_, yp, &sp[i], system_.data) != 0) return CV_RTFUNC_FAIL;
-    yp[i] = y_[i] - scale[i];
-    if (system_.surface(t_, yp, &sm[i], system_.data) != 0) return CV_RTFUNC_FAIL;
-    m.grad[i] = (sp[i] - sm[i]) / (2.0 * scale[i]);
-    m.hessian[i][i] = (sp[i] - 2.0 * m.s0 + sm[i]) / (scale[i] * scale[i]);
-  }
-  double size = std::abs(m.s0);
-  for (int i = 0; i < n_; ++i) {
-    size = std::max({size, std::abs(sp[i]), std::abs(sm[i])});
-    for (int j = i + 1; j < n_; ++j) {
-      std::copy(y_, y_ + n_, yp);
-      yp[i] += scale[i];
-      yp[j] += scale[j];
-      double both = 0.0;
-      if (system_.surface(t_, yp, &both, system_.data) != 0) return CV_RTFUNC_FAIL;
-      size = std::max(size, std::abs(both));
-      m.hessian[i][j] = m.hessian[j][i] = (both - sp[i] - sp[j] + m.s0) / (scale[i] * scale[j]);
-    }
-  }
-  double d[kMaxSize] = {}, s_check = 0.0;
-  for (int i = 0; i < n_; ++i) {
-    d[i] = CheckDirection(i) * scale[i];
-    yp[i] = y_[i] + d[i];
-  }
-  if (system_.surface(t_, yp, &s_check, system_.data) != 0) return CV_RTFUNC_FAIL;
-  double predicted = m.s0;
-  for (int i = 0; i < n_; ++i) {
-    predicted += m.grad[i] * d[i];
-    for (int j = 0; j < n_; ++j) predicted += 0.5 * d[i] * m.hessian[i][j] * d[j];
-  }
-  if (std::abs(s_check - predicted) > kAffineTolerance * std::max(size, 1.0)) {
-    return fail("s is not quadratic");
-  }
   // The assembled field against the run's own sliding right-hand side, at y0 and nearby.
+  double yp[kMaxSize], f[kMaxSize], model[kMaxSize];
   for (const double step : {0.0, 1e-3}) {
     for (int i = 0; i < n_; ++i) yp[i] = y_[i] + step * CheckDirection(i) * scale[i];
-    ++rhs_evals_;
-    if (system_.rhs(t_, yp, fp, system_.data) != 0) return CV_RHSFUNC_FAIL;
-    SlidingField(yp, f0);
+    flag = Field(0, t_, yp, f);
+    if (flag != 0) return flag;
+    SlidingField(yp, model);
     for (int j = 0; j < n_; ++j) {
-      if (!(std::abs(fp[j] - f0[j]) <= kAffineTolerance * std::max({1.0, std::abs(fp[j]), std::abs(b_[j])}))) {
+      if (!(std::abs(f[j] - model[j]) <= kAffineTolerance * std::max({1.0, std::abs(f[j]), std::abs(b_[j])}))) {
         return fail("the sliding right-hand side differs from F- + alpha (F+ - F-)");
       }
     }
   }
   // The step bound of the affine segments for the faster side; ExpandSliding shortens a step
-  // whose series does not converge within kMaxTerms (α's poles, where ṡ₊ = ṡ₋).
-  double norm = 0.0;
-  for (int j = 0; j < n_; ++j) {
-    double plus = 0.0, minus = 0.0;
-    for (int i = 0; i < n_; ++i) {
-      plus += std::abs(m.a_plus[j][i]);
-      minus += std::abs(a_[j][i]);
-    }
-    norm = std::max({norm, plus, minus});
-  }
-  h_max_ = norm > 0.0 ? 0.5 / norm : std::numeric_limits<double>::infinity();
-  if (options_.max_step > 0.0) h_max_ = std::min(h_max_, options_.max_step);
-  return 0;
+  // whose series does not converge soon enough (α's poles, where ṡ₊ = ṡ₋).
+  return BoundStep();
 }
 
 template <int kMaxSize>
 void BasicAffineFlowIntegrator<kMaxSize>::SlidingField(const double* y, double* f) const {
   const SlidingModel& m = sliding_model_;
-  double d[kMaxSize] = {}, grad[kMaxSize] = {}, fp[kMaxSize] = {}, fm[kMaxSize] = {};
-  double s = m.s0;
+  double d[kMaxSize] = {}, fp[kMaxSize] = {}, fm[kMaxSize] = {};
   for (int i = 0; i < n_; ++i) d[i] = y[i] - m.center[i];
+  RootModel at_y = m.surface;  // ∇s at y
+  at_y.MoveGradient(d, n_);
+  const double s = m.surface.At(d, n_);
+  double rate_plus = 0.0, rate_minus = 0.0;
   for (int i = 0; i < n_; ++i) {
-    grad[i] = m.grad[i];
-    for (int j = 0; j < n_; ++j) grad[i] += m.hessian[i][j] * d[j];
-    s += (m.grad[i] + 0.5 * (grad[i] - m.grad[i])) * d[i];
     fp[i] = m.b_plus[i];
     fm[i] = b_[i];
     for (int j = 0; j < n_; ++j) {
       fp[i] += m.a_plus[i][j] * y[j];
       fm[i] += a_[i][j] * y[j];
     }
-  }
-  double rate_plus = 0.0, rate_minus = 0.0;
-  for (int i = 0; i < n_; ++i) {
-    rate_plus += grad[i] * fp[i];
-    rate_minus += grad[i] * fm[i];
+    rate_plus += at_y.grad[i] * fp[i];
+    rate_minus += at_y.grad[i] * fm[i];
   }
   const double alpha = (-m.stabilization * s - rate_minus) / (rate_plus - rate_minus);
   for (int i = 0; i < n_; ++i) f[i] = fm[i] + alpha * (fp[i] - fm[i]);
@@ -217,19 +143,19 @@ double BasicAffineFlowIntegrator<kMaxSize>::ExpandSliding(double h) {
   const double floor = std::max(size_of(0), 1e-300);
   for (int k = 0; k + 1 < kMaxTerms; ++k) {
     const double* d = k == 0 ? d0 : c[k];
-    double s = k == 0 ? m.s0 : 0.0;
+    double s = k == 0 ? m.surface.g0 : 0.0;
     for (int i = 0; i < kMaxSize; ++i) {
       double sum = 0.0, p = k == 0 ? m.b_plus[i] : 0.0, q = k == 0 ? b_[i] : 0.0;
       for (int j = 0; j < kMaxSize; ++j) {
-        sum += m.hessian[i][j] * d[j];
+        sum += m.surface.hessian[i][j] * d[j];
         p += m.a_plus[i][j] * c[k][j];
         q += a_[i][j] * c[k][j];
       }
       hd[k][i] = sum;
-      grad[k][i] = (k == 0 ? m.grad[i] : 0.0) + sum;
+      grad[k][i] = (k == 0 ? m.surface.grad[i] : 0.0) + sum;
       minus[k][i] = q;
       delta[k][i] = p - q;
-      s += m.grad[i] * d[i];
+      s += m.surface.grad[i] * d[i];
     }
     // ½ Σ_{a+b=k} d_aᵀ H d_b (H symmetric): each pair once, the middle one halved.
     for (int a = 0; 2 * a <= k; ++a) {

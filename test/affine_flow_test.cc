@@ -18,6 +18,7 @@
 #include "hytrack/models/paper_example.h"
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/scenario.h"
+#include "hytrack/solver/affine_flow_integrator.h"
 #include "hytrack/solver/hybrid_simulator.h"
 #include "test_doubles.h"
 
@@ -451,8 +452,6 @@ TEST(AffineFlow, ASlidingMotionFollowsItsSeriesToRounding) {
     ++checked;
   }
   EXPECT_GT(checked, 100);
-  // The whole run: two affine segments and the sliding one, none of CVODE's start-up steps.
-  EXPECT_LT(res.stats.steps, 40);
 }
 
 // A surface the series cannot carry, the relay's with s = e + x2 + e³/10 (e = x1 − L; its fields
@@ -483,7 +482,79 @@ TEST(AffineFlow, ASlidingFieldWithoutItsSeriesFallsBackToCvode) {
     ++checked;
   }
   EXPECT_GT(checked, 20);
-  EXPECT_GT(res.stats.steps, 40);  // CVODE's steps on the sliding segment
+}
+
+// The relay's sliding field at the integrator itself: y = (x1, x2), F± = (x2, c ∓ U),
+// s = e + x2 + cubic e³ with e = x1 − L, and rhs Filippov's F₋ + α (F₊ − F₋) with k = 10. From
+// the surface at e = φ (ṡ₊ = 1/2 − φ < 0 < 5/2 − φ = ṡ₋) the motion is e = φ e^{−t} until
+// α = 1 at t = ln 2φ ≈ 1.17: at the stop t = 1 the series gives it to rounding. A cubic surface is
+// refused at the restart (Ready() false, the Step's error names it), which is where SimulationRun
+// takes CVODE instead.
+struct RelaySlidingSystem {
+  static constexpr double kL = 5.0, kC = 1.5, kU = 1.0, kK = 10.0;
+  double cubic = 0.0;
+  double Surface(const double* y) const {
+    const double e = y[0] - kL;
+    return e + y[1] + cubic * e * e * e;
+  }
+  static int Side(double, const double* y, int side, double* f, void*) {
+    f[0] = y[1];
+    f[1] = kC - side * kU;
+    return 0;
+  }
+  static int Rhs(double t, const double* y, double* f, void* data) {
+    const auto& self = *static_cast<const RelaySlidingSystem*>(data);
+    double fp[2], fm[2];
+    Side(t, y, +1, fp, data);
+    Side(t, y, -1, fm, data);
+    const double e = y[0] - kL, grad0 = 1.0 + 3.0 * self.cubic * e * e;
+    const double rate_plus = grad0 * fp[0] + fp[1], rate_minus = grad0 * fm[0] + fm[1];
+    const double alpha = (-kK * self.Surface(y) - rate_minus) / (rate_plus - rate_minus);
+    for (int i = 0; i < 2; ++i) f[i] = fm[i] + alpha * (fp[i] - fm[i]);
+    return 0;
+  }
+  static int SurfaceOf(double, const double* y, double* s, void* data) {
+    *s = static_cast<const RelaySlidingSystem*>(data)->Surface(y);
+    return 0;
+  }
+  static int Roots(double, const double* y, double* g, void*) {
+    g[0] = y[0];  // x1 > 0 throughout: no root
+    return 0;
+  }
+};
+
+TEST(AffineFlow, TheSlidingSeriesFollowsTheClosedFormAndRefusesASurfaceThatIsNotQuadratic) {
+  const double phi = 0.5 * (1.0 + std::sqrt(5.0));
+  for (const double cubic : {0.0, 0.1}) {
+    RelaySlidingSystem data;
+    data.cubic = cubic;
+    SegmentSystem system;
+    system.size = 2;
+    system.rhs = &RelaySlidingSystem::Rhs;
+    system.roots = &RelaySlidingSystem::Roots;
+    system.data = &data;
+    system.root_directions = {-1};
+    system.side_rhs = &RelaySlidingSystem::Side;
+    system.surface = &RelaySlidingSystem::SurfaceOf;
+    system.sliding_stabilization = RelaySlidingSystem::kK;
+    BasicAffineFlowIntegrator<4> integrator(system, Affine());
+    double t = 0.0, y[2] = {RelaySlidingSystem::kL + phi, -phi};
+    integrator.Restart(t, y, 1.0);
+    if (cubic != 0.0) {
+      EXPECT_FALSE(integrator.Ready());
+      EXPECT_LT(integrator.Step(&t, y), 0);
+      EXPECT_NE(integrator.LastError().find("s is not quadratic"), std::string::npos) << integrator.LastError();
+      continue;
+    }
+    ASSERT_TRUE(integrator.Ready()) << integrator.LastError();
+    int flag = kStepTaken;
+    while (flag == kStepTaken) flag = integrator.Step(&t, y);
+    ASSERT_EQ(flag, kStepStop) << integrator.LastError();
+    EXPECT_EQ(t, 1.0);
+    const double e = phi * std::exp(-1.0);
+    EXPECT_NEAR(y[0] - RelaySlidingSystem::kL, e, 1e-14);
+    EXPECT_NEAR(y[1], -e, 1e-14);
+  }
 }
 
 }  // namespace
