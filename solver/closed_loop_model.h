@@ -79,7 +79,7 @@ class ClosedLoopModel {
   /// ẏ = F(t, y) on raw arrays: 0, or −1 with the reason in error().
   int RightHandSide(double t, const double* y, double* ydot) const;
   /// While set (not null), the integrated reference r is read from `flow` instead of the
-  /// integrator's state: method affine's sliding segments, which CVODE integrates (ReferenceFlow).
+  /// integrator's state: the sliding segments method affine leaves to CVODE (ReferenceFlow).
   void set_reference_flow(const ReferenceFlow* flow) { reference_flow_ = flow; }
   /// Baumgarte's k of the sliding weight (SimulatorOptions::sliding_stabilization).
   double sliding_stabilization() const { return sliding_stabilization_; }

@@ -1,10 +1,12 @@
 #pragma once
 
 /// @file
-/// The reference copy's exact flow over one segment, for method affine's sliding segments.
+/// The reference copy's exact flow over one segment, for the sliding segments that method affine
+/// leaves to CVODE.
 ///
-/// Filippov's field is not affine, so under method affine CVODE Adams integrates the sliding
-/// segments (SimulationRun::SlidingIntegrator), the reference copy r of (6) included. Its error
+/// Method affine carries a sliding segment by the sliding field's series when F± are affine and
+/// the surface quadratic (affine_sliding_flow.cc); any other sliding segment goes to CVODE Adams
+/// (SimulationRun::CvodeSlidingIntegrator), the reference copy r of (6) included. Its error
 /// there, ~rtol, would stay in r: the integrated reference's impact times are unstable under
 /// (14)'s time-based pieces (an impact δ early returns ~3.5 δ early one period later), so 1e-12
 /// after one sliding motion grows to 1e-7 s by t = 27. But ṙ = (r2, f(t, r) + u_ff(t)) does not

@@ -204,8 +204,8 @@ TEST(AffineRootModels, ASegmentKeyReusesTheFieldAndAWrongKeyFallsBackToLinearize
     const auto after = evals();
     return std::make_tuple(flag, after.first - before.first, after.second - before.second);
   };
-  // The first keyed segment linearises (n + 3 = 7 evaluations of F) and fits g (15 probes, 13
-  // of them seen here).
+  // The first keyed segment linearises (n + 3 = 7 evaluations of F) and fits g (1 + 2n +
+  // n(n − 1)/2 = 15 probes; the counter misses the two that move only y1, y0 ± s_1 e_1: 13).
   EXPECT_EQ(segment(1.0, 1.0, true), std::make_tuple(int{kStepStop}, 7L, 13L));
   // The same key again: one evaluation of F and no probe.
   EXPECT_EQ(segment(1.0, 2.0, true), std::make_tuple(int{kStepStop}, 1L, 0L));
