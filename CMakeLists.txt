@@ -55,19 +55,11 @@ add_library(hytrack
   solver/missed_root_search.cc
   solver/polynomial_sign.cc
   solver/closed_loop_model.cc
-  solver/segment_event_set.cc
   solver/sampled_input.cc
-  solver/arc_recorder.cc
-  solver/simulation_run.cc
-  solver/simulation_run_events.cc
-  solver/hybrid_simulator.cc
+  solver/hybrid_run_one_dof.cc
+  solver/hybrid_run_dynamic.cc
+  solver/simulator.cc
   solver/extended_reference_builder.cc
-  solver/mechanical_problem.cc
-  solver/mechanical_simulator.cc
-  solver/mechanical_run.cc
-  solver/mechanical_run_flow.cc
-  solver/mechanical_run_modes.cc
-  solver/mechanical_run_events.cc
   solver/reference_time_basis.cc
   models/validation.cc
   models/force.cc
@@ -75,52 +67,32 @@ add_library(hytrack
   models/callable_force.cc
   models/expression_error.cc
   models/expression_force.cc
-  models/plant.cc
   models/paper_feedforward.cc
   models/paper_reference.cc
   models/paper_example.cc
   models/mechanical_model.cc
   models/impact_law.cc
+  models/one_dof_plant.cc
+  models/one_dof_reference.cc
   models/linear_mechanical_model.cc
   models/planar_arm.cc
   models/urdf_arm.cc
   models/expression_mechanical_model.cc
   models/callable_mechanical_model.cc
   models/periodic_impacting_reference.cc
-  models/plant_mechanical_model.cc
-  models/trajectory_mechanical_reference.cc
-  controllers/tracking_controller.cc
+  controllers/tracking_law.cc
   controllers/controller_gains.cc
-  controllers/pd_controller.cc
   controllers/computed_torque_pd.cc
-  controllers/one_dof_tracking_law.cc
   controllers/impact_linearization.cc
-  controllers/mechanical_switching_law.cc
-  controllers/mechanical_theorem_two.cc
-  controllers/mechanical_distance.cc
-  controllers/dissipative_tracking_controller.cc
+  controllers/dissipative_tracking_law.cc
+  controllers/theorem_two_conditions.cc
+  controllers/tracking_error_measure.cc
   controllers/extended_reference.cc
   controllers/reference_spreading_law.cc
-  controllers/mechanical_reference_spreading_law.cc
   controllers/controller_registry.cc
   controllers/error_measures.cc
   controllers/lyapunov.cc
   controllers/lmi.cc
-  controllers/tracking_evaluation.cc
-  controllers/tracking_evaluator.cc
-  controllers/expression_law.cc
-  scenario/scenario.cc
-  scenario/comparison.cc
-  scenario/yaml_reader.cc
-  scenario/scenario_builder.cc
-  scenario/force_reader.cc
-  scenario/spreading_reader.cc
-  scenario/scenario_document.cc
-  scenario/sweep.cc
-  scenario/mechanical_scenario.cc
-  scenario/mechanical_sweep.cc
-  scenario/sweep_definition.cc
-  scenario/sweep_journal.cc
 )
 add_library(hytrack::hytrack ALIAS hytrack)
 target_include_directories(hytrack PUBLIC

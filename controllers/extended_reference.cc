@@ -51,6 +51,12 @@ ExtendedReference::ExtendedReference(double window, std::vector<Impact> impacts,
           throw std::invalid_argument("ExtendedReference: nodes out of order");
         }
       }
+      for (const Node& node : *nodes) {
+        const Eigen::Index n = nodes->front().q.size();
+        if (n == 0 || node.q.size() != n || node.v.size() != n || node.a.size() != n) {
+          throw std::invalid_argument("ExtendedReference: nodes of different sizes");
+        }
+      }
     }
   }
 }
@@ -59,7 +65,7 @@ ExtendedReference::ExtendedReference(double window, std::vector<Impact> impacts,
 // node interval that holds t (the first or last one outside the table): p(s) = Σ c_i s^i with
 // s = (t − t_a)/h; position p, velocity p'/h, acceleration p''/h². Exact for polynomials of
 // degree ≤ 5, so for (15)'s parabolas.
-ReferenceSample ExtendedReference::Evaluate(const std::vector<Node>& nodes, double t) {
+void ExtendedReference::Evaluate(const std::vector<Node>& nodes, double t, ReferenceSample* out) {
   auto upper = std::upper_bound(nodes.begin(), nodes.end(), t,
                                 [](double value, const Node& n) { return value < n.t; });
   std::size_t i = static_cast<std::size_t>(std::distance(nodes.begin(), upper));
@@ -68,22 +74,24 @@ ReferenceSample ExtendedReference::Evaluate(const std::vector<Node>& nodes, doub
   const Node& b = nodes[i];
   const double h = b.t - a.t;
   const double s = (t - a.t) / h;
-  const double c0 = a.position;
-  const double c1 = h * a.velocity;
-  const double c2 = 0.5 * h * h * a.acceleration;
-  const double y = b.position - (c0 + c1 + c2);
-  const double v = h * b.velocity - (c1 + 2.0 * c2);
-  const double acc = h * h * b.acceleration - 2.0 * c2;
-  const double c3 = 10.0 * y - 4.0 * v + 0.5 * acc;
-  const double c4 = -15.0 * y + 7.0 * v - acc;
-  const double c5 = 6.0 * y - 3.0 * v + 0.5 * acc;
-  const double p = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))));
-  const double dp = c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)));
-  const double ddp = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5));
-  ReferenceSample out;
-  out.r = State(p, dp / h);
-  out.acceleration = ddp / (h * h);
-  return out;
+  const Eigen::Index n = a.q.size();
+  out->q.resize(n);
+  out->v.resize(n);
+  out->a.resize(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double c0 = a.q(k);
+    const double c1 = h * a.v(k);
+    const double c2 = 0.5 * h * h * a.a(k);
+    const double y = b.q(k) - (c0 + c1 + c2);
+    const double v = h * b.v(k) - (c1 + 2.0 * c2);
+    const double acc = h * h * b.a(k) - 2.0 * c2;
+    const double c3 = 10.0 * y - 4.0 * v + 0.5 * acc;
+    const double c4 = -15.0 * y + 7.0 * v - acc;
+    const double c5 = 6.0 * y - 3.0 * v + 0.5 * acc;
+    out->q(k) = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))));
+    out->v(k) = (c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))) / h;
+    out->a(k) = (2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))) / (h * h);
+  }
 }
 
 }  // namespace hytrack

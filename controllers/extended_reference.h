@@ -7,12 +7,12 @@
 /// post-impact reference is the flight that starts at t_k run backwards, on [t_k − Δ, t_k].
 /// Both keep the feedforward of their own flight (its piece just before, resp. after, t_k).
 /// solver/extended_reference_builder.h builds them from a closed form or from the integrated
-/// reference; this class stores and evaluates them.
+/// reference; this class stores and evaluates them, for a model of any n.
 
 #include <string>
 #include <vector>
 
-#include "hytrack/models/force.h"
+#include <Eigen/Core>
 
 namespace hytrack {
 
@@ -28,7 +28,7 @@ std::string ToString(ExtensionSource source);
 /// @throws std::invalid_argument for another text.
 ExtensionSource ParseExtensionSource(const std::string& text);
 
-/// What a law asks of the extended references (TrackingController::ExtensionRequest()).
+/// What a law asks of the extended references (TrackingLaw::ExtendedReferenceRequest()).
 struct ExtensionRequest {
   /// Δ [s]; 0 means window_fraction × the shortest interval between reference impacts.
   double window = 0.0;
@@ -37,7 +37,7 @@ struct ExtensionRequest {
   double window_fraction = 0.25;
   ExtensionSource source = ExtensionSource::kAuto;
   /// Nodes per window of the quintic Hermite table (≥ 2; exact for flights that are polynomials
-  /// of degree ≤ 5 in t, as (15)'s parabolas).
+  /// of degree ≤ 5 in t, as (15)'s parabolas and the generated reference's quintics).
   int nodes = 65;
 
   /// window ≥ 0 and finite, window_fraction ∈ (0, 0.5], nodes ≥ 2. The message names the field,
@@ -45,21 +45,18 @@ struct ExtensionRequest {
   bool IsValid(std::string* error) const;
 };
 
-/// A state of an extended reference and its acceleration r̈ = f(t, r) + u_ff [m, m/s, m/s^2].
+/// A state of an extended reference and its acceleration (n entries each).
 struct ReferenceSample {
-  State r = State::Zero();
-  double acceleration = 0.0;
+  Eigen::VectorXd q, v, a;
 };
 
 /// The table of the extended references of every reference impact in a run's horizon.
 class ExtendedReference {
  public:
-  /// A point of an extension: t, r1, r2 = ṙ1, a = ṙ2.
+  /// A point of an extension: t, q, v = q̇, a = v̇ (n entries each).
   struct Node {
     double t = 0.0;
-    double position = 0.0;
-    double velocity = 0.0;
-    double acceleration = 0.0;
+    Eigen::VectorXd q, v, a;
   };
   /// The k-th reference impact: its time, the ante-impact extension on [time, time + Δ] and the
   /// post-impact one on [time − Δ, time], both with nodes in increasing t.
@@ -70,7 +67,7 @@ class ExtendedReference {
   };
 
   /// @throws std::invalid_argument when a window is not positive or an extension has fewer than
-  ///         2 nodes or nodes out of order.
+  ///         2 nodes, nodes out of order or of different sizes.
   ExtendedReference(double window, std::vector<Impact> impacts, std::string source);
 
   double window() const { return window_; }
@@ -80,14 +77,14 @@ class ExtendedReference {
   double ImpactTime(int k) const { return impacts_[k].time; }
   /// The ante-impact reference of impact k at t (meant for t ∈ [t_k, t_k + Δ]; the end
   /// intervals' polynomials extend it smoothly a little past both ends).
-  ReferenceSample Ante(int k, double t) const { return Evaluate(impacts_[k].ante, t); }
+  void Ante(int k, double t, ReferenceSample* out) const { Evaluate(impacts_[k].ante, t, out); }
   /// The post-impact reference of impact k at t (meant for t ∈ [t_k − Δ, t_k]).
-  ReferenceSample Post(int k, double t) const { return Evaluate(impacts_[k].post, t); }
+  void Post(int k, double t, ReferenceSample* out) const { Evaluate(impacts_[k].post, t, out); }
   /// One line for reports: the source, Δ and the number of impacts.
   const std::string& Describe() const { return source_; }
 
  private:
-  static ReferenceSample Evaluate(const std::vector<Node>& nodes, double t);
+  static void Evaluate(const std::vector<Node>& nodes, double t, ReferenceSample* out);
 
   double window_;
   std::vector<Impact> impacts_;

@@ -21,8 +21,8 @@ struct ImpactHistory {
   double last_plant_impact = kNever;      ///< time of the plant's last impact
   double previous_plant_impact = kNever;  ///< and of the one before
   /// The reference's extensions past and before its impacts (null unless the law asked for them
-  /// with TrackingController::ExtendedReferenceRequest()). Impact k is the reference's (k+1)-th
-  /// after t0.
+  /// with TrackingLaw::ExtendedReferenceRequest()). Impact k is the reference's (k+1)-th after
+  /// t0.
   const ExtendedReference* extended_reference = nullptr;
 
   /// Records a plant impact at t.

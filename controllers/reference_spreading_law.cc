@@ -4,6 +4,7 @@
 #include <limits>
 #include <utility>
 
+#include "hytrack/controllers/computed_torque_pd.h"
 #include "hytrack/models/validation.h"
 
 namespace hytrack {
@@ -119,29 +120,28 @@ double ReferenceSpreadingLaw::NextHistoryTime(double t, const ImpactHistory& h) 
   return Schedule(*h.extended_reference).NextTime(t, h.reference_jumps, h.last_plant_impact, h.previous_plant_impact);
 }
 
-ReferenceSample ReferenceSpreadingLaw::Tracked(double t, const State& r, const ModelTerms& terms,
-                                               int mode) const {
-  const ExtendedReference* e = terms.history != nullptr ? terms.history->extended_reference : nullptr;
+void ReferenceSpreadingLaw::Tracked(const LawInput& in, int mode, ReferenceSample* rho) const {
+  const ExtendedReference* e = in.history.extended_reference;
   if (e != nullptr) {
-    const int last = terms.history->reference_jumps - 1;
-    const int next = terms.history->reference_jumps;
+    const int last = in.history.reference_jumps - 1;
+    const int next = in.history.reference_jumps;
     if ((mode == kAnte || mode == kInterimReference) && last >= 0 && last < e->NumImpacts()) {
-      return e->Ante(last, t);
+      return e->Ante(last, in.t, rho);
     }
-    if (mode == kPost && next < e->NumImpacts()) return e->Post(next, t);
+    if (mode == kPost && next < e->NumImpacts()) return e->Post(next, in.t, rho);
   }
-  ReferenceSample own;  // nominal, interim-x: r itself, r̈ = f(t, r) + u_ff (7)
-  own.r = r;
-  own.acceleration = terms.u_ff + terms.f_r;
-  return own;
+  rho->q = in.r_q;  // nominal, interim-x: r itself, r̈ of (7)
+  rho->v = in.r_v;
+  rho->a = in.r_a;
 }
 
-double ReferenceSpreadingLaw::Control(double t, const State& r, const State& x,
-                                      const ModelTerms& terms, int mode) const {
-  const ReferenceSample rho = Tracked(t, r, terms, mode);
+void ReferenceSpreadingLaw::Control(const LawInput& in, int mode, Eigen::Ref<Eigen::VectorXd> u) const {
   const bool interim = mode == kInterimReference || mode == kInterimPlant;
-  const double velocity_feedback = interim ? 0.0 : gains_.kd * (x(1) - rho.r(1));
-  return -terms.f_x + rho.acceleration - gains_.kp * (x(0) - rho.r(0)) - velocity_feedback;
+  const bool extended = in.history.extended_reference != nullptr && mode != kNominal && mode != kInterimPlant;
+  if (!extended) return ComputedTorque(in, gains_.kp, gains_.kd, in.r_q, in.r_v, in.r_a, !interim, u);
+  ReferenceSample rho;
+  Tracked(in, mode, &rho);
+  ComputedTorque(in, gains_.kp, gains_.kd, rho.q, rho.v, rho.a, !interim, u);
 }
 
 std::string ReferenceSpreadingLaw::ModeName(int mode) const {

@@ -5,7 +5,7 @@
 
 #include "hytrack/controllers/controller_gains.h"
 #include "hytrack/controllers/extended_reference.h"
-#include "hytrack/controllers/tracking_controller.h"
+#include "hytrack/controllers/tracking_law.h"
 
 namespace hytrack {
 
@@ -27,12 +27,11 @@ struct ReferenceSpreadingOptions {
   bool IsValid(std::string* error) const;
 };
 
-/// The modes of reference spreading, for the 1-DOF and the n-DOF law.
+/// The modes of reference spreading.
 enum SpreadingMode { kSpreadNominal = 0, kSpreadAnte = 1, kSpreadPost = 2, kSpreadInterimReference = 3, kSpreadInterimPlant = 4 };
 
-/// The mode rule of reference spreading, shared by ReferenceSpreadingLaw and
-/// MechanicalReferenceSpreadingLaw: the reference's impacts t_k (k < num_impacts, the k-th
-/// after t0) with window Δ, and what is known of the impacts so far.
+/// The mode rule of reference spreading: the reference's impacts t_k (k < num_impacts, the
+/// k-th after t0) with window Δ, and what is known of the impacts so far.
 struct SpreadingSchedule {
   const ReferenceSpreadingOptions& options;
   double window;
@@ -54,10 +53,10 @@ ReferenceSpreadingOptions ReferenceSpreadingPreset(const std::string& name);
 /// True for "reference-spreading" and "hybrid-pd".
 bool IsReferenceSpreadingName(const std::string& name);
 
-/// Reference spreading (Saccon, van de Wouw, Nijmeijer, CDC 2014) for the 1-DOF plant, in
-/// computed-torque form on the reference of the plant's own (detected) contact state:
-///   u = −f(t, x) + ρ̈(t) − k_p (x1 − ρ1) − k_d (x2 − ρ2)
-/// where ρ is
+/// Reference spreading (Saccon, van de Wouw, Nijmeijer, CDC 2014) in computed-torque form on the
+/// reference of the plant's own (detected) contact state, for a model of any n:
+///   u = M(x)(ρ̈ − K_p (x_q − ρ_q) − K_d (x_v − ρ_v)) + h(t, x)
+/// (for the 1-DOF plant: u = −f(t, x) + ρ̈ − k_p (x1 − ρ1) − k_d (x2 − ρ2)), where ρ is
 ///   mode nominal: the reference r itself (both copies have had the impacts of t_k, or neither);
 ///   mode ante:    the reference jumped at t_k, the plant's impact is not detected yet: the
 ///                 ante-impact reference (the flight before t_k continued) on [t_k, t_k + Δ];
@@ -65,16 +64,17 @@ bool IsReferenceSpreadingName(const std::string& name);
 ///                 the post-impact reference (the flight after t_k run backwards);
 ///   modes interim-r, interim-x (ReferenceSpreadingOptions::interim): in place of ante and post,
 ///                 ρ is the ante-impact reference (after t_k its extension, before t_k r itself)
-///                 and k_d is dropped.
+///                 and K_d is dropped.
 /// A plant impact belongs to the reference impact t_k whose window [t_k − Δ, t_k + Δ] holds it;
 /// one outside every window changes nothing (the law tracks r, as PD does), and once t_k + Δ
-/// has passed the law tracks r whether or not the plant has jumped.
+/// has passed the law tracks r whether or not the plant has jumped. The extended references
+/// are the simulator's (ImpactHistory::extended_reference, built for the law's request).
 ///
 /// The hybrid PD with acceleration feedforward and impact detection (Incremona, Saccon, Ferrara,
 /// Nijmeijer) is the same law without the interim mode: its error is defined from the detected
 /// impact, with the detection delay of a force threshold. hytrack registers both names over this
 /// one class ("reference-spreading": interim mode on; "hybrid-pd": off).
-class ReferenceSpreadingLaw final : public TrackingController {
+class ReferenceSpreadingLaw final : public TrackingLaw {
  public:
   enum Mode {
     kNominal = kSpreadNominal,
@@ -94,16 +94,14 @@ class ReferenceSpreadingLaw final : public TrackingController {
   int HistoryMode(double t, const ImpactHistory& history) const override;
   double NextHistoryTime(double t, const ImpactHistory& history) const override;
   const ExtensionRequest* ExtendedReferenceRequest() const override { return &options_.extension; }
-  double Control(double t, const State& r, const State& x, const ModelTerms& terms,
-                 int mode) const override;
+  void Control(const LawInput& in, int mode, Eigen::Ref<Eigen::VectorXd> u) const override;
   std::string ModeName(int mode) const override;
 
   const ControllerGains& gains() const { return gains_; }
   const ReferenceSpreadingOptions& options() const { return options_; }
 
-  /// The reference ρ the law tracks in `mode` at t and its acceleration ρ̈ (r and
-  /// u_ff + f(t, r) in the modes that track r itself).
-  ReferenceSample Tracked(double t, const State& r, const ModelTerms& terms, int mode) const;
+  /// The reference ρ the law tracks in `mode` at the input's time: r itself, or an extension.
+  void Tracked(const LawInput& in, int mode, ReferenceSample* rho) const;
 
  private:
   // The mode rule on the impacts of `e`.

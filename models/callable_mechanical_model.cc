@@ -33,7 +33,7 @@ CallableMechanicalModel::CallableMechanicalModel(CallableModelDefinition definit
   }
 }
 
-void CallableMechanicalModel::CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) const {
+void CallableMechanicalModel::CalcMassMatrix(const ConstVectorRef& q, Eigen::MatrixXd* M) const {
   *M = d_.mass(q);
   if (M->rows() != d_.n || M->cols() != d_.n) {
     throw std::runtime_error(d_.name + ": M(q) is " + std::to_string(M->rows()) + " x " + std::to_string(M->cols()) +
@@ -41,7 +41,7 @@ void CallableMechanicalModel::CalcMassMatrix(const Eigen::VectorXd& q, Eigen::Ma
   }
 }
 
-void CallableMechanicalModel::CalcBiasTerm(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+void CallableMechanicalModel::CalcBiasTerm(double t, const ConstVectorRef& q, const ConstVectorRef& v,
                                            Eigen::VectorXd* h) const {
   *h = d_.bias(t, q, v);
   if (h->size() != d_.n) {
@@ -50,9 +50,9 @@ void CallableMechanicalModel::CalcBiasTerm(double t, const Eigen::VectorXd& q, c
   }
 }
 
-double CallableMechanicalModel::CalcGap(const Eigen::VectorXd& q) const { return d_.gap(q); }
+double CallableMechanicalModel::CalcGap(const ConstVectorRef& q) const { return d_.gap(q); }
 
-void CallableMechanicalModel::CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const {
+void CallableMechanicalModel::CalcGapJacobian(const ConstVectorRef& q, Eigen::RowVectorXd* W) const {
   if (!d_.gap_jacobian) {
     *W = NumericGapJacobian(*this, q);
     return;

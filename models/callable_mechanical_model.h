@@ -34,11 +34,11 @@ class CallableMechanicalModel final : public MechanicalModel {
 
   int num_dofs() const override { return d_.n; }
   /// @throws std::runtime_error when the callable returns a matrix that is not n × n (naming it).
-  void CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) const override;
-  void CalcBiasTerm(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd* h) const override;
-  double CalcGap(const Eigen::VectorXd& q) const override;
-  void CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const override;
-  double CalcGapBias(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const override {
+  void CalcMassMatrix(const ConstVectorRef& q, Eigen::MatrixXd* M) const override;
+  void CalcBiasTerm(double t, const ConstVectorRef& q, const ConstVectorRef& v, Eigen::VectorXd* h) const override;
+  double CalcGap(const ConstVectorRef& q) const override;
+  void CalcGapJacobian(const ConstVectorRef& q, Eigen::RowVectorXd* W) const override;
+  double CalcGapBias(const ConstVectorRef& q, const ConstVectorRef& v) const override {
     return NumericGapBias(*this, q, v);
   }
   double restitution() const override { return d_.restitution; }

@@ -81,27 +81,27 @@ double ExpressionMechanicalModel::Eval(mu::Parser& p, const char* what, int inde
   }
 }
 
-void ExpressionMechanicalModel::CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) const {
+void ExpressionMechanicalModel::CalcMassMatrix(const ConstVectorRef& q, Eigen::MatrixXd* M) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   Bind(0.0, q, Eigen::VectorXd());
   M->resize(d_.n, d_.n);
   for (int i = 0; i < d_.n * d_.n; ++i) (*M)(i / d_.n, i % d_.n) = Eval(*mass_[static_cast<std::size_t>(i)], "M", i);
 }
 
-void ExpressionMechanicalModel::CalcBiasTerm(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd* h) const {
+void ExpressionMechanicalModel::CalcBiasTerm(double t, const ConstVectorRef& q, const ConstVectorRef& v, Eigen::VectorXd* h) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   Bind(t, q, v);
   h->resize(d_.n);
   for (int i = 0; i < d_.n; ++i) (*h)(i) = Eval(*bias_[static_cast<std::size_t>(i)], "h", i);
 }
 
-double ExpressionMechanicalModel::CalcGap(const Eigen::VectorXd& q) const {
+double ExpressionMechanicalModel::CalcGap(const ConstVectorRef& q) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   Bind(0.0, q, Eigen::VectorXd());
   return Eval(*gap_, "g_N", 0);
 }
 
-void ExpressionMechanicalModel::CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const {
+void ExpressionMechanicalModel::CalcGapJacobian(const ConstVectorRef& q, Eigen::RowVectorXd* W) const {
   if (jacobian_.empty()) {
     *W = NumericGapJacobian(*this, q);
     return;
@@ -112,7 +112,7 @@ void ExpressionMechanicalModel::CalcGapJacobian(const Eigen::VectorXd& q, Eigen:
   for (int i = 0; i < d_.n; ++i) (*W)(i) = Eval(*jacobian_[static_cast<std::size_t>(i)], "W", i);
 }
 
-double ExpressionMechanicalModel::CalcGapBias(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+double ExpressionMechanicalModel::CalcGapBias(const ConstVectorRef& q, const ConstVectorRef& v) const {
   return NumericGapBias(*this, q, v);
 }
 

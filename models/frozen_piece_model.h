@@ -19,27 +19,33 @@ class FrozenPieceModel final : public MechanicalModel {
   explicit FrozenPieceModel(const MechanicalModel& model) : model_(model) {}
 
   void set_piece(int piece) { piece_ = piece; }
+  int piece() const { return piece_; }
+  const MechanicalModel& model() const { return model_; }
 
   int num_dofs() const override { return model_.num_dofs(); }
   int num_inputs() const override { return model_.num_inputs(); }
-  void CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) const override { model_.CalcMassMatrix(q, M); }
-  void CalcBiasTerm(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd* h) const override {
+  void CalcMassMatrix(const ConstVectorRef& q, Eigen::MatrixXd* M) const override { model_.CalcMassMatrix(q, M); }
+  void CalcBiasTerm(double t, const ConstVectorRef& q, const ConstVectorRef& v, Eigen::VectorXd* h) const override {
     model_.CalcBiasTermOnPiece(t, q, v, piece_, h);
   }
-  void CalcBiasTermOnPiece(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, int piece,
+  void CalcBiasTermOnPiece(double t, const ConstVectorRef& q, const ConstVectorRef& v, int piece,
                            Eigen::VectorXd* h) const override {
     model_.CalcBiasTermOnPiece(t, q, v, piece, h);
   }
   int Piece(double t_begin, double t_end) const override { return model_.Piece(t_begin, t_end); }
   double NextBreakpoint(double t) const override { return model_.NextBreakpoint(t); }
-  void CalcInputMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* B) const override { model_.CalcInputMatrix(q, B); }
-  double CalcGap(const Eigen::VectorXd& q) const override { return model_.CalcGap(q); }
-  void CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const override { model_.CalcGapJacobian(q, W); }
-  double CalcGapBias(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const override {
+  void CalcInputMatrix(const ConstVectorRef& q, Eigen::MatrixXd* B) const override { model_.CalcInputMatrix(q, B); }
+  double CalcGap(const ConstVectorRef& q) const override { return model_.CalcGap(q); }
+  void CalcGapJacobian(const ConstVectorRef& q, Eigen::RowVectorXd* W) const override { model_.CalcGapJacobian(q, W); }
+  double CalcGapBias(const ConstVectorRef& q, const ConstVectorRef& v) const override {
     return model_.CalcGapBias(q, v);
   }
   double restitution() const override { return model_.restitution(); }
   bool IsAffine() const override { return model_.IsAffine(); }
+  bool HasConstantMassMatrix() const override { return model_.HasConstantMassMatrix(); }
+  bool HasIdentityInputMatrix() const override { return model_.HasIdentityInputMatrix(); }
+  bool HasLinearConstraint() const override { return model_.HasLinearConstraint(); }
+  std::string CoordinateUnit(int i) const override { return model_.CoordinateUnit(i); }
   std::string Describe() const override { return model_.Describe(); }
 
  private:

@@ -48,20 +48,20 @@ LinearMechanicalModel::LinearMechanicalModel(LinearMechanicalParameters paramete
   if (p_.force.size() == 0) p_.force = Eigen::VectorXd::Zero(n);
 }
 
-void LinearMechanicalModel::CalcMassMatrix(const Eigen::VectorXd& /*q*/, Eigen::MatrixXd* M) const { *M = p_.M; }
+void LinearMechanicalModel::CalcMassMatrix(const ConstVectorRef& /*q*/, Eigen::MatrixXd* M) const { *M = p_.M; }
 
-void LinearMechanicalModel::CalcBiasTerm(double /*t*/, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+void LinearMechanicalModel::CalcBiasTerm(double /*t*/, const ConstVectorRef& q, const ConstVectorRef& v,
                                          Eigen::VectorXd* h) const {
   *h = p_.C * v + p_.K * q - p_.force;
 }
 
-double LinearMechanicalModel::CalcGap(const Eigen::VectorXd& q) const { return p_.w.dot(q) - p_.c; }
+double LinearMechanicalModel::CalcGap(const ConstVectorRef& q) const { return p_.w.dot(q) - p_.c; }
 
-void LinearMechanicalModel::CalcGapJacobian(const Eigen::VectorXd& /*q*/, Eigen::RowVectorXd* W) const {
+void LinearMechanicalModel::CalcGapJacobian(const ConstVectorRef& /*q*/, Eigen::RowVectorXd* W) const {
   *W = p_.w.transpose();
 }
 
-double LinearMechanicalModel::CalcGapBias(const Eigen::VectorXd& /*q*/, const Eigen::VectorXd& /*v*/) const {
+double LinearMechanicalModel::CalcGapBias(const ConstVectorRef& /*q*/, const ConstVectorRef& /*v*/) const {
   return 0.0;
 }
 

@@ -32,11 +32,11 @@ class LinearMechanicalModel final : public MechanicalModel {
   explicit LinearMechanicalModel(LinearMechanicalParameters parameters);
 
   int num_dofs() const override { return static_cast<int>(p_.M.rows()); }
-  void CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) const override;
-  void CalcBiasTerm(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd* h) const override;
-  double CalcGap(const Eigen::VectorXd& q) const override;
-  void CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const override;
-  double CalcGapBias(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const override;
+  void CalcMassMatrix(const ConstVectorRef& q, Eigen::MatrixXd* M) const override;
+  void CalcBiasTerm(double t, const ConstVectorRef& q, const ConstVectorRef& v, Eigen::VectorXd* h) const override;
+  double CalcGap(const ConstVectorRef& q) const override;
+  void CalcGapJacobian(const ConstVectorRef& q, Eigen::RowVectorXd* W) const override;
+  double CalcGapBias(const ConstVectorRef& q, const ConstVectorRef& v) const override;
   double restitution() const override { return p_.restitution; }
   bool IsAffine() const override { return true; }
   std::string Describe() const override;

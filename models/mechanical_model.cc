@@ -11,7 +11,7 @@ namespace hytrack {
 
 double MechanicalModel::NextBreakpoint(double /*t*/) const { return std::numeric_limits<double>::infinity(); }
 
-void MechanicalModel::CalcInputMatrix(const Eigen::VectorXd& /*q*/, Eigen::MatrixXd* B) const {
+void MechanicalModel::CalcInputMatrix(const ConstVectorRef& /*q*/, Eigen::MatrixXd* B) const {
   *B = Eigen::MatrixXd::Identity(num_dofs(), num_inputs());
 }
 

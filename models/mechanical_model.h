@@ -1,11 +1,12 @@
 #pragma once
 
 /// @file
-/// An n-degree-of-freedom mechanical system with one unilateral constraint (literature.md,
+/// A mechanical system with n degrees of freedom and one unilateral constraint (literature.md,
 /// Brogliato): M(q) v̇ + h(t, q, v) = B(q) u + W(q)ᵀ λ, g_N(q) ≥ 0, W = ∂g_N/∂q (a row), normal
-/// velocity γ = W v. The paper's plant (1) is the case n = 1, M = 1, h = −f, B = 1, g_N = q.
-/// The names follow the rigid-body libraries (Drake's CalcMassMatrix, CalcBiasTerm; KDL's
-/// JntToMass, JntToCoriolis, JntToGravity): outputs through pointers, no state kept, so one
+/// velocity γ = W v. The paper's plant (1) is the case n = 1, M = 1, h = −f, B = 1, g_N = q
+/// (OneDofPlant). The names follow the rigid-body libraries (Drake's CalcMassMatrix,
+/// CalcBiasTerm; KDL's JntToMass, JntToCoriolis, JntToGravity): inputs as Eigen::Ref (a
+/// fixed-size vector binds without a copy), outputs through pointers, no state kept, so one
 /// model can serve several threads.
 
 #include <string>
@@ -14,8 +15,13 @@
 
 namespace hytrack {
 
-/// The interface every n-DOF model implements (LinearMechanicalModel, PlanarArm, UrdfArm).
-/// Implementations are stateless and thread-safe (const).
+/// A read-only view of a vector: binds to an Eigen::VectorXd, a fixed-size vector or a Map
+/// without copying.
+using ConstVectorRef = Eigen::Ref<const Eigen::VectorXd>;
+
+/// The interface every model implements (OneDofPlant, LinearMechanicalModel, PlanarArm,
+/// UrdfArm, ExpressionMechanicalModel, CallableMechanicalModel). Implementations are
+/// stateless and thread-safe (const).
 class MechanicalModel {
  public:
   virtual ~MechanicalModel() = default;
@@ -27,12 +33,12 @@ class MechanicalModel {
   virtual int num_inputs() const { return num_dofs(); }
 
   /// M(q), symmetric positive definite, written into `M` (n × n).
-  virtual void CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) const = 0;
+  virtual void CalcMassMatrix(const ConstVectorRef& q, Eigen::MatrixXd* M) const = 0;
 
   /// h(t, q, v): every generalised force that is not an input or the contact force, moved to the
   /// left-hand side (Coriolis and centrifugal terms, gravity, springs, dampers, a constant
   /// load), written into `h` (n).
-  virtual void CalcBiasTerm(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+  virtual void CalcBiasTerm(double t, const ConstVectorRef& q, const ConstVectorRef& v,
                             Eigen::VectorXd* h) const = 0;
 
   /// h on one smooth piece in t (issue 21): a model whose h jumps at isolated times (a 1-DOF
@@ -40,7 +46,7 @@ class MechanicalModel {
   /// breakpoints and extends each piece smoothly past them, as Force requires. The simulator
   /// freezes the piece on each segment (FrozenPieceModel) and stops at every breakpoint. The
   /// default: a model without breakpoints, whose h on any piece is CalcBiasTerm.
-  virtual void CalcBiasTermOnPiece(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, int /*piece*/,
+  virtual void CalcBiasTermOnPiece(double t, const ConstVectorRef& q, const ConstVectorRef& v, int /*piece*/,
                                    Eigen::VectorXd* h) const {
     CalcBiasTerm(t, q, v, h);
   }
@@ -51,17 +57,17 @@ class MechanicalModel {
   virtual double NextBreakpoint(double t) const;
 
   /// B(q) (n × num_inputs()); the identity by default.
-  virtual void CalcInputMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* B) const;
+  virtual void CalcInputMatrix(const ConstVectorRef& q, Eigen::MatrixXd* B) const;
 
   /// g_N(q): the gap, ≥ 0 off the constraint's interior [m].
-  virtual double CalcGap(const Eigen::VectorXd& q) const = 0;
+  virtual double CalcGap(const ConstVectorRef& q) const = 0;
 
   /// W(q) = ∂g_N/∂q (1 × n).
-  virtual void CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const = 0;
+  virtual void CalcGapJacobian(const ConstVectorRef& q, Eigen::RowVectorXd* W) const = 0;
 
   /// Ẇ(q, v) v = vᵀ (∂²g_N/∂q²) v, the part of the normal acceleration γ̇ = W v̇ + Ẇ v that
   /// does not depend on v̇.
-  virtual double CalcGapBias(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const = 0;
+  virtual double CalcGapBias(const ConstVectorRef& q, const ConstVectorRef& v) const = 0;
 
   /// Newton's restitution coefficient ε ∈ (0, 1] of the impacts.
   virtual double restitution() const = 0;
@@ -69,6 +75,23 @@ class MechanicalModel {
   /// True when M, B and W are constant and h is affine in (q, v) and constant in t, so that the
   /// flow between events is affine (the exact integrator applies).
   virtual bool IsAffine() const { return false; }
+
+  /// Structure the simulator exploits: it asks once per run and then caches M (and its
+  /// factor), skips B, or caches W and takes Ẇv = 0. Each default follows IsAffine(), whose
+  /// models have all three; a model may declare more (a rigid body's M is constant in a
+  /// Cartesian frame).
+  /// M(q) is the same matrix for every q.
+  virtual bool HasConstantMassMatrix() const { return IsAffine(); }
+  /// B(q) is the n × n identity (fully actuated, u acts on each coordinate): true when the
+  /// model keeps CalcInputMatrix's default. A model that overrides CalcInputMatrix or
+  /// num_inputs overrides this too.
+  virtual bool HasIdentityInputMatrix() const { return num_inputs() == num_dofs(); }
+  /// W(q) is the same row for every q, so Ẇv = 0 (a plane constraint in the coordinates).
+  virtual bool HasLinearConstraint() const { return IsAffine(); }
+
+  /// The unit of q_i for figures and reports ("m", "rad"); v_i is in that unit per second.
+  /// Empty (the default) when the model does not say.
+  virtual std::string CoordinateUnit(int /*i*/) const { return ""; }
 
   /// One line for reports, e.g. "planar_arm(l1 = 0.5, l2 = 0.5, m1 = 1, m2 = 1)".
   virtual std::string Describe() const = 0;

@@ -4,9 +4,13 @@
 
 namespace hytrack {
 
-std::shared_ptr<const Plant> PaperExample::MakePlant() const {
+std::shared_ptr<const OneDofPlant> PaperExample::MakePlant() const {
   auto gravity = std::make_shared<StandardForce>(StandardForce::Gravity(ball.gravity));
-  return std::make_shared<Plant>(gravity, ball.restitution);
+  return std::make_shared<OneDofPlant>(gravity, ball.restitution);
+}
+
+std::shared_ptr<const OneDofReference> PaperExample::MakeTrackedReference() const {
+  return std::make_shared<OneDofReference>(MakeReference(), MakeFeedforward(), MakePlant()->force_ptr());
 }
 
 std::shared_ptr<const PaperFeedforward> PaperExample::MakeFeedforward() const {

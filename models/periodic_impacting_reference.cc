@@ -137,6 +137,14 @@ void PeriodicImpactingReference::Flight(double tau, Eigen::VectorXd* q, Eigen::V
   }
 }
 
+long PeriodicImpactingReference::FlightAt(double t) const {
+  const double k = std::floor((t - options_.t0) / options_.period);
+  // Rounding may put an impact time itself a flight early: the flight that ends there is over.
+  long flight = static_cast<long>(k);
+  if (t >= ImpactTime(flight)) ++flight;
+  return flight;
+}
+
 void PeriodicImpactingReference::Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const {
   Eigen::VectorXd a;
   Flight(Tau(t), q, v, &a);

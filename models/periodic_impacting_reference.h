@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 
 #include "hytrack/models/mechanical_model.h"
-#include "hytrack/models/mechanical_reference.h"
+#include "hytrack/models/reference.h"
 
 namespace hytrack {
 
@@ -22,7 +22,7 @@ struct PeriodicReferenceOptions {
   bool IsValid(int n, std::string* error) const;
 };
 
-/// A periodic impacting reference for an n-DOF model (issue 21, item 5): impacts at
+/// A periodic impacting reference for a model of n DOF: impacts at
 /// q* every T seconds. The post-impact velocity is the impact law's, v⁺ = ApplyImpactLaw(q*, v⁻);
 /// each flight goes from (q*, v⁺) at τ = 0 to (q*, v⁻) at τ = T along the quintic per coordinate
 /// that meets position, velocity and acceleration at both ends. The end accelerations are those
@@ -30,7 +30,7 @@ struct PeriodicReferenceOptions {
 /// vanishes at the impacts and is bounded. Refused when a flight touches the constraint inside
 /// (0, T), naming the time and g_N there; Assumption 1 then holds by construction (no Zeno,
 /// bounded, away from the origin of the gap's normal velocity at every impact).
-class PeriodicImpactingReference final : public MechanicalReference {
+class PeriodicImpactingReference final : public Reference {
  public:
   /// @throws std::invalid_argument for invalid options, q* off the constraint, W v⁻ ≥ 0, or a
   ///         flight that touches the constraint (message names the time and the gap).
@@ -56,9 +56,11 @@ class PeriodicImpactingReference final : public MechanicalReference {
   Eigen::VectorXd Acceleration(double t) const;
   /// u_ff(t) = M(q) q̈ + h(t, q, v): the input under which the model follows the reference.
   Eigen::VectorXd Feedforward(double t) const;
-  Eigen::VectorXd Feedforward(double t, int /*piece*/) const override { return Feedforward(t); }
-  /// The k-th impact time (k ≥ 0): t0 + (k + 1) T, where the flight starting at t0 ends.
+  void CalcFeedforward(double t, int /*piece*/, Eigen::VectorXd* u) const override { *u = Feedforward(t); }
+  /// The end of flight k: t0 + (k + 1) T (flight 0 starts at t0 with the impact there).
   double ImpactTime(long k) const override { return options_.t0 + static_cast<double>(k + 1) * options_.period; }
+  /// ⌊(t − t0)/T⌋: the flight that starts at or before t.
+  long FlightAt(double t) const override;
   /// The smallest interior local minimum of g_N on a flight and where (τ in (0, T)); +inf when
   /// g_N has none (it rises, then falls).
   double min_gap() const { return min_gap_; }

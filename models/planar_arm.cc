@@ -36,7 +36,7 @@ PlanarArm::PlanarArm(const PlanarArmParameters& parameters) : p_(parameters.Reso
   if (!parameters.IsValid(&error)) throw std::invalid_argument(error);
 }
 
-void PlanarArm::CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) const {
+void PlanarArm::CalcMassMatrix(const ConstVectorRef& q, Eigen::MatrixXd* M) const {
   const double c2 = std::cos(q(1));
   const double m22 = p_.m2 * p_.lc2 * p_.lc2 + p_.I2;
   const double m12 = p_.m2 * (p_.lc2 * p_.lc2 + p_.l1 * p_.lc2 * c2) + p_.I2;
@@ -46,7 +46,7 @@ void PlanarArm::CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) con
   *M << m11, m12, m12, m22;
 }
 
-void PlanarArm::CalcBiasTerm(double /*t*/, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+void PlanarArm::CalcBiasTerm(double /*t*/, const ConstVectorRef& q, const ConstVectorRef& v,
                              Eigen::VectorXd* h) const {
   const double k = p_.m2 * p_.l1 * p_.lc2;
   const double s2 = std::sin(q(1));
@@ -58,17 +58,17 @@ void PlanarArm::CalcBiasTerm(double /*t*/, const Eigen::VectorXd& q, const Eigen
   (*h)(1) = k * s2 * v(0) * v(0) + p_.m2 * p_.lc2 * g * c12;
 }
 
-double PlanarArm::CalcGap(const Eigen::VectorXd& q) const {
+double PlanarArm::CalcGap(const ConstVectorRef& q) const {
   return p_.l1 * std::sin(q(0)) + p_.l2 * std::sin(q(0) + q(1));
 }
 
-void PlanarArm::CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const {
+void PlanarArm::CalcGapJacobian(const ConstVectorRef& q, Eigen::RowVectorXd* W) const {
   const double c12 = std::cos(q(0) + q(1));
   W->resize(2);
   *W << p_.l1 * std::cos(q(0)) + p_.l2 * c12, p_.l2 * c12;
 }
 
-double PlanarArm::CalcGapBias(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+double PlanarArm::CalcGapBias(const ConstVectorRef& q, const ConstVectorRef& v) const {
   // vᵀ ∂²g_N/∂q² v
   const double w12 = v(0) + v(1);
   return -p_.l1 * std::sin(q(0)) * v(0) * v(0) - p_.l2 * std::sin(q(0) + q(1)) * w12 * w12;

@@ -150,7 +150,7 @@ KDL::JntArray Joints(const Eigen::VectorXd& q, unsigned n) {
 }
 }  // namespace
 
-void UrdfArm::CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) const {
+void UrdfArm::CalcMassMatrix(const ConstVectorRef& q, Eigen::MatrixXd* M) const {
   const unsigned n = kdl_->chain.getNrOfJoints();
   KDL::JntSpaceInertiaMatrix H(n);
   const std::lock_guard<std::mutex> lock(kdl_->mutex);
@@ -158,7 +158,7 @@ void UrdfArm::CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) const
   *M = H.data;
 }
 
-void UrdfArm::CalcBiasTerm(double /*t*/, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd* h) const {
+void UrdfArm::CalcBiasTerm(double /*t*/, const ConstVectorRef& q, const ConstVectorRef& v, Eigen::VectorXd* h) const {
   const unsigned n = kdl_->chain.getNrOfJoints();
   KDL::JntArray coriolis(n), gravity(n);
   const std::lock_guard<std::mutex> lock(kdl_->mutex);
@@ -169,14 +169,14 @@ void UrdfArm::CalcBiasTerm(double /*t*/, const Eigen::VectorXd& q, const Eigen::
   *h = coriolis.data + gravity.data;
 }
 
-double UrdfArm::CalcGap(const Eigen::VectorXd& q) const {
+double UrdfArm::CalcGap(const ConstVectorRef& q) const {
   KDL::Frame frame;
   const std::lock_guard<std::mutex> lock(kdl_->mutex);
   if (kdl_->position->JntToCart(Joints(q, kdl_->contact_joints), frame) < 0) throw std::runtime_error("KDL JntToCart failed");
   return frame.p(options_.axis) - options_.offset;
 }
 
-void UrdfArm::CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const {
+void UrdfArm::CalcGapJacobian(const ConstVectorRef& q, Eigen::RowVectorXd* W) const {
   const unsigned n = kdl_->chain.getNrOfJoints(), m = kdl_->contact_joints;
   KDL::Jacobian J(m);
   W->setZero(n);  // the joints beyond the constraint link do not move it
@@ -186,7 +186,7 @@ void UrdfArm::CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) c
   for (unsigned j = 0; j < m; ++j) (*W)(j) = J(static_cast<unsigned>(options_.axis), j);
 }
 
-double UrdfArm::CalcGapBias(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+double UrdfArm::CalcGapBias(const ConstVectorRef& q, const ConstVectorRef& v) const {
   const unsigned m = kdl_->contact_joints;
   if (m == 0) return 0.0;
   KDL::Twist jdot_qdot;

@@ -43,11 +43,11 @@ class UrdfArm final : public MechanicalModel {
   ~UrdfArm() override;
 
   int num_dofs() const override;
-  void CalcMassMatrix(const Eigen::VectorXd& q, Eigen::MatrixXd* M) const override;
-  void CalcBiasTerm(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd* h) const override;
-  double CalcGap(const Eigen::VectorXd& q) const override;
-  void CalcGapJacobian(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const override;
-  double CalcGapBias(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const override;
+  void CalcMassMatrix(const ConstVectorRef& q, Eigen::MatrixXd* M) const override;
+  void CalcBiasTerm(double t, const ConstVectorRef& q, const ConstVectorRef& v, Eigen::VectorXd* h) const override;
+  double CalcGap(const ConstVectorRef& q) const override;
+  void CalcGapJacobian(const ConstVectorRef& q, Eigen::RowVectorXd* W) const override;
+  double CalcGapBias(const ConstVectorRef& q, const ConstVectorRef& v) const override;
   double restitution() const override { return options_.restitution; }
   std::string Describe() const override;
 

@@ -28,7 +28,7 @@
 /// as affine and s as quadratic at the restart, the assembled field is checked against rhs, and
 /// each step's series comes from the recursion for α = (−k s − ṡ₋)/(ṡ₊ − ṡ₋) order by order
 /// (affine_sliding_flow.cc). Everything below then works on that series unchanged. A field that
-/// fails the checks makes Ready() false (SimulationRun then uses CVODE for the segment).
+/// fails the checks makes Ready() false (the hybrid loop then uses CVODE for the segment).
 ///
 /// **Root functions: the guarantee.** At each restart every root function g is fitted by a
 /// quadratic model in the state, g(y0 + d) = g0 + ∇gᵀd + ½dᵀHd, from 1 + 2n + n(n−1)/2
@@ -78,7 +78,7 @@ class BasicAffineFlowIntegrator final : public SegmentIntegrator {
   void AddStatistics(SimulationStatistics* stats) const override;
   /// Whether the last Restart derived the segment's field; false: the next Step fails with
   /// LastError() (a caller with another integrator for the segment may use that instead).
-  bool Ready() const { return pending_flag_ == 0; }
+  bool Ready() const override { return pending_flag_ == 0; }
 
  private:
   static constexpr int kMaxTerms = 48;

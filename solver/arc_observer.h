@@ -8,7 +8,7 @@
 
 namespace hytrack {
 
-/// Called by HybridSimulator::Simulate() from the thread that runs it, in hybrid-time order:
+/// Called by Simulator::Simulate() from the thread that runs it, in hybrid-time order:
 /// every row of the arc (OnSample) and every entry of the event log (OnEvent), exactly the rows
 /// and events SimulationResult::arc would hold, and KeepGoing() after every integrator step.
 /// When a run is given an observer, SimulationResult::arc stays empty: the observer is the

@@ -1,111 +1,636 @@
 #pragma once
 
 /// @file
-/// The closed loop (7) on one segment of a hybrid run: the extended system's right-hand side
-/// F_ε with the segment's frozen pieces, mode and phase, on the integrator's raw state.
+/// (internal) The closed loop (7) on one segment of a hybrid run, for a model of n DOF: the
+/// extended system's right-hand side with the segment's frozen mode, pieces and phase (free
+/// flight, persistent contact, sliding), on the integrator's raw state. HybridRun<N> owns one.
+///
+/// N is the number of DOF when it is known at compile time (1: the paper's plant, whose terms
+/// are then scalars) or Eigen::Dynamic. Every vector the flow works in is made once per run;
+/// M(q), its factor and W are cached for the run when the model declares them constant
+/// (MechanicalModel::HasConstantMassMatrix, HasLinearConstraint), so a right-hand side
+/// allocates nothing and factors M at most once.
 
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "hytrack/controllers/tracking_law.h"
+#include "hytrack/models/frozen_piece_model.h"
+#include "hytrack/models/validation.h"
 #include "hytrack/solver/hybrid_problem.h"
 #include "hytrack/solver/reference_flow.h"
+#include "hytrack/solver/reference_time_basis.h"
 #include "hytrack/solver/simulator_options.h"
 #include "hytrack/solver/sliding_motion.h"
 
 namespace hytrack {
 
-/// "t = …, r = (…), x = (…)" for messages.
-std::string DescribeState(double t, const State& r, const State& x);
-
-/// What is frozen on a segment. HybridSimulator sets it between segments; the model reads it.
+/// What is frozen on a segment. HybridRun sets it between segments; the model reads it.
+template <int N>
 struct SegmentPhase {
-  int mode = 0;                ///< the law's mode (while sliding: the mode on the side s > 0)
-  bool stuck = false;          ///< the plant rests on the constraint, λ of (2) holds it
-  SlidingSurface sliding;      ///< the sliding motion the segment follows, if any
-  int force_piece = 0;         ///< Force::Piece of the force
-  int feedforward_piece = 0;   ///< and of the feedforward
-  int reference_interval = 0;  ///< closed-form reference: the interval (15) is evaluated on
-  std::vector<int> signs;      ///< the switching functions' signs (±1)
-  std::vector<char> watched;   ///< which of them can end the mode (TrackingController::Watches)
-  /// Sampled-data implementation (ImplementationOptions::sampled()): u is the held input, the
-  /// mode changes only at updates, and no switching function is watched.
+  using Input = Eigen::Matrix<double, N, 1>;
+  int mode = 0;              ///< the law's mode (while sliding: the mode on the side s > 0)
+  bool contact = false;      ///< persistent contact: λ holds the plant on the constraint
+  SlidingSurface sliding;    ///< the sliding motion the segment follows, if any
+  int model_piece = 0;       ///< MechanicalModel::Piece (a 1-DOF force's)
+  int reference_piece = 0;   ///< Reference::Piece (the feedforward's)
+  long flight = 0;           ///< closed-form reference: the flight it is evaluated on
+  std::vector<int> signs;    ///< the switching functions' signs (±1)
+  std::vector<char> watched; ///< which of them can end the mode (TrackingLaw::Watches)
+  /// Sampled-data implementation: u is the held input, the mode changes only at updates, and no
+  /// switching function is watched.
   bool sampled = false;
-  double held_input = 0.0;     ///< the zero-order hold's u [m/s^2] (0 before the first update)
-  /// The impacts so far, for laws whose mode follows them (ModelTerms::history).
+  Input held_input;          ///< the zero-order hold's u (0 before the first update)
+  /// The segment's integrator is the exact flow: no constraint stabilisation in contact.
+  bool exact = false;
+  /// The open time interval the law is evaluated in on this segment (a law with breakpoints).
+  double law_from = -std::numeric_limits<double>::infinity();
+  double law_to = std::numeric_limits<double>::infinity();
+  /// The impacts so far, for laws whose mode follows them.
   ImpactHistory history;
 };
 
+/// "t = …, r = (…), x = (…)" for messages: the reference's and the plant's (q, v).
+std::string DescribeState(double t, const Eigen::VectorXd& reference, const Eigen::VectorXd& plant);
+
+template <int N>
 class ClosedLoopModel {
  public:
-  ClosedLoopModel(const HybridProblem& problem, const SimulatorOptions& options);
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Mat = Eigen::Matrix<double, N, N>;
+  using Row = Eigen::Matrix<double, 1, N>;
+  using Input = Eigen::Matrix<double, N, 1>;
 
-  /// The integrator's state: q = (r1, r2, x1, x2) with an integrated reference, else x.
-  int Size() const { return integrated_ ? 4 : 2; }
+  /// Both copies at one time: the reference (NaN without one) with its acceleration, the plant.
+  struct Copies {
+    Vec r_q, r_v, r_a, q, v;
+  };
+  /// The plant's model terms at its state: M(q), h(t, q, v).
+  struct Terms {
+    const Mat* M = nullptr;
+    Vec h;
+  };
+
+  ClosedLoopModel(const HybridProblem& problem, const SimulatorOptions& options, const ReferenceTimeBasis* basis)
+      : problem_(problem),
+        model_(*problem.model),
+        law_(problem.law.get()),
+        reference_(problem.reference.get()),
+        basis_(basis),
+        n_(problem.model->num_dofs()),
+        m_(problem.model->num_inputs()),
+        has_reference_(problem.reference != nullptr),
+        integrated_(has_reference_ && problem.reference_source == ReferenceSource::kIntegrated),
+        smooth_(options.switching == SwitchingRule::kSmooth),
+        num_switching_(law_ != nullptr && !problem.implementation.sampled() ? law_->NumSwitchingFunctions() : 0),
+        smoothing_width_(options.smoothing_width),
+        sliding_stabilization_(options.sliding_stabilization),
+        contact_stabilization_(problem.contact_stabilization),
+        constant_mass_(problem.model->HasConstantMassMatrix()),
+        identity_input_(problem.model->HasIdentityInputMatrix()),
+        linear_constraint_(problem.model->HasLinearConstraint()),
+        law_breakpoints_(law_ != nullptr && std::isfinite(law_->NextBreakpoint(problem.t0 - 1.0))),
+        saturated_(problem.implementation.saturated()),
+        u_max_(problem.implementation.u_max),
+        s_(static_cast<std::size_t>(num_switching_)),
+        s_dot_(s_.size()),
+        smooth_signs_(s_.size()) {
+    phase_.signs.assign(s_.size(), 1);
+    phase_.watched.assign(s_.size(), 1);
+    phase_.sampled = problem.implementation.sampled();
+    phase_.held_input = Input::Zero(m_);
+    nan_ = Vec::Constant(n_, std::numeric_limits<double>::quiet_NaN());
+    h_ws_.resize(n_);
+    h_out_.resize(n_);
+    q_ws_.resize(n_);
+    v_ws_.resize(n_);
+    a_ws_.resize(n_);
+    uff_ws_.resize(n_);
+    force_ = Vec::Zero(n_);
+    free_a_ = Vec::Zero(n_);
+    u_side_[0] = u_side_[1] = Input::Zero(m_);
+    u_blend_ = Input::Zero(m_);
+    mass_ = Mat::Zero(n_, n_);
+    reference_mass_ = Mat::Zero(n_, n_);
+    w_ = Row::Zero(n_);
+    minv_wt_ = Vec::Zero(n_);
+    law_q_ = Vec::Zero(n_);
+    law_v_ = Vec::Zero(n_);
+    side_a_ = Vec::Zero(n_);
+    rhs_a_ = Vec::Zero(n_);
+    rates_a_ = Vec::Zero(n_);
+    contact_minv_wt_ = Vec::Zero(n_);
+    u_applied_ = Input::Zero(m_);
+    if (!identity_input_) b_ws_.resize(n_, m_);
+    // Constant M: factored once for the run.
+    if (constant_mass_) {
+      Eigen::MatrixXd M;
+      problem.model->CalcMassMatrix(problem.q0, &M);
+      mass_ = M;
+      reference_mass_ = M;
+      constant_llt_.compute(mass_);
+      if (constant_llt_.info() != Eigen::Success) {
+        throw std::invalid_argument("M is not positive definite: " + FormatVector(Eigen::Map<const Eigen::VectorXd>(M.data(), M.size())));
+      }
+    }
+    // Linear constraint: W and M⁻¹Wᵀ once (with constant M).
+    if (linear_constraint_) {
+      Eigen::RowVectorXd W;
+      problem.model->CalcGapJacobian(problem.q0, &W);
+      w_ = W;
+      if (constant_mass_) {
+        minv_wt_ = constant_llt_.solve(w_.transpose());
+        wmw_ = w_.dot(minv_wt_);
+      }
+    }
+  }
+
+  int n() const { return n_; }
+  int num_inputs() const { return m_; }
+  /// The integrator's state: (r_q, r_v, q, v) with an integrated reference, else (q, v), and the
+  /// time basis z after them when the reference needs it.
+  int Size() const { return (integrated_ ? 4 : 2) * n_ + (basis_ != nullptr ? ReferenceTimeBasis::kSize : 0); }
+  int PlantOffset() const { return integrated_ ? 2 * n_ : 0; }
+  int BasisOffset() const { return (integrated_ ? 4 : 2) * n_; }
   bool integrated() const { return integrated_; }
+  bool has_reference() const { return has_reference_; }
   bool smooth() const { return smooth_; }
   int NumSwitching() const { return num_switching_; }
-  const TrackingController& controller() const { return controller_; }
-  SegmentPhase& phase() { return phase_; }
-  const SegmentPhase& phase() const { return phase_; }
+  const TrackingLaw* law() const { return law_; }
+  const ReferenceTimeBasis* basis() const { return basis_; }
+  SegmentPhase<N>& phase() { return phase_; }
+  const SegmentPhase<N>& phase() const { return phase_; }
+  /// The model on the segment's piece: every law, impact and contact computation goes through it.
+  const FrozenPieceModel& model() const { return model_; }
+  FrozenPieceModel& model() { return model_; }
+  bool linear_constraint() const { return linear_constraint_; }
+  double sliding_stabilization() const { return sliding_stabilization_; }
 
-  /// r and x from the integrator's state (with a reference flow set, r is that flow at t).
-  void Unpack(double t, const double* y, State* r, State* x) const;
-  void Pack(const State& r, const State& x, double* y) const;
-  /// f(t, r), f(t, x), u_ff(t) with the frozen pieces.
-  ModelTerms Terms(double t, const State& r, const State& x) const;
-  /// u in the segment's phase: the held input when sampled; else the frozen mode's law,
-  /// Filippov's equivalent control while sliding, or the blend of SwitchingRule::kSmooth; all
-  /// saturated at ±u_max.
-  double Control(double t, const State& r, const State& x, const ModelTerms& m) const;
-  /// The same before saturation, what the continuous law asks for (not when sampled).
-  double RequestedControl(double t, const State& r, const State& x, const ModelTerms& m) const;
-  /// u clamped to [−u_max, u_max] (ImplementationOptions::u_max).
-  double Saturate(double u) const { return u > u_max_ ? u_max_ : (u < -u_max_ ? -u_max_ : u); }
-  /// F_ε of (7) in the segment's phase (the plant frozen while stuck).
-  void Derivatives(double t, const State& r, const State& x, State* dr, State* dx) const;
-  /// The same with the law in mode `mode` (no sliding, no blend).
-  void ModeDerivatives(double t, const State& r, const State& x, int mode, State* dr,
-                       State* dx) const;
-  /// ṡ_i along the fields of m₊ and m₋, and their controls; false when the law gives no
-  /// SwitchingRates.
-  bool RatesAcross(double t, const State& r, const State& x, int i, int mode_positive,
-                   int mode_negative, SurfaceRates* rates, double* u_positive = nullptr,
-                   double* u_negative = nullptr, const ModelTerms* terms = nullptr) const;
-  /// The rates across the surface of the phase's sliding motion.
-  SurfaceRates SlidingRates(double t, const State& r, const State& x) const;
-  /// The law's switching functions; the result stays valid until the next call.
-  const std::vector<double>& SwitchingFunctions(double t, const State& r, const State& x) const;
+  /// While set, the integrated reference is read from `flow` (the stacked (r_q, r_v)) instead of
+  /// the integrator's state: the sliding segments method affine leaves to CVODE.
+  void set_reference_flow(const ReferenceFlow* flow) { reference_flow_ = flow; }
+
+  /// Both copies at t from the integrator's state (the reference's acceleration is not
+  /// computed: ReferenceAcceleration).
+  void Unpack(double t, const double* y, Copies* c) {
+    const int po = PlantOffset();
+    c->q = Eigen::Map<const Vec>(y + po, n_);
+    c->v = Eigen::Map<const Vec>(y + po + n_, n_);
+    UnpackReference(t, y, c);
+  }
+
+  /// The reference's part of Unpack alone (its flight and piece from the phase).
+  void UnpackReference(double t, const double* y, Copies* c) {
+    if (!has_reference_) {
+      c->r_q = c->r_v = c->r_a = nan_;
+      return;
+    }
+    if (integrated_) {
+      if (reference_flow_ != nullptr) {
+        const Eigen::VectorXd r = reference_flow_->At(t);
+        c->r_q = r.head(n_);
+        c->r_v = r.tail(n_);
+      } else {
+        c->r_q = Eigen::Map<const Vec>(y, n_);
+        c->r_v = Eigen::Map<const Vec>(y + n_, n_);
+      }
+    } else if (basis_ != nullptr) {
+      basis_->Evaluate(y + BasisOffset(), &q_ws_, &v_ws_, &a_ws_);
+      c->r_q = q_ws_;
+      c->r_v = v_ws_;
+      c->r_a = a_ws_;
+    } else {
+      const bool from_model = reference_->AccelerationFromTheModel();
+      reference_->EvaluateOnFlight(t, phase_.flight, phase_.reference_piece, &q_ws_, &v_ws_, from_model ? nullptr : &a_ws_);
+      c->r_q = q_ws_;
+      c->r_v = v_ws_;
+      if (!from_model) c->r_a = a_ws_;
+    }
+  }
+
+  /// Writes the copies into the integrator's state (the time basis is the caller's).
+  void Pack(const Copies& c, double* y) const {
+    const int po = PlantOffset();
+    if (integrated_) {
+      Eigen::Map<Vec>(y, n_) = c.r_q;
+      Eigen::Map<Vec>(y + n_, n_) = c.r_v;
+    }
+    Eigen::Map<Vec>(y + po, n_) = c.q;
+    Eigen::Map<Vec>(y + po + n_, n_) = c.v;
+  }
+
+  /// c->r_a: the integrated copy's M(r)⁻¹(u_ff − h(t, r)) on the segment's pieces, the closed
+  /// form's own or its model acceleration, the time basis's; NaN without a reference.
+  void ReferenceAcceleration(double t, Copies* c) {
+    if (!has_reference_) return;
+    if (!integrated_ && (basis_ != nullptr || !reference_->AccelerationFromTheModel())) return;  // Unpack set it
+    reference_->CalcFeedforward(t, phase_.reference_piece, &uff_ws_);
+    model_.CalcBiasTerm(t, c->r_q, c->r_v, &h_ws_);
+    force_ = Eigen::Map<const Vec>(uff_ws_.data(), n_) - Eigen::Map<const Vec>(h_ws_.data(), n_);
+    if (constant_mass_) {
+      c->r_a = constant_llt_.solve(force_);
+    } else {
+      FactorMass(c->r_q, &reference_mass_, &reference_llt_);
+      c->r_a = reference_llt_.solve(force_);
+    }
+  }
+
+  /// M(q) (cached when constant) and h(t, q, v) on the segment's piece.
+  void PlantTerms(double t, const Vec& q, const Vec& v, Terms* x) {
+    if (constant_mass_) {
+      x->M = &mass_;
+    } else {
+      FactorMass(q, &mass_, &llt_);
+      x->M = &mass_;
+    }
+    model_.CalcBiasTerm(t, q, v, &h_out_);
+    x->h = Eigen::Map<const Vec>(h_out_.data(), n_);
+  }
+
+  /// The plant's state as the law sees it: c's, and in contact the state on the constraint (the
+  /// stabilisation's drift removed along M⁻¹Wᵀ: g_N and W v to first order, exactly for a
+  /// linear constraint; for n = 1 exactly (0, 0) as in (2)). A law's switching functions can
+  /// vanish identically there (law (12)'s V_c − V_a at x = 0), and the drift's sign must not
+  /// decide them.
+  void LawState(const Copies& c, Vec* q, Vec* v) {
+    *q = c.q;
+    *v = c.v;
+    if (!phase_.contact) return;
+    const Vec* minv_wt = &minv_wt_;
+    double wmw = wmw_;
+    if (!(linear_constraint_ && constant_mass_)) {
+      Row W;
+      GapJacobian(c.q, &W);
+      FactorMass(c.q, &contact_mass_, &contact_llt_);
+      contact_minv_wt_ = contact_llt_.solve(W.transpose());
+      wmw = W.dot(contact_minv_wt_);
+      minv_wt = &contact_minv_wt_;
+      if (!(wmw > 0.0)) return;  // the flow reports such a model
+      *v -= (W.dot(c.v) / wmw) * contact_minv_wt_;
+    } else {
+      *v -= (w_.dot(c.v) / wmw) * minv_wt_;
+    }
+    *q -= (model_.CalcGap(c.q) / wmw) * *minv_wt;
+  }
+
+  /// The law's input in `mode` at (t, copies, the plant's terms), before saturation: the law's
+  /// own u, or 0 without a law.
+  void LawControl(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, int mode, Input* u) {
+    if (law_ == nullptr) {
+      u->setZero(m_);
+      return;
+    }
+    const LawInput in = MakeLawInput(t, c, q, v, x);
+    law_->Control(in, mode, *u);
+    if (!u->allFinite()) {
+      throw std::runtime_error("law '" + law_->Name() + "' returned u = " + FormatVector(*u) + " at t = " + FormatShortest(t));
+    }
+  }
+
+  /// The law's input for `in` (the plant's state already the law's).
+  LawInput MakeLawInput(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x) const {
+    const double t_law = law_breakpoints_ ? std::min(std::max(t, phase_.law_from), phase_.law_to) : t;
+    return LawInput(t_law, c.r_q, c.r_v, c.r_a, q, v, *x.M, x.h, model_, phase_.history, has_reference_);
+  }
+
+  /// u clamped to ±u_max per input.
+  void Saturate(Input* u) const {
+    if (saturated_) *u = u->cwiseMax(-u_max_).cwiseMin(u_max_);
+  }
+  bool saturated() const { return saturated_; }
+
+  /// u in the segment's phase before saturation: the frozen mode's law, Filippov's equivalent
+  /// control while sliding, or the blend of SwitchingRule::kSmooth (not when sampled).
+  void RequestedControl(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, Input* u) {
+    if (smooth_ && num_switching_ > 0) return SmoothControl(t, c, q, v, x, u);
+    const SlidingSurface& sliding = phase_.sliding;
+    if (!sliding.active()) return LawControl(t, c, q, v, x, phase_.mode, u);
+    SurfaceRates rates;
+    RatesAcross(t, c, q, v, x, sliding.function, sliding.mode_positive, sliding.mode_negative, &rates);
+    SwitchingFunctions(t, c, q, v, x);
+    const double alpha = SlidingWeight(s_[static_cast<std::size_t>(sliding.function)], rates, sliding_stabilization_);
+    *u = alpha * u_side_[0] + (1.0 - alpha) * u_side_[1];  // Utkin's equivalent control
+  }
+
+  /// u in the segment's phase, as applied: the held input when sampled, else the requested
+  /// input saturated.
+  void Control(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, Input* u) {
+    if (phase_.sampled) {
+      *u = phase_.held_input;  // saturated when it was computed
+      return;
+    }
+    RequestedControl(t, c, q, v, x, u);
+    Saturate(u);
+  }
+
+  /// The plant's acceleration under u at the terms x (at the law's state q, v in contact) and,
+  /// in contact, the stabilised contact force λ = (−2αγ − α² g_N − W M⁻¹(B u − h) − Ẇ v)/(W M⁻¹Wᵀ)
+  /// from c's drift (α = 0 on an exact segment, whose flow keeps g_N and γ).
+  void Acceleration(const Copies& c, const Vec& q, const Vec& v, const Terms& x, const Input& u, Vec* a, double* lambda) {
+    if (identity_input_) {
+      force_ = u - x.h;
+    } else {
+      Eigen::MatrixXd& B = b_ws_;
+      model_.CalcInputMatrix(q, &B);
+      force_.noalias() = B * u;
+      force_ -= x.h;
+    }
+    const Eigen::LLT<Mat>& llt = constant_mass_ ? constant_llt_ : llt_;
+    double l = 0.0;
+    if (phase_.contact) {
+      const double alpha = phase_.exact ? 0.0 : contact_stabilization_;
+      Row W;
+      const Row* w = &w_;
+      if (!linear_constraint_) {
+        GapJacobian(c.q, &W);
+        w = &W;
+      }
+      const double target = -2.0 * alpha * w->dot(c.v) - alpha * alpha * model_.CalcGap(c.q);
+      const double bias = linear_constraint_ ? 0.0 : model_.CalcGapBias(q, v);
+      double wmw = wmw_;
+      if (!(linear_constraint_ && constant_mass_)) {
+        contact_minv_wt_ = llt.solve(w->transpose());
+        wmw = w->dot(contact_minv_wt_);
+      }
+      free_a_ = llt.solve(force_);
+      l = (target - w->dot(free_a_) - bias) / wmw;
+      force_ += w->transpose() * l;
+    }
+    if (lambda != nullptr) *lambda = l;
+    *a = llt.solve(force_);
+  }
+
+  /// The normal acceleration γ̇ = W a + Ẇ v of the free flow (no contact force) under the
+  /// phase's input at (t, c): the impact accumulation rule's.
+  double NormalAcceleration(double t, Copies* c) {
+    ReferenceAcceleration(t, c);
+    Terms x;
+    PlantTerms(t, c->q, c->v, &x);
+    Input u = Input::Zero(m_);
+    Control(t, *c, c->q, c->v, x, &u);
+    const bool contact = phase_.contact;
+    phase_.contact = false;
+    Vec a = Vec::Zero(n_);
+    Acceleration(*c, c->q, c->v, x, u, &a, nullptr);
+    phase_.contact = contact;
+    Row W;
+    GapJacobian(c->q, &W);
+    return W.dot(a) + (linear_constraint_ ? 0.0 : model_.CalcGapBias(c->q, c->v));
+  }
+
+  /// The contact force λ at (t, c) in the segment's phase (0 off contact), with u.
+  double ContactForce(double t, Copies* c, Input* u = nullptr) {
+    ReferenceAcceleration(t, c);
+    LawState(*c, &law_q_, &law_v_);
+    Terms x;
+    PlantTerms(t, law_q_, law_v_, &x);
+    Input applied = Input::Zero(m_);
+    Control(t, *c, law_q_, law_v_, x, &applied);
+    Vec a = Vec::Zero(n_);
+    double lambda = 0.0;
+    Acceleration(*c, law_q_, law_v_, x, applied, &a, &lambda);
+    if (u != nullptr) *u = applied;
+    return lambda;
+  }
+
+  /// The segment's field at the copies c: c->r_a (the reference's v̇), *a (the plant's v̇), the
+  /// contact force and the input applied. The law's state and the terms it saw stay available
+  /// (law_q(), law_v(), terms()) until the next call.
+  void Derivatives(double t, Copies* c, Vec* a, double* lambda = nullptr, Input* u = nullptr) {
+    ReferenceAcceleration(t, c);
+    LawState(*c, &law_q_, &law_v_);
+    PlantTerms(t, law_q_, law_v_, &terms_);
+    Input& applied = u != nullptr ? *u : u_applied_;
+    Control(t, *c, law_q_, law_v_, terms_, &applied);
+    Acceleration(*c, law_q_, law_v_, terms_, applied, a, lambda);
+  }
+  const Vec& law_q() const { return law_q_; }
+  const Vec& law_v() const { return law_v_; }
+  const Terms& terms() const { return terms_; }
+
+  /// The same with the law in mode `mode` (no sliding, no blend), saturated.
+  void ModeDerivatives(double t, Copies* c, int mode, Vec* a) {
+    ReferenceAcceleration(t, c);
+    LawState(*c, &law_q_, &law_v_);
+    Terms x;
+    PlantTerms(t, law_q_, law_v_, &x);
+    Input u = Input::Zero(m_);
+    LawControl(t, *c, law_q_, law_v_, x, mode, &u);
+    Saturate(&u);
+    Acceleration(*c, law_q_, law_v_, x, u, a, nullptr);
+  }
+
+  /// ṡ_i along the fields of m₊ and m₋ (their saturated inputs in u_side(0), u_side(1)); false
+  /// when the law gives no SwitchingRates. In contact both fields leave the plant on the
+  /// constraint, so their rates differ only through the law's own terms.
+  bool RatesAcross(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, int i, int mode_positive,
+                   int mode_negative, SurfaceRates* rates) {
+    const int modes[2] = {mode_positive, mode_negative};
+    double* out[2] = {&rates->positive, &rates->negative};
+    bool have = true;
+    for (int side = 0; side < 2; ++side) {
+      LawControl(t, c, q, v, x, modes[side], &u_side_[side]);
+      Saturate(&u_side_[side]);
+      Acceleration(c, q, v, x, u_side_[side], &side_a_, nullptr);
+      const LawInput in = MakeLawInput(t, c, q, v, x);
+      have = have && law_->SwitchingRates(in, side_a_, s_dot_.data());
+      *out[side] = have ? s_dot_[static_cast<std::size_t>(i)] : 0.0;
+    }
+    return have;
+  }
+  /// The inputs of the last RatesAcross (side 0: m₊, 1: m₋).
+  const Input& u_side(int side) const { return u_side_[side]; }
+
+  /// The rates across the surface of the phase's sliding motion at (t, c).
+  SurfaceRates SlidingRates(double t, Copies* c) {
+    ReferenceAcceleration(t, c);
+    LawState(*c, &law_q_, &law_v_);
+    Terms x;
+    PlantTerms(t, law_q_, law_v_, &x);
+    const SlidingSurface& sliding = phase_.sliding;
+    SurfaceRates rates;
+    RatesAcross(t, *c, law_q_, law_v_, x, sliding.function, sliding.mode_positive, sliding.mode_negative, &rates);
+    return rates;
+  }
+
+  /// The law's switching functions at (t, c, q, v); valid until the next call.
+  const std::vector<double>& SwitchingFunctions(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x) {
+    const LawInput in = MakeLawInput(t, c, q, v, x);
+    law_->SwitchingFunctions(in, s_.data());
+    return s_;
+  }
+
+  /// The switching functions at (t, c), the reference's acceleration and the law's state
+  /// computed here.
+  const std::vector<double>& SwitchingFunctionsAt(double t, Copies* c) {
+    ReferenceAcceleration(t, c);
+    LawState(*c, &law_q_, &law_v_);
+    Terms x;
+    PlantTerms(t, law_q_, law_v_, &x);
+    return SwitchingFunctions(t, *c, law_q_, law_v_, x);
+  }
+
+  /// The switching functions and, when the law gives them, their rates ṡ along the segment's
+  /// field at (t, c), computed from one evaluation of the field. Returns whether the rates are
+  /// given; s stays valid until the next call.
+  bool SwitchingValuesAndRates(double t, Copies* c, const std::vector<double>** s, std::vector<double>* s_dot) {
+    Derivatives(t, c, &rates_a_);
+    *s = &SwitchingFunctions(t, *c, law_q_, law_v_, terms_);
+    const LawInput in = MakeLawInput(t, *c, law_q_, law_v_, terms_);
+    s_dot->resize(s_.size());
+    return law_->SwitchingRates(in, rates_a_, s_dot->data());
+  }
+
+  /// The law's Lyapunov function in `mode` at (t, c) (NaN without one).
+  double Lyapunov(double t, Copies* c, int mode) {
+    if (law_ == nullptr) return std::numeric_limits<double>::quiet_NaN();
+    ReferenceAcceleration(t, c);
+    LawState(*c, &law_q_, &law_v_);
+    Terms x;
+    PlantTerms(t, law_q_, law_v_, &x);
+    return law_->Lyapunov(MakeLawInput(t, *c, law_q_, law_v_, x), mode);
+  }
 
   /// ẏ = F(t, y) on raw arrays: 0, or −1 with the reason in error().
-  int RightHandSide(double t, const double* y, double* ydot) const;
-  /// While set (not null), the integrated reference r is read from `flow` instead of the
-  /// integrator's state: the sliding segments method affine leaves to CVODE (ReferenceFlow).
-  void set_reference_flow(const ReferenceFlow* flow) { reference_flow_ = flow; }
-  /// Baumgarte's k of the sliding weight (SimulatorOptions::sliding_stabilization).
-  double sliding_stabilization() const { return sliding_stabilization_; }
+  int RightHandSide(double t, const double* y, double* ydot) {
+    try {
+      Unpack(t, y, &rhs_);
+      Derivatives(t, &rhs_, &rhs_a_);
+      const int po = PlantOffset();
+      if (integrated_) {
+        Eigen::Map<Vec>(ydot, n_) = rhs_.r_v;
+        Eigen::Map<Vec>(ydot + n_, n_) = rhs_.r_a;
+      }
+      Eigen::Map<Vec>(ydot + po, n_) = rhs_.v;
+      Eigen::Map<Vec>(ydot + po + n_, n_) = rhs_a_;
+      if (basis_ != nullptr) basis_->Derivative(y + BasisOffset(), ydot + BasisOffset());
+      if (!rhs_a_.allFinite() || (integrated_ && !rhs_.r_a.allFinite())) {
+        error_ = "the right-hand side is not finite at " + Describe(t, rhs_);
+        return -1;
+      }
+      return 0;
+    } catch (const std::exception& e) {
+      error_ = std::string("the model threw in the right-hand side: ") + e.what();
+      return -1;
+    }
+  }
+
+  /// g_N and W of the model at q.
+  double Gap(const Vec& q) const { return model_.CalcGap(q); }
+  void GapJacobian(const Vec& q, Row* W) {
+    if (linear_constraint_) {
+      *W = w_;
+      return;
+    }
+    model_.CalcGapJacobian(q, &w_ws_);
+    *W = w_ws_;
+  }
+  double NormalVelocity(const Vec& q, const Vec& v) {
+    Row W;
+    GapJacobian(q, &W);
+    return W.dot(v);
+  }
+
+  /// Newton's law (1b) in n DOF at (q, v⁻): v⁺ = v⁻ − (1 + ε) M⁻¹Wᵀ(W M⁻¹Wᵀ)⁻¹ W v⁻, and q
+  /// moved onto the constraint along M⁻¹Wᵀ (g_N = 0 to rounding; exactly for the 1-DOF plant).
+  /// Returns γ⁻. @throws std::invalid_argument when W vanishes.
+  double Impact(Vec* q, Vec* v, double restitution) {
+    const Vec* minv_wt = &minv_wt_;
+    double wmw = wmw_;
+    Row W = w_;
+    if (!(linear_constraint_ && constant_mass_)) {
+      GapJacobian(*q, &W);
+      FactorMass(*q, &contact_mass_, &contact_llt_);
+      contact_minv_wt_ = contact_llt_.solve(W.transpose());
+      wmw = W.dot(contact_minv_wt_);
+      minv_wt = &contact_minv_wt_;
+    }
+    if (!(W.norm() > 1e-12) || !(wmw > 0.0) || !std::isfinite(wmw)) {
+      throw std::invalid_argument("the constraint gradient W = dg_N/dq at q = " + FormatVector(*q) +
+                                  ". Violated constraint: W != 0 on the constraint (|W| > 1e-12).");
+    }
+    const double gamma = W.dot(*v);
+    *v -= ((1.0 + restitution) * gamma / wmw) * *minv_wt;
+    *q -= (model_.CalcGap(*q) / wmw) * *minv_wt;
+    return gamma;
+  }
+
+  std::string Describe(double t, const Copies& c) const {
+    Eigen::VectorXd r(2 * n_), x(2 * n_);
+    r << c.r_q, c.r_v;
+    x << c.q, c.v;
+    return DescribeState(t, has_reference_ ? r : Eigen::VectorXd(), x);
+  }
 
   /// The last failure of the model (a throw, a NaN), or "".
   const std::string& error() const { return error_; }
-  void set_error(const std::string& error) const { error_ = error; }
+  void set_error(const std::string& error) { error_ = error; }
 
  private:
-  double SmoothControl(double t, const State& r, const State& x, const ModelTerms& m) const;
+  void FactorMass(const Vec& q, Mat* M, Eigen::LLT<Mat>* llt) {
+    model_.CalcMassMatrix(q, &m_ws_);
+    *M = m_ws_;
+    llt->compute(*M);
+    if (llt->info() != Eigen::Success) {
+      throw std::runtime_error("M(q) is not positive definite at q = " + FormatVector(q) + "");
+    }
+  }
 
-  const Force& force_;
-  const Force* feedforward_;
-  const ReferenceTrajectory* closed_form_;
-  const TrackingController& controller_;
-  const bool integrated_;
-  const bool smooth_;
+  void SmoothControl(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, Input* u) {
+    // Σ over the sign patterns σ of Π_i w_i(σ_i) · u(ModeFromSigns(σ)), with
+    // w_i(+) = ½(1 + tanh(s_i/δ)) and w_i(−) = 1 − w_i(+): the law of SwitchingRule::kSmooth.
+    SwitchingFunctions(t, c, q, v, x);
+    u->setZero(m_);
+    for (unsigned pattern = 0; pattern < (1u << num_switching_); ++pattern) {
+      double weight = 1.0;
+      for (int i = 0; i < num_switching_; ++i) {
+        smooth_signs_[static_cast<std::size_t>(i)] = (pattern >> i) & 1u ? -1 : 1;
+        const double positive = 0.5 * (1.0 + std::tanh(s_[static_cast<std::size_t>(i)] / smoothing_width_));
+        weight *= smooth_signs_[static_cast<std::size_t>(i)] > 0 ? positive : 1.0 - positive;
+      }
+      if (weight == 0.0) continue;
+      LawControl(t, c, q, v, x, law_->ModeFromSigns(smooth_signs_.data()), &u_blend_);
+      *u += weight * u_blend_;
+    }
+  }
+
+  const HybridProblem& problem_;
+  FrozenPieceModel model_;
+  const TrackingLaw* law_;
+  const Reference* reference_;
+  const ReferenceTimeBasis* basis_;
+  const int n_, m_;
+  const bool has_reference_, integrated_, smooth_;
   const int num_switching_;
-  const double smoothing_width_;
-  const double sliding_stabilization_;
-  const double u_max_;
-  SegmentPhase phase_;
+  const double smoothing_width_, sliding_stabilization_, contact_stabilization_;
+  const bool constant_mass_, identity_input_, linear_constraint_, law_breakpoints_, saturated_;
+  const Eigen::VectorXd u_max_;
+  SegmentPhase<N> phase_;
   const ReferenceFlow* reference_flow_ = nullptr;
-  mutable std::vector<double> s_, s_dot_;
-  mutable std::vector<int> smooth_signs_;
-  mutable std::string error_;
+  // The run's constants (M, its factor, W, M⁻¹Wᵀ, W M⁻¹Wᵀ when the model declares them).
+  Mat mass_, reference_mass_, contact_mass_;
+  Eigen::LLT<Mat> constant_llt_, llt_, reference_llt_, contact_llt_;
+  Row w_;
+  Vec minv_wt_, contact_minv_wt_;
+  double wmw_ = 1.0;
+  // Workspaces: the model's outputs, and the flow's intermediate vectors.
+  Eigen::VectorXd h_ws_, h_out_, q_ws_, v_ws_, a_ws_, uff_ws_;
+  Eigen::MatrixXd m_ws_, b_ws_;
+  Eigen::RowVectorXd w_ws_;
+  Vec nan_, force_, free_a_, side_a_, law_q_, law_v_, rhs_a_, rates_a_;
+  Input u_side_[2], u_blend_, u_applied_;
+  Terms terms_;
+  Copies rhs_;
+  std::vector<double> s_, s_dot_;
+  std::vector<int> smooth_signs_;
+  std::string error_;
 };
 
 }  // namespace hytrack

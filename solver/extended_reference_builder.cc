@@ -7,93 +7,105 @@
 #include <stdexcept>
 #include <vector>
 
-#include "hytrack/controllers/pd_controller.h"
+#include <Eigen/Cholesky>
+
+#include "hytrack/controllers/computed_torque_pd.h"
 #include "hytrack/models/validation.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
 
 namespace hytrack {
 namespace {
 
+using Eigen::VectorXd;
+
 struct ImpactStates {
   double time = 0.0;
-  State pre = State::Zero();
-  State post = State::Zero();
+  VectorXd pre_q, pre_v, post_q, post_v;
 };
 
-// RK4 substeps per node interval (between breakpoints of the force).
+// RK4 substeps per node interval (between breakpoints of the model).
 constexpr int kSubsteps = 8;
 
 double Probe(double t) { return 1e-6 * std::max(1.0, std::abs(t)); }
 
-int PieceAt(const Force& force, double s) { return force.Piece(s, force.NextBreakpoint(s)); }
-
-// The flow ṙ = (r2, f(t, r) + u_ff) of one extension: the force's pieces follow t, the
+// The flow q̈ = M(q)⁻¹(u_ff − h(t, q, v)) of one extension: the model's pieces follow t, the
 // feedforward's piece is the extension's own.
 class ExtensionFlow {
  public:
-  ExtensionFlow(const Force& force, const Force* feedforward, int feedforward_piece)
-      : force_(force), feedforward_(feedforward), feedforward_piece_(feedforward_piece) {}
+  ExtensionFlow(const MechanicalModel& model, const Reference& reference, int feedforward_piece)
+      : model_(model), reference_(reference), feedforward_piece_(feedforward_piece) {}
 
-  double Acceleration(double t, const State& r, int force_piece) const {
-    const double u_ff =
-        feedforward_ != nullptr ? feedforward_->Value(t, 0.0, 0.0, feedforward_piece_) : 0.0;
-    return force_.Value(t, r(0), r(1), force_piece) + u_ff;
+  VectorXd Acceleration(double t, const VectorXd& q, const VectorXd& v, int model_piece) const {
+    VectorXd u, h;
+    Eigen::MatrixXd M;
+    reference_.CalcFeedforward(t, feedforward_piece_, &u);
+    model_.CalcBiasTermOnPiece(t, q, v, model_piece, &h);
+    model_.CalcMassMatrix(q, &M);
+    return M.llt().solve(u - h);
   }
-  double Acceleration(double t, const State& r) const {
-    return Acceleration(t, r, PieceAt(force_, t));
+  VectorXd Acceleration(double t, const VectorXd& q, const VectorXd& v) const {
+    return Acceleration(t, q, v, model_.Piece(t, model_.NextBreakpoint(t)));
   }
 
-  // From (t_a, r) to t_b (either direction), RK4, split at the force's breakpoints in between.
-  State Advance(double t_a, State r, double t_b) const {
+  // From (t_a, q, v) to t_b (either direction), RK4, split at the model's breakpoints between.
+  void Advance(double t_a, VectorXd* q, VectorXd* v, double t_b) const {
     const double lo = std::min(t_a, t_b), hi = std::max(t_a, t_b);
     std::vector<double> cuts{lo};
-    for (double b = force_.NextBreakpoint(lo); b < hi; b = force_.NextBreakpoint(b)) cuts.push_back(b);
+    for (double b = model_.NextBreakpoint(lo); b < hi; b = model_.NextBreakpoint(b)) cuts.push_back(b);
     cuts.push_back(hi);
     if (t_b < t_a) std::reverse(cuts.begin(), cuts.end());
+    const Eigen::Index n = q->size();
+    VectorXd y(2 * n);
+    y << *q, *v;
     for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
       const double a = cuts[i], b = cuts[i + 1];
-      const int piece = force_.Piece(std::min(a, b), std::max(a, b));
+      const int piece = model_.Piece(std::min(a, b), std::max(a, b));
       const double h = (b - a) / kSubsteps;
+      auto field = [&](double tt, const VectorXd& z) {
+        VectorXd dz(2 * n);
+        dz << z.tail(n), Acceleration(tt, z.head(n), z.tail(n), piece);
+        return dz;
+      };
       for (int s = 0; s < kSubsteps; ++s) {
         const double t = a + s * h;
-        auto field = [&](double tt, const State& q) {
-          return State(q(1), Acceleration(tt, q, piece));
-        };
-        const State k1 = field(t, r);
-        const State k2 = field(t + 0.5 * h, r + 0.5 * h * k1);
-        const State k3 = field(t + 0.5 * h, r + 0.5 * h * k2);
-        const State k4 = field(t + h, r + h * k3);
-        r += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        const VectorXd k1 = field(t, y);
+        const VectorXd k2 = field(t + 0.5 * h, y + 0.5 * h * k1);
+        const VectorXd k3 = field(t + 0.5 * h, y + 0.5 * h * k2);
+        const VectorXd k4 = field(t + h, y + h * k3);
+        y += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
       }
     }
-    return r;
+    *q = y.head(n);
+    *v = y.tail(n);
   }
 
  private:
-  const Force& force_;
-  const Force* feedforward_;
+  const MechanicalModel& model_;
+  const Reference& reference_;
   int feedforward_piece_;
 };
 
 // One extension from t_k over `span` (> 0: the ante-impact one forwards from the pre-impact
-// state; < 0: the post-impact one backwards from the post-impact state) at n equally spaced
-// nodes, returned in increasing t. With `closed_form` the nodes are its values, else the flow's.
-std::vector<ExtendedReference::Node> Tabulate(const ExtensionFlow& flow, State r, double tk, double span, int n,
-                                              const std::function<State(double)>& closed_form) {
-  std::vector<ExtendedReference::Node> nodes(static_cast<std::size_t>(n));
+// state; < 0: the post-impact one backwards from the post-impact state) at `count` equally
+// spaced nodes, returned in increasing t. With `flight` the nodes are its values (and its
+// acceleration, or the flow's when the reference takes it from the model), else the flow's.
+std::vector<ExtendedReference::Node> Tabulate(const ExtensionFlow& flow, VectorXd q, VectorXd v, double tk, double span,
+                                              int count, const std::function<void(double, ExtendedReference::Node*)>& flight) {
+  std::vector<ExtendedReference::Node> nodes(static_cast<std::size_t>(count));
   double t_previous = tk;
-  for (int i = 0; i < n; ++i) {
-    const double t = tk + span * i / (n - 1);
-    if (closed_form) {
-      r = closed_form(t);
-    } else if (i > 0) {
-      r = flow.Advance(t_previous, r, t);
-    }
+  for (int i = 0; i < count; ++i) {
+    const double t = tk + span * i / (count - 1);
     ExtendedReference::Node& node = nodes[static_cast<std::size_t>(i)];
     node.t = t;
-    node.position = r(0);
-    node.velocity = r(1);
-    node.acceleration = flow.Acceleration(t, r);
+    if (flight) {
+      flight(t, &node);
+      if (node.a.size() == 0) node.a = flow.Acceleration(t, node.q, node.v);
+    } else {
+      if (i > 0) flow.Advance(t_previous, &q, &v, t);
+      node.q = q;
+      node.v = v;
+      node.a = flow.Acceleration(t, q, v);
+    }
     t_previous = t;
   }
   if (span < 0.0) std::reverse(nodes.begin(), nodes.end());
@@ -101,29 +113,27 @@ std::vector<ExtendedReference::Node> Tabulate(const ExtensionFlow& flow, State r
 }
 
 // The impacts of the reference integrated under u_ff over [t0, t_end]: the simulator's own run
-// of (6) with the plant started on the reference (the PD then applies u = u_ff).
-std::vector<ImpactStates> IntegratedImpacts(const HybridProblem& problem,
-                                            const SimulatorOptions& options, double t_end) {
+// of (6) with the plant started on the reference (the computed-torque PD then applies u = u_ff).
+std::vector<ImpactStates> IntegratedImpacts(const HybridProblem& problem, const SimulatorOptions& options, double t_end) {
   HybridProblem reference = problem;
   reference.reference_source = ReferenceSource::kIntegrated;
-  if (problem.reference_source == ReferenceSource::kClosedForm) {
-    const ReferenceTrajectory& cf = *problem.closed_form_reference;
-    reference.r0 = cf.Evaluate(problem.t0, cf.IntervalAt(problem.t0));
-  }
-  reference.x0 = reference.r0;
+  if (reference.r_q0.size() == 0) problem.reference->Evaluate(problem.t0, &reference.r_q0, &reference.r_v0);
+  reference.q0 = reference.r_q0;
+  reference.v0 = reference.r_v0;
   reference.t_end = t_end;
   reference.implementation = ImplementationOptions();
   reference.extended_reference = nullptr;
-  reference.controller = std::make_shared<PdController>(ControllerGains());
+  const int n = problem.model->num_dofs();
+  reference.law = std::make_shared<ComputedTorquePd>(Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Identity(n, n));
   SimulatorOptions quiet = options;
   quiet.output_dt = 0.0;
   if (quiet.method == IntegrationMethod::kAffine) quiet.method = IntegrationMethod::kAdams;
-  const SimulationResult result = HybridSimulator(quiet).Simulate(reference);
+  const SimulationResult result = Simulator(quiet).Simulate(reference);
   std::vector<ImpactStates> impacts;
   for (const HybridEvent& e : result.arc.events) {
     if (e.kind != EventKind::kImpact) continue;
     if (e.copy != EventCopy::kReference && e.copy != EventCopy::kBoth) continue;
-    impacts.push_back({e.t, State(e.pre(0), e.pre(1)), State(e.post(0), e.post(1))});
+    impacts.push_back({e.t, e.pre.r_q, e.pre.r_v, e.post.r_q, e.post.r_v});
   }
   return impacts;
 }
@@ -134,27 +144,33 @@ std::shared_ptr<const ExtendedReference> BuildExtendedReference(const HybridProb
                                                                 const SimulatorOptions& options,
                                                                 const ExtensionRequest& request) {
   ThrowIfInvalid(request);
-  const ReferenceTrajectory* cf = problem.closed_form_reference.get();
+  if (!problem.reference) {
+    throw std::invalid_argument("extended references: HybridProblem::reference = null. Violated constraint: a reference.");
+  }
+  const Reference& ref = *problem.reference;
   ExtensionSource source = request.source;
   if (source == ExtensionSource::kAuto) {
-    source = problem.reference_source == ReferenceSource::kClosedForm ? ExtensionSource::kAnalytic
-                                                                      : ExtensionSource::kIntegrated;
+    source = problem.reference_source == ReferenceSource::kClosedForm ? ExtensionSource::kAnalytic : ExtensionSource::kIntegrated;
   }
-  if (source == ExtensionSource::kAnalytic && cf == nullptr) {
+  if (source == ExtensionSource::kAnalytic && !ref.HasClosedForm()) {
     throw std::invalid_argument(
-        "extension = analytic. Violated constraint: the scenario's reference has a closed form "
-        "(reference.closed_form)");
+        "extension = analytic. Violated constraint: the scenario's reference has a closed form (reference.closed_form)");
   }
   // The impacts up to t_end + Δ, Δ at most request.window or window_fraction × the span.
   const double span = problem.t_end - problem.t0;
   const double horizon = problem.t_end + (request.window > 0.0 ? request.window : request.window_fraction * span);
   std::vector<ImpactStates> impacts;
-  const int offset = cf != nullptr ? cf->IntervalAt(problem.t0) : 0;
+  const long offset = ref.HasClosedForm() ? ref.FlightAt(problem.t0) : 0;
   if (source == ExtensionSource::kAnalytic) {
-    for (int k = 0;; ++k) {
-      const double tk = cf->ImpactTime(offset + k);
+    for (long k = 0;; ++k) {
+      const double tk = ref.ImpactTime(offset + k);
       if (!(tk <= horizon)) break;
-      impacts.push_back({tk, cf->Evaluate(tk, offset + k), cf->Evaluate(tk, offset + k + 1)});
+      ImpactStates s;
+      s.time = tk;
+      VectorXd a;
+      ref.EvaluateOnFlight(tk, offset + k, ref.Piece(tk - Probe(tk), tk), &s.pre_q, &s.pre_v, nullptr);
+      ref.EvaluateOnFlight(tk, offset + k + 1, ref.Piece(tk, tk + Probe(tk)), &s.post_q, &s.post_v, nullptr);
+      impacts.push_back(std::move(s));
     }
   } else {
     impacts = IntegratedImpacts(problem, options, horizon);
@@ -173,30 +189,35 @@ std::shared_ptr<const ExtendedReference> BuildExtendedReference(const HybridProb
   if (!(window > 0.0)) window = request.window_fraction * span;
   while (!impacts.empty() && impacts.back().time > problem.t_end + window) impacts.pop_back();
 
-  const Force& force = problem.plant->force();
-  const Force* ff = problem.feedforward.get();
+  const MechanicalModel& model = *problem.model;
+  const bool model_acceleration = ref.AccelerationFromTheModel();
   std::vector<ExtendedReference::Impact> table;
   table.reserve(impacts.size());
   for (std::size_t k = 0; k < impacts.size(); ++k) {
     const ImpactStates& impact = impacts[k];
     const double tk = impact.time;
-    const ExtensionFlow ante(force, ff, ff != nullptr ? PieceAt(*ff, tk - Probe(tk)) : 0);
-    const ExtensionFlow post(force, ff, ff != nullptr ? PieceAt(*ff, tk + Probe(tk)) : 0);
-    std::function<State(double)> ante_flight, post_flight;  // the closed form's flights k and k + 1
+    const int ante_piece = ref.Piece(tk - Probe(tk), tk), post_piece = ref.Piece(tk, tk + Probe(tk));
+    const ExtensionFlow ante(model, ref, ante_piece);
+    const ExtensionFlow post(model, ref, post_piece);
+    std::function<void(double, ExtendedReference::Node*)> ante_flight, post_flight;  // flights k and k + 1
     if (source == ExtensionSource::kAnalytic) {
-      const int j = offset + static_cast<int>(k);
-      ante_flight = [cf, j](double t) { return cf->Evaluate(t, j); };
-      post_flight = [cf, j](double t) { return cf->Evaluate(t, j + 1); };
+      const long j = offset + static_cast<long>(k);
+      ante_flight = [&ref, j, ante_piece, model_acceleration](double t, ExtendedReference::Node* node) {
+        ref.EvaluateOnFlight(t, j, ante_piece, &node->q, &node->v, model_acceleration ? nullptr : &node->a);
+      };
+      post_flight = [&ref, j, post_piece, model_acceleration](double t, ExtendedReference::Node* node) {
+        ref.EvaluateOnFlight(t, j + 1, post_piece, &node->q, &node->v, model_acceleration ? nullptr : &node->a);
+      };
     }
     ExtendedReference::Impact out;
     out.time = tk;
-    out.ante = Tabulate(ante, impact.pre, tk, window, request.nodes, ante_flight);
-    out.post = Tabulate(post, impact.post, tk, -window, request.nodes, post_flight);
+    out.ante = Tabulate(ante, impact.pre_q, impact.pre_v, tk, window, request.nodes, ante_flight);
+    out.post = Tabulate(post, impact.post_q, impact.post_v, tk, -window, request.nodes, post_flight);
     table.push_back(std::move(out));
   }
   std::ostringstream describe;
-  describe << ToString(source) << " extensions of " << table.size()
-           << " reference impacts, window " << FormatShortest(window) << " s";
+  describe << ToString(source) << " extensions of " << table.size() << " reference impacts, window "
+           << FormatShortest(window) << " s";
   return std::make_shared<ExtendedReference>(window, std::move(table), describe.str());
 }
 

@@ -2,14 +2,12 @@
 
 /// @file
 /// The recorded hybrid arc of the extended system (6): samples on the hybrid time domain and the
-/// event log.
+/// event log, for a model of any n. The paper's x1, x2 are q1, v1 (and r1, r2 are r_q1, r_v1).
 
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
-
-#include "hytrack/models/force.h"
 
 namespace hytrack {
 
@@ -27,17 +25,29 @@ struct ArcSample {
   double t = 0.0;
   int j_r = 0;  ///< reference jumps so far
   int j_x = 0;  ///< plant jumps so far
-  State r = State::Zero();  ///< reference (r1 [m], r2 [m/s])
-  State x = State::Zero();  ///< plant (x1 [m], x2 [m/s])
-  double u = 0.0;       ///< control input [m/s^2]
-  double lambda = 0.0;  ///< contact force (2) on the plant [m/s^2], nonzero only while stuck
-  int mode = 0;         ///< the controller's mode (while sliding: the mode on the side s_i > 0)
+  /// The reference's position and velocity (n each; empty when the run has no reference).
+  Eigen::VectorXd r_q, r_v;
+  /// The plant's position and velocity (n each): for the paper's plant x1 = q(0), x2 = v(0).
+  Eigen::VectorXd q, v;
+  /// The input applied (one entry per input), after saturation.
+  Eigen::VectorXd u;
+  double lambda = 0.0;   ///< the contact force on the plant, nonzero only in persistent contact
+  double gap = 0.0;      ///< g_N(q)
+  bool contact = false;  ///< the plant is in persistent contact (the constrained phase of (2))
+  int mode = 0;          ///< the law's mode (while sliding: the mode on the side s_i > 0)
   /// While sliding on a switching surface s_i = 0: the mode on the side s_i < 0 (the row's u is
   /// then Filippov's equivalent control between `mode` and this mode); −1 otherwise.
   int sliding_mode = -1;
   SampleKind kind = SampleKind::kGrid;
 
   bool sliding() const { return sliding_mode >= 0; }
+  bool has_reference() const { return r_q.size() > 0; }
+};
+
+/// The state of both copies of (6) at an event: the reference's (empty without one) and the
+/// plant's.
+struct ExtendedState {
+  Eigen::VectorXd r_q, r_v, q, v;
 };
 
 /// What happened at a HybridEvent.
@@ -46,8 +56,8 @@ enum class EventKind {
   kModeSwitch,  ///< the controller's mode changed at a switching root
   kBreakpoint,  ///< a time breakpoint of the force or feedforward
   kZeno,        ///< impacts of the plant accumulate (value: accumulation time t∞)
-  kStick,       ///< the plant enters the constrained phase x = (0, 0) (value: start time)
-  kLiftOff,     ///< f + u turned positive: the plant leaves the constraint
+  kStick,       ///< the plant enters persistent contact (value: its start, t∞ after a zeno event)
+  kLiftOff,     ///< the contact force fell to zero: the plant leaves the constraint
   kSlidingStart,  ///< a sliding motion on a switching surface begins (see HybridEvent::sliding)
   kSlidingEnd,    ///< it ends: a field turned away (α = 0 or 1), an impact, a breakpoint, …
 };
@@ -79,17 +89,20 @@ struct HybridEvent {
   double t = 0.0;
   EventKind kind = EventKind::kImpact;
   EventCopy copy = EventCopy::kNone;
-  Eigen::Vector4d pre = Eigen::Vector4d::Zero();   ///< (r1, r2, x1, x2) before
-  Eigen::Vector4d post = Eigen::Vector4d::Zero();  ///< (r1, r2, x1, x2) after
+  ExtendedState pre;   ///< both copies before
+  ExtendedState post;  ///< both copies after
   int mode_before = 0;
   int mode_after = 0;
   int j_r = 0;  ///< counters after the event
   int j_x = 0;
-  double value = 0.0;  ///< kind-specific, see EventKind
+  /// Kind-specific: an impact's normal velocity γ⁻ = W v⁻ before it (the plant's for kPlant and
+  /// kBoth, the reference's for kReference); the accumulation time t∞ (kZeno) and the start of
+  /// contact (kStick); the time itself for kBreakpoint and kLiftOff; 0 otherwise.
+  double value = 0.0;
   SlidingInfo sliding;  ///< kSlidingStart and kSlidingEnd only
 };
 
-/// A time interval on which the plant rested on the constraint; end < 0 when it never lifted off.
+/// A time interval of persistent contact; end < 0 when the plant never lifted off.
 struct StickingInterval {
   double start = 0.0;
   double end = -1.0;
@@ -119,7 +132,7 @@ struct HybridArc {
   std::vector<double> ReferenceImpactTimes() const;
   /// Times of the impacts of the plant.
   std::vector<double> PlantImpactTimes() const;
-  /// Sticking intervals from the kStick / kLiftOff events; start is the accumulation time.
+  /// Contact intervals from the kStick / kLiftOff events; start is the accumulation time.
   std::vector<StickingInterval> StickingIntervals() const;
   /// Sliding intervals from the kSlidingStart / kSlidingEnd events.
   std::vector<SlidingInterval> SlidingIntervals() const;

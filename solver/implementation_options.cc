@@ -6,30 +6,36 @@
 
 namespace hytrack {
 
-bool ImplementationOptions::IsValid(std::string* error) const {
-  const char* kStruct = "ImplementationOptions";
-  if (!CheckNonNegative(kStruct, "sample_period", sample_period, error) ||
-      !CheckNonNegative(kStruct, "delay", delay, error)) {
+bool ImplementationOptions::IsValid(int n, int num_inputs, std::string* error) const {
+  const char* k = "ImplementationOptions";
+  if (!CheckNonNegative(k, "sample_period", sample_period, error) || !CheckNonNegative(k, "delay", delay, error)) {
     return false;
   }
   if (delay > sample_period) {
-    return Violation(kStruct, "delay", FormatShortest(delay),
-                     "0 <= delay <= sample_period = " + FormatShortest(sample_period) +
-                         " (0 when continuous)",
-                     error);
+    return Violation(k, "delay", FormatShortest(delay),
+                     "0 <= delay <= sample_period = " + FormatShortest(sample_period) + " (0 when continuous)", error);
   }
-  if (!(u_max > 0.0) || std::isnan(u_max)) {
-    return Violation(kStruct, "u_max", FormatShortest(u_max), "u_max > 0 (or none)", error);
+  if (u_max.size() > 0) {
+    if (u_max.size() != num_inputs) {
+      return Violation(k, "u_max", FormatVector(u_max), "one bound per input (" + std::to_string(num_inputs) + ")", error);
+    }
+    if (!(u_max.array() > 0.0).all()) {
+      return Violation(k, "u_max", u_max.size() == 1 ? FormatShortest(u_max(0)) : FormatVector(u_max),
+                       "every bound > 0 (or none)", error);
+    }
   }
-  if (!CheckNonNegative(kStruct, "noise_std[0]", noise_std(0), error) ||
-      !CheckNonNegative(kStruct, "noise_std[1]", noise_std(1), error)) {
-    return false;
-  }
-  if (noisy() && !sampled()) {
-    return Violation(kStruct, "noise_std", "[" + FormatShortest(noise_std(0)) + ", " +
-                                               FormatShortest(noise_std(1)) + "]",
-                     "noise only with sample_period > 0 (the law reads the state at samples)",
-                     error);
+  if (noise_std.size() > 0) {
+    if (noise_std.size() != 2 * n) {
+      return Violation(k, "noise_std", FormatVector(noise_std),
+                       "2n = " + std::to_string(2 * n) + " deviations (q1..qn, v1..vn)", error);
+    }
+    if (!noise_std.allFinite() || !(noise_std.array() >= 0.0).all()) {
+      return Violation(k, "noise_std", FormatVector(noise_std), "every deviation finite and >= 0", error);
+    }
+    if (noisy() && !sampled()) {
+      return Violation(k, "noise_std", FormatVector(noise_std),
+                       "noise only with sample_period > 0 (the law reads the state at samples)", error);
+    }
   }
   return true;
 }

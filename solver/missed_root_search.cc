@@ -10,9 +10,11 @@ bool LocateMissedRoot(const SegmentIntegrator& integrator, int size, const RootF
                       double lo, double g_lo, double hi, double g_hi, MissedRoot* root) {
   const double tolerance = 4.0 * std::numeric_limits<double>::epsilon() *
                            std::max(std::abs(lo), std::abs(hi));
-  double y[4];
+  std::vector<double> state(static_cast<std::size_t>(size));
+  double* y = state.data();
+  root->y.resize(state.size());
   if (!integrator.Dense(hi, y)) return false;
-  std::copy(y, y + size, root->y);
+  std::copy(y, y + size, root->y.begin());
   double weight_lo = 1.0, weight_hi = 1.0;
   int kept_lo = 0, kept_hi = 0;
   for (int iteration = 0; iteration < 200 && hi - lo > tolerance; ++iteration) {
@@ -27,7 +29,7 @@ bool LocateMissedRoot(const SegmentIntegrator& integrator, int size, const RootF
     if (value == 0.0 || (value > 0.0) != (g_lo > 0.0)) {  // crossed at or before t
       hi = t;
       g_hi = value;
-      std::copy(y, y + size, root->y);
+      std::copy(y, y + size, root->y.begin());
       ++kept_lo;
       kept_hi = 0;
       weight_hi = 1.0;

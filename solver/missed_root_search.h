@@ -6,6 +6,7 @@
 /// whose dense output gives the state in between.
 
 #include <functional>
+#include <vector>
 
 #include "hytrack/solver/segment_integrator.h"
 
@@ -15,8 +16,8 @@ namespace hytrack {
 using RootFunction = std::function<double(double t, const double* y)>;
 
 struct MissedRoot {
-  double t = 0.0;    ///< the root, at the right end of the final bracket (g has crossed there)
-  double y[4] = {};  ///< the dense-output state at t
+  double t = 0.0;         ///< the root, at the right end of the final bracket (g has crossed there)
+  std::vector<double> y;  ///< the dense-output state at t
 };
 
 /// Illinois (safeguarded secant) iteration on g(t, dense(t)) over [lo, hi], where g(lo) and

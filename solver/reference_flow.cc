@@ -16,21 +16,24 @@ constexpr int kMaxTerms = 48;
 
 }  // namespace
 
-bool ReferenceFlow::Start(double t0, const State& r0, const Field& field) {
+bool ReferenceFlow::Start(double t0, const Eigen::VectorXd& r0, const Field& field) {
   knots_.clear();
-  const State f0 = field(r0);
-  State scale(std::max(1.0, std::abs(r0(0))), std::max(1.0, std::abs(r0(1))));
-  for (int i = 0; i < 2; ++i) {
-    State r = r0;
+  const Eigen::Index m = r0.size();
+  const Eigen::VectorXd f0 = field(r0);
+  Eigen::VectorXd scale(m), probe(m);
+  a_.resize(m, m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    scale(i) = std::max(1.0, std::abs(r0(i)));
+    Eigen::VectorXd r = r0;
     r(i) += scale(i);
     a_.col(i) = (field(r) - f0) / scale(i);
+    probe(i) = r0(i) + CheckDirection(static_cast<int>(i)) * scale(i);
   }
   b_ = f0 - a_ * r0;
   // The check: F at a further state against A r + b (AffineFlowIntegrator's probe direction).
-  const State probe = r0 + State(CheckDirection(0) * scale(0), CheckDirection(1) * scale(1));
-  const State f = field(probe);
-  const State predicted = a_ * probe + b_;
-  for (int j = 0; j < 2; ++j) {
+  const Eigen::VectorXd f = field(probe);
+  const Eigen::VectorXd predicted = a_ * probe + b_;
+  for (Eigen::Index j = 0; j < m; ++j) {
     const double size = std::abs(b_(j)) + std::abs(f0(j)) + a_.row(j).cwiseAbs().dot(scale);
     if (!std::isfinite(f(j)) || !std::isfinite(predicted(j)) ||
         std::abs(f(j) - predicted(j)) > kAffineTolerance * std::max(size, 1.0)) {
@@ -47,15 +50,15 @@ bool ReferenceFlow::Start(double t0, const State& r0, const Field& field) {
   return true;
 }
 
-State ReferenceFlow::Advance(const State& z, double tau) const {
-  State c = a_ * z + b_;  // c_1
-  State sum = z + c * tau;
+Eigen::VectorXd ReferenceFlow::Advance(const Eigen::VectorXd& z, double tau) const {
+  Eigen::VectorXd c = a_ * z + b_;  // c_1
+  Eigen::VectorXd sum = z + c * tau;
   double power = tau, largest = std::max(z.cwiseAbs().maxCoeff(), c.cwiseAbs().maxCoeff() * std::abs(tau));
   int small_in_a_row = 0;
   for (int k = 1; k + 1 < kMaxTerms; ++k) {
     c = a_ * c / static_cast<double>(k + 1);
     power *= tau;
-    const State term = c * power;
+    const Eigen::VectorXd term = c * power;
     sum += term;
     const double size = term.cwiseAbs().maxCoeff();
     largest = std::max(largest, size);
@@ -66,7 +69,7 @@ State ReferenceFlow::Advance(const State& z, double tau) const {
   return sum;
 }
 
-State ReferenceFlow::At(double t) const {
+Eigen::VectorXd ReferenceFlow::At(double t) const {
   const double dt = t - t0_;
   if (polynomial_) return knots_.front() + c1_ * dt + c2_ * (dt * dt);
   if (!(dt > 0.0) || !std::isfinite(h_max_)) return Advance(knots_.front(), dt);

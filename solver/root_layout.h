@@ -15,9 +15,9 @@ namespace hytrack {
 
 class RootLayout {
  public:
-  static constexpr int kReference = 0;  ///< r1, decreasing: impact of the reference (6b)
-  static constexpr int kPlant = 1;      ///< x1, decreasing: impact of the plant (6c)
-  static constexpr int kLiftOff = 2;    ///< f + u while stuck, increasing: lift-off
+  static constexpr int kReference = 0;  ///< g_N(r_q), decreasing: impact of the reference (6b)
+  static constexpr int kPlant = 1;      ///< g_N(q), decreasing: impact of the plant (6c)
+  static constexpr int kLiftOff = 2;    ///< λ in persistent contact, decreasing: lift-off
   static constexpr int kFirstSwitch = 3;  ///< s_i of the law, either direction
 
   explicit RootLayout(int num_switching) : num_switching_(num_switching) {}
@@ -35,7 +35,6 @@ class RootLayout {
 
   /// Direction of a primary: −1 decreasing, +1 increasing, 0 both (CVodeSetRootDirection).
   int Direction(int primary) const {
-    if (primary == kLiftOff) return +1;
     if (primary < kFirstSwitch || primary >= ExitPositive()) return -1;
     return 0;
   }

@@ -18,8 +18,7 @@ SampledInput::SampledInput(double t0, double sample_period, double delay,
       rng_(seed) {}
 
 SampledInput::SampledInput(const ImplementationOptions& implementation, double t0)
-    : SampledInput(t0, implementation.sample_period, implementation.delay,
-                   Eigen::Vector2d(implementation.noise_std(0), implementation.noise_std(1)),
+    : SampledInput(t0, implementation.sample_period, implementation.delay, implementation.noise_std,
                    implementation.seed) {}
 
 double SampledInput::NextSampleTime() const {

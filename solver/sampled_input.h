@@ -1,10 +1,10 @@
 #pragma once
 
 /// @file
-/// The sampled-data implementation of a law inside a hybrid run (ImplementationOptions for one
-/// DOF, MechanicalImplementation for n): the sample times, the update waiting for its delay, the
-/// noise on the measured state, and the time the applied input spends saturated. The simulators
-/// evaluate the law; this class keeps the clock and the hold.
+/// The sampled-data implementation of a law inside a hybrid run (ImplementationOptions): the
+/// sample times, the update waiting for its delay, the noise on the measured state, and the time
+/// the applied input spends saturated. The simulator evaluates the law; this class keeps the
+/// clock and the hold.
 
 #include <cstdint>
 #include <limits>
@@ -30,7 +30,7 @@ class SampledInput {
   /// none) from a stream seeded with `seed`.
   SampledInput(double t0, double sample_period, double delay, Eigen::VectorXd noise_std,
                std::uint64_t seed);
-  /// The 1-DOF implementation: noise on (x1, x2).
+  /// The implementation's clock and noise (on (q1…qn, v1…vn)).
   SampledInput(const ImplementationOptions& implementation, double t0);
 
   /// t_k = t0 + k·h of the next sample not yet taken.

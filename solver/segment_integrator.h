@@ -2,9 +2,9 @@
 
 /// @file
 /// The continuous part of a hybrid run: integrates the flow of (6a) in the segment's frozen mode
-/// from one restart to the next root or stop time. HybridSimulator owns the hybrid logic and one
-/// SegmentIntegrator; CvodeIntegrator (Adams, BDF) and AffineFlowIntegrator (the exact flow of
-/// an affine right-hand side) implement it.
+/// from one restart to the next root or stop time. The simulator's hybrid loop (HybridRun) owns
+/// the hybrid logic and its integrators; CvodeIntegrator (Adams, BDF) and AffineFlowIntegrator
+/// (the exact flow of an affine right-hand side) implement this interface.
 
 #include <string>
 #include <vector>
@@ -31,7 +31,7 @@ struct SegmentSystem {
   /// function's sign rigorously (AffineFlowIntegrator) may ignore its companion.
   std::vector<int> companion_of;
 
-  /// Filippov sliding on a surface s = 0 (optional: SimulationRun sets them for the sliding
+  /// Filippov sliding on a surface s = 0 (optional: the hybrid loop sets them for the sliding
   /// segments of method affine). side_rhs gives F₊ (side +1) or F₋ (side −1), the fields of the
   /// modes on the two sides, and surface gives s, so that an integrator can carry the sliding
   /// field F = F₋ + α (F₊ − F₋), α = (−k s − ṡ₋)/(ṡ₊ − ṡ₋) (SlidingWeight, k the
@@ -84,6 +84,10 @@ class SegmentIntegrator {
   /// True when the integrator does not use root function `i` in the current segment (a
   /// companion whose function it decides rigorously); the system may then skip computing it.
   virtual bool Ignores(int /*i*/) const { return false; }
+
+  /// Whether the last Restart prepared the segment; false: the next Step fails with LastError()
+  /// (a caller with another integrator for the segment may use that instead). True by default.
+  virtual bool Ready() const { return true; }
 
   /// The integrator's own message for its last failure, or "".
   virtual std::string LastError() const = 0;

@@ -17,6 +17,10 @@ std::string ToString(SimulationStatus status) {
   return "unknown";
 }
 
+std::vector<double> SimulationResult::ImpactTimes(EventCopy copy) const {
+  return copy == EventCopy::kReference ? arc.ReferenceImpactTimes() : arc.PlantImpactTimes();
+}
+
 std::string SimulationResult::BriefReport() const {
   std::ostringstream s;
   s << ToString(status) << " at t = " << end_time << ": " << reference_jumps

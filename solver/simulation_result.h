@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "hytrack/solver/hybrid_arc.h"
 
@@ -13,7 +14,7 @@ enum class SimulationStatus {
   kChattering,                     ///< too many mode switches without time progress
   kEventLimit,                     ///< SimulatorOptions::max_events exceeded
   kSolverFailure,                  ///< CVODE failed; the message carries its flag name
-  kModelFailure,                   ///< the force, feedforward or controller threw or gave NaN
+  kModelFailure,                   ///< the model, reference or law threw or gave NaN
   kInterrupted,                    ///< ArcObserver::KeepGoing() asked to stop (e.g. SIGINT)
 };
 
@@ -49,8 +50,7 @@ struct SimulationResult {
   /// The jump counters at the end: impacts of the reference and of the plant (j_r, j_x).
   int reference_jumps = 0;
   int plant_jumps = 0;
-  /// Mode switches at switching roots (EventKind::kModeSwitch), counted also when the arc went
-  /// to an ArcObserver instead.
+  /// Mode switches (EventKind::kModeSwitch), counted also when the arc went to an ArcObserver.
   long mode_switches = 0;
   /// The rows and the event log; empty when the run was given an ArcObserver (which got them).
   HybridArc arc;
@@ -58,14 +58,21 @@ struct SimulationResult {
   /// With an integrated reference and a closed form available: the largest |t_k − t_k^closed|
   /// over the reference's impacts (its phase drift) [s]; negative when not measured.
   double reference_impact_drift = -1.0;
-  /// The largest |u| the law asked for before saturation [m/s^2]: at every sample when sampled,
-  /// else at every integrator return (step ends and events).
+  /// max_i |u_i| the law asked for before saturation: at every sample when sampled, else at
+  /// every integrator return (step ends and events).
   double u_requested_max = 0.0;
-  /// The fraction of [t0, end_time] during which |u| was saturated: exact for a sampled law
-  /// (per hold interval), else from the state at each integrator return over its step.
+  /// The fraction of [t0, end_time] during which some input was saturated: exact for a sampled
+  /// law (per hold interval), else from the state at each integrator return over its step.
   double saturated_fraction = 0.0;
+  /// The drift of persistent contact: max |g_N| [q's unit] and max |W v| over the rows and
+  /// integrator returns in contact (0 when the plant never rested on the constraint).
+  double contact_gap_drift = 0.0;
+  double contact_velocity_drift = 0.0;
 
   bool ReachedEnd() const { return status == SimulationStatus::kReachedEnd; }
+  /// The impact times of one copy (kReference or kPlant; simultaneous impacts count for both),
+  /// from the arc's event log.
+  std::vector<double> ImpactTimes(EventCopy copy) const;
   /// One line: status, end time, impacts, steps.
   std::string BriefReport() const;
 };

@@ -1,8 +1,8 @@
 #pragma once
 
 /// @file
-/// d_ε of (5) for an n-DOF model with one unilateral constraint (issue 22, item 1; the derivation
-/// is in docs/n-dof.md). The coordinates generalising M_ε of (4) are
+/// The tracking error measure d_ε of (5) for a model of any n with one unilateral constraint
+/// (the derivation for n > 1 is in docs/n-dof.md). The coordinates generalising M_ε of (4) are
 ///
 ///   Φ(q, v) = (P* q,  g_N(q),  P(q) v,  α(γ) γ),   γ = W(q) v,  α = 1/ε for γ > 0, else 1,
 ///
@@ -18,7 +18,8 @@
 /// Φ(x⁺) = R Φ(x⁻). As R is an involutive isometry, d_ε is unchanged by a jump of either copy,
 /// at any configuration on the constraint, for any model (proved in docs/n-dof.md; tested at
 /// random states of `linear` and `planar_arm`). For n = 1 (M = 1, W = 1, g_N = q) P = P* = 0 and
-/// d_ε is (5). For a `linear` model P(q) = P* everywhere.
+/// d_ε is (5); for n = 1 with a linear constraint the measure is computed in scalars. For a
+/// `linear` model P(q) = P* everywhere.
 
 #include <memory>
 
@@ -28,23 +29,27 @@
 
 namespace hytrack {
 
-class MechanicalDistance {
+class TrackingErrorMeasure {
  public:
   /// `q_star` fixes P* (any configuration on the constraint; the reference's impact
   /// configuration by convention); ε ∈ (0, 1] is the restitution d_ε is built for.
   /// @throws std::invalid_argument when ε is outside (0, 1], q* has the wrong size, or M(q*)
   ///         is not positive definite or W(q*) = 0.
-  MechanicalDistance(std::shared_ptr<const MechanicalModel> model, const Eigen::VectorXd& q_star, double epsilon);
+  TrackingErrorMeasure(std::shared_ptr<const MechanicalModel> model, const Eigen::VectorXd& q_star, double epsilon);
 
   /// Φ(q, v) (2n + 2 entries: P* q, g_N, P(q) v, αγ).
-  Eigen::VectorXd Coordinates(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
+  Eigen::VectorXd Coordinates(const ConstVectorRef& q, const ConstVectorRef& v) const;
   /// R Φ: the normal entries (g_N and αγ, at n and 2n + 1) negated.
   Eigen::VectorXd Mirror(const Eigen::VectorXd& phi) const;
   /// d_ε(r, x).
-  double Distance(const Eigen::VectorXd& r_q, const Eigen::VectorXd& r_v, const Eigen::VectorXd& x_q,
-                  const Eigen::VectorXd& x_v) const;
-
+  double Distance(const ConstVectorRef& r_q, const ConstVectorRef& r_v, const ConstVectorRef& x_q,
+                  const ConstVectorRef& x_v) const;
+  /// d_ε(r, x)²: sqrt of it is Distance() to the bit (a caller that keeps the squares of many
+  /// rows takes the roots only of those it reports).
+  double SquaredDistance(const ConstVectorRef& r_q, const ConstVectorRef& r_v, const ConstVectorRef& x_q,
+                         const ConstVectorRef& x_v) const;
   double epsilon() const { return epsilon_; }
+  const MechanicalModel& model() const { return *model_; }
 
   /// The numerical check of the invariance (hytrack check): at `samples` seeded random states
   /// near q* moved onto the constraint (Newton steps along Wᵀ) with a normal velocity into it,
@@ -55,11 +60,15 @@ class MechanicalDistance {
 
  private:
   // P(q) = I − n(q) W(q).
-  Eigen::MatrixXd Projection(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const;
+  Eigen::MatrixXd Projection(const ConstVectorRef& q, Eigen::RowVectorXd* W) const;
 
   std::shared_ptr<const MechanicalModel> model_;
   double epsilon_;
+  double inverse_epsilon_;
   Eigen::MatrixXd p_star_;
+  // n = 1 with a linear constraint: g_N = w q − c, γ = w v.
+  bool scalar_ = false;
+  double w_ = 1.0, c_ = 0.0;
 };
 
 }  // namespace hytrack

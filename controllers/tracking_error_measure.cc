@@ -1,4 +1,4 @@
-#include "hytrack/controllers/mechanical_distance.h"
+#include "hytrack/controllers/tracking_error_measure.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,40 +13,45 @@
 
 namespace hytrack {
 
-MechanicalDistance::MechanicalDistance(std::shared_ptr<const MechanicalModel> model, const Eigen::VectorXd& q_star,
-                                       double epsilon)
-    : model_(std::move(model)), epsilon_(epsilon) {
-  if (!model_) throw std::invalid_argument("MechanicalDistance: a model is required");
+TrackingErrorMeasure::TrackingErrorMeasure(std::shared_ptr<const MechanicalModel> model, const Eigen::VectorXd& q_star,
+                                           double epsilon)
+    : model_(std::move(model)), epsilon_(epsilon), inverse_epsilon_(1.0 / epsilon) {
+  if (!model_) throw std::invalid_argument("TrackingErrorMeasure: a model is required");
   if (!(epsilon_ > 0.0 && epsilon_ <= 1.0)) {
-    throw std::invalid_argument("MechanicalDistance::epsilon = " + FormatShortest(epsilon_) +
+    throw std::invalid_argument("TrackingErrorMeasure::epsilon = " + FormatShortest(epsilon_) +
                                 ". Violated constraint: 0 < epsilon <= 1.");
   }
   if (q_star.size() != model_->num_dofs()) {
-    throw std::invalid_argument("MechanicalDistance::q_star = " + FormatVector(q_star) + ". Violated constraint: n = " +
+    throw std::invalid_argument("TrackingErrorMeasure::q_star = " + FormatVector(q_star) + ". Violated constraint: n = " +
                                 std::to_string(model_->num_dofs()) + " entries.");
   }
   Eigen::RowVectorXd W;
   p_star_ = Projection(q_star, &W);
+  if (model_->num_dofs() == 1 && model_->HasLinearConstraint()) {
+    scalar_ = true;
+    w_ = W(0);
+    c_ = -model_->CalcGap(Eigen::VectorXd::Zero(1));
+  }
 }
 
-Eigen::MatrixXd MechanicalDistance::Projection(const Eigen::VectorXd& q, Eigen::RowVectorXd* W) const {
+Eigen::MatrixXd TrackingErrorMeasure::Projection(const ConstVectorRef& q, Eigen::RowVectorXd* W) const {
   Eigen::MatrixXd M;
   model_->CalcMassMatrix(q, &M);
   model_->CalcGapJacobian(q, W);
   const Eigen::LLT<Eigen::MatrixXd> llt(M);
   if (llt.info() != Eigen::Success) {
-    throw std::invalid_argument("MechanicalDistance: M(q) is not positive definite at q = " + FormatVector(q));
+    throw std::invalid_argument("TrackingErrorMeasure: M(q) is not positive definite at q = " + FormatVector(q));
   }
   const Eigen::VectorXd m_inv_wt = llt.solve(W->transpose());
   const double w_m_inv_wt = W->dot(m_inv_wt);
   if (!(w_m_inv_wt > 0.0)) {
-    throw std::invalid_argument("MechanicalDistance: W(q) = 0 at q = " + FormatVector(q));
+    throw std::invalid_argument("TrackingErrorMeasure: W(q) = 0 at q = " + FormatVector(q));
   }
   const Eigen::Index n = q.size();
   return Eigen::MatrixXd::Identity(n, n) - (m_inv_wt / w_m_inv_wt) * (*W);
 }
 
-Eigen::VectorXd MechanicalDistance::Coordinates(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+Eigen::VectorXd TrackingErrorMeasure::Coordinates(const ConstVectorRef& q, const ConstVectorRef& v) const {
   const Eigen::Index n = q.size();
   Eigen::RowVectorXd W;
   const Eigen::MatrixXd P = Projection(q, &W);
@@ -57,7 +62,7 @@ Eigen::VectorXd MechanicalDistance::Coordinates(const Eigen::VectorXd& q, const 
   return phi;
 }
 
-Eigen::VectorXd MechanicalDistance::Mirror(const Eigen::VectorXd& phi) const {
+Eigen::VectorXd TrackingErrorMeasure::Mirror(const Eigen::VectorXd& phi) const {
   Eigen::VectorXd m = phi;
   const Eigen::Index n = (phi.size() - 2) / 2;
   m(n) = -m(n);
@@ -65,7 +70,7 @@ Eigen::VectorXd MechanicalDistance::Mirror(const Eigen::VectorXd& phi) const {
   return m;
 }
 
-double MechanicalDistance::JumpInvarianceDefect(const Eigen::VectorXd& q_star, int samples, unsigned seed) const {
+double TrackingErrorMeasure::JumpInvarianceDefect(const Eigen::VectorXd& q_star, int samples, unsigned seed) const {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal;
   const Eigen::Index n = q_star.size();
@@ -98,10 +103,24 @@ double MechanicalDistance::JumpInvarianceDefect(const Eigen::VectorXd& q_star, i
   return worst;
 }
 
-double MechanicalDistance::Distance(const Eigen::VectorXd& r_q, const Eigen::VectorXd& r_v, const Eigen::VectorXd& x_q,
-                                    const Eigen::VectorXd& x_v) const {
+double TrackingErrorMeasure::SquaredDistance(const ConstVectorRef& r_q, const ConstVectorRef& r_v,
+                                             const ConstVectorRef& x_q, const ConstVectorRef& x_v) const {
+  if (scalar_) {  // (5) with M_ε of (4) on the gap and the normal velocity
+    const double gr = w_ * r_q(0) - c_, gx = w_ * x_q(0) - c_;
+    double vr = w_ * r_v(0), vx = w_ * x_v(0);
+    if (vr > 0.0) vr *= inverse_epsilon_;
+    if (vx > 0.0) vx *= inverse_epsilon_;
+    const double minus = (gx - gr) * (gx - gr) + (vx - vr) * (vx - vr);
+    const double plus = (gx + gr) * (gx + gr) + (vx + vr) * (vx + vr);
+    return std::min(minus, plus);
+  }
   const Eigen::VectorXd px = Coordinates(x_q, x_v), pr = Coordinates(r_q, r_v);
-  return std::min((px - pr).norm(), (px - Mirror(pr)).norm());  // (5) in n DOF
+  return std::min((px - pr).squaredNorm(), (px - Mirror(pr)).squaredNorm());  // (5) in n DOF
+}
+
+double TrackingErrorMeasure::Distance(const ConstVectorRef& r_q, const ConstVectorRef& r_v, const ConstVectorRef& x_q,
+                                      const ConstVectorRef& x_v) const {
+  return std::sqrt(SquaredDistance(r_q, r_v, x_q, x_v));
 }
 
 }  // namespace hytrack

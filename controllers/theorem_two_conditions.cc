@@ -1,4 +1,4 @@
-#include "hytrack/controllers/mechanical_theorem_two.h"
+#include "hytrack/controllers/theorem_two_conditions.h"
 
 #include <algorithm>
 #include <cmath>
@@ -38,12 +38,12 @@ bool IsScalar(const MatrixXd& m) {
 
 }  // namespace
 
-bool MechanicalTheoremTwoReport::Holds() const {
+bool TheoremTwoReport::Holds() const {
   return p_min_eigenvalue > 0.0 && flow_max_eigenvalue < 0.0 && flow_c_max_eigenvalue < 0.0 &&
          jump_max_ratio <= 1.0 + 1e-12 && restitution_matches && (!linearization_exact || sampled_jump_rise <= 1e-9);
 }
 
-std::string MechanicalTheoremTwoReport::Describe() const {
+std::string TheoremTwoReport::Describe() const {
   std::ostringstream s;
   auto line = [&](const std::string& what, double value, const std::string& rule, bool ok) {
     s << "    " << (ok ? "ok  " : "FAIL") << " " << what << " = " << FormatShortest(value) << " (" << rule << ")\n";
@@ -65,17 +65,17 @@ std::string MechanicalTheoremTwoReport::Describe() const {
   return s.str();
 }
 
-MechanicalTheoremTwoReport CheckMechanicalTheoremTwo(const MechanicalSwitchingLaw& law, const MechanicalModel& model,
-                                                     int samples, unsigned seed) {
-  MechanicalTheoremTwoReport r;
+TheoremTwoReport CheckTheoremTwo(const DissipativeTrackingLaw& law, const MechanicalModel& model, int samples,
+                                 unsigned seed) {
+  TheoremTwoReport r;
   const MatrixXd& P = law.P();
   const long n = law.kp().rows();
   const MatrixXd A = ErrorDynamics(law.kp(), law.kd());
   r.p_min_eigenvalue = Eigen::SelfAdjointEigenSolver<MatrixXd>(P).eigenvalues().minCoeff();
   r.flow_max_eigenvalue = MaxEigenvalue(A.transpose() * P + P * A);
   MatrixXd G = MatrixXd::Zero(2 * n, 2 * n), G_inverse = G;
-  G.topLeftCorner(n, n) = G.bottomRightCorner(n, n) = law.impact().Pi(law.restitution());
-  G_inverse.topLeftCorner(n, n) = G_inverse.bottomRightCorner(n, n) = law.impact().Pi(1.0 / law.restitution());
+  G.topLeftCorner(n, n) = G.bottomRightCorner(n, n) = law.impact().Pi(law.Restitution());
+  G_inverse.topLeftCorner(n, n) = G_inverse.bottomRightCorner(n, n) = law.impact().Pi(1.0 / law.Restitution());
   const MatrixXd Q = G_inverse.transpose() * P * G_inverse;
   r.flow_c_max_eigenvalue = MaxEigenvalue(A.transpose() * Q + Q * A);
   // λ_max(P⁻¹ĜᵀPĜ) = λ_max(L⁻¹ĜᵀPĜL⁻ᵀ) with P = LLᵀ.
@@ -116,25 +116,31 @@ MechanicalTheoremTwoReport CheckMechanicalTheoremTwo(const MechanicalSwitchingLa
     rise(law.LyapunovFunctions(rq, rv, xq, xv_post)(2), law.LyapunovFunctions(rq, rv_post, xq, xv_post)(0));  // c → a
   }
   r.samples = samples;
-  r.restitution_matches = std::abs(law.restitution() - eps) <= 1e-12;
+  r.restitution_matches = std::abs(law.Restitution() - eps) <= 1e-12;
   r.linearization_exact = model.IsAffine();
   return r;
 }
 
-MatrixXd SynthesizeMechanicalP(const MatrixXd& kp, const MatrixXd& kd, const MatrixXd& m_star) {
+MatrixXd SynthesizeLyapunovMatrix(const MatrixXd& kp, const MatrixXd& kd, const MatrixXd& m_star,
+                                  const Eigen::Matrix2d& q2) {
   const long n = kp.rows();
   if (IsScalar(kp) && IsScalar(kd)) {
-    const Eigen::Matrix2d p2 = SynthesizeLyapunovMatrix(kp(0, 0), kd(0, 0), Eigen::Matrix2d::Identity());
-    return MechanicalSwitchingLaw::KroneckerP(p2, m_star);
+    const Eigen::Matrix2d p2 = SynthesizeLyapunovMatrix(kp(0, 0), kd(0, 0), q2);
+    return DissipativeTrackingLaw::KroneckerP(p2, m_star);
   }
   const MatrixXd A = ErrorDynamics(kp, kd);
   if (Eigen::EigenSolver<MatrixXd>(A).eigenvalues().real().maxCoeff() >= 0.0) {
-    throw std::invalid_argument("SynthesizeMechanicalP: A = [[0, I], [-K_p, -K_d]] is not Hurwitz: no P exists");
+    throw std::invalid_argument("SynthesizeLyapunovMatrix: A = [[0, I], [-K_p, -K_d]] is not Hurwitz: no P exists");
+  }
+  if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(0.5 * (q2 + q2.transpose())).eigenvalues()(0) <= 0.0) {
+    throw std::invalid_argument("SynthesizeLyapunovMatrix: Q is not positive definite");
   }
   // AᵀP + PA = −Q as (I ⊗ Aᵀ + Aᵀ ⊗ I) vec(P) = −vec(Q).
   const long m = 2 * n;
   MatrixXd Q = MatrixXd::Zero(m, m);
-  Q.topLeftCorner(n, n) = Q.bottomRightCorner(n, n) = m_star;
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) Q.block(i * n, j * n, n, n) = q2(i, j) * m_star;
+  }
   MatrixXd K = MatrixXd::Zero(m * m, m * m);
   const MatrixXd I = MatrixXd::Identity(m, m), At = A.transpose();
   for (long i = 0; i < m; ++i) {

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// Theorem 2's conditions for the n-DOF laws (12) and mirror (issue 22, item 3; docs/n-dof.md).
+/// Theorem 2's conditions for the laws (12) and mirror on a model of any n (docs/n-dof.md).
 /// With A = [[0, I], [−K_p, −K_d]] the error dynamics of every mode between events and
 /// Ĝ = I₂ ⊗ Π_ε the linearised impact map on the error:
 ///
@@ -15,18 +15,19 @@
 ///    jump conditions checked numerically at seeded random states on the constraint near q*
 ///    with the model's own impact law (both copies, first and second impacts).
 /// For scalar gains and P = P₂ ⊗ M* the first four hold whenever the 1-DOF (13) holds for P₂
-/// (proved in docs/n-dof.md); for a `linear` model the last is rounding.
+/// (proved in docs/n-dof.md); for a `linear` model the last is rounding. For n = 1 the flow
+/// condition is the LMI (13) and the others hold for every ε ≤ 1 (mode c's Q is P/ε², Ĝ = −ε I).
 
 #include <string>
 
 #include <Eigen/Core>
 
-#include "hytrack/controllers/mechanical_switching_law.h"
+#include "hytrack/controllers/dissipative_tracking_law.h"
 #include "hytrack/models/mechanical_model.h"
 
 namespace hytrack {
 
-struct MechanicalTheoremTwoReport {
+struct TheoremTwoReport {
   double p_min_eigenvalue = 0.0;       ///< λ_min(P), > 0
   double flow_max_eigenvalue = 0.0;    ///< λ_max(AᵀP + PA), < 0
   double flow_c_max_eigenvalue = 0.0;  ///< λ_max(AᵀQ + QA), < 0
@@ -51,13 +52,15 @@ struct MechanicalTheoremTwoReport {
 };
 
 /// The conditions for `law` on `model`, the sampled ones at `samples` seeded random states.
-MechanicalTheoremTwoReport CheckMechanicalTheoremTwo(const MechanicalSwitchingLaw& law, const MechanicalModel& model,
-                                                     int samples = 200, unsigned seed = 1);
+TheoremTwoReport CheckTheoremTwo(const DissipativeTrackingLaw& law, const MechanicalModel& model, int samples = 200,
+                                 unsigned seed = 1);
 
-/// A P for the gains: P₂ ⊗ M* (P₂ from the 1-DOF Lyapunov equation with Q = I) when K_p and K_d
-/// are multiples of I, which satisfies every condition above when (13) does; otherwise the
-/// solution of AᵀP + PA = −(I₂ ⊗ M*) (the flow LMI holds; the jump conditions are then for
-/// CheckMechanicalTheoremTwo to decide). @throws std::invalid_argument when A is not Hurwitz.
-Eigen::MatrixXd SynthesizeMechanicalP(const Eigen::MatrixXd& kp, const Eigen::MatrixXd& kd, const Eigen::MatrixXd& m_star);
+/// A P for the gains: P₂ ⊗ M* (P₂ from the 1-DOF Lyapunov equation AᵀP₂ + P₂A = −Q₂) when K_p
+/// and K_d are multiples of I, which satisfies every condition above when (13) does; otherwise
+/// the solution of AᵀP + PA = −(Q₂ ⊗ M*) (the flow LMI holds; the jump conditions are then for
+/// CheckTheoremTwo to decide). For n = 1 and M* = 1 it is SynthesizeLyapunovMatrix(k_p, k_d, Q₂).
+/// @throws std::invalid_argument when A is not Hurwitz or Q₂ is not positive definite.
+Eigen::MatrixXd SynthesizeLyapunovMatrix(const Eigen::MatrixXd& kp, const Eigen::MatrixXd& kd,
+                                         const Eigen::MatrixXd& m_star, const Eigen::Matrix2d& q2);
 
 }  // namespace hytrack
