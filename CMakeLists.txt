@@ -93,6 +93,18 @@ add_library(hytrack
   controllers/error_measures.cc
   controllers/lyapunov.cc
   controllers/lmi.cc
+  controllers/tracking_evaluation.cc
+  controllers/tracking_evaluator.cc
+  controllers/expression_law.cc
+  scenario/scenario.cc
+  scenario/comparison.cc
+  scenario/yaml_reader.cc
+  scenario/scenario_builder.cc
+  scenario/scenario_plant_section.cc
+  scenario/scenario_model_section.cc
+  scenario/force_reader.cc
+  scenario/spreading_reader.cc
+  scenario/scenario_document.cc
 )
 add_library(hytrack::hytrack ALIAS hytrack)
 target_include_directories(hytrack PUBLIC

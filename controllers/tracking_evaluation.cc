@@ -29,15 +29,25 @@ bool TrackingEvaluationOptions::IsValid(std::string* error) const {
           Violation(kStruct, "list_cap", std::to_string(list_cap), "list_cap >= 1", error));
 }
 
-TrackingEvaluation EvaluateTracking(const SimulationResult& result, double epsilon,
-                                    const Eigen::Matrix2d& P,
+TrackingYardstick TrackingYardstick::For(std::shared_ptr<const MechanicalModel> model, const Eigen::VectorXd& q_star,
+                                         const Eigen::MatrixXd& P) {
+  TrackingYardstick y;
+  const int n = model->num_dofs();
+  const double eps = model->restitution();
+  y.distance = std::make_shared<TrackingErrorMeasure>(model, q_star, eps);
+  y.lyapunov = std::make_shared<DissipativeTrackingLaw>(Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Identity(n, n), P,
+                                                        eps, ImpactLinearization::At(*model, q_star), "yardstick");
+  return y;
+}
+
+TrackingEvaluation EvaluateTracking(const SimulationResult& result, const TrackingYardstick& yardstick,
                                     const TrackingEvaluationOptions& options) {
   const std::vector<ArcSample>& samples = result.arc.samples;
   const double t0 = samples.empty() ? 0.0 : samples.front().t;
   // A result assembled by hand may not say its horizon: then the run's own end.
   const double t_end = result.requested_end > t0 ? result.requested_end
                                                  : (samples.empty() ? t0 : samples.back().t);
-  TrackingEvaluator evaluator(epsilon, P, options, t0, t_end);
+  TrackingEvaluator evaluator(yardstick, options, t0, t_end);
   for (const ArcSample& s : samples) evaluator.OnSample(s);
   for (const HybridEvent& e : result.arc.events) evaluator.OnEvent(e);
   return evaluator.Finish(result);
@@ -52,6 +62,15 @@ std::string TrackingEvaluation::Narrative(const SimulationResult& result) const 
   } else if (!result.ReachedEnd()) {
     s << "the run stopped early (" << ToString(result.status) << " at t = " << result.end_time
       << "): " << result.message << ". ";
+  }
+  if (verdict == "no_reference") {
+    s << "the plant ran alone (no reference): " << plant_impact_count << " impacts";
+    if (sticking_count > 0) {
+      s << ", persistent contact " << sticking_count << " time(s) from t = " << sticking.front().start;
+      s << (StuckAtEnd() ? ", resting on the constraint at the end" : "");
+    }
+    s << ".";
+    return s.str();
   }
   if (StuckAtEnd()) {
     s << "the plant's impacts accumulated and it came to rest on the constraint at t = "

@@ -5,14 +5,30 @@
 /// copies, the behaviour of Theorem 2's V, convergence, and a sentence for people.
 
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "hytrack/controllers/dissipative_tracking_law.h"
+#include "hytrack/controllers/tracking_error_measure.h"
 #include "hytrack/solver/simulation_result.h"
 
 namespace hytrack {
+
+/// The same yardstick for every law of a comparison: d_ε (5) with the plant's ε, and Theorem 2's
+/// V with the evaluation P (for n = 1 the paper's min(V_a, V_b) or min(V_a, V_c) of (11)).
+struct TrackingYardstick {
+  std::shared_ptr<const TrackingErrorMeasure> distance;
+  /// The Lyapunov functions (11) with the evaluation P; its gains are not used.
+  std::shared_ptr<const DissipativeTrackingLaw> lyapunov;
+
+  /// For `model` with its own ε, linearised at q* (the reference's impact configuration), with
+  /// P (2n × 2n). @throws std::invalid_argument when P or q* do not fit the model.
+  static TrackingYardstick For(std::shared_ptr<const MechanicalModel> model, const Eigen::VectorXd& q_star,
+                               const Eigen::MatrixXd& P);
+};
 
 /// How a run is judged (EvaluateTracking()).
 struct TrackingEvaluationOptions {
@@ -110,7 +126,7 @@ struct TrackingEvaluation {
   double lyapunov_max_rise_flow = 0.0;
   /// Largest relative rise of V across a jump, max (V⁺ − V⁻)/V⁻.
   double lyapunov_max_rise_jump = 0.0;
-  /// Sliding motions on switching surfaces (HybridSimulator, SwitchingRule::kFilippov).
+  /// Sliding motions on switching surfaces (SwitchingRule::kFilippov).
   std::vector<SlidingInterval> sliding;
   long sliding_count = 0;
   double sliding_time = 0.0;  ///< total time on sliding motions, open ones up to the end [s]
@@ -127,7 +143,8 @@ struct TrackingEvaluation {
   ///    rate would meet the criterion;
   ///  - "stuck": the plant rests on the constraint at the end (d_ε cannot decay there);
   ///  - "not_converging": reached the end with d_ε not decaying;
-  ///  - "ended_early": the run stopped before t_end (the status says why).
+  ///  - "ended_early": the run stopped before t_end (the status says why);
+  ///  - "no_reference": the plant ran alone, there was nothing to track.
   std::string verdict = "not_converging";
   /// For "converging": t_end + ln(d_ε(end) / target) / rate, the time the fitted decay would
   /// meet the criterion [s]; NaN otherwise. An extrapolation, not a guarantee.
@@ -140,12 +157,10 @@ struct TrackingEvaluation {
   std::string Narrative(const SimulationResult& result) const;
 };
 
-/// Evaluates `result` with the plant's restitution `epsilon` and the Lyapunov matrix `P`, so
-/// that every controller is measured with the same yardstick: feeds result.arc through a
-/// TrackingEvaluator (which a streamed run uses directly, with the same outcome).
-/// @throws std::invalid_argument when `options` is not valid.
-TrackingEvaluation EvaluateTracking(const SimulationResult& result, double epsilon,
-                                    const Eigen::Matrix2d& P,
+/// Evaluates `result` with `yardstick`, so that every law is measured the same way: feeds
+/// result.arc through a TrackingEvaluator (which a streamed run uses directly, with the same
+/// outcome). @throws std::invalid_argument when `options` is not valid.
+TrackingEvaluation EvaluateTracking(const SimulationResult& result, const TrackingYardstick& yardstick,
                                     const TrackingEvaluationOptions& options = {});
 
 }  // namespace hytrack

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include "hytrack/controllers/error_measures.h"
-#include "hytrack/controllers/lyapunov.h"
 #include "hytrack/models/validation.h"
 
 namespace hytrack {
@@ -19,12 +17,9 @@ double NegInfToNaN(double v) { return std::isfinite(v) ? v : kNaN; }
 
 }  // namespace
 
-TrackingEvaluator::TrackingEvaluator(double epsilon, const Eigen::Matrix2d& P,
-                                     const TrackingEvaluationOptions& options, double t0,
-                                     double t_end)
-    : epsilon_(epsilon),
-      inverse_epsilon_(1.0 / epsilon),
-      P_(P),
+TrackingEvaluator::TrackingEvaluator(const TrackingYardstick& yardstick, const TrackingEvaluationOptions& options,
+                                     double t0, double t_end)
+    : yardstick_(yardstick),
       options_((ThrowIfInvalid(options), options)),
       fit_from_(t0 + options.rate_fit_start * (t_end - t0)),
       horizon_from_(t_end - options.horizon_tolerance * std::max(1.0, t_end - t0)),
@@ -40,9 +35,17 @@ TrackingEvaluator::TrackingEvaluator(double epsilon, const Eigen::Matrix2d& P,
   ev_.max_matched_mismatch = kNaN;
 }
 
+double TrackingEvaluator::SquaredDistance(const ArcSample& s) const {
+  return yardstick_.distance->SquaredDistance(s.r_q, s.r_v, s.q, s.v);  // (5)
+}
+
+double TrackingEvaluator::Euclidean(const ArcSample& s) const {
+  return std::sqrt((s.q - s.r_q).squaredNorm() + (s.v - s.r_v).squaredNorm());
+}
+
 const RowMeasures& TrackingEvaluator::last() const {
   if (euclidean_stale_) {
-    last_.euclidean = EuclideanError(previous_.r, previous_.x);
+    last_.euclidean = previous_has_reference_ ? Euclidean(previous_) : kNaN;
     euclidean_stale_ = false;
   }
   if (d_eps_stale_) {
@@ -53,14 +56,31 @@ const RowMeasures& TrackingEvaluator::last() const {
 }
 
 void TrackingEvaluator::OnSample(const ArcSample& s) {
+  if (!s.has_reference() || !yardstick_.distance) {  // the plant alone: nothing to track
+    last_ = RowMeasures{kNaN, kNaN, kNaN};
+    euclidean_stale_ = d_eps_stale_ = false;
+    if (options_.keep_series) {
+      ev_.euclidean_error.push_back(kNaN);
+      ev_.d_eps.push_back(kNaN);
+      ev_.lyapunov.push_back(kNaN);
+    }
+    if (ev_.rows == 0) ev_.d_eps_initial = kNaN;
+    ev_.d_eps_final = kNaN;
+    previous_ = s;
+    previous_has_reference_ = false;
+    ++ev_.rows;
+    return;
+  }
   // A streamed sweep row needs d_ε and V of every row, |x − r| of none: it is computed when asked.
   euclidean_stale_ = !options_.keep_series;
-  if (options_.keep_series) last_.euclidean = EuclideanError(s.r, s.x);
-  const double squared = SquaredDissipativeDistance(s.r, s.x, inverse_epsilon_);  // (5)
+  if (options_.keep_series) last_.euclidean = Euclidean(s);
+  const double squared = SquaredDistance(s);
   const bool late = s.t >= late_from_;
   d_eps_stale_ = late && deferred_ && ev_.rows > 0;  // its root when asked (last(), Finish)
   if (!d_eps_stale_) last_.d_eps = std::sqrt(squared);
-  last_.lyapunov = options_.lyapunov ? TheoremTwoLyapunov(s.r, s.x, P_, epsilon_) : 0.0;
+  last_.lyapunov = options_.lyapunov && yardstick_.lyapunov
+                       ? yardstick_.lyapunov->TheoremTwoLyapunov(s.r_q, s.r_v, s.q, s.v)
+                       : 0.0;
   if (options_.keep_series) {
     ev_.euclidean_error.push_back(last_.euclidean);
     ev_.d_eps.push_back(last_.d_eps);
@@ -95,6 +115,7 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   }
   if (!d_eps_stale_) ev_.d_eps_final = last_.d_eps;
   previous_ = s;
+  previous_has_reference_ = true;
   previous_v_ = last_.lyapunov;
   ++ev_.rows;
 }
@@ -270,6 +291,14 @@ TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
   ev_.lyapunov_max_rise_flow = NegInfToNaN(ev_.lyapunov_max_rise_flow);
   ev_.lyapunov_max_rise_jump = NegInfToNaN(ev_.lyapunov_max_rise_jump);
   ev_.lyapunov_max_rise_sliding = NegInfToNaN(ev_.lyapunov_max_rise_sliding);
+  if (ev_.rows > 0 && !previous_has_reference_) {  // the plant alone: no tracking to judge
+    ev_.converged = false;
+    ev_.observed_rate = kNaN;
+    ev_.time_to_converge = kNaN;
+    ev_.d_eps_ultimate = kNaN;
+    ev_.verdict = "no_reference";
+    return std::move(ev_);
+  }
   const double target = options_.converged_ratio * std::max(1.0, ev_.d_eps_initial);
   ev_.converged = ev_.rows > 0 && result.ReachedEnd() && !ev_.StuckAtEnd() && ev_.d_eps_final <= target;
   const bool rate_decides = !ev_.converged && ev_.rows > 0 && result.ReachedEnd() && !ev_.StuckAtEnd();

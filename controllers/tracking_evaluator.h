@@ -24,7 +24,9 @@ struct RowMeasures {
 };
 
 /// An ArcObserver that evaluates tracking as the rows and events come (give it to
-/// HybridSimulator::Simulate(), or forward to it from your own observer), then Finish().
+/// Simulator::Simulate(), or forward to it from your own observer), then Finish(). Rows without
+/// a reference (the plant alone) have no tracking error: their measures are NaN and only the
+/// impacts, contact and sliding are evaluated.
 ///
 /// Impact matching is the batch rule of EvaluateTracking() (each reference impact's nearest
 /// plant impact, matched when nearer than half the interval to the neighbouring reference
@@ -36,8 +38,8 @@ class TrackingEvaluator : public ArcObserver {
  public:
   /// `t_end`: the requested horizon, where the decay-rate fit window is anchored.
   /// @throws std::invalid_argument when `options` is not valid.
-  TrackingEvaluator(double epsilon, const Eigen::Matrix2d& P, const TrackingEvaluationOptions& options,
-                    double t0, double t_end);
+  TrackingEvaluator(const TrackingYardstick& yardstick, const TrackingEvaluationOptions& options, double t0,
+                    double t_end);
 
   void OnSample(const ArcSample& sample) override;
   void OnEvent(const HybridEvent& event) override;
@@ -72,9 +74,10 @@ class TrackingEvaluator : public ArcObserver {
     if (static_cast<long>(list->size()) < options_.list_cap) list->push_back(value);
   }
 
-  const double epsilon_;
-  const double inverse_epsilon_;  // 1/ε, α of (4) for x2 > 0
-  const Eigen::Matrix2d P_;
+  double SquaredDistance(const ArcSample& s) const;
+  double Euclidean(const ArcSample& s) const;
+
+  const TrackingYardstick yardstick_;
   const TrackingEvaluationOptions options_;
   const double fit_from_;  // grid rows at or after it enter the decay-rate fit
   const double horizon_from_;  // impacts after it are at the horizon (not counted)
@@ -85,6 +88,7 @@ class TrackingEvaluator : public ArcObserver {
 
   // Rows (their count is ev_.rows).
   ArcSample previous_;
+  bool previous_has_reference_ = false;
   double previous_v_ = 0.0;
   double floor_ = 0.0;  // options.lyapunov_floor · V(t0)
   double fit_n_ = 0.0, fit_t_ = 0.0, fit_y_ = 0.0, fit_tt_ = 0.0, fit_ty_ = 0.0;

@@ -1,7 +1,7 @@
 #include "hytrack/scenario/comparison.h"
 
 #include "hytrack/models/validation.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
 
 namespace hytrack {
 
@@ -31,11 +31,11 @@ class StoppableRecorder : public ArcObserver {
 
 }  // namespace
 
-std::vector<ControllerRun> RunComparison(const Scenario& scenario,
-                                         const TrackingEvaluationOptions& evaluation,
+std::vector<ControllerRun> RunComparison(const Scenario& scenario, const TrackingEvaluationOptions& evaluation,
                                          const std::function<bool(double)>& keep_going) {
   ThrowIfInvalid(scenario);
-  const HybridSimulator simulator(scenario.solver);
+  const Simulator simulator(scenario.solver);
+  const TrackingYardstick yardstick = scenario.Yardstick();
   std::vector<ControllerRun> runs;
   for (const ControllerSpec& spec : scenario.controllers) {
     ControllerRun run;
@@ -47,8 +47,7 @@ std::vector<ControllerRun> RunComparison(const Scenario& scenario,
     } else {
       run.result = simulator.Simulate(scenario.MakeProblem(spec));
     }
-    run.evaluation = EvaluateTracking(run.result, scenario.plant->restitution(),
-                                      scenario.evaluation_P, EvaluationOptionsFor(scenario, spec, evaluation));
+    run.evaluation = EvaluateTracking(run.result, yardstick, EvaluationOptionsFor(scenario, spec, evaluation));
     const bool stopped = run.result.status == SimulationStatus::kInterrupted;
     runs.push_back(std::move(run));
     if (stopped) break;

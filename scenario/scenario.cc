@@ -2,35 +2,48 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
-#include "hytrack/controllers/controller_registry.h"
+#include "hytrack/controllers/dissipative_tracking_law.h"
 #include "hytrack/models/paper_example.h"
 #include "hytrack/models/validation.h"
 
-#include <utility>
-
 namespace hytrack {
 
-std::optional<LmiReport> TheoremTwoConditions(const ControllerSpec& spec) {
-  if (!MakeController(spec)->RequiresTheoremTwo()) {
-    return std::nullopt;
+std::shared_ptr<const TrackingLaw> MakeLaw(const ControllerSpec& spec, const LawSetup& setup) {
+  if (spec.factory) return spec.factory(spec, setup);
+  if (spec.expression) {
+    return std::make_shared<ExpressionLaw>(spec.expression, spec.gains, setup.model->num_dofs(),
+                                           setup.model->num_inputs());
   }
-  return CheckTheoremTwo(spec.gains.P, spec.gains.kp, spec.gains.kd);
+  if (spec.name == kNoLaw) return nullptr;
+  return ControllerRegistry::BuiltIn().Create(spec.name, setup);
+}
+
+std::optional<TheoremTwoReport> TheoremTwoConditions(const Scenario& scenario, const ControllerSpec& spec) {
+  const std::shared_ptr<const TrackingLaw> law = MakeLaw(spec, scenario.SetupFor(spec));
+  const auto* switching = dynamic_cast<const DissipativeTrackingLaw*>(law.get());
+  if (law == nullptr || !law->RequiresTheoremTwo() || switching == nullptr) return std::nullopt;
+  return CheckTheoremTwo(*switching, *scenario.model);
 }
 
 Scenario Scenario::Paper() {
   const PaperExample ex;
   Scenario s;
   s.name = "paper";
-  s.plant = ex.MakePlant();
-  s.feedforward = ex.MakeFeedforward();
-  s.closed_form_reference = ex.MakeReference();
+  s.source = "(embedded paper scenario)";
+  s.model_type = "plant";
+  s.model = ex.MakePlant();
+  s.reference = ex.MakeTrackedReference();
   s.reference_source = ReferenceSource::kIntegrated;
-  s.r0 = ex.ReferenceStart();
-  s.x0 = ex.x0;
+  s.r_q0 = Eigen::VectorXd::Constant(1, ex.ReferenceStart()(0));
+  s.r_v0 = Eigen::VectorXd::Constant(1, ex.ReferenceStart()(1));
+  s.q_impact = Eigen::VectorXd::Zero(1);
+  s.q0 = ex.q0();
+  s.v0 = ex.v0();
   s.t_end = ex.t_end;
   s.solver.output_dt = 0.01;
-  for (const std::string& name : DefaultControllerNames()) {
+  for (const std::string& name : s.DefaultControllerNames()) {
     ControllerSpec spec;
     spec.name = name;
     spec.gains = ex.MatchedGains();
@@ -41,44 +54,38 @@ Scenario Scenario::Paper() {
   return s;
 }
 
-HybridProblem Scenario::Assemble(const ControllerSpec& spec) const {
-  HybridProblem p;
-  p.implementation = spec.implementation;
-  p.plant = plant;
-  p.feedforward = feedforward;
-  p.closed_form_reference = closed_form_reference;
-  p.controller = MakeController(spec);
-  p.reference_source = reference_source;
-  p.r0 = r0;
-  p.x0 = x0;
-  p.t0 = t0;
-  p.t_end = t_end;
-  return p;
+std::vector<std::string> Scenario::DefaultControllerNames() const {
+  if (!reference) return {kNoLaw};
+  if (model_type == "plant") return {"pd", "ideal", "dissipative"};
+  return {"pd"};
+}
+
+LawSetup Scenario::SetupFor(const ControllerSpec& spec) const {
+  LawSetup setup;
+  setup.model = model;
+  setup.gains = spec.gains;
+  setup.q_impact = q_impact.size() == num_dofs() ? q_impact : Eigen::VectorXd::Zero(num_dofs());
+  setup.spreading = spec.spreading;
+  return setup;
 }
 
 HybridProblem Scenario::MakeProblem(const ControllerSpec& controller) const {
-  HybridProblem p = Assemble(controller);
+  HybridProblem p;
+  p.model = model;
+  p.reference = reference;
+  p.reference_source = reference_source;
+  p.r_q0 = r_q0;
+  p.r_v0 = r_v0;
+  p.law = MakeLaw(controller, SetupFor(controller));
+  p.q0 = q0;
+  p.v0 = v0;
+  p.t0 = t0;
+  p.t_end = t_end;
+  p.contact_stabilization = contact_stabilization;
+  p.implementation = controller.implementation;
   ThrowIfInvalid(p);
   return p;
 }
-
-std::shared_ptr<const TrackingController> MakeController(const ControllerSpec& spec) {
-  if (spec.factory) return spec.factory(spec);
-  if (spec.expression) return std::make_shared<ExpressionLaw>(spec.expression, spec.gains);
-  if (IsReferenceSpreadingName(spec.name)) {
-    return std::make_shared<ReferenceSpreadingLaw>(
-        spec.gains, spec.spreading.value_or(ReferenceSpreadingPreset(spec.name)), spec.name);
-  }
-  return ControllerRegistry::BuiltIn().Create(spec.name, spec.gains);
-}
-
-double Scenario::UltimateWindow() const {
-  const double horizon = t_end - t0;
-  if (bouncing_ball) return std::min(bouncing_ball->Period(), horizon);
-  return 0.1 * horizon;
-}
-
-std::vector<std::string> Scenario::DefaultControllerNames() { return {"pd", "ideal", "dissipative"}; }
 
 ControllerSpec Scenario::SpecFor(const std::string& name) const {
   for (const ControllerSpec& c : controllers) {
@@ -99,25 +106,45 @@ void Scenario::SelectControllers(const std::vector<std::string>& names) {
   controllers = std::move(chosen);
 }
 
+double Scenario::UltimateWindow() const {
+  const double horizon = t_end - t0;
+  if (bouncing_ball) return std::min(bouncing_ball->Period(), horizon);
+  if (generated) return std::min(generated->options().period, horizon);
+  return 0.1 * horizon;
+}
+
+TrackingYardstick Scenario::Yardstick() const {
+  if (!reference) return TrackingYardstick();
+  return TrackingYardstick::For(model, SetupFor(ControllerSpec()).q_impact, evaluation_P);
+}
+
 bool Scenario::IsValid(std::string* error) const {
   if (!solver.IsValid(error)) return false;
-  if (controllers.empty()) {
-    return Violation("Scenario", "controllers", "[]", "at least one controller", error);
-  }
+  if (!model) return Violation("Scenario", "model", "null", "a model", error);
+  if (controllers.empty()) return Violation("Scenario", "controllers", "[]", "at least one law (or none)", error);
   const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
+  const int n = num_dofs();
   for (const ControllerSpec& c : controllers) {
-    if (!c.expression && !c.factory && !registry.CheckName(c.name, "Scenario", "controllers.name", error)) {
+    if (!c.expression && !c.factory && c.name != kNoLaw &&
+        !registry.CheckName(c.name, "Scenario", "controllers.name", error)) {
       return false;
     }
-    if (!c.gains.IsValid(error)) return false;
-    if (!c.implementation.IsValid(error)) return false;
+    if (c.name != kNoLaw && !c.gains.IsValid(error)) return false;
+    if (c.name != kNoLaw && c.gains.dofs() != n) {
+      return Violation("Scenario", "gains.kp", FormatMatrix(c.gains.kp),
+                       "n x n for the model's n = " + std::to_string(n), error);
+    }
+    if (!c.implementation.IsValid(n, model->num_inputs(), error)) return false;
   }
-  const ControllerSpec& first = controllers.front();
-  if (!Assemble(first).IsValid(error)) return false;
   for (const ControllerSpec& c : controllers) {
-    if (!CheckMethodApplies(Assemble(c), solver.method, "Scenario", "solver.method", error)) {
+    HybridProblem p;
+    try {
+      p = MakeProblem(c);
+    } catch (const std::invalid_argument& e) {
+      if (error != nullptr) *error = e.what();
       return false;
     }
+    if (!CheckMethodApplies(p, solver.method, "Scenario", "solver.method", error)) return false;
   }
   return true;
 }

@@ -34,6 +34,7 @@ struct ScenarioDocument::Impl {
   std::string text;
   YAML::Node root;
   std::vector<ScenarioOverride> fixed;  // applied by every Build() before its own
+  std::shared_ptr<const MechanicalModel> model;  // GiveModel's
 };
 
 namespace {
@@ -74,9 +75,20 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
     if (parts.size() != 2 && parts.size() != 3) fail("controllers (a list), controllers.FIELD or controllers.NAME.FIELD");
     YAML::Node list = root["controllers"];
     if (!Reader::Present(list)) {
+      // The scenario's default laws, by its form: pd, ideal, dissipative for the 1-DOF plant.
       list.reset(YAML::Node(YAML::NodeType::Sequence));
-      for (const std::string& name : Scenario::DefaultControllerNames()) list.push_back(name);
+      const bool model_form = root["model"].IsDefined();
+      for (const char* name : {"pd", "ideal", "dissipative"}) {
+        list.push_back(name);
+        if (model_form) break;
+      }
       root["controllers"] = list;
+    }
+    if (list.IsSequence() && parts.size() == 3) {
+      // controllers.K.FIELD: the K-th entry, as controllers.NAME.FIELD names it by its law.
+      char* end = nullptr;
+      const long k = std::strtol(parts[1].c_str(), &end, 10);
+      if (*end == '\0' && k >= 0 && k < static_cast<long>(list.size())) parts[1] = Reader::EntryName(list[static_cast<std::size_t>(k)]);
     }
     if (!list.IsSequence()) fail("controllers is a list");
     bool found = false;
@@ -96,17 +108,32 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
     if (!found) fail("a controller named '" + parts[1] + "' in the scenario");
     return;
   }
+  // A dotted path through maps, and through lists by a 0-based index (x0.q.0).
+  auto index = [&](const YAML::Node& list, const std::string& part) {
+    char* end = nullptr;
+    const long k = std::strtol(part.c_str(), &end, 10);
+    if (*end != '\0' || part.empty() || k < 0 || k >= static_cast<long>(list.size())) {
+      fail("'" + part + "' is an index of the list (0 to " + std::to_string(list.size()) + " - 1)");
+    }
+    return static_cast<std::size_t>(k);
+  };
   YAML::Node node = root;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    YAML::Node next = node[parts[i]];
+    YAML::Node next = node.IsSequence() ? node[index(node, parts[i])] : node[parts[i]];
     if (!Reader::Present(next)) {
       node[parts[i]] = YAML::Node(YAML::NodeType::Map);
       next.reset(node[parts[i]]);
     }
-    if (!next.IsMap()) fail("'" + parts[i] + "' is a map in the scenario (it is " + Reader::TextOf(next) + ")");
+    if (!next.IsMap() && !next.IsSequence()) {
+      fail("'" + parts[i] + "' is a map or a list in the scenario (it is " + Reader::TextOf(next) + ")");
+    }
     node.reset(next);
   }
-  node[parts.back()] = value;
+  if (node.IsSequence()) {
+    node[index(node, parts.back())] = value;
+  } else {
+    node[parts.back()] = value;
+  }
 }
 
 }  // namespace
@@ -137,12 +164,14 @@ ScenarioDocument ScenarioDocument::FromText(const std::string& text, const std::
   return ScenarioDocument(std::move(impl));
 }
 
+void ScenarioDocument::GiveModel(std::shared_ptr<const MechanicalModel> model) { impl_->model = std::move(model); }
+
 Scenario ScenarioDocument::Build(const std::vector<ScenarioOverride>& overrides) const {
   YAML::Node root = overrides.empty() && impl_->fixed.empty() ? impl_->root : YAML::Clone(impl_->root);
   for (const ScenarioOverride& o : impl_->fixed) ApplyOverride(root, o, impl_->source);
   for (const ScenarioOverride& o : overrides) ApplyOverride(root, o, impl_->source);
   try {
-    return BuildScenario(root, impl_->source);
+    return BuildScenario(root, impl_->source, impl_->model);
   } catch (const ScenarioFileError&) {
     throw;
   } catch (const YAML::Exception& e) {
@@ -158,6 +187,7 @@ const std::string& ScenarioDocument::source() const { return impl_->source; }
 ScenarioDocument ScenarioDocument::Copy() const {
   ScenarioDocument copy = FromText(impl_->text, impl_->source);
   copy.impl_->fixed = impl_->fixed;
+  copy.impl_->model = impl_->model;
   return copy;
 }
 

@@ -32,9 +32,10 @@ class ScenarioFileError : public std::invalid_argument {
 };
 
 /// One value that replaces (or adds) a key of the document, e.g. {"gains.kp", 0.3} or
-/// {"gains.P", 0, "synthesize"}. Keys are dotted paths; "controllers.NAME.FIELD" addresses the
-/// controller named NAME, and "controllers.FIELD" every controller; "x1_0" and "x2_0" are the
-/// components of x0. The value is checked as the same value written in the file would be.
+/// {"gains.P", 0, "synthesize"}. Keys are dotted paths through maps and, by a 0-based index,
+/// lists ("x0.q.0"); "controllers.NAME.FIELD" (or controllers.K.FIELD) addresses the controller
+/// named NAME, and "controllers.FIELD" every controller; "x1_0" and "x2_0" are the components of
+/// a 1-DOF x0. The value is checked as the same value written in the file would be.
 struct ScenarioOverride {
   ScenarioOverride() = default;
   ScenarioOverride(std::string k, double v) : key(std::move(k)), value(v) {}
@@ -66,6 +67,9 @@ class ScenarioDocument {
   /// @throws ScenarioFileError for an unknown key, a wrong type, an out-of-range value, an
   ///         expression that does not parse, or an override whose key cannot hold a number.
   Scenario Build(const std::vector<ScenarioOverride>& overrides = {}) const;
+
+  /// The model a `model: {type: python}` file names, built by the caller (Python callables).
+  void GiveModel(std::shared_ptr<const MechanicalModel> model);
 
   /// Makes `overrides` part of the document: every Build() (and every Copy()'s) applies them
   /// before its own, e.g. a sweep's fixed `--set gains.P=synthesize`.

@@ -98,6 +98,77 @@ long YamlReader::Integer(const YAML::Node& node, const std::string& key) const {
   return static_cast<long>(v);
 }
 
+Eigen::VectorXd YamlReader::Vector(const YAML::Node& node, const std::string& key, int n) const {
+  if (!node.IsSequence() || (n >= 0 && static_cast<int>(node.size()) != n)) {
+    std::string rule = n >= 0 ? "a list of " + std::to_string(n) + (n == 1 ? " number" : " numbers") +
+                                    " for the model's n = " + std::to_string(n)
+                              : "a list of numbers";
+    if (node.IsSequence()) rule += " (it has " + std::to_string(node.size()) + ")";
+    Fail(node, key, TextOf(node), rule);
+  }
+  Eigen::VectorXd v(static_cast<Eigen::Index>(node.size()));
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    v(static_cast<Eigen::Index>(i)) = Number(node[i], key + "[" + std::to_string(i) + "]");
+  }
+  return v;
+}
+
+Eigen::MatrixXd YamlReader::Matrix(const YAML::Node& node, const std::string& key, int n) const {
+  const bool rows_ok = node.IsSequence() && node.size() > 0 && (n < 0 || static_cast<int>(node.size()) == n);
+  if (!rows_ok) {
+    Fail(node, key, TextOf(node),
+         n >= 0 ? "a " + std::to_string(n) + " x " + std::to_string(n) + " matrix (a list of rows) for the model's n = " +
+                      std::to_string(n)
+                : "a square matrix (a list of rows)");
+  }
+  const int rows = static_cast<int>(node.size());
+  Eigen::MatrixXd m(rows, rows);
+  for (int i = 0; i < rows; ++i) {
+    const YAML::Node row = node[static_cast<std::size_t>(i)];
+    const std::string row_key = key + "[" + std::to_string(i) + "]";
+    if (!row.IsSequence() || static_cast<int>(row.size()) != rows) {
+      Fail(row, row_key, TextOf(row), "a row of " + std::to_string(rows) + " numbers (a " + std::to_string(rows) +
+                                          " x " + std::to_string(rows) + " matrix)");
+    }
+    for (int j = 0; j < rows; ++j) m(i, j) = Number(row[static_cast<std::size_t>(j)], row_key + "[" + std::to_string(j) + "]");
+  }
+  return m;
+}
+
+Eigen::MatrixXd YamlReader::Gain(const YAML::Node& node, const std::string& key, int n, double fallback) const {
+  if (!Present(node)) return fallback * Eigen::MatrixXd::Identity(n, n);
+  if (node.IsScalar()) return Number(node, key) * Eigen::MatrixXd::Identity(n, n);
+  if (node.IsSequence() && node.size() > 0 && node[0].IsScalar()) {
+    if (static_cast<int>(node.size()) != n) {
+      Fail(node, key, TextOf(node),
+           "a number, a list of " + std::to_string(n) + " numbers (the diagonal) or an " + std::to_string(n) + " x " +
+               std::to_string(n) + " matrix for the model's n = " + std::to_string(n) + " (it has " +
+               std::to_string(node.size()) + " entries)");
+    }
+    return Vector(node, key, n).asDiagonal();
+  }
+  return Matrix(node, key, n);
+}
+
+BreakpointSchedule YamlReader::Breakpoints(const YAML::Node& map, const std::string& prefix) const {
+  BreakpointSchedule schedule;
+  if (!Present(map) || !map.IsMap()) return schedule;
+  const std::string key = prefix.empty() ? "breakpoints" : prefix + ".breakpoints";
+  const YAML::Node times = map["breakpoints"];
+  if (Present(times)) {
+    if (!times.IsSequence()) Fail(times, key, TextOf(times), "a list of times");
+    for (std::size_t i = 0; i < times.size(); ++i) schedule.times.push_back(Number(times[i], key + "[" + std::to_string(i) + "]"));
+  }
+  schedule.period = Number(map, "period", prefix, 0.0);
+  std::string error;
+  if (!schedule.IsValid(&error)) {
+    const bool period = FieldOf(error) == "period";
+    Relocate(error, map[period ? "period" : "breakpoints"], prefix.empty() ? (period ? "period" : "breakpoints")
+                                                                          : prefix + (period ? ".period" : ".breakpoints"));
+  }
+  return schedule;
+}
+
 std::string YamlReader::Text(const YAML::Node& node, const std::string& key) const {
   if (!node.IsScalar()) Fail(node, key, TextOf(node), "a string");
   return node.Scalar();

@@ -8,7 +8,10 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
+
+#include "hytrack/models/expression_force.h"
 
 namespace hytrack {
 
@@ -37,6 +40,15 @@ class YamlReader {
   long Integer(const YAML::Node& node, const std::string& key) const;
   /// A scalar's text.
   std::string Text(const YAML::Node& node, const std::string& key) const;
+  /// A list of numbers; of `n` entries when n ≥ 0 (the rule names n as "for the model's n").
+  Eigen::VectorXd Vector(const YAML::Node& node, const std::string& key, int n) const;
+  /// An n × n matrix as a list of rows (any square matrix when n < 0).
+  Eigen::MatrixXd Matrix(const YAML::Node& node, const std::string& key, int n) const;
+  /// A gain for n DOF: a number k (k I), a list of n numbers (the diagonal) or an n × n matrix;
+  /// `fallback` I when absent.
+  Eigen::MatrixXd Gain(const YAML::Node& node, const std::string& key, int n, double fallback) const;
+  /// The breakpoints of `map` (keys `breakpoints`, a list of times, and `period`) at `prefix`.
+  BreakpointSchedule Breakpoints(const YAML::Node& map, const std::string& prefix) const;
   /// Every key of the map `map` (at `key`; "" for the document) is one of `known`.
   void Keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const;
   /// The value of `--set controllers=…` (or Python's controllers=): a YAML list of law names
