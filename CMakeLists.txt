@@ -105,6 +105,9 @@ add_library(hytrack
   scenario/force_reader.cc
   scenario/spreading_reader.cc
   scenario/scenario_document.cc
+  scenario/sweep.cc
+  scenario/sweep_definition.cc
+  scenario/sweep_journal.cc
 )
 add_library(hytrack::hytrack ALIAS hytrack)
 target_include_directories(hytrack PUBLIC

@@ -26,8 +26,6 @@ set_target_properties(hytrack_report PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(hytrack_app STATIC
   scenario_input.cc
-  mechanical_report.cc
-  mechanical_sweep.cc
   compare_command.cc
   simulate_command.cc
   check_command.cc

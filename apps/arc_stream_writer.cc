@@ -24,10 +24,11 @@ std::FILE* Create(const std::filesystem::path& path) {
 
 }  // namespace
 
-ArcStreamWriter::ArcStreamWriter(const std::filesystem::path& dir, const std::string& name,
+ArcStreamWriter::ArcStreamWriter(const std::filesystem::path& dir, const std::string& name, const ArcLayout& layout,
                                  TrackingEvaluator* evaluator, RunProgress progress)
     : csv_path_(dir / (name + ".csv")),
       events_path_(dir / (name + ".events.csv")),
+      layout_(layout),
       evaluator_(evaluator),
       progress_(std::move(progress)) {
   csv_ = Create(csv_path_);
@@ -37,8 +38,8 @@ ArcStreamWriter::ArcStreamWriter(const std::filesystem::path& dir, const std::st
     std::fclose(csv_);
     throw;
   }
-  Write(csv_, std::string(kArcCsvHeader) + "\n", csv_path_);
-  Write(events_, std::string(kEventCsvHeader) + "\n", events_path_);
+  Write(csv_, ArcCsvHeader(layout_) + "\n", csv_path_);
+  Write(events_, EventCsvHeader(layout_) + "\n", events_path_);
 }
 
 ArcStreamWriter::~ArcStreamWriter() {
@@ -56,12 +57,12 @@ void ArcStreamWriter::Write(std::FILE* file, const std::string& text,
 
 void ArcStreamWriter::OnSample(const ArcSample& sample) {
   evaluator_->OnSample(sample);
-  Write(csv_, ArcCsvRow(sample, evaluator_->last()), csv_path_);
+  Write(csv_, ArcCsvRow(sample, evaluator_->last(), layout_), csv_path_);
 }
 
 void ArcStreamWriter::OnEvent(const HybridEvent& event) {
   evaluator_->OnEvent(event);
-  Write(events_, EventCsvRow(event), events_path_);
+  Write(events_, EventCsvRow(event, layout_), events_path_);
 }
 
 bool ArcStreamWriter::KeepGoing(double t) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <string>
 
+#include "comparison_report.h"
 #include "hytrack/controllers/tracking_evaluator.h"
 #include "hytrack/solver/arc_observer.h"
 #include "progress_meter.h"
@@ -22,7 +23,7 @@ struct RunProgress {
   double total = 0.0;        ///< simulated seconds of all runs
 };
 
-/// Streams one run as it goes (an ArcObserver for HybridSimulator::Simulate()): every row to
+/// Streams one run as it goes (an ArcObserver for Simulator::Simulate()): every row to
 /// <dir>/<name>.csv and every event to <dir>/<name>.events.csv, each row evaluated on the way
 /// by a TrackingEvaluator, so that memory does not grow with the horizon. `dir` is a staging
 /// directory (StagedDirectory): files there replace the old output only as a whole, at commit.
@@ -31,7 +32,7 @@ struct RunProgress {
 class ArcStreamWriter : public ArcObserver {
  public:
   /// @throws std::runtime_error when a file cannot be created.
-  ArcStreamWriter(const std::filesystem::path& dir, const std::string& name,
+  ArcStreamWriter(const std::filesystem::path& dir, const std::string& name, const ArcLayout& layout,
                   TrackingEvaluator* evaluator, RunProgress progress = {});
   ~ArcStreamWriter() override;
   ArcStreamWriter(const ArcStreamWriter&) = delete;
@@ -53,6 +54,7 @@ class ArcStreamWriter : public ArcObserver {
   std::filesystem::path events_path_;
   std::FILE* csv_ = nullptr;
   std::FILE* events_ = nullptr;
+  ArcLayout layout_;
   TrackingEvaluator* evaluator_;
   RunProgress progress_;
   std::string failure_;  // the first write failure

@@ -19,9 +19,8 @@
 #include "hytrack/controllers/controller_registry.h"
 #include "hytrack/controllers/tracking_evaluator.h"
 #include "hytrack/models/validation.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
 #include "interrupt_guard.h"
-#include "mechanical_report.h"
 #include "progress_meter.h"
 #include "scenario_input.h"
 #include "staged_directory.h"
@@ -144,6 +143,7 @@ std::string NameOptions(std::string message, const CompareOptions& o) {
   };
   static const Name kNames[] = {
       {"HybridProblem::t_end", "t_end", "--t-end", "t_end"},
+      {"HybridProblem::reference_source", "reference", "--reference", "reference.source"},
       {"Scenario::t_end", "t_end", "--t-end", "t_end"},
       {"Scenario::controllers.name", "", "--controllers", "controllers"},
       {"Scenario::solver.method", "method", "--method", "solver.method"},
@@ -163,42 +163,6 @@ std::string NameOptions(std::string message, const CompareOptions& o) {
 }
 
 int RunCompare(const CompareOptions& o, const std::string& command) {
-  // An n-DOF scenario (a top-level `model:` key) runs through the MechanicalSimulator.
-  if (!o.scenario.empty()) {
-    std::ifstream in(o.scenario);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (IsMechanicalScenario(text)) {
-      ReportOptions report;
-      report.out = o.out;
-      report.render = !o.no_plots;
-      report.mat = std::find(o.formats.begin(), o.formats.end(), "mat") != o.formats.end();
-      try {
-        if (o.given.count("switching")) {
-          throw std::invalid_argument("--switching = '" + o.switching + "'. Violated constraint: not for an n-DOF scenario "
-                                      "(its laws switch on their own switching functions).");
-        }
-        std::vector<ScenarioOverride> overrides = ParseSetArguments(o.sets);
-        if (o.given.count("t_end")) overrides.emplace_back("t_end", o.t_end);
-        if (o.given.count("dt")) overrides.emplace_back("solver.output_dt", o.dt);
-        if (o.given.count("rtol")) overrides.emplace_back("solver.rtol", o.rtol);
-        if (o.given.count("atol")) overrides.emplace_back("solver.atol", o.atol);
-        if (o.given.count("method")) overrides.emplace_back("solver.method", o.method);
-        if (o.given.count("reference")) overrides.emplace_back("reference.source", o.reference);
-        MechanicalScenario scenario = LoadMechanicalScenario(text, o.scenario, overrides);
-        if (!o.controllers.empty()) {
-          try {
-            scenario.SelectLaws(o.controllers);
-          } catch (const std::invalid_argument& e) {
-            throw std::invalid_argument("--" + std::string(e.what()));
-          }
-        }
-        return RunMechanical(scenario, report, command);
-      } catch (const std::invalid_argument& e) {
-        std::cerr << "hytrack " << command << ": " << e.what() << "\n";
-        return 2;
-      }
-    }
-  }
   Scenario scenario;
   try {
     scenario = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));
@@ -217,7 +181,13 @@ int RunCompare(const CompareOptions& o, const std::string& command) {
     if (o.given.count("atol")) scenario.solver.atol = o.atol;
     if (o.given.count("method")) scenario.solver.method = parse("--method", ParseIntegrationMethod, o.method);
     if (o.given.count("switching")) scenario.solver.switching = parse("--switching", ParseSwitchingRule, o.switching);
-    if (o.given.count("reference")) scenario.reference_source = parse("--reference", ParseReferenceSource, o.reference);
+    if (o.given.count("reference")) {
+      if (!scenario.has_reference()) {
+        throw std::invalid_argument("--reference = '" + o.reference +
+                                    "'. Violated constraint: a scenario with a reference (this one runs the plant alone).");
+      }
+      scenario.reference_source = parse("--reference", ParseReferenceSource, o.reference);
+    }
     if (!o.controllers.empty()) scenario.SelectControllers(o.controllers);
     std::string error;
     if (!scenario.IsValid(&error)) throw std::invalid_argument(NameOptions(error, o));
@@ -242,8 +212,10 @@ namespace {
 // memory stays flat in the horizon. Stops after a run that a signal interrupted.
 std::vector<ControllerRun> RunStreamed(const Scenario& scenario, const std::filesystem::path& dir,
                                        double progress_interval) {
-  const HybridSimulator simulator(scenario.solver);
+  const Simulator simulator(scenario.solver);
   const int count = static_cast<int>(scenario.controllers.size());
+  const TrackingYardstick yardstick = scenario.Yardstick();
+  const ArcLayout layout = ArcLayout::Of(scenario);
   const double horizon = scenario.t_end - scenario.t0;
   // Silent for the first 2 s: a short run prints nothing.
   ProgressMeter meter("compare", "simulated s", progress_interval, 2.0);
@@ -253,11 +225,10 @@ std::vector<ControllerRun> RunStreamed(const Scenario& scenario, const std::file
     run.spec = scenario.controllers[i];
     TrackingEvaluationOptions options = EvaluationOptionsFor(scenario, run.spec);
     options.keep_series = false;
-    TrackingEvaluator evaluator(scenario.plant->restitution(), scenario.evaluation_P, options,
-                                scenario.t0, scenario.t_end);
+    TrackingEvaluator evaluator(yardstick, options, scenario.t0, scenario.t_end);
     RunProgress progress{&meter, i, count, run.spec.name, scenario.t0, scenario.t_end,
                          i * horizon, count * horizon};
-    ArcStreamWriter writer(dir, run.spec.name, &evaluator, progress);
+    ArcStreamWriter writer(dir, run.spec.name, layout, &evaluator, progress);
     run.result = simulator.Simulate(scenario.MakeProblem(run.spec), &writer);
     writer.Close();
     run.evaluation = evaluator.Finish(run.result);
@@ -305,11 +276,7 @@ int RunAndReport(const Scenario& scenario, const ReportOptions& options, const s
   const bool stopped = runs.size() < scenario.controllers.size() ||
                        (!runs.empty() && runs.back().result.status == SimulationStatus::kInterrupted);
   const int signal = stopped ? InterruptGuard::Received() : 0;
-  std::cout << "Scenario '" << scenario.name << "': t in [" << scenario.t0 << ", " << scenario.t_end
-            << "], x(0) = (" << scenario.x0(0) << ", " << scenario.x0(1) << "), reference "
-            << ToString(scenario.reference_source) << ", " << ToString(scenario.solver.method)
-            << " rtol = " << scenario.solver.rtol << ", atol = " << scenario.solver.atol << "\n\n"
-            << ComparisonTable(runs);
+  std::cout << ScenarioLine(scenario) << "\n\n" << ComparisonTable(runs);
   std::vector<std::string> not_run;
   for (std::size_t i = runs.size(); i < scenario.controllers.size(); ++i) {
     not_run.push_back(scenario.controllers[i].name);

@@ -11,7 +11,7 @@ namespace hytrack::app {
 
 std::string ComparisonOutput::Write(const std::filesystem::path& dir, const Scenario& scenario,
                                     const std::vector<ControllerRun>& runs) const {
-  const std::string note = FigureWriter(dir).Write(runs, render);
+  const std::string note = FigureWriter(dir).Write(scenario, runs, render);
   nlohmann::json summary = SummaryJson(scenario, runs);
   if (!not_run.empty()) summary["not_run"] = not_run;
   const std::string text = summary.dump(2) + "\n";
@@ -28,9 +28,8 @@ void WriteRunFiles(const std::filesystem::path& dir, const Scenario& scenario, c
   // The rows' measures come from an evaluator fed as the streamed run feeds it.
   TrackingEvaluationOptions options = EvaluationOptionsFor(scenario, run.spec);
   options.keep_series = false;
-  TrackingEvaluator evaluator(scenario.plant->restitution(), scenario.evaluation_P, options,
-                              scenario.t0, scenario.t_end);
-  ArcStreamWriter writer(dir, run.spec.name, &evaluator);
+  TrackingEvaluator evaluator(scenario.Yardstick(), options, scenario.t0, scenario.t_end);
+  ArcStreamWriter writer(dir, run.spec.name, ArcLayout::Of(scenario), &evaluator);
   // The streamed run gives each event before the rows after it; the CSV and the event log are
   // separate files, so their order relative to each other does not matter.
   for (const HybridEvent& event : run.result.arc.events) writer.OnEvent(event);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "hytrack/controllers/controller_registry.h"
+#include "hytrack/models/validation.h"
 #include "hytrack/solver/hybrid_arc.h"
 
 namespace hytrack::app {
@@ -16,10 +17,16 @@ using nlohmann::json;
 
 json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-json StateJson(const State& s) { return json::array({s(0), s(1)}); }
+json VectorJson(const Eigen::VectorXd& x) {
+  json j = json::array();
+  for (Eigen::Index i = 0; i < x.size(); ++i) j.push_back(Number(x(i)));
+  return j;
+}
 
-json MatrixJson(const Eigen::Matrix2d& P) {
-  return json::array({json::array({P(0, 0), P(0, 1)}), json::array({P(1, 0), P(1, 1)})});
+json MatrixJson(const Eigen::MatrixXd& m) {
+  json j = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) j.push_back(VectorJson(m.row(i).transpose()));
+  return j;
 }
 
 std::string Format(const char* fmt, double v) {
@@ -29,27 +36,160 @@ std::string Format(const char* fmt, double v) {
   return buf;
 }
 
+// Appends the shortest text that reads back as `v` exactly (std::to_chars: round-trip, and
+// several times faster than printf's %.17g, which matters at 10^6 rows).
+void Append(std::string* out, double v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  out->append(buf, ec == std::errc() ? end : buf);
+}
+
+void Append(std::string* out, int v) {
+  char buf[16];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  out->append(buf, ec == std::errc() ? end : buf);
+}
+
+void AppendVector(std::string* out, const Eigen::VectorXd& x) {
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    *out += ',';
+    Append(out, x(i));
+  }
+}
+
+void Names(std::string* out, const char* prefix, int n, const char* suffix) {
+  for (int i = 1; i <= n; ++i) *out += std::string(",") + prefix + std::to_string(i) + suffix;
+}
+
 }  // namespace
+
+ArcLayout ArcLayout::Of(const Scenario& scenario) {
+  return ArcLayout{scenario.num_dofs(), scenario.model->num_inputs(), scenario.has_reference()};
+}
+
+std::string ArcCsvHeader(const ArcLayout& l) {
+  std::string h = "t";
+  if (l.reference) h += ",j_r";
+  h += ",j_x";
+  if (l.reference) {
+    Names(&h, "r_q", l.n, "");
+    Names(&h, "r_v", l.n, "");
+  }
+  Names(&h, "q", l.n, "");
+  Names(&h, "v", l.n, "");
+  Names(&h, "u", l.m, "");
+  h += ",lambda,g_N,contact,mode";
+  if (l.reference) h += ",e_euclid,d_eps,V";
+  return h;
+}
+
+std::string EventCsvHeader(const ArcLayout& l) {
+  std::string h = "t,kind,copy";
+  if (l.reference) h += ",j_r";
+  h += ",j_x,mode_before,mode_after";
+  for (const char* when : {"_pre", "_post"}) {
+    if (l.reference) {
+      Names(&h, "r_q", l.n, when);
+      Names(&h, "r_v", l.n, when);
+    }
+    Names(&h, "q", l.n, when);
+    Names(&h, "v", l.n, when);
+  }
+  return h + ",value,reason";
+}
+
+std::string ArcCsvRow(const ArcSample& s, const RowMeasures& m, const ArcLayout& l) {
+  std::string line;
+  line.reserve(256);
+  Append(&line, s.t);
+  if (l.reference) {
+    line += ',';
+    Append(&line, s.j_r);
+  }
+  line += ',';
+  Append(&line, s.j_x);
+  if (l.reference) {
+    AppendVector(&line, s.r_q);
+    AppendVector(&line, s.r_v);
+  }
+  AppendVector(&line, s.q);
+  AppendVector(&line, s.v);
+  AppendVector(&line, s.u);
+  for (double v : {s.lambda, s.gap}) {
+    line += ',';
+    Append(&line, v);
+  }
+  line += s.contact ? ",1" : ",0";
+  // mode: the law's mode index, or "m+|m-" on a sliding motion (e.g. 0|2: between cases a and c).
+  line += ',';
+  Append(&line, s.mode);
+  if (s.sliding()) {
+    line += '|';
+    Append(&line, s.sliding_mode);
+  }
+  if (l.reference) {
+    for (double v : {m.euclidean, m.d_eps, m.lyapunov}) {
+      line += ',';
+      Append(&line, v);
+    }
+  }
+  line += '\n';
+  return line;
+}
+
+std::string EventCsvRow(const HybridEvent& e, const ArcLayout& l) {
+  std::string line = FormatShortest(e.t) + "," + ToString(e.kind) + "," + ToString(e.copy);
+  if (l.reference) line += "," + std::to_string(e.j_r);
+  line += "," + std::to_string(e.j_x) + "," + std::to_string(e.mode_before) + "," + std::to_string(e.mode_after);
+  for (const ExtendedState* x : {&e.pre, &e.post}) {
+    if (l.reference) {
+      AppendVector(&line, x->r_q);
+      AppendVector(&line, x->r_v);
+    }
+    AppendVector(&line, x->q);
+    AppendVector(&line, x->v);
+  }
+  line += ',';
+  Append(&line, e.value);
+  return line + "," + e.sliding.reason + "\n";
+}
 
 json ScenarioJson(const Scenario& s) {
   json j;
   j["name"] = s.name;
-  j["plant"] = {{"restitution", s.plant->restitution()}, {"force", s.plant->force().Describe()}};
-  j["feedforward"] = s.feedforward ? json(s.feedforward->Describe()) : json(nullptr);
-  j["reference"] = {{"source", ToString(s.reference_source)},
-                    {"r0", StateJson(s.r0)},
-                    {"closed_form", s.closed_form_reference
-                                        ? json(s.closed_form_reference->Describe())
-                                        : json(nullptr)}};
+  j["description"] = s.description;
+  j["source"] = s.source;
+  const MechanicalModel& model = *s.model;
+  json units = json::array();
+  for (int i = 0; i < model.num_dofs(); ++i) units.push_back(model.CoordinateUnit(i));
+  j["model"] = {{"type", s.model_type},
+                {"n", model.num_dofs()},
+                {"inputs", model.num_inputs()},
+                {"restitution", model.restitution()},
+                {"describe", model.Describe()},
+                {"units", units}};
+  if (s.reference) {
+    j["reference"] = {{"source", ToString(s.reference_source)},
+                      {"describe", s.reference->Describe()},
+                      {"q_impact", VectorJson(s.q_impact)},
+                      {"r0", s.r_q0.size() > 0 ? json{{"q", VectorJson(s.r_q0)}, {"v", VectorJson(s.r_v0)}} : json(nullptr)}};
+    if (s.generated) {
+      const PeriodicReferenceOptions& o = s.generated->options();
+      j["reference"]["generated"] = {{"q_impact", VectorJson(o.q_impact)}, {"v_pre", VectorJson(o.v_pre)}, {"period", o.period}};
+    }
+  } else {
+    j["reference"] = nullptr;
+  }
   if (s.bouncing_ball) {
     j["bouncing_ball"] = {{"G", s.bouncing_ball->gravity},
                           {"epsilon", s.bouncing_ball->restitution},
                           {"v", s.bouncing_ball->launch_speed}};
   }
-  j["x0"] = StateJson(s.x0);
+  j["x0"] = {{"q", VectorJson(s.q0)}, {"v", VectorJson(s.v0)}};
   j["t0"] = s.t0;
   j["t_end"] = s.t_end;
   j["dt"] = s.solver.output_dt;
+  j["contact_stabilization"] = s.contact_stabilization;
   j["solver"] = {{"method", ToString(s.solver.method)},
                  {"rtol", s.solver.rtol},
                  {"atol", s.solver.atol},
@@ -67,17 +207,18 @@ json ScenarioJson(const Scenario& s) {
   json controllers = json::array();
   for (const ControllerSpec& c : s.controllers) {
     const ImplementationOptions& im = c.implementation;
+    const std::shared_ptr<const TrackingLaw> law = MakeLaw(c, s.SetupFor(c));
     controllers.push_back({{"name", c.name},
                            {"implementation",
                             {{"sample_period", im.sample_period},
                              {"delay", im.delay},
-                             {"u_max", im.saturated() ? json(im.u_max) : json(nullptr)},
-                             {"noise_std", {im.noise_std(0), im.noise_std(1)}},
+                             {"u_max", im.saturated() ? VectorJson(im.u_max) : json(nullptr)},
+                             {"noise_std", im.noise_std.size() > 0 ? VectorJson(im.noise_std) : json(nullptr)},
                              {"seed", im.seed}}},
-                           {"kp", c.gains.kp},
-                           {"kd", c.gains.kd},
+                           {"kp", MatrixJson(c.gains.kp)},
+                           {"kd", MatrixJson(c.gains.kd)},
                            {"P", MatrixJson(c.gains.P)},
-                           {"epsilon", MakeController(c)->Restitution()}});
+                           {"epsilon", law ? Number(law->Restitution()) : json(nullptr)}});
   }
   j["controllers"] = controllers;
   j["evaluation_P"] = MatrixJson(s.evaluation_P);
@@ -85,7 +226,7 @@ json ScenarioJson(const Scenario& s) {
   return j;
 }
 
-json ControllerJson(const ControllerRun& run) {
+json ControllerJson(const Scenario& scenario, const ControllerRun& run) {
   const SimulationResult& r = run.result;
   const TrackingEvaluation& e = run.evaluation;
   json j;
@@ -94,21 +235,43 @@ json ControllerJson(const ControllerRun& run) {
   j["message"] = r.message;
   j["end_time"] = r.end_time;
   j["converged"] = e.converged;
+  j["verdict"] = e.verdict;
+  j["time_to_converge"] = Number(e.time_to_converge);
+  j["narrative"] = e.Narrative(r);
+  j["d_eps_initial"] = Number(e.d_eps_initial);
+  j["d_eps_final"] = Number(e.d_eps_final);
+  j["d_eps_ultimate"] = Number(e.d_eps_ultimate);
+  j["observed_rate"] = Number(e.observed_rate);
+  j["e_euclid_initial"] = Number(e.e_euclid_initial);
+  j["e_euclid_final"] = Number(e.e_euclid_final);
   j["reference_impacts"] = e.reference_impacts;
   j["plant_impacts"] = e.plant_impacts;
-  json sticking = json::array();
-  for (const StickingInterval& s : e.sticking) {
-    sticking.push_back({{"start", s.start}, {"end", s.open() ? json(nullptr) : json(s.end)}});
+  j["reference_impact_count"] = e.reference_impact_count;
+  j["plant_impact_count"] = e.plant_impact_count;
+  j["impacts_at_horizon"] = {{"reference", e.reference_impacts_at_horizon}, {"plant", e.plant_impacts_at_horizon}};
+  json mismatch = json::array();
+  for (const ImpactPair& p : e.impact_pairs) mismatch.push_back(Number(p.mismatch));
+  j["impact_mismatch"] = mismatch;
+  j["missed_impacts"] = e.missed_impacts;
+  j["extra_impacts"] = e.extra_impacts;
+  j["max_impact_mismatch"] = Number(e.max_matched_mismatch);
+  j["last_impact_mismatch"] = e.last_matched.empty() ? json(nullptr) : Number(e.last_matched.back().mismatch);
+  // Persistent contact: the intervals (start: t∞ after accumulated impacts) and the constraint's
+  // drift over them.
+  json intervals = json::array();
+  for (const StickingInterval& c : e.sticking) {
+    intervals.push_back({{"start", c.start}, {"end", c.open() ? json(nullptr) : json(c.end)}});
   }
-  j["sticking"] = sticking;
+  j["contact"] = {{"count", e.sticking_count},
+                  {"intervals", intervals},
+                  {"at_end", e.StuckAtEnd()},
+                  {"gap_drift", r.contact_gap_drift},
+                  {"velocity_drift", r.contact_velocity_drift}};
   // Sliding motions with Filippov's quantities at their start and end (the event log's).
   json sliding = json::array();
   for (const SlidingInterval& i : e.sliding) {
     auto at = [](double t, const SlidingInfo& si) {
-      return json{{"t", t},
-                  {"alpha", Number(si.alpha)},
-                  {"rate_positive", si.rate_positive},
-                  {"rate_negative", si.rate_negative}};
+      return json{{"t", t}, {"alpha", Number(si.alpha)}, {"rate_positive", si.rate_positive}, {"rate_negative", si.rate_negative}};
     };
     json exit = nullptr;
     if (!i.open()) {
@@ -122,41 +285,32 @@ json ControllerJson(const ControllerRun& run) {
                        {"entry", at(i.start, i.entry)},
                        {"exit", exit}});
   }
-  j["sliding"] = sliding;
+  j["sliding"] = {{"count", e.sliding_count}, {"time", e.sliding_time}, {"intervals", sliding}};
+  // Theorem 2's V (the evaluation's yardstick) along the run: its largest relative rises.
+  j["lyapunov"] = {{"max_rise",
+                    {{"flow", Number(e.lyapunov_max_rise_flow)},
+                     {"jump", Number(e.lyapunov_max_rise_jump)},
+                     {"sliding", Number(e.lyapunov_max_rise_sliding)}}}};
+  const std::optional<TheoremTwoReport> theorem = TheoremTwoConditions(scenario, run.spec);
+  j["theorem_two"] = !theorem ? json(nullptr)
+                              : json{{"holds", theorem->Holds()},
+                                     {"p_min_eigenvalue", theorem->p_min_eigenvalue},
+                                     {"flow_max_eigenvalue", theorem->flow_max_eigenvalue},
+                                     {"flow_c_max_eigenvalue", theorem->flow_c_max_eigenvalue},
+                                     {"jump_max_ratio", theorem->jump_max_ratio},
+                                     {"restitution_matches", theorem->restitution_matches},
+                                     {"linearization_exact", theorem->linearization_exact}};
+  j["mode_switches"] = r.mode_switches;
+  j["reference_impact_drift"] = r.reference_impact_drift >= 0.0 ? json(r.reference_impact_drift) : json(nullptr);
+  j["u_requested_max"] = r.u_requested_max;
+  j["saturated_fraction"] = r.saturated_fraction;
   // The lists above keep their first list_cap entries; the counts are exact.
-  j["verdict"] = e.verdict;
-  j["time_to_converge"] = Number(e.time_to_converge);
-  j["reference_impact_count"] = e.reference_impact_count;
-  j["impacts_at_horizon"] = {{"reference", e.reference_impacts_at_horizon}, {"plant", e.plant_impacts_at_horizon}};
-  j["plant_impact_count"] = e.plant_impact_count;
-  j["sticking_count"] = e.sticking_count;
-  j["sliding_count"] = e.sliding_count;
-  j["sliding_time"] = e.sliding_time;
   j["list_cap"] = e.list_cap;
   j["omitted"] = {{"reference_impacts", e.reference_impact_count - static_cast<long>(e.reference_impacts.size())},
                   {"plant_impacts", e.plant_impact_count - static_cast<long>(e.plant_impacts.size())},
                   {"impact_mismatch", e.reference_impact_count - static_cast<long>(e.impact_pairs.size())},
-                  {"sticking", e.sticking_count - static_cast<long>(e.sticking.size())},
+                  {"contact", e.sticking_count - static_cast<long>(e.sticking.size())},
                   {"sliding", e.sliding_count - static_cast<long>(e.sliding.size())}};
-  j["d_eps_initial"] = e.d_eps_initial;
-  j["d_eps_final"] = e.d_eps_final;
-  j["d_eps_ultimate"] = e.d_eps_ultimate;
-  j["u_requested_max"] = r.u_requested_max;
-  j["saturated_fraction"] = r.saturated_fraction;
-  j["observed_rate"] = Number(e.observed_rate);
-  j["lyapunov_max_rise"] = {{"flow", Number(e.lyapunov_max_rise_flow)},
-                            {"jump", Number(e.lyapunov_max_rise_jump)},
-                            {"sliding", Number(e.lyapunov_max_rise_sliding)}};
-  json mismatch = json::array();
-  for (const ImpactPair& p : e.impact_pairs) mismatch.push_back(Number(p.mismatch));
-  j["impact_mismatch"] = mismatch;
-  j["missed_impacts"] = e.missed_impacts;
-  j["extra_impacts"] = e.extra_impacts;
-  j["max_impact_mismatch"] = Number(e.max_matched_mismatch);
-  j["last_impact_mismatch"] = e.last_matched.empty() ? json(nullptr) : Number(e.last_matched.back().mismatch);
-  j["mode_switches"] = r.mode_switches;
-  j["reference_impact_drift"] = r.reference_impact_drift >= 0.0 ? json(r.reference_impact_drift)
-                                                                : json(nullptr);
   j["stats"] = {{"steps", r.stats.steps},
                 {"rhs_evals", r.stats.rhs_evals},
                 {"root_evals", r.stats.root_evals},
@@ -164,113 +318,69 @@ json ControllerJson(const ControllerRun& run) {
                 {"certified_roots", r.stats.certified_roots},
                 {"sampled_steps", r.stats.sampled_steps},
                 {"wall_seconds", r.stats.wall_seconds}};
-  j["narrative"] = e.Narrative(r);
   return j;
 }
 
 json SummaryJson(const Scenario& scenario, const std::vector<ControllerRun>& runs) {
   json j;
-  j["schema_version"] = 1;
+  j["schema_version"] = kSchemaVersion;
   j["scenario"] = ScenarioJson(scenario);
   json controllers = json::array();
-  for (const ControllerRun& run : runs) controllers.push_back(ControllerJson(run));
+  for (const ControllerRun& run : runs) controllers.push_back(ControllerJson(scenario, run));
   j["controllers"] = controllers;
   return j;
 }
 
-namespace {
-
-// Appends the shortest text that reads back as `v` exactly (std::to_chars: round-trip, and
-// several times faster than printf's %.17g, which matters at 10^6 rows).
-void Append(std::string* out, double v) {
-  char buf[32];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  out->append(buf, ec == std::errc() ? end : buf);
-}
-
-void Append(std::string* out, int v) {
-  char buf[16];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  out->append(buf, ec == std::errc() ? end : buf);
-}
-
-}  // namespace
-
-std::string ArcCsvRow(const ArcSample& s, const RowMeasures& m) {
-  std::string line;
-  line.reserve(256);
-  Append(&line, s.t);
-  for (int v : {s.j_r, s.j_x}) {
-    line += ',';
-    Append(&line, v);
+std::string ScenarioLine(const Scenario& s) {
+  std::ostringstream line;
+  auto vector = [](const Eigen::VectorXd& x) {
+    std::string t = "(";
+    for (Eigen::Index i = 0; i < x.size(); ++i) t += (i ? ", " : "") + FormatShortest(x(i));
+    return t + ")";
+  };
+  line << "Scenario '" << s.name << "': " << s.model->Describe() << ", t in [" << s.t0 << ", " << s.t_end << "], ";
+  if (s.num_dofs() == 1) {
+    line << "x(0) = (" << s.q0(0) << ", " << s.v0(0) << ")";
+  } else {
+    line << "q(0) = " << vector(s.q0) << ", v(0) = " << vector(s.v0);
   }
-  for (double v : {s.r(0), s.r(1), s.x(0), s.x(1), s.u}) {
-    line += ',';
-    Append(&line, v);
-  }
-  // mode: the case index, or "m+|m-" on a sliding motion (e.g. 0|2: between cases a and c).
-  line += ',';
-  Append(&line, s.mode);
-  if (s.sliding()) {
-    line += '|';
-    Append(&line, s.sliding_mode);
-  }
-  for (double v : {m.euclidean, m.d_eps, m.lyapunov}) {
-    line += ',';
-    Append(&line, v);
-  }
-  line += '\n';
-  return line;
-}
-
-std::string EventCsvRow(const HybridEvent& e) {
-  char line[640];
-  std::snprintf(line, sizeof line,
-                "%.17g,%s,%s,%d,%d,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s\n",
-                e.t, ToString(e.kind).c_str(), ToString(e.copy).c_str(), e.j_r, e.j_x,
-                e.mode_before, e.mode_after, e.pre(0), e.pre(1), e.pre(2), e.pre(3), e.post(0),
-                e.post(1), e.post(2), e.post(3), e.value, e.sliding.reason.c_str());
-  return line;
+  line << ", " << (s.reference ? "reference " + ToString(s.reference_source) : std::string("no reference")) << ", "
+       << ToString(s.solver.method) << " rtol = " << s.solver.rtol << ", atol = " << s.solver.atol;
+  return line.str();
 }
 
 std::string ComparisonTable(const std::vector<ControllerRun>& runs) {
   std::ostringstream s;
   char line[512];
-  std::snprintf(line, sizeof line, "%-20s %-5s %-10s %-8s %-12s %-13s %-28s %-15s %-14s %-21s %7s %9s\n",
-                "controller", "conv", "d_eps end", "rate/s", "impacts r/x", "missed/extra",
-                "last mismatches [s]", "sticking", "sliding n/s", "V max rise flow/jump", "steps",
-                "wall ms");
+  std::snprintf(line, sizeof line, "%-20s %-5s %-10s %-8s %-12s %-13s %-28s %-15s %-14s %-21s %7s %9s\n", "law", "conv",
+                "d_eps end", "rate/s", "impacts r/x", "missed/extra", "last mismatches [s]", "contact", "sliding n/s",
+                "V max rise flow/jump", "steps", "wall ms");
   s << line;
   for (const ControllerRun& run : runs) {
     const TrackingEvaluation& e = run.evaluation;
     std::string last;
     for (const ImpactPair& p : e.last_matched) last += (last.empty() ? "" : " ") + Format("%.1e", p.mismatch);
     if (last.empty()) last = "-";
-    std::string sticking = "-";
+    std::string contact = "-";
     if (e.sticking_count > 0) {
       const StickingInterval& st = e.last_sticking;
-      sticking = Format("%.3f", st.start) + ".." + (st.open() ? std::string("end") : Format("%.3f", st.end));
-      if (e.sticking_count > 1) sticking += " (" + std::to_string(e.sticking_count) + ")";
+      contact = Format("%.3f", st.start) + ".." + (st.open() ? std::string("end") : Format("%.3f", st.end));
+      if (e.sticking_count > 1) contact += " (" + std::to_string(e.sticking_count) + ")";
     }
     std::string sliding = "-";
     if (e.sliding_count > 0) sliding = std::to_string(e.sliding_count) + "/" + Format("%.3f", e.sliding_time);
-    const std::string rises = Format("%+.1e", e.lyapunov_max_rise_flow) + " / " +
-                              Format("%+.1e", e.lyapunov_max_rise_jump);
-    const std::string impacts = std::to_string(e.reference_impact_count) + "/" +
-                                std::to_string(e.plant_impact_count);
+    const std::string rises = Format("%+.1e", e.lyapunov_max_rise_flow) + " / " + Format("%+.1e", e.lyapunov_max_rise_jump);
+    const std::string impacts = std::to_string(e.reference_impact_count) + "/" + std::to_string(e.plant_impact_count);
     const std::string me = std::to_string(e.missed_impacts) + "/" + std::to_string(e.extra_impacts);
+    const char* converged = e.verdict == "no_reference" ? "-" : (e.converged ? "yes" : "no");
     std::snprintf(line, sizeof line, "%-20s %-5s %-10s %-8s %-12s %-13s %-28s %-15s %-14s %-21s %7ld %9.2f\n",
-                  run.spec.name.c_str(), e.converged ? "yes" : "no",
-                  Format("%.2e", e.d_eps_final).c_str(), Format("%.3f", e.observed_rate).c_str(),
-                  impacts.c_str(), me.c_str(), last.c_str(), sticking.c_str(), sliding.c_str(),
-                  rises.c_str(),
-                  run.result.stats.steps, 1e3 * run.result.stats.wall_seconds);
+                  run.spec.name.c_str(), converged, Format("%.2e", e.d_eps_final).c_str(),
+                  Format("%.3f", e.observed_rate).c_str(), impacts.c_str(), me.c_str(), last.c_str(), contact.c_str(),
+                  sliding.c_str(), rises.c_str(), run.result.stats.steps, 1e3 * run.result.stats.wall_seconds);
     s << line;
   }
   s << "\n";
-  for (const ControllerRun& run : runs) {
-    s << run.spec.name << ": " << run.evaluation.Narrative(run.result) << "\n";
-  }
+  for (const ControllerRun& run : runs) s << run.spec.name << ": " << run.evaluation.Narrative(run.result) << "\n";
   return s.str();
 }
 

@@ -58,10 +58,10 @@ bool GateTheoremTwo(const Scenario& scenario, bool allow_unverified, const std::
 std::vector<std::string> TheoremTwoViolations(const Scenario& scenario) {
   std::vector<std::string> violations;
   for (const ControllerSpec& c : scenario.controllers) {
-    const std::optional<LmiReport> report = TheoremTwoConditions(c);
-    if (!report || report->Holds()) continue;
+    const std::optional<TheoremTwoReport> report = TheoremTwoConditions(scenario, c);
+    if (!report || report->GainsHold()) continue;
     std::ostringstream v;
-    v << "controller '" << c.name << "' (k_p = " << c.gains.kp << ", k_d = " << c.gains.kd
+    v << "law '" << c.name << "' (k_p = " << FormatMatrix(c.gains.kp) << ", k_d = " << FormatMatrix(c.gains.kd)
       << "): " << report->FailedCondition();
     violations.push_back(v.str());
   }

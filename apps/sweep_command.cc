@@ -19,10 +19,8 @@
 #include "compare_command.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
 #include "interrupt_guard.h"
-#include "mechanical_sweep.h"
-#include "hytrack/scenario/mechanical_scenario.h"
 #include "scenario_input.h"
 #include "sweep_session.h"
 #include "hytrack/scenario/sweep_definition.h"
@@ -43,9 +41,10 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions* o) {
       "Under mpirun (when built with MPI) the points are split across the ranks.");
   cmd->add_option("--scenario", o->scenario, "YAML scenario file (default: the paper's example)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--x1", o->x1, "LO:HI:N, x1(0) grid (inclusive; default: the scenario's x0)");
-  cmd->add_option("--x2", o->x2, "LO:HI:N, x2(0) grid (inclusive; default: the scenario's x0)");
-  cmd->add_option("--set", o->sets, "KEY=LO:HI:N, a numeric scenario key to sweep (repeatable)");
+  cmd->add_option("--x1", o->x1, "LO:HI:N, the grid of x1(0) = q1(0) (inclusive; default: the scenario's x0)");
+  cmd->add_option("--x2", o->x2, "LO:HI:N, the grid of x2(0) = v1(0) (inclusive; default: the scenario's x0)");
+  cmd->add_option("--set", o->sets,
+                  "KEY=LO:HI:N, a numeric scenario key to sweep, or an initial state q<i>_0, v<i>_0 (repeatable)");
   cmd->add_option("--controllers", o->controllers, "comma-separated laws (default: the scenario's)")
       ->delimiter(',');
   cmd->add_option("--method", o->method,
@@ -90,11 +89,6 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   }
 #endif
-  if (!o.scenario.empty()) {  // an n-DOF scenario (a top-level model: key)
-    std::ifstream in(o.scenario);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (IsMechanicalScenario(text)) return RunMechanicalSweepCommand(o, text, rank, ranks);
-  }
   const bool root = rank == 0;
   std::ostream& err = std::cerr;
 
@@ -114,7 +108,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
         throw std::invalid_argument("--" + key.substr(0, 2) + " " + e.what());
       }
     };
-    if (!o.x1.empty()) options.axes.push_back(axis("x1_0", o.x1));
+    if (!o.x1.empty()) options.axes.push_back(axis("x1_0", o.x1));  // x1 = q1, x2 = v1
     if (!o.x2.empty()) options.axes.push_back(axis("x2_0", o.x2));
     std::vector<ScenarioOverride> fixed;  // --set KEY=WORD (gains.P=synthesize): the same at every point
     for (const std::string& text : o.sets) {
@@ -146,16 +140,30 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     options.threads = o.threads;
     if (!o.method.empty()) options.method = ParseIntegrationMethod(o.method);
     if (!options.IsValid(&error)) throw std::invalid_argument(error);
-    grid = std::make_unique<SweepGrid>(options, base.x0);
-    // Every combination of the swept scenario keys (x1(0), x2(0) do not change the model) must
-    // build, and Theorem 2's conditions are checked for each: the first violation is an error
-    // unless --allow-unverified. Beyond kMaxChecked combinations only the two corners are.
+    grid = std::make_unique<SweepGrid>(options);
+    for (const SweepAxis& a : grid->axes()) {
+      bool velocity = false;
+      int index = 0;
+      if (InitialStateKey(a.key, &velocity, &index) && index >= base.num_dofs()) {
+        throw std::invalid_argument("--set " + a.key + ". Violated constraint: a coordinate of the model (n = " +
+                                    std::to_string(base.num_dofs()) + ": q1_0..q" + std::to_string(base.num_dofs()) +
+                                    "_0, v1_0..v" + std::to_string(base.num_dofs()) + "_0).");
+      }
+    }
+    // Every combination of the swept scenario keys (the initial state does not change the
+    // model) must build, and Theorem 2's conditions are checked for each: the first violation
+    // is an error unless --allow-unverified. Beyond kMaxChecked combinations only the two
+    // corners are.
     constexpr long kMaxChecked = 100000;
     SweepOptions keys_only = options;
     keys_only.axes.erase(std::remove_if(keys_only.axes.begin(), keys_only.axes.end(),
-                                        [](const SweepAxis& a) { return a.key == "x1_0" || a.key == "x2_0"; }),
+                                        [](const SweepAxis& a) {
+                                          bool velocity = false;
+                                          int index = 0;
+                                          return InitialStateKey(a.key, &velocity, &index);
+                                        }),
                          keys_only.axes.end());
-    const SweepGrid combos(keys_only, base.x0);
+    const SweepGrid combos(keys_only);
     std::vector<long> to_check;
     if (combos.size() <= kMaxChecked) {
       for (long p = 0; p < combos.size(); ++p) to_check.push_back(p);
@@ -178,12 +186,17 @@ int RunSweepCommand(const SweepCommandOptions& o) {
       const std::vector<double> values = combos.Values(p);
       std::vector<ScenarioOverride> overrides;
       std::string where;
-      for (std::size_t a = 2; a < values.size(); ++a) {
+      for (std::size_t a = 0; a < values.size(); ++a) {
         overrides.push_back({combos.axes()[a].key, values[a]});
         where += (where.empty() ? "" : ", ") + combos.axes()[a].key + " = " + FormatShortest(values[a]);
       }
-      Scenario point = document->Build(overrides);
-      point.SelectControllers(controllers);
+      Scenario point;
+      try {
+        point = document->Build(overrides);
+        point.SelectControllers(controllers);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string(e.what()) + (where.empty() ? "" : " (at the sweep point " + where + ")"));
+      }
       if (TheoremTwoViolations(point).empty()) continue;
       if (violations++ == 0) {
         std::ostringstream report;
@@ -202,24 +215,24 @@ int RunSweepCommand(const SweepCommandOptions& o) {
       }
     }
     if (violations > 0 && !o.allow_unverified) return 2;
-    base_integrated_with_closed_form =
-        base.reference_source == ReferenceSource::kIntegrated && base.closed_form_reference != nullptr;
+    base_integrated_with_closed_form = base.reference_source == ReferenceSource::kIntegrated && base.reference &&
+                                       base.reference->HasClosedForm();
     // When the reference violates Assumption 1 within the horizon, the runs end there. Say so
     // once, before the sweep, from one run of the base scenario. (The integrated reference is
     // integrated with each plant, so its drift, and where it fails, still differ a little by
     // point: the count after the sweep says how many runs it ended.)
-    if (root) {
+    if (root && base.has_reference()) {
       Scenario probe = base;
       probe.SelectControllers({"pd"});
       SimulatorOptions solver = probe.solver;
       solver.output_dt = 0.0;
-      const SimulationResult reference = HybridSimulator(solver).Simulate(probe.MakeProblem(probe.controllers[0]));
+      const SimulationResult reference = Simulator(solver).Simulate(probe.MakeProblem(probe.controllers[0]));
       if (reference.status == SimulationStatus::kReferenceViolatesAssumption1) {
         err << "hytrack sweep: warning: the " << ToString(base.reference_source)
             << " reference violates Assumption 1 at t = " << FormatShortest(reference.end_time) << " ("
             << reference.message << "), so every run of the sweep ends there with status "
                "reference_violates_assumption_1"
-            << (base.reference_source == ReferenceSource::kIntegrated && base.closed_form_reference
+            << (base_integrated_with_closed_form
                     ? ": its phase drifts from the closed form; use --set reference.source=analytic, or a shorter t_end"
                     : ": give a reference that satisfies it, or a shorter t_end")
             << " (hytrack check shows the reference)\n";
@@ -231,7 +244,6 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   }
 
   SweepDefinition definition;
-  definition.kind = "1-dof";
   definition.scenario_file = o.scenario;
   if (!o.scenario.empty()) {
     std::ifstream in(o.scenario, std::ios::binary);

@@ -11,6 +11,7 @@
 
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep_definition.h"
+#include "sweep_session.h"
 #include "staged_directory.h"
 #include "sweep_output.h"
 
@@ -82,7 +83,7 @@ int RunSweepMerge(const SweepMergeOptions& o) {
   const int parts = definitions.front().parts;
   try {
     StagedDirectory staged(o.out);
-    SweepOutput output(staged.path(), whole, true);
+    SweepOutput output(staged.path(), whole, true, ModelUnits(whole));
     const std::string header = SweepOutput::Header(whole);
     std::vector<std::unique_ptr<std::ifstream>> in;
     std::vector<std::string> names;

@@ -8,7 +8,6 @@
 
 #include "figure_writer.h"
 #include "hytrack/models/validation.h"
-#include "hytrack/scenario/mechanical_sweep.h"
 #include "hytrack/scenario/sweep.h"
 
 namespace hytrack::app {
@@ -23,15 +22,27 @@ std::vector<std::string> Cells(const std::string& line) {
 
 }  // namespace
 
+// The columns after the axes' (SweepCsvHeader).
+enum Column : std::size_t {
+  kController = 0,
+  kStatus = 1,
+  kConverged = 2,
+  kVerdict = 3,
+  kDepsInitial = 4,
+  kDepsFinal = 5,
+  kDepsUltimate = 6,
+  kColumns = 23,
+};
+
 std::string SweepOutput::Header(const SweepDefinition& d) {
-  if (d.kind == "n-dof") return MechanicalSweepCsvHeader(d.axes);
   SweepOptions options;
   options.axes = d.axes;
-  return SweepCsvHeader(SweepGrid(options, State(0.0, 0.0)));  // x1_0 and x2_0 are axes
+  return SweepCsvHeader(SweepGrid(options));
 }
 
-SweepOutput::SweepOutput(const std::filesystem::path& dir, const SweepDefinition& definition, bool figures)
-    : definition_(definition), dir_(dir), ndof_(definition.kind == "n-dof"), csv_(dir / "sweep.csv") {
+SweepOutput::SweepOutput(const std::filesystem::path& dir, const SweepDefinition& definition, bool figures,
+                         std::vector<std::string> units)
+    : definition_(definition), dir_(dir), units_(std::move(units)), csv_(dir / "sweep.csv") {
   if (!csv_) throw std::runtime_error("cannot write " + (dir / "sweep.csv").string());
   csv_ << Header(definition);
   if (!figures) return;
@@ -39,34 +50,33 @@ SweepOutput::SweepOutput(const std::filesystem::path& dir, const SweepDefinition
   // A heat map when exactly two axes have more than one value: over the initial state
   // (roa_<law>, the region of attraction) or over any two keys (map_<law>, e.g. a gain sweep).
   std::vector<std::size_t> varying;
+  bool state_varies = false;
   for (std::size_t a = 0; a < axes.size(); ++a) {
+    bool velocity = false;
+    int index = 0;
+    const bool state = InitialStateKey(axes[a].key, &velocity, &index);
     if (axes[a].n > 1) varying.push_back(a);
+    state_varies = state_varies || (state && axes[a].n > 1);
   }
   heat_map_ = varying.size() == 2;
   if (heat_map_) {
     map_axes_ = {varying[0], varying[1]};
-    map_prefix_ = !ndof_ && varying[0] == 0 && varying[1] == 1 ? "roa_" : "map_";
+    bool velocity = false;
+    int index = 0;
+    const bool roa = InitialStateKey(axes[varying[0]].key, &velocity, &index) &&
+                     InitialStateKey(axes[varying[1]].key, &velocity, &index);
+    map_prefix_ = roa ? "roa_" : "map_";
     for (const std::string& c : definition.controllers) {
       maps_[c] = std::make_unique<std::ofstream>(dir / (map_prefix_ + c + ".dat"));
-      std::ofstream& out = *maps_[c];
-      out << "# " << axes[map_axes_.first].key << " " << axes[map_axes_.second].key;
-      if (ndof_) {
-        out << " log10(d_eps(t_end)) verdict(1 converged, 0 other)\n";
-      } else {
-        out << " log10(d_eps_final) verdict(1 converged, 2 converging, 0 other), law " << c << "\n";
-      }
+      *maps_[c] << "# " << axes[map_axes_.first].key << " " << axes[map_axes_.second].key
+                << " log10(d_eps_final) verdict(1 converged, 2 converging, 0 other), law " << c << "\n";
     }
   }
-  // 1-DOF robustness curves when exactly one --set key varies and the initial state is fixed.
-  if (ndof_) return;
-  int keys = 0;
-  for (std::size_t a = 2; a < axes.size(); ++a) {
-    if (axes[a].n > 1) {
-      ++keys;
-      robustness_axis_ = a;
-    }
+  // Robustness curves when exactly one scenario key varies and the initial state is fixed.
+  if (varying.size() == 1 && !state_varies) {
+    robustness_axis_ = varying[0];
+    robustness_key_ = axes[robustness_axis_].key;
   }
-  if (axes[0].n == 1 && axes[1].n == 1 && keys == 1) robustness_key_ = axes[robustness_axis_].key;
 }
 
 void SweepOutput::Add(const std::string& rows) {
@@ -83,40 +93,35 @@ void SweepOutput::AddLine(const std::string& line) {
   ++rows_;
   const std::size_t keys = definition_.axes.size();
   const std::vector<std::string> f = Cells(line);
-  if (f.size() <= keys + 3) throw std::runtime_error("a sweep row has too few columns: " + line);
-  // <axis values>,controller,status,converged,d_eps_final,...
-  converged_ += f[keys + 2] == "1";
-  converged_by_law_[f[keys]] += f[keys + 2] == "1";
-  reference_failures_ += f[keys + 1] == "reference_violates_assumption_1";
+  if (f.size() < keys + kColumns - 1) throw std::runtime_error("a sweep row has too few columns: " + line);
+  const std::string& law = f[keys + kController];
+  converged_ += f[keys + kConverged] == "1";
+  converged_by_law_[law] += f[keys + kConverged] == "1";
+  reference_failures_ += f[keys + kStatus] == "reference_violates_assumption_1";
   if (!robustness_key_.empty()) AddRobustness(f);
   if (!heat_map_) return;
-  const std::string& law = f[keys];
   std::ofstream& out = *maps_.at(law);
   const double slow = std::strtod(f[map_axes_.first].c_str(), nullptr);
-  const double d = std::strtod(f[keys + 3].c_str(), nullptr);
+  const bool invalid = f[keys + kStatus] == "invalid_input";
+  const double d = std::strtod(f[keys + kDepsFinal].c_str(), nullptr);
   auto& last = last_slow_[law];
   if (last.first && last.second != slow) out << "\n";
   last = {true, slow};
-  out << f[map_axes_.first] << " " << f[map_axes_.second] << " ";
-  if (ndof_) {
-    out << (std::isnan(d) ? std::string("NaN")  // an invalid point: a blank cell
-                          : FormatShortest(d > 0.0 ? std::log10(d) : -17.0))
-        << " " << (f[keys + 2] == "1" ? 1 : 0) << "\n";
-    return;
-  }
-  const std::string& verdict = f.at(keys + 16);
-  out << (d > 0.0 ? std::log10(d) : -17.0) << " "
-      << (verdict == "converged" ? 1 : verdict == "converging" ? 2 : 0) << "\n";
+  const std::string& verdict = f[keys + kVerdict];
+  out << f[map_axes_.first] << " " << f[map_axes_.second] << " "
+      << (invalid || !std::isfinite(d) ? std::string("NaN")  // an invalid point: a blank cell
+                                       : FormatShortest(d > 0.0 ? std::log10(d) : -17.0))
+      << " " << (verdict == "converged" ? 1 : verdict == "converging" ? 2 : 0) << "\n";
 }
 
 void SweepOutput::AddRobustness(const std::vector<std::string>& f) {
   const std::size_t keys = definition_.axes.size();
-  if (f.size() < keys + 14 || f[keys + 1] == "invalid_input") return;
+  if (f[keys + kStatus] == "invalid_input") return;
   const double value = std::strtod(f[robustness_axis_].c_str(), nullptr);
-  Tally& t = robustness_[value][f[keys]];
-  const double ultimate = std::strtod(f[keys + 13].c_str(), nullptr);  // d_eps_ultimate
+  Tally& t = robustness_[value][f[keys + kController]];
+  const double ultimate = std::strtod(f[keys + kDepsUltimate].c_str(), nullptr);
   t.ultimate = std::max(t.ultimate, ultimate);
-  const double initial = std::strtod(f[keys + 6].c_str(), nullptr);  // d_eps_initial
+  const double initial = std::strtod(f[keys + kDepsInitial].c_str(), nullptr);
   t.tracking += ultimate <= 1e-2 * std::max(1.0, initial) ? 1.0 : 0.0;
   t.runs += 1.0;
 }
@@ -131,10 +136,9 @@ std::string SweepOutput::Finish(bool render) {
   std::string note;
   const FigureWriter figures(dir_);
   if (heat_map_) {
-    const std::pair<std::string, std::string> keys{definition_.axes[map_axes_.first].key,
-                                                   definition_.axes[map_axes_.second].key};
-    note += ndof_ ? figures.WriteHeatMaps(definition_.controllers, "map_", keys, render, "d_{/Symbol e}")
-                  : figures.WriteHeatMaps(definition_.controllers, map_prefix_, keys, render);
+    const std::pair<std::string, std::string> labels{SweepAxisLabel(definition_.axes[map_axes_.first].key, units_),
+                                                     SweepAxisLabel(definition_.axes[map_axes_.second].key, units_)};
+    note += figures.WriteHeatMaps(definition_.controllers, map_prefix_, labels, render);
   }
   if (robustness_key_.empty()) return note;
   // value, then per law: d_eps_ultimate (the largest over the value's runs) and the fraction
@@ -159,7 +163,8 @@ std::string SweepOutput::Finish(bool render) {
   }
   out.close();
   if (!out) throw std::runtime_error("writing " + path.string() + " failed");
-  return note + figures.WriteRobustness(robustness_key_, definition_.controllers, render);
+  return note + figures.WriteRobustness(robustness_key_, SweepAxisLabel(robustness_key_, units_), definition_.controllers,
+                                        render);
 }
 
 std::string SweepOutput::FiguresWritten(bool render) const {

@@ -18,13 +18,16 @@ namespace hytrack::app {
 /// write the same bytes.
 ///
 /// With `figures`: with exactly two axes of more than one value, the heat-map data
-/// (<prefix><law>.dat: roa_ over x1(0), x2(0), map_ otherwise; n-DOF: map_pd.dat) and, for a
-/// 1-DOF sweep of one --set key at a fixed initial state, robustness_<key>.dat; Finish() draws
-/// them. Without (a part, an interrupted sweep): sweep.csv alone.
+/// (<prefix><law>.dat: roa_ over two initial-state coordinates, the region of attraction;
+/// map_ over any other two keys) and, for a sweep of one scenario key at a fixed initial state,
+/// robustness_<key>.dat; Finish() draws them. Without (a part, an interrupted sweep): sweep.csv
+/// alone.
 class SweepOutput {
  public:
+  /// `units`: the model's coordinate units, for the figures' axis labels (empty: none).
   /// @throws std::runtime_error when the files cannot be created.
-  SweepOutput(const std::filesystem::path& dir, const SweepDefinition& definition, bool figures);
+  SweepOutput(const std::filesystem::path& dir, const SweepDefinition& definition, bool figures,
+              std::vector<std::string> units = {});
 
   /// The CSV header the definition's sweep writes (with its newline).
   static std::string Header(const SweepDefinition& definition);
@@ -40,7 +43,7 @@ class SweepOutput {
   long converged() const { return converged_; }
   /// Rows with converged = 1, by law.
   const std::map<std::string, long>& converged_by_law() const { return converged_by_law_; }
-  /// Rows with status reference_violates_assumption_1 (1-DOF).
+  /// Rows with status reference_violates_assumption_1.
   long reference_failures() const { return reference_failures_; }
   /// What Finish() drew, for the summary line: " and the heat maps roa_*", or "".
   std::string FiguresWritten(bool render) const;
@@ -56,7 +59,7 @@ class SweepOutput {
 
   SweepDefinition definition_;
   std::filesystem::path dir_;
-  bool ndof_ = false;
+  std::vector<std::string> units_;
   std::ofstream csv_;
   long rows_ = 0, converged_ = 0, reference_failures_ = 0;
   std::map<std::string, long> converged_by_law_;
@@ -66,7 +69,7 @@ class SweepOutput {
   std::string map_prefix_ = "roa_";
   std::map<std::string, std::unique_ptr<std::ofstream>> maps_;
   std::map<std::string, std::pair<bool, double>> last_slow_;
-  // robustness curves (1-DOF)
+  // robustness curves
   std::string robustness_key_;
   std::size_t robustness_axis_ = 0;
   std::map<double, std::map<std::string, Tally>> robustness_;

@@ -12,6 +12,7 @@
 #endif
 
 #include "atomic_file.h"
+#include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep_journal.h"
 #include "interrupt_guard.h"
 #include "progress_meter.h"
@@ -54,7 +55,7 @@ int WriteOutput(const SweepCommandOptions& o, const SweepDefinition& definition,
     // A signal after the last point changes nothing: the sweep is complete.
     const bool complete = recorded == definition.PartPoints() && outcome[0] == 0;
     const long ran = recorded - recorded_before;
-    SweepOutput output(staged.path(), definition, complete && whole);
+    SweepOutput output(staged.path(), definition, complete && whole, ModelUnits(definition));
     journal.Replay([&](long, const std::string& rows) { output.Add(rows); });
     if (!complete) {
       output.Finish(false);
@@ -80,7 +81,7 @@ int WriteOutput(const SweepCommandOptions& o, const SweepDefinition& definition,
               << seconds << " s (" << runs / std::max(seconds, 1e-9) << " runs/s, " << ranks << " process(es) x "
               << std::max(1, o.threads) << " thread(s))";
     if (recorded_before > 0) std::cout << "; " << recorded_before << " points were recorded before (--resume)";
-    if (definition.kind == "n-dof") {
+    {
       std::cout << "; converged from";
       for (const std::string& law : definition.controllers) {
         const auto it = output.converged_by_law().find(law);
@@ -104,6 +105,17 @@ int WriteOutput(const SweepCommandOptions& o, const SweepDefinition& definition,
 }
 
 }  // namespace
+
+std::vector<std::string> ModelUnits(const SweepDefinition& definition) {
+  try {
+    const Scenario s = ScenarioDocument::FromText(definition.scenario, definition.scenario_file).Build();
+    std::vector<std::string> units;
+    for (int i = 0; i < s.num_dofs(); ++i) units.push_back(s.model->CoordinateUnit(i));
+    return units;
+  } catch (const std::exception&) {
+    return {};  // a Python model, or a file that no longer builds: labels without units
+  }
+}
 
 std::pair<int, int> ParsePart(const std::string& text) {
   const std::size_t slash = text.find('/');

@@ -40,4 +40,8 @@ int RunSweepSession(const SweepCommandOptions& options, const SweepDefinition& d
 /// "K/N" → {K, N}. @throws std::invalid_argument naming --part and the rule.
 std::pair<int, int> ParsePart(const std::string& text);
 
+/// The units of the coordinates of the model `definition`'s scenario describes, for the
+/// figures' labels; empty when it does not build here (a model given from Python).
+std::vector<std::string> ModelUnits(const SweepDefinition& definition);
+
 }  // namespace hytrack::app

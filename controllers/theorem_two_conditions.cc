@@ -38,9 +38,34 @@ bool IsScalar(const MatrixXd& m) {
 
 }  // namespace
 
-bool TheoremTwoReport::Holds() const {
+// The sampled jumps use the plant's impact law: with another ε in the law they rise whatever
+// the gains (that is restitution_matches' condition, not the gains').
+bool TheoremTwoReport::GainsHold() const {
   return p_min_eigenvalue > 0.0 && flow_max_eigenvalue < 0.0 && flow_c_max_eigenvalue < 0.0 &&
-         jump_max_ratio <= 1.0 + 1e-12 && restitution_matches && (!linearization_exact || sampled_jump_rise <= 1e-9);
+         jump_max_ratio <= 1.0 + 1e-12 && (!linearization_exact || !restitution_matches || sampled_jump_rise <= 1e-9);
+}
+
+bool TheoremTwoReport::Holds() const { return GainsHold() && restitution_matches; }
+
+std::string TheoremTwoReport::FailedCondition() const {
+  if (!(p_min_eigenvalue > 0.0)) {
+    return "P is not positive definite (min eigenvalue " + FormatShortest(p_min_eigenvalue) + " <= 0)";
+  }
+  if (!(flow_max_eigenvalue < 0.0)) {
+    return "the LMI (13) A'P + PA < 0 is violated (max eigenvalue " + FormatShortest(flow_max_eigenvalue) + " >= 0)";
+  }
+  if (!(flow_c_max_eigenvalue < 0.0)) {
+    return "mode c's flow condition A'Q + QA < 0, Q = G^-T P G^-1, is violated (max eigenvalue " +
+           FormatShortest(flow_c_max_eigenvalue) + " >= 0)";
+  }
+  if (!(jump_max_ratio <= 1.0 + 1e-12)) {
+    return "the jump condition lambda_max(P^-1 G'PG) <= 1 is violated (" + FormatShortest(jump_max_ratio) +
+           "): V can rise at a second impact";
+  }
+  if (linearization_exact && restitution_matches && !(sampled_jump_rise <= 1e-9)) {
+    return "V rises across sampled jumps by up to " + FormatShortest(sampled_jump_rise) + " of itself";
+  }
+  return "";
 }
 
 std::string TheoremTwoReport::Describe() const {
@@ -50,6 +75,7 @@ std::string TheoremTwoReport::Describe() const {
   };
   line("lambda_min(P)", p_min_eigenvalue, "> 0: P positive definite", p_min_eigenvalue > 0.0);
   line("lambda_max(A'P + PA)", flow_max_eigenvalue, "< 0: (13), V_a and V_b decrease in flow", flow_max_eigenvalue < 0.0);
+  if (flow_max_eigenvalue < 0.0) s << "    guaranteed decay V' <= -" << FormatShortest(decay_rate) << " V in modes a and b\n";
   line("lambda_max(A'Q + QA), Q = G^-T P G^-1", flow_c_max_eigenvalue, "< 0: V_c decreases in flow", flow_c_max_eigenvalue < 0.0);
   line("lambda_max(P^-1 G'PG)", jump_max_ratio, "<= 1: V does not rise at a second impact (10b, 10c)",
        jump_max_ratio <= 1.0 + 1e-12);
@@ -73,6 +99,13 @@ TheoremTwoReport CheckTheoremTwo(const DissipativeTrackingLaw& law, const Mechan
   const MatrixXd A = ErrorDynamics(law.kp(), law.kd());
   r.p_min_eigenvalue = Eigen::SelfAdjointEigenSolver<MatrixXd>(P).eigenvalues().minCoeff();
   r.flow_max_eigenvalue = MaxEigenvalue(A.transpose() * P + P * A);
+  if (r.flow_max_eigenvalue < 0.0 && r.p_min_eigenvalue > 0.0) {
+    // c = λ_min(P^{-1/2} Q P^{-1/2}) = λ_min(L⁻¹ Q L⁻ᵀ) with P = LLᵀ.
+    const Eigen::LLT<MatrixXd> factor(0.5 * (P + P.transpose()));
+    const MatrixXd L_inverse = factor.matrixL().solve(MatrixXd::Identity(2 * n, 2 * n));
+    const MatrixXd Q = -(A.transpose() * P + P * A);
+    r.decay_rate = -MaxEigenvalue(-(L_inverse * Q * L_inverse.transpose()));
+  }
   MatrixXd G = MatrixXd::Zero(2 * n, 2 * n), G_inverse = G;
   G.topLeftCorner(n, n) = G.bottomRightCorner(n, n) = law.impact().Pi(law.Restitution());
   G_inverse.topLeftCorner(n, n) = G_inverse.bottomRightCorner(n, n) = law.impact().Pi(1.0 / law.Restitution());

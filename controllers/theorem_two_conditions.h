@@ -47,6 +47,15 @@ struct TheoremTwoReport {
   /// linearisation the sampled jumps. Theorem 2 then applies (linear model) or its conditions
   /// hold at q* (other models: V is monitored along runs instead).
   bool Holds() const;
+  /// The conditions on P and the gains alone, the law's ε aside (the mirror law on a plant with
+  /// ε < 1 fails only that one): what a run's gate asks.
+  bool GainsHold() const;
+  /// The first condition on P and the gains that fails, in words (e.g. "the LMI (13)
+  /// A'P + PA < 0 is violated (max eigenvalue 0.02 >= 0)"); empty when GainsHold().
+  std::string FailedCondition() const;
+  /// Guaranteed decay rate c of (10d) in modes a and b: V̇ ≤ −c V with
+  /// c = λ_min(P^{-1/2} Q P^{-1/2}), Q = −(AᵀP + PA); 0 when the flow LMI fails.
+  double decay_rate = 0.0;
   /// One line per condition: its value, the rule, and whether it holds.
   std::string Describe() const;
 };

@@ -97,6 +97,9 @@ struct TrackingEvaluation {
 
   double d_eps_initial = 0.0;
   double d_eps_final = 0.0;
+  /// |x − r| over the stacked (q, v) at the first and the last row (NaN without a reference).
+  double e_euclid_initial = 0.0;
+  double e_euclid_final = 0.0;
   /// The largest d_ε over the last ultimate_window of the run: the practical-stability bound
   /// when sampling or noise keep d_ε from going to zero.
   double d_eps_ultimate = 0.0;

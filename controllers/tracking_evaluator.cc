@@ -64,8 +64,8 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
       ev_.d_eps.push_back(kNaN);
       ev_.lyapunov.push_back(kNaN);
     }
-    if (ev_.rows == 0) ev_.d_eps_initial = kNaN;
-    ev_.d_eps_final = kNaN;
+    if (ev_.rows == 0) ev_.d_eps_initial = ev_.e_euclid_initial = kNaN;
+    ev_.d_eps_final = ev_.e_euclid_final = kNaN;
     previous_ = s;
     previous_has_reference_ = false;
     ++ev_.rows;
@@ -88,6 +88,7 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   }
   if (ev_.rows == 0) {
     ev_.d_eps_initial = last_.d_eps;
+    ev_.e_euclid_initial = Euclidean(s);
     floor_ = options_.lyapunov_floor * last_.lyapunov;
   } else if (options_.lyapunov && previous_v_ >= floor_ && previous_v_ > 0.0) {
     // The relative rise of V from the previous row: across a jump, or along one flow interval.
@@ -280,6 +281,7 @@ TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
   ev_.extra_impacts = ev_.plant_impact_count - matched_;
   if (sliding_open_) ev_.sliding_time += result.end_time - last_sliding_start_;
   if (d_eps_stale_) ev_.d_eps_final = last().d_eps;
+  if (ev_.rows > 0 && previous_has_reference_) ev_.e_euclid_final = last().euclidean;
   ev_.d_eps_ultimate = ev_.d_eps_final;
   if (ev_.rows > 0 && options_.ultimate_window > 0.0) {
     const double from = previous_.t - options_.ultimate_window;

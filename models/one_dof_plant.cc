@@ -35,7 +35,7 @@ void OneDofPlant::CalcGapJacobian(const ConstVectorRef& /*q*/, Eigen::RowVectorX
 }
 
 std::string OneDofPlant::Describe() const {
-  return "plant (1): f = " + force_->Describe() + ", restitution " + FormatShortest(restitution_);
+  return "plant (1): " + force_->Describe() + ", restitution " + FormatShortest(restitution_);
 }
 
 }  // namespace hytrack

@@ -16,17 +16,17 @@
 #include <thread>
 
 #include "hytrack/controllers/controller_registry.h"
-#include "hytrack/controllers/lmi.h"
 #include "hytrack/controllers/tracking_evaluation.h"
 #include "hytrack/controllers/tracking_evaluator.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/solver/extended_reference_builder.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
 
 namespace hytrack {
 namespace {
 
-// One worker's scenario, rebuilt only when the point's overrides differ from the last point's.
+// One worker's scenario, rebuilt only when the point's overrides (the axes that are not the
+// initial state) differ from the last point's.
 struct PointRunner {
   ScenarioDocument document;
   const SweepGrid& grid;
@@ -40,40 +40,46 @@ struct PointRunner {
   // they do not depend on x0, so every point of an x0 map shares one table.
   std::map<std::string, std::shared_ptr<const ExtendedReference>> extensions;
 
+  ControllerSpec Spec(const std::string& name) const {
+    ControllerSpec spec = cached->SpecFor(name);
+    const auto extra = options.extra_laws.find(name);
+    if (extra != options.extra_laws.end()) spec.factory = extra->second;
+    return spec;
+  }
+
+  void Rebuild(const std::vector<ScenarioOverride>& overrides) {
+    cached_overrides = overrides;
+    cached.reset();
+    cached_error.clear();
+    theorem_two.clear();
+    extensions.clear();
+    try {
+      cached = document.Build(overrides);
+      if (options.method) cached->solver.method = *options.method;
+      for (const std::string& name : controllers) {
+        const std::optional<TheoremTwoReport> report = TheoremTwoConditions(*cached, Spec(name));
+        theorem_two[name] = !report ? "n/a" : report->Holds() ? "1" : "0";
+      }
+    } catch (const std::exception& e) {
+      cached.reset();
+      cached_error = e.what();
+    }
+  }
+
   std::vector<SweepRow> Run(long point) {
     const std::vector<double> values = grid.Values(point);
     std::vector<ScenarioOverride> overrides;
-    for (std::size_t a = 2; a < values.size(); ++a) overrides.push_back({grid.axes()[a].key, values[a]});
+    for (std::size_t a = 0; a < values.size(); ++a) {
+      bool velocity = false;
+      int index = 0;
+      if (!InitialStateKey(grid.axes()[a].key, &velocity, &index)) overrides.push_back({grid.axes()[a].key, values[a]});
+    }
     const bool same = cached_overrides && cached_overrides->size() == overrides.size() &&
                       std::equal(overrides.begin(), overrides.end(), cached_overrides->begin(),
                                  [](const ScenarioOverride& a, const ScenarioOverride& b) {
                                    return a.key == b.key && a.value == b.value;
                                  });
-    if (!same) {
-      cached_overrides = overrides;
-      cached.reset();
-      cached_error.clear();
-      theorem_two.clear();
-      extensions.clear();
-      try {
-        cached = document.Build(overrides);
-        if (options.method) {
-          cached->solver.method = *options.method;
-          std::string error;
-          if (!cached->IsValid(&error)) throw std::invalid_argument(error);
-        }
-        for (const std::string& name : controllers) {
-          ControllerSpec spec = cached->SpecFor(name);
-          const auto extra = options.extra_laws.find(name);
-          if (extra != options.extra_laws.end()) spec.factory = extra->second;
-          const std::optional<LmiReport> report = TheoremTwoConditions(spec);
-          theorem_two[name] = !report ? "n/a" : report->Holds() ? "1" : "0";
-        }
-      } catch (const std::exception& e) {
-        cached.reset();
-        cached_error = e.what();
-      }
-    }
+    if (!same) Rebuild(overrides);
     std::vector<SweepRow> rows;
     for (const std::string& name : controllers) {
       SweepRow row;
@@ -89,14 +95,23 @@ struct PointRunner {
       }
       try {
         Scenario& s = *cached;
-        s.x0 = State(values[0], values[1]);
+        for (std::size_t a = 0; a < values.size(); ++a) {
+          bool velocity = false;
+          int index = 0;
+          if (!InitialStateKey(grid.axes()[a].key, &velocity, &index)) continue;
+          if (index >= s.num_dofs()) {
+            throw std::invalid_argument("sweep key " + grid.axes()[a].key + ": the model has n = " +
+                                        std::to_string(s.num_dofs()) + " coordinates");
+          }
+          (velocity ? s.v0 : s.q0)(index) = values[a];
+        }
         SimulatorOptions solver = s.solver;
         solver.output_dt = options.output_dt;
-        ControllerSpec spec = s.SpecFor(name);
+        ControllerSpec spec = Spec(name);
         // d_eps_ultimate needs d_ε over the last window: a grid there only (300 rows).
         TrackingEvaluationOptions streamed;
         streamed.keep_series = false;
-        streamed.lyapunov = false;  // no rise of V is in a sweep row
+        streamed.lyapunov = false;         // no rise of V is in a sweep row
         streamed.always_fit_rate = false;  // nor a rate: fitted only when the verdict needs it
         const TrackingEvaluationOptions evaluation = EvaluationOptionsFor(s, spec, streamed);
         if (solver.output_dt <= 0.0) {
@@ -104,40 +119,45 @@ struct PointRunner {
           solver.output_from = s.t_end - evaluation.ultimate_window;
         }
         solver.record_inputs = false;  // the rows serve d_ε only
-        // Each point has its own noise stream, whatever thread or MPI rank runs it.
-        const auto extra = options.extra_laws.find(name);
-        if (extra != options.extra_laws.end()) spec.factory = extra->second;
         for (std::size_t a = 0; a < values.size(); ++a) spec.parameters[grid.axes()[a].key] = values[a];
+        // Each point has its own noise stream, whatever thread or MPI rank runs it.
         spec.implementation.seed = PointSeed(spec.implementation.seed, static_cast<std::uint64_t>(point));
         row.theorem_two = theorem_two.at(name);
         // Streamed through the evaluator: nothing of the arc is kept, whatever the horizon.
-        TrackingEvaluator evaluator(s.plant->restitution(), s.evaluation_P, evaluation, s.t0, s.t_end);
+        TrackingEvaluator evaluator(s.Yardstick(), evaluation, s.t0, s.t_end);
         HybridProblem problem = s.MakeProblem(spec);
-        if (const ExtensionRequest* request = problem.controller->ExtendedReferenceRequest()) {
+        std::string error;
+        if (!CheckMethodApplies(problem, solver.method, "SweepOptions", "method", &error)) {
+          throw std::invalid_argument(error);
+        }
+        if (const ExtensionRequest* request = problem.law ? problem.law->ExtendedReferenceRequest() : nullptr) {
           std::shared_ptr<const ExtendedReference>& table = extensions[name];
           if (!table) table = BuildExtendedReference(problem, solver, *request);
           problem.extended_reference = table;
         }
-        const SimulationResult result = HybridSimulator(solver).Simulate(problem, &evaluator);
+        const SimulationResult result = Simulator(solver).Simulate(problem, &evaluator);
         const TrackingEvaluation e = evaluator.Finish(result);
         row.status = ToString(result.status);
         row.converged = e.converged;
+        row.verdict = e.verdict;
         row.d_eps_initial = e.d_eps_initial;
         row.d_eps_final = e.d_eps_final;
-        row.plant_impacts = static_cast<int>(e.plant_impact_count);
-        row.reference_impacts = static_cast<int>(e.reference_impact_count);
-        row.missed_impacts = static_cast<int>(e.missed_impacts);
-        row.extra_impacts = static_cast<int>(e.extra_impacts);
+        row.d_eps_ultimate = e.d_eps_ultimate;
+        row.time_to_converge = e.time_to_converge;
+        row.e_euclid_initial = e.e_euclid_initial;
+        row.e_euclid_final = e.e_euclid_final;
+        row.reference_impact_count = e.reference_impact_count;
+        row.plant_impact_count = e.plant_impact_count;
+        row.missed_impacts = e.missed_impacts;
+        row.extra_impacts = e.extra_impacts;
         // NaN while no pair is matched.
         row.max_impact_mismatch = e.max_matched_mismatch;
-        row.final_impact_mismatch =
-            e.last_matched.empty() ? std::nan("") : std::fabs(e.last_matched.back().mismatch);
+        row.last_impact_mismatch = e.last_matched.empty() ? std::nan("") : std::fabs(e.last_matched.back().mismatch);
+        row.contacts = e.sticking_count;
+        row.sliding = e.sliding_count;
         row.end_time = result.end_time;
-        row.d_eps_ultimate = e.d_eps_ultimate;
         row.u_requested_max = result.u_requested_max;
         row.saturated_fraction = result.saturated_fraction;
-        row.verdict = e.verdict;
-        row.time_to_converge = e.time_to_converge;
         if (!result.ReachedEnd()) row.message = result.message;
       } catch (const std::exception& e) {
         row.status = "invalid_input";
@@ -151,6 +171,39 @@ struct PointRunner {
 };
 
 }  // namespace
+
+bool InitialStateKey(const std::string& key, bool* velocity, int* index) {
+  if (key == "x1_0" || key == "x2_0") {
+    *velocity = key == "x2_0";
+    *index = 0;
+    return true;
+  }
+  auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 3 && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (key.size() >= 4 && (key[0] == 'q' || key[0] == 'v') && key.compare(key.size() - 2, 2, "_0") == 0) {
+    const std::string number = key.substr(1, key.size() - 3);
+    if (!digits(number) || number[0] == '0') return false;
+    *velocity = key[0] == 'v';
+    *index = std::stoi(number) - 1;
+    return true;
+  }
+  if (key.rfind("x0.q.", 0) == 0 || key.rfind("x0.v.", 0) == 0) {
+    const std::string number = key.substr(5);
+    if (!digits(number)) return false;
+    *velocity = key[3] == 'v';
+    *index = std::stoi(number);
+    return true;
+  }
+  return false;
+}
+
+std::string CanonicalSweepKey(const std::string& key) {
+  bool velocity = false;
+  int index = 0;
+  if (!InitialStateKey(key, &velocity, &index)) return key;
+  return std::string(velocity ? "v" : "q") + std::to_string(index + 1) + "_0";
+}
 
 double SweepAxis::Value(int i) const {
   if (n <= 1) return lo;
@@ -213,32 +266,39 @@ SweepAxis SweepAxis::Parse(const std::string& text) {
 bool SweepOptions::IsValid(std::string* error) const {
   if (threads < 1) return Violation("SweepOptions", "threads", std::to_string(threads), "threads >= 1", error);
   if (!CheckNonNegative("SweepOptions", "output_dt", output_dt, error)) return false;
-  for (const SweepAxis& a : axes) {
-    if (!a.IsValid(error)) return false;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    if (!axes[i].IsValid(error)) return false;
+    for (std::size_t j = 0; j < i; ++j) {
+      if (CanonicalSweepKey(axes[j].key) == CanonicalSweepKey(axes[i].key)) {
+        return Violation("SweepOptions", "axes", axes[i].key, "each key once (" + CanonicalSweepKey(axes[i].key) + " is given twice)",
+                         error);
+      }
+    }
   }
-  // Controller names are checked against the scenario (its expression laws and the registry)
-  // when the sweep builds its first point.
+  // Law names are checked against the scenario (its expression laws and the registry) when the
+  // sweep builds its first point.
   return true;
 }
 
-SweepGrid::SweepGrid(const SweepOptions& options, const State& x0) {
+SweepGrid::SweepGrid(const SweepOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
-  SweepAxis x1{"x1_0", x0(0), x0(0), 1}, x2{"x2_0", x0(1), x0(1), 1};
-  std::vector<SweepAxis> rest;
-  for (const SweepAxis& a : options.axes) {
-    if (a.key == "x1_0") {
-      x1 = a;
-    } else if (a.key == "x2_0") {
-      x2 = a;
-    } else {
-      for (const SweepAxis& b : rest) {
-        if (b.key == a.key) throw std::invalid_argument("sweep key '" + a.key + "' is given twice");
-      }
-      rest.push_back(a);
-    }
+  std::vector<SweepAxis> state, rest;
+  for (SweepAxis a : options.axes) {
+    a.key = CanonicalSweepKey(a.key);
+    bool velocity = false;
+    int index = 0;
+    (InitialStateKey(a.key, &velocity, &index) ? state : rest).push_back(a);
   }
-  axes_ = {x1, x2};
+  // q1_0 … qn_0, then v1_0 … vn_0: the order of the CSV's q and v columns.
+  std::stable_sort(state.begin(), state.end(), [](const SweepAxis& a, const SweepAxis& b) {
+    bool va = false, vb = false;
+    int ia = 0, ib = 0;
+    InitialStateKey(a.key, &va, &ia);
+    InitialStateKey(b.key, &vb, &ib);
+    return std::make_pair(va, ia) < std::make_pair(vb, ib);
+  });
+  axes_ = state;
   axes_.insert(axes_.end(), rest.begin(), rest.end());
   for (const SweepAxis& a : axes_) {
     if (size_ > (1L << 40) / a.n) throw std::invalid_argument("the sweep grid has more than 2^40 points");
@@ -261,40 +321,74 @@ std::string SweepCsvHeader(const SweepGrid& grid) {
   std::string h;
   for (const SweepAxis& a : grid.axes()) h += a.key + ",";
   return h +
-         "controller,status,converged,d_eps_final,plant_impacts,max_impact_mismatch,"
-         "d_eps_initial,reference_impacts,missed_impacts,extra_impacts,final_impact_mismatch,"
-         "end_time,theorem_two,d_eps_ultimate,u_requested_max,saturated_fraction,verdict,time_to_converge\n";
+         "controller,status,converged,verdict,d_eps_initial,d_eps_final,d_eps_ultimate,time_to_converge,"
+         "e_euclid_initial,e_euclid_final,reference_impact_count,plant_impact_count,missed_impacts,extra_impacts,"
+         "max_impact_mismatch,last_impact_mismatch,contacts,sliding,end_time,theorem_two,u_requested_max,"
+         "saturated_fraction,message\n";
 }
+
+namespace {
+
+// A CSV field: as is, or quoted (quotes doubled) when it holds a comma, a quote or a newline.
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  return quoted + "\"";
+}
+
+}  // namespace
 
 std::string SweepCsvLine(const SweepRow& r) {
   std::string line;
   for (double v : r.values) line += FormatShortest(v) + ",";
-  line += r.controller + "," + r.status + "," + (r.converged ? "1" : "0") + "," +
-          FormatShortest(r.d_eps_final) + "," + std::to_string(r.plant_impacts) + "," +
-          FormatShortest(r.max_impact_mismatch) + "," + FormatShortest(r.d_eps_initial) + "," +
-          std::to_string(r.reference_impacts) + "," + std::to_string(r.missed_impacts) + "," +
-          std::to_string(r.extra_impacts) + "," + FormatShortest(r.final_impact_mismatch) + "," +
-          FormatShortest(r.end_time) + "," + r.theorem_two + "," +
-          FormatShortest(r.d_eps_ultimate) + "," + FormatShortest(r.u_requested_max) + "," +
-          FormatShortest(r.saturated_fraction) + "," + r.verdict + "," + FormatShortest(r.time_to_converge) + "\n";
-  return line;
+  auto number = [&](double v) { line += FormatShortest(v) + ","; };
+  auto count = [&](long v) { line += std::to_string(v) + ","; };
+  line += r.controller + "," + r.status + "," + (r.converged ? "1" : "0") + "," + r.verdict + ",";
+  number(r.d_eps_initial);
+  number(r.d_eps_final);
+  number(r.d_eps_ultimate);
+  number(r.time_to_converge);
+  number(r.e_euclid_initial);
+  number(r.e_euclid_final);
+  count(r.reference_impact_count);
+  count(r.plant_impact_count);
+  count(r.missed_impacts);
+  count(r.extra_impacts);
+  number(r.max_impact_mismatch);
+  number(r.last_impact_mismatch);
+  count(r.contacts);
+  count(r.sliding);
+  number(r.end_time);
+  line += r.theorem_two + ",";
+  number(r.u_requested_max);
+  number(r.saturated_fraction);
+  return line + CsvField(r.message) + "\n";
 }
 
 void RunSweep(const ScenarioDocument& document, const SweepOptions& options,
-              const std::function<void(const SweepRow&)>& sink,
-              const std::function<void(long, long)>& progress, long first, long stride) {
+              const std::function<void(const SweepRow&)>& sink, const std::function<void(long, long)>& progress,
+              long first, long stride, const std::function<bool()>& keep_going) {
   if (first < 0 || stride < 1) throw std::invalid_argument("RunSweep: first >= 0 and stride >= 1");
-  const SweepGrid grid(options, document.Build().x0);
+  const SweepGrid grid(options);
   std::vector<long> points;
   for (long p = first; p < grid.size(); p += stride) points.push_back(p);
-  RunSweep(document, options, points, sink, progress);
+  RunSweep(document, options, points, sink, progress, keep_going);
 }
 
 void RunSweep(const ScenarioDocument& document, const SweepOptions& options, const std::vector<long>& points,
-              const std::function<void(const SweepRow&)>& sink,
-              const std::function<void(long, long)>& progress) {
+              const std::function<void(const SweepRow&)>& sink, const std::function<void(long, long)>& progress,
+              const std::function<bool()>& keep_going) {
   const Scenario base = document.Build();  // valid by construction
-  const SweepGrid grid(options, base.x0);
+  const SweepGrid grid(options);
+  for (const SweepAxis& a : grid.axes()) {
+    bool velocity = false;
+    int index = 0;
+    if (InitialStateKey(a.key, &velocity, &index) && index >= base.num_dofs()) {
+      throw std::invalid_argument("sweep key " + a.key + ". Violated constraint: a coordinate of the model (n = " +
+                                  std::to_string(base.num_dofs()) + ").");
+    }
+  }
   for (std::size_t k = 0; k < points.size(); ++k) {
     if (points[k] < 0 || points[k] >= grid.size() || (k > 0 && points[k] <= points[k - 1])) {
       throw std::invalid_argument("RunSweep: points[" + std::to_string(k) + "] = " + std::to_string(points[k]) +
@@ -308,7 +402,7 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options, con
   // Every name is a registered law or one the scenario defines (an expression law).
   const ControllerRegistry& registry = ControllerRegistry::BuiltIn();
   for (const std::string& name : controllers) {
-    bool defined = false;
+    bool defined = name == kNoLaw;
     for (const ControllerSpec& c : base.controllers) defined = defined || (c.name == name && c.expression);
     defined = defined || options.extra_laws.count(name) > 0;
     std::string error;
@@ -323,10 +417,15 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options, con
   std::map<long, std::vector<SweepRow>> ready;  // finished slots waiting for their turn
   long next_slot = 0;
   std::atomic<long> next_task{0};
+  std::atomic<bool> stop{false};
   std::exception_ptr failure;
   auto worker = [&]() {
     PointRunner runner{document.Copy(), grid, options, controllers, {}, {}, {}, {}, {}};
-    for (long k = next_task++; k < count; k = next_task++) {
+    // A point is taken only while the sweep goes on, and every point taken is run: the points
+    // run are contiguous, so every one of them is delivered after a stop.
+    while (!stop) {
+      const long k = next_task++;
+      if (k >= count) break;
       std::vector<SweepRow> rows = runner.Run(points[static_cast<std::size_t>(k)]);
       const std::lock_guard<std::mutex> lock(mutex);
       ready.emplace(k, std::move(rows));
@@ -341,6 +440,7 @@ void RunSweep(const ScenarioDocument& document, const SweepOptions& options, con
         ready.erase(ready.begin());
         ++next_slot;
         if (progress) progress(next_slot, count);
+        if (keep_going && !keep_going()) stop = true;
       }
     }
   };

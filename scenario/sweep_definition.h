@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// What makes two sweeps the same sweep (issue 24): the scenario, the grid, the laws, the method
+/// What makes two sweeps the same sweep: the scenario, the grid, the laws, the method
 /// and the build. A resumed sweep, a part of a sweep and a merge of parts check it, and name the
 /// first thing that differs.
 
@@ -16,7 +16,7 @@ namespace hytrack {
 /// every field but `scenario_file` agrees; the scenario is compared as a YAML tree (comments and
 /// layout do not count, a number's spelling does not: 0.5 equals 5e-1).
 struct SweepDefinition {
-  std::string kind = "1-dof";     ///< "1-dof" or "n-dof" (a scenario with a top-level model:)
+  std::string kind = "sweep";     ///< the row layout (SweepCsvHeader's columns)
   std::string scenario_file;      ///< where the scenario was read (informational; "" = embedded)
   std::string scenario;           ///< the scenario's text ("" = the embedded paper example)
   std::vector<SweepAxis> axes;    ///< the grid, first axis slowest, as the sweep orders it

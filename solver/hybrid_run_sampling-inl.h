@@ -35,10 +35,15 @@ void HybridRun<N>::TakeSample() {
   Vec q = c_.q, v = c_.v;
   model_.LawState(c_, &q, &v);
   Eigen::VectorXd state(2 * n);
-  state << q, v;
+  for (int i = 0; i < n; ++i) {
+    state(i) = q(i);
+    state(n + i) = v(i);
+  }
   const Eigen::VectorXd measured = input_.Measure(state);
-  q = measured.head(n);
-  v = measured.tail(n);
+  for (int i = 0; i < n; ++i) {
+    q(i) = measured(i);
+    v(i) = measured(n + i);
+  }
   typename Model::Terms x;
   model_.PlantTerms(t_, q, v, &x);
   int mode = 0;
