@@ -127,13 +127,13 @@ void PeriodicImpactingReference::Flight(double tau, Eigen::VectorXd* q, Eigen::V
   const Eigen::Index n = coefficients_.rows();
   q->resize(n);
   v->resize(n);
-  a->resize(n);
+  if (a != nullptr) a->resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto c = coefficients_.row(i);
     // Horner for the quintic and its derivatives.
     (*q)(i) = ((((c(5) * tau + c(4)) * tau + c(3)) * tau + c(2)) * tau + c(1)) * tau + c(0);
     (*v)(i) = (((5 * c(5) * tau + 4 * c(4)) * tau + 3 * c(3)) * tau + 2 * c(2)) * tau + c(1);
-    (*a)(i) = ((20 * c(5) * tau + 12 * c(4)) * tau + 6 * c(3)) * tau + 2 * c(2);
+    if (a != nullptr) (*a)(i) = ((20 * c(5) * tau + 12 * c(4)) * tau + 6 * c(3)) * tau + 2 * c(2);
   }
 }
 

@@ -37,8 +37,7 @@ class Reference {
   /// (q, v) at time t on the flight that contains t.
   virtual void Evaluate(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const = 0;
   /// (q, v, q̈) on flight k, piece `piece`, at time t, extended smoothly past the flight's ends
-  /// (what an integrator needs near an impact). A reference whose AccelerationFromTheModel()
-  /// is true also takes a null `a` (the simulator computes q̈).
+  /// (what an integrator needs near an impact). `a` may be null: (q, v) only.
   virtual void EvaluateOnFlight(double t, long k, int piece, Eigen::VectorXd* q, Eigen::VectorXd* v,
                                 Eigen::VectorXd* a) const = 0;
   /// u_ff at time t on piece `piece`, into *u (n): the generalised force (B = I) under which

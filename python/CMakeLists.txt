@@ -8,7 +8,7 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND OR NOT TARGET hytrack_report)
 endif()
 message(STATUS "hytrack Python module: for ${Python3_EXECUTABLE} (${Python3_VERSION})")
 
-pybind11_add_module(hytrack_python hytrack_module.cc python_callables.cc python_arcs.cc)
+pybind11_add_module(hytrack_python hytrack_module.cc python_law.cc python_callables.cc python_arcs.cc)
 set_target_properties(hytrack_python PROPERTIES OUTPUT_NAME hytrack
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(hytrack_python PRIVATE hytrack hytrack_report)

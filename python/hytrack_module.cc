@@ -20,20 +20,20 @@
 #include <pybind11/stl.h>
 
 #include "hytrack/controllers/controller_registry.h"
-#include "hytrack/controllers/lyapunov.h"
+#include "hytrack/controllers/dissipative_tracking_law.h"
+#include "hytrack/controllers/impact_linearization.h"
 #include "hytrack/controllers/lmi.h"
-#include "hytrack/models/callable_force.h"
+#include "hytrack/models/one_dof_plant.h"
+#include "hytrack/models/standard_force.h"
 #include "hytrack/models/validation.h"
-#include "hytrack/models/plant.h"
 #include "hytrack/scenario/comparison.h"
-#include "hytrack/scenario/mechanical_scenario.h"
-#include "hytrack/scenario/mechanical_sweep.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep.h"
 #include "comparison_output.h"
+#include "comparison_report.h"
 #include "python_arcs.h"
 #include "python_callables.h"
-#include "comparison_report.h"
+#include "python_law.h"
 #include "staged_directory.h"
 
 namespace py = pybind11;
@@ -41,7 +41,7 @@ namespace py = pybind11;
 namespace hytrack {
 namespace {
 
-using namespace python;  // the module's pieces (python_callables.h, python_arcs.h)
+using namespace python;  // the module's pieces (python_law.h, python_callables.h, python_arcs.h)
 
 // The document from exactly one of: a file path, YAML text, or a dict (JSON is YAML).
 ScenarioDocument Document(const std::optional<std::string>& file, const std::optional<std::string>& text,
@@ -140,79 +140,64 @@ LawSelection SelectionOf(const py::object& controllers, const std::set<std::stri
   return selection;
 }
 
-py::dict Run(const std::optional<std::string>& file, const std::optional<std::string>& text,
-             const std::optional<py::dict>& scenario, const std::map<std::string, py::object>& set,
-             const py::object& controllers,
-             const std::optional<py::function>& force, const std::optional<py::function>& feedforward,
-             const std::optional<py::dict>& laws, const std::optional<std::string>& out,
-             const std::vector<std::string>& format, bool plots, const std::optional<py::dict>& model) {
-  // An n-DOF scenario (a top-level `model:` key): the MechanicalSimulator.
-  {
-    std::string yaml, source;
-    if (file) {
-      std::ifstream in(*file);
-      if (!in) throw ScenarioFileError(*file + ": cannot be read (missing or not permitted)", "", 0);
-      yaml.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-      source = *file;
-    } else if (text) {
-      yaml = *text;
-      source = "<text>";
-    } else if (scenario) {
-      yaml = py::module_::import("json").attr("dumps")(*scenario).cast<std::string>();
-      source = "<scenario dict>";
-    }
-    if (!yaml.empty() && IsMechanicalScenario(yaml)) {
-      if (force || feedforward || laws || out) {
-        throw std::invalid_argument("an n-DOF scenario (model:) takes set=, model= and controllers= only");
-      }
-      const LawSelection selection = SelectionOf(controllers);
-      std::vector<ScenarioOverride> overrides = Overrides(set);
-      if (selection.entries) overrides.emplace_back("controllers", *selection.entries);
-      MechanicalScenario s = LoadMechanicalScenario(yaml, source, overrides, model ? PythonMechanicalModel(*model) : nullptr);
-      if (!controllers.is_none()) s.SelectLaws(selection.names);
-      return RunMechanicalScenario(s);
-    }
-  }
-  for (const std::string& f : format) {
-    if (f != "csv" && f != "mat") {
-      throw std::invalid_argument("format = '" + f + "'. Violated constraint: csv or mat.");
-    }
-  }
-  const std::map<std::string, LawFactory> python_laws = PythonLaws(laws);
-  std::set<std::string> python_names;
-  for (const auto& [name, factory] : python_laws) python_names.insert(name);
-  const LawSelection selection = SelectionOf(controllers, python_names);
-  std::vector<ScenarioOverride> overrides = Overrides(set);
-  std::vector<ScenarioOverride> with_list = overrides;
-  if (selection.entries) with_list.emplace_back("controllers", *selection.entries);
-  Scenario s = Document(file, text, scenario).Build(with_list);
-  if (force) s.plant = std::make_shared<Plant>(PythonForce(*force, "force= f(t, x1, x2)"), s.plant->restitution());
-  if (feedforward) {
-    s.feedforward = PythonFeedforward(*feedforward);
-    s.closed_form_reference = nullptr;  // a user u_ff has no known closed form
-    s.reference_source = ReferenceSource::kIntegrated;
-  }
-  if (!controllers.is_none()) s.SelectControllers(selection.names);
-  for (const auto& [name, factory] : python_laws) {
+// The document of file=/text=/scenario=, with the Python model when model= is given.
+ScenarioDocument DocumentWithModel(const std::optional<std::string>& file, const std::optional<std::string>& text,
+                                   const std::optional<py::dict>& values, const std::optional<py::dict>& model) {
+  ScenarioDocument doc = Document(file, text, values);
+  if (model) doc.GiveModel(PythonMechanicalModel(*model));
+  return doc;
+}
+
+std::set<std::string> NamesOf(const std::map<std::string, LawFactory>& laws) {
+  std::set<std::string> names;
+  for (const auto& [name, factory] : laws) names.insert(name);
+  return names;
+}
+
+// Attaches the Python laws' factories to the scenario's controllers: those it lists by name,
+// and — when the caller selected none — the Python laws after the scenario's.
+void AttachPythonLaws(Scenario* s, const std::map<std::string, LawFactory>& laws, bool selected) {
+  for (const auto& [name, factory] : laws) {
     bool listed = false;
-    for (ControllerSpec& c : s.controllers) {
+    for (ControllerSpec& c : s->controllers) {
       if (c.name == name) {
         c.factory = factory;
         listed = true;
       }
     }
-    if (controllers.is_none() && !listed) {  // no selection: run the Python laws after the scenario's
-      ControllerSpec spec = s.SpecFor(name);
+    if (!selected && !listed) {
+      ControllerSpec spec = s->SpecFor(name);
       spec.factory = factory;
-      s.controllers.push_back(spec);
+      if (s->controllers.size() == 1 && s->controllers.front().name == kNoLaw) s->controllers.clear();
+      s->controllers.push_back(spec);
     }
   }
+}
+
+py::dict Run(const std::optional<std::string>& file, const std::optional<std::string>& text,
+             const std::optional<py::dict>& scenario, const std::map<std::string, py::object>& set,
+             const py::object& controllers, const std::optional<py::function>& force,
+             const std::optional<py::function>& feedforward, const std::optional<py::dict>& laws,
+             const std::optional<std::string>& out, const std::vector<std::string>& format, bool plots,
+             const std::optional<py::dict>& model) {
+  for (const std::string& f : format) {
+    if (f != "csv" && f != "mat") throw std::invalid_argument("format = '" + f + "'. Violated constraint: csv or mat.");
+  }
+  const std::map<std::string, LawFactory> python_laws = PythonLaws(laws);
+  const LawSelection selection = SelectionOf(controllers, NamesOf(python_laws));
+  const std::vector<ScenarioOverride> overrides = Overrides(set);
+  std::vector<ScenarioOverride> with_list = overrides;
+  if (selection.entries) with_list.emplace_back("controllers", *selection.entries);
+  Scenario s = DocumentWithModel(file, text, scenario, model).Build(with_list);
+  ReplacePlantPieces(&s, force, feedforward);
+  if (!controllers.is_none()) s.SelectControllers(selection.names);
+  AttachPythonLaws(&s, python_laws, !controllers.is_none());
   for (ControllerSpec& c : s.controllers) c.parameters = NumericValues(overrides);
   std::string error;
   if (!s.IsValid(&error)) throw std::invalid_argument(error);
   // The arrays are returned in memory: at most 1e7 grid rows per run (about 1 GB of NumPy arrays).
   if (!CheckGridSize(s, 1e7, &error)) throw std::invalid_argument(error);
-  ProbePythonPieces(s, force.has_value(), feedforward.has_value());
+  ProbePythonPieces(s, model.has_value() || force.has_value() || feedforward.has_value());
   // out=: opened before the runs, so that an unusable directory fails at once.
   std::unique_ptr<app::StagedDirectory> staged;
   if (out) staged = std::make_unique<app::StagedDirectory>(*out);
@@ -242,7 +227,7 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
   py::dict result;
   result["scenario"] = FromJson(app::ScenarioJson(s));  // as in summary.json
   py::dict per;
-  for (const ControllerRun& r : runs) per[py::str(r.spec.name)] = RunToDict(r);
+  for (const ControllerRun& r : runs) per[py::str(r.spec.name)] = RunToDict(s, r);
   result["runs"] = per;
   return result;
 }
@@ -250,15 +235,14 @@ py::dict Run(const std::optional<std::string>& file, const std::optional<std::st
 // Runs a sweep with the GIL released and collects its rows. Ctrl-C: the sink runs Python's
 // signal handlers at each row; a KeyboardInterrupt stops the sweep (the points running finish)
 // and is raised here.
-template <typename Row>
-std::vector<Row> CollectRows(const std::function<void(const std::function<void(const Row&)>&)>& sweep) {
-  std::vector<Row> rows;
+std::vector<SweepRow> CollectRows(const ScenarioDocument& doc, const SweepOptions& o) {
+  std::vector<SweepRow> rows;
   struct Interrupted {};
   bool interrupted = false;
   {
     py::gil_scoped_release release;
     try {
-      sweep([&](const Row& r) {
+      RunSweep(doc, o, [&](const SweepRow& r) {
         {
           py::gil_scoped_acquire gil;
           if (PyErr_CheckSignals() != 0) throw Interrupted();
@@ -273,204 +257,77 @@ std::vector<Row> CollectRows(const std::function<void(const std::function<void(c
   return rows;
 }
 
-// An n-DOF sweep as columns, as sweep.csv has them (MechanicalSweepCsvHeader).
-py::dict MechanicalSweepColumns(const std::string& yaml, const std::string& source,
-                                const std::map<std::string, std::vector<double>>& axes,
-                                const py::object& controllers, int threads,
-                                const std::map<std::string, py::object>& set) {
-  MechanicalSweepOptions o;
-  const LawSelection selection = SelectionOf(controllers);
-  o.controllers = selection.names;
-  o.fixed = Overrides(set);
-  if (selection.entries) o.fixed.emplace_back("controllers", *selection.entries);
+py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::string>& text,
+               const std::optional<py::dict>& scenario, const std::map<std::string, std::vector<double>>& axes,
+               const py::object& controllers, int threads, const std::optional<py::dict>& laws,
+               const std::map<std::string, py::object>& set, const std::optional<py::dict>& model) {
+  ScenarioDocument doc = DocumentWithModel(file, text, scenario, model);
+  SweepOptions o;
+  py::dict reads;
+  o.extra_laws = PythonLaws(laws, &reads);
+  const LawSelection selection = SelectionOf(controllers, NamesOf(o.extra_laws));
+  std::vector<ScenarioOverride> fixed = Overrides(set);
+  if (selection.entries) fixed.emplace_back("controllers", *selection.entries);
+  doc.Fix(fixed);
   for (const auto& [key, range] : axes) {
     if (range.size() != 3 || static_cast<double>(static_cast<int>(range[2])) != range[2]) {
       throw std::invalid_argument("axes['" + key + "'] must be (lo, hi, n) with an integer n");
     }
     o.axes.push_back(SweepAxis{key, range[0], range[1], static_cast<int>(range[2])});
   }
-  o.threads = threads;
-  const std::vector<MechanicalSweepRow> rows = CollectRows<MechanicalSweepRow>(
-      [&](const std::function<void(const MechanicalSweepRow&)>& sink) { RunMechanicalSweep(yaml, source, o, sink); });
-  py::dict result;
-  for (std::size_t a = 0; a < o.axes.size(); ++a) {
-    std::vector<double> v;
-    for (const MechanicalSweepRow& r : rows) v.push_back(r.values[a]);
-    result[py::str(o.axes[a].key)] = Column(v);
-  }
-  auto doubles = [&](double MechanicalSweepRow::*field) {
-    std::vector<double> v;
-    for (const MechanicalSweepRow& r : rows) v.push_back(r.*field);
-    return Column(v);
-  };
-  auto longs = [&](long MechanicalSweepRow::*field) {
-    std::vector<long> v;
-    for (const MechanicalSweepRow& r : rows) v.push_back(r.*field);
-    return py::array(py::cast(v));
-  };
-  std::vector<std::string> statuses, messages, laws;
-  std::vector<bool> converged;
-  for (const MechanicalSweepRow& r : rows) {
-    laws.push_back(r.controller);
-    statuses.push_back(r.status);
-    messages.push_back(r.message);
-    converged.push_back(r.converged);
-  }
-  result["controller"] = laws;
-  result["status"] = statuses;
-  result["converged"] = py::array(py::cast(converged));
-  result["d_eps_final"] = doubles(&MechanicalSweepRow::d_eps_final);
-  result["d_eps_initial"] = doubles(&MechanicalSweepRow::d_eps_initial);
-  result["e_euclid_final"] = doubles(&MechanicalSweepRow::e_final);
-  result["e_euclid_initial"] = doubles(&MechanicalSweepRow::e_initial);
-  result["reference_impacts"] = longs(&MechanicalSweepRow::reference_impacts);
-  result["plant_impacts"] = longs(&MechanicalSweepRow::plant_impacts);
-  result["missed_impacts"] = longs(&MechanicalSweepRow::missed_impacts);
-  result["extra_impacts"] = longs(&MechanicalSweepRow::extra_impacts);
-  result["last_impact_mismatch"] = doubles(&MechanicalSweepRow::last_impact_mismatch);
-  result["max_impact_mismatch"] = doubles(&MechanicalSweepRow::max_impact_mismatch);
-  result["contacts"] = longs(&MechanicalSweepRow::contacts);
-  result["sliding"] = longs(&MechanicalSweepRow::sliding);
-  result["end_time"] = doubles(&MechanicalSweepRow::end_time);
-  result["u_requested_max"] = doubles(&MechanicalSweepRow::u_requested_max);
-  result["saturated_fraction"] = doubles(&MechanicalSweepRow::saturated_fraction);
-  result["message"] = messages;
-  return result;
-}
-
-py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::string>& text,
-               const std::optional<py::dict>& scenario,
-               const std::map<std::string, std::vector<double>>& axes,
-               const py::object& controllers, int threads,
-               const std::optional<py::dict>& laws, const std::map<std::string, py::object>& set) {
-  {
-    // An n-DOF scenario (a top-level `model:` key): RunMechanicalSweep, computed-torque PD.
-    std::string yaml, source;
-    if (file) {
-      std::ifstream in(*file);
-      yaml.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-      source = *file;
-    } else if (text) {
-      yaml = *text;
-      source = "<text>";
-    }
-    if (!yaml.empty() && IsMechanicalScenario(yaml)) {
-      if (laws) throw std::invalid_argument("an n-DOF sweep takes axes=, set=, controllers= and threads= (laws= are 1-DOF)");
-      return MechanicalSweepColumns(yaml, source, axes, controllers, threads, set);
-    }
-  }
-  ScenarioDocument doc = Document(file, text, scenario);
-  SweepOptions o;
-  py::dict reads;
-  o.extra_laws = PythonLaws(laws, &reads);
-  std::set<std::string> python_names;
-  for (const auto& [name, factory] : o.extra_laws) python_names.insert(name);
-  const LawSelection selection = SelectionOf(controllers, python_names);
-  std::vector<ScenarioOverride> fixed = Overrides(set);
-  if (selection.entries) fixed.emplace_back("controllers", *selection.entries);
-  doc.Fix(fixed);
-  for (const auto& [key, range] : axes) {
-    if (range.size() != 3) {
-      throw std::invalid_argument("axes['" + key + "'] must be (lo, hi, n)");
-    }
-    SweepAxis a{key, range[0], range[1], static_cast<int>(range[2])};
-    if (static_cast<double>(a.n) != range[2]) throw std::invalid_argument("axes['" + key + "']: n must be an integer");
-    o.axes.push_back(a);
-  }
   o.controllers = selection.names;
   o.threads = threads;
-  const Scenario base = doc.Build();
-  std::vector<std::string> swept = selection.names;
-  if (swept.empty()) {
-    for (const ControllerSpec& c : base.controllers) swept.push_back(c.name);
-  }
+  const SweepGrid grid(o);
+  // The base scenario, with the Python laws swept, is probed before the grid runs.
+  Scenario base = doc.Build();
+  if (!o.controllers.empty()) base.SelectControllers(o.controllers);
   std::vector<std::string> python_swept;
-  for (const std::string& name : swept) {
-    if (o.extra_laws.count(name)) python_swept.push_back(name);
+  for (ControllerSpec& c : base.controllers) {
+    const auto law = o.extra_laws.find(c.name);
+    if (law == o.extra_laws.end()) continue;
+    c.factory = law->second;
+    python_swept.push_back(c.name);
   }
+  ProbePythonPieces(base, model.has_value());
   const py::object warn = py::module_::import("warnings").attr("warn");
-  // Each call of a Python law takes the GIL: threads would only take turns at it, and contend
-  // for it (measured 70x slower on 2 threads, bench/python_law_threads.py).
-  if (!python_swept.empty() && o.threads > 1) {
-    warn("sweep(threads=" + std::to_string(o.threads) + "): the Python law '" + python_swept.front() +
-         "' holds the GIL at every call, so the sweep runs on one thread (more would be slower, not faster)");
+  // Each call of a Python law or model takes the GIL: threads would only take turns at it, and
+  // contend for it (measured 70x slower on 2 threads, bench/python_law_threads.py).
+  if ((!python_swept.empty() || model) && o.threads > 1) {
+    const std::string what = model ? "the Python model" : "the Python law '" + python_swept.front() + "'";
+    warn("sweep(threads=" + std::to_string(o.threads) + "): " + what +
+         " holds the GIL at every call, so the sweep runs on one thread (more would be slower, not faster)");
     o.threads = 1;
   }
-  const std::vector<SweepRow> rows = CollectRows<SweepRow>(
-      [&](const std::function<void(const SweepRow&)>& sink) { RunSweep(doc, o, sink); });
-  const SweepGrid grid(o, base.x0);
+  const std::vector<SweepRow> rows = CollectRows(doc, o);
   // A swept gain that a Python law never read changes nothing in its rows: say so.
   for (const SweepAxis& a : grid.axes()) {
-    if (a.n < 2 || a.key == "x1_0" || a.key == "x2_0") continue;
+    bool velocity = false;
+    int index = 0;
+    if (a.n < 2 || InitialStateKey(a.key, &velocity, &index)) continue;
     const std::string field = a.key.substr(a.key.rfind('.') + 1);
     const bool law_key = a.key.rfind("gains.", 0) == 0 || a.key.rfind("controllers.", 0) == 0;
+    if (!law_key) continue;
+    const std::string name_read = field == "restitution" ? "eps" : field;
     for (const std::string& name : python_swept) {
       const py::set read = reads[py::str(name)].cast<py::set>();
-      const bool used = read.contains(py::str(a.key)) ||
-                        (law_key && (read.contains(py::str(field == "restitution" ? "eps" : field))));
-      if (law_key && !used) {
-        warn("sweep: the Python law '" + name + "' never read params['" + (field == "restitution" ? "eps" : field) +
-             "'] (nor params['" + a.key + "']), so its rows do not change along the swept key " + a.key +
-             ": give its callables a `params` argument and use it");
-      }
+      if (read.contains(py::str(a.key)) || read.contains(py::str(name_read))) continue;
+      warn("sweep: the Python law '" + name + "' never read params['" + name_read + "'] (nor params['" + a.key +
+           "']), so its rows do not change along the swept key " + a.key +
+           ": give its callables a `params` argument and use it");
     }
   }
-  py::dict result;
-  for (std::size_t a = 0; a < grid.axes().size(); ++a) {
-    std::vector<double> v;
-    for (const SweepRow& r : rows) v.push_back(r.values[a]);
-    result[py::str(grid.axes()[a].key)] = Column(v);
-  }
-  // Every column of the command line's sweep.csv, in its order, plus the message.
-  std::vector<std::string> names, statuses, theorem_two, messages;
-  std::vector<double> d_final, d_initial, max_mismatch, final_mismatch, end_time, ultimate, u_max, saturated;
-  std::vector<bool> converged;
-  std::vector<int> impacts, ref_impacts, missed, extra;
-  for (const SweepRow& r : rows) {
-    names.push_back(r.controller);
-    statuses.push_back(r.status);
-    converged.push_back(r.converged);
-    d_final.push_back(r.d_eps_final);
-    impacts.push_back(r.plant_impacts);
-    max_mismatch.push_back(r.max_impact_mismatch);
-    d_initial.push_back(r.d_eps_initial);
-    ref_impacts.push_back(r.reference_impacts);
-    missed.push_back(r.missed_impacts);
-    extra.push_back(r.extra_impacts);
-    final_mismatch.push_back(r.final_impact_mismatch);
-    end_time.push_back(r.end_time);
-    theorem_two.push_back(r.theorem_two);
-    ultimate.push_back(r.d_eps_ultimate);
-    u_max.push_back(r.u_requested_max);
-    saturated.push_back(r.saturated_fraction);
-    messages.push_back(r.message);
-  }
-  result["controller"] = names;
-  result["status"] = statuses;
-  result["converged"] = py::array(py::cast(converged));
-  result["d_eps_final"] = Column(d_final);
-  result["plant_impacts"] = py::array(py::cast(impacts));
-  result["max_impact_mismatch"] = Column(max_mismatch);
-  result["d_eps_initial"] = Column(d_initial);
-  result["reference_impacts"] = py::array(py::cast(ref_impacts));
-  result["missed_impacts"] = py::array(py::cast(missed));
-  result["extra_impacts"] = py::array(py::cast(extra));
-  result["final_impact_mismatch"] = Column(final_mismatch);
-  result["end_time"] = Column(end_time);
-  result["theorem_two"] = theorem_two;
-  result["d_eps_ultimate"] = Column(ultimate);
-  result["u_requested_max"] = Column(u_max);
-  result["saturated_fraction"] = Column(saturated);
-  std::vector<std::string> verdicts;
-  std::vector<double> to_converge;
-  for (const SweepRow& r : rows) {
-    verdicts.push_back(r.verdict);
-    to_converge.push_back(r.time_to_converge);
-  }
-  result["verdict"] = verdicts;
-  result["time_to_converge"] = Column(to_converge);
-  result["message"] = messages;
-  return result;
+  return SweepColumns(grid, rows);
+}
+
+// A law (12) for the paper's plant with P and ε, whose V_a, V_b, V_c the helpers return
+// exactly as the built-in law computes them.
+DissipativeTrackingLaw PaperLaw(const std::vector<std::vector<double>>& P, double eps) {
+  if (P.size() != 2 || P[0].size() != 2 || P[1].size() != 2) throw std::invalid_argument("P must be 2 x 2");
+  Eigen::MatrixXd p(2, 2);
+  p << P[0][0], P[0][1], P[1][0], P[1][1];
+  const OneDofPlant plant(std::make_shared<StandardForce>(StandardForce::Gravity(10.0)), eps);
+  const Eigen::MatrixXd gain = Eigen::MatrixXd::Constant(1, 1, 1.0);
+  return DissipativeTrackingLaw(gain, gain, p, eps, ImpactLinearization::At(plant, Eigen::VectorXd::Zero(1)));
 }
 
 }  // namespace
@@ -489,92 +346,90 @@ PYBIND11_MODULE(hytrack, m) {
         py::arg("feedforward") = py::none(), py::arg("laws") = py::none(), py::arg("out") = py::none(),
         py::arg("format") = std::vector<std::string>{"csv"}, py::arg("plots") = true,
         py::arg("model") = py::none(),
-        R"doc(Run every controller of a scenario.
+        R"doc(Run every law of a scenario, for a model of any n (or the plant alone).
 
 The scenario is a YAML file (file=), YAML text (text=), a dict with the scenario-file keys
 (scenario=), or the paper's Section V example when none is given; set= overrides keys with
-numbers or words ({"gains.kp": 0.3, "gains.P": "synthesize"}); controllers= selects laws, by
-name or as a scenario file's entries with options: ["pd", {"name": "hybrid-pd",
-"detection_delay": 0.01}] (a dict replaces the scenario's controllers: list with these entries).
-force= replaces f by a Python callable f(t, x1, x2) -> float and feedforward= u_ff by a callable
-u_ff(t) -> float (or u_ff(t, x1, x2)): the slow path (one Python call per evaluation).
-laws= adds tracking laws defined in Python, {name: {"control": ..., "n_switching": n,
-"switching": ..., "mode": ..., "n_modes": m, "watches": ..., "rates": ...}} (only control is
-required; any other key is refused):
-  control(t, r1, r2, x1, x2, f_r, f_x, u_ff, mode) -> float
-  switching(t, r1, r2, x1, x2) -> n_switching floats
-  mode(signs) -> int in [0, n_modes), signs a tuple of +1/-1 (the sign of each switching
-    function, 0 counting as +1); called for every combination when the law is defined
-  rates(t, r1, r2, x1, x2, dr1, dr2, dx1, dx2) -> n_switching floats (ds_i/dt along the field)
+numbers or words ({"gains.kp": 0.3, "gains.P": "synthesize", "x0.q.0": 0.6}); controllers=
+selects laws, by name or as a scenario file's entries with options: ["pd", {"name":
+"hybrid-pd", "detection_delay": 0.01}] (a dict replaces the scenario's controllers: list).
+
+laws= adds tracking laws written in Python, {name: {"control": ..., "n_switching": k,
+"switching": ..., "mode": ..., "n_modes": m, "watches": ..., "rates": ..., "breakpoints": [...]}}
+(only control is required; any other key is refused):
+  control(t, r_q, r_v, r_a, q, v, M, h, mode) -> float, or one float per input
+  switching(t, r_q, r_v, q, v) -> k floats
+  rates(t, r_q, r_v, r_a, q, v, a) -> k floats (ds_i/dt along the field, a the plant's q'')
+  mode(signs) -> int in [0, n_modes), signs a tuple of +1/-1
   watches(i, signs) -> bool (whether s_i can end the current mode)
-A callable that takes a `params` argument also gets params: {"kp", "kd", "eps", "P"} of the law
-and every value set= (or a sweep point) gives, by key ("gains.kp", "x1_0", ...). The laws run after
-the scenario's unless controllers= names them. Each is evaluated once at the initial state before
-the run, so a wrong definition raises ValueError naming the law.
+with NumPy arrays r_q, r_v, r_a, q, v, h (n entries; r NaN without a reference) and M (n x n).
+The paper's plant (1) may use its names: control(t, r1, r2, x1, x2, f_r, f_x, u_ff, mode),
+switching(t, r1, r2, x1, x2), rates(t, r1, r2, x1, x2, dr1, dr2, dx1, dx2) (a callable with a
+parameter x1 or dx1). A callable that takes `params` also gets {"kp", "kd", "eps", "P", "n"} of
+the law (floats for n = 1, arrays otherwise) and every value set= (or a sweep point) gives, by
+key. The laws run after the scenario's unless controllers= names them; each is evaluated once
+at the initial state, so a wrong definition raises ValueError naming it.
+
+model= gives the model of a `model: {type: python}` scenario: {"n", "M": M(q) -> n x n,
+"h": h(t, q, v) -> n, "g_N": g_N(q) -> float, "W": W(q) -> n (optional: central differences of
+g_N otherwise, a given W is checked against them), "restitution"}. force= and feedforward=
+replace the 1-DOF plant's f(t, x1, x2) and the reference's u_ff(t) by Python callables.
 out= writes what `hytrack compare --out DIR` writes (summary.json, the CSVs, the event logs,
 the figures unless plots=False, and results.mat when "mat" is in format=).
 
-An n-DOF scenario (a top-level model: key) whose model is {type: python} takes model= {"n",
-"M": M(q) -> n x n, "h": h(t, q, v) -> n, "g_N": g_N(q) -> float, "W": W(q) -> n (optional:
-central differences of g_N otherwise, and a given W is checked against them), "restitution"},
-q and v NumPy arrays; its arc has N x n arrays r_q, r_v, q, v, u.
-
-Returns {"scenario": {...}, "runs": {name: {"arc": {t, j_r, j_x, r (N x 2), x (N x 2), u, lambda,
-mode, sliding_mode, e_euclid, d_eps, V}, "events": [...], "summary": {...}}}}.
+Returns {"scenario": {...}, "runs": {name: {"arc": {t, j_r, j_x, r_q, r_v, q, v (N x n),
+u (N x m), lambda, g_N, contact, mode, sliding_mode, e_euclid, d_eps, V}, "events": [...],
+"summary": {...}}}}, the arc's columns those of <law>.csv (no reference columns, j_r or errors
+without a reference) and the summary its summary.json entry.
 Raises ValueError (hytrack.ScenarioError) for bad input, naming the key, value and rule.
 Ctrl-C during a run raises KeyboardInterrupt (checked every 4096 integrator steps).)doc");
 
   m.def("sweep", &Sweep, py::kw_only(), py::arg("file") = py::none(), py::arg("text") = py::none(),
-        py::arg("scenario") = py::none(),
-        py::arg("axes") = std::map<std::string, std::vector<double>>{},
-        py::arg("controllers") = py::none(), py::arg("threads") = 1,
-        py::arg("laws") = py::none(), py::arg("set") = std::map<std::string, py::object>{},
-        R"doc(Run a sweep: axes maps "x1_0", "x2_0" or any numeric scenario key to (lo, hi, n)
-(inclusive); set= fixes keys at every point (numbers or words: {"gains.P": "synthesize"}).
-Returns every column of the command line's sweep.csv as NumPy arrays or lists (one entry per
-point and controller, in grid order): the axis values, controller, status, converged,
-d_eps_final, plant_impacts, max_impact_mismatch, d_eps_initial, reference_impacts,
-missed_impacts, extra_impacts, final_impact_mismatch, end_time, theorem_two ("1", "0" or
-"n/a"), d_eps_ultimate, u_requested_max, saturated_fraction, verdict, time_to_converge, and the
-message. For an n-DOF scenario (a top-level model: key; axes over any numeric key, e.g.
-"x0.q.0") the columns are those of its sweep.csv: the axis values, controller, status,
-converged, d_eps_final, d_eps_initial, e_euclid_final, e_euclid_initial, reference_impacts, plant_impacts, missed_impacts,
-extra_impacts, last_impact_mismatch, max_impact_mismatch, contacts, sliding, end_time, u_requested_max,
-saturated_fraction, message; set= fixes keys at every point there too. controllers= as in run()
-(names, or dicts with a law's options). laws= as in run(); name them in controllers= to sweep them. A Python law's callables get
-each point's values in params; a swept gain that a Python law never reads is warned about. A
-sweep of a Python law runs on one thread (each call holds the GIL), with a warning when
-threads > 1. Ctrl-C raises KeyboardInterrupt once the points running finish.)doc");
+        py::arg("scenario") = py::none(), py::arg("axes") = std::map<std::string, std::vector<double>>{},
+        py::arg("controllers") = py::none(), py::arg("threads") = 1, py::arg("laws") = py::none(),
+        py::arg("set") = std::map<std::string, py::object>{}, py::arg("model") = py::none(),
+        R"doc(Run a sweep: axes maps an initial state (q1_0, v1_0, ...; x1_0 and x2_0 for the
+paper's plant; x0.q.K) or any numeric scenario key to (lo, hi, n), inclusive; set= fixes keys at
+every point (numbers or words: {"gains.P": "synthesize"}). Returns sweep.csv's columns in its
+order, one entry per point and law in grid order (first axis slowest): the axis values,
+controller, status, converged, verdict, d_eps_initial, d_eps_final, d_eps_ultimate,
+time_to_converge, e_euclid_initial, e_euclid_final, reference_impact_count,
+plant_impact_count, missed_impacts, extra_impacts, max_impact_mismatch, last_impact_mismatch,
+contacts, sliding, end_time, theorem_two ("1", "0" or "n/a"), u_requested_max,
+saturated_fraction, message. controllers=, laws= and model= as in run(); a Python law's
+callables get each point's values in params, and a swept gain a Python law never reads is
+warned about. A sweep of a Python law or model runs on one thread (each call holds the GIL),
+with a warning when threads > 1. Ctrl-C raises KeyboardInterrupt once the points running
+finish.)doc");
 
   m.def("lyapunov_functions",
-        [](double r1, double r2, double x1, double x2, const std::vector<std::vector<double>>& P,
-           double eps) {
-          if (P.size() != 2 || P[0].size() != 2 || P[1].size() != 2) {
-            throw std::invalid_argument("P must be 2 x 2");
-          }
-          Eigen::Matrix2d p;
-          p << P[0][0], P[0][1], P[1][0], P[1][1];
-          const State r(r1, r2), x(x1, x2);
-          return py::make_tuple(LyapunovA(r, x, p), LyapunovB(r, x, p, eps), LyapunovC(r, x, p, eps));
+        [](double r1, double r2, double x1, double x2, const std::vector<std::vector<double>>& P, double eps) {
+          const Eigen::Vector3d v = PaperLaw(P, eps).LyapunovFunctions(Eigen::VectorXd::Constant(1, r1),
+                                                                         Eigen::VectorXd::Constant(1, r2),
+                                                                         Eigen::VectorXd::Constant(1, x1),
+                                                                         Eigen::VectorXd::Constant(1, x2));
+          return py::make_tuple(v(0), v(1), v(2));
         },
         py::arg("r1"), py::arg("r2"), py::arg("x1"), py::arg("x2"), py::arg("P"), py::arg("eps"),
-        "(V_a, V_b, V_c) of (11), computed as the built-in laws compute them.");
+        "(V_a, V_b, V_c) of (11) on the paper's plant, computed as the built-in law (12) computes them.");
   m.def("lyapunov_rates",
-        [](double r1, double r2, double x1, double x2, double dr1, double dr2, double dx1,
-           double dx2, const std::vector<std::vector<double>>& P, double eps) {
-          if (P.size() != 2 || P[0].size() != 2 || P[1].size() != 2) {
-            throw std::invalid_argument("P must be 2 x 2");
-          }
-          Eigen::Matrix2d p;
-          p << P[0][0], P[0][1], P[1][0], P[1][1];
-          const State r(r1, r2), x(x1, x2), r_dot(dr1, dr2), x_dot(dx1, dx2);
-          return py::make_tuple(2.0 * (x - r).dot(p * (x_dot - r_dot)),
-                                2.0 * (x + r / eps).dot(p * (x_dot + r_dot / eps)),
-                                2.0 * (x / eps + r).dot(p * (x_dot / eps + r_dot)));
+        [](double r1, double r2, double x1, double x2, double dr1, double dr2, double dx1, double dx2,
+           const std::vector<std::vector<double>>& P, double eps) {
+          // V̇ = 2 eᵀ P ė of each error, in the order of operations law (12)'s rates use, so that
+          // their differences are its switching rates exactly.
+          const DissipativeTrackingLaw law = PaperLaw(P, eps);
+          const Eigen::MatrixXd& p = law.P();
+          const double m = law.impact().Pi(1.0 / eps)(0, 0);  // G_ε⁻¹ = −1/ε on the paper's plant
+          auto rate = [&](double e0, double e1, double d0, double d1) {
+            return 2.0 * (e0 * (p(0, 0) * d0 + p(0, 1) * d1) + e1 * (p(1, 0) * d0 + p(1, 1) * d1));
+          };
+          return py::make_tuple(rate(x1 - r1, x2 - r2, dx1 - dr1, dx2 - dr2),
+                                rate(x1 - m * r1, x2 - m * r2, dx1 - m * dr1, dx2 - m * dr2),
+                                rate(m * x1 - r1, m * x2 - r2, m * dx1 - dr1, m * dx2 - dr2));
         },
         py::arg("r1"), py::arg("r2"), py::arg("x1"), py::arg("x2"), py::arg("dr1"), py::arg("dr2"),
         py::arg("dx1"), py::arg("dx2"), py::arg("P"), py::arg("eps"),
-        "(dV_a/dt, dV_b/dt, dV_c/dt) along the field (dr, dx), as law (12)'s SwitchingRates computes them.");
+        "(dV_a/dt, dV_b/dt, dV_c/dt) along the field (dr, dx) on the paper's plant.");
   m.def("controllers", [] { return ControllerRegistry::BuiltIn().Names(); },
         "The registered control laws.");
   m.def("check_theorem_two",

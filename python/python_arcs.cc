@@ -1,16 +1,16 @@
 #include "python_arcs.h"
 
 #include <algorithm>
+#include <functional>
+#include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
-#include <pybind11/functional.h>
-#include <pybind11/eval.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "hytrack/scenario/mechanical_scenario.h"
 #include "comparison_report.h"
 
 namespace py = pybind11;
@@ -18,15 +18,40 @@ namespace py = pybind11;
 namespace hytrack::python {
 namespace {
 
-// The fields every event dict has, 1-DOF and n-DOF.
-py::dict EventDict(double t, EventKind kind, EventCopy copy, int j_r, int j_x, double value) {
+// An N × k block of the arc, one row per sample.
+py::array_t<double> Block(const std::vector<ArcSample>& samples, Eigen::Index k,
+                          const std::function<const Eigen::VectorXd&(const ArcSample&)>& part) {
+  const auto rows = static_cast<py::ssize_t>(samples.size());
+  py::array_t<double> a({rows, static_cast<py::ssize_t>(k)});
+  auto view = a.mutable_unchecked<2>();
+  for (py::ssize_t r = 0; r < rows; ++r) {
+    const Eigen::VectorXd& x = part(samples[static_cast<std::size_t>(r)]);
+    for (Eigen::Index i = 0; i < k; ++i) view(r, i) = i < x.size() ? x(i) : 0.0;
+  }
+  return a;
+}
+
+template <typename T>
+py::array_t<T> Per(const std::vector<ArcSample>& samples, const std::function<T(const ArcSample&)>& field) {
+  py::array_t<T> a(static_cast<py::ssize_t>(samples.size()));
+  for (std::size_t k = 0; k < samples.size(); ++k) a.mutable_data()[k] = field(samples[k]);
+  return a;
+}
+
+py::list List(const Eigen::VectorXd& x) {
+  py::list l;
+  for (Eigen::Index i = 0; i < x.size(); ++i) l.append(x(i));
+  return l;
+}
+
+py::dict CopiesDict(const ExtendedState& s, bool reference) {
   py::dict d;
-  d["t"] = t;
-  d["kind"] = ToString(kind);
-  d["copy"] = ToString(copy);
-  d["j_r"] = j_r;
-  d["j_x"] = j_x;
-  d["value"] = value;
+  if (reference) {
+    d["r_q"] = List(s.r_q);
+    d["r_v"] = List(s.r_v);
+  }
+  d["q"] = List(s.q);
+  d["v"] = List(s.v);
   return d;
 }
 
@@ -38,51 +63,46 @@ py::array_t<double> Column(const std::vector<double>& v) {
   return a;
 }
 
-// A JSON value as the Python object json.loads gives.
-py::object FromJson(const nlohmann::json& j) {
-  return py::module_::import("json").attr("loads")(j.dump());
-}
+py::object FromJson(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 
-py::dict RunToDict(const ControllerRun& run) {
+py::dict RunToDict(const Scenario& scenario, const ControllerRun& run) {
+  const app::ArcLayout layout = app::ArcLayout::Of(scenario);
   const std::vector<ArcSample>& s = run.result.arc.samples;
-  const auto n = static_cast<py::ssize_t>(s.size());
-  py::array_t<double> t(n), u(n), lambda(n), r({n, py::ssize_t{2}}), x({n, py::ssize_t{2}});
-  py::array_t<int> j_r(n), j_x(n), mode(n), sliding_mode(n);
-  auto rv = r.mutable_unchecked<2>();
-  auto xv = x.mutable_unchecked<2>();
-  for (py::ssize_t k = 0; k < n; ++k) {
-    const ArcSample& a = s[static_cast<std::size_t>(k)];
-    t.mutable_data()[k] = a.t;
-    u.mutable_data()[k] = a.u;
-    lambda.mutable_data()[k] = a.lambda;
-    j_r.mutable_data()[k] = a.j_r;
-    j_x.mutable_data()[k] = a.j_x;
-    mode.mutable_data()[k] = a.mode;
-    sliding_mode.mutable_data()[k] = a.sliding_mode;
-    rv(k, 0) = a.r(0);
-    rv(k, 1) = a.r(1);
-    xv(k, 0) = a.x(0);
-    xv(k, 1) = a.x(1);
-  }
   py::dict arc;
-  arc["t"] = t;
-  arc["j_r"] = j_r;
-  arc["j_x"] = j_x;
-  arc["r"] = r;
-  arc["x"] = x;
-  arc["u"] = u;
-  arc["lambda"] = lambda;
-  arc["mode"] = mode;
-  arc["sliding_mode"] = sliding_mode;  // the mode on the side s < 0 while sliding, else -1
-  arc["e_euclid"] = Column(run.evaluation.euclidean_error);
-  arc["d_eps"] = Column(run.evaluation.d_eps);
-  arc["V"] = Column(run.evaluation.lyapunov);
+  arc["t"] = Per<double>(s, [](const ArcSample& a) { return a.t; });
+  if (layout.reference) arc["j_r"] = Per<int>(s, [](const ArcSample& a) { return a.j_r; });
+  arc["j_x"] = Per<int>(s, [](const ArcSample& a) { return a.j_x; });
+  if (layout.reference) {
+    arc["r_q"] = Block(s, layout.n, [](const ArcSample& a) -> const Eigen::VectorXd& { return a.r_q; });
+    arc["r_v"] = Block(s, layout.n, [](const ArcSample& a) -> const Eigen::VectorXd& { return a.r_v; });
+  }
+  arc["q"] = Block(s, layout.n, [](const ArcSample& a) -> const Eigen::VectorXd& { return a.q; });
+  arc["v"] = Block(s, layout.n, [](const ArcSample& a) -> const Eigen::VectorXd& { return a.v; });
+  arc["u"] = Block(s, layout.m, [](const ArcSample& a) -> const Eigen::VectorXd& { return a.u; });
+  arc["lambda"] = Per<double>(s, [](const ArcSample& a) { return a.lambda; });
+  arc["g_N"] = Per<double>(s, [](const ArcSample& a) { return a.gap; });
+  arc["contact"] = Per<int>(s, [](const ArcSample& a) { return a.contact ? 1 : 0; });
+  arc["mode"] = Per<int>(s, [](const ArcSample& a) { return a.mode; });
+  arc["sliding_mode"] = Per<int>(s, [](const ArcSample& a) { return a.sliding_mode; });
+  if (layout.reference) {
+    arc["e_euclid"] = Column(run.evaluation.euclidean_error);
+    arc["d_eps"] = Column(run.evaluation.d_eps);
+    arc["V"] = Column(run.evaluation.lyapunov);
+  }
 
   py::list events;
   for (const HybridEvent& e : run.result.arc.events) {
-    py::dict d = EventDict(e.t, e.kind, e.copy, e.j_r, e.j_x, e.value);
+    py::dict d;
+    d["t"] = e.t;
+    d["kind"] = ToString(e.kind);
+    d["copy"] = ToString(e.copy);
+    if (layout.reference) d["j_r"] = e.j_r;
+    d["j_x"] = e.j_x;
     d["mode_before"] = e.mode_before;
     d["mode_after"] = e.mode_after;
+    d["pre"] = CopiesDict(e.pre, layout.reference);
+    d["post"] = CopiesDict(e.post, layout.reference);
+    d["value"] = e.value;
     if (e.kind == EventKind::kSlidingStart || e.kind == EventKind::kSlidingEnd) {
       py::dict sl;
       sl["surface"] = e.sliding.function;
@@ -100,85 +120,71 @@ py::dict RunToDict(const ControllerRun& run) {
   out["controller"] = run.spec.name;
   out["arc"] = arc;
   out["events"] = events;
-  out["summary"] = FromJson(app::ControllerJson(run));  // the entry of summary.json
+  out["summary"] = FromJson(app::ControllerJson(scenario, run));  // the entry of summary.json
   return out;
 }
 
-// An n-DOF scenario's runs, one per law, as {"scenario": {...}, "runs": {law: {"arc": {t, j_r,
-// j_x, r_q, r_v, q, v, u (N × n), lambda, g_N, contact, mode, V}, "events": [...], "summary":
-// {...}}}}.
-py::dict RunMechanicalScenario(const MechanicalScenario& s) {
-  const py::ssize_t n = s.problem.model->num_dofs();
-  py::dict runs;
-  for (std::size_t law = 0; law < s.laws.size(); ++law) {
-    const MechanicalProblem problem = s.ProblemFor(law);
-    MechanicalResult r;
-    {
-      py::gil_scoped_release release;
-      r = MechanicalSimulator(s.solver).Simulate(problem);
-    }
-    const auto rows = static_cast<py::ssize_t>(r.samples.size());
-    py::array_t<double> t(rows), lambda(rows), gap(rows), lyapunov(rows);
-    py::array_t<int> j_r(rows), j_x(rows), contact(rows), mode(rows);
-    std::vector<py::array_t<double>> blocks;
-    for (int b = 0; b < 5; ++b) blocks.emplace_back(std::vector<py::ssize_t>{rows, n});
-    for (py::ssize_t k = 0; k < rows; ++k) {
-      const MechanicalSample& x = r.samples[static_cast<std::size_t>(k)];
-      t.mutable_data()[k] = x.t;
-      lambda.mutable_data()[k] = x.lambda;
-      gap.mutable_data()[k] = x.gap;
-      lyapunov.mutable_data()[k] = x.lyapunov;
-      j_r.mutable_data()[k] = x.j_r;
-      j_x.mutable_data()[k] = x.j_x;
-      contact.mutable_data()[k] = x.contact ? 1 : 0;
-      mode.mutable_data()[k] = x.mode;
-      const Eigen::VectorXd* parts[5] = {&x.r_q, &x.r_v, &x.x_q, &x.x_v, &x.u};
-      for (int b = 0; b < 5; ++b) {
-        auto v = blocks[static_cast<std::size_t>(b)].mutable_unchecked<2>();
-        for (py::ssize_t i = 0; i < n; ++i) v(k, i) = (*parts[b])(i);
-      }
-    }
-    py::dict arc;
-    arc["t"] = t;
-    arc["j_r"] = j_r;
-    arc["j_x"] = j_x;
-    const char* names[5] = {"r_q", "r_v", "q", "v", "u"};
-    for (int b = 0; b < 5; ++b) arc[names[b]] = blocks[static_cast<std::size_t>(b)];
-    arc["lambda"] = lambda;
-    arc["g_N"] = gap;
-    arc["contact"] = contact;
-    arc["mode"] = mode;
-    arc["V"] = lyapunov;
-    py::list events;
-    for (const MechanicalEvent& e : r.events) events.append(EventDict(e.t, e.kind, e.copy, e.j_r, e.j_x, e.value));
-    py::dict summary;
-    summary["status"] = ToString(r.status);
-    summary["message"] = r.message;
-    summary["end_time"] = r.end_time;
-    const TrackingEvaluation m = EvaluateImpacts(r, problem.t0, problem.t_end);
-    summary["reference_impacts"] = m.reference_impacts;  // as summary.json lists them
-    summary["plant_impacts"] = m.plant_impacts;
-    summary["missed_impacts"] = m.missed_impacts;
-    summary["extra_impacts"] = m.extra_impacts;
-    summary["contact_drift"] = py::make_tuple(r.contact_gap_drift, r.contact_velocity_drift);
-    summary["u_requested_max"] = r.u_requested_max;
-    summary["saturated_fraction"] = r.saturated_fraction;
-    summary["lyapunov_rise_flow"] = r.lyapunov_rise_flow;
-    summary["lyapunov_rise_jump"] = r.lyapunov_rise_jump;
-    py::dict run;
-    run["controller"] = s.laws[law].name;
-    run["arc"] = arc;
-    run["events"] = events;
-    run["summary"] = summary;
-    runs[py::str(s.laws[law].name)] = run;
-  }
-  py::dict scenario;
-  scenario["name"] = s.name;
-  scenario["model"] = s.problem.model->Describe();
-  scenario["n"] = n;
+py::dict SweepColumns(const SweepGrid& grid, const std::vector<SweepRow>& rows) {
+  using Number = std::function<double(const SweepRow&)>;
+  using Count = std::function<long(const SweepRow&)>;
+  using Word = std::function<std::string(const SweepRow&)>;
+  const std::map<std::string, Number> numbers = {
+      {"d_eps_initial", [](const SweepRow& r) { return r.d_eps_initial; }},
+      {"d_eps_final", [](const SweepRow& r) { return r.d_eps_final; }},
+      {"d_eps_ultimate", [](const SweepRow& r) { return r.d_eps_ultimate; }},
+      {"time_to_converge", [](const SweepRow& r) { return r.time_to_converge; }},
+      {"e_euclid_initial", [](const SweepRow& r) { return r.e_euclid_initial; }},
+      {"e_euclid_final", [](const SweepRow& r) { return r.e_euclid_final; }},
+      {"max_impact_mismatch", [](const SweepRow& r) { return r.max_impact_mismatch; }},
+      {"last_impact_mismatch", [](const SweepRow& r) { return r.last_impact_mismatch; }},
+      {"end_time", [](const SweepRow& r) { return r.end_time; }},
+      {"u_requested_max", [](const SweepRow& r) { return r.u_requested_max; }},
+      {"saturated_fraction", [](const SweepRow& r) { return r.saturated_fraction; }},
+  };
+  const std::map<std::string, Count> counts = {
+      {"converged", [](const SweepRow& r) { return r.converged ? 1L : 0L; }},
+      {"reference_impact_count", [](const SweepRow& r) { return r.reference_impact_count; }},
+      {"plant_impact_count", [](const SweepRow& r) { return r.plant_impact_count; }},
+      {"missed_impacts", [](const SweepRow& r) { return r.missed_impacts; }},
+      {"extra_impacts", [](const SweepRow& r) { return r.extra_impacts; }},
+      {"contacts", [](const SweepRow& r) { return r.contacts; }},
+      {"sliding", [](const SweepRow& r) { return r.sliding; }},
+  };
+  const std::map<std::string, Word> words = {
+      {"controller", [](const SweepRow& r) { return r.controller; }},
+      {"status", [](const SweepRow& r) { return r.status; }},
+      {"verdict", [](const SweepRow& r) { return r.verdict; }},
+      {"theorem_two", [](const SweepRow& r) { return r.theorem_two; }},
+      {"message", [](const SweepRow& r) { return r.message; }},
+  };
   py::dict result;
-  result["scenario"] = scenario;
-  result["runs"] = runs;
+  std::stringstream header(SweepCsvHeader(grid));
+  std::string column;
+  std::size_t axis = 0;
+  while (std::getline(header, column, ',')) {
+    if (!column.empty() && column.back() == '\n') column.pop_back();
+    if (axis < grid.axes().size()) {
+      std::vector<double> v;
+      for (const SweepRow& r : rows) v.push_back(r.values[axis]);
+      result[py::str(column)] = Column(v);
+      ++axis;
+    } else if (const auto n = numbers.find(column); n != numbers.end()) {
+      std::vector<double> v;
+      for (const SweepRow& r : rows) v.push_back(n->second(r));
+      result[py::str(column)] = Column(v);
+    } else if (const auto c = counts.find(column); c != counts.end()) {
+      std::vector<long> v;
+      for (const SweepRow& r : rows) v.push_back(c->second(r));
+      result[py::str(column)] = column == "converged" ? py::array(py::cast(std::vector<bool>(v.begin(), v.end())))
+                                                      : py::array(py::cast(v));
+    } else if (const auto w = words.find(column); w != words.end()) {
+      std::vector<std::string> v;
+      for (const SweepRow& r : rows) v.push_back(w->second(r));
+      result[py::str(column)] = v;
+    } else {
+      throw std::logic_error("SweepColumns: no field for sweep.csv's column '" + column + "'");
+    }
+  }
   return result;
 }
 

@@ -2,299 +2,46 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <pybind11/functional.h>
-#include <pybind11/eval.h>
+#include <Eigen/Cholesky>
+#include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
-#include <pybind11/eigen.h>
 
-#include "hytrack/controllers/controller_registry.h"
 #include "hytrack/models/callable_force.h"
 #include "hytrack/models/callable_mechanical_model.h"
+#include "hytrack/models/one_dof_plant.h"
+#include "hytrack/models/one_dof_reference.h"
 #include "hytrack/models/validation.h"
 
 namespace py = pybind11;
 
 namespace hytrack::python {
-namespace {
 
-// The `params` a Python law's callables get (when they take a `params` argument): a dict that
-// records which keys were read, so that a sweep can say when its axis is read by no law.
-py::object ParamsClass() {
-  static py::object cls;
-  if (!cls) {
-    py::dict scope;
-    py::exec(R"(
-class Params(dict):
-    """The law's gains and the values set for this run; reads are recorded in .read."""
-    def __init__(self, values, read):
-        super().__init__(values)
-        self.read = read
-    def __getitem__(self, key):
-        self.read.add(key)
-        return super().__getitem__(key)
-    def get(self, key, default=None):
-        self.read.add(key)
-        return super().get(key, default)
-)", scope);
-    cls = scope["Params"];
-  }
-  return cls;
-}
-
-// Whether callable `f` takes a keyword argument `params` (or **kwargs).
-bool TakesParams(const py::object& f) {
-  if (f.is_none()) return false;
-  try {
-    const py::object sig = py::module_::import("inspect").attr("signature")(f);
-    for (const auto& item : sig.attr("parameters").attr("values")()) {
-      const std::string name = item.attr("name").cast<std::string>();
-      const std::string kind = py::str(item.attr("kind")).cast<std::string>();
-      if (name == "params" || kind == "VAR_KEYWORD") return true;
-    }
-  } catch (const py::error_already_set&) {
-    return false;  // a builtin without a signature: called without params
-  }
-  return false;
-}
-
-// A tracking law defined in Python: a dict of callables (README "Python", your own law)
-//   control(t, r1, r2, x1, x2, f_r, f_x, u_ff, mode[, params]) -> float   (required)
-//   switching(t, r1, r2, x1, x2[, params]) -> n_switching floats           (optional)
-//   mode(signs[, params]) -> int in [0, n_modes), signs a tuple of ±1       (optional, default 0)
-//   rates(t, r1, r2, x1, x2, dr1, dr2, dx1, dx2[, params]) -> n floats      (optional: ṡ along a field)
-//   watches(i, signs[, params]) -> bool: whether s_i can end the mode       (optional, default True)
-// `params` is {"kp", "kd", "eps", "P", and every key set for the run or the sweep point}.
-// Every call takes the GIL: the slow path.
-class PythonLaw final : public TrackingController {
- public:
-  PythonLaw(std::string name, py::dict definition, const ControllerSpec& spec, py::object reads)
-      : name_(std::move(name)), restitution_(spec.gains.restitution) {
-    py::gil_scoped_acquire gil;
-    static const std::vector<std::string> kKeys = {"control", "switching", "n_switching", "mode",
-                                                   "n_modes", "watches", "rates"};
-    std::string known;
-    for (const std::string& k : kKeys) known += (known.empty() ? "" : ", ") + k;
-    for (const auto& [key, value] : definition) {
-      const std::string k = py::str(key).cast<std::string>();
-      if (std::find(kKeys.begin(), kKeys.end(), k) == kKeys.end()) {
-        Refuse("['" + k + "']", "a known key: " + known);
-      }
-    }
-    auto callable = [&](const char* key) {
-      if (!definition.contains(key)) return py::object(py::none());
-      py::object f = definition[key];
-      if (!PyCallable_Check(f.ptr())) Refuse(std::string("['") + key + "'] = " + Repr(f), "a callable");
-      return f;
-    };
-    auto integer = [&](const char* key, long fallback) {
-      if (!definition.contains(key)) return fallback;
-      py::object v = definition[key];
-      if (!py::isinstance<py::int_>(v) || py::isinstance<py::bool_>(v)) {
-        Refuse(std::string("['") + key + "'] = " + Repr(v), "an integer");
-      }
-      return v.cast<long>();
-    };
-    control_ = callable("control");
-    if (control_.is_none()) Refuse("['control']", "given (control(t, r1, r2, x1, x2, f_r, f_x, u_ff, mode) -> float)");
-    switching_ = callable("switching");
-    mode_ = callable("mode");
-    rates_ = callable("rates");
-    watches_ = callable("watches");
-    const long n = integer("n_switching", 0);
-    if (n < 0 || n > 16 || (n > 0 && switching_.is_none())) {
-      Refuse("['n_switching'] = " + std::to_string(n), "0 <= n_switching <= 16, with a 'switching' callable when > 0");
-    }
-    n_ = static_cast<int>(n);
-    const long modes = integer("n_modes", mode_.is_none() ? 1 : (1L << n_));
-    if (modes < 1) Refuse("['n_modes'] = " + std::to_string(modes), "n_modes >= 1");
-    n_modes_ = static_cast<int>(modes);
-    // params: the law's gains and the values set for this run.
-    py::dict values;
-    values["kp"] = spec.gains.kp;
-    values["kd"] = spec.gains.kd;
-    values["eps"] = spec.gains.restitution;
-    values["P"] = py::make_tuple(py::make_tuple(spec.gains.P(0, 0), spec.gains.P(0, 1)),
-                                 py::make_tuple(spec.gains.P(1, 0), spec.gains.P(1, 1)));
-    for (const auto& [key, value] : spec.parameters) values[py::str(key)] = value;
-    params_ = ParamsClass()(values, reads.is_none() ? py::object(py::set()) : reads);
-    for (const py::object* f : {&control_, &switching_, &mode_, &rates_, &watches_}) takes_params_.push_back(TakesParams(*f));
-    // Every sign combination must have a mode, as a YAML law's must.
-    if (!mode_.is_none()) {
-      std::vector<int> signs(static_cast<std::size_t>(n_));
-      for (long combo = 0; combo < (1L << n_); ++combo) {
-        for (int i = 0; i < n_; ++i) signs[static_cast<std::size_t>(i)] = (combo >> i) & 1 ? -1 : 1;
-        ModeFromSignsLocked(signs.data(), true);
-      }
-    }
-  }
-  ~PythonLaw() override {
-    py::gil_scoped_acquire gil;
-    control_ = switching_ = mode_ = rates_ = watches_ = params_ = py::object();
-  }
-
-  std::string Name() const override { return name_; }
-  double Restitution() const override { return restitution_; }
-  int NumSwitchingFunctions() const override { return n_; }
-  void SwitchingFunctions(double t, const State& r, const State& x, double* s) const override {
-    py::gil_scoped_acquire gil;
-    Values(Call(switching_, 1, "switching", t, r(0), r(1), x(0), x(1)), "switching", s);
-  }
-  bool SwitchingRates(double t, const State& r, const State& x, const State& dr, const State& dx,
-                      double* s_dot) const override {
-    if (rates_.is_none()) return false;
-    py::gil_scoped_acquire gil;
-    Values(Call(rates_, 3, "rates", t, r(0), r(1), x(0), x(1), dr(0), dr(1), dx(0), dx(1)), "rates", s_dot);
-    return true;
-  }
-  bool Watches(int i, const int* signs) const override {
-    if (watches_.is_none()) return true;
-    py::gil_scoped_acquire gil;
-    const py::object w = Call(watches_, 4, "watches", i, Signs(signs));
-    try {
-      return w.cast<bool>();
-    } catch (const py::cast_error&) {
-      throw std::runtime_error(Where("watches") + " returned " + Repr(w) + ", not a bool");
-    }
-  }
-  int ModeFromSigns(const int* signs) const override {
-    if (mode_.is_none()) return 0;
-    py::gil_scoped_acquire gil;
-    return ModeFromSignsLocked(signs, false);
-  }
-  double Control(double t, const State& r, const State& x, const ModelTerms& m, int mode) const override {
-    py::gil_scoped_acquire gil;
-    const py::object value = Call(control_, 0, "control", t, r(0), r(1), x(0), x(1), m.f_r, m.f_x, m.u_ff, mode);
-    double u = 0.0;
-    try {
-      if (py::isinstance<py::str>(value) || py::isinstance<py::bytes>(value)) throw py::cast_error();
-      u = value.cast<double>();
-    } catch (const py::cast_error&) {
-      throw std::runtime_error(Where("control") + " returned " + Repr(value) + " at t = " + FormatShortest(t) +
-                               ", not a float");
-    }
-    if (!std::isfinite(u)) {
-      throw std::runtime_error(Where("control") + " returned " + FormatShortest(u) + " at t = " + FormatShortest(t));
-    }
-    return u;
-  }
-
- private:
-  [[noreturn]] void Refuse(const std::string& field, const std::string& rule) const {
-    throw std::invalid_argument("laws['" + name_ + "']" + field + ". Violated constraint: " + rule + ".");
-  }
-  std::string Where(const char* what) const { return "law '" + name_ + "': " + what + "()"; }
-  static std::string Repr(const py::handle& v) { return py::repr(v).cast<std::string>(); }
-  py::tuple Signs(const int* signs) const {
-    py::tuple t(n_);
-    for (int k = 0; k < n_; ++k) t[k] = signs[k];
-    return t;
-  }
-  // With the GIL held. `refuse` set: a bad mode is a bad definition (std::invalid_argument).
-  int ModeFromSignsLocked(const int* signs, bool refuse) const {
-    const py::tuple t = Signs(signs);
-    const py::object m = Call(mode_, 2, "mode", t);
-    const bool integer = py::isinstance<py::int_>(m) && !py::isinstance<py::bool_>(m);
-    const long mode = integer ? m.cast<long>() : -1;
-    if (!integer || mode < 0 || mode >= n_modes_) {
-      const std::string message = Where("mode") + " returned " + Repr(m) + " for the signs " + Repr(t) +
-                                  ". Violated constraint: an integer in [0, n_modes = " + std::to_string(n_modes_) +
-                                  ") (give 'n_modes' for more modes).";
-      if (refuse) throw std::invalid_argument(message);
-      throw std::runtime_error(message);
-    }
-    return static_cast<int>(mode);
-  }
-  template <typename... Args>
-  py::object Call(const py::object& f, int which, const char* what, Args... args) const {
-    try {
-      if (takes_params_[static_cast<std::size_t>(which)]) return f(args..., py::arg("params") = params_);
-      return f(args...);
-    } catch (py::error_already_set& e) {
-      throw std::runtime_error(Where(what) + " raised " + e.what());
-    }
-  }
-  void Values(const py::object& result, const char* what, double* out) const {
-    py::sequence seq;
-    try {
-      if (py::isinstance<py::str>(result)) throw py::cast_error();
-      seq = result.cast<py::sequence>();
-    } catch (const py::cast_error&) {
-      throw std::runtime_error(Where(what) + " returned " + Repr(result) + ", not a sequence of " +
-                               std::to_string(n_) + " floats");
-    }
-    if (static_cast<int>(py::len(seq)) != n_) {
-      throw std::runtime_error(Where(what) + " returned " + std::to_string(py::len(seq)) +
-                               " values. Violated constraint: n_switching = " + std::to_string(n_) + " values.");
-    }
-    for (int i = 0; i < n_; ++i) {
-      try {
-        out[i] = seq[i].cast<double>();
-      } catch (const py::cast_error&) {
-        throw std::runtime_error(Where(what) + " returned " + Repr(seq[i]) + " as value " + std::to_string(i) +
-                                 ", not a float");
-      }
-    }
-  }
-
-  std::string name_;
-  double restitution_;
-  int n_ = 0;
-  int n_modes_ = 1;
-  py::object control_, switching_, mode_, rates_, watches_, params_;
-  std::vector<bool> takes_params_;  // control, switching, mode, rates, watches
-};
-
-}  // namespace
-
-// A Python callable f(t, x1, x2) as a Force; the GIL is taken for each call (the slow path).
 std::shared_ptr<const Force> PythonForce(py::function f, const std::string& what) {
   auto holder = std::make_shared<py::function>(std::move(f));
   return std::make_shared<CallableForce>(
-      [holder](double t, double x1, double x2) {
+      [holder, what](double t, double x1, double x2) {
         py::gil_scoped_acquire gil;
-        return (*holder)(t, x1, x2).cast<double>();
+        try {
+          const py::object v = (*holder)(t, x1, x2);
+          if (py::isinstance<py::str>(v)) throw py::cast_error();
+          return v.cast<double>();
+        } catch (py::error_already_set& e) {
+          throw std::runtime_error(what + " raised " + std::string(e.what()));
+        } catch (const py::cast_error&) {
+          throw std::runtime_error(what + " did not return a float at t = " + FormatShortest(t));
+        }
       },
       "Python callable (" + what + ")");
 }
 
-// Python laws by name; `reads` gets, per law, the set of params keys its callables read.
-std::map<std::string, LawFactory> PythonLaws(const std::optional<py::dict>& laws, py::dict* reads) {
-  std::map<std::string, LawFactory> out;
-  if (!laws) return out;
-  for (const auto& [key, value] : *laws) {
-    const std::string name = key.cast<std::string>();
-    if (ControllerRegistry::BuiltIn().Contains(name)) {
-      throw std::invalid_argument("laws['" + name + "']: a Python law needs a name of its own, not one of " +
-                                  ControllerRegistry::BuiltIn().NameList());
-    }
-    if (!py::isinstance<py::dict>(value)) {
-      throw std::invalid_argument("laws['" + name + "'] = " + py::repr(value).cast<std::string>() +
-                                  ". Violated constraint: a dict {control, switching, n_switching, mode, ...}.");
-    }
-    const py::dict definition = value.cast<py::dict>();
-    py::set read;
-    if (reads != nullptr) (*reads)[py::str(name)] = read;
-    ControllerSpec defaults;
-    PythonLaw check(name, definition, defaults, py::set());  // refuses a bad definition now
-    py::object shared = read;
-    auto holder = std::make_shared<py::object>(shared);
-    out[name] = [name, definition, holder](const ControllerSpec& spec) {
-      py::gil_scoped_acquire gil;  // copying the dict takes a reference
-      return std::make_shared<PythonLaw>(name, definition, spec, *holder);
-    };
-  }
-  return out;
-}
-
-// A Python callable u_ff(t) (or u_ff(t, x1, x2)) as a feedforward; errors name "feedforward".
 std::shared_ptr<const Force> PythonFeedforward(py::function f) {
   bool one_argument = false;
   try {
@@ -320,29 +67,26 @@ std::shared_ptr<const Force> PythonFeedforward(py::function f) {
       "Python callable (u_ff)");
 }
 
-// Evaluates each Python law and force once at the start, so that a wrong definition is a
-// ValueError naming the law before anything runs, not a model_failure in the middle.
-void ProbePythonPieces(const Scenario& s, bool python_force, bool python_feedforward) {
-  auto value_error = [](const std::string& what) { throw std::invalid_argument(what); };
-  double f_r = 0.0, f_x = 0.0, u_ff = 0.0;
-  try {
-    f_r = s.plant->force().Value(s.t0, s.r0(0), s.r0(1), s.plant->force().Piece(s.t0, s.t_end));
-    f_x = s.plant->force().Value(s.t0, s.x0(0), s.x0(1), s.plant->force().Piece(s.t0, s.t_end));
-    if (s.feedforward) u_ff = s.feedforward->Value(s.t0, s.r0(0), s.r0(1), s.feedforward->Piece(s.t0, s.t_end));
-  } catch (const std::exception& e) {
-    if (python_force || python_feedforward) value_error(e.what());
+void ReplacePlantPieces(Scenario* s, const std::optional<py::function>& force,
+                        const std::optional<py::function>& feedforward) {
+  if (!force && !feedforward) return;
+  const auto plant = std::dynamic_pointer_cast<const OneDofPlant>(s->model);
+  if (s->model_type != "plant" || !plant) {
+    throw std::invalid_argument(std::string(force ? "force=" : "feedforward=") +
+                                " replaces the 1-DOF plant's f or u_ff; this scenario's model is '" + s->model_type +
+                                "'. Violated constraint: a scenario with a plant: section (write the model's terms in "
+                                "its model: section, or give model= for a Python model).");
   }
-  for (const ControllerSpec& spec : s.controllers) {
-    if (!spec.factory) continue;
-    try {
-      const std::shared_ptr<const TrackingController> law = spec.factory(spec);
-      std::vector<double> sw(static_cast<std::size_t>(law->NumSwitchingFunctions()));
-      if (!sw.empty()) law->SwitchingFunctions(s.t0, s.r0, s.x0, sw.data());
-      const int mode = law->SelectMode(s.t0, s.r0, s.x0);
-      law->Control(s.t0, s.r0, s.x0, ModelTerms{f_r, f_x, u_ff}, mode);
-    } catch (const std::exception& e) {
-      value_error(e.what() + std::string(" (at the initial state t = ") + FormatShortest(s.t0) + ")");
-    }
+  std::shared_ptr<const Force> f = force ? PythonForce(*force, "force= f(t, x1, x2)") : plant->force_ptr();
+  s->model = std::make_shared<OneDofPlant>(f, plant->restitution());
+  if (const auto reference = std::dynamic_pointer_cast<const OneDofReference>(s->reference)) {
+    std::shared_ptr<const Force> u_ff = feedforward ? PythonFeedforward(*feedforward) : reference->feedforward();
+    // A user's f or u_ff has no known closed form: the reference is integrated from r(t0).
+    s->reference = std::make_shared<OneDofReference>(nullptr, u_ff, f);
+    s->reference_source = ReferenceSource::kIntegrated;
+    s->bouncing_ball.reset();
+  } else if (feedforward) {
+    throw std::invalid_argument("feedforward= replaces the reference's u_ff; this scenario has reference: none.");
   }
 }
 
@@ -396,6 +140,62 @@ std::shared_ptr<const MechanicalModel> PythonMechanicalModel(const py::dict& mod
     return std::make_shared<CallableMechanicalModel>(std::move(d));
   } catch (const std::runtime_error& e) {  // a callable failed while W was checked
     throw std::invalid_argument(e.what());
+  }
+}
+
+namespace {
+
+// r(t0) and r̈(t0) of the scenario's reference, as the run starts it (NaN without one).
+void ReferenceAtStart(const Scenario& s, Eigen::VectorXd* r_q, Eigen::VectorXd* r_v, Eigen::VectorXd* r_a) {
+  const int n = s.num_dofs();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  *r_q = *r_v = *r_a = Eigen::VectorXd::Constant(n, nan);
+  if (!s.reference) return;
+  if (s.r_q0.size() == n && s.r_v0.size() == n) {
+    *r_q = s.r_q0;
+    *r_v = s.r_v0;
+  } else if (s.reference->HasClosedForm()) {
+    s.reference->Evaluate(s.t0, r_q, r_v);
+  }
+  const int piece = s.reference->Piece(s.t0, s.t_end);
+  if (s.reference->AccelerationFromTheModel()) {
+    Eigen::VectorXd u_ff, h;
+    Eigen::MatrixXd M;
+    s.reference->CalcFeedforward(s.t0, piece, &u_ff);
+    s.model->CalcMassMatrix(*r_q, &M);
+    s.model->CalcBiasTerm(s.t0, *r_q, *r_v, &h);
+    *r_a = M.llt().solve(u_ff - h);
+  } else if (s.reference->HasClosedForm()) {
+    Eigen::VectorXd q, v;
+    s.reference->EvaluateOnFlight(s.t0, s.reference->FlightAt(s.t0), piece, &q, &v, r_a);
+  }
+}
+
+}  // namespace
+
+void ProbePythonPieces(const Scenario& s, bool python_model) {
+  const std::string at = " (at the initial state t = " + FormatShortest(s.t0) + ")";
+  Eigen::MatrixXd M;
+  Eigen::VectorXd h, r_q, r_v, r_a;
+  try {
+    s.model->CalcMassMatrix(s.q0, &M);
+    s.model->CalcBiasTerm(s.t0, s.q0, s.v0, &h);
+    ReferenceAtStart(s, &r_q, &r_v, &r_a);
+  } catch (const std::exception& e) {
+    if (!python_model) return;  // a built-in piece's failure is the run's to report
+    throw std::invalid_argument(e.what() + at);
+  }
+  const ImpactHistory history;
+  for (const ControllerSpec& spec : s.controllers) {
+    if (!spec.factory) continue;
+    try {
+      const std::shared_ptr<const TrackingLaw> law = MakeLaw(spec, s.SetupFor(spec));
+      const LawInput in(s.t0, r_q, r_v, r_a, s.q0, s.v0, M, h, *s.model, history, s.reference != nullptr);
+      Eigen::VectorXd u(s.model->num_inputs());
+      law->Control(in, law->SelectMode(in), u);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(e.what() + at);
+    }
   }
 }
 

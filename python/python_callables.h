@@ -1,11 +1,9 @@
 #pragma once
 
-// (Python module) Python callables as the library's pieces: forces, feedforwards and tracking
-// laws (README "Python"), each call taking the GIL, and the probe that checks them at the
-// initial state before a run.
+// (Python module) Python callables as the library's pieces: the 1-DOF plant's force and
+// feedforward, an n-DOF model, each call taking the GIL; and the probe that evaluates a
+// scenario's Python pieces at its initial state before it runs.
 
-#include <functional>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -18,27 +16,28 @@
 
 namespace hytrack::python {
 
-/// Builds a law for a controller spec (its gains and set values); see ControllerSpec::factory.
-using LawFactory = std::function<std::shared_ptr<const TrackingController>(const ControllerSpec&)>;
-
 /// A Python callable f(t, x1, x2) as a Force; `what` names it in messages.
 std::shared_ptr<const Force> PythonForce(pybind11::function f, const std::string& what);
 
 /// A Python callable u_ff(t) (or u_ff(t, x1, x2)) as a feedforward; errors name "feedforward=".
 std::shared_ptr<const Force> PythonFeedforward(pybind11::function f);
 
-/// Python laws by name (dicts of callables); `reads` gets, per law, the set of params keys its
-/// callables read. @throws std::invalid_argument for a definition that is not a law.
-std::map<std::string, LawFactory> PythonLaws(const std::optional<pybind11::dict>& laws,
-                                             pybind11::dict* reads = nullptr);
+/// Replaces the 1-DOF plant's force f (plant and reference) and/or the reference's
+/// feedforward u_ff by Python callables. The closed form no longer holds: the reference is
+/// integrated from r(t0) (the closed form's value at t0 when the scenario gives none).
+/// @throws std::invalid_argument when the scenario's model is not the 1-DOF plant.
+void ReplacePlantPieces(Scenario* s, const std::optional<pybind11::function>& force,
+                        const std::optional<pybind11::function>& feedforward);
 
 /// An n-DOF model from a dict of Python callables {"n", "M": M(q) -> n x n, "h": h(t, q, v) -> n,
 /// "g_N": g_N(q) -> float, "W": W(q) -> n (optional), "restitution"} (q, v NumPy arrays); errors
 /// name the callable. @throws std::invalid_argument for an unknown key or a missing callable.
 std::shared_ptr<const MechanicalModel> PythonMechanicalModel(const pybind11::dict& model);
 
-/// Evaluates each Python law and force once at the start, so that a wrong definition is a
-/// ValueError naming the law before anything runs, not a model_failure in the middle.
-void ProbePythonPieces(const Scenario& s, bool python_force, bool python_feedforward);
+/// Evaluates the model and every law with a factory (the Python laws) once at the initial state,
+/// so that a wrong definition is a ValueError naming it before anything runs, not a
+/// model_failure in the middle. `python_model`: the model's own errors are ValueErrors too.
+/// @throws std::invalid_argument naming the piece and the initial time.
+void ProbePythonPieces(const Scenario& s, bool python_model);
 
 }  // namespace hytrack::python

@@ -414,7 +414,11 @@ template <int N>
 int HybridRun<N>::SelectMode(double t, Copies* c, double segment_end, std::vector<int>* signs) {
   if (law_ == nullptr) return 0;
   if (uses_history_) return law_->HistoryMode(t, phase_.history);
-  if (num_switching_ == 0) return law_->NextMode(nullptr, phase_.mode);
+  if (num_switching_ == 0) {
+    // A sampled law with switching functions holds the mode of its last sample (TakeSample).
+    if (law_->NumSwitchingFunctions() > 0) return std::max(phase_.mode, 0);
+    return law_->NextMode(nullptr, phase_.mode);
+  }
   const std::vector<double>& s = model_.SwitchingFunctionsAt(t, c);
   bool any_zero = false;
   for (int i = 0; i < num_switching_; ++i) {

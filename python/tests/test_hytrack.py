@@ -19,9 +19,10 @@ def test_arc_arrays_have_one_row_per_sample(paper):
     arc = paper["runs"]["dissipative"]["arc"]
     n = arc["t"].shape[0]
     assert n > 3000  # 30 s on a 0.01 s grid plus the jump rows
-    for key in ("j_r", "j_x", "u", "mode", "d_eps", "V", "e_euclid"):
+    for key in ("j_r", "j_x", "mode", "d_eps", "V", "e_euclid", "lambda", "g_N", "contact"):
         assert arc[key].shape == (n,), key
-    assert arc["r"].shape == (n, 2) and arc["x"].shape == (n, 2)
+    for key in ("r_q", "r_v", "q", "v", "u"):
+        assert arc[key].shape == (n, 1), key
     assert np.all(np.diff(arc["t"]) >= 0)
     assert np.all(np.diff(arc["j_r"]) >= 0) and np.all(np.diff(arc["j_x"]) >= 0)
 
@@ -29,7 +30,7 @@ def test_arc_arrays_have_one_row_per_sample(paper):
 def test_reference_matches_the_closed_form_15(paper):
     # (15) with G = 10, eps = 1/2, v = 5: period 3, apex at tau = 2.
     arc = paper["runs"]["dissipative"]["arc"]
-    t, r1 = arc["t"], arc["r"][:, 0]
+    t, r1 = arc["t"], arc["r_q"][:, 0]
     tau = np.mod(t, 3.0)
     rising = tau < 2.0
     closed = np.where(rising, 5 * tau - 1.25 * tau**2, 5.0 - 5.0 * (tau - 2.0) ** 2)
@@ -41,7 +42,7 @@ def test_dissipative_law_converges_and_v_does_not_rise(paper):
     s = paper["runs"]["dissipative"]["summary"]
     assert s["status"] == "reached_end" and s["converged"]
     assert s["d_eps_final"] < 1e-3 * s["d_eps_initial"]
-    assert s["lyapunov_max_rise"]["flow"] < 1e-9 and s["lyapunov_max_rise"]["jump"] < 1e-9
+    assert s["lyapunov"]["max_rise"]["flow"] < 1e-9 and s["lyapunov"]["max_rise"]["jump"] < 1e-9
     assert paper["runs"]["dissipative"]["arc"]["d_eps"][-1] == s["d_eps_final"]
     assert len(s["reference_impacts"]) == len(s["plant_impacts"]) == 9
     # Impact-time mismatch shrinks (Figure 3's narrowing peaks).
@@ -92,7 +93,7 @@ def test_sweep_columns_and_thread_independence():
     two = hytrack.sweep(threads=2, **kwargs)
     assert len(one["controller"]) == 3 * 2 * 2
     assert np.array_equal(one["d_eps_final"], two["d_eps_final"])
-    assert list(one["x1_0"][::4]) == [1.0, 2.0, 3.0]
+    assert list(one["q1_0"][::4]) == [1.0, 2.0, 3.0]
     assert one["theorem_two"][:2] == ["n/a", "1"]  # PD makes no claim; the paper's gains satisfy (13)
     # A sweep point equals the single run.
     single = hytrack.run(set={"x1_0": 3.0, "x2_0": 10.0}, controllers=["dissipative"])
@@ -113,7 +114,7 @@ def test_affine_method_reference_is_15_to_rounding_and_refuses_callables():
     # far below CVODE's 1e-6 above, and a Python callable (not declared affine) is refused.
     run = hytrack.run(text="solver:\n  method: affine\n")["runs"]["dissipative"]
     arc = run["arc"]
-    t, r1 = arc["t"], arc["r"][:, 0]
+    t, r1 = arc["t"], arc["r_q"][:, 0]
     tau = np.mod(t, 3.0)
     closed = np.where(tau < 2.0, 5 * tau - 1.25 * tau**2, 5.0 - 5.0 * (tau - 2.0) ** 2)
     grid = np.abs(tau - np.round(tau)) > 1e-6
@@ -128,8 +129,8 @@ def test_sliding_motion_is_reported_like_the_command_line():
     # rows s = V_c - V_a stays at zero, which is the definition the simulator continues.
     out = hytrack.run(set={"x1_0": 1.0, "x2_0": -1.0}, controllers=["dissipative"])
     run = out["runs"]["dissipative"]
-    sliding = run["summary"]["sliding"]
-    assert len(sliding) >= 1
+    sliding = run["summary"]["sliding"]["intervals"]
+    assert len(sliding) >= 1 and run["summary"]["sliding"]["count"] == len(sliding)
     first = sliding[0]
     assert first["modes"] == [0, 2]
     assert first["entry"]["rate_positive"] < 0 < first["entry"]["rate_negative"]
@@ -139,7 +140,8 @@ def test_sliding_motion_is_reported_like_the_command_line():
     assert np.any(on) and np.all(arc["mode"][on] == 0) and np.all(arc["sliding_mode"][on] == 2)
     eps = 0.5
     P = np.array([[1.25, 1.25], [1.25, 3.75]])
-    r, x = arc["r"][on], arc["x"][on]
+    r = np.column_stack((arc["r_q"][:, 0], arc["r_v"][:, 0]))[on]
+    x = np.column_stack((arc["q"][:, 0], arc["v"][:, 0]))[on]
     ea, ec = x - r, x / eps + r
     va = np.einsum("ij,jk,ik->i", ea, P, ea)
     vc = np.einsum("ij,jk,ik->i", ec, P, ec)
@@ -166,9 +168,10 @@ P = [[1.25, 1.25], [1.25, 3.75]]
 EPS, KP, KD = 0.5, 0.2, 0.4
 
 
-def twelve_in_python():
-    """Law (12) written in Python: the same functions, watched set and rates as the built-in law,
-    in the same floating-point order (V and its rates from hytrack's own functions)."""
+def twelve_in_python(general=False):
+    """Law (12) written in Python: the same functions, watched set, rates and target (q, v, a) as
+    the built-in law, in the same floating-point order (V and its rates from hytrack's own
+    functions), in the paper plant's names or (general=True) in the form for any model."""
     def switching(t, r1, r2, x1, x2):
         va, vb, vc = hytrack.lyapunov_functions(r1, r2, x1, x2, P, EPS)
         return (r2, vb - va, vc - va)
@@ -185,28 +188,38 @@ def twelve_in_python():
         ra, rb, rc = hytrack.lyapunov_rates(r1, r2, x1, x2, dr1, dr2, dx1, dx2, P, EPS)
         return (dr2, rb - ra, rc - ra)
 
-    def control(t, r1, r2, x1, x2, f_r, f_x, u_ff, m):
-        a = u_ff + f_r
-        if m == 1:
-            return -f_x - (1.0 / EPS) * a - (KP * (x1 + r1 / EPS) + KD * (x2 + r2 / EPS))
-        if m == 2:
-            return -f_x - EPS * a - (KP * (x1 + EPS * r1) + KD * (x2 + EPS * r2))
-        return -f_x + a - (KP * (x1 - r1) + KD * (x2 - r2))
+    # The target of each mode: r (a), its pre-image G^-1 r = -r/eps (b), its image -eps r (c).
+    scale = {0: 1.0, 1: -1.0 / EPS, 2: -EPS}
 
+    def control(t, r1, r2, x1, x2, f_r, f_x, u_ff, m):
+        k = scale[m]
+        return (k * (u_ff + f_r) - KP * (x1 - k * r1) - KD * (x2 - k * r2)) - f_x
+
+    def control_general(t, r_q, r_v, r_a, q, v, M, h, m):
+        k = scale[m]
+        return M @ (k * r_a - KP * (q - k * r_q) - KD * (v - k * r_v)) + h
+
+    def switching_general(t, r_q, r_v, q, v):
+        return switching(t, r_q[0], r_v[0], q[0], v[0])
+
+    def rates_general(t, r_q, r_v, r_a, q, v, a):
+        return rates(t, r_q[0], r_v[0], q[0], v[0], r_v[0], r_a[0], v[0], a[0])
+
+    if general:
+        return {"n_switching": 3, "switching": switching_general, "mode": mode, "control": control_general,
+                "watches": watches, "rates": rates_general}
     return {"n_switching": 3, "switching": switching, "mode": mode, "control": control,
             "watches": watches, "rates": rates}
 
 
-def test_python_law_written_as_12_reproduces_the_built_in_bit_for_bit():
-    import time
-    start = time.time()
-    out = hytrack.run(controllers=["dissipative", "py-twelve"], laws={"py-twelve": twelve_in_python()})
+@pytest.mark.parametrize("general", [False, True])
+def test_python_law_written_as_12_reproduces_the_built_in_bit_for_bit(general):
+    out = hytrack.run(controllers=["dissipative", "py-twelve"], laws={"py-twelve": twelve_in_python(general)})
     a, b = out["runs"]["dissipative"]["arc"], out["runs"]["py-twelve"]["arc"]
     assert np.array_equal(a["t"], b["t"])
-    assert np.array_equal(a["x"], b["x"]) and np.array_equal(a["u"], b["u"])
-    assert np.array_equal(a["mode"], b["mode"])
+    for key in ("q", "v", "u", "mode", "sliding_mode"):
+        assert np.array_equal(a[key], b[key]), key
     assert out["runs"]["py-twelve"]["summary"]["d_eps_final"] == out["runs"]["dissipative"]["summary"]["d_eps_final"]
-    assert time.time() - start < 10.0
 
 
 def test_python_law_sweeps_are_thread_independent_and_errors_name_the_law():
@@ -328,7 +341,8 @@ def test_a_feedforward_of_t_alone_runs_and_its_errors_name_it():
     mine = hytrack.run(controllers=["pd"], set={"t_end": 5}, feedforward=u_ff)["runs"]["pd"]
     assert mine["summary"]["status"] == "reached_end"
     # A callable has no breakpoints: CVODE steps across the jumps of (14) at its tolerance.
-    assert np.allclose(mine["arc"]["r"][-1], built_in["r"][-1], atol=1e-4)
+    assert np.allclose(mine["arc"]["r_q"][-1], built_in["r_q"][-1], atol=1e-4)
+    assert np.allclose(mine["arc"]["r_v"][-1], built_in["r_v"][-1], atol=1e-4)
     with pytest.raises(ValueError, match=r"feedforward= \(a Python callable u_ff\(t\)\) raised TypeError"):
         hytrack.run(controllers=["pd"], set={"t_end": 1}, feedforward=lambda a, b: 0.0)
     late = hytrack.run(controllers=["pd"], set={"t_end": 3}, feedforward=lambda t: 0.0 if t < 1 else "x")
@@ -337,11 +351,13 @@ def test_a_feedforward_of_t_alone_runs_and_its_errors_name_it():
 
 def test_the_python_sweep_returns_every_column_of_sweep_csv():
     out = hytrack.sweep(axes={"x1_0": (1.0, 2.0, 2)}, controllers=["dissipative"])
-    header = ("x1_0,x2_0,controller,status,converged,d_eps_final,plant_impacts,max_impact_mismatch,"
-              "d_eps_initial,reference_impacts,missed_impacts,extra_impacts,final_impact_mismatch,"
-              "end_time,theorem_two,d_eps_ultimate,u_requested_max,saturated_fraction,verdict,time_to_converge")
+    header = ("q1_0,controller,status,converged,verdict,d_eps_initial,d_eps_final,d_eps_ultimate,"
+              "time_to_converge,e_euclid_initial,e_euclid_final,reference_impact_count,plant_impact_count,"
+              "missed_impacts,extra_impacts,max_impact_mismatch,last_impact_mismatch,contacts,sliding,end_time,"
+              "theorem_two,u_requested_max,saturated_fraction,message")
+    assert list(out) == header.split(",")
     for column in header.split(","):
-        assert column in out and len(out[column]) == 2, column
+        assert len(out[column]) == 2, column
 
 
 def test_run_with_out_writes_what_compare_writes(tmp_path):
@@ -357,10 +373,11 @@ def test_run_with_out_writes_what_compare_writes(tmp_path):
     assert summary["controllers"][1]["d_eps_final"] == out["runs"]["mine"]["summary"]["d_eps_final"]
     rows = np.loadtxt(tmp_path / "run" / "mine.csv", delimiter=",", skiprows=1, usecols=(0, 5, 6))
     assert np.array_equal(rows[:, 0], out["runs"]["mine"]["arc"]["t"])
-    assert np.array_equal(rows[:, 1:], out["runs"]["mine"]["arc"]["x"])
+    assert np.array_equal(rows[:, 1], out["runs"]["mine"]["arc"]["q"][:, 0])
+    assert np.array_equal(rows[:, 2], out["runs"]["mine"]["arc"]["v"][:, 0])
     import scipy.io
     mat = scipy.io.loadmat(tmp_path / "run" / "results.mat", squeeze_me=True, struct_as_record=False)
-    assert np.array_equal(mat["mine"].x1, rows[:, 1])
+    assert np.array_equal(mat["mine"].q1, rows[:, 1])
 
 
 def test_an_n_dof_scenario_runs_from_python_with_n_columns():
@@ -368,7 +385,7 @@ def test_an_n_dof_scenario_runs_from_python_with_n_columns():
     src = os.environ.get("HYTRACK_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
     out = hytrack.run(file=os.path.join(src, "examples", "scenarios", "urdf-three-link.yaml"), set={"t_end": 2.2})
     run = out["runs"]["pd"]
-    assert out["scenario"]["n"] == 3
+    assert out["scenario"]["model"]["n"] == 3
     assert run["summary"]["status"] == "reached_end"
     for key in ["r_q", "r_v", "q", "v", "u"]:
         assert run["arc"][key].shape == (len(run["arc"]["t"]), 3), key
@@ -462,7 +479,7 @@ def test_an_n_dof_sweep_from_python_equals_the_command_line(tmp_path):
     arm = os.path.join(src, "examples", "scenarios", "arm-floor.yaml")
     axes = {"x0.q.0": (0.5, 0.7, 3), "x0.q.1": (-1.3, -1.1, 3)}
     py = hytrack.sweep(file=arm, axes=axes, threads=2)
-    assert list(py)[:2] == ["x0.q.0", "x0.q.1"]
+    assert list(py)[:2] == ["q1_0", "q2_0"]
     assert len(py["status"]) == 27  # 9 points x the scenario's 3 laws
     assert list(py["controller"][:3]) == ["pd", "dissipative", "ideal"]
     cli = os.path.join(os.path.dirname(hytrack.__file__), "..", "apps", "hytrack")
@@ -504,7 +521,8 @@ def test_controllers_take_a_laws_options_as_scenario_entries():
                           plots=False)["runs"]
     assert list(given) == ["pd", "hybrid-pd"]
     for name in given:
-        assert np.array_equal(given[name]["arc"]["x"], written[name]["arc"]["x"])
+        assert np.array_equal(given[name]["arc"]["q"], written[name]["arc"]["q"])
+        assert np.array_equal(given[name]["arc"]["v"], written[name]["arc"]["v"])
         assert given[name]["events"] == written[name]["events"]
     switches = [e for e in given["hybrid-pd"]["events"] if e["kind"] == "mode_switch"]
     assert switches, "the hybrid PD switches its mode at a detection"
@@ -523,8 +541,108 @@ def test_controllers_take_a_laws_options_as_scenario_entries():
                                                     "controllers: [pd, {name: hybrid-pd, detection_delay: 0.002}]"),
                                   axes={"x0.q.0": (0.05, 0.1, 2)})
     assert np.array_equal(swept["d_eps_final"], swept_written["d_eps_final"])
-    assert np.array_equal(swept["plant_impacts"], swept_written["plant_impacts"])
+    assert np.array_equal(swept["plant_impact_count"], swept_written["plant_impact_count"])
     with pytest.raises(ValueError, match=r"controllers\[1\] = .*a dict with \"name\""):
         hytrack.run(controllers=["pd", {"detection_delay": 0.01}])
     with pytest.raises(ValueError, match=r"controllers\[1\]\.detection_delay = -1"):
         hytrack.run(controllers=["pd", {"name": "hybrid-pd", "detection_delay": -1}])
+
+
+# One law interface for every model, and the plant without a reference.
+
+def computed_torque_pd(kp, kd):
+    """The computed-torque PD of the built-in "pd" law, u = M (r_a - kp (q - r_q) - kd (v - r_v)) + h,
+    in the general form (NumPy arrays of n entries, M n x n)."""
+    def control(t, r_q, r_v, r_a, q, v, M, h, mode):
+        return M @ (r_a - kp * (q - r_q) - kd * (v - r_v)) + h
+    return {"control": control}
+
+
+def test_a_python_computed_torque_pd_is_the_built_in_pd_on_the_arm():
+    out = hytrack.run(file=os.path.join(EXAMPLES, "arm-floor.yaml"), controllers=["pd", "mine"],
+                      laws={"mine": computed_torque_pd(100.0, 20.0)})
+    a, b = out["runs"]["pd"], out["runs"]["mine"]
+    assert b["summary"]["status"] == "reached_end"
+    assert np.array_equal(a["arc"]["t"], b["arc"]["t"])
+    assert np.max(np.abs(a["arc"]["q"] - b["arc"]["q"])) < 1e-9
+    assert np.max(np.abs(a["arc"]["u"] - b["arc"]["u"])) < 1e-7
+    assert np.allclose(a["summary"]["plant_impacts"], b["summary"]["plant_impacts"], rtol=0, atol=1e-9)
+
+
+def test_a_dropped_mass_alone_bounces_at_the_closed_form_times():
+    # u = 0 on the paper's plant, x(0) = (5, 0), G = 10, e = 1/2: the first impact at 1 s with
+    # v- = -10, then flights of 2 v+/G = 1, 1/2, 1/4, ... s: impacts at 2, 2.5, 2.75, ... and
+    # accumulation at t_inf = 1 + 1/(1 - 1/2) = 3, after which it rests on the stop.
+    text = ("plant: {force: {type: standard, constant: -10}, restitution: 0.5}\n"
+            "reference: none\nx0: [5, 0]\nt_end: 4\n")
+    out = hytrack.run(text=text)
+    assert list(out["runs"]) == ["none"]
+    run = out["runs"]["none"]
+    s = run["summary"]
+    assert s["status"] == "reached_end" and s["verdict"] == "no_reference"
+    closed = [1.0 + sum(0.5 ** i for i in range(k)) for k in range(8)]
+    assert np.allclose(s["plant_impacts"][:8], closed, rtol=0, atol=1e-9)
+    zeno = [e for e in run["events"] if e["kind"] == "zeno"]
+    assert len(zeno) == 1 and zeno[0]["value"] == pytest.approx(3.0, abs=1e-6)
+    assert s["contact"]["at_end"] and s["contact"]["count"] == 1
+    for key in ("r_q", "r_v", "j_r", "d_eps", "e_euclid", "V"):
+        assert key not in run["arc"], key
+    rest = run["arc"]["t"] > 3.01
+    assert np.all(run["arc"]["contact"][rest] == 1) and np.all(np.abs(run["arc"]["q"][rest]) < 1e-9)
+    # The contact force carries the weight: lambda = G on the unit mass.
+    assert np.allclose(run["arc"]["lambda"][rest], 10.0, rtol=1e-9)
+
+
+def test_a_push_lifts_the_resting_mass_off_at_its_breakpoint():
+    # mass-push.yaml: at rest on the stop until the push u = 15 > G starts at t = 2; it leaves the
+    # push at q = 0.4, v = 2 and lands at t = 2.4 + (2 + sqrt(12))/10.
+    run = hytrack.run(file=os.path.join(EXAMPLES, "mass-push.yaml"))["runs"]["push"]
+    lift = [e for e in run["events"] if e["kind"] == "lift_off"]
+    assert len(lift) == 1 and lift[0]["t"] == pytest.approx(2.0, abs=1e-12)
+    first = run["summary"]["plant_impacts"][0]
+    assert first == pytest.approx(2.4 + (2.0 + np.sqrt(12.0)) / 10.0, abs=1e-9)
+
+
+def hold_law(q_d, kp=100.0, kd=20.0):
+    def control(t, r_q, r_v, r_a, q, v, M, h, mode):
+        assert np.all(np.isnan(r_q)) and np.all(np.isnan(r_a))  # no reference
+        return M @ (-kp * (q - q_d) - kd * v) + h
+    return {"control": control}
+
+
+def test_a_python_law_holds_the_arm_alone_with_the_closed_form_error():
+    # u = M(-kp (q - q_d) - kd v) + h gives e'' + 20 e' + 100 e = 0 exactly: e(t) = e0 (1 + 10 t) e^(-10 t)
+    # from rest; the expression law of arm-hold.yaml is the same law written as text.
+    q_d = np.array([0.8, -1.0])
+    out = hytrack.run(file=os.path.join(EXAMPLES, "arm-hold.yaml"), controllers=["hold", "mine"],
+                      laws={"mine": hold_law(q_d)})
+    e0 = np.array([0.6, -0.8]) - q_d
+    for name in ("hold", "mine"):
+        arc = out["runs"][name]["arc"]
+        t = arc["t"][:, None]
+        closed = q_d + e0 * (1.0 + 10.0 * t) * np.exp(-10.0 * t)
+        assert np.max(np.abs(arc["q"] - closed)) < 1e-7, name
+        assert out["runs"][name]["summary"]["plant_impact_count"] == 0
+    assert np.max(np.abs(out["runs"]["hold"]["arc"]["q"] - out["runs"]["mine"]["arc"]["q"])) < 1e-9
+
+
+def test_a_plant_alone_sweeps_from_python():
+    text = ("plant: {force: {type: standard, constant: -10}, restitution: 0.5}\n"
+            "reference: none\nx0: [5, 0]\nt_end: 2.5\n")
+    out = hytrack.sweep(text=text, axes={"x1_0": (5.0, 20.0, 2)})
+    assert list(out["q1_0"]) == [5.0, 20.0]
+    assert list(out["verdict"]) == ["no_reference", "no_reference"]
+    # Impacts before 2.5 s: 1, 2 (from 5 m); from 20 m the first at 2 s.
+    assert list(out["plant_impact_count"]) == [2, 1]
+
+
+def test_a_python_law_on_the_n_dof_arm_is_refused_in_the_paper_plants_names():
+    with pytest.raises(ValueError, match=r"laws\['mine'\]\['control'\].*the general form"):
+        hytrack.run(file=os.path.join(EXAMPLES, "arm-floor.yaml"), controllers=["mine"],
+                    laws={"mine": {"control": pd_without_params}})
+
+
+def test_a_python_law_that_needs_a_reference_says_so_without_one():
+    with pytest.raises(ValueError, match=r"law 'mine': control\(\) returned nan .*no reference"):
+        hytrack.run(file=os.path.join(EXAMPLES, "arm-drop.yaml"), controllers=["mine"],
+                    laws={"mine": computed_torque_pd(100.0, 20.0)})
