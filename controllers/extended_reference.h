@@ -80,6 +80,17 @@ class ExtendedReference {
   void Ante(int k, double t, ReferenceSample* out) const { Evaluate(impacts_[k].ante, t, out); }
   /// The post-impact reference of impact k at t (meant for t ∈ [t_k − Δ, t_k]).
   void Post(int k, double t, ReferenceSample* out) const { Evaluate(impacts_[k].post, t, out); }
+  /// The same, returned (allocates: for reports and tests, not for a law's right-hand side).
+  ReferenceSample Ante(int k, double t) const {
+    ReferenceSample s;
+    Ante(k, t, &s);
+    return s;
+  }
+  ReferenceSample Post(int k, double t) const {
+    ReferenceSample s;
+    Post(k, t, &s);
+    return s;
+  }
   /// One line for reports: the source, Δ and the number of impacts.
   const std::string& Describe() const { return source_; }
 

@@ -416,8 +416,12 @@ int BasicAffineFlowIntegrator<kMaxSize>::Sample(double h, double* lo, double* hi
   points_.push_back(h);
   std::sort(points_.begin(), points_.end());
   const auto end = std::unique(points_.begin(), points_.end());
-  const int first = static_cast<int>(std::upper_bound(points_.begin(), end, 0.0) - points_.begin());
+  // Points closer to t than its ulp name no later time: a function's sign there is rounding
+  // (a copy just put on the constraint by a jump), not a crossing.
+  const double smallest = std::nextafter(t_, std::numeric_limits<double>::infinity()) - t_;
   const int num_points = static_cast<int>(end - points_.begin());
+  const int first = std::min(static_cast<int>(std::lower_bound(points_.begin(), end, smallest) - points_.begin()),
+                             num_points - 1);  // h itself is always sampled
 
   *crossed = false;
   for (int s = first; s < num_points && !*crossed; ++s) {

@@ -71,6 +71,10 @@ class ClosedLoopModel {
   /// Both copies at one time: the reference (NaN without one) with its acceleration, the plant.
   struct Copies {
     Vec r_q, r_v, r_a, q, v;
+    /// An integrated reference under a time basis: u_ff from the basis's flight at the
+    /// integrator's state (set by Unpack), so that the field stays affine in that state.
+    Vec r_uff;
+    bool uff_from_basis = false;
   };
   /// The plant's model terms at its state: M(q), h(t, q, v).
   struct Terms {
@@ -201,6 +205,15 @@ class ClosedLoopModel {
         c->r_q = Eigen::Map<const Vec>(y, n_);
         c->r_v = Eigen::Map<const Vec>(y + n_, n_);
       }
+      c->uff_from_basis = basis_ != nullptr;
+      if (c->uff_from_basis) {
+        // u_ff = M(ρ) ρ̈ + h(t, ρ, ρ̇) of the flight ρ the basis carries (the reference's own
+        // definition of its feedforward, PeriodicImpactingReference::Feedforward).
+        basis_->Evaluate(y + BasisOffset(), &q_ws_, &v_ws_, &a_ws_);
+        model_.CalcMassMatrix(q_ws_, &basis_mass_);
+        model_.CalcBiasTerm(t, q_ws_, v_ws_, &uff_ws_);
+        c->r_uff = basis_mass_ * a_ws_ + uff_ws_;
+      }
     } else if (basis_ != nullptr) {
       basis_->Evaluate(y + BasisOffset(), &q_ws_, &v_ws_, &a_ws_);
       c->r_q = q_ws_;
@@ -231,7 +244,11 @@ class ClosedLoopModel {
   void ReferenceAcceleration(double t, Copies* c) {
     if (!has_reference_) return;
     if (!integrated_ && (basis_ != nullptr || !reference_->AccelerationFromTheModel())) return;  // Unpack set it
-    reference_->CalcFeedforward(t, phase_.reference_piece, &uff_ws_);
+    if (c->uff_from_basis) {
+      uff_ws_ = c->r_uff;
+    } else {
+      reference_->CalcFeedforward(t, phase_.reference_piece, &uff_ws_);
+    }
     model_.CalcBiasTerm(t, c->r_q, c->r_v, &h_ws_);
     force_ = Eigen::Map<const Vec>(uff_ws_.data(), n_) - Eigen::Map<const Vec>(h_ws_.data(), n_);
     if (constant_mass_) {
@@ -290,7 +307,16 @@ class ClosedLoopModel {
     const LawInput in = MakeLawInput(t, c, q, v, x);
     law_->Control(in, mode, *u);
     if (!u->allFinite()) {
-      throw std::runtime_error("law '" + law_->Name() + "' returned u = " + FormatVector(*u) + " at t = " + FormatShortest(t));
+      // Name what is not finite: the model's terms or the reference's, else the law itself.
+      const std::string at = " at t = " + FormatShortest(t) + ", q = " + FormatVector(q) + ", v = " + FormatVector(v);
+      if (!x.h.allFinite() || !x.M->allFinite()) {
+        throw std::runtime_error("the model's M(q), h(t, q, v) is not finite" + at + " (h = " + FormatVector(x.h) + ")");
+      }
+      if (has_reference_ && (!c.r_q.allFinite() || !c.r_v.allFinite() || !c.r_a.allFinite())) {
+        throw std::runtime_error("the reference is not finite" + at + " (r_q = " + FormatVector(c.r_q) +
+                                 ", r_v = " + FormatVector(c.r_v) + ", r_a = " + FormatVector(c.r_a) + ")");
+      }
+      throw std::runtime_error("law '" + law_->Name() + "' returned u = " + FormatVector(*u) + at);
     }
   }
 
@@ -622,6 +648,7 @@ class ClosedLoopModel {
   double wmw_ = 1.0;
   // Workspaces: the model's outputs, and the flow's intermediate vectors.
   Eigen::VectorXd h_ws_, h_out_, q_ws_, v_ws_, a_ws_, uff_ws_;
+  Eigen::MatrixXd basis_mass_;  // M at the basis's flight (an integrated reference under a basis)
   Eigen::MatrixXd m_ws_, b_ws_;
   Eigen::RowVectorXd w_ws_;
   Vec nan_, force_, free_a_, side_a_, law_q_, law_v_, rhs_a_, rates_a_;

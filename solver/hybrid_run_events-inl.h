@@ -41,8 +41,13 @@ void HybridRun<N>::HandleRoots(double t) {
   t_ = t;
   if (t_ > stop_time_) TakeStopBeforeRoot();
   Unpack();
-  const bool reference_impact = integrated_ && roots_found_[RootLayout::kReference] < 0;
-  const bool plant_impact = !phase_.contact && roots_found_[RootLayout::kPlant] < 0;
+  // An impact needs the copy to move into the constraint, γ⁻ < 0 (the jump set of (1b)): a
+  // root of g_N at rounding level with γ ≥ 0, just after a jump put the copy on the
+  // constraint, is none.
+  const bool reference_root = integrated_ && roots_found_[RootLayout::kReference] < 0;
+  const bool plant_root = !phase_.contact && roots_found_[RootLayout::kPlant] < 0;
+  const bool reference_impact = reference_root && model_.NormalVelocity(c_.r_q, c_.r_v) < 0.0;
+  const bool plant_impact = plant_root && model_.NormalVelocity(c_.q, c_.v) < 0.0;
   const bool lift_off = phase_.contact && roots_found_[RootLayout::kLiftOff] < 0;
 
   if (reference_impact || plant_impact) {
@@ -263,6 +268,7 @@ void HybridRun<N>::ProcessStopAt(double t) {
   }
   if (basis_ && integrated_ && std::abs(t - reference_->ImpactTime(basis_flight_)) <= Coincidence(t)) {
     ++basis_flight_;  // the time basis describes the next flight from here (set at the restart)
+    c_.uff_from_basis = false;  // until then u_ff is the reference's own at t
   }
   const double before = t - 2.0 * Coincidence(t);
   auto breaks = [&](double next) { return std::abs(next - t) <= Coincidence(t); };

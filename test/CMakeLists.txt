@@ -8,7 +8,6 @@ add_executable(hytrack_tests
   mechanical_model_test.cc
   periodic_reference_test.cc
   mechanical_simulator_test.cc
-  mechanical_simulator_one_dof_test.cc
   mechanical_simulator_robustness_test.cc
   affine_flow_test.cc
   affine_root_models_test.cc
@@ -25,9 +24,9 @@ add_executable(hytrack_tests
   long_horizon_test.cc
   sampled_input_test.cc
   arc_recorder_test.cc
-  mechanical_distance_test.cc
+  tracking_error_measure_test.cc
   sweep_journal_test.cc
-  mechanical_switching_law_test.cc
+  dissipative_law_ndof_test.cc
   reference_spreading_test.cc
   mechanical_reference_spreading_test.cc
 )

@@ -11,23 +11,24 @@
 #include <gtest/gtest.h>
 
 #include "hytrack/controllers/controller_registry.h"
-#include "hytrack/controllers/dissipative_tracking_controller.h"
+#include "hytrack/controllers/dissipative_tracking_law.h"
 #include "hytrack/controllers/lyapunov.h"
-#include "hytrack/controllers/pd_controller.h"
+#include "hytrack/controllers/computed_torque_pd.h"
 #include "hytrack/models/callable_force.h"
+#include "hytrack/models/one_dof_reference.h"
 #include "hytrack/models/paper_example.h"
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/scenario.h"
 #include "hytrack/solver/affine_flow_integrator.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
 #include "test_doubles.h"
 
 namespace hytrack {
 namespace {
 
-using testing::BangBangController;
-using testing::RelayController;
-using testing::ZeroController;
+using testing::BangBangLaw;
+using testing::RelayLaw;
+using testing::ZeroLaw;
 
 constexpr double kG = 10.0;
 constexpr double kPi = 3.14159265358979323846;
@@ -39,17 +40,10 @@ SimulatorOptions Affine(double output_dt = 0.0) {
   return o;
 }
 
-// The plant under `force` and u = 0, with an integrated reference held far above the constraint
-// (r(0) = (1000, 0) falls 45 m in 3 s and never impacts within these horizons).
+// The plant alone under `force` and u = 0.
 HybridProblem FreePlant(std::shared_ptr<const Force> force, double eps, State x0, double t_end) {
-  HybridProblem p;
-  p.plant = std::make_shared<Plant>(std::move(force), eps);
-  p.controller = std::make_shared<ZeroController>();
-  p.reference_source = ReferenceSource::kIntegrated;
-  p.r0 = State(1000.0, 0.0);
-  p.x0 = x0;
-  p.t_end = t_end;
-  return p;
+  return testing::OneDofProblem(std::make_shared<OneDofPlant>(std::move(force), eps), std::make_shared<ZeroLaw>(), x0,
+                                t_end);
 }
 
 std::shared_ptr<const Force> Gravity() {
@@ -60,7 +54,7 @@ std::shared_ptr<const Force> Gravity() {
 // ε^k v1. The exact flow gets them to rounding, three orders below CVODE at rtol = 1e-12.
 TEST(AffineFlow, FreeBallImpactTimesToRounding) {
   const double eps = 0.8, h = 1.0;
-  const SimulationResult res = HybridSimulator(Affine()).Simulate(FreePlant(Gravity(), eps, State(h, 0.0), 3.0));
+  const SimulationResult res = Simulator(Affine()).Simulate(FreePlant(Gravity(), eps, State(h, 0.0), 3.0));
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   const double v1 = std::sqrt(2.0 * kG * h);
   double t_expected = std::sqrt(2.0 * h / kG), speed = v1;
@@ -69,8 +63,8 @@ TEST(AffineFlow, FreeBallImpactTimesToRounding) {
     if (e.kind != EventKind::kImpact) continue;
     ASSERT_EQ(e.copy, EventCopy::kPlant);
     EXPECT_NEAR(e.t, t_expected, 1e-13) << "impact " << k;
-    EXPECT_NEAR(e.pre(3), -speed, 1e-12) << "impact " << k;
-    EXPECT_NEAR(e.post(3), eps * speed, 1e-12) << "impact " << k;
+    EXPECT_NEAR(e.pre.v(0), -speed, 1e-12) << "impact " << k;
+    EXPECT_NEAR(e.post.v(0), eps * speed, 1e-12) << "impact " << k;
     speed *= eps;
     t_expected += 2.0 * speed / kG;
     ++k;
@@ -82,15 +76,14 @@ TEST(AffineFlow, FreeBallImpactTimesToRounding) {
 // Dense output: free fall on a 0.01 s grid equals h − G t²/2 to rounding.
 TEST(AffineFlow, FreeFallOnTheGrid) {
   const double h = 2.0;
-  const SimulationResult res = HybridSimulator(Affine(0.01)).Simulate(FreePlant(Gravity(), 0.5, State(h, 0.0), 0.6));
+  const SimulationResult res = Simulator(Affine(0.01)).Simulate(FreePlant(Gravity(), 0.5, State(h, 0.0), 0.6));
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   int rows = 0;
   for (const ArcSample& s : res.arc.samples) {
     if (s.kind != SampleKind::kGrid) continue;
     ++rows;
-    EXPECT_NEAR(s.x(0), h - 0.5 * kG * s.t * s.t, 1e-14) << "t = " << s.t;
-    EXPECT_NEAR(s.x(1), -kG * s.t, 1e-13) << "t = " << s.t;
-    EXPECT_NEAR(s.r(0), 1000.0 - 0.5 * kG * s.t * s.t, 1e-12) << "t = " << s.t;
+    EXPECT_NEAR(s.q(0), h - 0.5 * kG * s.t * s.t, 1e-14) << "t = " << s.t;
+    EXPECT_NEAR(s.v(0), -kG * s.t, 1e-13) << "t = " << s.t;
   }
   EXPECT_EQ(rows, 61);
 }
@@ -99,7 +92,7 @@ TEST(AffineFlow, FreeFallOnTheGrid) {
 TEST(AffineFlow, ZenoAccumulationTimeMatchesClosedForm) {
   for (double eps : {0.5, 0.8}) {
     const double v0 = 3.0;
-    const SimulationResult res = HybridSimulator(Affine()).Simulate(FreePlant(Gravity(), eps, State(0.0, v0), 10.0));
+    const SimulationResult res = Simulator(Affine()).Simulate(FreePlant(Gravity(), eps, State(0.0, v0), 10.0));
     ASSERT_TRUE(res.ReachedEnd()) << res.message;
     const auto intervals = res.arc.StickingIntervals();
     ASSERT_EQ(intervals.size(), 1u) << "eps = " << eps;
@@ -121,7 +114,7 @@ TEST(AffineFlow, SpringImpactsMatchClosedForm) {
   const double omega = 2.0, a = 3.0, eps = 0.7;
   const HybridProblem p =
       FreePlant(std::make_shared<StandardForce>(spring), eps, State(1.0, -a * omega), 15.0);
-  const SimulationResult res = HybridSimulator(Affine()).Simulate(p);
+  const SimulationResult res = Simulator(Affine()).Simulate(p);
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   const std::vector<double> impacts = res.arc.PlantImpactTimes();
   ASSERT_GE(impacts.size(), 4u);
@@ -138,8 +131,8 @@ TEST(AffineFlow, SpringImpactsMatchClosedForm) {
 // Bang-bang u = +1 below x1 = 1 and −1 above, f = 0, from (0.5, 0): switches at 1, 3, 5, 7.
 TEST(AffineFlow, SwitchingRootsToRounding) {
   HybridProblem p = FreePlant(std::make_shared<StandardForce>(StandardForceParameters{}), 0.5, State(0.5, 0.0), 8.0);
-  p.controller = std::make_shared<BangBangController>(1.0, -1.0, +1.0);
-  const SimulationResult res = HybridSimulator(Affine(0.1)).Simulate(p);
+  p.law = std::make_shared<BangBangLaw>(1.0, -1.0, +1.0);
+  const SimulationResult res = Simulator(Affine(0.1)).Simulate(p);
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   std::vector<double> switches;
   for (const HybridEvent& e : res.arc.events) {
@@ -156,7 +149,7 @@ TEST(AffineFlow, SwitchingRootsToRounding) {
 TEST(AffineFlow, PdErrorDynamicsBetweenImpactsMatchClosedForm) {
   Scenario scenario = Scenario::Paper();
   HybridProblem p = scenario.MakeProblem(scenario.SpecFor("pd"));
-  const SimulationResult res = HybridSimulator(Affine(0.05)).Simulate(p);
+  const SimulationResult res = Simulator(Affine(0.05)).Simulate(p);
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   double first_event = p.t_end;
   for (const HybridEvent& e : res.arc.events) {
@@ -171,8 +164,8 @@ TEST(AffineFlow, PdErrorDynamicsBetweenImpactsMatchClosedForm) {
     const double b = (5.0 + 0.2 * 2.0) / 0.4;
     const double e1 = decay * (2.0 * c + b * sn);
     const double e2 = -0.2 * e1 + decay * (-0.8 * sn + 0.4 * b * c);
-    EXPECT_NEAR(s.x(0) - s.r(0), e1, 1e-13) << "t = " << s.t;
-    EXPECT_NEAR(s.x(1) - s.r(1), e2, 1e-13) << "t = " << s.t;
+    EXPECT_NEAR(s.q(0) - s.r_q(0), e1, 1e-13) << "t = " << s.t;
+    EXPECT_NEAR(s.v(0) - s.r_v(0), e2, 1e-13) << "t = " << s.t;
     ++rows;
   }
   EXPECT_GE(rows, 50);
@@ -187,8 +180,8 @@ TEST(AffineFlow, PaperScenarioMatchesTightCvode) {
   tight.rtol = tight.atol = 1e-13;
   for (const std::string law : {"pd", "ideal", "dissipative"}) {
     const HybridProblem p = scenario.MakeProblem(scenario.SpecFor(law));
-    const SimulationResult exact = HybridSimulator(Affine()).Simulate(p);
-    const SimulationResult cvode = HybridSimulator(tight).Simulate(p);
+    const SimulationResult exact = Simulator(Affine()).Simulate(p);
+    const SimulationResult cvode = Simulator(tight).Simulate(p);
     ASSERT_TRUE(exact.ReachedEnd()) << law << ": " << exact.message;
     ASSERT_TRUE(cvode.ReachedEnd()) << law << ": " << cvode.message;
     EXPECT_LT(exact.reference_impact_drift, 1e-13) << law;
@@ -206,7 +199,7 @@ TEST(AffineFlow, PaperScenarioMatchesTightCvode) {
 TEST(AffineFlow, RefusesModelsThatAreNotAffine) {
   auto message = [](const HybridProblem& p) {
     try {
-      HybridSimulator(Affine()).Simulate(p);
+      Simulator(Affine()).Simulate(p);
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }
@@ -244,7 +237,7 @@ class MislabelledForce final : public Force {
 
 TEST(AffineFlow, DetectsAMislabelledForce) {
   for (bool time_dependent : {false, true}) {
-    const SimulationResult res = HybridSimulator(Affine()).Simulate(
+    const SimulationResult res = Simulator(Affine()).Simulate(
         FreePlant(std::make_shared<MislabelledForce>(time_dependent), 0.5, State(1.0, 0.0), 1.0));
     EXPECT_EQ(res.status, SimulationStatus::kSolverFailure);
     EXPECT_NE(res.message.find(time_dependent ? "constant in time" : "affine in the state"), std::string::npos)
@@ -257,8 +250,8 @@ TEST(AffineFlow, DetectsAMislabelledForce) {
 // u = −1 when x2 ≥ 0 and +1 when x2 < 0 slides on x2 = 0 from t = 0.5: switches pile up.
 TEST(AffineFlow, ChatteringIsDetected) {
   HybridProblem p = FreePlant(std::make_shared<StandardForce>(StandardForceParameters{}), 0.5, State(1.0, 0.5), 2.0);
-  p.controller = std::make_shared<BangBangController>(0.0, -1.0, +1.0, /*on_velocity=*/true);
-  const SimulationResult res = HybridSimulator(Affine()).Simulate(p);
+  p.law = std::make_shared<BangBangLaw>(0.0, -1.0, +1.0, /*on_velocity=*/true);
+  const SimulationResult res = Simulator(Affine()).Simulate(p);
   EXPECT_EQ(res.status, SimulationStatus::kChattering) << res.message;
   EXPECT_NEAR(res.end_time, 0.5, 1e-12);
 }
@@ -273,10 +266,10 @@ TEST(AffineFlow, ChatteringIsDetected) {
 // (the default) the run slides on from that point (a|c) and reaches its end.
 TEST(AffineFlow, SlidingOnASwitchingSurfaceOfLawTwelveUnderBothIntegrators) {
   Scenario scenario = Scenario::Paper();
-  scenario.x0 = State(1.0, -1.0);
+  testing::SetX0(&scenario, State(1.0, -1.0));
   const ControllerGains gains = scenario.controllers.front().gains;
   const HybridProblem p = scenario.MakeProblem(scenario.SpecFor("dissipative"));
-  const DissipativeTrackingController law(gains);
+  const TrackingLaw& law = *p.law;
   const double eps = gains.restitution;
   SimulatorOptions adams;
   adams.output_dt = 0.0;
@@ -284,36 +277,43 @@ TEST(AffineFlow, SlidingOnASwitchingSurfaceOfLawTwelveUnderBothIntegrators) {
   SimulatorOptions affine = Affine();
   affine.switching = SwitchingRule::kStop;
   for (const SimulatorOptions& o : {adams, affine}) {
-    const SimulationResult res = HybridSimulator(o).Simulate(p);
+    const SimulationResult res = Simulator(o).Simulate(p);
     ASSERT_EQ(res.status, SimulationStatus::kChattering) << ToString(o.method) << ": " << res.message;
     EXPECT_NE(res.message.find("sliding motion begins"), std::string::npos) << res.message;
     // Filippov's rule slides from the same point and reaches the end.
     SimulatorOptions filippov = o;
     filippov.switching = SwitchingRule::kFilippov;
-    const SimulationResult slid = HybridSimulator(filippov).Simulate(p);
+    const SimulationResult slid = Simulator(filippov).Simulate(p);
     ASSERT_TRUE(slid.ReachedEnd()) << ToString(o.method) << ": " << slid.message;
     const std::vector<SlidingInterval> intervals = slid.arc.SlidingIntervals();
     ASSERT_FALSE(intervals.empty()) << ToString(o.method);
     EXPECT_NEAR(intervals.front().start, res.end_time, 1e-9) << ToString(o.method);
-    EXPECT_EQ(intervals.front().mode_positive, DissipativeTrackingController::kModeA);
-    EXPECT_EQ(intervals.front().mode_negative, DissipativeTrackingController::kModeC);
+    EXPECT_EQ(intervals.front().mode_positive, DissipativeTrackingLaw::kModeA);
+    EXPECT_EQ(intervals.front().mode_negative, DissipativeTrackingLaw::kModeC);
     const double t = res.end_time;
-    const State r = res.arc.samples.back().r, x = res.arc.samples.back().x;
+    const State r = testing::R(res.arc.samples.back()), x = testing::X(res.arc.samples.back());
     ASSERT_LT(r(1), 0.0) << ToString(o.method);  // the watched surface is V_c = V_a
-    const double va = LyapunovA(r, x, gains.P), vc = LyapunovC(r, x, gains.P, eps);
+    const Eigen::Matrix2d P = gains.P;
+    const double va = LyapunovA(r, x, P), vc = LyapunovC(r, x, P, eps);
     EXPECT_LT(std::abs(vc - va), 1e-9 * va) << ToString(o.method);
-    ModelTerms m;
-    m.f_r = p.plant->force().Value(t, r(0), r(1), 0);
-    m.f_x = p.plant->force().Value(t, x(0), x(1), 0);
-    m.u_ff = p.feedforward->Value(t, 0.0, 0.0, p.feedforward->Piece(t, t + 1e-6));
-    const State r_dot(r(1), m.f_r + m.u_ff);
+    // f = −G at both copies; u_ff of (14) on the piece just after t.
+    const auto& reference = dynamic_cast<const OneDofReference&>(*p.reference);
+    const double f_r = -kG, f_x = -kG;
+    const double u_ff = reference.FeedforwardValue(t, reference.Piece(t, t + 1e-6));
+    const State r_dot(r(1), f_r + u_ff);
+    const Eigen::VectorXd rq = testing::Vec1(r(0)), rv = testing::Vec1(r(1)), ra = testing::Vec1(f_r + u_ff);
+    const Eigen::VectorXd q = testing::Vec1(x(0)), v = testing::Vec1(x(1)), h = testing::Vec1(-f_x);
+    const Eigen::MatrixXd M = Eigen::MatrixXd::Identity(1, 1);
+    const ImpactHistory history;
     auto s_dot = [&](int mode) {
-      const State x_dot(x(1), m.f_x + law.Control(t, r, x, m, mode));
+      Eigen::VectorXd u(1);
+      law.Control(LawInput(t, rq, rv, ra, q, v, M, h, *p.model, history), mode, u);
+      const State x_dot(x(1), f_x + u(0));
       const State ec = x / eps + r, ea = x - r;
-      return 2.0 * ec.dot(gains.P * (x_dot / eps + r_dot)) - 2.0 * ea.dot(gains.P * (x_dot - r_dot));
+      return 2.0 * ec.dot(P * (x_dot / eps + r_dot)) - 2.0 * ea.dot(P * (x_dot - r_dot));
     };
-    EXPECT_LT(s_dot(DissipativeTrackingController::kModeA), 0.0) << ToString(o.method);
-    EXPECT_GT(s_dot(DissipativeTrackingController::kModeC), 0.0) << ToString(o.method);
+    EXPECT_LT(s_dot(DissipativeTrackingLaw::kModeA), 0.0) << ToString(o.method);
+    EXPECT_GT(s_dot(DissipativeTrackingLaw::kModeC), 0.0) << ToString(o.method);
   }
 }
 
@@ -326,7 +326,7 @@ TEST(AffineFlow, RootsMergedWithABreakpointKeepBothCopiesInPhase) {
   Scenario scenario = Scenario::Paper();
   scenario.t_end = 1000.0;
   const HybridProblem p = scenario.MakeProblem(scenario.SpecFor("dissipative"));
-  const SimulationResult res = HybridSimulator(Affine()).Simulate(p);
+  const SimulationResult res = Simulator(Affine()).Simulate(p);
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   int breakpoints = 0, reference_impacts = 0;
   for (const HybridEvent& e : res.arc.events) {
@@ -335,7 +335,7 @@ TEST(AffineFlow, RootsMergedWithABreakpointKeepBothCopiesInPhase) {
       const double tau = std::fmod(e.t, 3.0);
       EXPECT_TRUE(std::abs(tau) < 1e-12 || std::abs(tau - 2.0) < 1e-12 || std::abs(tau - 3.0) < 1e-12)
           << "breakpoint at " << e.t;
-      EXPECT_EQ(e.t, p.feedforward->NextBreakpoint(e.t - 0.5)) << "breakpoint at " << e.t;
+      EXPECT_EQ(e.t, p.reference->NextBreakpoint(e.t - 0.5)) << "breakpoint at " << e.t;
     } else if (e.kind == EventKind::kImpact && e.copy != EventCopy::kPlant) {
       ++reference_impacts;
       EXPECT_NEAR(e.t, 3.0 * std::round(e.t / 3.0), 1e-12) << "reference impact " << reference_impacts;
@@ -359,10 +359,10 @@ TEST(AffineFlow, RootsMergedWithABreakpointKeepBothCopiesInPhase) {
 // such drift.
 TEST(AffineFlow, TheReferenceStaysExactAcrossASlidingMotion) {
   Scenario scenario = Scenario::Paper();
-  scenario.x0 = State(2.6666666666666665, -3.4615384615384617);
+  testing::SetX0(&scenario, State(2.6666666666666665, -3.4615384615384617));
   HybridProblem p = scenario.MakeProblem(scenario.SpecFor("ideal"));
   p.t_end = 29.5;  // between impacts: the reference's impact at 10 T = 30 is not a rounding call
-  const SimulationResult res = HybridSimulator(Affine()).Simulate(p);
+  const SimulationResult res = Simulator(Affine()).Simulate(p);
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   ASSERT_FALSE(res.arc.SlidingIntervals().empty());
   int k = 0;
@@ -377,11 +377,11 @@ TEST(AffineFlow, TheReferenceStaysExactAcrossASlidingMotion) {
   tight.rtol = tight.atol = 1e-13;
   HybridProblem analytic = p;
   analytic.reference_source = ReferenceSource::kClosedForm;
-  ASSERT_NE(analytic.closed_form_reference, nullptr);
-  const SimulationResult closed_form = HybridSimulator(tight).Simulate(analytic);
+  ASSERT_TRUE(analytic.reference->HasClosedForm());
+  const SimulationResult closed_form = Simulator(tight).Simulate(analytic);
   ASSERT_TRUE(closed_form.ReachedEnd()) << closed_form.message;
-  const State e_affine = res.arc.samples.back().x - res.arc.samples.back().r;
-  const State e_closed = closed_form.arc.samples.back().x - closed_form.arc.samples.back().r;
+  const State e_affine = testing::X(res.arc.samples.back()) - testing::R(res.arc.samples.back());
+  const State e_closed = testing::X(closed_form.arc.samples.back()) - testing::R(closed_form.arc.samples.back());
   EXPECT_NEAR(e_affine(0), e_closed(0), 1e-10);
   EXPECT_NEAR(e_affine(1), e_closed(1), 1e-9);
   EXPECT_EQ(res.arc.PlantImpactTimes().size(), closed_form.arc.PlantImpactTimes().size());
@@ -393,17 +393,15 @@ TEST(AffineFlow, TheReferenceStaysExactAcrossASlidingMotion) {
 // is negative at t = 0 (stuck, λ = 5 − 490 t + 500 t² by (2)) and turns positive at
 // t_l = (490 − √230100) / 1000: lift-off. Both integrators, to their accuracy.
 TEST(AffineFlow, StickAndLiftOffUnderPdMatchClosedForm) {
-  ControllerGains gains;
-  gains.kp = 100.0;
-  gains.kd = 1.0;
   HybridProblem p = FreePlant(Gravity(), 0.5, State(0.0, 0.0), 0.5);
-  p.controller = std::make_shared<PdController>(gains);
-  p.r0 = State(0.0, 5.0);
+  p.reference = std::make_shared<OneDofReference>(nullptr, nullptr, Gravity());  // u_ff = 0
+  p.law = std::make_shared<ComputedTorquePd>(ControllerGains::OneDof(100.0, 1.0, ControllerGains::PaperP(), 0.5));
+  testing::SetR0(&p, State(0.0, 5.0));
   const double t_lift = (490.0 - std::sqrt(230100.0)) / 1000.0;
   SimulatorOptions adams;
   adams.output_dt = 0.001;
   for (const SimulatorOptions& o : {adams, Affine(0.001)}) {
-    const SimulationResult res = HybridSimulator(o).Simulate(p);
+    const SimulationResult res = Simulator(o).Simulate(p);
     ASSERT_TRUE(res.ReachedEnd()) << ToString(o.method) << ": " << res.message;
     const auto intervals = res.arc.StickingIntervals();
     ASSERT_EQ(intervals.size(), 1u) << ToString(o.method);
@@ -418,11 +416,11 @@ TEST(AffineFlow, StickAndLiftOffUnderPdMatchClosedForm) {
   }
 }
 
-HybridProblem RelayPlant(std::shared_ptr<const TrackingController> controller, State x0) {
+HybridProblem RelayPlant(std::shared_ptr<const TrackingLaw> controller, State x0) {
   StandardForceParameters f;
   f.constant = 1.5;
   HybridProblem p = FreePlant(std::make_shared<StandardForce>(f), 0.5, x0, 3.0);
-  p.controller = std::move(controller);
+  p.law = std::move(controller);
   return p;
 }
 
@@ -436,7 +434,7 @@ TEST(AffineFlow, ASlidingMotionFollowsItsSeriesToRounding) {
   const double phi = 0.5 * (1.0 + std::sqrt(5.0));
   const double t_enter = 3.0 - std::sqrt(5.0), t_exit = t_enter + std::log(2.0 * phi);
   const SimulationResult res =
-      HybridSimulator(Affine(0.01)).Simulate(RelayPlant(std::make_shared<RelayController>(L, 1.0), State(L + 3.0, -2.0)));
+      Simulator(Affine(0.01)).Simulate(RelayPlant(std::make_shared<RelayLaw>(L, 1.0), State(L + 3.0, -2.0)));
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   const std::vector<SlidingInterval> sliding = res.arc.SlidingIntervals();
   ASSERT_EQ(sliding.size(), 1u);
@@ -446,9 +444,9 @@ TEST(AffineFlow, ASlidingMotionFollowsItsSeriesToRounding) {
   for (const ArcSample& s : res.arc.samples) {
     if (s.kind != SampleKind::kGrid || !s.sliding()) continue;
     const double e = phi * std::exp(-(s.t - t_enter));
-    EXPECT_NEAR(s.x(0) - L, e, 1e-13) << "t = " << s.t;
-    EXPECT_NEAR(s.x(1), -e, 1e-13) << "t = " << s.t;
-    EXPECT_NEAR(s.u, e - 1.5, 1e-13) << "t = " << s.t;
+    EXPECT_NEAR(s.q(0) - L, e, 1e-13) << "t = " << s.t;
+    EXPECT_NEAR(s.v(0), -e, 1e-13) << "t = " << s.t;
+    EXPECT_NEAR(s.u(0), e - 1.5, 1e-13) << "t = " << s.t;
     ++checked;
   }
   EXPECT_GT(checked, 100);
@@ -463,7 +461,7 @@ TEST(AffineFlow, ASlidingFieldWithoutItsSeriesFallsBackToCvode) {
   SimulatorOptions o = Affine(0.01);
   o.rtol = o.atol = 1e-12;
   const SimulationResult res =
-      HybridSimulator(o).Simulate(RelayPlant(std::make_shared<RelayController>(L, 1.0, 0.1), State(L + 3.0, -2.0)));
+      Simulator(o).Simulate(RelayPlant(std::make_shared<RelayLaw>(L, 1.0, 0.1), State(L + 3.0, -2.0)));
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   const std::vector<SlidingInterval> sliding = res.arc.SlidingIntervals();
   ASSERT_EQ(sliding.size(), 1u);
@@ -472,13 +470,13 @@ TEST(AffineFlow, ASlidingFieldWithoutItsSeriesFallsBackToCvode) {
     if (e.kind == EventKind::kSlidingStart) entry = &e;
   }
   ASSERT_NE(entry, nullptr);
-  const double e_s = entry->post(2) - L;
+  const double e_s = entry->post.q(0) - L;
   const double c = e_s * e_s / (1.0 + 0.1 * e_s * e_s);
   int checked = 0;
   for (const ArcSample& s : res.arc.samples) {
     if (s.kind != SampleKind::kGrid || !s.sliding()) continue;
     const double q = c * std::exp(-2.0 * (s.t - entry->t));
-    EXPECT_NEAR(s.x(0) - L, std::sqrt(q / (1.0 - 0.1 * q)), 1e-9) << "t = " << s.t;
+    EXPECT_NEAR(s.q(0) - L, std::sqrt(q / (1.0 - 0.1 * q)), 1e-9) << "t = " << s.t;
     ++checked;
   }
   EXPECT_GT(checked, 20);

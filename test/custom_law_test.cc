@@ -15,45 +15,44 @@
 #include "hytrack/scenario/scenario.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
+#include "test_doubles.h"
 
 namespace hytrack {
 namespace {
 
 // Law (12) written by a user: every hook forwards to the built-in class.
-class UserTwelve final : public TrackingController {
+class UserTwelve final : public TrackingLaw {
  public:
-  explicit UserTwelve(const ControllerGains& gains) : law_(gains, "user-twelve") {}
+  explicit UserTwelve(const LawSetup& setup)
+      : law_(setup.gains, ImpactLinearization::At(*setup.model, setup.q_impact), "user-twelve") {}
   std::string Name() const override { return "user-twelve"; }
   double Restitution() const override { return law_.Restitution(); }
   int NumSwitchingFunctions() const override { return law_.NumSwitchingFunctions(); }
-  void SwitchingFunctions(double t, const State& r, const State& x, double* s) const override {
-    law_.SwitchingFunctions(t, r, x, s);
-  }
-  bool SwitchingRates(double t, const State& r, const State& x, const State& dr, const State& dx,
-                      double* s_dot) const override {
-    return law_.SwitchingRates(t, r, x, dr, dx, s_dot);
+  void SwitchingFunctions(const LawInput& in, double* s) const override { law_.SwitchingFunctions(in, s); }
+  bool SwitchingRates(const LawInput& in, const ConstVectorRef& a, double* s_dot) const override {
+    return law_.SwitchingRates(in, a, s_dot);
   }
   int ModeFromSigns(const int* signs) const override { return law_.ModeFromSigns(signs); }
   bool Watches(int i, const int* signs) const override { return law_.Watches(i, signs); }
   bool IsAffine() const override { return true; }
-  double Control(double t, const State& r, const State& x, const ModelTerms& m, int mode) const override {
-    return law_.Control(t, r, x, m, mode);
+  void Control(const LawInput& in, int mode, Eigen::Ref<Eigen::VectorXd> u) const override {
+    law_.Control(in, mode, u);
   }
 
  private:
-  DissipativeTrackingController law_;
+  DissipativeTrackingLaw law_;
 };
 
 void RegisterOnce() {
   static const bool done = [] {
     ControllerRegistry& registry = ControllerRegistry::Global();
     registry.Register("user-twelve", "law (12) written through the user API",
-                      [](const ControllerGains& g) { return std::make_shared<UserTwelve>(g); });
+                      [](const LawSetup& s) { return std::make_shared<UserTwelve>(s); });
     registry.Register("hysteresis-0", "the hysteresis example with eta = 0",
-                      [](const ControllerGains& g) { return std::make_shared<HysteresisLaw>(g, 0.0); });
+                      [](const LawSetup& s) { return std::make_shared<HysteresisLaw>(s, 0.0); });
     registry.Register("hysteresis-10", "the hysteresis example with eta = 0.1",
-                      [](const ControllerGains& g) { return std::make_shared<HysteresisLaw>(g, 0.1); });
+                      [](const LawSetup& s) { return std::make_shared<HysteresisLaw>(s, 0.1); });
     return true;
   }();
   (void)done;
@@ -63,7 +62,7 @@ TEST(CustomLaw, LawWrittenAsTwelveReproducesTheBuiltInBitForBit) {
   RegisterOnce();
   for (const State& x0 : {State(2.0, 10.0), State(1.0, -1.0), State(0.5, 3.0)}) {
     Scenario scenario = Scenario::Paper();
-    scenario.x0 = x0;
+    testing::SetX0(&scenario, x0);
     scenario.SelectControllers({"dissipative", "user-twelve"});
     const std::vector<ControllerRun> runs = RunComparison(scenario);
     ASSERT_EQ(runs.size(), 2u);
@@ -72,7 +71,8 @@ TEST(CustomLaw, LawWrittenAsTwelveReproducesTheBuiltInBitForBit) {
     ASSERT_EQ(a.samples.size(), b.samples.size());
     for (std::size_t k = 0; k < a.samples.size(); ++k) {
       ASSERT_EQ(a.samples[k].t, b.samples[k].t);
-      ASSERT_EQ(a.samples[k].x, b.samples[k].x);
+      ASSERT_EQ(a.samples[k].q, b.samples[k].q);
+      ASSERT_EQ(a.samples[k].v, b.samples[k].v);
       ASSERT_EQ(a.samples[k].u, b.samples[k].u);
     }
     EXPECT_EQ(runs[0].evaluation.d_eps_final, runs[1].evaluation.d_eps_final);
@@ -86,7 +86,7 @@ TEST(CustomLaw, HysteresisWithoutBandSwitchesWhereTwelveDoes) {
   RegisterOnce();
   for (const State& x0 : {State(2.0, 10.0), State(0.5, 3.0), State(4.0, 12.0)}) {
     Scenario scenario = Scenario::Paper();
-    scenario.x0 = x0;
+    testing::SetX0(&scenario, x0);
     scenario.SelectControllers({"dissipative", "hysteresis-0"});
     const std::vector<ControllerRun> runs = RunComparison(scenario);
     ASSERT_TRUE(runs[1].result.ReachedEnd()) << runs[1].result.message;
@@ -104,7 +104,7 @@ TEST(CustomLaw, HysteresisWithoutBandSwitchesWhereTwelveDoes) {
 TEST(CustomLaw, HysteresisBandAvoidsTheSlidingMotion) {
   RegisterOnce();
   Scenario scenario = Scenario::Paper();
-  scenario.x0 = State(1.0, -1.0);
+  testing::SetX0(&scenario, State(1.0, -1.0));
   scenario.SelectControllers({"dissipative", "hysteresis-10"});
   const std::vector<ControllerRun> runs = RunComparison(scenario);
   ASSERT_FALSE(runs[0].result.arc.SlidingIntervals().empty());
@@ -125,8 +125,8 @@ TEST(CustomLaw, RegisteredLawsRunInSweepsAndScenarioFiles) {
   ASSERT_EQ(rows.size(), 4u);
   for (const SweepRow& row : rows) EXPECT_EQ(row.status, "reached_end") << row.controller << row.message;
   EXPECT_THROW(ControllerRegistry::Global().Register("user-twelve", "again",
-                                                     [](const ControllerGains& g) {
-                                                       return std::make_shared<UserTwelve>(g);
+                                                     [](const LawSetup& s) {
+                                                       return std::make_shared<UserTwelve>(s);
                                                      }),
                std::invalid_argument);
 }
@@ -155,7 +155,7 @@ controllers:
 TEST(ExpressionLaw, LawTwelveAsTextMatchesTheBuiltInToRounding) {
   for (const State& x0 : {State(2.0, 10.0), State(0.5, 3.0), State(4.0, 12.0)}) {
     Scenario scenario = ScenarioDocument::FromText(kTwelveAsText, "text.yaml").Build();
-    scenario.x0 = x0;
+    testing::SetX0(&scenario, x0);
     const std::vector<ControllerRun> runs = RunComparison(scenario);
     ASSERT_TRUE(runs[1].result.ReachedEnd()) << runs[1].result.message;
     const std::vector<double> a = runs[0].result.arc.PlantImpactTimes();
@@ -192,7 +192,7 @@ TEST(ExpressionLaw, BadDefinitionsNameTheLaw) {
   Scenario s = ScenarioDocument::FromText(
       "controllers: [{name: blows-up, type: expression, modes: [{signs: '', control: 'sqrt(x1 - 3)'}]}]\n",
       "blow.yaml").Build();
-  const SimulationResult res = HybridSimulator(s.solver).Simulate(s.MakeProblem(s.controllers.front()));
+  const SimulationResult res = Simulator(s.solver).Simulate(s.MakeProblem(s.controllers.front()));
   EXPECT_EQ(res.status, SimulationStatus::kModelFailure);
   EXPECT_NE(res.message.find("law 'blows-up'"), std::string::npos) << res.message;
 }

@@ -10,10 +10,11 @@
 
 #include <gtest/gtest.h>
 
-#include "hytrack/controllers/pd_controller.h"
+#include "hytrack/controllers/computed_torque_pd.h"
+#include "hytrack/models/one_dof_reference.h"
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/scenario.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
 #include "test_doubles.h"
 
 namespace hytrack {
@@ -29,14 +30,13 @@ SimulatorOptions Options(IntegrationMethod method, double output_dt = 0.0) {
 // at r = (5, 0) (f = 0, u_ff = 0, so ṙ = 0), from x(0) = (6, 0): no impacts.
 HybridProblem DoubleIntegrator(double kp, double kd, const ImplementationOptions& implementation,
                                double t_end) {
-  ControllerGains gains;
-  gains.kp = kp;
-  gains.kd = kd;
+  const auto none = std::make_shared<StandardForce>(StandardForceParameters{});
   HybridProblem p;
-  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForceParameters{}), 0.5);
-  p.controller = std::make_shared<PdController>(gains);
-  p.r0 = State(5.0, 0.0);
-  p.x0 = State(6.0, 0.0);
+  p.model = std::make_shared<OneDofPlant>(none, 0.5);
+  p.reference = std::make_shared<OneDofReference>(nullptr, nullptr, none);
+  p.law = std::make_shared<ComputedTorquePd>(ControllerGains::OneDof(kp, kd, ControllerGains::PaperP(), 0.5));
+  testing::SetR0(&p, State(5.0, 0.0));
+  testing::SetX0(&p, State(6.0, 0.0));
   p.t_end = t_end;
   p.implementation = implementation;
   return p;
@@ -66,7 +66,7 @@ TEST(SampledData, ZeroOrderHoldMatchesTheExactDiscreteSolution) {
       im.sample_period = h;
       im.delay = d;
       const SimulationResult res =
-          HybridSimulator(Options(method, h)).Simulate(DoubleIntegrator(kp, kd, im, 6.0));
+          Simulator(Options(method, h)).Simulate(DoubleIntegrator(kp, kd, im, 6.0));
       ASSERT_TRUE(res.ReachedEnd()) << ToString(method) << ": " << res.message;
       // Adams restarts at every update (60 of them at rtol = 1e-12); the affine flow is exact.
       const double tolerance = method == IntegrationMethod::kAffine ? 1e-12 : 1e-9;
@@ -75,8 +75,8 @@ TEST(SampledData, ZeroOrderHoldMatchesTheExactDiscreteSolution) {
         if (s.kind != SampleKind::kGrid) continue;
         const int k = static_cast<int>(std::lround(s.t / h));
         ASSERT_LT(k, static_cast<int>(exact.size()));
-        EXPECT_NEAR(s.x(0) - 5.0, exact[k](0), tolerance) << ToString(method) << " d = " << d << " k = " << k;
-        EXPECT_NEAR(s.x(1), exact[k](1), tolerance) << ToString(method) << " d = " << d << " k = " << k;
+        EXPECT_NEAR(s.q(0) - 5.0, exact[k](0), tolerance) << ToString(method) << " d = " << d << " k = " << k;
+        EXPECT_NEAR(s.v(0), exact[k](1), tolerance) << ToString(method) << " d = " << d << " k = " << k;
         ++checked;
       }
       EXPECT_GE(checked, 60) << ToString(method);  // t = 6 itself may be the end row
@@ -95,25 +95,25 @@ TEST(Saturation, SaturatedFlightIsTheConstantInputFlight) {
     for (IntegrationMethod method : kBoth) {
       ImplementationOptions im;
       im.sample_period = h;
-      im.u_max = 1.0;
+      im.u_max = testing::Vec1(1.0);
       const HybridProblem p = DoubleIntegrator(100.0, 1e-6, im, 1.35);  // k_d > 0 is required
       if (h == 0.0 && method == IntegrationMethod::kAffine) {
         // A saturated continuous law is not affine: refused before the run, naming u_max.
         try {
-          HybridSimulator(Options(method, 0.01)).Simulate(p);
+          Simulator(Options(method, 0.01)).Simulate(p);
           ADD_FAILURE() << "affine accepted a saturated continuous law";
         } catch (const std::invalid_argument& e) {
           EXPECT_NE(std::string(e.what()).find("u_max"), std::string::npos) << e.what();
         }
         continue;
       }
-      const SimulationResult res = HybridSimulator(Options(method, 0.01)).Simulate(p);
+      const SimulationResult res = Simulator(Options(method, 0.01)).Simulate(p);
       ASSERT_TRUE(res.ReachedEnd()) << ToString(method) << ": " << res.message;
       for (const ArcSample& s : res.arc.samples) {
         if (s.kind != SampleKind::kGrid) continue;
-        EXPECT_NEAR(s.x(0), 6.0 - 0.5 * s.t * s.t, 1e-9) << "h = " << h << " t = " << s.t;
-        EXPECT_NEAR(s.x(1), -s.t, 1e-9) << "h = " << h << " t = " << s.t;
-        EXPECT_DOUBLE_EQ(s.u, -1.0) << "h = " << h << " t = " << s.t;
+        EXPECT_NEAR(s.q(0), 6.0 - 0.5 * s.t * s.t, 1e-9) << "h = " << h << " t = " << s.t;
+        EXPECT_NEAR(s.v(0), -s.t, 1e-9) << "h = " << h << " t = " << s.t;
+        EXPECT_DOUBLE_EQ(s.u(0), -1.0) << "h = " << h << " t = " << s.t;
       }
       EXPECT_NEAR(res.u_requested_max, 100.0, 1e-6) << "h = " << h;
       EXPECT_DOUBLE_EQ(res.saturated_fraction, 1.0) << "h = " << h << " " << ToString(method);
@@ -130,7 +130,7 @@ TEST(SampledData, ShortSamplePeriodsApproachTheContinuousLaw) {
     ControllerSpec spec = scenario.SpecFor("dissipative");
     spec.implementation.sample_period = h;
     const SimulationResult res =
-        HybridSimulator(Options(IntegrationMethod::kAffine, 0.0)).Simulate(scenario.MakeProblem(spec));
+        Simulator(Options(IntegrationMethod::kAffine, 0.0)).Simulate(scenario.MakeProblem(spec));
     EXPECT_TRUE(res.ReachedEnd()) << res.message;
     return res.arc.PlantImpactTimes().front();
   };
@@ -150,15 +150,15 @@ TEST(Noise, SeededNoiseIsReproducible) {
   auto run = [&](std::uint64_t seed) {
     ControllerSpec spec = scenario.SpecFor("dissipative");
     spec.implementation.sample_period = 0.01;
-    spec.implementation.noise_std = State(0.01, 0.01);
+    spec.implementation.noise_std = Eigen::Vector2d(0.01, 0.01);
     spec.implementation.seed = seed;
-    return HybridSimulator(Options(IntegrationMethod::kAffine, 0.0)).Simulate(scenario.MakeProblem(spec));
+    return Simulator(Options(IntegrationMethod::kAffine, 0.0)).Simulate(scenario.MakeProblem(spec));
   };
   const SimulationResult a = run(1), b = run(1), c = run(2);
   ASSERT_TRUE(a.ReachedEnd()) << a.message;
   EXPECT_EQ(a.arc.PlantImpactTimes(), b.arc.PlantImpactTimes());
-  EXPECT_EQ(a.arc.samples.back().x, b.arc.samples.back().x);
-  EXPECT_NE(a.arc.samples.back().x, c.arc.samples.back().x);
+  EXPECT_EQ(testing::X(a.arc.samples.back()), testing::X(b.arc.samples.back()));
+  EXPECT_NE(testing::X(a.arc.samples.back()), testing::X(c.arc.samples.back()));
   EXPECT_NE(PointSeed(7, 0), PointSeed(7, 1));
 }
 
@@ -166,23 +166,27 @@ TEST(ImplementationOptions, RulesNameTheField) {
   std::string error;
   ImplementationOptions o;
   o.delay = 0.1;
-  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_FALSE(o.IsValid(1, 1, &error));
   EXPECT_NE(error.find("ImplementationOptions::delay = 0.1"), std::string::npos) << error;
   o = ImplementationOptions();
   o.sample_period = 0.1;
   o.delay = 0.2;
-  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_FALSE(o.IsValid(1, 1, &error));
   o = ImplementationOptions();
-  o.noise_std = State(0.1, 0.0);
-  EXPECT_FALSE(o.IsValid(&error));
+  o.noise_std = Eigen::Vector2d(0.1, 0.0);
+  EXPECT_FALSE(o.IsValid(1, 1, &error));
   EXPECT_NE(error.find("noise only with sample_period > 0"), std::string::npos) << error;
   o = ImplementationOptions();
-  o.u_max = 0.0;
-  EXPECT_FALSE(o.IsValid(&error));
+  o.u_max = testing::Vec1(0.0);
+  EXPECT_FALSE(o.IsValid(1, 1, &error));
   EXPECT_NE(error.find("u_max"), std::string::npos) << error;
   o = ImplementationOptions();
   o.sample_period = -1.0;
-  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_FALSE(o.IsValid(1, 1, &error));
+  o = ImplementationOptions();
+  o.u_max = testing::Vec2(1.0, 2.0);  // two bounds for one input
+  EXPECT_FALSE(o.IsValid(1, 1, &error));
+  EXPECT_NE(error.find("u_max"), std::string::npos) << error;
 }
 
 }  // namespace

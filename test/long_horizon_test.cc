@@ -15,7 +15,8 @@
 #include "hytrack/controllers/tracking_evaluator.h"
 #include "hytrack/scenario/comparison.h"
 #include "hytrack/scenario/scenario.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
+#include "test_doubles.h"
 
 namespace hytrack {
 namespace {
@@ -38,8 +39,10 @@ void ExpectSameSample(const ArcSample& a, const ArcSample& b) {
   EXPECT_EQ(a.t, b.t);
   EXPECT_EQ(a.j_r, b.j_r);
   EXPECT_EQ(a.j_x, b.j_x);
-  EXPECT_EQ(a.r, b.r);
-  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.r_q, b.r_q);
+  EXPECT_EQ(a.r_v, b.r_v);
+  EXPECT_EQ(a.q, b.q);
+  EXPECT_EQ(a.v, b.v);
   EXPECT_EQ(a.u, b.u);
   EXPECT_EQ(a.mode, b.mode);
   EXPECT_EQ(a.sliding_mode, b.sliding_mode);
@@ -90,7 +93,7 @@ void ExpectSameEvaluation(const TrackingEvaluation& a, const TrackingEvaluation&
 // The paper's scenario from a start where law (12) slides (README) and one where it does not.
 Scenario PaperFrom(State x0, double t_end) {
   Scenario s = Scenario::Paper();
-  s.x0 = x0;
+  testing::SetX0(&s, x0);
   s.t_end = t_end;
   return s;
 }
@@ -101,7 +104,7 @@ TEST(StreamedRun, ObserverGetsExactlyTheArcAndTheResultKeepsNone) {
       Scenario s = PaperFrom(x0, 30.0);
       s.reference_source = source;
       for (const ControllerSpec& spec : s.controllers) {
-        const HybridSimulator sim(s.solver);
+        const Simulator sim(s.solver);
         const HybridProblem problem = s.MakeProblem(spec);
         const SimulationResult kept = sim.Simulate(problem);
         RecordingObserver observer;
@@ -116,7 +119,9 @@ TEST(StreamedRun, ObserverGetsExactlyTheArcAndTheResultKeepsNone) {
         for (std::size_t k = 0; k < kept.arc.events.size(); ++k) {
           EXPECT_EQ(observer.arc.events[k].t, kept.arc.events[k].t);
           EXPECT_EQ(observer.arc.events[k].kind, kept.arc.events[k].kind);
-          EXPECT_EQ(observer.arc.events[k].post, kept.arc.events[k].post);
+          EXPECT_EQ(observer.arc.events[k].post.q, kept.arc.events[k].post.q);
+          EXPECT_EQ(observer.arc.events[k].post.v, kept.arc.events[k].post.v);
+          EXPECT_EQ(observer.arc.events[k].post.r_q, kept.arc.events[k].post.r_q);
         }
         EXPECT_EQ(streamed.status, kept.status);
         EXPECT_EQ(streamed.end_time, kept.end_time);
@@ -138,16 +143,16 @@ TEST(StreamedRun, EvaluationEqualsTheBatchEvaluation) {
     for (const double h : {0.0, 0.01}) {
       Scenario s = PaperFrom(x0, 30.0);
       for (ControllerSpec& spec : s.controllers) spec.implementation.sample_period = h;
-      const HybridSimulator sim(s.solver);
+      const Simulator sim(s.solver);
       for (const ControllerSpec& spec : s.controllers) {
         SCOPED_TRACE(spec.name + " h = " + std::to_string(h));
         const TrackingEvaluationOptions options = EvaluationOptionsFor(s, spec);
         const SimulationResult kept = sim.Simulate(s.MakeProblem(spec));
         const TrackingEvaluation batch =
-            EvaluateTracking(kept, s.plant->restitution(), s.evaluation_P, options);
+            EvaluateTracking(kept, s.Yardstick(), options);
         TrackingEvaluationOptions streaming = options;
         streaming.keep_series = false;
-        TrackingEvaluator evaluator(s.plant->restitution(), s.evaluation_P, streaming, s.t0, s.t_end);
+        TrackingEvaluator evaluator(s.Yardstick(), streaming, s.t0, s.t_end);
         const SimulationResult streamed = sim.Simulate(s.MakeProblem(spec), &evaluator);
         const TrackingEvaluation e = evaluator.Finish(streamed);
         ExpectSameEvaluation(e, batch);
@@ -161,7 +166,7 @@ TEST(StreamedRun, EvaluationEqualsTheBatchEvaluation) {
         // the rate only when the verdict needs it; every other number the same to the bit.
         TrackingEvaluationOptions sweep = streaming;
         sweep.always_fit_rate = false;
-        TrackingEvaluator deferred(s.plant->restitution(), s.evaluation_P, sweep, s.t0, s.t_end);
+        TrackingEvaluator deferred(s.Yardstick(), sweep, s.t0, s.t_end);
         const TrackingEvaluation d = deferred.Finish(sim.Simulate(s.MakeProblem(spec), &deferred));
         const bool rate_decides = batch.verdict == "converging" || batch.verdict == "not_converging";
         if (rate_decides) {
@@ -263,7 +268,10 @@ TEST(TrackingEvaluator, ImpactMatchingAgreesWithTheBruteForceRule) {
       TrackingEvaluationOptions o;
       o.list_cap = cap;
       o.horizon_tolerance = 0.0;  // the last impact is at t_end: matching, not the horizon rule
-      TrackingEvaluator evaluator(0.8, Eigen::Matrix2d::Identity(), o, 0.0, t);
+            const PaperExample ex;
+      TrackingEvaluator evaluator(TrackingYardstick::For(testing::GravityPlant(0.8), testing::Vec1(0.0),
+                                                         Eigen::MatrixXd::Identity(2, 2)),
+                                  o, 0.0, t);
       for (const HybridEvent& e : events) evaluator.OnEvent(e);
       const TrackingEvaluation ev = evaluator.Finish(SimulationResult());
       EXPECT_EQ(ev.missed_impacts, expected.missed);
@@ -295,11 +303,11 @@ TEST(TrackingEvaluator, CappedListsKeepExactCounts) {
   s.solver.output_dt = 0.1;
   for (const ControllerSpec& spec : s.controllers) {
     SCOPED_TRACE(spec.name);
-    const SimulationResult r = HybridSimulator(s.solver).Simulate(s.MakeProblem(spec));
+    const SimulationResult r = Simulator(s.solver).Simulate(s.MakeProblem(spec));
     TrackingEvaluationOptions full = EvaluationOptionsFor(s, spec), capped = full;
     capped.list_cap = 5;
-    const TrackingEvaluation a = EvaluateTracking(r, s.plant->restitution(), s.evaluation_P, full);
-    const TrackingEvaluation b = EvaluateTracking(r, s.plant->restitution(), s.evaluation_P, capped);
+    const TrackingEvaluation a = EvaluateTracking(r, s.Yardstick(), full);
+    const TrackingEvaluation b = EvaluateTracking(r, s.Yardstick(), capped);
     ExpectSameEvaluation(a, b);
     ASSERT_GT(a.reference_impact_count, 5);
     EXPECT_EQ(b.reference_impacts.size(), 5u);
@@ -314,7 +322,7 @@ TEST(StreamedRun, ObserverStopsTheRunWithStatusInterrupted) {
   const Scenario s = PaperFrom(State(7.0, 2.0), 30.0);
   RecordingObserver observer(7.5);
   const SimulationResult r =
-      HybridSimulator(s.solver).Simulate(s.MakeProblem(s.SpecFor("dissipative")), &observer);
+      Simulator(s.solver).Simulate(s.MakeProblem(s.SpecFor("dissipative")), &observer);
   EXPECT_EQ(r.status, SimulationStatus::kInterrupted);
   EXPECT_EQ(ToString(r.status), "interrupted");
   EXPECT_GE(r.end_time, 7.5);
@@ -335,7 +343,7 @@ TEST(StreamedRun, SampledRunCanBeStopped) {
   ControllerSpec spec = s.SpecFor("dissipative");
   spec.implementation.sample_period = 0.01;
   RecordingObserver observer(4.0);
-  const SimulationResult r = HybridSimulator(s.solver).Simulate(s.MakeProblem(spec), &observer);
+  const SimulationResult r = Simulator(s.solver).Simulate(s.MakeProblem(spec), &observer);
   EXPECT_EQ(r.status, SimulationStatus::kInterrupted);
   EXPECT_GE(r.end_time, 4.0);
   EXPECT_LE(r.end_time, 4.01 + 1e-9);  // within one sample period

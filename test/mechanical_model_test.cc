@@ -20,7 +20,7 @@
 #include "hytrack/models/periodic_impacting_reference.h"
 #include "hytrack/models/planar_arm.h"
 #include "hytrack/models/urdf_arm.h"
-#include "hytrack/scenario/mechanical_scenario.h"
+#include "hytrack/scenario/scenario_document.h"
 
 namespace hytrack {
 namespace {
@@ -311,17 +311,10 @@ TEST(UrdfArm, ThreeLinkArmLoadsAndBadInputIsNamed) {
 namespace hytrack {
 namespace {
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(MechanicalModels, ArmAsExpressionsIsTheBuiltInArm) {
   const std::string file = std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/arm-expressions.yaml";
-  const MechanicalScenario text = LoadMechanicalScenario(ReadFile(file), file);
-  const MechanicalModel& model = *text.problem.model;
+  const Scenario text = LoadScenarioFile(file);
+  const MechanicalModel& model = *text.model;
   const PlanarArm arm;
   // The same formulas through muparser: to rounding; Ẇv is a central difference of the given W.
   ExpectSameModel(model, arm, 23, 20, 1e-12, 1e-6);

@@ -7,10 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "hytrack/controllers/mechanical_reference_spreading_law.h"
 #include "hytrack/controllers/reference_spreading_law.h"
-#include "hytrack/scenario/mechanical_scenario.h"
-#include "hytrack/solver/mechanical_simulator.h"
+#include "hytrack/scenario/scenario_document.h"
+#include "hytrack/solver/simulator.h"
 
 namespace hytrack {
 namespace {
@@ -31,23 +30,34 @@ Eigen::Vector2d ErrorAt(const Eigen::Vector2d& e0, double dt) {
   return {A * std::exp(-dt) + B * std::exp(-2.0 * dt), -A * std::exp(-dt) - 2.0 * B * std::exp(-2.0 * dt)};
 }
 
-MechanicalResult RunLaw(const MechanicalScenario& s, const std::string& name) {
-  for (std::size_t k = 0; k < s.laws.size(); ++k) {
-    if (s.laws[k].name == name) return MechanicalSimulator(s.solver).Simulate(s.ProblemFor(k));
+Scenario Load(const std::string& text, const std::string& source, const std::vector<ScenarioOverride>& o = {}) {
+  return ScenarioDocument::FromText(text, source).Build(o);
+}
+
+SimulationResult RunLaw(const Scenario& s, const std::string& name) {
+  return Simulator(s.solver).Simulate(s.MakeProblem(s.SpecFor(name)));
+}
+
+// The window of the spreading law `name` as the scenario builds it.
+double WindowOf(const Scenario& s, const std::string& name) {
+  for (const ControllerSpec& c : s.controllers) {
+    if (c.name != name) continue;
+    const auto law = MakeLaw(c, s.SetupFor(c));
+    return dynamic_cast<const ReferenceSpreadingLaw&>(*law).options().extension.window;
   }
   ADD_FAILURE() << "no law " << name;
-  return {};
+  return 0.0;
 }
 
 TEST(MechanicalReferenceSpreading, OnTheReferenceTheInputIsTheFeedforward) {
-  const MechanicalScenario s = LoadMechanicalScenario(BouncingMass("", "[reference-spreading, hybrid-pd]"), "rs.yaml");
+  const Scenario s = Load(BouncingMass("", "[reference-spreading, hybrid-pd]"), "rs.yaml");
   for (const char* name : {"reference-spreading", "hybrid-pd"}) {
-    const MechanicalResult r = RunLaw(s, name);
+    const SimulationResult r = RunLaw(s, name);
     ASSERT_EQ(r.status, SimulationStatus::kReachedEnd) << r.message;
-    for (const MechanicalSample& row : r.samples) {
+    for (const ArcSample& row : r.arc.samples) {
       if (row.j_r != row.j_x) continue;  // between the two copies' impacts of one t_k (rounding)
       EXPECT_EQ(row.mode, kSpreadNominal) << name << " t = " << row.t;
-      EXPECT_NEAR((row.x_q - row.r_q).norm() + (row.x_v - row.r_v).norm(), 0.0, 1e-9) << row.t;
+      EXPECT_NEAR((row.q - row.r_q).norm() + (row.v - row.r_v).norm(), 0.0, 1e-9) << row.t;
       const double phase = std::fmod(row.t, 1.5);
       if (std::min(phase, 1.5 - phase) < 1e-6) continue;
       EXPECT_NEAR((row.u - s.generated->Feedforward(row.t)).norm(), 0.0, 1e-9) << row.t;
@@ -58,9 +68,9 @@ TEST(MechanicalReferenceSpreading, OnTheReferenceTheInputIsTheFeedforward) {
 // The plant starts 1 cm above the reference: the law tracks the flight continued past t = 1.5
 // until the plant's own impact, which the closed-form error dynamics place exactly.
 TEST(MechanicalReferenceSpreading, LaggingPlantFollowsTheContinuedFlight) {
-  const MechanicalScenario s =
-      LoadMechanicalScenario(BouncingMass("x0: {q: [0.01], v: [5.0]}\n", "[hybrid-pd]"), "rs.yaml");
-  const MechanicalResult r = RunLaw(s, "hybrid-pd");
+  const Scenario s =
+      Load(BouncingMass("x0: {q: [0.01], v: [5.0]}\n", "[hybrid-pd]"), "rs.yaml");
+  const SimulationResult r = RunLaw(s, "hybrid-pd");
   ASSERT_EQ(r.status, SimulationStatus::kReachedEnd) << r.message;
   const PeriodicImpactingReference& ref = *s.generated;
   const Eigen::Vector2d e0(0.01, 0.0);
@@ -72,32 +82,32 @@ TEST(MechanicalReferenceSpreading, LaggingPlantFollowsTheContinuedFlight) {
     tau -= (q(0) + e(0)) / (v(0) + e(1));
   }
   ASSERT_GT(tau, 1.5);
-  std::vector<MechanicalEvent> log;
-  for (const MechanicalEvent& e : r.events) {
+  std::vector<HybridEvent> log;
+  for (const HybridEvent& e : r.arc.events) {
     if (e.kind == EventKind::kImpact || e.kind == EventKind::kModeSwitch) log.push_back(e);
   }
   ASSERT_GE(log.size(), 4u);
   EXPECT_EQ(log[0].kind, EventKind::kImpact);
   EXPECT_EQ(log[0].copy, EventCopy::kReference);
   EXPECT_EQ(log[1].kind, EventKind::kModeSwitch);
-  EXPECT_EQ(log[1].value, kSpreadAnte);
+  EXPECT_EQ(log[1].mode_after, kSpreadAnte);
   EXPECT_EQ(log[2].kind, EventKind::kImpact);
   EXPECT_EQ(log[2].copy, EventCopy::kPlant);
   EXPECT_NEAR(log[2].t, tau, 1e-9);
   EXPECT_EQ(log[3].kind, EventKind::kModeSwitch);
-  EXPECT_EQ(log[3].value, kSpreadNominal);
+  EXPECT_EQ(log[3].mode_after, kSpreadNominal);
   EXPECT_EQ(log[3].t, log[2].t);
 }
 
 // The plant leads (v(0) = 4.5): its impact is detected d = 1 ms after it, the law then tracks
 // the next flight run backwards until the reference's impact.
 TEST(MechanicalReferenceSpreading, DelayedDetectionSwitchesAtTheDetectionTime) {
-  const MechanicalScenario s = LoadMechanicalScenario(
+  const Scenario s = Load(
       BouncingMass("x0: {q: [0.0], v: [4.5]}\n", "[{name: hybrid-pd, detection_delay: 0.001}]"), "rs.yaml");
-  const MechanicalResult r = RunLaw(s, "hybrid-pd");
+  const SimulationResult r = RunLaw(s, "hybrid-pd");
   ASSERT_EQ(r.status, SimulationStatus::kReachedEnd) << r.message;
-  std::vector<MechanicalEvent> log;
-  for (const MechanicalEvent& e : r.events) {
+  std::vector<HybridEvent> log;
+  for (const HybridEvent& e : r.arc.events) {
     if (e.kind == EventKind::kImpact || e.kind == EventKind::kModeSwitch) log.push_back(e);
   }
   ASSERT_GE(log.size(), 4u);
@@ -105,34 +115,33 @@ TEST(MechanicalReferenceSpreading, DelayedDetectionSwitchesAtTheDetectionTime) {
   EXPECT_LT(log[0].t, 1.5 - 0.001);
   EXPECT_EQ(log[1].kind, EventKind::kModeSwitch);
   EXPECT_DOUBLE_EQ(log[1].t, log[0].t + 0.001);
-  EXPECT_EQ(log[1].value, kSpreadPost);
+  EXPECT_EQ(log[1].mode_after, kSpreadPost);
   EXPECT_EQ(log[2].copy, EventCopy::kReference);
   EXPECT_EQ(log[3].kind, EventKind::kModeSwitch);
-  EXPECT_EQ(log[3].value, kSpreadNominal);
+  EXPECT_EQ(log[3].mode_after, kSpreadNominal);
 }
 
 TEST(MechanicalReferenceSpreading, OptionsAreCheckedWithTheKeyNamed) {
   // interim as --set writes it (a number), read as in 1-DOF scenarios.
-  const MechanicalScenario s = LoadMechanicalScenario(
+  const Scenario s = Load(
       BouncingMass("", "[{name: hybrid-pd, interim: 1, window: 0.2}]"), "rs.yaml");
-  const auto* law = dynamic_cast<const MechanicalReferenceSpreadingLaw*>(s.laws.at(0).law.get());
-  ASSERT_NE(law, nullptr);
-  EXPECT_TRUE(law->options().interim);
-  EXPECT_EQ(law->window(), 0.2);
+  ASSERT_TRUE(s.controllers.at(0).spreading.has_value());
+  EXPECT_TRUE(s.controllers[0].spreading->interim);
+  EXPECT_EQ(WindowOf(s, "hybrid-pd"), 0.2);
   try {  // n DOF: the extensions are always the generator's flights
-    LoadMechanicalScenario(BouncingMass("", "[{name: hybrid-pd, extension: integrated}]"), "bad.yaml");
+    Load(BouncingMass("", "[{name: hybrid-pd, extension: integrated}]"), "bad.yaml");
     FAIL() << "accepted";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("extension"), std::string::npos) << e.what();
   }
   try {
-    LoadMechanicalScenario(BouncingMass("", "[{name: hybrid-pd, window_fraction: 0.9}]"), "bad.yaml");
+    Load(BouncingMass("", "[{name: hybrid-pd, window_fraction: 0.9}]"), "bad.yaml");
     FAIL() << "accepted";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("controllers.0.window_fraction = 0.9"), std::string::npos) << e.what();
   }
   try {
-    LoadMechanicalScenario(BouncingMass("", "[{name: pd, detection_delay: 0.1}]"), "bad.yaml");
+    Load(BouncingMass("", "[{name: pd, detection_delay: 0.1}]"), "bad.yaml");
     FAIL() << "accepted";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("detection_delay"), std::string::npos) << e.what();
@@ -140,27 +149,21 @@ TEST(MechanicalReferenceSpreading, OptionsAreCheckedWithTheKeyNamed) {
 }
 
 TEST(MechanicalReferenceSpreading, SetReachesAnEntryByTheLawsNameOrReplacesTheList) {
-  auto window_of = [](const MechanicalScenario& s, const std::string& name) {
-    for (const MechanicalScenario::Law& l : s.laws) {
-      if (l.name == name) return dynamic_cast<const MechanicalReferenceSpreadingLaw&>(*l.law).window();
-    }
-    ADD_FAILURE() << "no law " << name;
-    return 0.0;
-  };
+  const auto window_of = WindowOf;
   const std::string text = BouncingMass("", "[pd, {name: hybrid-pd, window: 0.2}, reference-spreading]");
   // By name, as by index: an entry written as a map, and one written as a bare name.
-  const MechanicalScenario by_name = LoadMechanicalScenario(
+  const Scenario by_name = Load(
       text, "rs.yaml", {{"controllers.hybrid-pd.window", 0.3}, {"controllers.reference-spreading.window", 0.1}});
-  const MechanicalScenario by_index =
-      LoadMechanicalScenario(text, "rs.yaml", {{"controllers.1.window", 0.3}, {"controllers.2.window", 0.1}});
+  const Scenario by_index =
+      Load(text, "rs.yaml", {{"controllers.1.window", 0.3}, {"controllers.2.window", 0.1}});
   EXPECT_EQ(window_of(by_name, "hybrid-pd"), 0.3);
   EXPECT_EQ(window_of(by_name, "reference-spreading"), 0.1);
   EXPECT_EQ(window_of(by_index, "hybrid-pd"), 0.3);
   EXPECT_EQ(window_of(by_index, "reference-spreading"), 0.1);
-  ASSERT_EQ(by_name.laws.size(), 3u);
-  EXPECT_EQ(by_name.laws[2].name, "reference-spreading");
+  ASSERT_EQ(by_name.controllers.size(), 3u);
+  EXPECT_EQ(by_name.controllers[2].name, "reference-spreading");
   try {
-    LoadMechanicalScenario(text, "rs.yaml", {{"controllers.ideal.window", 0.3}});
+    Load(text, "rs.yaml", {{"controllers.ideal.window", 0.3}});
     FAIL() << "accepted";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("'ideal' is an index of the list (0 to 3 - 1) or the name of a law in it "
@@ -169,20 +172,20 @@ TEST(MechanicalReferenceSpreading, SetReachesAnEntryByTheLawsNameOrReplacesTheLi
         << e.what();
   }
   // The whole list, as Python's controllers= entries write it.
-  const MechanicalScenario list = LoadMechanicalScenario(
+  const Scenario list = Load(
       text, "rs.yaml", {ScenarioOverride("controllers", "[\"dissipative\", {\"name\": \"hybrid-pd\", \"window\": 0.25}]")});
-  ASSERT_EQ(list.laws.size(), 2u);
-  EXPECT_EQ(list.laws[0].name, "dissipative");
+  ASSERT_EQ(list.controllers.size(), 2u);
+  EXPECT_EQ(list.controllers[0].name, "dissipative");
   EXPECT_EQ(window_of(list, "hybrid-pd"), 0.25);
   try {
-    LoadMechanicalScenario(text, "rs.yaml", {ScenarioOverride("controllers", "[{name: hybrid-pd, window: -1}]")});
+    Load(text, "rs.yaml", {ScenarioOverride("controllers", "[{name: hybrid-pd, window: -1}]")});
     FAIL() << "accepted";
   } catch (const ScenarioFileError& e) {
     EXPECT_NE(std::string(e.what()).find("controllers.0.window = -1"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("set on the command line"), std::string::npos) << e.what();
   }
   try {
-    LoadMechanicalScenario(text, "rs.yaml", {ScenarioOverride("controllers", "pd")});
+    Load(text, "rs.yaml", {ScenarioOverride("controllers", "pd")});
     FAIL() << "accepted";
   } catch (const ScenarioFileError& e) {
     EXPECT_NE(std::string(e.what()).find("a non-empty list of laws"), std::string::npos) << e.what();

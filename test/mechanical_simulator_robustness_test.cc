@@ -14,8 +14,8 @@
 #include "hytrack/controllers/computed_torque_pd.h"
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/planar_arm.h"
-#include "hytrack/solver/mechanical_simulator.h"
-#include "mechanical_test_support.h"
+#include "hytrack/solver/simulator.h"
+#include "test_doubles.h"
 
 namespace hytrack {
 namespace {
@@ -32,7 +32,7 @@ using testing::Tight;
 // previous input, 0 before the first update) and [t_k + d, t_{k+1}) (u_k = sat(−K_p q_k −
 // K_d v_k))). The simulator's rows at the sample times, its requested maximum and its saturated
 // fraction must equal the recursion's.
-TEST(MechanicalSimulator, SampledDelayedSaturatedPdEqualsTheExactZeroOrderHoldRecursion) {
+TEST(Simulator, SampledDelayedSaturatedPdEqualsTheExactZeroOrderHoldRecursion) {
   LinearMechanicalParameters lp;
   lp.M = (MatrixXd(2, 2) << 1.0, 0.0, 0.0, 2.0).finished();
   lp.w = (VectorXd(2) << 1.0, 0.0).finished();
@@ -44,7 +44,7 @@ TEST(MechanicalSimulator, SampledDelayedSaturatedPdEqualsTheExactZeroOrderHoldRe
   };
   for (const Case& c : {Case{0.05, 0.0, 0.0}, Case{0.05, 0.02, 0.0}, Case{0.1, 0.1, 0.0}, Case{0.05, 0.01, 1.5}}) {
     SCOPED_TRACE("h = " + std::to_string(c.h) + ", d = " + std::to_string(c.d) + ", u_max = " + std::to_string(c.u_max));
-    MechanicalProblem p;
+    HybridProblem p;
     p.model = model;
     p.reference = AnyReference(model, (VectorXd(2) << -100.0, 0.0).finished(), (VectorXd(2) << -1.0, 0.0).finished(), 1.0);
     p.law = std::make_shared<PlantLaw>([&](const MechanicalModel&, double, const VectorXd& q, const VectorXd& v) {
@@ -58,7 +58,7 @@ TEST(MechanicalSimulator, SampledDelayedSaturatedPdEqualsTheExactZeroOrderHoldRe
     if (c.u_max > 0.0) p.implementation.u_max = VectorXd::Constant(2, c.u_max);
     SimulatorOptions o = Tight();
     o.output_dt = c.h;
-    const MechanicalResult r = MechanicalSimulator(o).Simulate(p);
+    const SimulationResult r = Simulator(o).Simulate(p);
     ASSERT_TRUE(r.ReachedEnd()) << r.message;
 
     const VectorXd m_inv = lp.M.diagonal().cwiseInverse();
@@ -91,11 +91,11 @@ TEST(MechanicalSimulator, SampledDelayedSaturatedPdEqualsTheExactZeroOrderHoldRe
     }
     exact_q.push_back(q);
     int compared = 0;
-    for (const MechanicalSample& s : r.samples) {
+    for (const ArcSample& s : r.arc.samples) {
       const double k = s.t / c.h;
       if (std::abs(k - std::round(k)) > 1e-9) continue;
       const VectorXd& e = exact_q[static_cast<std::size_t>(std::lround(k))];
-      EXPECT_LT((s.x_q - e).lpNorm<Eigen::Infinity>(), 1e-8) << "t = " << s.t;
+      EXPECT_LT((s.q - e).lpNorm<Eigen::Infinity>(), 1e-8) << "t = " << s.t;
       ++compared;
     }
     EXPECT_GE(compared, samples);
@@ -109,9 +109,9 @@ TEST(MechanicalSimulator, SampledDelayedSaturatedPdEqualsTheExactZeroOrderHoldRe
 
 // Noise on the sampled state: the same seed gives the same run, another seed another, and σ = 0
 // the noiseless run.
-TEST(MechanicalSimulator, NoiseOnTheSampledStateIsSeeded) {
+TEST(Simulator, NoiseOnTheSampledStateIsSeeded) {
   auto arm = std::make_shared<PlanarArm>();
-  MechanicalProblem p;
+  HybridProblem p;
   p.model = arm;
   p.reference = AnyReference(arm, (VectorXd(2) << 0.6, -1.2).finished(), (VectorXd(2) << -2.0, 0.0).finished(), 0.5);
   p.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(2, 100.0, 20.0));
@@ -124,9 +124,9 @@ TEST(MechanicalSimulator, NoiseOnTheSampledStateIsSeeded) {
   auto last_q = [&](double sigma, std::uint64_t seed) {
     p.implementation.noise_std = VectorXd::Constant(4, sigma);
     p.implementation.seed = seed;
-    const MechanicalResult r = MechanicalSimulator(Tight()).Simulate(p);
+    const SimulationResult r = Simulator(Tight()).Simulate(p);
     EXPECT_TRUE(r.ReachedEnd()) << r.message;
-    return VectorXd(r.samples.back().x_q);
+    return VectorXd(r.arc.samples.back().q);
   };
   const VectorXd clean = last_q(0.0, 1), a = last_q(1e-3, 1), b = last_q(1e-3, 1), c = last_q(1e-3, 2);
   EXPECT_EQ(a, b);
@@ -137,9 +137,9 @@ TEST(MechanicalSimulator, NoiseOnTheSampledStateIsSeeded) {
 
 // A law (or model) that throws mid-run ends the run with model_failure at the last accepted
 // step; CVODE's fixed-point iteration would otherwise creep towards the failure for ever.
-TEST(MechanicalSimulator, AModelThatThrowsMidRunEndsItWithModelFailure) {
+TEST(Simulator, AModelThatThrowsMidRunEndsItWithModelFailure) {
   auto arm = std::make_shared<PlanarArm>();
-  MechanicalProblem p;
+  HybridProblem p;
   p.model = arm;
   p.reference = AnyReference(arm, (VectorXd(2) << 0.6, -1.2).finished(), (VectorXd(2) << -2.0, 0.0).finished(), 0.5);
   p.law = std::make_shared<PlantLaw>([](const MechanicalModel&, double t, const VectorXd& q, const VectorXd&) -> VectorXd {
@@ -150,13 +150,13 @@ TEST(MechanicalSimulator, AModelThatThrowsMidRunEndsItWithModelFailure) {
   p.v0 = VectorXd::Zero(2);
   p.t_end = 3.0;
   for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kBdf}) {
-    const MechanicalResult r = MechanicalSimulator(Tight(m)).Simulate(p);
+    const SimulationResult r = Simulator(Tight(m)).Simulate(p);
     EXPECT_EQ(r.status, SimulationStatus::kModelFailure) << ToString(m);
     EXPECT_NE(r.message.find("the law's table ends at t = 1"), std::string::npos) << r.message;
     EXPECT_GT(r.end_time, 0.99);
     EXPECT_LE(r.end_time, 1.0);
     EXPECT_LT(r.stats.steps, 10000);
-    EXPECT_DOUBLE_EQ(r.samples.back().t, r.end_time);  // the rows up to there are kept
+    EXPECT_DOUBLE_EQ(r.arc.samples.back().t, r.end_time);  // the rows up to there are kept
   }
 }
 
@@ -165,14 +165,14 @@ TEST(MechanicalSimulator, AModelThatThrowsMidRunEndsItWithModelFailure) {
 // |t − 2| < √(2e-4) = 0.0141 s, long after Adams' steps have grown past that (the motion is a
 // polynomial it integrates exactly). The step-end sign check of g_N cannot see it; the watched
 // normal velocity γ (a root where the gap has a minimum) does: the impact is at 2 − √(2e-4).
-TEST(MechanicalSimulator, ADipShorterThanAStepIsAnImpact) {
+TEST(Simulator, ADipShorterThanAStepIsAnImpact) {
   LinearMechanicalParameters lp;
   lp.M = MatrixXd::Identity(1, 1);
   lp.force = VectorXd::Constant(1, 1.0);
   lp.w = VectorXd::Constant(1, 1.0);
   lp.restitution = 0.5;
   auto model = std::make_shared<LinearMechanicalModel>(lp);
-  MechanicalProblem p;
+  HybridProblem p;
   p.model = model;
   p.reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -1.0), 10.0);
   p.law = std::make_shared<PlantLaw>([](const MechanicalModel&, double, const VectorXd& q, const VectorXd&) {
@@ -184,14 +184,14 @@ TEST(MechanicalSimulator, ADipShorterThanAStepIsAnImpact) {
   for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kBdf}) {
     SimulatorOptions o = Tight(m);
     o.output_dt = 0.0;
-    const MechanicalResult r = MechanicalSimulator(o).Simulate(p);
+    const SimulationResult r = Simulator(o).Simulate(p);
     ASSERT_TRUE(r.ReachedEnd()) << r.message;
-    const std::vector<double> impacts = r.ImpactTimes(EventCopy::kPlant);
+    const std::vector<double> impacts = r.arc.PlantImpactTimes();
     ASSERT_EQ(impacts.size(), 1u) << ToString(m) << ": the dip was stepped over (" << r.stats.steps << " steps)";
     // Located on the step's dense output: its error in g_N (~1e-11 here) over the crossing speed
     // 0.014 m/s (1.5e-9 s measured with Adams, 6e-9 with BDF).
     EXPECT_NEAR(impacts[0], 2.0 - std::sqrt(2e-4), 5e-8) << ToString(m);
-    for (const MechanicalSample& s : r.samples) EXPECT_GE(s.gap, -1e-9) << ToString(m) << " t = " << s.t;
+    for (const ArcSample& s : r.arc.samples) EXPECT_GE(s.gap, -1e-9) << ToString(m) << " t = " << s.t;
   }
 }
 
@@ -202,14 +202,14 @@ TEST(MechanicalSimulator, ADipShorterThanAStepIsAnImpact) {
 // rises through 0 at the minimum, where λ < 0: the lift-off is at the first zero, 2 − √(2·10⁻⁴).
 // (An input pulse that leaves λ̇ at 0 on both sides of a step, u constant outside it, is not
 // seen by any step-end check: bound the step with solver.max_step for such inputs.)
-TEST(MechanicalSimulator, AContactForceDipShorterThanAStepIsALiftOff) {
+TEST(Simulator, AContactForceDipShorterThanAStepIsALiftOff) {
   LinearMechanicalParameters lp;
   lp.M = MatrixXd::Identity(1, 1);
   lp.force = VectorXd::Constant(1, -10.0);
   lp.w = VectorXd::Constant(1, 1.0);
   lp.restitution = 0.5;
   auto model = std::make_shared<LinearMechanicalModel>(lp);
-  MechanicalProblem p;
+  HybridProblem p;
   p.model = model;
   p.reference = AnyReference(model, VectorXd::Zero(1), VectorXd::Constant(1, -15.0), 3.0);
   p.law = std::make_shared<PlantLaw>([](const MechanicalModel&, double t, const VectorXd&, const VectorXd&) {
@@ -221,10 +221,10 @@ TEST(MechanicalSimulator, AContactForceDipShorterThanAStepIsALiftOff) {
   for (IntegrationMethod m : {IntegrationMethod::kAdams, IntegrationMethod::kBdf}) {
     SimulatorOptions o = Tight(m);
     o.output_dt = 0.0;
-    const MechanicalResult r = MechanicalSimulator(o).Simulate(p);
+    const SimulationResult r = Simulator(o).Simulate(p);
     ASSERT_TRUE(r.ReachedEnd()) << r.message;
     double lift_off = -1.0;
-    for (const MechanicalEvent& e : r.events) {
+    for (const HybridEvent& e : r.arc.events) {
       if (e.kind == EventKind::kLiftOff && lift_off < 0.0) lift_off = e.t;
     }
     ASSERT_GT(lift_off, 0.0) << ToString(m) << ": the pulse was stepped over (" << r.stats.steps << " steps)";

@@ -11,7 +11,8 @@
 #include "hytrack/models/paper_example.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/solver/extended_reference_builder.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
+#include "test_doubles.h"
 
 namespace hytrack {
 namespace {
@@ -24,23 +25,18 @@ HybridProblem PaperProblem(const ControllerGains& gains, const ReferenceSpreadin
                            ReferenceSource source, const State& x0, double t_end = 8.0) {
   const PaperExample ex;
   HybridProblem p;
-  p.plant = ex.MakePlant();
-  p.feedforward = ex.MakeFeedforward();
-  p.closed_form_reference = ex.MakeReference();
+  p.model = ex.MakePlant();
+  p.reference = ex.MakeTrackedReference();
   p.reference_source = source;
-  p.controller = std::make_shared<ReferenceSpreadingLaw>(gains, options, "reference-spreading");
-  p.r0 = ex.ReferenceStart();
-  p.x0 = x0;
+  p.law = std::make_shared<ReferenceSpreadingLaw>(gains, options, "reference-spreading");
+  testing::SetR0(&p, ex.ReferenceStart());
+  testing::SetX0(&p, x0);
   p.t_end = t_end;
   return p;
 }
 
 ControllerGains FastGains() {  // ë = −2e − 3ė: e(t) = A e^{−t} + B e^{−2t}
-  ControllerGains g;
-  g.kp = 2.0;
-  g.kd = 3.0;
-  g.restitution = kEps;
-  return g;
+  return ControllerGains::OneDof(2.0, 3.0, ControllerGains::PaperP(), kEps);
 }
 
 // e(t) of ë = −2e − 3ė from e(t0) = (e1, e2): A + B = e1, −A − 2B = e2.
@@ -77,12 +73,12 @@ TEST(ExtendedReference, AnalyticExtensionsAreTheContinuedParabolasOf15) {
       const ReferenceSample ante = e->Ante(k, tk + s);
       const ReferenceSample post = e->Post(k, tk - s);
       const State a = AnteParabola(tk, tk + s), b = PostParabola(tk, tk - s);
-      EXPECT_NEAR(ante.r(0), a(0), 1e-12 * (1.0 + tk));
-      EXPECT_NEAR(ante.r(1), a(1), 1e-12 * (1.0 + tk));
-      EXPECT_NEAR(ante.acceleration, -kG, 1e-10);
-      EXPECT_NEAR(post.r(0), b(0), 1e-12 * (1.0 + tk));
-      EXPECT_NEAR(post.r(1), b(1), 1e-12 * (1.0 + tk));
-      EXPECT_NEAR(post.acceleration, -kG * kEps * kEps, 1e-10);
+      EXPECT_NEAR(ante.q(0), a(0), 1e-12 * (1.0 + tk));
+      EXPECT_NEAR(ante.v(0), a(1), 1e-12 * (1.0 + tk));
+      EXPECT_NEAR(ante.a(0), -kG, 1e-10);
+      EXPECT_NEAR(post.q(0), b(0), 1e-12 * (1.0 + tk));
+      EXPECT_NEAR(post.v(0), b(1), 1e-12 * (1.0 + tk));
+      EXPECT_NEAR(post.a(0), -kG * kEps * kEps, 1e-10);
     }
   }
 }
@@ -100,10 +96,10 @@ TEST(ExtendedReference, IntegratedExtensionsAgreeWithTheClosedForm) {
     const double tk = (k + 1) * kT;
     EXPECT_NEAR(e->ImpactTime(k), tk, 1e-8);
     for (double s = 0.0; s <= 0.5; s += 0.05) {
-      EXPECT_NEAR(e->Ante(k, tk + s).r(0), AnteParabola(tk, tk + s)(0), 1e-7);
-      EXPECT_NEAR(e->Ante(k, tk + s).r(1), AnteParabola(tk, tk + s)(1), 1e-7);
-      EXPECT_NEAR(e->Post(k, tk - s).r(0), PostParabola(tk, tk - s)(0), 1e-7);
-      EXPECT_NEAR(e->Post(k, tk - s).r(1), PostParabola(tk, tk - s)(1), 1e-7);
+      EXPECT_NEAR(e->Ante(k, tk + s).q(0), AnteParabola(tk, tk + s)(0), 1e-7);
+      EXPECT_NEAR(e->Ante(k, tk + s).v(0), AnteParabola(tk, tk + s)(1), 1e-7);
+      EXPECT_NEAR(e->Post(k, tk - s).q(0), PostParabola(tk, tk - s)(0), 1e-7);
+      EXPECT_NEAR(e->Post(k, tk - s).v(0), PostParabola(tk, tk - s)(1), 1e-7);
     }
   }
 }
@@ -118,8 +114,9 @@ TEST(ExtendedReference, DiffersFromLaw12sLinearisationByTheFirstOrderTerm) {
   const auto e = BuildExtendedReference(p, SimulatorOptions(), ExtensionRequest());
   const PaperReference r(BouncingBallParameters{});
   for (double tau : {0.0, 0.001, 0.1, 0.5, 0.75}) {
-    const State ante = e->Ante(0, kT + tau).r + r.Evaluate(kT + tau, 1) / kEps;
-    const State post = e->Post(0, kT - tau).r + kEps * r.Evaluate(kT - tau, 0);
+    const ReferenceSample a = e->Ante(0, kT + tau), b = e->Post(0, kT - tau);
+    const State ante = State(a.q(0), a.v(0)) + r.Evaluate(kT + tau, 1) / kEps;
+    const State post = State(b.q(0), b.v(0)) + kEps * r.Evaluate(kT - tau, 0);
     EXPECT_NEAR(ante(1), -kG * (1.0 + kEps) * tau, 1e-12);
     EXPECT_NEAR(ante(0), -0.5 * kG * (1.0 + kEps) * tau * tau, 1e-12);
     EXPECT_NEAR(post(1), kEps * kG * (1.0 + kEps) * tau, 1e-12);
@@ -147,7 +144,7 @@ TEST(ReferenceSpreading, OnTheReferenceTheInputIsTheFeedforward) {
                                          source, State(0.0, kV), 28.5);
     SimulatorOptions o;
     o.output_dt = 0.01;
-    const SimulationResult res = HybridSimulator(o).Simulate(p);
+    const SimulationResult res = Simulator(o).Simulate(p);
     ASSERT_TRUE(res.ReachedEnd()) << res.message;
     EXPECT_EQ(res.reference_jumps, 9);
     EXPECT_EQ(res.plant_jumps, 9);
@@ -163,14 +160,14 @@ TEST(ReferenceSpreading, OnTheReferenceTheInputIsTheFeedforward) {
         continue;
       }
       EXPECT_EQ(s.mode, ReferenceSpreadingLaw::kNominal) << "t = " << s.t;
-      EXPECT_NEAR((s.x - s.r).norm(), 0.0, 1e-9) << "t = " << s.t;
+      EXPECT_NEAR((testing::X(s) - testing::R(s)).norm(), 0.0, 1e-9) << "t = " << s.t;
       const double phase = std::fmod(s.t, kT);
       if (s.kind != SampleKind::kGrid || std::min(phase, kT - phase) < 1e-6 ||
           std::abs(phase - 2.0) < 1e-6) {
         continue;  // (14) switches at 3k and 3k + 2: a row there may carry either piece
       }
       const double u_ff = ff.Value(s.t, 0.0, 0.0, ff.Piece(s.t, ff.NextBreakpoint(s.t)));
-      EXPECT_NEAR(s.u, u_ff, 1e-9 * kG) << "t = " << s.t;
+      EXPECT_NEAR(s.u(0), u_ff, 1e-9 * kG) << "t = " << s.t;
     }
   }
 }
@@ -183,7 +180,7 @@ TEST(ReferenceSpreading, ModeSwitchesOnThePlantsImpactAndFollowsTheErrorDynamics
   const double delta = 0.01;
   const HybridProblem p = PaperProblem(FastGains(), ReferenceSpreadingPreset("hybrid-pd"),
                                        ReferenceSource::kClosedForm, State(delta, kV), 4.0);
-  const SimulationResult res = HybridSimulator(SimulatorOptions()).Simulate(p);
+  const SimulationResult res = Simulator(SimulatorOptions()).Simulate(p);
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   // The closed form: τ solves AnteParabola(3, τ)_1 + e1(τ) = 0 (Newton from 3).
   const State e0(delta, 0.0);
@@ -209,7 +206,7 @@ TEST(ReferenceSpreading, ModeSwitchesOnThePlantsImpactAndFollowsTheErrorDynamics
   EXPECT_EQ(impacts[1].mode_before, ReferenceSpreadingLaw::kAnte);
   EXPECT_EQ(impacts[1].mode_after, ReferenceSpreadingLaw::kNominal);
   const State x_pre = AnteParabola(kT, tau) + ErrorAt(e0, tau);
-  EXPECT_NEAR(impacts[1].pre(3), x_pre(1), 1e-8);
+  EXPECT_NEAR(impacts[1].pre.v(0), x_pre(1), 1e-8);
   // After the plant's impact: e⁺ = x⁺ − r(τ) on the post-impact flight, decaying as the closed form.
   const State e_plus = State(0.0, -kEps * x_pre(1)) - PostParabola(kT, tau);
   // The jump of the error: e⁺ = −ε e⁻ + εG(1 + ε)(s²/2, s), s = τ − t_k, e⁻ = x⁻ − ρ_ante(τ)
@@ -218,12 +215,11 @@ TEST(ReferenceSpreading, ModeSwitchesOnThePlantsImpactAndFollowsTheErrorDynamics
   const double s = tau - kT;
   const State e_minus = x_pre - AnteParabola(kT, tau);
   const State predicted = -kEps * e_minus + kEps * kG * (1.0 + kEps) * State(0.5 * s * s, s);
-  const State e_event = State(impacts[1].post(2), impacts[1].post(3)) -
-                        State(impacts[1].post(0), impacts[1].post(1));
+  const State e_event = testing::X(impacts[1].post) - testing::R(impacts[1].post);
   EXPECT_NEAR(e_event(0), predicted(0), 1e-9);
   EXPECT_NEAR(e_event(1), predicted(1), 1e-8);
   const ArcSample& end = res.arc.samples.back();
-  const State e_end = end.x - end.r;
+  const State e_end = testing::X(end) - testing::R(end);
   const State expected = ErrorAt(e_plus, end.t - tau);
   EXPECT_NEAR(e_end(0), expected(0), 1e-8);
   EXPECT_NEAR(e_end(1), expected(1), 1e-8);
@@ -237,7 +233,7 @@ TEST(ReferenceSpreading, DelayedDetectionSwitchesAtTheDetectionTime) {
   options.detection_delay = 0.0005;
   const HybridProblem p = PaperProblem(FastGains(), options, ReferenceSource::kClosedForm,
                                        State(0.0, kV - 0.5), 4.0);
-  const SimulationResult res = HybridSimulator(SimulatorOptions()).Simulate(p);
+  const SimulationResult res = Simulator(SimulatorOptions()).Simulate(p);
   ASSERT_TRUE(res.ReachedEnd()) << res.message;
   std::vector<HybridEvent> log;
   for (const HybridEvent& e : res.arc.events) {
@@ -258,11 +254,11 @@ TEST(ReferenceSpreading, DelayedDetectionSwitchesAtTheDetectionTime) {
   // From the detection on e = x − ρ_post obeys the error dynamics, and ρ_post(3) = r(3⁺): the
   // state just after the reference's impact is the closed form's.
   const double t_det = log[1].t;
-  const State e_det = State(log[1].post(2), log[1].post(3)) - PostParabola(kT, t_det);
+  const State e_det = State(log[1].post.q(0), log[1].post.v(0)) - PostParabola(kT, t_det);
   const State e3 = ErrorAt(e_det, kT - t_det);
   const State x3 = PostParabola(kT, kT) + e3;
-  EXPECT_NEAR(log[2].post(2), x3(0), 1e-9);
-  EXPECT_NEAR(log[2].post(3), x3(1), 1e-8);
+  EXPECT_NEAR(log[2].post.q(0), x3(0), 1e-9);
+  EXPECT_NEAR(log[2].post.v(0), x3(1), 1e-8);
 }
 
 // The interim mode (reference spreading's preset): between the reference's impact and the
@@ -279,13 +275,17 @@ TEST(ReferenceSpreading, InterimModeDropsTheVelocityFeedback) {
   EXPECT_EQ(law.HistoryMode(t, h), ReferenceSpreadingLaw::kInterimReference);
   EXPECT_EQ(law.NextHistoryTime(t, h), kT + extended->window());
   EXPECT_EQ(law.HistoryMode(kT + extended->window(), h), ReferenceSpreadingLaw::kNominal);
-  ModelTerms m;
-  m.f_x = -kG;
-  m.history = &h;
+  // At x = (0.2, −3) under f = −G (h = G): u = ρ̈_ante − k_p (x1 − ρ1) + h = −G − 2 (x1 − ρ1) + G.
   const State x(0.2, -3.0);
   const State rho = AnteParabola(kT, t);
-  const double u = law.Control(t, State(0.0, 0.0), x, m, ReferenceSpreadingLaw::kInterimReference);
-  EXPECT_NEAR(u, kG - kG - 2.0 * (x(0) - rho(0)), 1e-12);
+  const auto plant = PaperExample().MakePlant();
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(1), q = testing::Vec1(x(0)), v = testing::Vec1(x(1));
+  const Eigen::MatrixXd M = Eigen::MatrixXd::Identity(1, 1);
+  const Eigen::VectorXd bias = testing::Vec1(kG);
+  const LawInput in(t, zero, zero, zero, q, v, M, bias, *plant, h);
+  Eigen::VectorXd u(1);
+  law.Control(in, ReferenceSpreadingLaw::kInterimReference, u);
+  EXPECT_NEAR(u(0), -kG - 2.0 * (x(0) - rho(0)) + kG, 1e-12);
   h.AddPlantImpact(3.05);
   EXPECT_EQ(law.HistoryMode(t, h), ReferenceSpreadingLaw::kNominal);
 }

@@ -4,6 +4,8 @@
 
 #include "hytrack/solver/sampled_input.h"
 
+#include "hytrack/models/force.h"  // State
+
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -9,16 +9,25 @@
 #include <gtest/gtest.h>
 
 #include "hytrack/controllers/lmi.h"
+#include "hytrack/controllers/theorem_two_conditions.h"
 #include "hytrack/models/expression_force.h"
+#include "hytrack/models/one_dof_plant.h"
+#include "hytrack/models/one_dof_reference.h"
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/comparison.h"
 #include "hytrack/scenario/scenario_document.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
 
 namespace hytrack {
 namespace {
 
 const std::string kExamples = std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/";
+
+// The 1-DOF plant, its reference and the states of a `plant:` scenario.
+const OneDofPlant& PlantOf(const Scenario& s) { return dynamic_cast<const OneDofPlant&>(*s.model); }
+const OneDofReference& ReferenceOf(const Scenario& s) { return dynamic_cast<const OneDofReference&>(*s.reference); }
+State X0(const Scenario& s) { return State(s.q0(0), s.v0(0)); }
+State R0(const Scenario& s) { return State(s.r_q0(0), s.r_v0(0)); }
 
 Scenario FromText(const std::string& text, const std::vector<ScenarioOverride>& o = {}) {
   return ScenarioDocument::FromText(text, "test.yaml").Build(o);
@@ -39,9 +48,9 @@ TEST(ScenarioDocument, EmptyDocumentIsThePaperScenario) {
   const Scenario a = FromText("");
   const Scenario b = Scenario::Paper();
   EXPECT_EQ(a.name, b.name);
-  EXPECT_EQ(a.plant->restitution(), b.plant->restitution());
-  EXPECT_EQ(a.r0, b.r0);
-  EXPECT_EQ(a.x0, b.x0);
+  EXPECT_EQ(PlantOf(a).restitution(), PlantOf(b).restitution());
+  EXPECT_EQ(R0(a), R0(b));
+  EXPECT_EQ(X0(a), X0(b));
   EXPECT_EQ(a.t_end, b.t_end);
   EXPECT_EQ(a.solver.output_dt, b.solver.output_dt);
   EXPECT_EQ(a.evaluation_P, b.evaluation_P);
@@ -70,14 +79,14 @@ TEST(ScenarioDocument, PaperYamlReproducesTheEmbeddedDefaultExactly) {
 // reference (15): impact times 3k to the integrated reference's known drift (3.4e-8 s at 30 s).
 TEST(ScenarioDocument, ExpressionFeedforwardReproducesTheClosedForm) {
   const Scenario s = LoadScenarioFile(kExamples + "paper-expressions.yaml");
-  const SimulationResult r = HybridSimulator(s.solver).Simulate(s.MakeProblem(s.controllers.front()));
+  const SimulationResult r = Simulator(s.solver).Simulate(s.MakeProblem(s.controllers.front()));
   ASSERT_TRUE(r.ReachedEnd()) << r.message;
   const std::vector<double> impacts = r.arc.ReferenceImpactTimes();
   ASSERT_EQ(impacts.size(), 9u);  // t = 3, 6, …, 27; the tenth at exactly 30 is the horizon
   for (std::size_t k = 0; k < impacts.size(); ++k) EXPECT_NEAR(impacts[k], 3.0 * (k + 1), 1e-7);
   const Scenario paper = Scenario::Paper();
-  const SimulationResult p = HybridSimulator(paper.solver).Simulate(paper.MakeProblem(paper.controllers.back()));
-  EXPECT_NEAR(r.arc.samples.back().x(0), p.arc.samples.back().x(0), 1e-6);
+  const SimulationResult p = Simulator(paper.solver).Simulate(paper.MakeProblem(paper.controllers.back()));
+  EXPECT_NEAR(r.arc.samples.back().q(0), p.arc.samples.back().q(0), 1e-6);
 }
 
 TEST(ScenarioDocument, EveryDocumentedKeyReachesTheScenario) {
@@ -117,8 +126,8 @@ controllers:
 evaluation: {P: [[2, 1], [1, 3]]}
 )Y");
   EXPECT_EQ(s.name, "all-keys");
-  EXPECT_EQ(s.plant->restitution(), 0.6);
-  const auto* f = dynamic_cast<const StandardForce*>(&s.plant->force());
+  EXPECT_EQ(PlantOf(s).restitution(), 0.6);
+  const auto* f = dynamic_cast<const StandardForce*>(&PlantOf(s).force());
   ASSERT_NE(f, nullptr);
   EXPECT_EQ(f->parameters().constant, -9.5);
   EXPECT_EQ(f->parameters().stiffness, 2.0);
@@ -131,9 +140,9 @@ evaluation: {P: [[2, 1], [1, 3]]}
   EXPECT_EQ(s.bouncing_ball->gravity, 9.5);
   EXPECT_EQ(s.bouncing_ball->launch_speed, 4.0);
   EXPECT_EQ(s.reference_source, ReferenceSource::kClosedForm);
-  ASSERT_NE(s.closed_form_reference, nullptr);
-  EXPECT_EQ(s.r0, State(0.0, 4.0));
-  EXPECT_EQ(s.x0, State(1.0, 2.0));
+  ASSERT_TRUE(s.reference->HasClosedForm());
+  EXPECT_EQ(R0(s), State(0.0, 4.0));
+  EXPECT_EQ(X0(s), State(1.0, 2.0));
   EXPECT_EQ(s.t0, 0.5);
   EXPECT_EQ(s.t_end, 12.0);
   EXPECT_EQ(s.solver.method, IntegrationMethod::kBdf);
@@ -150,12 +159,12 @@ evaluation: {P: [[2, 1], [1, 3]]}
   ASSERT_EQ(s.controllers.size(), 2u);
   const Eigen::Matrix2d Q = (Eigen::Matrix2d() << 1, 0, 0, 2).finished();
   EXPECT_EQ(s.controllers[0].name, "pd");
-  EXPECT_EQ(s.controllers[0].gains.kp, 0.3);
-  EXPECT_EQ(s.controllers[0].gains.kd, 0.7);
+  EXPECT_EQ(s.controllers[0].gains.kp(0, 0), 0.3);
+  EXPECT_EQ(s.controllers[0].gains.kd(0, 0), 0.7);
   EXPECT_TRUE(s.controllers[0].gains.P.isApprox(SynthesizeLyapunovMatrix(0.3, 0.7, Q), 1e-14));
   EXPECT_EQ(s.controllers[1].name, "dissipative");
-  EXPECT_EQ(s.controllers[1].gains.kp, 0.5);  // its own
-  EXPECT_EQ(s.controllers[1].gains.kd, 0.7);  // the shared one
+  EXPECT_EQ(s.controllers[1].gains.kp(0, 0), 0.5);  // its own
+  EXPECT_EQ(s.controllers[1].gains.kd(0, 0), 0.7);  // the shared one
   EXPECT_EQ(s.controllers[1].gains.restitution, 0.55);
   // "synthesize" uses the controller's own k_p: Theorem 2's LMI holds for its gains.
   EXPECT_TRUE(s.controllers[1].gains.P.isApprox(SynthesizeLyapunovMatrix(0.5, 0.7, Q), 1e-14));
@@ -174,12 +183,12 @@ constants: {k: 4, A: 3}
 plant: {restitution: 0.7, force: "-k*(x1 - 0.5) - 0.1*x2 + A*cos(2*t)"}
 reference: {feedforward: "0.5*sin(t)", r0: [1, 0]}
 )Y");
-  EXPECT_DOUBLE_EQ(s.plant->force().Value(0.3, 0.2, -1.0, 0), -4.0 * (0.2 - 0.5) + 0.1 + 3.0 * std::cos(0.6));
-  EXPECT_DOUBLE_EQ(s.feedforward->Value(1.0, 0.0, 0.0, 0), 0.5 * std::sin(1.0));
-  EXPECT_EQ(s.closed_form_reference, nullptr);  // no closed form unless declared
-  EXPECT_EQ(s.r0, State(1.0, 0.0));
+  EXPECT_DOUBLE_EQ(PlantOf(s).force().Value(0.3, 0.2, -1.0, 0), -4.0 * (0.2 - 0.5) + 0.1 + 3.0 * std::cos(0.6));
+  EXPECT_DOUBLE_EQ(ReferenceOf(s).FeedforwardValue(1.0, 0), 0.5 * std::sin(1.0));
+  EXPECT_FALSE(s.reference->HasClosedForm());  // no closed form unless declared
+  EXPECT_EQ(R0(s), State(1.0, 0.0));
   // A bare number is a constant force.
-  EXPECT_EQ(FromText("plant: {force: -3}").plant->force().Value(0, 1, 1, 0), -3.0);
+  EXPECT_EQ(PlantOf(FromText("plant: {force: -3}")).force().Value(0, 1, 1, 0), -3.0);
 }
 
 TEST(BreakpointSchedule, PeriodicTimesPiecesAndTau) {
@@ -211,18 +220,18 @@ TEST(ScenarioDocument, OverridesReplaceOrAddKeys) {
                                      {"x1_0", 3.0},
                                      {"solver.rtol", 1e-9},
                                      {"constants.q", 2.0}});
-  EXPECT_EQ(s.controllers[0].gains.kp, 0.5);
-  EXPECT_EQ(s.controllers[1].gains.kp, 0.5);
-  EXPECT_EQ(s.controllers[1].gains.kd, 0.8);
+  EXPECT_EQ(s.controllers[0].gains.kp(0, 0), 0.5);
+  EXPECT_EQ(s.controllers[1].gains.kp(0, 0), 0.5);
+  EXPECT_EQ(s.controllers[1].gains.kd(0, 0), 0.8);
   EXPECT_EQ(s.controllers[1].gains.restitution, 0.4);
   EXPECT_EQ(s.controllers[0].gains.restitution, 0.4);  // follows the plant's ε by default
   EXPECT_TRUE(s.controllers[1].gains.P.isApprox(
       SynthesizeLyapunovMatrix(0.5, 0.8, 0.5 * Eigen::Matrix2d::Identity()), 1e-14));
-  EXPECT_EQ(s.plant->restitution(), 0.4);
-  EXPECT_EQ(s.x0, State(3.0, 10.0));
+  EXPECT_EQ(PlantOf(s).restitution(), 0.4);
+  EXPECT_EQ(X0(s), State(3.0, 10.0));
   EXPECT_EQ(s.solver.rtol, 1e-9);
   // Overrides act on a copy: the document is unchanged.
-  EXPECT_EQ(ScenarioDocument::FromText(text).Build().x0, State(2.0, 10.0));
+  EXPECT_EQ(X0(ScenarioDocument::FromText(text).Build()), State(2.0, 10.0));
 }
 
 struct BadInput {
@@ -322,7 +331,7 @@ TEST(ScenarioDocument, MissingFileIsAClearError) {
 // the state, and keeps the arc computed so far.
 TEST(ScenarioDocument, ExpressionThatTurnsNanEndsTheRunWithModelFailure) {
   const Scenario s = FromText("plant: {force: \"t < 1 ? -10 : sqrt(-1)\"}\ncontrollers: [pd]\nt_end: 3\n");
-  const SimulationResult r = HybridSimulator(s.solver).Simulate(s.MakeProblem(s.controllers.front()));
+  const SimulationResult r = Simulator(s.solver).Simulate(s.MakeProblem(s.controllers.front()));
   EXPECT_EQ(r.status, SimulationStatus::kModelFailure);
   EXPECT_NE(r.message.find("not finite"), std::string::npos) << r.message;
   ASSERT_FALSE(r.arc.samples.empty());
@@ -346,8 +355,8 @@ TEST(ScenarioDocument, ImplementationKeysReachEveryLawAndCanBeOverridden) {
   const ImplementationOptions& pd = s.controllers[0].implementation;
   EXPECT_EQ(pd.sample_period, 0.01);
   EXPECT_EQ(pd.delay, 0.005);
-  EXPECT_EQ(pd.u_max, 12.0);
-  EXPECT_EQ(pd.noise_std, State(0.001, 0.002));
+  EXPECT_EQ(pd.u_max, Eigen::VectorXd::Constant(1, 12.0));
+  EXPECT_EQ(pd.noise_std, Eigen::Vector2d(0.001, 0.002));
   EXPECT_EQ(pd.seed, 9u);
   const ImplementationOptions& law = s.controllers[1].implementation;
   EXPECT_EQ(law.sample_period, 0.02);
@@ -355,7 +364,7 @@ TEST(ScenarioDocument, ImplementationKeysReachEveryLawAndCanBeOverridden) {
   EXPECT_EQ(law.delay, 0.005);  // inherited
   const Scenario set = FromText("", {{"implementation.sample_period", 0.05}, {"implementation.noise_std", 0.1}});
   EXPECT_EQ(set.controllers.front().implementation.sample_period, 0.05);
-  EXPECT_EQ(set.controllers.front().implementation.noise_std, State(0.1, 0.1));
+  EXPECT_EQ(set.controllers.front().implementation.noise_std, Eigen::Vector2d(0.1, 0.1));
 }
 
 TEST(RejectedInput, ImplementationValuesNameTheirKey) {

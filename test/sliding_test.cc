@@ -9,21 +9,21 @@
 
 #include <gtest/gtest.h>
 
-#include "hytrack/controllers/dissipative_tracking_controller.h"
+#include "hytrack/controllers/dissipative_tracking_law.h"
 #include "hytrack/controllers/lyapunov.h"
 #include "hytrack/models/paper_example.h"
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/scenario.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
 #include "hytrack/solver/polynomial_sign.h"
 #include "test_doubles.h"
 
 namespace hytrack {
 namespace {
 
-using testing::BangBangController;
-using testing::RelayController;
-using testing::ZeroController;
+using testing::BangBangLaw;
+using testing::RelayLaw;
+using testing::ZeroLaw;
 
 SimulatorOptions Options(IntegrationMethod method, double output_dt = 0.0) {
   return testing::TightOptions(method, output_dt);
@@ -31,34 +31,46 @@ SimulatorOptions Options(IntegrationMethod method, double output_dt = 0.0) {
 
 const IntegrationMethod kBoth[] = {IntegrationMethod::kAdams, IntegrationMethod::kAffine};
 
-// The plant ẍ = c + u under `controller` (constant force c), with an integrated reference held
-// far above the constraint (it never impacts within the horizon).
-HybridProblem ConstantForcePlant(double c, std::shared_ptr<const TrackingController> controller,
-                                 State x0, double t_end, double eps = 0.5) {
+// The plant ẍ = c + u alone under `law` (constant force c).
+HybridProblem ConstantForcePlant(double c, std::shared_ptr<const TrackingLaw> law, State x0, double t_end,
+                                 double eps = 0.5) {
   StandardForceParameters f;
   f.constant = c;
-  HybridProblem p;
-  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(f), eps);
-  p.controller = std::move(controller);
-  p.r0 = State(1000.0, 0.0);
-  p.x0 = x0;
-  p.t_end = t_end;
-  return p;
+  return testing::OneDofProblem(std::make_shared<OneDofPlant>(std::make_shared<StandardForce>(f), eps), std::move(law),
+                                x0, t_end);
+}
+
+// The law's switching functions at (r, x) with r̈ = ra (on the paper's plant, h = G).
+void SwitchingAt(const TrackingLaw& law, const State& r, const State& x, double ra, double* s) {
+  const auto plant = testing::GravityPlant(0.5);
+  const Eigen::VectorXd rq = testing::Vec1(r(0)), rv = testing::Vec1(r(1)), a = testing::Vec1(ra);
+  const Eigen::VectorXd q = testing::Vec1(x(0)), v = testing::Vec1(x(1)), h = testing::Vec1(10.0);
+  const Eigen::MatrixXd M = Eigen::MatrixXd::Identity(1, 1);
+  const ImpactHistory history;
+  law.SwitchingFunctions(LawInput(0.0, rq, rv, a, q, v, M, h, *plant, history), s);
 }
 
 // The law's ṡ along a field matches the finite difference of s along it.
 TEST(SwitchingRates, LawTwelveMatchesFiniteDifference) {
-  const PaperExample example;
-  const DissipativeTrackingController law(example.MatchedGains());
+  const std::shared_ptr<const TrackingLaw> law = testing::PaperLaw("dissipative");
+  const auto plant = testing::GravityPlant(0.5);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-3.0, 3.0);
   for (int k = 0; k < 50; ++k) {
-    const State r(u(rng), u(rng)), x(u(rng), u(rng)), dr(u(rng), u(rng)), dx(u(rng), u(rng));
+    // Along the field (ṙ, ẋ) = ((r2, r̈), (x2, ẍ)) with random accelerations.
+    const State r(u(rng), u(rng)), x(u(rng), u(rng));
+    const double ra = u(rng), xa = u(rng);
+    const State dr(r(1), ra), dx(x(1), xa);
+    const Eigen::VectorXd rq = testing::Vec1(r(0)), rv = testing::Vec1(r(1)), a_r = testing::Vec1(ra);
+    const Eigen::VectorXd q = testing::Vec1(x(0)), v = testing::Vec1(x(1)), a_x = testing::Vec1(xa);
+    const Eigen::VectorXd h_x = testing::Vec1(10.0);
+    const Eigen::MatrixXd M = Eigen::MatrixXd::Identity(1, 1);
+    const ImpactHistory history;
     double rates[3], plus[3], minus[3];
-    ASSERT_TRUE(law.SwitchingRates(0.0, r, x, dr, dx, rates));
+    ASSERT_TRUE(law->SwitchingRates(LawInput(0.0, rq, rv, a_r, q, v, M, h_x, *plant, history), a_x, rates));
     const double h = 1e-6;
-    law.SwitchingFunctions(0.0, r + h * dr, x + h * dx, plus);
-    law.SwitchingFunctions(0.0, r - h * dr, x - h * dx, minus);
+    SwitchingAt(*law, r + h * dr, x + h * dx, ra, plus);
+    SwitchingAt(*law, r - h * dr, x - h * dx, ra, minus);
     for (int i = 0; i < 3; ++i) {
       const double fd = (plus[i] - minus[i]) / (2.0 * h);
       EXPECT_NEAR(rates[i], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "s_" << i << " at " << k;
@@ -67,9 +79,13 @@ TEST(SwitchingRates, LawTwelveMatchesFiniteDifference) {
 }
 
 TEST(SwitchingRates, DefaultIsNotProvided) {
-  const BangBangController law(1.0, -1.0, 1.0);
+  const BangBangLaw law(1.0, -1.0, 1.0);
+  const auto plant = testing::GravityPlant(0.5);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(1);
+  const Eigen::MatrixXd M = Eigen::MatrixXd::Identity(1, 1);
+  const ImpactHistory history;
   double rate = 0.0;
-  EXPECT_FALSE(law.SwitchingRates(0.0, State(0, 0), State(0, 0), State(0, 0), State(0, 0), &rate));
+  EXPECT_FALSE(law.SwitchingRates(LawInput(0.0, zero, zero, zero, zero, zero, M, zero, *plant, history), zero, &rate));
 }
 
 // The relay ẍ = c + u, u = ∓U on s = (x1 − L) + x2 ≷ 0, with c = 3/2, U = 1, from
@@ -84,8 +100,8 @@ TEST(Sliding, RelayEntryAndExitMatchClosedForm) {
   const double t_enter = 3.0 - std::sqrt(5.0), t_exit = t_enter + std::log(2.0 * phi);
   for (IntegrationMethod method : kBoth) {
     const HybridProblem p =
-        ConstantForcePlant(c, std::make_shared<RelayController>(L, U), State(L + 3.0, -2.0), 3.0);
-    const SimulationResult res = HybridSimulator(Options(method, 0.01)).Simulate(p);
+        ConstantForcePlant(c, std::make_shared<RelayLaw>(L, U), State(L + 3.0, -2.0), 3.0);
+    const SimulationResult res = Simulator(Options(method, 0.01)).Simulate(p);
     ASSERT_TRUE(res.ReachedEnd()) << ToString(method) << ": " << res.message;
     const std::vector<SlidingInterval> sliding = res.arc.SlidingIntervals();
     ASSERT_EQ(sliding.size(), 1u) << ToString(method);
@@ -100,9 +116,9 @@ TEST(Sliding, RelayEntryAndExitMatchClosedForm) {
       EXPECT_EQ(s.sliding(), inside) << ToString(method) << " t = " << s.t;
       if (!inside) continue;
       const double e = phi * std::exp(-(s.t - t_enter));
-      EXPECT_NEAR(s.x(0) - L, e, 1e-9) << ToString(method) << " t = " << s.t;
-      EXPECT_NEAR(s.x(1), -e, 1e-9) << ToString(method) << " t = " << s.t;
-      EXPECT_NEAR(s.u, e - c, 1e-8) << ToString(method) << " t = " << s.t;  // Utkin's u_eq
+      EXPECT_NEAR(s.q(0) - L, e, 1e-9) << ToString(method) << " t = " << s.t;
+      EXPECT_NEAR(s.v(0), -e, 1e-9) << ToString(method) << " t = " << s.t;
+      EXPECT_NEAR(s.u(0), e - c, 1e-8) << ToString(method) << " t = " << s.t;  // Utkin's u_eq
       ++checked;
     }
     EXPECT_GT(checked, 100) << ToString(method);
@@ -132,8 +148,8 @@ TEST(Sliding, StopRuleEndsTheRunAtTheEntry) {
   for (IntegrationMethod method : kBoth) {
     SimulatorOptions o = Options(method);
     o.switching = SwitchingRule::kStop;
-    const SimulationResult res = HybridSimulator(o).Simulate(
-        ConstantForcePlant(1.5, std::make_shared<RelayController>(5.0, 1.0), State(8.0, -2.0), 3.0));
+    const SimulationResult res = Simulator(o).Simulate(
+        ConstantForcePlant(1.5, std::make_shared<RelayLaw>(5.0, 1.0), State(8.0, -2.0), 3.0));
     EXPECT_EQ(res.status, SimulationStatus::kChattering) << ToString(method);
     EXPECT_NEAR(res.end_time, t_enter, 1e-9) << ToString(method);
     EXPECT_NE(res.message.find("sliding motion begins"), std::string::npos) << res.message;
@@ -143,9 +159,9 @@ TEST(Sliding, StopRuleEndsTheRunAtTheEntry) {
 // A law without SwitchingRates cannot slide: its sliding motion ends the run with chattering,
 // and the message says why. u = −1 for x2 ≥ 0, +1 for x2 < 0 slides on x2 = 0.
 TEST(Sliding, LawWithoutRatesEndsWithChatteringSayingSo) {
-  HybridProblem p = ConstantForcePlant(0.0, std::make_shared<BangBangController>(0.0, -1.0, 1.0, true),
+  HybridProblem p = ConstantForcePlant(0.0, std::make_shared<BangBangLaw>(0.0, -1.0, 1.0, true),
                                        State(1.0, 0.5), 2.0);
-  const SimulationResult res = HybridSimulator(Options(IntegrationMethod::kAdams)).Simulate(p);
+  const SimulationResult res = Simulator(Options(IntegrationMethod::kAdams)).Simulate(p);
   EXPECT_EQ(res.status, SimulationStatus::kChattering);
   EXPECT_NE(res.message.find("gives no SwitchingRates"), std::string::npos) << res.message;
 }
@@ -158,17 +174,17 @@ TEST(MissedRoots, GrazingImpactIsFoundByBothIntegrators) {
   const double t_hit = v - std::sqrt(2.0 * d);
   for (IntegrationMethod method : kBoth) {
     const HybridProblem p =
-        ConstantForcePlant(1.0, std::make_shared<ZeroController>(), State(1.0, -v), 4.0);
+        ConstantForcePlant(1.0, std::make_shared<ZeroLaw>(), State(1.0, -v), 4.0);
     SimulatorOptions unchecked = Options(method);
     unchecked.certify_roots = false;
-    EXPECT_TRUE(HybridSimulator(unchecked).Simulate(p).arc.PlantImpactTimes().empty())
+    EXPECT_TRUE(Simulator(unchecked).Simulate(p).arc.PlantImpactTimes().empty())
         << ToString(method) << ": the step-end check alone should miss this impact";
-    const SimulationResult res = HybridSimulator(Options(method)).Simulate(p);
+    const SimulationResult res = Simulator(Options(method)).Simulate(p);
     ASSERT_TRUE(res.ReachedEnd()) << ToString(method) << ": " << res.message;
     const std::vector<double> impacts = res.arc.PlantImpactTimes();
     ASSERT_EQ(impacts.size(), 1u) << ToString(method);
     EXPECT_NEAR(impacts[0], t_hit, 1e-9) << ToString(method);
-    EXPECT_NEAR(res.arc.events.back().pre(3), -std::sqrt(2.0 * d), 1e-9) << ToString(method);
+    EXPECT_NEAR(res.arc.events.back().pre.v(0), -std::sqrt(2.0 * d), 1e-9) << ToString(method);
   }
 }
 
@@ -179,12 +195,12 @@ TEST(MissedRoots, DipAndReturnSwitchingFunctionIsFoundByBothIntegrators) {
   const double d = 1e-6, v = std::sqrt(2.0 + 2.0 * d);
   for (IntegrationMethod method : kBoth) {
     const HybridProblem p = ConstantForcePlant(
-        1.0, std::make_shared<BangBangController>(0.5, 0.0, 0.0), State(1.5, -v), 4.0);
+        1.0, std::make_shared<BangBangLaw>(0.5, 0.0, 0.0), State(1.5, -v), 4.0);
     SimulatorOptions unchecked = Options(method);
     unchecked.certify_roots = false;
-    EXPECT_EQ(HybridSimulator(unchecked).Simulate(p).arc.Count(EventKind::kModeSwitch), 0)
+    EXPECT_EQ(Simulator(unchecked).Simulate(p).arc.Count(EventKind::kModeSwitch), 0)
         << ToString(method) << ": the step-end check alone should miss the dip";
-    const SimulationResult res = HybridSimulator(Options(method)).Simulate(p);
+    const SimulationResult res = Simulator(Options(method)).Simulate(p);
     ASSERT_TRUE(res.ReachedEnd()) << ToString(method) << ": " << res.message;
     std::vector<double> switches;
     for (const HybridEvent& e : res.arc.events) {
@@ -206,10 +222,10 @@ TEST(MissedRoots, DipAndReturnSwitchingFunctionIsFoundByBothIntegrators) {
 // boundary layer at a tangency), so each decade must cut the error by more than 3.
 TEST(Sliding, SmoothRegularisationConvergesToFilippov) {
   Scenario scenario = Scenario::Paper();
-  scenario.x0 = State(1.0, -1.0);
+  testing::SetX0(&scenario, State(1.0, -1.0));
   const HybridProblem p = scenario.MakeProblem(scenario.SpecFor("dissipative"));
   auto first_impact_after = [&](const SimulatorOptions& o, double t) {
-    const SimulationResult res = HybridSimulator(o).Simulate(p);
+    const SimulationResult res = Simulator(o).Simulate(p);
     EXPECT_TRUE(res.ReachedEnd()) << res.message;
     for (double ti : res.arc.PlantImpactTimes()) {
       if (ti > t) return ti;
@@ -217,7 +233,7 @@ TEST(Sliding, SmoothRegularisationConvergesToFilippov) {
     return -1.0;
   };
   SimulatorOptions filippov = Options(IntegrationMethod::kAdams);
-  const SimulationResult exact = HybridSimulator(filippov).Simulate(p);
+  const SimulationResult exact = Simulator(filippov).Simulate(p);
   const std::vector<SlidingInterval> sliding = exact.arc.SlidingIntervals();
   ASSERT_FALSE(sliding.empty());
   const double t_after = sliding.front().end;

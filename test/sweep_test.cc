@@ -47,13 +47,13 @@ TEST(SweepAxis, ParsesAndIsInclusiveOfBothEnds) {
 }
 
 TEST(Sweep, GridOrderFirstAxisSlowestWithSetColumns) {
-  const Scenario base = ScenarioDocument::FromText(kDoc).Build();
-  const SweepGrid grid(SmallGrid(1), base.x0);
+  const SweepGrid grid(SmallGrid(1));
   EXPECT_EQ(grid.size(), 3 * 4 * 2);
   EXPECT_EQ(grid.Values(0), (std::vector<double>{0.5, -2.0, 0.4}));
   EXPECT_EQ(grid.Values(1), (std::vector<double>{0.5, -2.0, 0.6}));
   EXPECT_EQ(grid.Values(23), (std::vector<double>{3.0, 10.0, 0.6}));
-  EXPECT_EQ(SweepCsvHeader(grid).substr(0, 56), "x1_0,x2_0,gains.kd,controller,status,converged,d_eps_fin");
+  // x1_0 and x2_0 are the paper's names of q1_0 and v1_0.
+  EXPECT_EQ(SweepCsvHeader(grid).substr(0, 60), "q1_0,v1_0,gains.kd,controller,status,converged,verdict,d_eps");
 }
 
 TEST(Sweep, ResultsDoNotDependOnThreadsOrSplitting) {
@@ -92,7 +92,10 @@ TEST(Sweep, GridPointEqualsTheSingleRun) {
       EXPECT_EQ(row.converged, run.evaluation.converged);
       EXPECT_EQ(row.d_eps_final, run.evaluation.d_eps_final);
       EXPECT_EQ(row.d_eps_initial, run.evaluation.d_eps_initial);
-      EXPECT_EQ(row.plant_impacts, static_cast<int>(run.evaluation.plant_impacts.size()));
+      EXPECT_EQ(row.plant_impact_count, run.evaluation.plant_impact_count);
+      EXPECT_EQ(row.reference_impact_count, run.evaluation.reference_impact_count);
+      EXPECT_EQ(row.e_euclid_final, run.evaluation.e_euclid_final);
+      EXPECT_EQ(row.verdict, run.evaluation.verdict);
       EXPECT_EQ(row.missed_impacts, run.evaluation.missed_impacts);
     }
   }

@@ -9,7 +9,8 @@
 #include "hytrack/controllers/lmi.h"
 #include "hytrack/controllers/tracking_evaluation.h"
 #include "hytrack/models/paper_example.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
+#include "test_doubles.h"
 
 namespace hytrack {
 namespace {
@@ -22,24 +23,23 @@ struct ClosedLoopRun {
 ClosedLoopRun RunPaper(const std::string& law, State x0, double t_end) {
   const PaperExample ex;
   HybridProblem p;
-  p.plant = ex.MakePlant();
-  p.feedforward = ex.MakeFeedforward();
-  p.closed_form_reference = ex.MakeReference();
+  p.model = ex.MakePlant();
+  p.reference = ex.MakeTrackedReference();
   p.reference_source = ReferenceSource::kClosedForm;  // exact phase over long horizons
-  p.controller = ControllerRegistry::BuiltIn().Create(law, ex.MatchedGains());
-  p.x0 = x0;
+  p.law = testing::PaperLaw(law, ex);
+  testing::SetX0(&p, x0);
   p.t_end = t_end;
   SimulatorOptions o;
   o.output_dt = 0.01;
   ClosedLoopRun run;
-  run.result = HybridSimulator(o).Simulate(p);
-  run.evaluation = EvaluateTracking(run.result, ex.ball.restitution, ex.gains.P);
+  run.result = Simulator(o).Simulate(p);
+  run.evaluation = EvaluateTracking(run.result, testing::PaperYardstick(ex));
   return run;
 }
 
 double DecayRateBound() {
   const PaperExample ex;
-  return CheckTheoremTwo(ex.gains.P, ex.gains.kp, ex.gains.kd).decay_rate;  // ≈ 0.117
+  return CheckTheoremTwo(ex.gains.P, ex.gains.kp(0, 0), ex.gains.kd(0, 0)).decay_rate;  // ≈ 0.117
 }
 
 // (10b)–(10d) for law (12) near the reference r(0) = (0, 5): across every jump V does not rise,
@@ -132,7 +132,7 @@ TEST(PaperExample, PdBaselineComesToRestAndNeverLiftsOff) {
   for (const ArcSample& s : run.result.arc.samples) {
     if (s.t > e.sticking.front().start + 1e-3) {
       EXPECT_GT(s.lambda, 0.0) << "t = " << s.t;
-      EXPECT_EQ(s.x, State(0.0, 0.0));
+      EXPECT_EQ(testing::X(s), State(0.0, 0.0));
     }
   }
   // The reference goes on bouncing every T = 3 s after the plant stuck: ≥ ⌊(30 − t_stick)/3⌋.

@@ -2,36 +2,37 @@
 
 // A hysteresis variant of law (12): it enters case b when V_b < (1 − η) V_a and leaves it only
 // when V_a < (1 − η) V_b (likewise for c), so a plant near V_a = V_b no longer switches back and
-// forth. The control in each case is (12)'s; η = 0 switches where (12) does.
+// forth. The control in each case is (12)'s; η = 0 switches where (12) does. It runs on any
+// model law (12) runs on (the 1-DOF plant, a linear model, an arm).
 
 #include <string>
 
-#include <hytrack/controllers/dissipative_tracking_controller.h>
-#include <hytrack/controllers/lyapunov.h>
+#include <hytrack/controllers/controller_registry.h>
+#include <hytrack/controllers/dissipative_tracking_law.h>
+#include <hytrack/controllers/impact_linearization.h>
 
-class HysteresisLaw final : public hytrack::TrackingController {
+class HysteresisLaw final : public hytrack::TrackingLaw {
  public:
-  using Law = hytrack::DissipativeTrackingController;
+  using Law = hytrack::DissipativeTrackingLaw;
 
-  HysteresisLaw(const hytrack::ControllerGains& gains, double eta) : law_(gains), keep_(1.0 - eta) {}
+  /// Law (12) with the setup's gains, linearised at its impact configuration.
+  HysteresisLaw(const hytrack::LawSetup& setup, double eta)
+      : law_(setup.gains, hytrack::ImpactLinearization::At(*setup.model, setup.q_impact)), keep_(1.0 - eta) {}
 
   std::string Name() const override { return "hysteresis"; }
   double Restitution() const override { return law_.Restitution(); }
   bool IsAffine() const override { return true; }  // (12)'s control in every case
   int NumSwitchingFunctions() const override { return 5; }
 
-  // s_0 = r2 picks the pair (a, b) or (a, c); s_1, s_3 enter b, c; s_2, s_4 leave them.
-  void SwitchingFunctions(double, const hytrack::State& r, const hytrack::State& x,
-                          double* s) const override {
-    const hytrack::ControllerGains& g = law_.gains();
-    const double va = hytrack::LyapunovA(r, x, g.P);
-    const double vb = hytrack::LyapunovB(r, x, g.P, g.restitution);
-    const double vc = hytrack::LyapunovC(r, x, g.P, g.restitution);
-    s[0] = r(1);
-    s[1] = vb - keep_ * va;
-    s[2] = va - keep_ * vb;
-    s[3] = vc - keep_ * va;
-    s[4] = va - keep_ * vc;
+  // s_0 = γ_r (r2 for the paper's plant) picks the pair (a, b) or (a, c); s_1, s_3 enter b, c;
+  // s_2, s_4 leave them.
+  void SwitchingFunctions(const hytrack::LawInput& in, double* s) const override {
+    const Eigen::Vector3d v = law_.LyapunovFunctions(in.r_q, in.r_v, in.q, in.v);
+    s[0] = law_.impact().w_star.dot(in.r_v);
+    s[1] = v(1) - keep_ * v(0);
+    s[2] = v(0) - keep_ * v(1);
+    s[3] = v(2) - keep_ * v(0);
+    s[4] = v(0) - keep_ * v(2);
   }
 
   // The memory: which threshold applies depends on the current case.
@@ -45,10 +46,10 @@ class HysteresisLaw final : public hytrack::TrackingController {
   }
   int ModeFromSigns(const int* s) const override { return NextMode(s, Law::kModeA); }
 
-  double Control(double t, const hytrack::State& r, const hytrack::State& x,
-                 const hytrack::ModelTerms& terms, int mode) const override {
-    return law_.Control(t, r, x, terms, mode);
+  void Control(const hytrack::LawInput& in, int mode, Eigen::Ref<Eigen::VectorXd> u) const override {
+    law_.Control(in, mode, u);
   }
+  double Lyapunov(const hytrack::LawInput& in, int mode) const override { return law_.Lyapunov(in, mode); }
 
  private:
   Law law_;

@@ -10,15 +10,15 @@
 int main() {
   hytrack::ControllerRegistry::Global().Register(
       "hysteresis", "law (12) with a 10 % hysteresis band on its switching",
-      [](const hytrack::ControllerGains& gains) { return std::make_shared<HysteresisLaw>(gains, 0.1); });
+      [](const hytrack::LawSetup& setup) { return std::make_shared<HysteresisLaw>(setup, 0.1); });
 
   hytrack::Scenario scenario = hytrack::Scenario::Paper();  // Section V, x(0) = (2, 10)
   scenario.SelectControllers({"pd", "ideal", "dissipative", "hysteresis"});
   std::printf("%-12s %-5s %-10s %-12s %-8s\n", "law", "conv", "d_eps end", "impacts r/x", "switches");
   for (const hytrack::ControllerRun& run : hytrack::RunComparison(scenario)) {
-    std::printf("%-12s %-5s %-10.2e %2zu/%-9zu %-8ld\n", run.spec.name.c_str(),
+    std::printf("%-12s %-5s %-10.2e %2ld/%-9ld %-8ld\n", run.spec.name.c_str(),
                 run.evaluation.converged ? "yes" : "no", run.evaluation.d_eps_final,
-                run.evaluation.reference_impacts.size(), run.evaluation.plant_impacts.size(),
+                run.evaluation.reference_impact_count, run.evaluation.plant_impact_count,
                 run.result.arc.Count(hytrack::EventKind::kModeSwitch));
   }
 }

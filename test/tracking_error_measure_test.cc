@@ -1,10 +1,10 @@
-// d_ε in n DOF (MechanicalDistance, issue 22 item 1) against what it must satisfy: for n = 1 it
+// d_ε in n DOF (TrackingErrorMeasure, issue 22 item 1) against what it must satisfy: for n = 1 it
 // is (5) (DissipativeDistance), and it is unchanged by a jump of either copy, or of both, at
 // random states on the constraint of the `linear` and `planar_arm` models; the pre- and
 // post-impact states of one impact are at distance 0. The Euclidean error is not invariant (the
 // check can fail).
 
-#include "hytrack/controllers/mechanical_distance.h"
+#include "hytrack/controllers/tracking_error_measure.h"
 
 #include <gtest/gtest.h>
 
@@ -23,7 +23,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-TEST(MechanicalDistance, ForOneDofIsTheDissipativeDistanceOf5) {
+TEST(TrackingErrorMeasure, ForOneDofIsTheDissipativeDistanceOf5) {
   LinearMechanicalParameters lp;
   lp.M = MatrixXd::Identity(1, 1);
   lp.w = VectorXd::Constant(1, 1.0);
@@ -31,7 +31,7 @@ TEST(MechanicalDistance, ForOneDofIsTheDissipativeDistanceOf5) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-5.0, 5.0);
   for (double eps : {0.3, 0.5, 1.0}) {
-    const MechanicalDistance d(model, VectorXd::Zero(1), eps);
+    const TrackingErrorMeasure d(model, VectorXd::Zero(1), eps);
     for (int k = 0; k < 1000; ++k) {
       const State r(std::abs(u(rng)), u(rng)), x(std::abs(u(rng)), u(rng));
       const double expected = DissipativeDistance(r, x, eps);
@@ -87,7 +87,7 @@ TEST_P(Invariance, UnderAJumpOfEitherCopyOrBoth) {
   std::uniform_real_distribution<double> u(-2.0, 2.0);
   const double eps = model->restitution();
   const OnConstraint star = Sample(*model, rng);
-  const MechanicalDistance d(model, star.q, eps);
+  const TrackingErrorMeasure d(model, star.q, eps);
   int euclid_changed = 0;
   for (int k = 0; k < 200; ++k) {
     const OnConstraint x = Sample(*model, rng), r = Sample(*model, rng);
@@ -113,10 +113,10 @@ TEST_P(Invariance, UnderAJumpOfEitherCopyOrBoth) {
 INSTANTIATE_TEST_SUITE_P(Models, Invariance, ::testing::Values(0, 1),
                          [](const ::testing::TestParamInfo<int>& i) { return i.param == 0 ? "linear" : "planar_arm"; });
 
-TEST(MechanicalDistance, RefusesWhatItCannotBeBuiltOn) {
+TEST(TrackingErrorMeasure, RefusesWhatItCannotBeBuiltOn) {
   auto arm = std::make_shared<PlanarArm>();
-  EXPECT_THROW(MechanicalDistance(arm, VectorXd::Zero(2), 0.0), std::invalid_argument);
-  EXPECT_THROW(MechanicalDistance(arm, VectorXd::Zero(3), 0.5), std::invalid_argument);
+  EXPECT_THROW(TrackingErrorMeasure(arm, VectorXd::Zero(2), 0.0), std::invalid_argument);
+  EXPECT_THROW(TrackingErrorMeasure(arm, VectorXd::Zero(3), 0.5), std::invalid_argument);
 }
 
 }  // namespace

@@ -15,17 +15,21 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
+#include "hytrack/controllers/dissipative_tracking_law.h"
 #include "hytrack/controllers/impact_linearization.h"
 #include "hytrack/controllers/lmi.h"
-#include "hytrack/controllers/mechanical_distance.h"
-#include "hytrack/controllers/mechanical_switching_law.h"
-#include "hytrack/controllers/mechanical_theorem_two.h"
+#include "hytrack/controllers/theorem_two_conditions.h"
+#include "hytrack/controllers/tracking_error_measure.h"
+#include "hytrack/controllers/tracking_evaluation.h"
 #include "hytrack/models/planar_arm.h"
 #include "hytrack/models/impact_law.h"
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/periodic_impacting_reference.h"
-#include "hytrack/scenario/mechanical_sweep.h"
-#include "hytrack/solver/mechanical_simulator.h"
+#include "hytrack/scenario/scenario_document.h"
+#include "hytrack/scenario/sweep.h"
+#include "hytrack/solver/simulator.h"
 
 namespace hytrack {
 namespace {
@@ -48,11 +52,11 @@ std::shared_ptr<const LinearMechanicalModel> CoupledModel(double restitution) {
 
 const VectorXd kImpact = (VectorXd(2) << -0.06, 0.2).finished();  // w·q* = 0
 
-MechanicalSwitchingLaw Law(const MechanicalModel& model, double law_restitution, double kp = 100.0, double kd = 20.0) {
+DissipativeTrackingLaw Law(const MechanicalModel& model, double law_restitution, double kp = 100.0, double kd = 20.0) {
   const ImpactLinearization impact = ImpactLinearization::At(model, kImpact);
   const Eigen::Matrix2d p2 = SynthesizeLyapunovMatrix(kp, kd, Eigen::Matrix2d::Identity());
-  return MechanicalSwitchingLaw(kp * MatrixXd::Identity(2, 2), kd * MatrixXd::Identity(2, 2),
-                                MechanicalSwitchingLaw::KroneckerP(p2, impact.m_star), law_restitution, impact);
+  return DissipativeTrackingLaw(kp * MatrixXd::Identity(2, 2), kd * MatrixXd::Identity(2, 2),
+                                DissipativeTrackingLaw::KroneckerP(p2, impact.m_star), law_restitution, impact);
 }
 
 // A random state on the constraint moving into it (a state just before an impact).
@@ -90,11 +94,11 @@ TEST(ImpactLinearization, IsTheImpactLawOfALinearModelAndItsInverse) {
 // a the error tracked is continuous (V_b⁺ = V_a⁻); at a plant impact in mode a, V_c⁺ = V_a⁻;
 // after the second impact (plant in mode b, reference in mode c) V_a⁺ ≤ V⁻, with equality for
 // ε = 1 (the mirror law's property [11]).
-TEST(MechanicalSwitchingLaw, VIsContinuousAcrossFirstImpactsAndDoesNotRiseAcrossSecondOnes) {
+TEST(DissipativeTrackingLaw, VIsContinuousAcrossFirstImpactsAndDoesNotRiseAcrossSecondOnes) {
   for (const double eps : {0.6, 1.0}) {
     SCOPED_TRACE("eps = " + std::to_string(eps));
     const auto model = CoupledModel(eps);
-    const MechanicalSwitchingLaw law = Law(*model, eps);
+    const DissipativeTrackingLaw law = Law(*model, eps);
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     double worst_equality = 0.0;
@@ -136,36 +140,38 @@ TEST(MechanicalSwitchingLaw, VIsContinuousAcrossFirstImpactsAndDoesNotRiseAcross
 
 // Between events the tracked error of each mode obeys ë + K_d ė + K_p e = 0: the law's input
 // gives the plant exactly the acceleration of the target minus the feedback.
-TEST(MechanicalSwitchingLaw, EachModesErrorObeysTheLinearErrorDynamics) {
+TEST(DissipativeTrackingLaw, EachModesErrorObeysTheLinearErrorDynamics) {
   const auto model = CoupledModel(0.6);
-  const MechanicalSwitchingLaw law = Law(*model, 0.6, 30.0, 11.0);
+  const DissipativeTrackingLaw law = Law(*model, 0.6, 30.0, 11.0);
   std::mt19937 rng(3);
   for (int mode = 0; mode < 3; ++mode) {
     const VectorXd rq = VectorXd::Random(2), rv = VectorXd::Random(2), ra = VectorXd::Random(2);
-    PlantTerms x;
-    x.q = VectorXd::Random(2);
-    x.v = VectorXd::Random(2);
-    model->CalcMassMatrix(x.q, &x.M);
-    model->CalcBiasTerm(0.0, x.q, x.v, &x.h);
-    const VectorXd u = law.ControlInMode(*model, 0.0, rq, rv, ra, x, mode);
-    const VectorXd xa = Acceleration(*model, 0.0, x.q, x.v, u, false);
+    const VectorXd q = VectorXd::Random(2), v = VectorXd::Random(2);
+    MatrixXd M;
+    VectorXd h;
+    model->CalcMassMatrix(q, &M);
+    model->CalcBiasTerm(0.0, q, v, &h);
+    const ImpactHistory history;
+    VectorXd u(2);
+    law.Control(LawInput(0.0, rq, rv, ra, q, v, M, h, *model, history), mode, u);
+    const VectorXd xa = M.llt().solve(u - h);  // M q̈ + h = u (B = I)
     VectorXd tq, tv, ta;
     law.Target(mode, rq, rv, ra, &tq, &tv, &ta);
-    const VectorXd residual = (xa - ta) + 11.0 * (x.v - tv) + 30.0 * (x.q - tq);
+    const VectorXd residual = (xa - ta) + 11.0 * (v - tv) + 30.0 * (q - tq);
     EXPECT_LT(residual.norm(), 1e-12) << mode;
   }
 }
 
 // Law (12) on the coupled model, from 5 initial states near the reference, under Adams and the
 // exact flow: V never rises beyond solver noise in flow or across jumps, and d_ε converges.
-TEST(MechanicalSwitchingLaw, LawTwelveNeverRaisesVAndConvergesOnACoupledLinearModel) {
+TEST(DissipativeTrackingLaw, LawTwelveNeverRaisesVAndConvergesOnACoupledLinearModel) {
   const auto model = CoupledModel(0.6);
   PeriodicReferenceOptions ro;
   ro.q_impact = kImpact;
   ro.v_pre = (VectorXd(2) << -1.5, 0.2).finished();
   ro.period = 0.6;
   auto reference = std::make_shared<PeriodicImpactingReference>(model, ro);
-  const MechanicalDistance distance(model, kImpact, 0.6);
+  const TrackingErrorMeasure distance(model, kImpact, 0.6);
   const std::vector<std::pair<VectorXd, VectorXd>> starts = {
       {(VectorXd(2) << 0.05, 0.25).finished(), (VectorXd(2) << 0.9, 0.0).finished()},
       {(VectorXd(2) << 0.0, 0.2).finished(), (VectorXd(2) << 2.0, -0.3).finished()},
@@ -176,10 +182,10 @@ TEST(MechanicalSwitchingLaw, LawTwelveNeverRaisesVAndConvergesOnACoupledLinearMo
   for (IntegrationMethod method : {IntegrationMethod::kAdams, IntegrationMethod::kAffine}) {
     for (std::size_t k = 0; k < starts.size(); ++k) {
       SCOPED_TRACE(ToString(method) + ", start " + std::to_string(k));
-      MechanicalProblem p;
+      HybridProblem p;
       p.model = model;
       p.reference = reference;
-      p.law = std::make_shared<MechanicalSwitchingLaw>(Law(*model, 0.6));
+      p.law = std::make_shared<DissipativeTrackingLaw>(Law(*model, 0.6));
       p.q0 = starts[k].first;
       p.v0 = starts[k].second;
       p.t_end = 4.8;
@@ -187,18 +193,19 @@ TEST(MechanicalSwitchingLaw, LawTwelveNeverRaisesVAndConvergesOnACoupledLinearMo
       o.method = method;
       o.rtol = o.atol = 1e-10;
       o.output_dt = 0.01;
-      const MechanicalResult r = MechanicalSimulator(o).Simulate(p);
+      const SimulationResult r = Simulator(o).Simulate(p);
       ASSERT_TRUE(r.ReachedEnd()) << r.message;
-      EXPECT_GE(r.ImpactTimes(EventCopy::kPlant).size(), 6u);
-      int switches = 0;
-      for (const MechanicalEvent& e : r.events) switches += e.kind == EventKind::kModeSwitch;
-      EXPECT_GE(switches, 6);  // modes b and c are used (measured: 14 switches, rises ≤ 3e-15)
-      EXPECT_LE(r.lyapunov_rise_flow, 1e-9);
-      EXPECT_LE(r.lyapunov_rise_jump, 1e-9);
-      const MechanicalSample& first = r.samples.front();
-      const MechanicalSample& last = r.samples.back();
-      const double d0 = distance.Distance(first.r_q, first.r_v, first.x_q, first.x_v);
-      const double d1 = distance.Distance(last.r_q, last.r_v, last.x_q, last.x_v);
+      EXPECT_GE(r.arc.PlantImpactTimes().size(), 6u);
+      EXPECT_GE(r.arc.Count(EventKind::kModeSwitch), 6);  // modes b and c are used (measured: 14 switches)
+      // Theorem 2's V with the law's P along the run (measured: rises ≤ 3e-15).
+      const TrackingEvaluation e =
+          EvaluateTracking(r, TrackingYardstick::For(model, kImpact, Law(*model, 0.6).P()));
+      EXPECT_LE(e.lyapunov_max_rise_flow, 1e-9);
+      EXPECT_LE(e.lyapunov_max_rise_jump, 1e-9);
+      const ArcSample& first = r.arc.samples.front();
+      const ArcSample& last = r.arc.samples.back();
+      const double d0 = distance.Distance(first.r_q, first.r_v, first.q, first.v);
+      const double d1 = distance.Distance(last.r_q, last.r_v, last.q, last.v);
       EXPECT_LT(d1, 1e-3 * std::max(1.0, d0)) << d0 << " -> " << d1;
     }
   }
@@ -207,7 +214,7 @@ TEST(MechanicalSwitchingLaw, LawTwelveNeverRaisesVAndConvergesOnACoupledLinearMo
 // The same on the arm (configuration-dependent M and W, the impact map linearised at the
 // reference's impact configuration q*, where Theorem 2 is not proven): from 5 initial states
 // near the reference V is observed never to rise beyond solver noise, and d_ε converges.
-TEST(MechanicalSwitchingLaw, LawTwelveIsObservedNeverToRaiseVOnTheArm) {
+TEST(DissipativeTrackingLaw, LawTwelveIsObservedNeverToRaiseVOnTheArm) {
   auto arm = std::make_shared<PlanarArm>(PlanarArmParameters());
   const VectorXd q_star = (VectorXd(2) << 0.6, -1.2).finished();
   PeriodicReferenceOptions ro;
@@ -217,8 +224,8 @@ TEST(MechanicalSwitchingLaw, LawTwelveIsObservedNeverToRaiseVOnTheArm) {
   auto reference = std::make_shared<PeriodicImpactingReference>(arm, ro);
   const ImpactLinearization at = ImpactLinearization::At(*arm, q_star);
   const MatrixXd kp = 100.0 * MatrixXd::Identity(2, 2), kd = 20.0 * MatrixXd::Identity(2, 2);
-  auto law = std::make_shared<MechanicalSwitchingLaw>(kp, kd, SynthesizeMechanicalP(kp, kd, at.m_star), arm->restitution(), at);
-  const MechanicalDistance distance(arm, q_star, arm->restitution());
+  auto law = std::make_shared<DissipativeTrackingLaw>(kp, kd, SynthesizeLyapunovMatrix(kp, kd, at.m_star, Eigen::Matrix2d::Identity()), arm->restitution(), at);
+  const TrackingErrorMeasure distance(arm, q_star, arm->restitution());
   const std::vector<std::pair<VectorXd, VectorXd>> starts = {
       {(VectorXd(2) << 0.62, -1.21).finished(), VectorXd::Zero(2)},
       {(VectorXd(2) << 0.65, -1.2).finished(), (VectorXd(2) << 0.5, 0.0).finished()},
@@ -228,7 +235,7 @@ TEST(MechanicalSwitchingLaw, LawTwelveIsObservedNeverToRaiseVOnTheArm) {
   };
   for (std::size_t k = 0; k < starts.size(); ++k) {
     SCOPED_TRACE("start " + std::to_string(k));
-    MechanicalProblem p;
+    HybridProblem p;
     p.model = arm;
     p.reference = reference;
     p.law = law;
@@ -239,14 +246,15 @@ TEST(MechanicalSwitchingLaw, LawTwelveIsObservedNeverToRaiseVOnTheArm) {
     SimulatorOptions o;
     o.rtol = o.atol = 1e-10;
     o.output_dt = 0.01;
-    const MechanicalResult r = MechanicalSimulator(o).Simulate(p);
+    const SimulationResult r = Simulator(o).Simulate(p);
     ASSERT_TRUE(r.ReachedEnd()) << r.message;
-    EXPECT_LE(r.lyapunov_rise_flow, 1e-9);
-    EXPECT_LE(r.lyapunov_rise_jump, 1e-9);
-    const MechanicalSample& first = r.samples.front();
-    const MechanicalSample& last = r.samples.back();
-    const double d0 = distance.Distance(first.r_q, first.r_v, first.x_q, first.x_v);
-    const double d1 = distance.Distance(last.r_q, last.r_v, last.x_q, last.x_v);
+    const TrackingEvaluation e = EvaluateTracking(r, TrackingYardstick::For(arm, q_star, law->P()));
+    EXPECT_LE(e.lyapunov_max_rise_flow, 1e-9);
+    EXPECT_LE(e.lyapunov_max_rise_jump, 1e-9);
+    const ArcSample& first = r.arc.samples.front();
+    const ArcSample& last = r.arc.samples.back();
+    const double d0 = distance.Distance(first.r_q, first.r_v, first.q, first.v);
+    const double d1 = distance.Distance(last.r_q, last.r_v, last.q, last.v);
     EXPECT_LT(d1, 1e-3 * std::max(1.0, d0)) << d0 << " -> " << d1;
   }
 }
@@ -258,8 +266,8 @@ TEST(MechanicalSwitchingLaw, LawTwelveIsObservedNeverToRaiseVOnTheArm) {
 // rise that Theorem 2 does not cover.
 TEST(MechanicalTheoremTwo, HoldsForScalarGainsAndReportsWhatMatrixGainsAndTheArmBreak) {
   const auto model = CoupledModel(0.6);
-  const MechanicalSwitchingLaw law = Law(*model, 0.6);
-  const MechanicalTheoremTwoReport ok = CheckMechanicalTheoremTwo(law, *model);
+  const DissipativeTrackingLaw law = Law(*model, 0.6);
+  const TheoremTwoReport ok = CheckTheoremTwo(law, *model);
   EXPECT_TRUE(ok.Holds()) << ok.Describe();
   EXPECT_LT(ok.sampled_jump_rise, 1e-12) << ok.Describe();
   EXPECT_NEAR(ok.jump_max_ratio, 1.0, 1e-12);  // tangential motion is kept: equality there
@@ -267,9 +275,9 @@ TEST(MechanicalTheoremTwo, HoldsForScalarGainsAndReportsWhatMatrixGainsAndTheArm
   const ImpactLinearization impact = ImpactLinearization::At(*model, kImpact);
   const MatrixXd kp = (MatrixXd(2, 2) << 100.0, 30.0, 0.0, 40.0).finished();
   const MatrixXd kd = (MatrixXd(2, 2) << 20.0, 0.0, 5.0, 12.0).finished();
-  const MatrixXd P = SynthesizeMechanicalP(kp, kd, impact.m_star);
-  const MechanicalSwitchingLaw matrix(kp, kd, P, 0.6, impact);
-  const MechanicalTheoremTwoReport m = CheckMechanicalTheoremTwo(matrix, *model);
+  const MatrixXd P = SynthesizeLyapunovMatrix(kp, kd, impact.m_star, Eigen::Matrix2d::Identity());
+  const DissipativeTrackingLaw matrix(kp, kd, P, 0.6, impact);
+  const TheoremTwoReport m = CheckTheoremTwo(matrix, *model);
   EXPECT_GT(m.p_min_eigenvalue, 0.0);
   EXPECT_LT(m.flow_max_eigenvalue, 0.0);
   // The sampled jumps agree with the linear-algebra bound: a rise is possible exactly when
@@ -280,11 +288,11 @@ TEST(MechanicalTheoremTwo, HoldsForScalarGainsAndReportsWhatMatrixGainsAndTheArm
   auto arm = std::make_shared<PlanarArm>(arm_parameters);
   const VectorXd q_star = (VectorXd(2) << 0.6, -1.2).finished();
   const ImpactLinearization at = ImpactLinearization::At(*arm, q_star);
-  const MechanicalSwitchingLaw on_arm(100.0 * MatrixXd::Identity(2, 2), 20.0 * MatrixXd::Identity(2, 2),
-                                      SynthesizeMechanicalP(100.0 * MatrixXd::Identity(2, 2),
-                                                            20.0 * MatrixXd::Identity(2, 2), at.m_star),
+  const DissipativeTrackingLaw on_arm(100.0 * MatrixXd::Identity(2, 2), 20.0 * MatrixXd::Identity(2, 2),
+                                      SynthesizeLyapunovMatrix(100.0 * MatrixXd::Identity(2, 2),
+                                                            20.0 * MatrixXd::Identity(2, 2), at.m_star, Eigen::Matrix2d::Identity()),
                                       arm->restitution(), at);
-  const MechanicalTheoremTwoReport a = CheckMechanicalTheoremTwo(on_arm, *arm);
+  const TheoremTwoReport a = CheckTheoremTwo(on_arm, *arm);
   EXPECT_LT(a.flow_max_eigenvalue, 0.0);
   EXPECT_LE(a.jump_max_ratio, 1.0 + 1e-12);
   EXPECT_GT(a.sampled_jump_rise, 1e-9) << a.Describe();  // not covered by Theorem 2 away from q*
@@ -294,41 +302,40 @@ TEST(MechanicalTheoremTwo, HoldsForScalarGainsAndReportsWhatMatrixGainsAndTheArm
 // the paper's weak gains) over 6 × 6 initial states, every law, under CVODE Adams, Adams with
 // max_step = 0.002 and the exact flow: every row has the same status, convergence, impact
 // counts, contacts and number of sliding motions, and some runs slide.
-TEST(MechanicalSwitchingLaw, SweepRowsAgreeUnderAdamsMaxStepAndTheExactFlowWithSlidingMotions) {
+TEST(DissipativeTrackingLaw, SweepRowsAgreeUnderAdamsMaxStepAndTheExactFlowWithSlidingMotions) {
   const std::string file = std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/bouncing-mass.yaml";
-  std::ifstream in(file);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const ScenarioDocument doc = ScenarioDocument::FromFile(file);
   auto run = [&](const std::vector<SweepAxis>& extra, std::optional<IntegrationMethod> method) {
-    MechanicalSweepOptions o;
+    SweepOptions o;
     o.axes = {SweepAxis::Parse("x0.q.0=0:5:6"), SweepAxis::Parse("x0.v.0=-5:15:6"), SweepAxis::Parse("t_end=28.5")};
     o.axes.insert(o.axes.end(), extra.begin(), extra.end());
     o.threads = 2;
     o.method = method;
-    std::vector<MechanicalSweepRow> rows;
-    RunMechanicalSweep(text, file, o, [&](const MechanicalSweepRow& r) { rows.push_back(r); });
+    std::vector<SweepRow> rows;
+    RunSweep(doc, o, [&](const SweepRow& r) { rows.push_back(r); });
     return rows;
   };
-  const std::vector<MechanicalSweepRow> adams = run({}, std::nullopt);
-  const std::vector<MechanicalSweepRow> max_step = run({SweepAxis::Parse("solver.max_step=0.002")}, std::nullopt);
-  const std::vector<MechanicalSweepRow> exact = run({}, IntegrationMethod::kAffine);
+  const std::vector<SweepRow> adams = run({}, std::nullopt);
+  const std::vector<SweepRow> max_step = run({SweepAxis::Parse("solver.max_step=0.002")}, std::nullopt);
+  const std::vector<SweepRow> exact = run({}, IntegrationMethod::kAffine);
   ASSERT_EQ(adams.size(), 108u);
   long sliding = 0;
-  for (const std::vector<MechanicalSweepRow>* other : {&max_step, &exact}) {
+  for (const std::vector<SweepRow>* other : {&max_step, &exact}) {
     ASSERT_EQ(other->size(), adams.size());
     for (std::size_t k = 0; k < adams.size(); ++k) {
-      const MechanicalSweepRow &a = adams[k], &b = (*other)[k];
+      const SweepRow &a = adams[k], &b = (*other)[k];
       SCOPED_TRACE(a.controller + " from (" + std::to_string(a.values[0]) + ", " + std::to_string(a.values[1]) + ")");
       EXPECT_EQ(a.status, b.status);
       EXPECT_EQ(a.converged, b.converged);
-      EXPECT_EQ(a.plant_impacts, b.plant_impacts);
-      EXPECT_EQ(a.reference_impacts, b.reference_impacts);
+      EXPECT_EQ(a.plant_impact_count, b.plant_impact_count);
+      EXPECT_EQ(a.reference_impact_count, b.reference_impact_count);
       EXPECT_EQ(a.missed_impacts, b.missed_impacts);
       EXPECT_EQ(a.extra_impacts, b.extra_impacts);
       EXPECT_EQ(a.contacts, b.contacts);
       EXPECT_EQ(a.sliding, b.sliding);
     }
   }
-  for (const MechanicalSweepRow& r : adams) sliding += r.sliding;
+  for (const SweepRow& r : adams) sliding += r.sliding;
   EXPECT_GT(sliding, 10);
 }
 
