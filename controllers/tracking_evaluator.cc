@@ -178,6 +178,12 @@ void TrackingEvaluator::OnEvent(const HybridEvent& e) {
     case EventKind::kSlidingEnd:
       if (sliding_open_) {
         sliding_open_ = false;
+        if (e.t - last_sliding_start_ <= ShortestSlidingMotion(e.t)) {
+          // Rounding at a switching function's root, not a motion on the surface (hybrid_arc.h).
+          if (ev_.sliding_count <= options_.list_cap) ev_.sliding.pop_back();
+          --ev_.sliding_count;
+          break;
+        }
         ev_.sliding_time += e.t - last_sliding_start_;
         if (ev_.sliding_count <= options_.list_cap) {
           ev_.sliding.back().end = e.t;

@@ -144,7 +144,7 @@ bool Scenario::IsValid(std::string* error) const {
       if (error != nullptr) *error = e.what();
       return false;
     }
-    if (!CheckMethodApplies(p, solver.method, "Scenario", "solver.method", error)) return false;
+    if (!CheckMethodApplies(p, solver.method, "SimulatorOptions", "method", error)) return false;
   }
   return true;
 }

@@ -105,7 +105,12 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
       c[parts.back()] = value;
       found = true;
     }
-    if (!found) fail("a controller named '" + parts[1] + "' in the scenario");
+    if (!found) {
+      std::string names;
+      for (std::size_t i = 0; i < list.size(); ++i) names += (i ? ", " : "") + Reader::EntryName(list[i]);
+      fail("'" + parts[1] + "' is an index of the list (0 to " + std::to_string(list.size()) +
+           " - 1) or the name of a law in it (" + names + ")");
+    }
     return;
   }
   // A dotted path through maps, and through lists by a 0-based index (x0.q.0).

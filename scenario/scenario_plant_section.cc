@@ -104,6 +104,9 @@ void ScenarioBuilder::ReadPlantSection(Fields& top, Scenario* s) {
     r0_node_.reset(ref.Get("r0"));
     if (Present(r0_node_)) {
       const State r0 = Pair(*this, r0_node_, "reference.r0");
+      if (!(r0(0) >= 0.0)) {
+        Fail(r0_node_, "reference.r0", TextOf(r0_node_), "r0[0] >= 0 (the reference starts on or above the constraint r1 = 0)");
+      }
       s->r_q0 = One(r0(0));
       s->r_v0 = One(r0(1));
     } else if (trajectory) {
@@ -118,6 +121,7 @@ void ScenarioBuilder::ReadPlantSection(Fields& top, Scenario* s) {
 
   x0_node_.reset(top.Get("x0"));
   const State x0 = Present(x0_node_) ? Pair(*this, x0_node_, "x0") : paper.x0;
+  if (!(x0(0) >= 0.0)) Fail(x0_node_, "x0", TextOf(x0_node_), "x0[0] >= 0 (the plant starts on or above the constraint x1 = 0)");
   s->q0 = One(x0(0));
   s->v0 = One(x0(1));
   s->t_end = top.Number("t_end", paper.t_end);

@@ -1,5 +1,7 @@
 #include "hytrack/solver/affine_flow_integrator.h"
 
+#include "hytrack/solver/event_coincidence.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -416,9 +418,10 @@ int BasicAffineFlowIntegrator<kMaxSize>::Sample(double h, double* lo, double* hi
   points_.push_back(h);
   std::sort(points_.begin(), points_.end());
   const auto end = std::unique(points_.begin(), points_.end());
-  // Points closer to t than its ulp name no later time: a function's sign there is rounding
-  // (a copy just put on the constraint by a jump), not a crossing.
-  const double smallest = std::nextafter(t_, std::numeric_limits<double>::infinity()) - t_;
+  // Points within Coincidence(t) of t are the same event time: a function's sign there is
+  // rounding (a copy just put on the constraint by a jump, a switching function at its root),
+  // not a crossing.
+  const double smallest = Coincidence(t_);
   const int num_points = static_cast<int>(end - points_.begin());
   const int first = std::min(static_cast<int>(std::lower_bound(points_.begin(), end, smallest) - points_.begin()),
                              num_points - 1);  // h itself is always sampled

@@ -78,6 +78,10 @@ std::vector<SlidingInterval> HybridArc::SlidingIntervals() const {
       intervals.push_back({e.t, -1.0, e.sliding.function, e.sliding.mode_positive,
                            e.sliding.mode_negative, e.sliding, SlidingInfo()});
     } else if (e.kind == EventKind::kSlidingEnd && !intervals.empty() && intervals.back().open()) {
+      if (e.t - intervals.back().start <= ShortestSlidingMotion(e.t)) {
+        intervals.pop_back();  // rounding at a switching function's root: no motion
+        continue;
+      }
       intervals.back().end = e.t;
       intervals.back().exit = e.sliding;
     }

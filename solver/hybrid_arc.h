@@ -4,6 +4,7 @@
 /// The recorded hybrid arc of the extended system (6): samples on the hybrid time domain and the
 /// event log, for a model of any n. The paper's x1, x2 are q1, v1 (and r1, r2 are r_q1, r_v1).
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,13 @@ struct StickingInterval {
   bool open() const { return end < 0.0; }
 };
 
+/// A sliding motion that ends within 1e-12 max(1, |t|) of its start is the rounding of a
+/// switching function at its root, not a motion: where a partition change meets a sliding
+/// motion (law (12) at the reference's apex, γ_r = 0), γ_r evaluated to ~1e-13 may enter and
+/// leave the surface within a few hundred ulp. It stays in the event log; counts, times and
+/// intervals leave it out.
+inline double ShortestSlidingMotion(double t) { return 1e-12 * (std::abs(t) > 1.0 ? std::abs(t) : 1.0); }
+
 /// A time interval of a sliding motion on the surface s_function = 0 between two modes; end < 0
 /// when the run ended sliding.
 struct SlidingInterval {
@@ -134,7 +142,8 @@ struct HybridArc {
   std::vector<double> PlantImpactTimes() const;
   /// Contact intervals from the kStick / kLiftOff events; start is the accumulation time.
   std::vector<StickingInterval> StickingIntervals() const;
-  /// Sliding intervals from the kSlidingStart / kSlidingEnd events.
+  /// Sliding intervals from the kSlidingStart / kSlidingEnd events; one shorter than
+  /// ShortestSlidingMotion() is none (ShortestSlidingMotion()).
   std::vector<SlidingInterval> SlidingIntervals() const;
   /// Number of events of one kind.
   long Count(EventKind kind) const;

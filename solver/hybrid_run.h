@@ -163,6 +163,7 @@ class HybridRun {
   int j_x_ = 0;
   long flight_offset_ = 0;  // the closed form's flight at t0
   long basis_flight_ = 0;   // the flight the time basis describes
+  double last_lift_off_ = -std::numeric_limits<double>::infinity();
   double stop_time_ = kInf;  // the current segment's stop time; +inf when none is pending
   std::vector<int> roots_found_;
 

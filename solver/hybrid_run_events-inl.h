@@ -47,8 +47,16 @@ void HybridRun<N>::HandleRoots(double t) {
   const bool reference_root = integrated_ && roots_found_[RootLayout::kReference] < 0;
   const bool plant_root = !phase_.contact && roots_found_[RootLayout::kPlant] < 0;
   const bool reference_impact = reference_root && model_.NormalVelocity(c_.r_q, c_.r_v) < 0.0;
-  const bool plant_impact = plant_root && model_.NormalVelocity(c_.q, c_.v) < 0.0;
+  // Within rounding of a lift-off the plant has not left yet: its root of g_N there is the
+  // rounding of the contact force's root, not an impact. It leaves from the constraint again.
+  const bool at_lift_off = t_ - last_lift_off_ <= Coincidence(t_);
+  const bool plant_impact = plant_root && !at_lift_off && model_.NormalVelocity(c_.q, c_.v) < 0.0;
   const bool lift_off = phase_.contact && roots_found_[RootLayout::kLiftOff] < 0;
+  if (plant_root && at_lift_off && !reference_impact) {
+    model_.Impact(&c_.q, &c_.v, 0.0);  // back onto the constraint, γ = 0
+    BeginSegment();
+    return;
+  }
 
   if (reference_impact || plant_impact) {
     ApplyImpacts(reference_impact, plant_impact);  // ends a sliding motion first
@@ -379,7 +387,14 @@ void HybridRun<N>::EnterContact(double start_time, bool accumulated) {
 // plant does not graze the constraint again within rounding of the lift-off.
 template <int N>
 void HybridRun<N>::LiftOff() {
+  // The plant leaves from the constraint: its state on it (the stabilisation's drift removed,
+  // for n = 1 exactly (0, 0)), so that g_N starts at zero and its root is not taken again.
+  Vec q = c_.q, v = c_.v;
+  model_.LawState(c_, &q, &v);
+  c_.q = q;
+  c_.v = v;
   phase_.contact = false;
+  last_lift_off_ = t_;
   if (model_.NormalVelocity(c_.q, c_.v) < 0.0) model_.Impact(&c_.q, &c_.v, 0.0);
   LogEvent(EventKind::kLiftOff, EventCopy::kPlant, c_, phase_.mode, t_);
 }

@@ -59,6 +59,41 @@ DissipativeTrackingLaw Law(const MechanicalModel& model, double law_restitution,
                                 DissipativeTrackingLaw::KroneckerP(p2, impact.m_star), law_restitution, impact);
 }
 
+// The largest relative rises of the law's own V (of the mode each row is in) along the arc:
+// between consecutive rows of one flow interval and across each jump (pre- to post-jump row),
+// where V ≥ 1e-6 V(t0): below that (|e| ≲ 1e-3 |e(t0)|) the integration error and the located
+// impact's constraint error (δ ≈ 1e-12, moving V by about δ/|e| relative) exceed 1e-9, and a
+// "rise" there is the solver's noise.
+struct Rises {
+  double flow = -1.0, jump = -1.0;
+};
+Rises LawLyapunovRises(const SimulationResult& r, const DissipativeTrackingLaw& law, const MechanicalModel& model) {
+  const ImpactHistory history;
+  std::vector<double> v(r.arc.samples.size());
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const ArcSample& s = r.arc.samples[k];
+    MatrixXd M;
+    VectorXd h;
+    model.CalcMassMatrix(s.q, &M);
+    model.CalcBiasTerm(s.t, s.q, s.v, &h);
+    const VectorXd ra = VectorXd::Zero(s.q.size());
+    v[k] = law.Lyapunov(LawInput(s.t, s.r_q, s.r_v, ra, s.q, s.v, M, h, model, history), s.mode);
+  }
+  Rises rises;
+  const double floor = 1e-6 * v.front();
+  for (std::size_t k = 0; k + 1 < v.size(); ++k) {
+    const ArcSample &a = r.arc.samples[k], &b = r.arc.samples[k + 1];
+    if (v[k] < floor) continue;
+    const double rise = (v[k + 1] - v[k]) / v[k];
+    if (a.kind == SampleKind::kPreJump && b.kind == SampleKind::kPostJump) {
+      rises.jump = std::max(rises.jump, rise);
+    } else if (a.j_r == b.j_r && a.j_x == b.j_x && a.mode == b.mode) {
+      rises.flow = std::max(rises.flow, rise);
+    }
+  }
+  return rises;
+}
+
 // A random state on the constraint moving into it (a state just before an impact).
 void OnTheConstraint(std::mt19937& rng, VectorXd* q, VectorXd* v) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -185,6 +220,7 @@ TEST(DissipativeTrackingLaw, LawTwelveNeverRaisesVAndConvergesOnACoupledLinearMo
       HybridProblem p;
       p.model = model;
       p.reference = reference;
+      p.reference_source = ReferenceSource::kClosedForm;
       p.law = std::make_shared<DissipativeTrackingLaw>(Law(*model, 0.6));
       p.q0 = starts[k].first;
       p.v0 = starts[k].second;
@@ -196,10 +232,18 @@ TEST(DissipativeTrackingLaw, LawTwelveNeverRaisesVAndConvergesOnACoupledLinearMo
       const SimulationResult r = Simulator(o).Simulate(p);
       ASSERT_TRUE(r.ReachedEnd()) << r.message;
       EXPECT_GE(r.arc.PlantImpactTimes().size(), 6u);
-      EXPECT_GE(r.arc.Count(EventKind::kModeSwitch), 6);  // modes b and c are used (measured: 14 switches)
-      // Theorem 2's V with the law's P along the run (measured: rises ≤ 3e-15).
+      // Modes b and c are used: entered at the first of two impacts, left at the second.
+      long mode_changes = r.arc.Count(EventKind::kModeSwitch);
+      for (const HybridEvent& e : r.arc.events) mode_changes += e.kind == EventKind::kImpact && e.mode_after != e.mode_before;
+      EXPECT_GE(mode_changes, 6);
+      // V of the law's mode never rises (measured: ≤ 3e-15), nor Theorem 2's V with its P.
+      const Rises rises = LawLyapunovRises(r, *std::static_pointer_cast<const DissipativeTrackingLaw>(p.law), *model);
+      EXPECT_LE(rises.flow, 1e-9);
+      EXPECT_LE(rises.jump, 1e-9);
+      TrackingEvaluationOptions above_noise;
+      above_noise.lyapunov_floor = 1e-6;
       const TrackingEvaluation e =
-          EvaluateTracking(r, TrackingYardstick::For(model, kImpact, Law(*model, 0.6).P()));
+          EvaluateTracking(r, TrackingYardstick::For(model, kImpact, Law(*model, 0.6).P()), above_noise);
       EXPECT_LE(e.lyapunov_max_rise_flow, 1e-9);
       EXPECT_LE(e.lyapunov_max_rise_jump, 1e-9);
       const ArcSample& first = r.arc.samples.front();
@@ -238,6 +282,7 @@ TEST(DissipativeTrackingLaw, LawTwelveIsObservedNeverToRaiseVOnTheArm) {
     HybridProblem p;
     p.model = arm;
     p.reference = reference;
+    p.reference_source = ReferenceSource::kClosedForm;
     p.law = law;
     p.q0 = starts[k].first;
     p.v0 = starts[k].second;
@@ -248,9 +293,9 @@ TEST(DissipativeTrackingLaw, LawTwelveIsObservedNeverToRaiseVOnTheArm) {
     o.output_dt = 0.01;
     const SimulationResult r = Simulator(o).Simulate(p);
     ASSERT_TRUE(r.ReachedEnd()) << r.message;
-    const TrackingEvaluation e = EvaluateTracking(r, TrackingYardstick::For(arm, q_star, law->P()));
-    EXPECT_LE(e.lyapunov_max_rise_flow, 1e-9);
-    EXPECT_LE(e.lyapunov_max_rise_jump, 1e-9);
+    const Rises rises = LawLyapunovRises(r, *law, *arm);
+    EXPECT_LE(rises.flow, 1e-9);
+    EXPECT_LE(rises.jump, 1e-9);
     const ArcSample& first = r.arc.samples.front();
     const ArcSample& last = r.arc.samples.back();
     const double d0 = distance.Distance(first.r_q, first.r_v, first.q, first.v);

@@ -86,17 +86,16 @@ TEST(MechanicalReferenceSpreading, LaggingPlantFollowsTheContinuedFlight) {
   for (const HybridEvent& e : r.arc.events) {
     if (e.kind == EventKind::kImpact || e.kind == EventKind::kModeSwitch) log.push_back(e);
   }
-  ASSERT_GE(log.size(), 4u);
+  // The mode changes with each impact (mode_before, mode_after of its event).
+  ASSERT_GE(log.size(), 2u);
   EXPECT_EQ(log[0].kind, EventKind::kImpact);
   EXPECT_EQ(log[0].copy, EventCopy::kReference);
-  EXPECT_EQ(log[1].kind, EventKind::kModeSwitch);
-  EXPECT_EQ(log[1].mode_after, kSpreadAnte);
-  EXPECT_EQ(log[2].kind, EventKind::kImpact);
-  EXPECT_EQ(log[2].copy, EventCopy::kPlant);
-  EXPECT_NEAR(log[2].t, tau, 1e-9);
-  EXPECT_EQ(log[3].kind, EventKind::kModeSwitch);
-  EXPECT_EQ(log[3].mode_after, kSpreadNominal);
-  EXPECT_EQ(log[3].t, log[2].t);
+  EXPECT_EQ(log[0].mode_after, kSpreadAnte);
+  EXPECT_EQ(log[1].kind, EventKind::kImpact);
+  EXPECT_EQ(log[1].copy, EventCopy::kPlant);
+  EXPECT_NEAR(log[1].t, tau, 1e-9);
+  EXPECT_EQ(log[1].mode_before, kSpreadAnte);
+  EXPECT_EQ(log[1].mode_after, kSpreadNominal);
 }
 
 // The plant leads (v(0) = 4.5): its impact is detected d = 1 ms after it, the law then tracks
@@ -110,15 +109,16 @@ TEST(MechanicalReferenceSpreading, DelayedDetectionSwitchesAtTheDetectionTime) {
   for (const HybridEvent& e : r.arc.events) {
     if (e.kind == EventKind::kImpact || e.kind == EventKind::kModeSwitch) log.push_back(e);
   }
-  ASSERT_GE(log.size(), 4u);
+  ASSERT_GE(log.size(), 3u);
   EXPECT_EQ(log[0].copy, EventCopy::kPlant);
   EXPECT_LT(log[0].t, 1.5 - 0.001);
+  EXPECT_EQ(log[0].mode_after, kSpreadNominal);  // not detected yet
   EXPECT_EQ(log[1].kind, EventKind::kModeSwitch);
   EXPECT_DOUBLE_EQ(log[1].t, log[0].t + 0.001);
   EXPECT_EQ(log[1].mode_after, kSpreadPost);
   EXPECT_EQ(log[2].copy, EventCopy::kReference);
-  EXPECT_EQ(log[3].kind, EventKind::kModeSwitch);
-  EXPECT_EQ(log[3].mode_after, kSpreadNominal);
+  EXPECT_EQ(log[2].mode_before, kSpreadPost);
+  EXPECT_EQ(log[2].mode_after, kSpreadNominal);
 }
 
 TEST(MechanicalReferenceSpreading, OptionsAreCheckedWithTheKeyNamed) {
@@ -128,17 +128,15 @@ TEST(MechanicalReferenceSpreading, OptionsAreCheckedWithTheKeyNamed) {
   ASSERT_TRUE(s.controllers.at(0).spreading.has_value());
   EXPECT_TRUE(s.controllers[0].spreading->interim);
   EXPECT_EQ(WindowOf(s, "hybrid-pd"), 0.2);
-  try {  // n DOF: the extensions are always the generator's flights
-    Load(BouncingMass("", "[{name: hybrid-pd, extension: integrated}]"), "bad.yaml");
-    FAIL() << "accepted";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("extension"), std::string::npos) << e.what();
-  }
+  // The extensions integrated from the reference's impact states, as for the 1-DOF plant.
+  EXPECT_EQ(Load(BouncingMass("", "[{name: hybrid-pd, extension: integrated}]"), "rs.yaml")
+                .controllers.at(0).spreading->extension.source,
+            ExtensionSource::kIntegrated);
   try {
     Load(BouncingMass("", "[{name: hybrid-pd, window_fraction: 0.9}]"), "bad.yaml");
     FAIL() << "accepted";
   } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("controllers.0.window_fraction = 0.9"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("controllers[0].window_fraction = 0.9"), std::string::npos) << e.what();
   }
   try {
     Load(BouncingMass("", "[{name: pd, detection_delay: 0.1}]"), "bad.yaml");
@@ -181,7 +179,7 @@ TEST(MechanicalReferenceSpreading, SetReachesAnEntryByTheLawsNameOrReplacesTheLi
     Load(text, "rs.yaml", {ScenarioOverride("controllers", "[{name: hybrid-pd, window: -1}]")});
     FAIL() << "accepted";
   } catch (const ScenarioFileError& e) {
-    EXPECT_NE(std::string(e.what()).find("controllers.0.window = -1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("controllers[0].window = -1"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("set on the command line"), std::string::npos) << e.what();
   }
   try {

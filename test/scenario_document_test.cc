@@ -275,14 +275,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"reference:\n  source: analytic\nsolver:\n  method: affine\n", "solver.method", 4,
                  "= affine. Violated constraint: the model is affine and time-invariant between events; here the reference is analytic"},
         BadInput{"plant:\n  force: '-10 + 0*t'\nsolver:\n  method: affine\n", "solver.method", 4,
-                 "the force 'expression '-10 + 0*t'' is not affine"},
+                 "here the model 'plant (1): expression '-10 + 0*t', restitution 0.5' is not affine"},
         BadInput{"gains:\n  kp: 0\n", "gains.kp", 2, "kp"},
         BadInput{"gains:\n  kd: -1\n", "gains.kd", 2, "kd"},
         BadInput{"gains:\n  restitution: 0\n", "gains.restitution", 2, "restitution"},
         BadInput{"gains:\n  P: [[1, 2], [2, 1]]\n", "gains.P", 2, "positive definite"},
         BadInput{"gains:\n  P: [[1, 0.5], [0, 1]]\n", "gains.P", 2, "symmetric"},
-        BadInput{"gains:\n  P: [1, 2]\n", "gains.P", 2, "a 2x2 matrix"},
-        BadInput{"controllers: [pd, lqr]\n", "controllers[1].name", 1, "one of pd, ideal, dissipative"},
+        BadInput{"gains:\n  P: [1, 2]\n", "gains.P[0]", 2, "a row of 2 numbers (a 2 x 2 matrix)"},
+        BadInput{"controllers: [pd, lqr]\n", "controllers[1]", 1, "one of pd, ideal, dissipative"},
         BadInput{"controllers: []\n", "controllers", 1, "non-empty"},
         BadInput{"controllers:\n  - {kp: 1}\n", "controllers[0].name", 2, "every controller has a name"},
         BadInput{"controllers:\n  - {name: pd, gain: 1}\n", "controllers[0].gain", 2, "a known key"},
@@ -311,7 +311,7 @@ TEST(ScenarioDocument, OverrideErrorsSayTheyComeFromTheCommandLine) {
   EXPECT_EQ(a.line(), 0);
   EXPECT_NE(std::string(a.what()).find("(set on the command line)"), std::string::npos) << a.what();
   const ScenarioFileError b = ErrorOf("controllers: [pd]\n", {{"controllers.dissipative.kp", 1.0}});
-  EXPECT_NE(std::string(b.what()).find("a controller named 'dissipative'"), std::string::npos) << b.what();
+  EXPECT_NE(std::string(b.what()).find("'dissipative' is an index of the list (0 to 1 - 1) or the name of a law in it (pd)"), std::string::npos) << b.what();
   const ScenarioFileError c = ErrorOf("plant: {force: \"-10\"}\n", {{"plant.force.constant", 1.0}});
   EXPECT_NE(std::string(c.what()).find("'force' is a map"), std::string::npos) << c.what();
   const ScenarioFileError d = ErrorOf("", {{"solver.speed", 1.0}});

@@ -183,8 +183,10 @@ TEST(MissedRoots, GrazingImpactIsFoundByBothIntegrators) {
     ASSERT_TRUE(res.ReachedEnd()) << ToString(method) << ": " << res.message;
     const std::vector<double> impacts = res.arc.PlantImpactTimes();
     ASSERT_EQ(impacts.size(), 1u) << ToString(method);
-    EXPECT_NEAR(impacts[0], t_hit, 1e-9) << ToString(method);
-    EXPECT_NEAR(res.arc.events.back().pre.v(0), -std::sqrt(2.0 * d), 1e-9) << ToString(method);
+    // The root of g_N at rtol = 1e-12 (|δg| ≈ 1e-12) is ill-conditioned at the graze's speed
+    // √(2d) = 1.4e-3: δt = |δg|/√(2d) ≈ 1e-9.
+    EXPECT_NEAR(impacts[0], t_hit, 2e-9) << ToString(method);
+    EXPECT_NEAR(res.arc.events.back().pre.v(0), -std::sqrt(2.0 * d), 2e-9) << ToString(method);
   }
 }
 
