@@ -92,7 +92,10 @@ void WritePlotData(const std::filesystem::path& dir, const std::string& law, lon
   for (const char* name : {"g_N", "e_euclid", "d_eps", "V"}) pick.push_back(column(name));
   const int jr = column("j_r"), jx = column("j_x");
   const long stride = std::max(1L, (rows + kMaxPlottedRows - 1) / kMaxPlottedRows);
-  std::ostringstream out;
+  // Streamed to a temporary file and renamed: memory stays flat in the horizon.
+  const std::filesystem::path path = dir / (law + ".fig.dat");
+  std::ofstream out(TemporaryPathFor(path));
+  if (!out) throw std::runtime_error("cannot write " + path.string());
   out << "# t";
   for (const char* prefix : {"q", "v", "r_q", "r_v"}) {
     for (int i = 1; i <= n; ++i) out << " " << prefix << i;
@@ -100,16 +103,20 @@ void WritePlotData(const std::filesystem::path& dir, const std::string& law, lon
   out << " g_N e_euclid d_eps V\n";
   std::string previous_jumps;
   long index = 0;
+  bool break_pending = false;
   while (std::getline(in, line)) {
     const std::vector<std::string> cells = Split(line);
     const std::string jumps = (jr >= 0 ? cells[static_cast<std::size_t>(jr)] : "") + "/" +
                               (jx >= 0 ? cells[static_cast<std::size_t>(jx)] : "");
     const bool jump = index > 0 && jumps != previous_jumps;
-    const bool keep = jump || index % stride == 0;
-    if (jump) out << "\n";
+    // Every jump breaks the line; with every row plotted (stride 1) the rows at the jump too.
+    const bool keep = (jump && stride == 1) || index % stride == 0;
+    break_pending = break_pending || jump;
     previous_jumps = jumps;
     ++index;
     if (!keep) continue;
+    if (break_pending) out << "\n";
+    break_pending = false;
     for (std::size_t k = 0; k < pick.size(); ++k) {
       out << (k ? " " : "");
       const int c = pick[k];
@@ -118,7 +125,9 @@ void WritePlotData(const std::filesystem::path& dir, const std::string& law, lon
     }
     out << "\n";
   }
-  WriteFileAtomically(dir / (law + ".fig.dat"), out.str());
+  out.close();
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+  CommitTemporary(path);
 }
 
 // "[m]" for a unit, "" without one.

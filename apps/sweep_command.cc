@@ -178,7 +178,12 @@ int RunSweepCommand(const SweepCommandOptions& o) {
       Scenario with_method = base;
       with_method.solver.method = *options.method;
       with_method.SelectControllers(controllers);
-      if (!with_method.IsValid(&error)) throw std::invalid_argument(error);
+      if (!with_method.IsValid(&error)) {
+        const std::string member = "SimulatorOptions::method";  // the option the user wrote
+        const std::size_t at = error.find(member);
+        if (at != std::string::npos) error.replace(at, member.size(), "--method");
+        throw std::invalid_argument(error);
+      }
     }
     long violations = 0;
     std::string first_report;

@@ -150,7 +150,9 @@ TheoremTwoReport CheckTheoremTwo(const DissipativeTrackingLaw& law, const Mechan
   }
   r.samples = samples;
   r.restitution_matches = std::abs(law.Restitution() - eps) <= 1e-12;
-  r.linearization_exact = model.IsAffine();
+  // The impact map (Newton's law) is linear in the state, and equal to its linearisation at q*,
+  // when M and W are constant: the forces between impacts do not enter it.
+  r.linearization_exact = model.HasConstantMassMatrix() && model.HasLinearConstraint();
   return r;
 }
 

@@ -160,30 +160,33 @@ TEST(TheoremTwoGate, ViolatedLmiIsAnErrorUnlessAllowed) {
   const fs::path f = WriteScenario("lmi", "t_end: 3\ngains: {P: [[1, 0], [0, 1]]}\ncontrollers: [dissipative]\n");
   const CliRun refused = Hytrack("simulate " + f.string() + " --no-plots --out " + Temp("lmi").string());
   EXPECT_EQ(refused.code, 2);
-  EXPECT_NE(refused.output.find("error: controller 'dissipative'"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("error: law 'dissipative'"), std::string::npos) << refused.output;
   EXPECT_NE(refused.output.find("LMI (13)"), std::string::npos) << refused.output;
   EXPECT_NE(refused.output.find("--allow-unverified"), std::string::npos) << refused.output;
   const CliRun allowed = Hytrack("simulate " + f.string() + " --allow-unverified --no-plots --out " + Temp("lmi").string());
   EXPECT_EQ(allowed.code, 0) << allowed.output;
-  EXPECT_NE(allowed.output.find("warning: controller 'dissipative'"), std::string::npos) << allowed.output;
+  EXPECT_NE(allowed.output.find("warning: law 'dissipative'"), std::string::npos) << allowed.output;
   fs::remove_all(Temp("lmi"));
 }
 
 TEST(CheckCommand, ReportsEachConditionAndExitsByTheResult) {
   const CliRun ok = Hytrack("check " + kExamples + "impact-oscillator.yaml");
   EXPECT_EQ(ok.code, 0) << ok.output;
-  EXPECT_NE(ok.output.find("[holds] LMI (13)"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("ok   lambda_max(A'P + PA) = -0.5 (< 0: (13)"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("[holds] Theorem 2's conditions on P and the gains: proven for this model"), std::string::npos)
+      << ok.output;
   EXPECT_NE(ok.output.find("[holds] non-Zeno"), std::string::npos) << ok.output;
   EXPECT_NE(ok.output.find("All conditions hold."), std::string::npos) << ok.output;
   // The paper's default includes the ideal law, whose ε = 1 is not the plant's.
   const CliRun paper = Hytrack("check");
   EXPECT_EQ(paper.code, 1) << paper.output;
-  EXPECT_NE(paper.output.find("ideal: law's ε equals the plant's"), std::string::npos) << paper.output;
-  EXPECT_NE(paper.output.find("guaranteed decay V' <= -0.117157 V"), std::string::npos) << paper.output;
+  EXPECT_NE(paper.output.find("ideal: law's eps equals the plant's"), std::string::npos) << paper.output;
+  EXPECT_NE(paper.output.find("guaranteed decay V' <= -0.11715728752538097 V"), std::string::npos) << paper.output;
   const fs::path f = WriteScenario("check_lmi", "gains: {P: [[1, 0], [0, 1]]}\ncontrollers: [dissipative]\n");
   const CliRun lmi = Hytrack("check " + f.string());
   EXPECT_EQ(lmi.code, 1);
-  EXPECT_NE(lmi.output.find("[FAILS] LMI (13)"), std::string::npos) << lmi.output;
+  EXPECT_NE(lmi.output.find("FAIL lambda_max(A'P + PA)"), std::string::npos) << lmi.output;
+  EXPECT_NE(lmi.output.find("[FAILS] Theorem 2's conditions on P and the gains"), std::string::npos) << lmi.output;
   EXPECT_EQ(Hytrack("check --set plant.restitution=2").code, 2);
   // A reference without feedforward is a bouncing ball whose impacts accumulate at
   // t∞ = √(2h/G)·(1 + 2ε/(1 − ε)) = √0.2·3 = 1.342 s: Assumption 1 fails.
@@ -207,7 +210,7 @@ TEST(SweepCommand, MethodOverride) {
   std::istringstream affine(Read(a / "sweep.csv")), adams(Read(c / "sweep.csv"));
   int rows = 0;
   for (std::string l1, l2; std::getline(affine, l1) && std::getline(adams, l2); ++rows) {
-    auto prefix = [](const std::string& line) {  // x1_0, x2_0, controller, status, converged
+    auto prefix = [](const std::string& line) {  // q1_0, v1_0, controller, status, converged
       std::size_t at = 0;
       for (int field = 0; field < 5; ++field) at = line.find(',', at) + 1;
       return line.substr(0, at);
@@ -217,7 +220,8 @@ TEST(SweepCommand, MethodOverride) {
   EXPECT_EQ(rows, 1 + 3 * 4 * 3);
   const CliRun refused = Hytrack("sweep --method affine --scenario " + kExamples + "impact-oscillator.yaml --out " + a.string() + "_x");
   EXPECT_EQ(refused.code, 2) << refused.output;
-  EXPECT_NE(refused.output.find("solver.method = affine"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("--method = affine. Violated constraint: the model is affine"), std::string::npos)
+      << refused.output;
   for (const fs::path& p : {a, b, c}) fs::remove_all(p);
 }
 
@@ -229,7 +233,8 @@ TEST(SweepCommand, WritesOneRowPerPointAndControllerWithSetColumns) {
   std::istringstream csv(Read(out / "sweep.csv"));
   std::string header;
   std::getline(csv, header);
-  EXPECT_EQ(header.rfind("x1_0,x2_0,gains.kd,t_end,controller,status,converged,d_eps_final,plant_impacts,max_impact_mismatch", 0), 0u) << header;
+  EXPECT_EQ(header.rfind("q1_0,v1_0,gains.kd,t_end,controller,status,converged,verdict,d_eps_initial,d_eps_final", 0), 0u)
+      << header;
   int rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, 2 * 3 * 2 * 2);
@@ -260,17 +265,17 @@ TEST(SweepCommand, TheoremTwoGateCoversEverySweptCombination) {
   std::istringstream csv(Read(Temp("gate") / "sweep.csv"));
   std::string header, line;
   std::getline(csv, header);
-  // theorem_two is the sixth column from the end (d_eps_ultimate, u_requested_max,
-  // saturated_fraction, verdict and time_to_converge follow it).
+  // theorem_two is the fourth column from the end (u_requested_max, saturated_fraction and the
+  // message follow it).
   auto column = [](const std::string& row, int from_end) {
     std::vector<std::string> cells;
     std::stringstream ss(row);
     for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
     return cells[cells.size() - from_end];
   };
-  ASSERT_EQ(column(header, 6), "theorem_two");
+  ASSERT_EQ(column(header, 4), "theorem_two");
   std::vector<std::string> last;
-  while (std::getline(csv, line)) last.push_back(column(line, 6));
+  while (std::getline(csv, line)) last.push_back(column(line + " ", 4));  // the message may be empty
   EXPECT_EQ(last, (std::vector<std::string>{"1", "n/a", "0", "n/a"}));
   fs::remove_all(Temp("gate"));
 }

@@ -52,11 +52,13 @@ TEST(CompareApp, RunsOnItsDefaultAndWritesTheSchema) {
   const json& s = out.summary;
   ASSERT_TRUE(s.contains("scenario"));
   EXPECT_EQ(s["scenario"]["bouncing_ball"]["epsilon"], 0.5);
-  EXPECT_EQ(s["scenario"]["x0"], json::array({2.0, 10.0}));
+  EXPECT_EQ(s["schema_version"], 2);
+  EXPECT_EQ(s["scenario"]["x0"]["q"], json::array({2.0}));
+  EXPECT_EQ(s["scenario"]["x0"]["v"], json::array({10.0}));
   ASSERT_EQ(s["controllers"].size(), 3u);
   for (const json& c : s["controllers"]) {
-    for (const char* key : {"name", "status", "reference_impacts", "plant_impacts", "sticking",
-                            "d_eps_final", "lyapunov_max_rise", "impact_mismatch", "stats"}) {
+    for (const char* key : {"name", "status", "reference_impacts", "plant_impacts", "contact",
+                            "d_eps_final", "lyapunov", "impact_mismatch", "stats", "verdict"}) {
       EXPECT_TRUE(c.contains(key)) << c["name"] << " lacks " << key;
     }
     EXPECT_EQ(c["status"], "reached_end");
@@ -77,14 +79,17 @@ TEST(CompareApp, QualitativeOutcomeMatchesTheTheory) {
   const json& dissipative = Controller("dissipative");
   EXPECT_TRUE(dissipative["converged"].get<bool>());
   EXPECT_LT(dissipative["d_eps_final"].get<double>(), 1e-3 * dissipative["d_eps_initial"].get<double>());
-  EXPECT_LT(dissipative["lyapunov_max_rise"]["flow"].get<double>(), 1e-8);
-  EXPECT_LT(dissipative["lyapunov_max_rise"]["jump"].get<double>(), 1e-8);
-  EXPECT_TRUE(dissipative["sticking"].empty());
+  EXPECT_LT(dissipative["lyapunov"]["max_rise"]["flow"].get<double>(), 1e-8);
+  EXPECT_LT(dissipative["lyapunov"]["max_rise"]["jump"].get<double>(), 1e-8);
+  EXPECT_EQ(dissipative["contact"]["count"], 0);
+  EXPECT_EQ(dissipative["verdict"], "converged");
   const json& pd = Controller("pd");
   EXPECT_FALSE(pd["converged"].get<bool>());
-  ASSERT_EQ(pd["sticking"].size(), 1u);
-  EXPECT_TRUE(pd["sticking"][0]["end"].is_null());
-  EXPECT_GT(Controller("ideal")["lyapunov_max_rise"]["flow"].get<double>(), 1e-2);
+  EXPECT_EQ(pd["verdict"], "stuck");
+  ASSERT_EQ(pd["contact"]["intervals"].size(), 1u);
+  EXPECT_TRUE(pd["contact"]["intervals"][0]["end"].is_null());
+  EXPECT_TRUE(pd["contact"]["at_end"].get<bool>());
+  EXPECT_GT(Controller("ideal")["lyapunov"]["max_rise"]["flow"].get<double>(), 1e-2);
 }
 
 std::vector<std::vector<double>> ReadCsv(const fs::path& path, std::string* header) {
@@ -106,12 +111,12 @@ TEST(CompareApp, CsvRowsAgreeWithSummary) {
   for (const std::string name : {"pd", "ideal", "dissipative"}) {
     std::string header;
     const auto rows = ReadCsv(DefaultRun().dir / (name + ".csv"), &header);
-    EXPECT_EQ(header, "t,j_r,j_x,r1,r2,x1,x2,u,mode,e_euclid,d_eps,V");
+    EXPECT_EQ(header, "t,j_r,j_x,r_q1,r_v1,q1,v1,u1,lambda,g_N,contact,mode,e_euclid,d_eps,V");
     const json& c = Controller(name);
     std::map<long, int> grid;
     int jumps_r = 0, jumps_x = 0;
     for (size_t i = 0; i < rows.size(); ++i) {
-      ASSERT_EQ(rows[i].size(), 12u);
+      ASSERT_EQ(rows[i].size(), 15u);
       const double t = rows[i][0];
       const double k = std::round(t / 0.01);
       if (std::abs(t - 0.01 * k) < 1e-12) ++grid[static_cast<long>(k)];
@@ -128,7 +133,7 @@ TEST(CompareApp, CsvRowsAgreeWithSummary) {
     EXPECT_EQ(jumps_x, static_cast<int>(c["plant_impacts"].size()) + horizon_x) << name;
     EXPECT_EQ(rows.back()[1], c["reference_impacts"].size() + horizon_r);
     EXPECT_EQ(rows.back()[2], c["plant_impacts"].size() + horizon_x);
-    EXPECT_NEAR(rows.back()[10], c["d_eps_final"].get<double>(), 1e-12);
+    EXPECT_NEAR(rows.back()[13], c["d_eps_final"].get<double>(), 1e-12);
   }
 }
 

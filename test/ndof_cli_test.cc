@@ -95,7 +95,8 @@ TEST(NDofCommand, TwoMassRunsUnderTheExactFlowAsUnderAdamsAndBdf) {
   const fs::path never = Temp("never-affine");
   const CliRun arm = Hytrack("simulate " + kExamples + "arm-floor.yaml --no-plots --method affine --out " + never.string());
   EXPECT_EQ(arm.code, 2);
-  EXPECT_NE(arm.output.find("solver.method = 'affine'. Violated constraint: adams or bdf for a model that is not affine"),
+  EXPECT_NE(arm.output.find("--method = affine. Violated constraint: the model is affine and time-invariant between events; "
+                            "here the model 'planar_arm("),
             std::string::npos)
       << arm.output;
   EXPECT_FALSE(fs::exists(never));
@@ -141,7 +142,7 @@ TEST(NDofCommand, BadNDofInputIsNamedAndNothingIsWritten) {
   const std::string arm = "model: {type: planar_arm}\nreference: {q_impact: [0.6, -1.2], v_pre: [-2, 0], period: 0.5}\n";
   const std::vector<Case> cases = {
       {arm + "x0: {q: [-0.3, 0]}\n", "Violated constraint: outside the constraint: g_N(q0) >= 0"},
-      {arm + "x0: {q: [0.6]}\n", "x0.q = [0.6]. Violated constraint: a list of 2 numbers (n = 2) (it has 1)"},
+      {arm + "x0: {q: [0.6]}\n", "x0.q = [0.6]. Violated constraint: a list of 2 numbers for the model's n = 2 (it has 1)"},
       {"model: {type: planar_arm}\nreference: {q_impact: [0.3, -0.6], v_pre: [-1, 0], period: 0.8}\n",
        "touches the constraint at tau = "},
       {"model: {type: planar_arm}\nreference: {q_impact: [0.6, -1.0], v_pre: [-2, 0], period: 0.5}\n",
@@ -155,19 +156,19 @@ TEST(NDofCommand, BadNDofInputIsNamedAndNothingIsWritten) {
        "tip_link = 'hand'. Violated constraint: a link of the URDF"},
       {"model: {type: planar_arm, l1: -1}\nreference: {q_impact: [0.6, -1.2], v_pre: [-2, 0]}\n", "l1 = -1"},
       {arm + "gains: {kp: [[1, 0]]}\n", "gains.kp"},
-      {arm + "typo: 1\n", "typo = (unknown key)"},
+      {arm + "typo: 1\n", "typo = '1'. Violated constraint: a known key (constants,"},
       {arm + "implementation: {sample_period: 0.01, delay: 0.02}\n",
        "implementation.delay = 0.02. Violated constraint: 0 <= delay <= sample_period = 0.01"},
       {arm + "implementation: {u_max: [1, 2, 3]}\n", "implementation.u_max = [1, 2, 3]. Violated constraint: a list of 2 numbers"},
       {arm + "implementation: {u_max: -1}\n", "implementation.u_max = [-1, -1]. Violated constraint: every bound > 0"},
       {arm + "implementation: {noise_std: 0.1}\n", "implementation.noise_std = [0.1, 0.1, 0.1, 0.1]. Violated constraint: noise only with sample_period > 0"},
-      {arm + "implementation: {sample_period: 0.01, seed: -1}\n", "implementation.seed = '-1'. Violated constraint: an integer >= 0"},
-      {arm + "implementation: {sample: 0.01}\n", "implementation.sample = (unknown key)"},
+      {arm + "implementation: {sample_period: 0.01, seed: -1}\n", "implementation.seed = -1. Violated constraint: a non-negative integer"},
+      {arm + "implementation: {sample: 0.01}\n", "implementation.sample = '0.01'. Violated constraint: a known key (delay, noise_std, sample_period, seed, u_max)"},
   };
+  // Every switching rule applies to every model (one simulator).
   const CliRun switching = Hytrack("simulate " + kExamples + "arm-floor.yaml --switching stop --no-plots --out " + never.string());
-  EXPECT_EQ(switching.code, 2) << switching.output;
-  EXPECT_NE(switching.output.find("--switching = 'stop'. Violated constraint: not for an n-DOF scenario"), std::string::npos)
-      << switching.output;
+  EXPECT_EQ(switching.code, 0) << switching.output;
+  fs::remove_all(never);
   for (const Case& c : cases) {
     const fs::path file = Temp("bad.yaml");
     std::ofstream(file) << c.yaml;
@@ -187,14 +188,14 @@ TEST(NDofCommand, CheckReportsAssumptionOneForTheGeneratedReference) {
   // As for 1 DOF, only the mirror law fails: its ε = 1 is not the arm's 0.7. Law (12) holds
   // Theorem 2's conditions at q*, and away from it they are not proven (the arm's M and W vary).
   EXPECT_EQ(r.code, 1) << r.output;
-  for (const char* says : {"[holds] non-Zeno: one impact every 0.5 s", "[holds] bounded", "[holds] off the constraint",
+  for (const char* says : {"[holds] non-Zeno: 9 impacts, shortest interval 0.5 s", "[holds] bounded", "[holds] off the constraint",
                            "[holds] M(q) > 0 along the reference", "[holds] unchanged by a jump of either copy or both",
-                           "[holds] Theorem 2's conditions: at q*; away from it not proven", "not proven: the impact map is linearised at q*",
-                           "Not satisfied:\n  ideal: Theorem 2's conditions\n"}) {
+                           "[holds] Theorem 2's conditions on P and the gains: at q*; away from it not proven", "not proven: the impact map is linearised at q*",
+                           "Not satisfied:\n  ideal: law's eps equals the plant's\n"}) {
     EXPECT_NE(r.output.find(says), std::string::npos) << says << "\n" << r.output;
   }
   const CliRun linear = Hytrack("check " + kExamples + "two-mass.yaml");
-  EXPECT_NE(linear.output.find("[holds] Theorem 2's conditions: proven for this model"), std::string::npos) << linear.output;
+  EXPECT_NE(linear.output.find("[holds] Theorem 2's conditions on P and the gains: proven for this model"), std::string::npos) << linear.output;
 }
 
 }  // namespace
@@ -209,10 +210,10 @@ TEST(NDofCommand, SweepOverTwoInitialJointAnglesDrawsAHeatMap) {
   ASSERT_EQ(r.code, 0) << r.output;
   std::string header;
   const auto rows = Rows(out / "sweep.csv", &header);
-  EXPECT_EQ(header.rfind("x0.q.0,x0.q.1,controller,status,converged,d_eps_final,d_eps_initial,e_euclid_final", 0), 0u) << header;
+  EXPECT_EQ(header.rfind("q1_0,q2_0,controller,status,converged,verdict,d_eps_initial,d_eps_final", 0), 0u) << header;
   ASSERT_EQ(rows.size(), 12u);
-  EXPECT_TRUE(fs::exists(out / "map_pd.dat"));
-  EXPECT_TRUE(fs::exists(out / "map_pd.gp"));
+  EXPECT_TRUE(fs::exists(out / "roa_pd.dat"));
+  EXPECT_TRUE(fs::exists(out / "roa_pd.gp"));
   // The rows do not depend on the thread count.
   const fs::path one = Temp("sweep1");
   ASSERT_EQ(Hytrack("sweep --scenario " + kExamples + "arm-floor.yaml --controllers pd --set x0.q.0=0.55:0.7:4 --set x0.q.1=-1.25:-1.15:3 -j 1 --no-plots --out " + one.string()).code, 0);
@@ -257,7 +258,7 @@ TEST(NDofCommand, SweepReachesALawsOptionByNameAndKeepsFixedWords) {
   ASSERT_EQ(r.code, 0) << r.output;
   std::string header;
   const auto rows = Rows(out / "sweep.csv", &header);
-  EXPECT_EQ(header.rfind("x0.q.0,controllers.hybrid-pd.detection_delay,controller,", 0), 0u) << header;
+  EXPECT_EQ(header.rfind("q1_0,controllers.hybrid-pd.detection_delay,controller,", 0), 0u) << header;
   ASSERT_EQ(rows.size(), 8u);  // 2 x 2 points, 2 laws
   r = Hytrack("sweep --scenario " + written.string() + " --set x0.q.0=0.05:0.1:2 --set solver.method=bdf --no-plots --out " + one.string());
   ASSERT_EQ(r.code, 0) << r.output;
@@ -289,7 +290,7 @@ TEST(NDofCommand, SweepReachesALawsOptionByNameAndKeepsFixedWords) {
   // used to come out invalid_input with exit status 0.
   r = Hytrack("sweep --scenario " + file.string() + " --set q0.0=0:0.1:2 --no-plots --out " + Temp("rs_bad").string());
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("q0 = (unknown key). Violated constraint: one of "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("q0 = {0: 0}. Violated constraint: a known key ("), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(Temp("rs_bad")));
   // Parts with different fixed words are different sweeps: the merge names the difference.
   const fs::path p1 = Temp("rs_p1"), p2 = Temp("rs_p2"), merged = Temp("rs_merged");

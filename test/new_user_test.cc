@@ -224,7 +224,7 @@ TEST(NewUser, MatlabExportHoldsWhatTheCsvsHold) {
     const auto rows = Csv(out / (std::string(law) + ".csv"));
     matvar_t* arc = Mat_VarRead(mat, law);
     ASSERT_NE(arc, nullptr);
-    for (const char* column : {"t", "x1", "x2", "r1", "u", "d_eps", "mode"}) {
+    for (const char* column : {"t", "q1", "v1", "r_q1", "u1", "lambda", "contact", "d_eps", "mode"}) {
       matvar_t* field = Mat_VarGetStructFieldByName(arc, column, 0);
       ASSERT_NE(field, nullptr) << column;
       ASSERT_EQ(field->class_type, MAT_C_DOUBLE);
