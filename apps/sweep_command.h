@@ -21,7 +21,7 @@ struct SweepCommandOptions {
   std::string out = "out/sweep";
   bool no_plots = false;
   bool allow_unverified = false;
-  bool resume = false;             ///< continue the journal <out>.journal (issue 24)
+  bool resume = false;             ///< continue the journal <out>.journal
   std::string part;                ///< "K/N": the K-th of N shares of the grid; empty = all
   double progress_interval = 5.0;  ///< [s] between progress lines when stderr is not a terminal
 };

@@ -17,7 +17,7 @@ using SweepPointRunner = std::function<void(const std::vector<long>& points,
                                             const std::function<bool()>& keep_going)>;
 
 /// The part of `hytrack sweep` that 1-DOF and n-DOF sweeps share once their definition is
-/// known (issue 24): the journal (SweepJournal at `<out>.journal`: started, or continued with
+/// known: the journal (SweepJournal at `<out>.journal`: started, or continued with
 /// --resume after checking the definition), this process's share of the points still missing
 /// (the part's points not in the journal, split round-robin over the MPI ranks), every point's
 /// rows journaled as it is delivered, SIGINT/SIGTERM on every rank (the points running finish,

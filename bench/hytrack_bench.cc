@@ -14,13 +14,10 @@
 #include <benchmark/benchmark.h>
 
 #include "hytrack/controllers/computed_torque_pd.h"
-#include "hytrack/controllers/one_dof_tracking_law.h"
-#include "hytrack/models/plant_mechanical_model.h"
-#include "hytrack/models/trajectory_mechanical_reference.h"
+#include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/periodic_impacting_reference.h"
 #include "hytrack/models/planar_arm.h"
 #include "hytrack/solver/extended_reference_builder.h"
-#include "hytrack/solver/mechanical_simulator.h"
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.hpp>
@@ -32,18 +29,18 @@
 #include "hytrack/models/paper_example.h"
 #include "hytrack/models/standard_force.h"
 #include "hytrack/scenario/scenario.h"
+#include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep.h"
 #include "hytrack/scenario/sweep_definition.h"
 #include "hytrack/scenario/sweep_journal.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
 #include "hytrack/solver/sundials_handles.h"
 #include "test_doubles.h"
 
 namespace hytrack {
 namespace {
 
-using testing::HoverReference;
-using testing::ZeroController;
+using testing::ZeroLaw;
 
 SimulatorOptions PaperOptions(double tol, IntegrationMethod method = IntegrationMethod::kAdams) {
   SimulatorOptions o;
@@ -62,7 +59,7 @@ void RunPaperScenario(benchmark::State& state, const std::string& law, Integrati
   ControllerSpec spec = scenario.SpecFor(law);
   spec.implementation.sample_period = sample_period;
   const HybridProblem problem = scenario.MakeProblem(spec);
-  const HybridSimulator sim(PaperOptions(1e-10, method));
+  const Simulator sim(PaperOptions(1e-10, method));
   long impacts = 0;
   for (auto _ : state) {
     SimulationResult r = sim.Simulate(problem);
@@ -79,56 +76,17 @@ BENCHMARK_CAPTURE(BM_PaperScenario, pd, std::string("pd"))->Unit(benchmark::kMic
 BENCHMARK_CAPTURE(BM_PaperScenario, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_PaperScenario, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
 
-// The same run as the n = 1 case of the n-DOF simulator (PlantMechanicalModel,
-// TrajectoryMechanicalReference, OneDofTrackingLaw; issue 21): what the CLI's 1-DOF scenarios
-// would cost on MechanicalSimulator, next to BM_PaperScenario (and, under the exact flow, next to
-// BM_PaperScenarioAffine).
-void RunPaperScenarioNDof(benchmark::State& state, const std::string& law, IntegrationMethod method) {
-  Scenario scenario = Scenario::Paper();
-  const HybridProblem one = scenario.MakeProblem(scenario.SpecFor(law));
-  MechanicalProblem p;
-  p.model = std::make_shared<PlantMechanicalModel>(one.plant);
-  p.reference = std::make_shared<TrajectoryMechanicalReference>(one.closed_form_reference, one.feedforward,
-                                                                one.plant->force_ptr());
-  p.reference_source = one.reference_source;
-  p.law = std::make_shared<OneDofTrackingLaw>(one.controller);
-  p.q0 = Eigen::VectorXd::Constant(1, one.x0(0));
-  p.v0 = Eigen::VectorXd::Constant(1, one.x0(1));
-  p.t0 = one.t0;
-  p.t_end = one.t_end;
-  const MechanicalSimulator sim(PaperOptions(1e-10, method));
-  long impacts = 0;
-  for (auto _ : state) {
-    const MechanicalResult r = sim.Simulate(p);
-    impacts = static_cast<long>(r.ImpactTimes(EventCopy::kPlant).size() + r.ImpactTimes(EventCopy::kReference).size());
-    benchmark::DoNotOptimize(r.end_time);
-  }
-  state.counters["impacts"] = static_cast<double>(impacts);
-}
-void BM_PaperScenarioNDof(benchmark::State& state, const std::string& law) {
-  RunPaperScenarioNDof(state, law, IntegrationMethod::kAdams);
-}
-void BM_PaperScenarioNDofAffine(benchmark::State& state, const std::string& law) {
-  RunPaperScenarioNDof(state, law, IntegrationMethod::kAffine);
-}
-BENCHMARK_CAPTURE(BM_PaperScenarioNDofAffine, pd, std::string("pd"))->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_PaperScenarioNDofAffine, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_PaperScenarioNDofAffine, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_PaperScenarioNDof, pd, std::string("pd"))->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_PaperScenarioNDof, ideal, std::string("ideal"))->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_PaperScenarioNDof, dissipative, std::string("dissipative"))->Unit(benchmark::kMicrosecond);
-
-// Reference spreading (issue 23) on the paper scenario, against law (12) in the same run: with
+// Reference spreading on the paper scenario, against law (12) in the same run: with
 // the extended references built by every run (shared:0, a single `compare` run: one more
 // integration of the reference over the horizon and a window more) or built once and shared (shared:1, as a
 // sweep over x0 does).
 void BM_ReferenceSpreading(benchmark::State& state) {
   Scenario scenario = Scenario::Paper();
   HybridProblem problem = scenario.MakeProblem(scenario.SpecFor("reference-spreading"));
-  const HybridSimulator sim(PaperOptions(1e-10));
+  const Simulator sim(PaperOptions(1e-10));
   if (state.range(0) == 1) {
     problem.extended_reference =
-        BuildExtendedReference(problem, sim.options(), *problem.controller->ExtendedReferenceRequest());
+        BuildExtendedReference(problem, sim.options(), *problem.law->ExtendedReferenceRequest());
   }
   for (auto _ : state) benchmark::DoNotOptimize(sim.Simulate(problem));
   state.counters["runs/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
@@ -144,13 +102,13 @@ BENCHMARK_CAPTURE(BM_PaperScenarioAffine, dissipative, std::string("dissipative"
 
 // A run with a sliding motion: the mirror law from (2.67, −3.46) slides 0.09 s on its surface.
 // Under method affine the sliding segments are carried by the sliding field's Taylor series
-// (issue 24, item 5; CVODE's start-up steps at every sliding restart before); Adams is the
+// (CVODE's start-up steps at every sliding restart before); Adams is the
 // baseline in the same run. The steps counter is the run's.
 void BM_SlidingRun(benchmark::State& state, IntegrationMethod method) {
   Scenario scenario = Scenario::Paper();
-  scenario.x0 = State(2.6666666666666665, -3.4615384615384617);
+  testing::SetX0(&scenario, State(2.6666666666666665, -3.4615384615384617));
   const HybridProblem problem = scenario.MakeProblem(scenario.SpecFor("ideal"));
-  const HybridSimulator sim(PaperOptions(1e-10, method));
+  const Simulator sim(PaperOptions(1e-10, method));
   long steps = 0;
   for (auto _ : state) {
     SimulationResult r = sim.Simulate(problem);
@@ -163,7 +121,7 @@ BENCHMARK_CAPTURE(BM_SlidingRun, adams, IntegrationMethod::kAdams)->Unit(benchma
 BENCHMARK_CAPTURE(BM_SlidingRun, affine, IntegrationMethod::kAffine)->Unit(benchmark::kMicrosecond);
 
 // The paper run with law (12) sampled at h = 0.01 s (3 000 samples in 30 s, zero-order hold):
-// the cost per sample of the sampled-data implementation (issue #14's goal: ≤ 5 ms with affine).
+// the cost per sample of the sampled-data implementation (goal: ≤ 5 ms with affine).
 void BM_PaperScenarioSampled(benchmark::State& state, IntegrationMethod method) {
   RunPaperScenario(state, "dissipative", method, 0.01);
   state.counters["samples"] = 3000;
@@ -177,7 +135,7 @@ void BM_PaperScenarioHorizon(benchmark::State& state) {
   scenario.t_end = static_cast<double>(state.range(0));
   scenario.reference_source = ReferenceSource::kClosedForm;  // the integrated one drifts (README)
   const HybridProblem problem = scenario.MakeProblem(scenario.SpecFor("dissipative"));
-  const HybridSimulator sim(PaperOptions(1e-10));
+  const Simulator sim(PaperOptions(1e-10));
   for (auto _ : state) benchmark::DoNotOptimize(sim.Simulate(problem));
   state.SetComplexityN(state.range(0));
 }
@@ -189,7 +147,7 @@ void BM_PaperScenarioHorizonAffine(benchmark::State& state) {
   Scenario scenario = Scenario::Paper();
   scenario.t_end = static_cast<double>(state.range(0));
   const HybridProblem problem = scenario.MakeProblem(scenario.SpecFor("dissipative"));
-  const HybridSimulator sim(PaperOptions(1e-10, IntegrationMethod::kAffine));
+  const Simulator sim(PaperOptions(1e-10, IntegrationMethod::kAffine));
   long impacts = 0;
   for (auto _ : state) {
     const SimulationResult r = sim.Simulate(problem);
@@ -200,22 +158,15 @@ void BM_PaperScenarioHorizonAffine(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperScenarioHorizonAffine)->Arg(30)->Arg(60)->Arg(120)->Arg(240)->Arg(480)->Arg(960)->Arg(10000)->Complexity(benchmark::oN)->Unit(benchmark::kMicrosecond);
 
-// A free ball (ε = 0.9, f = −10) dropped from `height` and run for 3 s.
+// A free ball (ε = 0.9, f = −10) dropped from `height` and run for 3 s: the plant alone.
 HybridProblem FreeBall(double height) {
-  HybridProblem p;
-  p.plant = std::make_shared<Plant>(std::make_shared<StandardForce>(StandardForce::Gravity(10.0)), 0.9);
-  p.controller = std::make_shared<ZeroController>();
-  p.reference_source = ReferenceSource::kClosedForm;
-  p.closed_form_reference = std::make_shared<HoverReference>();
-  p.x0 = State(height, 0.0);
-  p.t_end = 3.0;
-  return p;
+  return testing::OneDofProblem(testing::GravityPlant(0.9), std::make_shared<ZeroLaw>(), State(height, 0.0), 3.0);
 }
 
 // Dropped from 1 m: impacts at 0.447 s and then every 2·0.9^k·4.47/10 s, 4 of them in 3 s.
 void BM_FreeBallPerImpact(benchmark::State& state) {
   const HybridProblem p = FreeBall(1.0);
-  const HybridSimulator sim(PaperOptions(1e-10));
+  const Simulator sim(PaperOptions(1e-10));
   long impacts = 0;
   for (auto _ : state) {
     SimulationResult r = sim.Simulate(p);
@@ -230,7 +181,7 @@ BENCHMARK(BM_FreeBallPerImpact)->Unit(benchmark::kMicrosecond);
 // CVODE segment). Ratios against it show what events cost beyond the solver's fixed cost.
 void BM_FreeFlightSegment(benchmark::State& state) {
   const HybridProblem p = FreeBall(100.0);  // falls 45 m in 3 s: no impact
-  const HybridSimulator sim(PaperOptions(1e-10));
+  const Simulator sim(PaperOptions(1e-10));
   for (auto _ : state) benchmark::DoNotOptimize(sim.Simulate(p));
 }
 BENCHMARK(BM_FreeFlightSegment)->Unit(benchmark::kMicrosecond);
@@ -280,12 +231,12 @@ BENCHMARK(BM_CvodeStepFloor)->Unit(benchmark::kMicrosecond);
 // Sweep throughput: the dissipative law from a 4 × 4 grid of initial states, one thread.
 void BM_SweepThroughput(benchmark::State& state) {
   Scenario scenario = Scenario::Paper();
-  const HybridSimulator sim(PaperOptions(1e-10));
+  const Simulator sim(PaperOptions(1e-10));
   long runs = 0;
   for (auto _ : state) {
     for (int i = 0; i < 4; ++i) {
       for (int k = 0; k < 4; ++k) {
-        scenario.x0 = State(0.5 * i, 2.0 + 2.0 * k);
+        testing::SetX0(&scenario, State(0.5 * i, 2.0 + 2.0 * k));
         benchmark::DoNotOptimize(sim.Simulate(scenario.MakeProblem(scenario.SpecFor("dissipative"))));
         ++runs;
       }
@@ -314,7 +265,7 @@ void BM_RunSweep(benchmark::State& state) {
 // Second argument: 0 for CVODE Adams (the default), 1 for the exact affine flow.
 BENCHMARK(BM_RunSweep)->ArgNames({"threads", "affine"})->Args({1, 0})->Args({2, 0})->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The journal's cost (issue 24: at most 5 % of sweep throughput): the affine sweep of all three
+// The journal's cost (at most 5 % of sweep throughput): the affine sweep of all three
 // laws over 16 × 16 initial states (the fastest rows, so the largest relative cost), 2 threads,
 // every row formatted as sweep.csv's line; journal = 0 keeps the lines in memory (the baseline),
 // 1 appends each point's lines to a SweepJournal as `hytrack sweep` does (one write(2) per
@@ -395,16 +346,15 @@ TrackingEvaluation RunStreamed(const std::string& law, IntegrationMethod method,
   const ControllerSpec spec = scenario.SpecFor(law);
   TrackingEvaluationOptions options = EvaluationOptionsFor(scenario, spec);
   options.keep_series = false;
-  TrackingEvaluator evaluator(scenario.plant->restitution(), scenario.evaluation_P, options,
-                              scenario.t0, scenario.t_end);
+  TrackingEvaluator evaluator(scenario.Yardstick(), options, scenario.t0, scenario.t_end);
   // Streamed as `compare` streams, without the files: nothing is kept but the evaluator's state.
-  const SimulationResult r = HybridSimulator(scenario.solver).Simulate(scenario.MakeProblem(spec), &evaluator);
+  const SimulationResult r = Simulator(scenario.solver).Simulate(scenario.MakeProblem(spec), &evaluator);
   TrackingEvaluation e = evaluator.Finish(r);
   if (rows != nullptr) *rows = e.rows;
   return e;
 }
 
-// Issue #16's long run: 10^4 s, every law, both integrators, streamed (10^6 grid rows): the run
+// A long run: 10^4 s, every law, both integrators, streamed (10^6 grid rows): the run
 // time docs/performance.md states. Compare with BM_PaperScenarioHorizon (no grid) for the
 // cost of the rows.
 void BM_LongHorizon(benchmark::State& state, const std::string& law, IntegrationMethod method) {
@@ -446,34 +396,54 @@ void BM_LongRunMemory(benchmark::State& state) {
 BENCHMARK(BM_LongRunMemory)->Arg(100000)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The two-link arm of examples/scenarios/arm-floor.yaml tracking its generated reference with the
-// computed-torque PD over 4.8 s (9 impacts per copy), Adams at rtol = atol = 1e-10 and no
-// output grid: the run bench/scipy_arm_baseline.py times with solve_ivp (DOP853) for the ratio.
+// computed-torque PD over 4.8 s (9 impacts per copy), Adams at rtol = atol = 1e-10, the
+// closed-form reference and no output grid: the run bench/scipy_arm_baseline.py times with
+// solve_ivp (DOP853) for the ratio.
 void BM_ArmTracking(benchmark::State& state) {
   const auto arm = std::make_shared<PlanarArm>(PlanarArmParameters{});
   PeriodicReferenceOptions o;
   o.q_impact = (Eigen::VectorXd(2) << 0.6, -1.2).finished();
   o.v_pre = (Eigen::VectorXd(2) << -2.0, 0.0).finished();
   o.period = 0.5;
-  MechanicalProblem p;
+  HybridProblem p;
   p.model = arm;
   const auto reference = std::make_shared<PeriodicImpactingReference>(arm, o);
   p.reference = reference;
+  p.reference_source = ReferenceSource::kClosedForm;
   p.law = std::make_shared<ComputedTorquePd>(ComputedTorquePd::Diagonal(2, 100.0, 20.0));
   p.q0 = (Eigen::VectorXd(2) << 0.62, -1.21).finished();
   p.v0 = reference->v_post();
   p.t_end = 4.8;
   SimulatorOptions options;
   options.output_dt = 0.0;
-  const MechanicalSimulator simulator(options);
+  const Simulator simulator(options);
   long impacts = 0;
   for (auto _ : state) {
-    const MechanicalResult r = simulator.Simulate(p);
-    impacts = static_cast<long>(r.ImpactTimes(EventCopy::kPlant).size());
+    const SimulationResult r = simulator.Simulate(p);
+    impacts = static_cast<long>(r.arc.PlantImpactTimes().size());
     benchmark::DoNotOptimize(r.end_time);
   }
   state.counters["plant_impacts"] = static_cast<double>(impacts);
 }
 BENCHMARK(BM_ArmTracking)->Unit(benchmark::kMicrosecond);
+
+// The two-mass oscillator of examples/scenarios/two-mass.yaml (a linear model, n = 2) under law
+// (12) over 4.5 s, Adams and the exact flow, the closed-form reference and no output grid: the
+// cost of the loop at n = 2 on the same method as BM_PaperScenario at n = 1.
+void BM_TwoMass(benchmark::State& state, IntegrationMethod method) {
+  const Scenario scenario = LoadScenarioFile(std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/two-mass.yaml");
+  const HybridProblem p = scenario.MakeProblem(scenario.SpecFor("dissipative"));
+  const Simulator simulator(PaperOptions(1e-10, method));
+  long impacts = 0;
+  for (auto _ : state) {
+    const SimulationResult r = simulator.Simulate(p);
+    impacts = static_cast<long>(r.arc.PlantImpactTimes().size());
+    benchmark::DoNotOptimize(r.end_time);
+  }
+  state.counters["plant_impacts"] = static_cast<double>(impacts);
+}
+BENCHMARK_CAPTURE(BM_TwoMass, adams, IntegrationMethod::kAdams)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_TwoMass, affine, IntegrationMethod::kAffine)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace hytrack

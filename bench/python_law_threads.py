@@ -1,4 +1,4 @@
-"""Benchmark: a Python law in a sweep with threads=1 and threads=2 (issue 20, defect 2).
+"""Benchmark: a Python law in a sweep with threads=1 and threads=2.
 
 Each call of a Python law takes the GIL, so two threads can only take turns; before the fix
 they also fought over it (36 points: 0.14 s on one thread, 9.6 s on two, 8.4 s of it system

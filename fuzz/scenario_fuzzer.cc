@@ -12,7 +12,7 @@
 #include <algorithm>
 
 #include "hytrack/scenario/scenario_document.h"
-#include "hytrack/solver/hybrid_simulator.h"
+#include "hytrack/solver/simulator.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
@@ -22,9 +22,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     (void)s.IsValid(&error);
     for (double t : {0.0, 0.5, 3.0, 1e6}) {
       try {
-        (void)s.plant->force().Value(t, s.x0(0), s.x0(1), s.plant->force().Piece(t, t));
-        if (s.feedforward) (void)s.feedforward->Value(t, 0.0, 0.0, s.feedforward->Piece(t, t));
-        (void)s.plant->force().NextBreakpoint(t);
+        Eigen::VectorXd h, u_ff;
+        s.model->CalcBiasTerm(t, s.q0, s.v0, &h);
+        (void)s.model->NextBreakpoint(t);
+        if (s.reference) {
+          s.reference->CalcFeedforward(t, s.reference->Piece(t, t), &u_ff);
+          (void)s.reference->NextBreakpoint(t);
+        }
       } catch (const std::runtime_error&) {
         // an expression that fails to evaluate: the simulator reports it as a model failure
       }
@@ -41,7 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           const hytrack::HybridProblem p = shortened.MakeProblem(spec);
           hytrack::SimulatorOptions run_options = o;
           if (p.IsAffine(nullptr)) run_options.method = hytrack::IntegrationMethod::kAffine;
-          (void)hytrack::HybridSimulator(run_options).Simulate(p);
+          (void)hytrack::Simulator(run_options).Simulate(p);
         } catch (const std::invalid_argument&) {
           // a combination the simulator refuses with a message (e.g. an invalid law)
         }

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// An n-DOF model from callables (issue 21, item 4: Python callables, as forces already are):
+/// An n-DOF model from callables (Python callables, as forces already are):
 /// M(q), h(t, q, v), g_N(q) and optionally W(q); W, when not given, and Ẇv by central
 /// differences (NumericGapJacobian, NumericGapBias). The callables must be thread-safe (a Python
 /// one takes the GIL).

@@ -14,7 +14,7 @@ class Parser;
 
 namespace hytrack {
 
-/// An n-DOF model written as muparser expressions (issue 21, item 4).
+/// An n-DOF model written as muparser expressions.
 struct ExpressionModelDefinition {
   int n = 1;                          ///< degrees of freedom, ≥ 1
   std::vector<std::string> mass;      ///< M(q): n·n entries, row by row, in q1…qn

@@ -41,7 +41,7 @@ class MechanicalModel {
   virtual void CalcBiasTerm(double t, const ConstVectorRef& q, const ConstVectorRef& v,
                             Eigen::VectorXd* h) const = 0;
 
-  /// h on one smooth piece in t (issue 21): a model whose h jumps at isolated times (a 1-DOF
+  /// h on one smooth piece in t: a model whose h jumps at isolated times (a 1-DOF
   /// force with breakpoints, PlantMechanicalModel) is smooth on each piece between consecutive
   /// breakpoints and extends each piece smoothly past them, as Force requires. The simulator
   /// freezes the piece on each segment (FrozenPieceModel) and stops at every breakpoint. The

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The durable record of a sweep's finished points (issue 24), so that a sweep killed outright
+/// The durable record of a sweep's finished points, so that a sweep killed outright
 /// (kill -9, a node failure, the wall-time limit) or stopped by a signal can be resumed and ends
 /// with the same rows, byte for byte, as a run that was never interrupted.
 ///

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The comparison of the two schools (issue 23) on the paper's example: law (12) and PD against
+# The comparison of the two schools on the paper's example: law (12) and PD against
 # reference spreading and the hybrid PD. Runs every experiment of the README's section "The other
 # school" into OUT (default out/schools), renders its figures and prints its tables (Markdown).
 # Needs a build (scripts/build.sh). About a minute on two cores.

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Records the 1-DOF outputs that test/golden_test.cc compares every later build with
-# (issue 21: on the paper's example every status, count, mode and event stays as it is and every
+# (on the paper's example every status, count, mode and event stays as it is and every
 # number within 1e-9 relative, whatever is generalised). Run it only to re-record on purpose,
 # with the build whose outputs are the reference:  scripts/record-golden.sh [HYTRACK] [DIR]
 # Each case is one line of test/golden/cases.txt: a name and the arguments after `hytrack`.

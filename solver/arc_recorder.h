@@ -54,7 +54,9 @@ class ArcRecorder {
   /// there; the run's status says why).
   void Record(double t, int j_r, int j_x, Copies* c, SampleKind kind) {
     const SegmentPhase<N>& phase = model_.phase();
-    ArcSample& s = row_;
+    // Filled in place: the recorder's own row for an observer, else a new row of the arc.
+    ArcSample& s = observer_ != nullptr ? row_ : result_->arc.samples.emplace_back();
+    if (s.u.size() != model_.num_inputs()) s.u = Eigen::VectorXd::Zero(model_.num_inputs());
     s.t = t;
     s.j_r = j_r;
     s.j_x = j_x;
@@ -92,11 +94,7 @@ class ArcRecorder {
     }
     recorded_ = true;
     last_recorded_ = t;
-    if (observer_ != nullptr) {
-      observer_->OnSample(s);
-    } else {
-      result_->arc.samples.push_back(s);
-    }
+    if (observer_ != nullptr) observer_->OnSample(s);
   }
 
   /// An entry of the event log.
@@ -106,6 +104,15 @@ class ArcRecorder {
     } else {
       result_->arc.events.push_back(event);
     }
+  }
+
+  /// The next entry of the event log, to be filled in place and then passed to Commit(): the
+  /// recorder's own (whose vectors keep their storage) with an observer, else a new entry of the
+  /// arc. Either way nothing is copied.
+  HybridEvent& NewEvent() { return observer_ != nullptr ? event_ : result_->arc.events.emplace_back(); }
+  /// Hands the entry NewEvent() gave to the observer (nothing to do for the arc).
+  void Commit() {
+    if (observer_ != nullptr) observer_->OnEvent(event_);
   }
 
   /// The grid rows at t0 + k·output_dt ≤ t (and ≤ t_end) not yet recorded, from `integrator`'s
@@ -144,6 +151,7 @@ class ArcRecorder {
   bool recorded_ = false;       // a row has been recorded ...
   double last_recorded_ = 0.0;  // ... at this time
   ArcSample row_;
+  HybridEvent event_;  // the entry handed to an observer, reused
   std::vector<double> dense_;
   std::vector<int> signs_;
   Copies grid_;

@@ -112,7 +112,7 @@ void HybridRun<N>::SampleGridUpTo(double t) {
 template <int N>
 void HybridRun<N>::LogEvent(EventKind kind, EventCopy copy, const Copies& pre, int mode_before, double value,
                             const SlidingInfo* sliding) {
-  HybridEvent e;
+  HybridEvent& e = recorder_.NewEvent();
   e.t = t_;
   e.kind = kind;
   e.copy = copy;
@@ -131,9 +131,9 @@ void HybridRun<N>::LogEvent(EventKind kind, EventCopy copy, const Copies& pre, i
   e.j_r = j_r_;
   e.j_x = j_x_;
   e.value = value;
-  if (sliding != nullptr) e.sliding = *sliding;
+  e.sliding = sliding != nullptr ? *sliding : SlidingInfo();
   if (kind == EventKind::kModeSwitch) ++result_.mode_switches;
-  recorder_.Log(e);
+  recorder_.Commit();
 }
 
 template <int N>

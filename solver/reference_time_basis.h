@@ -2,7 +2,7 @@
 
 /// @file
 /// The time basis that keeps the generated reference's quintic flights inside an affine,
-/// time-invariant closed loop (MechanicalSimulator under method affine, issue 21).
+/// time-invariant closed loop (MechanicalSimulator under method affine).
 
 #include <Eigen/Core>
 

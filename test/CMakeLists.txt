@@ -50,7 +50,7 @@ if(HYTRACK_BUILD_APPS)
   gtest_discover_tests(hytrack_app_tests DISCOVERY_TIMEOUT 60)
 endif()
 
-# Issue 24: sweeps killed at seeded moments and resumed equal the uninterrupted sweep; parts
+# sweeps killed at seeded moments and resumed equal the uninterrupted sweep; parts
 # merged equal the undivided one (threads here, SIGTERM under mpirun below).
 if(HYTRACK_BUILD_APPS)
   add_test(NAME hytrack_sweep_resume_after_kill

@@ -1,4 +1,4 @@
-// The affine method's certified signs at the integrator level (issue 24, item 5): root functions
+// The affine method's certified signs at the integrator level: root functions
 // whose models are reused across restarts, held constant while their slot is unused and used
 // again, or replaced by another function, and quadratic models on long series (the truncated
 // Cauchy product). Every crossing is found at its closed-form time to rounding.

@@ -1,4 +1,4 @@
-// Law (12) and the mirror law in n DOF (issue 22, items 2 and 3) against the theory: the
+// Law (12) and the mirror law in n DOF against the theory: the
 // linearised impact map is the impact law of a `linear` model; the tracked error is continuous
 // across jumps and V never rises across them (exactly constant for the mirror law with ε = 1);
 // between events the error obeys the linear error dynamics; along runs on a coupled two-mass

@@ -1,6 +1,6 @@
-// The 1-DOF outputs stay as they are (issue 21): every case of test/golden/cases.txt is run again
-// and its CSVs and summary.json are compared with the files scripts/record-golden.sh recorded
-// before the n-DOF generalisation (the three affine cases re-recorded since, on purpose: see
+// The 1-DOF outputs stay as they are: every case of test/golden/cases.txt is run again and its
+// CSVs and summary.json are compared with the files scripts/record-golden.sh recorded (last
+// re-recorded on purpose when the two loops became one simulator: what moved and why is in
 // test/golden/cases.txt): every status, count, mode, event kind and word identical, every
 // number within 1e-9 relative. These are regression files, not an oracle: what the numbers
 // should be is tested against closed forms and Theorem 2 elsewhere (simulator_test.cc,
@@ -113,7 +113,7 @@ void CompareJson(const nlohmann::json& a, const nlohmann::json& b, const std::st
   if (a.is_object()) {
     for (auto it = a.begin(); it != a.end(); ++it) {
       if (it.key() == "wall_seconds") continue;  // a clock, not a result
-      // The work of finding the events, not their outcome (issue 24's throughput work evaluates
+      // The work of finding the events, not their outcome (the throughput work evaluates
       // root functions less often for the same events): counted, not compared. The steps and
       // restarts, which are the integration's own decisions, are compared.
       if (where.size() >= 6 && where.compare(where.size() - 6, 6, ".stats") == 0 &&

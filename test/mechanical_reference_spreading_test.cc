@@ -1,4 +1,4 @@
-// Reference spreading and the hybrid PD for n-DOF models (issue 23) against closed forms: the
+// Reference spreading and the hybrid PD for n-DOF models against closed forms: the
 // computed-torque error to the tracked flight obeys ë = −K_p e − K_d ė exactly, so a lagging
 // plant's impact time is the root of ρ_ante(t) + e(t) with ρ_ante the reference's flight continued.
 

@@ -1,4 +1,4 @@
-// n-DOF scenarios through `hytrack simulate` (issue 21): the arm and the two-mass oscillator run
+// n-DOF scenarios through `hytrack simulate`: the arm and the two-mass oscillator run
 // and converge, the arm written as URDF runs as the built-in planar_arm, the three-link URDF
 // arm runs, and bad n-DOF input is named before anything is written.
 

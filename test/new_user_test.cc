@@ -1,4 +1,4 @@
-// What a new user tripped over (issue 20), each defect checked through the command line: --dt 0,
+// What a new user tripped over, each defect checked through the command line: --dt 0,
 // --set with a word, messages that name what the user wrote, simulate's options, one reference
 // impact list per comparison, and the MATLAB export read back with matio.
 

@@ -1,4 +1,4 @@
-// The periodic impacting reference generator (issue 21, item 5) against its definition: the
+// The periodic impacting reference generator against its definition: the
 // impact conditions, the feedforward that drives the model along it, the exact integrator's
 // time basis, and a flight that touches the constraint refused.
 

@@ -1,4 +1,4 @@
-// Reference spreading and the hybrid PD (issue 23) against closed forms: the extended
+// Reference spreading and the hybrid PD against closed forms: the extended
 // references of the paper's example are the parabolas of (15) continued, and between impacts
 // the error to the tracked reference obeys the linear error dynamics ë = −k_p e − k_d ė.
 

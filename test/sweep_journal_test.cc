@@ -1,4 +1,4 @@
-// The sweep journal (issue 24): what makes two sweeps the same one, records that survive a kill
+// The sweep journal: what makes two sweeps the same one, records that survive a kill
 // in the middle of a write, and the replay in grid order that a resumed sweep writes from.
 
 #include <unistd.h>

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 24's fault injection: a sweep killed (SIGKILL, SIGTERM) at seeded random moments and
+# The fault injection: a sweep killed (SIGKILL, SIGTERM) at seeded random moments and
 # resumed ends byte-identical to the uninterrupted sweep, every time; parts merged equal the
 # undivided sweep; a merge with a part missing or from another sweep, and a resume of a changed
 # sweep, are refused. With a second argument (mpiexec), instead: SIGTERM under mpirun -np 2.

@@ -1,4 +1,4 @@
-// d_ε in n DOF (TrackingErrorMeasure, issue 22 item 1) against what it must satisfy: for n = 1 it
+// d_ε in n DOF (TrackingErrorMeasure) against what it must satisfy: for n = 1 it
 // is (5) (DissipativeDistance), and it is unchanged by a jump of either copy, or of both, at
 // random states on the constraint of the `linear` and `planar_arm` models; the pre- and
 // post-impact states of one impact are at distance 0. The Euclidean error is not invariant (the

@@ -1,4 +1,4 @@
-# The paper's Section V example (as paper.yaml) with the two schools side by side (issue 23):
+# The paper's Section V example (as paper.yaml) with the two schools side by side:
 # the paper's switching law (12) and the PD, against reference spreading (interim mode) and the
 # hybrid PD with impact detection. Change the spreading laws' options per law, e.g.
 #   hytrack simulate examples/scenarios/schools.yaml --set controllers.hybrid-pd.detection_delay=0.01

@@ -23,6 +23,6 @@ gains:
   kp: 100
   kd: 20
 t_end: 4.5
-# The laws compared (issue 22): the computed-torque PD, law (12) and the mirror law through the
+# The laws compared: the computed-torque PD, law (12) and the mirror law through the
 # impact map linearised at the reference's impact configuration.
 controllers: [pd, dissipative, ideal]

@@ -281,7 +281,7 @@ def test_ctrl_c_stops_a_sweep_with_keyboard_interrupt():
     assert time.monotonic() - start < 10.0
 
 
-# Issue 20: what a new user tripped over in Python.
+# what a new user tripped over in Python.
 
 def pd_with_params(t, r1, r2, x1, x2, f_r, f_x, u_ff, mode, params):
     return -f_x + u_ff + f_r - params["kp"] * (x1 - r1) - params["kd"] * (x2 - r2)
@@ -495,7 +495,7 @@ def test_an_n_dof_sweep_from_python_equals_the_command_line(tmp_path):
 
 
 def test_reference_spreading_runs_from_python_with_a_detection_delay():
-    # Issue 23: the spreading laws by name, their options through set=; with gains (4, 4) the
+    # the spreading laws by name, their options through set=; with gains (4, 4) the
     # plant lands before the reference and, detected 10 ms later, switches back to the nominal
     # reference 10 ms after its own impact (a mode_switch event), not at the reference's.
     strong = {"gains.kp": 4, "gains.kd": 4, "gains.P": "synthesize",
