@@ -51,6 +51,10 @@ ComputedTorquePd ComputedTorquePd::Diagonal(int n, double kp, double kd) {
 }
 
 void ComputedTorquePd::Control(const LawInput& in, int /*mode*/, Eigen::Ref<Eigen::VectorXd> u) const {
+  if (kp_.rows() == 1 && in.q.size() == 1) {
+    u(0) = ComputedTorque1(in, kp_(0, 0), kd_(0, 0), in.r_q(0), in.r_v(0), in.r_a(0));
+    return;
+  }
   ComputedTorque(in, kp_, kd_, in.r_q, in.r_v, in.r_a, true, u);
 }
 

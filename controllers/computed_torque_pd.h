@@ -45,4 +45,10 @@ void ComputedTorque(const LawInput& in, const Eigen::MatrixXd& kp, const Eigen::
                     const ConstVectorRef& q, const ConstVectorRef& v, const ConstVectorRef& a,
                     bool velocity_feedback, Eigen::Ref<Eigen::VectorXd> u);
 
+/// The same for n = 1 with scalar gains and target: the paper's plant (1), evaluated at every
+/// right-hand side without vector temporaries.
+inline double ComputedTorque1(const LawInput& in, double kp, double kd, double q, double v, double a) {
+  return in.M(0, 0) * (a - kp * (in.q(0) - q) - kd * (in.v(0) - v)) + in.h(0);
+}
+
 }  // namespace hytrack

@@ -102,13 +102,7 @@ void DissipativeTrackingLaw::Target(int mode, const ConstVectorRef& r_q, const C
 
 Eigen::Vector3d DissipativeTrackingLaw::LyapunovFunctions(const ConstVectorRef& r_q, const ConstVectorRef& r_v,
                                                           const ConstVectorRef& x_q, const ConstVectorRef& x_v) const {
-  if (scalar_) {
-    const double rs = r_q(0) - q_star_, xs = x_q(0) - q_star_;
-    const double va = Norm2(p2_, x_q(0) - r_q(0), x_v(0) - r_v(0));
-    const double vb = Norm2(p2_, xs - pi1_inverse_ * rs, x_v(0) - pi1_inverse_ * r_v(0));  // x − G⁻¹ r
-    const double vc = Norm2(p2_, pi1_inverse_ * xs - rs, pi1_inverse_ * x_v(0) - r_v(0));  // G⁻¹ x − r
-    return Eigen::Vector3d(va, vb, vc);
-  }
+  if (scalar_) return ScalarLyapunov(r_q(0), r_v(0), x_q(0), x_v(0));
   const Eigen::Index n = r_q.size();
   LawStateVector e(2 * n);
   e << x_q - r_q, x_v - r_v;
@@ -126,6 +120,14 @@ Eigen::Vector3d DissipativeTrackingLaw::LyapunovFunctions(const ConstVectorRef& 
   return Eigen::Vector3d(va, vb, vc);
 }
 
+Eigen::Vector3d DissipativeTrackingLaw::ScalarLyapunov(double rq, double rv, double xq, double xv) const {
+  const double rs = rq - q_star_, xs = xq - q_star_;
+  const double va = Norm2(p2_, xq - rq, xv - rv);
+  const double vb = Norm2(p2_, xs - pi1_inverse_ * rs, xv - pi1_inverse_ * rv);  // x − G⁻¹ r
+  const double vc = Norm2(p2_, pi1_inverse_ * xs - rs, pi1_inverse_ * xv - rv);  // G⁻¹ x − r
+  return Eigen::Vector3d(va, vb, vc);
+}
+
 double DissipativeTrackingLaw::TheoremTwoLyapunov(const ConstVectorRef& r_q, const ConstVectorRef& r_v,
                                                   const ConstVectorRef& x_q, const ConstVectorRef& x_v) const {
   const Eigen::Vector3d v = LyapunovFunctions(r_q, r_v, x_q, x_v);
@@ -134,7 +136,8 @@ double DissipativeTrackingLaw::TheoremTwoLyapunov(const ConstVectorRef& r_q, con
 }
 
 void DissipativeTrackingLaw::SwitchingFunctions(const LawInput& in, double* s) const {
-  const Eigen::Vector3d v = LyapunovFunctions(in.r_q, in.r_v, in.q, in.v);
+  const Eigen::Vector3d v = scalar_ ? ScalarLyapunov(in.r_q(0), in.r_v(0), in.q(0), in.v(0))
+                                    : LyapunovFunctions(in.r_q, in.r_v, in.q, in.v);
   s[0] = scalar_ ? w_star_ * in.r_v(0) : impact_.w_star.dot(in.r_v);  // γ_r
   s[1] = v(1) - v(0);
   s[2] = v(2) - v(0);
@@ -188,13 +191,17 @@ bool DissipativeTrackingLaw::Watches(int i, const int* signs) const {
 }
 
 void DissipativeTrackingLaw::Control(const LawInput& in, int mode, Eigen::Ref<Eigen::VectorXd> u) const {
-  if (mode == kModeA) return ComputedTorque(in, kp_, kd_, in.r_q, in.r_v, in.r_a, true, u);
   if (scalar_) {
+    if (mode == kModeA) {
+      u(0) = ComputedTorque1(in, kp_(0, 0), kd_(0, 0), in.r_q(0), in.r_v(0), in.r_a(0));
+      return;
+    }
     const double m = mode == kModeB ? pi1_inverse_ : pi1_, ma = mode == kModeB ? pi1_b_ : pi1_;
     const double q = q_star_ + m * (in.r_q(0) - q_star_), v = m * in.r_v(0), a = ma * in.r_a(0);
-    u(0) = in.M(0, 0) * (a - kp_(0, 0) * (in.q(0) - q) - kd_(0, 0) * (in.v(0) - v)) + in.h(0);
+    u(0) = ComputedTorque1(in, kp_(0, 0), kd_(0, 0), q, v, a);
     return;
   }
+  if (mode == kModeA) return ComputedTorque(in, kp_, kd_, in.r_q, in.r_v, in.r_a, true, u);
   const Eigen::MatrixXd& map = mode == kModeB ? pi_inverse_ : pi_;
   const LawVector rs = in.r_q - impact_.q_star;
   LawVector q = impact_.q_star, v, a;
@@ -205,7 +212,9 @@ void DissipativeTrackingLaw::Control(const LawInput& in, int mode, Eigen::Ref<Ei
 }
 
 double DissipativeTrackingLaw::Lyapunov(const LawInput& in, int mode) const {
-  return LyapunovFunctions(in.r_q, in.r_v, in.q, in.v)(std::clamp(mode, 0, 2));
+  const Eigen::Vector3d v = scalar_ ? ScalarLyapunov(in.r_q(0), in.r_v(0), in.q(0), in.v(0))
+                                    : LyapunovFunctions(in.r_q, in.r_v, in.q, in.v);
+  return v(std::clamp(mode, 0, 2));
 }
 
 }  // namespace hytrack

@@ -108,6 +108,9 @@ class DissipativeTrackingLaw final : public TrackingLaw {
   ModeBFeedforward mode_b_feedforward() const { return mode_b_; }
 
  private:
+  // V_a, V_b, V_c for n = 1.
+  Eigen::Vector3d ScalarLyapunov(double rq, double rv, double xq, double xv) const;
+
   Eigen::MatrixXd kp_, kd_, P_;
   double restitution_;
   ImpactLinearization impact_;

@@ -22,22 +22,30 @@ namespace hytrack {
 /// computes once for the flow and shares. For n = 1 and the paper's plant (OneDofPlant):
 /// r = (r_q, r_v), x = (q, v), f(t, x) = −h and r̈ = f(t, r) + u_ff = r_a.
 struct LawInput {
+  /// Each argument must outlive the input (it is viewed, not copied): vectors, not expressions.
   LawInput(double time, const ConstVectorRef& reference_q, const ConstVectorRef& reference_v,
            const ConstVectorRef& reference_a, const ConstVectorRef& plant_q, const ConstVectorRef& plant_v,
            const Eigen::Ref<const Eigen::MatrixXd>& mass, const ConstVectorRef& bias, const MechanicalModel& m,
            const ImpactHistory& impacts, bool reference = true)
-      : t(time), r_q(reference_q), r_v(reference_v), r_a(reference_a), q(plant_q), v(plant_v), M(mass), h(bias),
-        model(m), history(impacts), has_reference(reference) {}
+      : LawInput(time, reference_q.data(), reference_v.data(), reference_a.data(), plant_q.data(), plant_v.data(),
+                 mass.data(), bias.data(), static_cast<int>(plant_q.size()), m, impacts, reference) {}
+  /// The same from the n entries at each pointer (M: n × n, column-major), as the simulator
+  /// passes its fixed-size vectors.
+  LawInput(double time, const double* reference_q, const double* reference_v, const double* reference_a,
+           const double* plant_q, const double* plant_v, const double* mass, const double* bias, int n,
+           const MechanicalModel& m, const ImpactHistory& impacts, bool reference = true)
+      : t(time), r_q(reference_q, n), r_v(reference_v, n), r_a(reference_a, n), q(plant_q, n), v(plant_v, n),
+        M(mass, n, n), h(bias, n), model(m), history(impacts), has_reference(reference) {}
 
   double t;
   /// The reference's position, velocity and acceleration (n each); NaN when the run has no
   /// reference (has_reference false).
-  ConstVectorRef r_q, r_v, r_a;
+  Eigen::Map<const Eigen::VectorXd> r_q, r_v, r_a;
   /// The plant's state (n each).
-  ConstVectorRef q, v;
-  /// M(q) (n × n) and h(t, q, v) (n) of the plant, on the segment's piece.
-  Eigen::Ref<const Eigen::MatrixXd> M;
-  ConstVectorRef h;
+  Eigen::Map<const Eigen::VectorXd> q, v;
+  /// M(q) (n × n) and h(t, q, v) of the plant, on the segment's piece.
+  Eigen::Map<const Eigen::MatrixXd> M;
+  Eigen::Map<const Eigen::VectorXd> h;
   /// The model, on the segment's piece (for terms at other states, e.g. h at the reference).
   const MechanicalModel& model;
   /// The impacts so far (and the extended references when the law asked for them).

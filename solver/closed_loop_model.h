@@ -23,6 +23,7 @@
 
 #include "hytrack/controllers/tracking_law.h"
 #include "hytrack/models/frozen_piece_model.h"
+#include "hytrack/models/one_dof_plant.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/solver/hybrid_problem.h"
 #include "hytrack/solver/reference_flow.h"
@@ -106,6 +107,9 @@ class ClosedLoopModel {
         s_(static_cast<std::size_t>(num_switching_)),
         s_dot_(s_.size()),
         smooth_signs_(s_.size()) {
+    if constexpr (N == 1) {
+      if (const auto* plant = dynamic_cast<const OneDofPlant*>(problem.model.get())) plant_force_ = &plant->force();
+    }
     phase_.signs.assign(s_.size(), 1);
     phase_.watched.assign(s_.size(), 1);
     phase_.sampled = problem.implementation.sampled();
@@ -249,6 +253,10 @@ class ClosedLoopModel {
     } else {
       reference_->CalcFeedforward(t, phase_.reference_piece, &uff_ws_);
     }
+    if (plant_force_ != nullptr) {  // the 1-DOF plant (1): r̈ = u_ff + f(t, r) on the segment's piece
+      c->r_a(0) = uff_ws_(0) + plant_force_->Value(t, c->r_q(0), c->r_v(0), phase_.model_piece);
+      return;
+    }
     model_.CalcBiasTerm(t, c->r_q, c->r_v, &h_ws_);
     force_ = Eigen::Map<const Vec>(uff_ws_.data(), n_) - Eigen::Map<const Vec>(h_ws_.data(), n_);
     if (constant_mass_) {
@@ -261,6 +269,11 @@ class ClosedLoopModel {
 
   /// M(q) (cached when constant) and h(t, q, v) on the segment's piece.
   void PlantTerms(double t, const Vec& q, const Vec& v, Terms* x) {
+    if (plant_force_ != nullptr) {  // the 1-DOF plant (1): M = 1, h = −f(t, x) on the segment's piece
+      x->M = &mass_;
+      x->h(0) = -plant_force_->Value(t, q(0), v(0), phase_.model_piece);
+      return;
+    }
     if (constant_mass_) {
       x->M = &mass_;
     } else {
@@ -323,7 +336,8 @@ class ClosedLoopModel {
   /// The law's input for `in` (the plant's state already the law's).
   LawInput MakeLawInput(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x) const {
     const double t_law = law_breakpoints_ ? std::min(std::max(t, phase_.law_from), phase_.law_to) : t;
-    return LawInput(t_law, c.r_q, c.r_v, c.r_a, q, v, *x.M, x.h, model_, phase_.history, has_reference_);
+    return LawInput(t_law, c.r_q.data(), c.r_v.data(), c.r_a.data(), q.data(), v.data(), x.M->data(), x.h.data(), n_,
+                    model_, phase_.history, has_reference_);
   }
 
   /// u clamped to ±u_max per input.
@@ -514,6 +528,25 @@ class ClosedLoopModel {
     return law_->SwitchingRates(in, rates_a_, s_dot->data());
   }
 
+  /// ẏ at c's state from the field the last SwitchingValuesAndRates(t, c) computed: what
+  /// RightHandSide(t, y) gives for the y that c was unpacked from, without a second evaluation.
+  /// 0, or −1 with the reason in error().
+  int FieldOfLastRates(double t, const Copies& c, const double* y, double* ydot) {
+    const int po = PlantOffset();
+    if (integrated_) {
+      Eigen::Map<Vec>(ydot, n_) = c.r_v;
+      Eigen::Map<Vec>(ydot + n_, n_) = c.r_a;
+    }
+    Eigen::Map<Vec>(ydot + po, n_) = c.v;
+    Eigen::Map<Vec>(ydot + po + n_, n_) = rates_a_;
+    if (basis_ != nullptr) basis_->Derivative(y + BasisOffset(), ydot + BasisOffset());
+    if (!rates_a_.allFinite() || (integrated_ && !c.r_a.allFinite())) {
+      error_ = "the right-hand side is not finite at " + Describe(t, c);
+      return -1;
+    }
+    return 0;
+  }
+
   /// The law's Lyapunov function in `mode` at (t, c) (NaN without one).
   double Lyapunov(double t, Copies* c, int mode) {
     if (law_ == nullptr) return std::numeric_limits<double>::quiet_NaN();
@@ -549,7 +582,7 @@ class ClosedLoopModel {
   }
 
   /// g_N and W of the model at q.
-  double Gap(const Vec& q) const { return model_.CalcGap(q); }
+  double Gap(const Vec& q) const { return plant_force_ != nullptr ? q(0) : model_.CalcGap(q); }
   void GapJacobian(const Vec& q, Row* W) {
     if (linear_constraint_) {
       *W = w_;
@@ -629,6 +662,9 @@ class ClosedLoopModel {
 
   const HybridProblem& problem_;
   FrozenPieceModel model_;
+  // The paper's plant (1) at n = 1: its force, evaluated directly (M = 1, h = −f, g_N = x1), the
+  // same numbers as through the model's interface without its layers; null for any other model.
+  const Force* plant_force_ = nullptr;
   const TrackingLaw* law_;
   const Reference* reference_;
   const ReferenceTimeBasis* basis_;

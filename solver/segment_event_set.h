@@ -83,7 +83,10 @@ class SegmentEventSet {
         if (Used(RootLayout::kReference)) g[layout_.Companion(RootLayout::kReference)] = model_.NormalVelocity(copies_.r_q, copies_.r_v);
         if (Used(RootLayout::kPlant)) g[layout_.Companion(RootLayout::kPlant)] = model_.NormalVelocity(copies_.q, copies_.v);
         if (field_wanted_) {
-          if (model_.RightHandSide(t, y, dy_.data()) != 0) return -1;
+          // The switching rates came with the field at this state: ẏ from it, else evaluated.
+          const int flag = field_from_rates_ ? model_.FieldOfLastRates(t, copies_, y, dy_.data())
+                                             : model_.RightHandSide(t, y, dy_.data());
+          if (flag != 0) return -1;
           for (int slot = RootLayout::kLiftOff; slot < layout_.NumPrimaries(); ++slot) {
             if (!CompanionWanted(slot)) continue;
             const bool is_switch = slot >= RootLayout::kFirstSwitch && slot < layout_.ExitPositive();
@@ -172,6 +175,7 @@ class SegmentEventSet {
   // the field (one evaluation of it), *rates set when the law gives them.
   void Primaries(double t, Copies* c, double* g, const std::vector<double>** rates) {
     const SegmentPhase<N>& phase = model_.phase();
+    field_from_rates_ = false;
     std::fill(g, g + layout_.Size(), 1.0);
     if (model_.integrated()) g[RootLayout::kReference] = model_.Gap(c->r_q);
     if (!phase.contact) g[RootLayout::kPlant] = model_.Gap(c->q);
@@ -179,8 +183,9 @@ class SegmentEventSet {
     const int k = model_.NumSwitching();
     if (k > 0 && !model_.smooth()) {
       const std::vector<double>* s = nullptr;
-      if (rates != nullptr && model_.SwitchingValuesAndRates(t, c, &s, &s_dot_)) {
-        *rates = &s_dot_;
+      if (rates != nullptr) {
+        field_from_rates_ = c == &copies_;  // the field was evaluated at the state Evaluate unpacked
+        if (model_.SwitchingValuesAndRates(t, c, &s, &s_dot_)) *rates = &s_dot_;
       } else {
         s = &model_.SwitchingFunctionsAt(t, c);
       }
@@ -236,6 +241,7 @@ class SegmentEventSet {
   bool field_wanted_ = false;        // some companion needs the segment's field
   double sliding_value_ = 0.0;       // s of the sliding motion's surface at the last evaluation
   Copies copies_, probe_;
+  bool field_from_rates_ = false;  // the last Primaries at copies_ evaluated the field (SwitchingValuesAndRates)
 };
 
 }  // namespace hytrack
