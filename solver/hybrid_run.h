@@ -9,7 +9,8 @@
 /// (Filippov), SampledInput (the zero-order hold) and ArcRecorder (rows, events, the output
 /// grid). The loop's definitions are in hybrid_run_loop-inl.h (the loop and its segments),
 /// hybrid_run_events-inl.h (roots, stops, impacts, contact, sliding) and
-/// hybrid_run_sampling-inl.h (the sampled law and the recording); hybrid_run_one_dof.cc and
+/// hybrid_run_sampling-inl.h (the sampled law and the recording), hybrid_run_segment-inl.h (a
+/// segment's integrators, stops, key, mode and pieces); hybrid_run_one_dof.cc and
 /// hybrid_run_dynamic.cc instantiate it.
 
 #include <deque>

@@ -4,6 +4,7 @@
 #include "hytrack/solver/hybrid_run_events-inl.h"
 #include "hytrack/solver/hybrid_run_loop-inl.h"
 #include "hytrack/solver/hybrid_run_sampling-inl.h"
+#include "hytrack/solver/hybrid_run_segment-inl.h"
 
 namespace hytrack {
 

@@ -5,10 +5,10 @@ include(GoogleTest)
 add_executable(hytrack_tests
   simulator_test.cc
   small_vector_operations_test.cc
-  mechanical_model_test.cc
+  models_test.cc
   periodic_reference_test.cc
-  mechanical_simulator_test.cc
-  mechanical_simulator_robustness_test.cc
+  simulator_models_test.cc
+  simulator_robustness_test.cc
   affine_flow_test.cc
   affine_root_models_test.cc
   reference_flow_test.cc
@@ -28,7 +28,8 @@ add_executable(hytrack_tests
   sweep_journal_test.cc
   dissipative_law_ndof_test.cc
   reference_spreading_test.cc
-  mechanical_reference_spreading_test.cc
+  reference_spreading_models_test.cc
+  plant_alone_test.cc
 )
 target_link_libraries(hytrack_tests PRIVATE hytrack GTest::gtest_main)
 # The custom-law example's law, tested as a user would write it.

@@ -309,7 +309,7 @@ TEST(DissipativeTrackingLaw, LawTwelveIsObservedNeverToRaiseVOnTheArm) {
 // satisfies the flow LMI, and whether V can rise at a second impact is for the check to say.
 // On the arm the linearised map is exact only at q*: the sampled jumps away from it show the
 // rise that Theorem 2 does not cover.
-TEST(MechanicalTheoremTwo, HoldsForScalarGainsAndReportsWhatMatrixGainsAndTheArmBreak) {
+TEST(TheoremTwoModels, HoldsForScalarGainsAndReportsWhatMatrixGainsAndTheArmBreak) {
   const auto model = CoupledModel(0.6);
   const DissipativeTrackingLaw law = Law(*model, 0.6);
   const TheoremTwoReport ok = CheckTheoremTwo(law, *model);

@@ -38,5 +38,5 @@ arm=(sweep --scenario "$(dirname "$0")/../examples/scenarios/arm-floor.yaml" --s
 grep -q "2 process(es)" "$dir/armmpi.log" || { echo "the n-DOF MPI run did not use 2 ranks:"; cat "$dir/armmpi.log"; exit 1; }
 cmp "$dir/arm1/sweep.csv" "$dir/arm2/sweep.csv"
 cmp "$dir/arm1/sweep.csv" "$dir/armmpi/sweep.csv"
-cmp "$dir/arm1/map_pd.dat" "$dir/armmpi/map_pd.dat"
+cmp "$dir/arm1/roa_pd.dat" "$dir/armmpi/roa_pd.dat"
 echo "n-DOF sweeps agree across -j 1, -j 2 and 2 MPI ranks ($(($(wc -l < "$dir/arm1/sweep.csv") - 1)) rows)"

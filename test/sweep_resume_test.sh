@@ -72,7 +72,7 @@ code=0; "$hytrack" sweep-merge "$dir/part1" "$dir/part3" --out "$dir/x" > "$dir/
 [ "$code" -eq 2 ] && grep -q "2/3 missing" "$dir/log" || { cat "$dir/log"; fail "a merge without part 2/3 was not refused"; }
 "$hytrack" sweep --x1 0:5:16 --x2 -5:15:17 -j 2 --no-plots --part 2/3 --out "$dir/other2" > /dev/null 2>&1
 code=0; "$hytrack" sweep-merge "$dir/part1" "$dir/other2" "$dir/part3" --out "$dir/x" > "$dir/log" 2>&1 || code=$?
-[ "$code" -eq 2 ] && grep -q "is a part of another sweep.*axis 2: x2_0=-5:15:16, now x2_0=-5:15:17" "$dir/log" ||
+[ "$code" -eq 2 ] && grep -q "is a part of another sweep.*axis 2: v1_0=-5:15:16, now v1_0=-5:15:17" "$dir/log" ||
   { cat "$dir/log"; fail "a part of another sweep was merged"; }
 [ ! -e "$dir/x" ] || fail "a refused merge wrote its output"
 echo "parts 1/3, 2/3, 3/3 merged equal the undivided sweep; a missing part and a part of another sweep are refused"

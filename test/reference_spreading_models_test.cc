@@ -49,7 +49,7 @@ double WindowOf(const Scenario& s, const std::string& name) {
   return 0.0;
 }
 
-TEST(MechanicalReferenceSpreading, OnTheReferenceTheInputIsTheFeedforward) {
+TEST(ReferenceSpreadingModels, OnTheReferenceTheInputIsTheFeedforward) {
   const Scenario s = Load(BouncingMass("", "[reference-spreading, hybrid-pd]"), "rs.yaml");
   for (const char* name : {"reference-spreading", "hybrid-pd"}) {
     const SimulationResult r = RunLaw(s, name);
@@ -67,7 +67,7 @@ TEST(MechanicalReferenceSpreading, OnTheReferenceTheInputIsTheFeedforward) {
 
 // The plant starts 1 cm above the reference: the law tracks the flight continued past t = 1.5
 // until the plant's own impact, which the closed-form error dynamics place exactly.
-TEST(MechanicalReferenceSpreading, LaggingPlantFollowsTheContinuedFlight) {
+TEST(ReferenceSpreadingModels, LaggingPlantFollowsTheContinuedFlight) {
   const Scenario s =
       Load(BouncingMass("x0: {q: [0.01], v: [5.0]}\n", "[hybrid-pd]"), "rs.yaml");
   const SimulationResult r = RunLaw(s, "hybrid-pd");
@@ -100,7 +100,7 @@ TEST(MechanicalReferenceSpreading, LaggingPlantFollowsTheContinuedFlight) {
 
 // The plant leads (v(0) = 4.5): its impact is detected d = 1 ms after it, the law then tracks
 // the next flight run backwards until the reference's impact.
-TEST(MechanicalReferenceSpreading, DelayedDetectionSwitchesAtTheDetectionTime) {
+TEST(ReferenceSpreadingModels, DelayedDetectionSwitchesAtTheDetectionTime) {
   const Scenario s = Load(
       BouncingMass("x0: {q: [0.0], v: [4.5]}\n", "[{name: hybrid-pd, detection_delay: 0.001}]"), "rs.yaml");
   const SimulationResult r = RunLaw(s, "hybrid-pd");
@@ -121,7 +121,7 @@ TEST(MechanicalReferenceSpreading, DelayedDetectionSwitchesAtTheDetectionTime) {
   EXPECT_EQ(log[2].mode_after, kSpreadNominal);
 }
 
-TEST(MechanicalReferenceSpreading, OptionsAreCheckedWithTheKeyNamed) {
+TEST(ReferenceSpreadingModels, OptionsAreCheckedWithTheKeyNamed) {
   // interim as --set writes it (a number), read as in 1-DOF scenarios.
   const Scenario s = Load(
       BouncingMass("", "[{name: hybrid-pd, interim: 1, window: 0.2}]"), "rs.yaml");
@@ -146,7 +146,7 @@ TEST(MechanicalReferenceSpreading, OptionsAreCheckedWithTheKeyNamed) {
   }
 }
 
-TEST(MechanicalReferenceSpreading, SetReachesAnEntryByTheLawsNameOrReplacesTheList) {
+TEST(ReferenceSpreadingModels, SetReachesAnEntryByTheLawsNameOrReplacesTheList) {
   const auto window_of = WindowOf;
   const std::string text = BouncingMass("", "[pd, {name: hybrid-pd, window: 0.2}, reference-spreading]");
   // By name, as by index: an entry written as a map, and one written as a bare name.

@@ -59,7 +59,7 @@ double Lagrangian(const PlanarArmParameters& p, const VectorXd& q, const VectorX
   return T - U;
 }
 
-TEST(MechanicalModels, PlanarArmFollowsItsLagrangian) {
+TEST(Models, PlanarArmFollowsItsLagrangian) {
   const PlanarArmParameters p = UnevenArm();
   const PlanarArm arm(p);
   std::mt19937_64 rng(3);
@@ -95,7 +95,7 @@ TEST(MechanicalModels, PlanarArmFollowsItsLagrangian) {
   }
 }
 
-TEST(MechanicalModels, GapJacobianAndBiasAreTheDerivativesOfTheGap) {
+TEST(Models, GapJacobianAndBiasAreTheDerivativesOfTheGap) {
   const PlanarArm arm(UnevenArm());
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-4.0, 4.0);
@@ -311,7 +311,7 @@ TEST(UrdfArm, ThreeLinkArmLoadsAndBadInputIsNamed) {
 namespace hytrack {
 namespace {
 
-TEST(MechanicalModels, ArmAsExpressionsIsTheBuiltInArm) {
+TEST(Models, ArmAsExpressionsIsTheBuiltInArm) {
   const std::string file = std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/arm-expressions.yaml";
   const Scenario text = LoadScenarioFile(file);
   const MechanicalModel& model = *text.model;
