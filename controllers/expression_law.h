@@ -5,8 +5,8 @@
 /// a model of any n, so that a law or a variant can be tried without compiling.
 ///
 /// Variables in every expression: t; the plant's q1…qn, v1…vn; the reference's r_q1…r_qn,
-/// r_v1…r_vn and its acceleration r_a1…r_an; the model's terms at the plant M<i>_<j> (and
-/// M<i><j> for n ≤ 9) and h1…hn; kp, kd, eps (the gains, when K_p and K_d are multiples of I);
+/// r_v1…r_vn and its acceleration r_a1…r_an; the model's terms at the plant M\<i\>_\<j\> (and
+/// M\<i\>\<j\> for n ≤ 9) and h1…hn; kp, kd, eps (the gains, when K_p and K_d are multiples of I);
 /// and the scenario's constants. For n = 1 also the paper's names: x1 = q1, x2 = v1, r1 = r_q1,
 /// r2 = r_v1, f_x = f(t, x) = −h1, f_r = f(t, r), u_ff = r̈ − f(t, r), and the Lyapunov
 /// functions (11) Va, Vb, Vc with the law's P and ε. Switching functions must be smooth; each

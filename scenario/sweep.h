@@ -19,7 +19,7 @@
 namespace hytrack {
 
 /// One swept quantity: n values from lo to hi inclusive (n = 1 means lo alone). The key is an
-/// initial plant state, q<i>_0 or v<i>_0 (1-based, as the CSV's q1 and v1; x1_0 and x2_0 are
+/// initial plant state, q\<i\>_0 or v\<i\>_0 (1-based, as the CSV's q1 and v1; x1_0 and x2_0 are
 /// q1_0 and v1_0 of the paper's plant), or a ScenarioOverride key.
 struct SweepAxis {
   std::string key;
@@ -35,11 +35,11 @@ struct SweepAxis {
   static SweepAxis Parse(const std::string& text);
 };
 
-/// The coordinate an initial-state key names: q<i>_0 → (false, i − 1), v<i>_0 → (true, i − 1);
+/// The coordinate an initial-state key names: q\<i\>_0 → (false, i − 1), v\<i\>_0 → (true, i − 1);
 /// x1_0 and x2_0 are q1_0 and v1_0, x0.q.K and x0.v.K (0-based) the same coordinates. False for
 /// any other key.
 bool InitialStateKey(const std::string& key, bool* velocity, int* index);
-/// The canonical name of an initial-state key (q<i>_0 or v<i>_0); other keys as given.
+/// The canonical name of an initial-state key (q\<i\>_0 or v\<i\>_0); other keys as given.
 std::string CanonicalSweepKey(const std::string& key);
 
 /// What a sweep runs; see RunSweep().
