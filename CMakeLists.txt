@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(hytrack VERSION 0.1.0 LANGUAGES CXX)
+project(hytrack VERSION 0.2.0 LANGUAGES CXX)
 include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -177,22 +177,24 @@ if(HYTRACK_BUILD_APPS)
   install(TARGETS hytrack_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
-# The API reference from the headers' Doxygen comments: `cmake --build build --target docs`
-# writes build/docs/html (Doxygen from Debian's doxygen package; warnings go to
-# build/docs/warnings.log, which scripts/test.sh requires to be empty).
+# The C++ API reference from the headers' Doxygen comments: `cmake --build build --target docs`
+# writes the XML that the manual's C++ API page renders (build/docs/doxygen/xml; scripts/docs.sh
+# builds the manual). Warnings go to build/docs/doxygen-warnings.log, which must stay empty.
 find_package(Doxygen QUIET)
 if(DOXYGEN_FOUND)
   set(DOXYGEN_PROJECT_NAME "hytrack")
   set(DOXYGEN_PROJECT_BRIEF "Tracking control of mechanical systems with a unilateral constraint and dissipative impacts")
-  set(DOXYGEN_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/docs)
+  set(DOXYGEN_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/docs/doxygen)
+  set(DOXYGEN_GENERATE_HTML NO)
+  set(DOXYGEN_GENERATE_XML YES)
   set(DOXYGEN_GENERATE_LATEX NO)
   set(DOXYGEN_EXTRACT_PRIVATE NO)
   set(DOXYGEN_WARN_IF_UNDOCUMENTED NO)
-  set(DOXYGEN_WARN_LOGFILE ${CMAKE_BINARY_DIR}/docs/warnings.log)
+  set(DOXYGEN_WARN_LOGFILE ${CMAKE_BINARY_DIR}/docs/doxygen-warnings.log)
   set(DOXYGEN_FILE_PATTERNS "*.h")
   set(DOXYGEN_STRIP_FROM_PATH ${CMAKE_SOURCE_DIR})
   set(DOXYGEN_QUIET YES)
   doxygen_add_docs(docs solver controllers models scenario
                    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                   COMMENT "hytrack API reference (build/docs/html)")
+                   COMMENT "hytrack C++ API (build/docs/doxygen/xml)")
 endif()

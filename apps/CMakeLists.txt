@@ -29,6 +29,7 @@ add_library(hytrack_app STATIC
   compare_command.cc
   simulate_command.cc
   check_command.cc
+  keys_command.cc
   sweep_output.cc
   sweep_session.cc
   sweep_command.cc

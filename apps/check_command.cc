@@ -92,7 +92,7 @@ void PrintSpreading(const Scenario& s, const ControllerSpec& c, const TrackingLa
 
 // Theorem 2 for each law that claims it; reference spreading's window; no claim for PD.
 void CheckLaws(const Scenario& s, std::vector<std::string>* failed) {
-  std::cout << "Theorem 2, per law" << (s.num_dofs() > 1 ? " (in n DOF: docs/n-dof.md)" : "") << ":\n";
+  std::cout << "Theorem 2, per law" << (s.num_dofs() > 1 ? " (in n DOF: docs/theory/n-dof.md)" : "") << ":\n";
   for (const ControllerSpec& c : s.controllers) {
     const std::shared_ptr<const TrackingLaw> law = MakeLaw(c, s.SetupFor(c));
     if (law == nullptr) {
@@ -175,7 +175,7 @@ void CheckReference(const Scenario& s, std::vector<std::string>* failed) {
               << Num(run.reference_impact_drift) << " s\n";
   }
   if (!run.ReachedEnd() && !zeno) std::cout << "  [info ] the run ended early: " << run.message << "\n";
-  // d_ε's invariance under jumps is proven for any model (docs/n-dof.md); here it is checked on
+  // d_ε's invariance under jumps is proven for any model (docs/theory/n-dof.md); here it is checked on
   // this one, whose W may come from a user.
   const TrackingErrorMeasure measure(s.model, s.q_impact, s.model->restitution());
   const double defect = measure.JumpInvarianceDefect(s.q_impact, 200, 1);

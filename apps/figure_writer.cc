@@ -313,7 +313,11 @@ std::string FigureWriter::Write(const Scenario& scenario, const std::vector<Cont
     WriteFileAtomically(dir_ / "gap.gp", s.str());
     figures.push_back("gap");
   }
-  const std::string mixed = n == 1 && scenario.model_type == "plant" ? " (m and m/s, as in (5))" : " (q's and v's units)";
+  // The errors mix positions and velocities, as (5) does: their units, when the coordinates share one.
+  std::string mixed = " (positions and velocities in the coordinates' units)";
+  if (std::all_of(units.begin(), units.end(), [&](const std::string& u) { return u == units[0]; }) && !units[0].empty()) {
+    mixed = " (" + units[0] + " and " + units[0] + "/s" + (n == 1 && scenario.model_type == "plant" ? ", as in (5))" : ")");
+  }
   if (reference) {
     std::ostringstream errors, d_eps, lyapunov;
     errors << Preamble("errors", 1000, 450) << "  set title 'Euclidean tracking error |x - r| of each law'\n  set key top right\n"

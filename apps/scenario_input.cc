@@ -1,6 +1,7 @@
 #include "scenario_input.h"
 
 #include <ostream>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -22,7 +23,7 @@ std::vector<ScenarioOverride> ParseSetArguments(const std::vector<std::string>& 
       throw std::invalid_argument("--set '" + text + "'. Violated constraint: KEY=VALUE.");
     }
     const std::string value = text.substr(eq + 1);
-    if (value.find(':') != std::string::npos) {
+    if (std::regex_match(value, std::regex(R"([^:\s\[\]{}]+:[^:\s\[\]{}]+:[^:\s\[\]{}]+)"))) {
       throw std::invalid_argument("--set '" + text +
                                   "'. Violated constraint: a single VALUE (ranges LO:HI:N belong to `hytrack sweep`).");
     }

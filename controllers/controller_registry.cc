@@ -49,7 +49,7 @@ ControllerRegistry& ControllerRegistry::Global() {
                [](const LawSetup& s) {  // Remark 1
                  return MakeSwitchingLaw(s, "ideal", 1.0, ModeBFeedforward::kCorrected);
                });
-    r.Register("dissipative", "law (12) with the corrected mode-b feedforward (see README)", [](const LawSetup& s) {
+    r.Register("dissipative", "law (12) with the corrected mode-b feedforward (docs/deviations.md)", [](const LawSetup& s) {
       return MakeSwitchingLaw(s, "dissipative", s.gains.restitution, ModeBFeedforward::kCorrected);
     });
     r.Register("dissipative-printed", "law (12) exactly as printed (mode-b feedforward -(u_ff+f))",

@@ -34,7 +34,7 @@ struct LawSetup {
 /// Laws selectable by name. A built-in law is one file pair plus one line in
 /// controller_registry.cc; a program that links hytrack adds its own with Global().Register(),
 /// and from then on scenarios, RunComparison, sweeps, the reports and figures and `--controllers`
-/// know it by name (docs/write-your-own-law.md).
+/// know it by name (docs/guide/own-laws.md).
 class ControllerRegistry {
  public:
   using Factory = std::function<std::shared_ptr<const TrackingLaw>(const LawSetup&)>;

@@ -143,6 +143,27 @@ void DissipativeTrackingLaw::SwitchingFunctions(const LawInput& in, double* s) c
   s[2] = v(2) - v(0);
 }
 
+bool DissipativeTrackingLaw::SwitchingValuesAndRates(const LawInput& in, const ConstVectorRef& a, double* s,
+                                                     double* s_dot) const {
+  if (!scalar_) {
+    SwitchingFunctions(in, s);
+    return SwitchingRates(in, a, s_dot);
+  }
+  // The scalar paths of SwitchingFunctions() and SwitchingRates(), sharing the errors (the same
+  // operations in the same order, so the same numbers).
+  const double rq = in.r_q(0), rv = in.r_v(0), ra = in.r_a(0), xq = in.q(0), xv = in.v(0), xa = a(0);
+  const double rs = rq - q_star_, xs = xq - q_star_, m = pi1_inverse_;
+  const double va = Norm2(p2_, xq - rq, xv - rv);
+  s[0] = w_star_ * rv;
+  s[1] = Norm2(p2_, xs - m * rs, xv - m * rv) - va;
+  s[2] = Norm2(p2_, m * xs - rs, m * xv - rv) - va;
+  const double da = Rate(p2_, xq - rq, xv - rv, xv - rv, xa - ra);
+  s_dot[0] = w_star_ * ra;
+  s_dot[1] = Rate(p2_, xs - m * rs, xv - m * rv, xv - m * rv, xa - m * ra) - da;
+  s_dot[2] = Rate(p2_, m * xs - rs, m * xv - rv, m * xv - rv, m * xa - ra) - da;
+  return true;
+}
+
 bool DissipativeTrackingLaw::SwitchingRates(const LawInput& in, const ConstVectorRef& a, double* s_dot) const {
   if (scalar_) {
     const double rq = in.r_q(0), rv = in.r_v(0), ra = in.r_a(0), xq = in.q(0), xv = in.v(0), xa = a(0);

@@ -2,7 +2,7 @@
 
 /// @file
 /// The switching law (12) and the mirror law of [11], for a model of any n with one unilateral
-/// constraint (the derivation for n > 1 is in docs/n-dof.md). The law tracks, in
+/// constraint (the derivation for n > 1 is in docs/theory/n-dof.md). The law tracks, in
 /// computed-torque form, one of three targets chosen by the state:
 ///
 ///   mode a:  r                (the copies are on the same side of their impacts)
@@ -26,7 +26,7 @@
 ///   c: u = −f(t,x) − ε(u_ff + f(t,r)) − K(x + εr)
 /// Case b's feedforward is corrected: with the printed −(u_ff + f(t, r)) the error
 /// e_b = x + r/ε keeps the residual (1/ε − 1)(u_ff + f(t, r)) in ë_b, which violates (10d) for
-/// ε < 1 (README, "Deviations from the printed paper"); ModeBFeedforward::kPrinted keeps it for
+/// ε < 1 (docs/deviations.md); ModeBFeedforward::kPrinted keeps it for
 /// reproducing the printed text (for n > 1: the mirror map's target acceleration Π₁ r̈).
 ///
 /// Across a jump the tracked error is continuous when the jump is G_ε (V_b⁺ = V_a⁻ at a
@@ -71,7 +71,7 @@ class DissipativeTrackingLaw final : public TrackingLaw {
                          ModeBFeedforward mode_b = ModeBFeedforward::kCorrected);
 
   /// P₂ ⊗ M*: the n-DOF P for scalar gains under which Theorem 2's conditions hold whenever the
-  /// 1-DOF P₂ satisfies them (docs/n-dof.md).
+  /// 1-DOF P₂ satisfies them (docs/theory/n-dof.md).
   static Eigen::MatrixXd KroneckerP(const Eigen::Matrix2d& p2, const Eigen::MatrixXd& m_star);
 
   std::string Name() const override { return name_; }
@@ -82,6 +82,8 @@ class DissipativeTrackingLaw final : public TrackingLaw {
   void SwitchingFunctions(const LawInput& in, double* s) const override;
   /// ṡ_0 = W* r̈, ṡ_1 = V̇_b − V̇_a, ṡ_2 = V̇_c − V̇_a with V̇ = 2 eᵀP ė of each error.
   bool SwitchingRates(const LawInput& in, const ConstVectorRef& a, double* s_dot) const override;
+  bool SwitchingValuesAndRates(const LawInput& in, const ConstVectorRef& a, double* s, double* s_dot) const override;
+  bool SwitchingFunctionsReadTerms() const override { return false; }  // (r, x) only
   /// (12): ties V_a = V_b (or V_c) and γ_r = 0 go to the first case, as printed.
   int ModeFromSigns(const int* signs) const override;
   /// s_0 always; s_1 while γ_r ≥ 0 and s_2 while γ_r < 0 (the other cannot change the mode).

@@ -2,7 +2,7 @@
 
 /// @file
 /// The linear extension of the impact map that the n-DOF laws (12) and the mirror law track
-/// through (docs/n-dof.md). About a configuration q* on the constraint, with
+/// through (docs/theory/n-dof.md). About a configuration q* on the constraint, with
 /// M* = M(q*), W* = W(q*) and the M*-orthogonal normal projector N = M*⁻¹W*ᵀ W* / (W* M*⁻¹W*ᵀ),
 ///
 ///   G_ε(q, v) = (q* + Π_ε (q − q*),  Π_ε v),   Π_ε = I − (1 + ε) N,

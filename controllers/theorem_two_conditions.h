@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// Theorem 2's conditions for the laws (12) and mirror on a model of any n (docs/n-dof.md).
+/// Theorem 2's conditions for the laws (12) and mirror on a model of any n (docs/theory/n-dof.md).
 /// With A = [[0, I], [−K_p, −K_d]] the error dynamics of every mode between events and
 /// Ĝ = I₂ ⊗ Π_ε the linearised impact map on the error:
 ///
@@ -15,7 +15,7 @@
 ///    jump conditions checked numerically at seeded random states on the constraint near q*
 ///    with the model's own impact law (both copies, first and second impacts).
 /// For scalar gains and P = P₂ ⊗ M* the first four hold whenever the 1-DOF (13) holds for P₂
-/// (proved in docs/n-dof.md); for a `linear` model the last is rounding. For n = 1 the flow
+/// (proved in docs/theory/n-dof.md); for a `linear` model the last is rounding. For n = 1 the flow
 /// condition is the LMI (13) and the others hold for every ε ≤ 1 (mode c's Q is P/ε², Ĝ = −ε I).
 
 #include <string>

@@ -2,7 +2,7 @@
 
 /// @file
 /// The tracking error measure d_ε of (5) for a model of any n with one unilateral constraint
-/// (the derivation for n > 1 is in docs/n-dof.md). The coordinates generalising M_ε of (4) are
+/// (the derivation for n > 1 is in docs/theory/n-dof.md). The coordinates generalising M_ε of (4) are
 ///
 ///   Φ(q, v) = (P* q,  g_N(q),  P(q) v,  α(γ) γ),   γ = W(q) v,  α = 1/ε for γ > 0, else 1,
 ///
@@ -16,7 +16,7 @@
 /// with the Euclidean norm of the stacked 2n + 2 entries. An impact of either copy at q on the
 /// constraint keeps q (so P* q, and g_N = 0 = −g_N) and P(q) v, and maps γ to −εγ, so αγ to −γ:
 /// Φ(x⁺) = R Φ(x⁻). As R is an involutive isometry, d_ε is unchanged by a jump of either copy,
-/// at any configuration on the constraint, for any model (proved in docs/n-dof.md; tested at
+/// at any configuration on the constraint, for any model (proved in docs/theory/n-dof.md; tested at
 /// random states of `linear` and `planar_arm`). For n = 1 (M = 1, W = 1, g_N = q) P = P* = 0 and
 /// d_ε is (5); for n = 1 with a linear constraint the measure is computed in scalars. For a
 /// `linear` model P(q) = P* everywhere.

@@ -56,7 +56,7 @@ struct LawInput {
 /// A tracking law, possibly switched: its mode is a function of the signs of smooth switching
 /// functions, which the simulator locates as roots and freezes between them. Implementations
 /// must be stateless and thread-safe (const). Adding one is a class and, to select it by name,
-/// one ControllerRegistry::Register call (docs/write-your-own-law.md).
+/// one ControllerRegistry::Register call (docs/guide/own-laws.md).
 class TrackingLaw {
  public:
   virtual ~TrackingLaw() = default;
@@ -87,6 +87,17 @@ class TrackingLaw {
   /// the run with status chattering.
   virtual bool SwitchingRates(const LawInput& /*in*/, const ConstVectorRef& /*a*/, double* /*s_dot*/) const {
     return false;
+  }
+  /// Whether SwitchingFunctions() reads in.r_a, in.M or in.h. False lets the simulator skip
+  /// computing them where it needs only the switching functions (they are NaN then); the
+  /// default is true.
+  virtual bool SwitchingFunctionsReadTerms() const { return true; }
+  /// SwitchingFunctions() and SwitchingRates() at one input, as the simulator's root functions
+  /// ask for them together; a law may override it to share their work. Returns what
+  /// SwitchingRates() returns.
+  virtual bool SwitchingValuesAndRates(const LawInput& in, const ConstVectorRef& a, double* s, double* s_dot) const {
+    SwitchingFunctions(in, s);
+    return SwitchingRates(in, a, s_dot);
   }
   /// The mode for the signs (each +1 or −1; a value that is exactly zero counts as the sign it
   /// takes just after the current time, see the simulator).

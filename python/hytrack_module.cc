@@ -1,5 +1,5 @@
 // The Python module `hytrack` (pybind11): run scenarios and sweeps from Python and get the
-// hybrid arc as NumPy arrays. See python/README section in the top-level README.
+// hybrid arc as NumPy arrays (docs/guide/python.md).
 
 #include <algorithm>
 #include <cmath>
@@ -356,12 +356,14 @@ selects laws, by name or as a scenario file's entries with options: ["pd", {"nam
 
 laws= adds tracking laws written in Python, {name: {"control": ..., "n_switching": k,
 "switching": ..., "mode": ..., "n_modes": m, "watches": ..., "rates": ..., "breakpoints": [...]}}
-(only control is required; any other key is refused):
+(only control is required; any other key is refused)::
+
   control(t, r_q, r_v, r_a, q, v, M, h, mode) -> float, or one float per input
   switching(t, r_q, r_v, q, v) -> k floats
   rates(t, r_q, r_v, r_a, q, v, a) -> k floats (ds_i/dt along the field, a the plant's q'')
   mode(signs) -> int in [0, n_modes), signs a tuple of +1/-1
   watches(i, signs) -> bool (whether s_i can end the current mode)
+
 with NumPy arrays r_q, r_v, r_a, q, v, h (n entries; r NaN without a reference) and M (n x n).
 The paper's plant (1) may use its names: control(t, r1, r2, x1, x2, f_r, f_x, u_ff, mode),
 switching(t, r1, r2, x1, x2), rates(t, r1, r2, x1, x2, dr1, dr2, dx1, dx2) (a callable with a

@@ -1,7 +1,7 @@
 #pragma once
 
 // (Python module) Tracking laws written in Python: a dict of callables, for a model of any n
-// (README "Python", docs/write-your-own-law.md). Every call takes the GIL: the slow path.
+// (docs/guide/own-laws.md). Every call takes the GIL: the slow path.
 //
 //   control(t, r_q, r_v, r_a, q, v, M, h, mode[, params]) -> float or m floats   (required)
 //   switching(t, r_q, r_v, q, v[, params]) -> n_switching floats                   (optional)

@@ -184,6 +184,9 @@ void ScenarioBuilder::ReadSolver(Fields& top, Scenario* s) {
   o.output_dt = solver.Number("output_dt", 0.01);
   o.zeno_height = solver.Number("zeno_height", o.zeno_height);
   o.chattering_window = solver.Number("chattering_window", o.chattering_window);
+  NoteDefault("solver.max_steps", FormatShortest(static_cast<double>(o.max_steps)));
+  NoteDefault("solver.max_events", FormatShortest(static_cast<double>(o.max_events)));
+  NoteDefault("solver.chattering_switches", std::to_string(o.chattering_switches));
   if (solver.Has("max_steps")) o.max_steps = Integer(solver.Get("max_steps"), "solver.max_steps");
   if (solver.Has("max_events")) o.max_events = Integer(solver.Get("max_events"), "solver.max_events");
   const std::string switching = solver.Text("switching", "filippov");
@@ -228,7 +231,14 @@ Scenario ScenarioBuilder::Build(const YAML::Node& root) {
   } else {
     ReadPlantSection(top, &s);
   }
-  s.name = top.Text("name", model_form ? "model" : "paper");
+  // Unnamed: a file is named by its stem, the embedded example "paper", text "scenario".
+  std::string unnamed = source() == "(embedded paper scenario)" ? "paper" : "scenario";
+  if (!source().empty() && source()[0] != '(' && source()[0] != '<') {
+    std::string stem = source().substr(source().find_last_of('/') + 1);
+    stem = stem.substr(0, stem.find_last_of('.'));
+    if (!stem.empty()) unnamed = stem;
+  }
+  s.name = top.Text("name", unnamed);
   ReadSolver(top, &s);
   const int n = s.num_dofs();
 
@@ -244,6 +254,10 @@ Scenario ScenarioBuilder::Build(const YAML::Node& root) {
     defaults.synthesize_by_default = true;
   }
   s.model->CalcMassMatrix(s.q_impact, &defaults.m_star);
+  NoteDefault("gains.kp", FormatShortest(defaults.kp_default));
+  NoteDefault("gains.kd", FormatShortest(defaults.kd_default));
+  NoteDefault("gains.P", model_form ? "synthesize" : "[[1.25, 1.25], [1.25, 3.75]]");
+  NoteDefault("gains.Q", "[[0.5, 0], [0, 0.5]]");
   defaults.Read(*this, gains);
   gains.Done();
 
@@ -253,10 +267,17 @@ Scenario ScenarioBuilder::Build(const YAML::Node& root) {
   ImplementationSource implementation;
   implementation.n = n;
   implementation.inputs = s.model->num_inputs();
+  for (const char* field : {"sample_period", "delay", "noise_std", "seed"}) NoteDefault(std::string("implementation.") + field, "0");
+  NoteDefault("implementation.u_max", "none");
   implementation.Read(*this, implementation_fields);
   implementation_fields.Done();
 
   const YAML::Node list = top.Get("controllers");
+  {
+    std::string names;
+    for (const std::string& name : s.DefaultControllerNames()) names += (names.empty() ? "" : ", ") + name;
+    NoteDefault("controllers", "[" + names + "]");
+  }
   if (Present(list)) {
     if (!list.IsSequence() || list.size() == 0) Fail(list, "controllers", TextOf(list), "a non-empty list of names or maps");
     for (std::size_t i = 0; i < list.size(); ++i) {
@@ -286,6 +307,8 @@ Scenario ScenarioBuilder::Build(const YAML::Node& root) {
     std::string error;
     if (!check.IsValid(&error)) Relocate(error, p, "evaluation.P");
   }
+  NoteDefault("evaluation.horizon_tolerance", FormatShortest(s.horizon_tolerance));
+  NoteDefault("evaluation.P", "gains.P");
   if (eval.Has("horizon_tolerance")) {
     const YAML::Node h = eval.Get("horizon_tolerance");
     s.horizon_tolerance = Number(h, "evaluation.horizon_tolerance");

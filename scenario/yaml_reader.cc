@@ -39,8 +39,35 @@ double YamlReader::Number(const YAML::Node& node, const std::string& key) const 
   return value;
 }
 
+namespace {
+
+thread_local KeyRecord* current_record = nullptr;
+
+void Record(const std::string& key, const std::string& fallback) {
+  if (current_record != nullptr) current_record->Add(key, fallback == "nan" ? "" : fallback);
+}
+
+std::string Dotted(const std::string& prefix, const std::string& key) { return prefix.empty() ? key : prefix + "." + key; }
+
+}  // namespace
+
+void KeyRecord::Add(const std::string& key, const std::string& fallback) {
+  for (Entry& e : entries) {
+    if (e.key != key) continue;
+    if (e.fallback.empty()) e.fallback = fallback;
+    return;
+  }
+  entries.push_back({key, fallback});
+}
+
+void YamlReader::NoteDefault(const std::string& key, const std::string& value) { Record(key, value); }
+
+ScopedKeyRecord::ScopedKeyRecord(KeyRecord* record) : previous_(current_record) { current_record = record; }
+ScopedKeyRecord::~ScopedKeyRecord() { current_record = previous_; }
+
 double YamlReader::Number(const YAML::Node& map, const char* field, const std::string& prefix,
                           double fallback) const {
+  Record(Dotted(prefix, field), FormatShortest(fallback));
   if (!map.IsDefined() || !map.IsMap()) return fallback;
   const YAML::Node n = map[field];
   return Present(n) ? Number(n, prefix.empty() ? field : prefix + "." + field) : fallback;
@@ -176,6 +203,7 @@ std::string YamlReader::Text(const YAML::Node& node, const std::string& key) con
 
 void YamlReader::Keys(const YAML::Node& map, const std::string& key,
                       const std::set<std::string>& known) const {
+  for (const std::string& k : known) Record(Dotted(key, k), "");
   if (!Present(map)) return;
   if (!map.IsMap()) Fail(map, key.empty() ? "(document)" : key, TextOf(map), "a map of keys");
   for (const auto& item : map) {
@@ -218,6 +246,7 @@ YamlReader::Fields::Fields(const YamlReader& reader, const YAML::Node& node, std
 
 YAML::Node YamlReader::Fields::Get(const std::string& key) {
   known_.insert(key);
+  Record(Key(key), "");
   if (!node_.IsDefined() || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
   const YAML::Node& map = node_;  // the const operator[] never inserts
   const YAML::Node n = map[key];
@@ -225,11 +254,13 @@ YAML::Node YamlReader::Fields::Get(const std::string& key) {
 }
 
 double YamlReader::Fields::Number(const std::string& key, double fallback) {
+  Record(Key(key), FormatShortest(fallback));
   const YAML::Node n = Get(key);
   return Present(n) ? reader_.Number(n, Key(key)) : fallback;
 }
 
 std::string YamlReader::Fields::Text(const std::string& key, const std::string& fallback) {
+  Record(Key(key), fallback);
   const YAML::Node n = Get(key);
   return Present(n) ? reader_.Text(n, Key(key)) : fallback;
 }

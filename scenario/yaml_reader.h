@@ -1,8 +1,8 @@
 #pragma once
 
 /// @file
-/// Reading scenario YAML (1-DOF ScenarioDocument and n-DOF LoadMechanicalScenario) with one kind
-/// of message: "SOURCE:LINE: key = value. Violated constraint: rule." (a ScenarioFileError).
+/// Reading scenario YAML with one kind of message: "SOURCE:LINE: key = value. Violated
+/// constraint: rule." (a ScenarioFileError), and the record of the keys a reading accepts.
 
 #include <set>
 #include <string>
@@ -14,6 +14,32 @@
 #include "hytrack/models/expression_force.h"
 
 namespace hytrack {
+
+/// The keys a scenario reading accepts, in the order it asks for them, each with the value it
+/// uses when the key is absent ("" when it has none, or when it is derived from other keys).
+/// While a ScopedKeyRecord is alive on a thread, every YamlReader on that thread records into it.
+struct KeyRecord {
+  struct Entry {
+    std::string key;
+    std::string fallback;
+  };
+  std::vector<Entry> entries;
+
+  /// Adds `key` (once; a later fallback fills an empty one).
+  void Add(const std::string& key, const std::string& fallback);
+};
+
+/// Makes `record` the current thread's record for its lifetime.
+class ScopedKeyRecord {
+ public:
+  explicit ScopedKeyRecord(KeyRecord* record);
+  ~ScopedKeyRecord();
+  ScopedKeyRecord(const ScopedKeyRecord&) = delete;
+  ScopedKeyRecord& operator=(const ScopedKeyRecord&) = delete;
+
+ private:
+  KeyRecord* previous_;
+};
 
 class YamlReader {
  public:
@@ -49,6 +75,8 @@ class YamlReader {
   Eigen::MatrixXd Gain(const YAML::Node& node, const std::string& key, int n, double fallback) const;
   /// The breakpoints of `map` (keys `breakpoints`, a list of times, and `period`) at `prefix`.
   BreakpointSchedule Breakpoints(const YAML::Node& map, const std::string& prefix) const;
+  /// Records, for the current KeyRecord, that `key` falls back on `value` when it is absent.
+  static void NoteDefault(const std::string& key, const std::string& value);
   /// Every key of the map `map` (at `key`; "" for the document) is one of `known`.
   void Keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const;
   /// The value of `--set controllers=…` (or Python's controllers=): a YAML list of law names

@@ -2,7 +2,7 @@
 # Installs the built library to a temporary prefix, builds examples/minimal against it with
 # find_package(hytrack) only, and runs it.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$(readlink -f "$0")")/.."
 prefix=$(mktemp -d)
 trap 'rm -rf "$prefix" build-minimal build-custom' EXIT
 cmake --install build --prefix "$prefix" > /dev/null

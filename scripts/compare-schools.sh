@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The comparison of the two schools on the paper's example: law (12) and PD against
-# reference spreading and the hybrid PD. Runs every experiment of the README's section "The other
+# reference spreading and the hybrid PD. Runs every experiment of the manual's page "The other
 # school" into OUT (default out/schools), renders its figures and prints its tables (Markdown).
 # Needs a build (scripts/build.sh). About a minute on two cores.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$(readlink -f "$0")")/.."
 out=${1:-out/schools}
 hytrack=./build/apps/hytrack
 scenario=examples/scenarios/schools.yaml

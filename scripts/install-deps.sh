@@ -11,7 +11,7 @@ packages=(
   liborocos-kdl-dev liburdfdom-dev
   pybind11-dev python3-dev python3-pytest python3-matplotlib
   clang libclang-rt-14-dev
-  doxygen
+  doxygen python3-sphinx python3-myst-parser python3-breathe python3-sphinx-rtd-theme libjs-mathjax
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -5,7 +5,7 @@
 # with the build whose outputs are the reference:  scripts/record-golden.sh [HYTRACK] [DIR]
 # Each case is one line of test/golden/cases.txt: a name and the arguments after `hytrack`.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$(readlink -f "$0")")/.."
 hytrack=${1:-build/apps/hytrack}
 dir=${2:-test/golden}
 tmp=$(mktemp -d)

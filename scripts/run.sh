@@ -2,7 +2,7 @@
 # Quick start 1: install, build, and run the main job: the controller comparison on the paper's
 # example (writes out/compare/). Extra arguments go to `hytrack compare`.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$(readlink -f "$0")")/.."
 scripts/install-deps.sh
 scripts/build.sh
 ./build/apps/hytrack compare "$@"

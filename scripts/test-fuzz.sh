@@ -3,7 +3,7 @@
 # for a bounded time on a copy of its committed seed corpus; any crash, leak or sanitizer report
 # fails. FUZZ_SECONDS (default 30) bounds each harness.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$(readlink -f "$0")")/.."
 seconds=${FUZZ_SECONDS:-30}
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DHYTRACK_BUILD_FUZZERS=ON -DHYTRACK_BUILD_TESTS=OFF -DHYTRACK_BUILD_APPS=OFF \

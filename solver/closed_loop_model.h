@@ -71,6 +71,7 @@ class ClosedLoopModel {
         integrated_(has_reference_ && problem.reference_source == ReferenceSource::kIntegrated),
         smooth_(options.switching == SwitchingRule::kSmooth),
         num_switching_(law_ != nullptr && !problem.implementation.sampled() ? law_->NumSwitchingFunctions() : 0),
+        switching_reads_terms_(law_ == nullptr || law_->SwitchingFunctionsReadTerms()),
         smoothing_width_(options.smoothing_width),
         sliding_stabilization_(options.sliding_stabilization),
         contact_stabilization_(problem.contact_stabilization),
@@ -91,6 +92,7 @@ class ClosedLoopModel {
     phase_.sampled = problem.implementation.sampled();
     phase_.held_input = Input::Zero(m_);
     nan_ = Vec::Constant(n_, std::numeric_limits<double>::quiet_NaN());
+    nan_mass_ = Mat::Constant(n_, n_, std::numeric_limits<double>::quiet_NaN());
     h_ws_.resize(n_);
     h_out_.resize(n_);
     q_ws_.resize(n_);
@@ -295,8 +297,15 @@ class ClosedLoopModel {
   /// The switching functions at (t, c), the reference's acceleration and the law's state
   /// computed here.
   const std::vector<double>& SwitchingFunctionsAt(double t, Copies* c) {
-    ReferenceAcceleration(t, c);
     LawState(*c, &law_q_, &law_v_);
+    if (!switching_reads_terms_) {  // the law reads (t, r, x) only: no accelerations, M or h
+      const double t_law = law_breakpoints_ ? std::min(std::max(t, phase_.law_from), phase_.law_to) : t;
+      law_->SwitchingFunctions(LawInput(t_law, c->r_q.data(), c->r_v.data(), nan_.data(), law_q_.data(), law_v_.data(),
+                                        nan_mass_.data(), nan_.data(), n_, model_, phase_.history, has_reference_),
+                               s_.data());
+      return s_;
+    }
+    ReferenceAcceleration(t, c);
     Terms x;
     PlantTerms(t, law_q_, law_v_, &x);
     return SwitchingFunctions(t, *c, law_q_, law_v_, x);
@@ -394,13 +403,14 @@ class ClosedLoopModel {
   const int n_, m_;
   const bool has_reference_, integrated_, smooth_;
   const int num_switching_;
+  const bool switching_reads_terms_;  // the law's switching functions read r_a, M or h
   const double smoothing_width_, sliding_stabilization_, contact_stabilization_;
   const bool constant_mass_, identity_input_, linear_constraint_, law_breakpoints_, saturated_;
   const Eigen::VectorXd u_max_;
   SegmentPhase<N> phase_;
   const ReferenceFlow* reference_flow_ = nullptr;
   // The run's constants (M, its factor, W, M⁻¹Wᵀ, W M⁻¹Wᵀ when the model declares them).
-  Mat mass_, reference_mass_, contact_mass_;
+  Mat mass_, reference_mass_, contact_mass_, nan_mass_;
   Eigen::LLT<Mat> constant_llt_, llt_, reference_llt_, contact_llt_;
   Row w_;
   Vec minv_wt_, contact_minv_wt_;

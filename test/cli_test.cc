@@ -145,6 +145,59 @@ TEST(CompareCommand, FiguresRenderForAShortRunWithoutImpactPairs) {
   fs::remove_all(out);
 }
 
+// Every figure of an n-DOF comparison renders: its labels carry the model's units (rad for
+// the arm's joints), and no label breaks gnuplot's quoting.
+TEST(CompareCommand, FiguresRenderForAnNDofModel) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "no gnuplot";
+  const fs::path out = Temp("compare_arm_figures");
+  const CliRun r = Hytrack("simulate " + kExamples + "arm-floor.yaml --t-end 1 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("gnuplot failed"), std::string::npos) << r.output;
+  for (const char* figure : {"joints", "gap", "errors", "d_eps_all", "lyapunov", "impact_times", "phase_plane"}) {
+    EXPECT_TRUE(fs::exists(out / (std::string(figure) + ".png"))) << figure;
+  }
+  EXPECT_NE(Read(out / "d_eps_all.gp").find("(rad and rad/s)"), std::string::npos);
+  fs::remove_all(out);
+}
+
+// An unnamed file is named by its stem; --set takes YAML values with colons (a list of laws
+// with options) and refuses only a range LO:HI:N, which belongs to the sweep.
+TEST(CompareCommand, NamesAFileByItsStemAndTakesYamlWithColons) {
+  const fs::path scenario = WriteScenario("stem_named", "t_end: 3\n");
+  const fs::path out = Temp("compare_stem");
+  const CliRun r = Hytrack("compare --scenario " + scenario.string() +
+                           " --set 'controllers=[pd, {name: dissipative, kp: 0.3, P: synthesize}]' --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(Read(out / "summary.json"));
+  EXPECT_EQ(summary["scenario"]["name"], scenario.stem().string());
+  ASSERT_EQ(summary["controllers"].size(), 2u);
+  EXPECT_EQ(summary["scenario"]["controllers"][1]["kp"][0][0], 0.3);
+  const CliRun range = Hytrack("compare --set gains.kp=0.1:0.5:3 --no-plots --out " + out.string());
+  EXPECT_EQ(range.code, 2);
+  EXPECT_NE(range.output.find("ranges LO:HI:N belong to `hytrack sweep`"), std::string::npos) << range.output;
+  fs::remove_all(out);
+}
+
+// `keys` lists what the reader accepts for the file's form, with the defaults it uses.
+TEST(KeysCommand, ListsTheKeysOfEachFormWithTheirDefaults) {
+  const CliRun plant = Hytrack("keys");
+  ASSERT_EQ(plant.code, 0) << plant.output;
+  for (const char* line : {"solver.rtol                   1e-10", "gains.kp                      0.2", "plant.restitution             0.5",
+                           "controllers                   [pd, ideal, dissipative]"}) {
+    EXPECT_NE(plant.output.find(line), std::string::npos) << line << "\n" << plant.output;
+  }
+  EXPECT_EQ(plant.output.find("model.type"), std::string::npos);
+  const CliRun arm = Hytrack("keys " + kExamples + "arm-floor.yaml");
+  ASSERT_EQ(arm.code, 0) << arm.output;
+  for (const char* key : {"model.l1", "model.lc2", "reference.q_impact", "x0.q", "gains.kp"}) {
+    EXPECT_NE(arm.output.find(std::string("\n") + key + " "), std::string::npos) << key << "\n" << arm.output;
+  }
+  EXPECT_EQ(arm.output.find("plant.restitution"), std::string::npos);
+  const CliRun bad = Hytrack("keys --set plant.restitution=2");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("plant.restitution = 2"), std::string::npos) << bad.output;
+}
+
 TEST(CompareCommand, TakesAScenarioFile) {
   const fs::path out = Temp("compare_scenario");
   const CliRun r = Hytrack("compare --scenario " + kExamples + "impact-oscillator.yaml --controllers dissipative --t-end 10 --no-plots --out " + out.string());

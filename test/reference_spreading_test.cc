@@ -210,7 +210,7 @@ TEST(ReferenceSpreading, ModeSwitchesOnThePlantsImpactAndFollowsTheErrorDynamics
   // After the plant's impact: e⁺ = x⁺ − r(τ) on the post-impact flight, decaying as the closed form.
   const State e_plus = State(0.0, -kEps * x_pre(1)) - PostParabola(kT, tau);
   // The jump of the error: e⁺ = −ε e⁻ + εG(1 + ε)(s²/2, s), s = τ − t_k, e⁻ = x⁻ − ρ_ante(τ)
-  // (README, "The other school"): law (12)'s exact contraction −ε e⁻ plus the ε-scaled gap
+  // (docs/theory/other-school.md): law (12)'s exact contraction −ε e⁻ plus the ε-scaled gap
   // between the ante-impact reference and −r/ε.
   const double s = tau - kT;
   const State e_minus = x_pre - AnteParabola(kT, tau);

@@ -47,7 +47,8 @@ ScenarioFileError ErrorOf(const std::string& text, const std::vector<ScenarioOve
 TEST(ScenarioDocument, EmptyDocumentIsThePaperScenario) {
   const Scenario a = FromText("");
   const Scenario b = Scenario::Paper();
-  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.name, "test");  // an unnamed file is named by its stem
+  EXPECT_EQ(ScenarioDocument::FromText("", "(embedded paper scenario)").Build().name, b.name);
   EXPECT_EQ(PlantOf(a).restitution(), PlantOf(b).restitution());
   EXPECT_EQ(R0(a), R0(b));
   EXPECT_EQ(X0(a), X0(b));

@@ -146,7 +146,7 @@ TEST(PaperExample, PdBaselineComesToRestAndNeverLiftsOff) {
 // The ideal law ((12) with ε = 1) on the ε = 1/2 plant: after the reference's impact it regulates
 // x + r instead of x + r/ε, so Theorem 2's V (with the plant's ε) is not decreasing for it: (10d)
 // fails in flow. That is what the theory predicts; that d_ε still happens to converge on this
-// example is an observation (see README), not a guarantee.
+// example is an observation (docs/theory/index.md), not a guarantee.
 TEST(PaperExample, IdealLawBreaksTheoremTwosLyapunovFunction) {
   const ClosedLoopRun run = RunPaper("ideal", State(2.0, 10.0), 30.0);
   ASSERT_TRUE(run.result.ReachedEnd()) << run.result.message;

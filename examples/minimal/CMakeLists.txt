@@ -3,6 +3,6 @@
 cmake_minimum_required(VERSION 3.18)
 project(hytrack_minimal LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
-find_package(hytrack 0.1 REQUIRED)
+find_package(hytrack 0.2 REQUIRED)
 add_executable(minimal main.cc)
 target_link_libraries(minimal PRIVATE hytrack::hytrack)
