@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "atomic_file.h"
+#include "csv_line.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep.h"
 
@@ -59,28 +60,13 @@ struct Layout {
   int lyapunov() const { return 5 + 4 * n; }
 };
 
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  for (char c : line) {
-    if (c == ',') {
-      cells.push_back(cell);
-      cell.clear();
-    } else if (c != '\r') {
-      cell += c;
-    }
-  }
-  cells.push_back(cell);
-  return cells;
-}
-
 void WritePlotData(const std::filesystem::path& dir, const std::string& law, long rows, int n) {
   const std::filesystem::path csv = dir / (law + ".csv");
   std::ifstream in(csv);
   if (!in) throw std::runtime_error("cannot read " + csv.string() + " for the figures");
   std::string line;
   std::getline(in, line);
-  const std::vector<std::string> header = Split(line);
+  const std::vector<std::string> header = SplitCsvLine(line);
   auto column = [&](const std::string& name) {
     const auto it = std::find(header.begin(), header.end(), name);
     return it == header.end() ? -1 : static_cast<int>(it - header.begin());
@@ -105,7 +91,7 @@ void WritePlotData(const std::filesystem::path& dir, const std::string& law, lon
   long index = 0;
   bool break_pending = false;
   while (std::getline(in, line)) {
-    const std::vector<std::string> cells = Split(line);
+    const std::vector<std::string> cells = SplitCsvLine(line);
     const std::string jumps = (jr >= 0 ? cells[static_cast<std::size_t>(jr)] : "") + "/" +
                               (jx >= 0 ? cells[static_cast<std::size_t>(jx)] : "");
     const bool jump = index > 0 && jumps != previous_jumps;

@@ -12,6 +12,7 @@
 #include <matio.h>
 
 #include "atomic_file.h"
+#include "csv_line.h"
 
 namespace hytrack::app {
 namespace {
@@ -35,28 +36,13 @@ bool ParseNumber(const std::string& cell, double* value) {
   return end == cell.c_str() + cell.size();
 }
 
-std::vector<std::string> SplitLine(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  for (char c : line) {
-    if (c == ',') {
-      cells.push_back(cell);
-      cell.clear();
-    } else if (c != '\r') {
-      cell += c;
-    }
-  }
-  cells.push_back(cell);
-  return cells;
-}
-
 std::vector<Column> ReadCsv(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path.string() + " for results.mat");
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(path.string() + " has no header");
   std::vector<Column> columns;
-  for (const std::string& name : SplitLine(line)) columns.push_back({name, {}, {}, true});
+  for (const std::string& name : SplitCsvLine(line)) columns.push_back({name, {}, {}, true});
   // A sliding row's mode reads "m|n" (the modes on both sides): mode m, sliding_mode n.
   const std::size_t mode_at = [&] {
     for (std::size_t i = 0; i < columns.size(); ++i) {
@@ -68,7 +54,7 @@ std::vector<Column> ReadCsv(const std::filesystem::path& path) {
   long row = 1;
   while (std::getline(in, line)) {
     ++row;
-    std::vector<std::string> cells = SplitLine(line);
+    std::vector<std::string> cells = SplitCsvLine(line);
     if (cells.size() != columns.size()) {
       throw std::runtime_error(path.string() + ":" + std::to_string(row) + ": " + std::to_string(cells.size()) +
                                " cells, the header has " + std::to_string(columns.size()));

@@ -28,6 +28,14 @@ breathe_projects = {"hytrack": str(BUILD / "docs" / "doxygen" / "xml")}
 breathe_default_project = "hytrack"
 breathe_default_members = ("members",)
 cpp_index_common_prefix = ["hytrack::"]
+# The API page renders the classes a user links against. A signature's other types (Eigen's,
+# the standard library's, hytrack's internal ones) and the Doxygen anchors of entities the page
+# does not render stay plain text; every other cross-reference must resolve (sphinx -n).
+nitpick_ignore_regex = [
+    ("cpp:identifier", r".*"),
+    ("std:ref", r"(class|struct|namespace).*|.*_8h(_1.*)?"),
+    ("py:class", r"function"),
+]
 
 autodoc_default_options = {"members": True}
 

@@ -119,15 +119,20 @@ bool ClosedLoopModel<N>::SwitchingValuesAndRates(double t, Copies* c, const std:
 
 template <int N>
 int ClosedLoopModel<N>::FieldOfLastRates(double t, const Copies& c, const double* y, double* ydot) {
+  return WriteField(t, c, rates_a_, y, ydot);
+}
+
+template <int N>
+int ClosedLoopModel<N>::WriteField(double t, const Copies& c, const Vec& a, const double* y, double* ydot) {
   const int po = PlantOffset();
   if (integrated_) {
     Eigen::Map<Vec>(ydot, n_) = c.r_v;
     Eigen::Map<Vec>(ydot + n_, n_) = c.r_a;
   }
   Eigen::Map<Vec>(ydot + po, n_) = c.v;
-  Eigen::Map<Vec>(ydot + po + n_, n_) = rates_a_;
+  Eigen::Map<Vec>(ydot + po + n_, n_) = a;
   if (basis_ != nullptr) basis_->Derivative(y + BasisOffset(), ydot + BasisOffset());
-  if (!rates_a_.allFinite() || (integrated_ && !c.r_a.allFinite())) {
+  if (!a.allFinite() || (integrated_ && !c.r_a.allFinite())) {
     error_ = "the right-hand side is not finite at " + Describe(t, c);
     return -1;
   }

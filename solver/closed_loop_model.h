@@ -320,6 +320,9 @@ class ClosedLoopModel {
   /// RightHandSide(t, y) gives for the y that c was unpacked from, without a second evaluation.
   /// 0, or −1 with the reason in error().
   int FieldOfLastRates(double t, const Copies& c, const double* y, double* ydot);
+  /// ẏ from the copies c (with their r_a) and the plant's acceleration a: 0, or −1 with the
+  /// reason in error() when it is not finite.
+  int WriteField(double t, const Copies& c, const Vec& a, const double* y, double* ydot);
 
   /// The law's Lyapunov function in `mode` at (t, c) (NaN without one).
   double Lyapunov(double t, Copies* c, int mode);
@@ -329,19 +332,7 @@ class ClosedLoopModel {
     try {
       Unpack(t, y, &rhs_);
       Derivatives(t, &rhs_, &rhs_a_);
-      const int po = PlantOffset();
-      if (integrated_) {
-        Eigen::Map<Vec>(ydot, n_) = rhs_.r_v;
-        Eigen::Map<Vec>(ydot + n_, n_) = rhs_.r_a;
-      }
-      Eigen::Map<Vec>(ydot + po, n_) = rhs_.v;
-      Eigen::Map<Vec>(ydot + po + n_, n_) = rhs_a_;
-      if (basis_ != nullptr) basis_->Derivative(y + BasisOffset(), ydot + BasisOffset());
-      if (!rhs_a_.allFinite() || (integrated_ && !rhs_.r_a.allFinite())) {
-        error_ = "the right-hand side is not finite at " + Describe(t, rhs_);
-        return -1;
-      }
-      return 0;
+      return WriteField(t, rhs_, rhs_a_, y, ydot);
     } catch (const std::exception& e) {
       error_ = std::string("the model threw in the right-hand side: ") + e.what();
       return -1;
