@@ -291,7 +291,7 @@ int RunAndReport(const Scenario& scenario, const ReportOptions& options, const s
     staged->Commit();
     if (!note.empty()) std::cerr << note;
     std::cout << "\nwrote " << (staged->target() / "summary.json").string() << ", " << runs.size()
-              << " CSV files with their event logs and figures in " << staged->target().string()
+              << (runs.size() == 1 ? " CSV file" : " CSV files") << " with their event logs and figures in " << staged->target().string()
               << "\n";
   } catch (const std::exception& e) {
     std::cerr << "hytrack " << command << ": " << in_target(e.what()) << "\n";

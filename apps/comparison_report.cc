@@ -370,9 +370,12 @@ std::string ComparisonTable(const std::vector<ControllerRun>& runs) {
     std::string sliding = "-";
     if (e.sliding_count > 0) sliding = std::to_string(e.sliding_count) + "/" + Format("%.3f", e.sliding_time);
     const std::string rises = Format("%+.1e", e.lyapunov_max_rise_flow) + " / " + Format("%+.1e", e.lyapunov_max_rise_jump);
-    const std::string impacts = std::to_string(e.reference_impact_count) + "/" + std::to_string(e.plant_impact_count);
-    const std::string me = std::to_string(e.missed_impacts) + "/" + std::to_string(e.extra_impacts);
-    const char* converged = e.verdict == "no_reference" ? "-" : (e.converged ? "yes" : "no");
+    // The plant alone: no reference impacts to count or to match.
+    const bool alone = e.verdict == "no_reference";
+    const std::string impacts = (alone ? std::string("-") : std::to_string(e.reference_impact_count)) + "/" +
+                                std::to_string(e.plant_impact_count);
+    const std::string me = alone ? "-" : std::to_string(e.missed_impacts) + "/" + std::to_string(e.extra_impacts);
+    const char* converged = alone ? "-" : (e.converged ? "yes" : "no");
     std::snprintf(line, sizeof line, "%-20s %-5s %-10s %-8s %-12s %-13s %-28s %-15s %-14s %-21s %7ld %9.2f\n",
                   run.spec.name.c_str(), converged, Format("%.2e", e.d_eps_final).c_str(),
                   Format("%.3f", e.observed_rate).c_str(), impacts.c_str(), me.c_str(), last.c_str(), contact.c_str(),

@@ -43,14 +43,41 @@ std::vector<ScenarioOverride> ParseSetArguments(const std::vector<std::string>& 
   return overrides;
 }
 
+namespace {
+
+// A law whose gains fail Theorem 2's conditions: the condition, and what would satisfy it.
+struct GainViolation {
+  std::string what, remedy;
+};
+
+std::vector<GainViolation> GainViolations(const Scenario& scenario) {
+  std::vector<GainViolation> violations;
+  for (const ControllerSpec& c : scenario.controllers) {
+    const std::optional<TheoremTwoReport> report = TheoremTwoConditions(scenario, c);
+    if (!report || report->GainsHold()) continue;
+    std::ostringstream v;
+    v << "law '" << c.name << "' (k_p = " << FormatMatrix(c.gains.kp) << ", k_d = " << FormatMatrix(c.gains.kd)
+      << "): " << report->FailedCondition();
+    // The Lyapunov equation's P satisfies the flow conditions for any Hurwitz gains; the jump
+    // condition depends on the gains and the impact map as well.
+    const bool flow_holds = report->flow_max_eigenvalue < 0.0 && report->flow_c_max_eigenvalue < 0.0;
+    violations.push_back({v.str(), flow_holds ? "Choose P or the gains that satisfy it (gains.P, gains.Q, gains.kp, "
+                                                "gains.kd; `hytrack check` shows every condition)"
+                                              : "Synthesize P (gains.P: synthesize in the scenario, or --set "
+                                                "gains.P=synthesize) or choose other gains"});
+  }
+  return violations;
+}
+
+}  // namespace
+
 bool GateTheoremTwo(const Scenario& scenario, bool allow_unverified, const std::string& command,
                     std::ostream& err) {
-  const std::vector<std::string> violations = TheoremTwoViolations(scenario);
-  for (const std::string& v : violations) {
-    err << "hytrack " << command << ": " << (allow_unverified ? "warning" : "error") << ": " << v
+  const std::vector<GainViolation> violations = GainViolations(scenario);
+  for (const GainViolation& v : violations) {
+    err << "hytrack " << command << ": " << (allow_unverified ? "warning" : "error") << ": " << v.what
         << ", so Theorem 2 does not guarantee tracking"
-        << (allow_unverified ? "; running anyway (--allow-unverified)"
-                             : ". Fix P (gains.P: synthesize in the scenario, or --set gains.P=synthesize) or pass --allow-unverified")
+        << (allow_unverified ? "; running anyway (--allow-unverified)" : ". " + v.remedy + ", or pass --allow-unverified")
         << "\n";
   }
   return violations.empty() || allow_unverified;
@@ -58,14 +85,7 @@ bool GateTheoremTwo(const Scenario& scenario, bool allow_unverified, const std::
 
 std::vector<std::string> TheoremTwoViolations(const Scenario& scenario) {
   std::vector<std::string> violations;
-  for (const ControllerSpec& c : scenario.controllers) {
-    const std::optional<TheoremTwoReport> report = TheoremTwoConditions(scenario, c);
-    if (!report || report->GainsHold()) continue;
-    std::ostringstream v;
-    v << "law '" << c.name << "' (k_p = " << FormatMatrix(c.gains.kp) << ", k_d = " << FormatMatrix(c.gains.kd)
-      << "): " << report->FailedCondition();
-    violations.push_back(v.str());
-  }
+  for (const GainViolation& v : GainViolations(scenario)) violations.push_back(v.what);
   return violations;
 }
 

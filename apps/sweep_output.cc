@@ -6,21 +6,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "csv_line.h"
 #include "figure_writer.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/sweep.h"
 
 namespace hytrack::app {
-namespace {
-
-std::vector<std::string> Cells(const std::string& line) {
-  std::vector<std::string> f;
-  std::stringstream ss(line);
-  for (std::string item; std::getline(ss, item, ',');) f.push_back(item);
-  return f;
-}
-
-}  // namespace
 
 // The columns after the axes' (SweepCsvHeader).
 enum Column : std::size_t {
@@ -92,12 +83,17 @@ void SweepOutput::Add(const std::string& rows) {
 void SweepOutput::AddLine(const std::string& line) {
   ++rows_;
   const std::size_t keys = definition_.axes.size();
-  const std::vector<std::string> f = Cells(line);
+  const std::vector<std::string> f = SplitCsvLine(line);
   if (f.size() < keys + kColumns - 1) throw std::runtime_error("a sweep row has too few columns: " + line);
   const std::string& law = f[keys + kController];
   converged_ += f[keys + kConverged] == "1";
   converged_by_law_[law] += f[keys + kConverged] == "1";
   reference_failures_ += f[keys + kStatus] == "reference_violates_assumption_1";
+  if (f[keys + kStatus] == "invalid_input" && invalid_rows_++ == 0) {
+    first_invalid_ = "at";
+    for (std::size_t a = 0; a < keys; ++a) first_invalid_ += (a ? ", " : " ") + definition_.axes[a].key + " = " + f[a];
+    first_invalid_ += " (" + law + "): " + f.back();
+  }
   if (!robustness_key_.empty()) AddRobustness(f);
   if (!heat_map_) return;
   std::ofstream& out = *maps_.at(law);
@@ -134,6 +130,11 @@ std::string SweepOutput::Finish(bool render) {
     if (!*out) throw std::runtime_error("writing " + map_prefix_ + name + ".dat failed");
   }
   std::string note;
+  if (invalid_rows_ > 0) {
+    note += "hytrack sweep: " + std::to_string(invalid_rows_) + " of " + std::to_string(rows_) +
+            (rows_ == 1 ? " run was" : " runs were") + " refused (status invalid_input, message in sweep.csv); the first " +
+            first_invalid_ + "\n";
+  }
   const FigureWriter figures(dir_);
   if (heat_map_) {
     const std::pair<std::string, std::string> labels{SweepAxisLabel(definition_.axes[map_axes_.first].key, units_),

@@ -35,7 +35,7 @@ class SweepOutput {
   /// One point's rows (RowsPerPoint() CSV lines, each with its newline), in grid order.
   void Add(const std::string& rows);
   /// Closes the files and, with figures, writes the scripts and renders them when `render`.
-  /// Returns the notes for stderr (gnuplot missing, runs ended by the reference).
+  /// Returns the notes for stderr (refused runs, gnuplot missing, runs ended by the reference).
   /// @throws std::runtime_error when a file cannot be written.
   std::string Finish(bool render);
 
@@ -61,7 +61,8 @@ class SweepOutput {
   std::filesystem::path dir_;
   std::vector<std::string> units_;
   std::ofstream csv_;
-  long rows_ = 0, converged_ = 0, reference_failures_ = 0;
+  long rows_ = 0, converged_ = 0, reference_failures_ = 0, invalid_rows_ = 0;
+  std::string first_invalid_;  // where the first refused run was, and why
   std::map<std::string, long> converged_by_law_;
   // heat map
   bool heat_map_ = false;

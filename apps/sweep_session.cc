@@ -78,8 +78,9 @@ int WriteOutput(const SweepCommandOptions& o, const SweepDefinition& definition,
     std::cout << "sweep: " << (whole ? "" : "part " + PartName(definition) + ": " + std::to_string(definition.PartPoints()) + " of ")
               << definition.Points() << " points x " << definition.RowsPerPoint()
               << (definition.RowsPerPoint() == 1 ? " controller" : " controllers") << " = " << runs << " runs in "
-              << seconds << " s (" << runs / std::max(seconds, 1e-9) << " runs/s, " << ranks << " process(es) x "
-              << std::max(1, o.threads) << " thread(s))";
+              << seconds << " s (" << runs / std::max(seconds, 1e-9) << " runs/s, " << ranks
+              << (ranks == 1 ? " process x " : " processes x ") << std::max(1, o.threads)
+              << (std::max(1, o.threads) == 1 ? " thread)" : " threads)");
     if (recorded_before > 0) std::cout << "; " << recorded_before << " points were recorded before (--resume)";
     {
       std::cout << "; converged from";

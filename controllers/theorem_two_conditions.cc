@@ -80,7 +80,12 @@ std::string TheoremTwoReport::Describe() const {
   line("lambda_max(P^-1 G'PG)", jump_max_ratio, "<= 1: V does not rise at a second impact (10b, 10c)",
        jump_max_ratio <= 1.0 + 1e-12);
   s << "    " << (restitution_matches ? "ok  " : "FAIL") << " the law's restitution is the plant's (V continuous at first impacts)\n";
-  if (linearization_exact) {
+  if (!restitution_matches) {
+    // With another ε in the law, V jumps at first impacts whatever the gains: the sampled jumps
+    // measure that mismatch (the line above), not a condition on P and the gains.
+    s << "    n/a  max (V+ - V-)/V- over " << samples << " sampled jumps with the model's impact law = "
+      << FormatShortest(sampled_jump_rise) << " (the law's eps is not the plant's: V jumps whatever the gains)\n";
+  } else if (linearization_exact) {
     line("max (V+ - V-)/V- over " + std::to_string(samples) + " sampled jumps with the model's impact law", sampled_jump_rise,
          "<= 1e-9: the linearised map is the impact map", sampled_jump_rise <= 1e-9);
   } else {

@@ -66,7 +66,8 @@ std::string TrackingEvaluation::Narrative(const SimulationResult& result) const 
   if (verdict == "no_reference") {
     s << "the plant ran alone (no reference): " << plant_impact_count << " impacts";
     if (sticking_count > 0) {
-      s << ", persistent contact " << sticking_count << " time(s) from t = " << sticking.front().start;
+      s << ", persistent contact " << sticking_count << (sticking_count == 1 ? " time" : " times")
+        << " from t = " << sticking.front().start;
       s << (StuckAtEnd() ? ", resting on the constraint at the end" : "");
     }
     s << ".";
@@ -79,10 +80,12 @@ std::string TrackingEvaluation::Narrative(const SimulationResult& result) const 
     return s.str();
   }
   if (sticking_count > 0) {
-    s << "the plant stuck to the constraint " << sticking_count << " time(s) and lifted off; ";
+    s << "the plant stuck to the constraint " << sticking_count << (sticking_count == 1 ? " time" : " times")
+      << " and lifted off; ";
   }
   if (sliding_count > 0) {
-    s << "it slid on a switching surface " << sliding_count << " time(s) for " << sliding_time
+    s << "it slid on a switching surface " << sliding_count << (sliding_count == 1 ? " time" : " times") << " for "
+      << sliding_time
       << " s in all; ";
   }
   if (!ideal_implementation) {

@@ -37,15 +37,17 @@ PeriodicImpactingReference::PeriodicImpactingReference(std::shared_ptr<const Mec
   const Eigen::VectorXd& q = options_.q_impact;
   const double gap = model_->CalcGap(q);
   if (std::fabs(gap) > 1e-9) {
-    throw std::invalid_argument("reference.q_impact: g_N(q*) = " + FormatShortest(gap) +
-                                ". Violated constraint: q* lies on the constraint (|g_N| <= 1e-9).");
+    throw std::invalid_argument("PeriodicReferenceOptions::q_impact = " + FormatVector(q) +
+                                ". Violated constraint: on the constraint, |g_N(q*)| <= 1e-9 (it is " +
+                                FormatShortest(gap) + ")");
   }
   Eigen::RowVectorXd W;
   model_->CalcGapJacobian(q, &W);
   const double gamma = W.dot(options_.v_pre);
   if (!(gamma < 0.0)) {
-    throw std::invalid_argument("reference.v_pre: W v- = " + FormatShortest(gamma) +
-                                ". Violated constraint: W v- < 0 (moving into the constraint at the impact).");
+    throw std::invalid_argument("PeriodicReferenceOptions::v_pre = " + FormatVector(options_.v_pre) +
+                                ". Violated constraint: moving into the constraint at the impact, W v- < 0 (it is " +
+                                FormatShortest(gamma) + ")");
   }
   v_post_ = ApplyImpactLaw(*model_, q, options_.v_pre, model_->restitution()).v_post;
   // End accelerations of the unforced model, so that u_ff = 0 at the impacts.
@@ -110,9 +112,11 @@ PeriodicImpactingReference::PeriodicImpactingReference(std::shared_ptr<const Mec
     }
   }
   if (!(min_gap_ > 0.0)) {
-    throw std::invalid_argument("reference: the flight from the impact at q* touches the constraint at tau = " +
-                                FormatShortest(min_gap_time_) + " s after the impact (g_N = " + FormatShortest(min_gap_) +
-                                "). Violated constraint: g_N > 0 on (0, T); give a larger |W v-|, a shorter period or another q*.");
+    throw std::invalid_argument("PeriodicReferenceOptions::period = " + FormatShortest(options_.period) +
+                                ". Violated constraint: the flight between impacts stays off the constraint, g_N > 0 on "
+                                "(0, period) (it touches the constraint at tau = " + FormatShortest(min_gap_time_) +
+                                " s after the impact, g_N = " + FormatShortest(min_gap_) +
+                                "); give a larger |W v-|, a shorter period or another q*");
   }
 }
 

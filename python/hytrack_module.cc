@@ -57,17 +57,41 @@ ScenarioDocument Document(const std::optional<std::string>& file, const std::opt
   return ScenarioDocument::FromText("", "(embedded paper scenario)");
 }
 
-// set= values: numbers, or words where the scenario file takes one ("synthesize", "bdf").
+// A scenario message about an override as Python wrote it: set['KEY'], not --set KEY.
+std::string AsSetKeyword(std::string message) {
+  const auto replace = [&message](const std::string& from, const std::string& to) {
+    for (std::size_t at = message.find(from); at != std::string::npos; at = message.find(from, at + to.size())) {
+      message.replace(at, from.size(), to);
+    }
+  };
+  replace("(set on the command line)", "(set in set=)");
+  replace(": --set ", ": set= ");
+  return message;
+}
+
+// set= values: what the scenario file takes at the key. Numbers; words ("synthesize", "bdf");
+// booleans; lists, tuples, dicts and NumPy arrays as the YAML (JSON) of their values.
 std::vector<ScenarioOverride> Overrides(const std::map<std::string, py::object>& set) {
   std::vector<ScenarioOverride> o;
   for (const auto& [key, value] : set) {
     if (py::isinstance<py::str>(value)) {
       o.emplace_back(key, value.cast<std::string>());
-    } else if (py::isinstance<py::float_>(value) || (py::isinstance<py::int_>(value) && !py::isinstance<py::bool_>(value))) {
+    } else if (py::isinstance<py::bool_>(value)) {
+      o.emplace_back(key, std::string(value.cast<bool>() ? "true" : "false"));
+    } else if (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)) {
       o.emplace_back(key, value.cast<double>());
+    } else if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) ||
+               py::isinstance<py::dict>(value) || py::hasattr(value, "tolist")) {
+      const py::object plain = py::hasattr(value, "tolist") ? value.attr("tolist")() : value;
+      try {
+        o.emplace_back(key, py::module_::import("json").attr("dumps")(plain).cast<std::string>());
+      } catch (const py::error_already_set&) {
+        throw std::invalid_argument("set['" + key + "'] = " + py::repr(value).cast<std::string>() +
+                                    ". Violated constraint: a list or map of numbers and words.");
+      }
     } else {
       throw std::invalid_argument("set['" + key + "'] = " + py::repr(value).cast<std::string>() +
-                                  ". Violated constraint: a number or a word.");
+                                  ". Violated constraint: a number, a word, a boolean, or a list or map of them.");
     }
   }
   return o;
@@ -338,7 +362,15 @@ PYBIND11_MODULE(hytrack, m) {
   m.doc() =
       "hytrack: tracking control of mechanical systems with a unilateral constraint and "
       "dissipative impacts (Biemond et al.). run() simulates a scenario, sweep() runs grids.";
-  py::register_exception<ScenarioFileError>(m, "ScenarioError", PyExc_ValueError);
+  // ScenarioError: a scenario's refusal, with the set= values named as such.
+  static py::exception<ScenarioFileError> scenario_error(m, "ScenarioError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ScenarioFileError& e) {
+      scenario_error(AsSetKeyword(e.what()).c_str());
+    }
+  });
 
   m.def("run", &Run, py::kw_only(), py::arg("file") = py::none(), py::arg("text") = py::none(),
         py::arg("scenario") = py::none(), py::arg("set") = std::map<std::string, py::object>{},

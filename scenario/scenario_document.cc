@@ -67,6 +67,12 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
     x0[o.key == "x1_0" ? 0 : 1] = value;
     return;
   }
+  YAML::Node parsed;
+  try {
+    parsed = Reader::OverrideValue(value);
+  } catch (const YAML::Exception& e) {
+    fail("a number, a word, or a YAML list or map (" + e.msg + ")");
+  }
   if (o.key == "controllers") {  // the whole list, as YAML text: [pd, {name: hybrid-pd, window: 0.1}]
     root["controllers"] = Reader(source).ControllerList(value);
     return;
@@ -102,7 +108,7 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
         list[i] = m;
         c.reset(list[i]);
       }
-      c[parts.back()] = value;
+      c[parts.back()] = parsed;
       found = true;
     }
     if (!found) {
@@ -135,9 +141,9 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
     node.reset(next);
   }
   if (node.IsSequence()) {
-    node[index(node, parts.back())] = value;
+    node[index(node, parts.back())] = parsed;
   } else {
-    node[parts.back()] = value;
+    node[parts.back()] = parsed;
   }
 }
 

@@ -195,7 +195,9 @@ void ScenarioBuilder::ReadModelSection(Fields& top, Scenario* s) {
     try {
       s->generated = std::make_shared<PeriodicImpactingReference>(s->model, ro);
     } catch (const std::invalid_argument& e) {
-      Fail(ref, "reference", "q_impact " + TextOf(ref["q_impact"]) + ", v_pre " + TextOf(ref["v_pre"]), e.what());
+      const std::string field = FieldOf(e.what());
+      const YAML::Node node = field.empty() ? YAML::Node(YAML::NodeType::Undefined) : ref[field];
+      Relocate(e.what(), Present(node) ? node : ref, field.empty() ? "reference" : "reference." + field);
     }
     s->reference = s->generated;
     s->q_impact = ro.q_impact;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <map>
 #include <mutex>
@@ -24,6 +25,19 @@
 
 namespace hytrack {
 namespace {
+
+// A point's refusal in the scenario's keys: the initial state a sweep writes into the problem
+// is x0.q and x0.v, its method solver.method.
+std::string InScenarioKeys(std::string message) {
+  for (const auto& [from, to] : {std::pair<const char*, const char*>{"HybridProblem::q0", "x0.q"},
+                                 {"HybridProblem::v0", "x0.v"},
+                                 {"SweepOptions::method", "solver.method"}}) {
+    for (std::size_t at = message.find(from); at != std::string::npos; at = message.find(from, at)) {
+      message.replace(at, std::strlen(from), to);
+    }
+  }
+  return message;
+}
 
 // One worker's scenario, rebuilt only when the point's overrides (the axes that are not the
 // initial state) differ from the last point's.
@@ -162,7 +176,7 @@ struct PointRunner {
       } catch (const std::exception& e) {
         row.status = "invalid_input";
         row.verdict = "invalid_input";
-        row.message = e.what();
+        row.message = InScenarioKeys(e.what());
       }
       rows.push_back(std::move(row));
     }

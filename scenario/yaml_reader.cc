@@ -17,8 +17,10 @@ void YamlReader::Fail(const YAML::Node& node, const std::string& key, const std:
   std::ostringstream m;
   m << source_ << ":";
   if (line > 0) m << line << ":";
-  m << " " << key << " = " << value << ". Violated constraint: " << rule << ".";
-  if (line == 0 && node.IsDefined() && node.IsScalar()) m << " (set on the command line)";
+  // One full stop: the rule's own, if it ends in one.
+  m << " " << key << " = " << value << ". Violated constraint: " << rule
+    << (!rule.empty() && rule.back() == '.' ? "" : ".");
+  if (line == 0 && Present(node)) m << " (set on the command line)";
   throw ScenarioFileError(m.str(), key, line);
 }
 
@@ -88,6 +90,12 @@ YAML::Node Unmarked(const YAML::Node& node) {
 }
 
 }  // namespace
+
+YAML::Node YamlReader::OverrideValue(const std::string& text) {
+  const std::size_t first = text.find_first_not_of(" \t");
+  if (first != std::string::npos && (text[first] == '[' || text[first] == '{')) return Unmarked(YAML::Load(text));
+  return YAML::Node(text);
+}
 
 std::string YamlReader::EntryName(const YAML::Node& entry) {
   if (entry.IsScalar()) return entry.Scalar();
@@ -168,9 +176,8 @@ Eigen::MatrixXd YamlReader::Gain(const YAML::Node& node, const std::string& key,
   if (node.IsSequence() && node.size() > 0 && node[0].IsScalar()) {
     if (static_cast<int>(node.size()) != n) {
       Fail(node, key, TextOf(node),
-           "a number, a list of " + std::to_string(n) + " numbers (the diagonal) or an " + std::to_string(n) + " x " +
-               std::to_string(n) + " matrix for the model's n = " + std::to_string(n) + " (it has " +
-               std::to_string(node.size()) + " entries)");
+           "a number, a list of n numbers (the diagonal) or an n x n matrix, for the model's n = " +
+               std::to_string(n) + " (it has " + std::to_string(node.size()) + " entries)");
     }
     return Vector(node, key, n).asDiagonal();
   }

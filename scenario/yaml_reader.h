@@ -88,6 +88,10 @@ class YamlReader {
   static bool Present(const YAML::Node& node) { return node.IsDefined() && !node.IsNull(); }
   /// The 1-based line of a node, 0 when it has none (written by --set).
   static int LineOf(const YAML::Node& node);
+  /// An override's value as a node without marks (so that its messages say "set on the command
+  /// line"): a YAML flow list or map ("[[1, 0], [0, 1]]", "{q: [0, 1]}") parsed, any other text
+  /// the scalar. @throws YAML::Exception for a malformed flow list or map.
+  static YAML::Node OverrideValue(const std::string& text);
   /// A value as written: 'scalar', or a list or map in flow style cut at 80 characters.
   static std::string TextOf(const YAML::Node& node);
   /// The law's name of a `controllers:` entry: the entry itself (`pd`) or its `name:`; "" for

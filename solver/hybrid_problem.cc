@@ -86,7 +86,7 @@ bool HybridProblem::IsValid(std::string* error) const {
 bool HybridProblem::IsAffine(std::string* why) const {
   std::string reason;
   if (!model->IsAffine()) {
-    reason = "the model '" + model->Describe() + "' is not affine and time-invariant between events";
+    reason = "the model '" + model->Describe() + "' is not";
   } else if (reference && NeedsReferenceTimeBasis() &&
              dynamic_cast<const PeriodicImpactingReference*>(reference.get()) == nullptr) {
     reason = reference_source == ReferenceSource::kClosedForm
@@ -98,7 +98,7 @@ bool HybridProblem::IsAffine(std::string* why) const {
     reason = "the law '" + law->Name() + "' is not affine";
   } else if (implementation.saturated()) {
     reason = "the continuous law is saturated (u_max), which is not affine; sample it "
-             "(implementation.sample_period > 0) or use adams or bdf";
+             "(implementation.sample_period > 0)";
   }
   if (reason.empty()) {
     const int n = model->num_dofs();
@@ -115,7 +115,7 @@ bool CheckMethodApplies(const HybridProblem& problem, IntegrationMethod method, 
   std::string why;
   if (method != IntegrationMethod::kAffine || problem.IsAffine(&why)) return true;
   return Violation(owner, field, "affine",
-                   "the model is affine and time-invariant between events; here " + why + " (use adams or bdf)", error);
+                   "the model is affine and time-invariant between events; here " + why + ". Use adams or bdf", error);
 }
 
 }  // namespace hytrack

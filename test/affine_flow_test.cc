@@ -214,7 +214,7 @@ TEST(AffineFlow, RefusesModelsThatAreNotAffine) {
   harmonic.amplitude = 1.0;
   harmonic.frequency = 2.0;
   const HybridProblem forced = FreePlant(std::make_shared<StandardForce>(harmonic), 0.5, State(1.0, 0.0), 1.0);
-  EXPECT_NE(message(forced).find("is not affine and time-invariant"), std::string::npos) << message(forced);
+  EXPECT_NE(message(forced).find("the model is affine and time-invariant between events; here the model 'plant"), std::string::npos) << message(forced);
 
   const HybridProblem callable = FreePlant(std::make_shared<CallableForce>([](double, double, double) { return -kG; }), 0.5, State(1.0, 0.0), 1.0);
   EXPECT_NE(message(callable).find("method = affine"), std::string::npos) << message(callable);

@@ -8,7 +8,7 @@ trap 'rm -rf "$dir"' EXIT
 args=(sweep --x1 0:4:5 --x2 -2:10:4 --set gains.kd=0.4:0.6:2 --no-plots)
 "$hytrack" "${args[@]}" -j 2 --out "$dir/threads" > "$dir/threads.log"
 "$mpiexec" -np 2 --oversubscribe --allow-run-as-root "$hytrack" "${args[@]}" --out "$dir/mpi" > "$dir/mpi.log"
-grep -q "2 process(es)" "$dir/mpi.log" || { echo "the MPI run did not use 2 ranks:"; cat "$dir/mpi.log"; exit 1; }
+grep -q "2 processes" "$dir/mpi.log" || { echo "the MPI run did not use 2 ranks:"; cat "$dir/mpi.log"; exit 1; }
 rows=$(($(wc -l < "$dir/mpi/sweep.csv") - 1))
 [ "$rows" -eq $((5 * 4 * 2 * 3)) ] || { echo "expected 120 rows, got $rows"; exit 1; }
 cmp "$dir/threads/sweep.csv" "$dir/mpi/sweep.csv"
@@ -35,7 +35,7 @@ arm=(sweep --scenario "$(dirname "$0")/../examples/scenarios/arm-floor.yaml" --s
 "$hytrack" "${arm[@]}" -j 1 --out "$dir/arm1" > /dev/null
 "$hytrack" "${arm[@]}" -j 2 --out "$dir/arm2" > /dev/null
 "$mpiexec" -np 2 --oversubscribe --allow-run-as-root "$hytrack" "${arm[@]}" --out "$dir/armmpi" > "$dir/armmpi.log"
-grep -q "2 process(es)" "$dir/armmpi.log" || { echo "the n-DOF MPI run did not use 2 ranks:"; cat "$dir/armmpi.log"; exit 1; }
+grep -q "2 processes" "$dir/armmpi.log" || { echo "the n-DOF MPI run did not use 2 ranks:"; cat "$dir/armmpi.log"; exit 1; }
 cmp "$dir/arm1/sweep.csv" "$dir/arm2/sweep.csv"
 cmp "$dir/arm1/sweep.csv" "$dir/armmpi/sweep.csv"
 cmp "$dir/arm1/roa_pd.dat" "$dir/armmpi/roa_pd.dat"

@@ -144,9 +144,15 @@ TEST(NDofCommand, BadNDofInputIsNamedAndNothingIsWritten) {
       {arm + "x0: {q: [-0.3, 0]}\n", "Violated constraint: outside the constraint: g_N(q0) >= 0"},
       {arm + "x0: {q: [0.6]}\n", "x0.q = [0.6]. Violated constraint: a list of 2 numbers for the model's n = 2 (it has 1)"},
       {"model: {type: planar_arm}\nreference: {q_impact: [0.3, -0.6], v_pre: [-1, 0], period: 0.8}\n",
-       "touches the constraint at tau = "},
+       "bad.yaml:2: reference.period = 0.8. Violated constraint: the flight between impacts stays off the constraint, "
+       "g_N > 0 on (0, period) (it touches the constraint at tau = "},
       {"model: {type: planar_arm}\nreference: {q_impact: [0.6, -1.0], v_pre: [-2, 0], period: 0.5}\n",
-       "Violated constraint: q* lies on the constraint"},
+       "bad.yaml:2: reference.q_impact = [0.6, -1]. Violated constraint: on the constraint, |g_N(q*)| <= 1e-9 (it is 0.0876"},
+      {"model: {type: planar_arm}\nreference: {q_impact: [0.6, -1.2], v_pre: [2, 0], period: 0.5}\n",
+       "bad.yaml:2: reference.v_pre = [2, 0]. Violated constraint: moving into the constraint at the impact, W v- < 0"},
+      {arm + "gains: {kp: [100, 80, 60]}\n",
+       "gains.kp = [100, 80, 60]. Violated constraint: a number, a list of n numbers (the diagonal) or an n x n matrix, "
+       "for the model's n = 2 (it has 3 entries)."},
       {"model: {type: linear, M: [[1, 2], [2, 1]], w: [1, 0]}\nreference: {q_impact: [0, 0], v_pre: [-1, 0]}\n",
        "M is positive definite"},
       {"model: {type: linear, M: [[1, 0], [0, 1]], w: [0, 0]}\nreference: {q_impact: [0, 0], v_pre: [-1, 0]}\n",
@@ -176,7 +182,32 @@ TEST(NDofCommand, BadNDofInputIsNamedAndNothingIsWritten) {
     EXPECT_EQ(r.code, 2) << c.yaml << r.output;
     EXPECT_NE(r.output.find(c.says), std::string::npos) << c.yaml << "\n" << r.output;
     EXPECT_FALSE(fs::exists(never)) << c.yaml;
+    // One full stop at the end of every refusal.
+    EXPECT_EQ(r.output.find(".."), std::string::npos) << r.output;
   }
+}
+
+TEST(NDofCommand, SetTakesListsAndItsRefusalsSaySo) {
+  const fs::path out = Temp("set-lists");
+  // A list is a gain's diagonal, a list of rows its matrix, as in the file.
+  for (const char* kp : {"[100,80]", "[[100,0],[0,80]]"}) {
+    const CliRun r = Hytrack("simulate " + kExamples + "arm-floor.yaml --controllers pd --set gains.kp=" + kp +
+                             " --t-end 1 --no-plots --out " + out.string());
+    EXPECT_EQ(r.code, 0) << kp << "\n" << r.output;
+    EXPECT_EQ(Summary(out)["scenario"]["controllers"][0]["kp"].dump(), "[[100.0,0.0],[0.0,80.0]]") << kp;
+  }
+  // A value --set wrote has no line in the file, even where the file has the key.
+  const CliRun e = Hytrack("simulate " + kExamples + "arm-floor.yaml --set model.restitution=1.5 --no-plots --out " + out.string());
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_NE(e.output.find("arm-floor.yaml: model.restitution = 1.5. Violated constraint: 0 < restitution <= 1. (set on the command line)"),
+            std::string::npos)
+      << e.output;
+  const CliRun broken = Hytrack("simulate " + kExamples + "arm-floor.yaml --set gains.kp=[100,80 --no-plots --out " + out.string());
+  EXPECT_EQ(broken.code, 2) << broken.output;
+  EXPECT_NE(broken.output.find("--set gains.kp = [100,80. Violated constraint: a number, a word, or a YAML list or map"),
+            std::string::npos)
+      << broken.output;
+  fs::remove_all(out);
 }
 
 }  // namespace
@@ -220,6 +251,23 @@ TEST(NDofCommand, SweepOverTwoInitialJointAnglesDrawsAHeatMap) {
   EXPECT_EQ(cli_test::Read(out / "sweep.csv"), cli_test::Read(one / "sweep.csv"));
   fs::remove_all(out);
   fs::remove_all(one);
+}
+
+TEST(NDofCommand, SweepPointsInsideTheConstraintAreRefusedInTheScenariosKeys) {
+  const fs::path out = Temp("sweep-inside");
+  const CliRun r = Hytrack("sweep --scenario " + kExamples + "arm-floor.yaml --controllers pd --set x0.q.0=-0.5:0.7:2 "
+                           "--set x0.q.1=-1.2:-1.2:1 --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string says = "x0.q = [-0.5, -1.2]. Violated constraint: outside the constraint: g_N(q0) >= 0";
+  EXPECT_NE(r.output.find("hytrack sweep: 1 of 2 runs were refused (status invalid_input, message in sweep.csv); the first at "
+                          "q1_0 = -0.5, q2_0 = -1.2 (pd): " + says),
+            std::string::npos)
+      << r.output;
+  const std::string csv = cli_test::Read(out / "sweep.csv");
+  EXPECT_NE(csv.find("-0.5,-1.2,pd,invalid_input,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(says), std::string::npos) << csv;
+  EXPECT_EQ(csv.find("HybridProblem"), std::string::npos) << csv;
+  fs::remove_all(out);
 }
 
 }  // namespace

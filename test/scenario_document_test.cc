@@ -276,7 +276,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"reference:\n  source: analytic\nsolver:\n  method: affine\n", "solver.method", 4,
                  "= affine. Violated constraint: the model is affine and time-invariant between events; here the reference is analytic"},
         BadInput{"plant:\n  force: '-10 + 0*t'\nsolver:\n  method: affine\n", "solver.method", 4,
-                 "here the model 'plant (1): expression '-10 + 0*t', restitution 0.5' is not affine"},
+                 "here the model 'plant (1): expression '-10 + 0*t', restitution 0.5' is not. Use adams or bdf."},
         BadInput{"gains:\n  kp: 0\n", "gains.kp", 2, "kp"},
         BadInput{"gains:\n  kd: -1\n", "gains.kd", 2, "kd"},
         BadInput{"gains:\n  restitution: 0\n", "gains.restitution", 2, "restitution"},

@@ -646,3 +646,43 @@ def test_a_python_law_that_needs_a_reference_says_so_without_one():
     with pytest.raises(ValueError, match=r"law 'mine': control\(\) returned nan .*no reference"):
         hytrack.run(file=os.path.join(EXAMPLES, "arm-drop.yaml"), controllers=["mine"],
                     laws={"mine": computed_torque_pd(100.0, 20.0)})
+
+
+def _same(python, written, path="summary"):
+    """Python's objects equal the JSON's: the same keys, lists for lists, NaN where null is NaN."""
+    if isinstance(written, dict):
+        assert isinstance(python, dict) and set(python) == set(written), path
+        for key in written:
+            _same(python[key], written[key], f"{path}.{key}")
+    elif isinstance(written, list):
+        assert isinstance(python, list) and len(python) == len(written), path
+        for i, (a, b) in enumerate(zip(python, written)):
+            _same(a, b, f"{path}[{i}]")
+    elif isinstance(written, float) and np.isnan(written):
+        assert np.isnan(python), path
+    else:
+        assert python == written and isinstance(python, bool) == isinstance(written, bool), path
+
+
+@pytest.mark.parametrize("scenario", [None, "arm-floor.yaml", "arm-drop.yaml"])
+def test_the_python_summary_is_the_summary_json_of_the_same_run(tmp_path, scenario):
+    import json
+    file = {} if scenario is None else {"file": os.path.join(EXAMPLES, scenario)}
+    out = hytrack.run(out=str(tmp_path / "o"), plots=False, set={"t_end": 3}, **file)
+    written = json.loads((tmp_path / "o" / "summary.json").read_text(), parse_constant=float)
+    _same(out["scenario"], written["scenario"], "scenario")
+    assert list(out["runs"]) == [c["name"] for c in written["controllers"]]
+    for run, summary in zip(out["runs"].values(), written["controllers"]):
+        _same(run["summary"], summary, summary["name"])
+
+
+def test_set_takes_what_the_scenario_file_takes_and_its_errors_say_set():
+    arm = os.path.join(EXAMPLES, "arm-floor.yaml")
+    rows = hytrack.run(file=arm, set={"gains.kp": [[100, 0], [0, 80]], "gains.P": "synthesize", "t_end": 1})
+    diagonal = hytrack.run(file=arm, set={"gains.kp": np.array([100.0, 80.0]), "gains.P": "synthesize", "t_end": 1})
+    for law in rows["runs"]:
+        assert np.array_equal(rows["runs"][law]["arc"]["q"], diagonal["runs"][law]["arc"]["q"]), law
+    with pytest.raises(ValueError, match=r"model.restitution = 1.5. Violated constraint: 0 < restitution <= 1. \(set in set=\)"):
+        hytrack.run(file=arm, set={"model.restitution": 1.5})
+    with pytest.raises(ValueError, match=r"gains.kp = \[1, 2, 3\]. Violated constraint: .*for the model's n = 2"):
+        hytrack.run(file=arm, set={"gains.kp": [1, 2, 3]})
