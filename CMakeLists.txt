@@ -72,6 +72,7 @@ add_library(hytrack
   models/paper_example.cc
   models/mechanical_model.cc
   models/impact_law.cc
+  models/impact_configuration.cc
   models/one_dof_plant.cc
   models/one_dof_reference.cc
   models/linear_mechanical_model.cc

@@ -16,7 +16,9 @@
 #include "hytrack/controllers/reference_spreading_law.h"
 #include "hytrack/controllers/theorem_two_conditions.h"
 #include "hytrack/controllers/tracking_error_measure.h"
+#include "hytrack/models/impact_configuration.h"
 #include "hytrack/models/one_dof_reference.h"
+#include "hytrack/models/validation.h"
 #include "hytrack/solver/extended_reference_builder.h"
 #include "hytrack/solver/simulator.h"
 #include "scenario_input.h"
@@ -184,6 +186,41 @@ void CheckReference(const Scenario& s, std::vector<std::string>* failed) {
        "largest relative change " + Num(defect) + " over 200 random states on the constraint near q*", failed);
 }
 
+// --solve-impact-configuration: the model alone (no reference, no law), so that a q_impact off the
+// constraint does not stop the search for one on it.
+int SolveImpact(const CheckOptions& o) {
+  Scenario s;
+  ImpactConfiguration c;
+  try {
+    std::vector<ScenarioOverride> overrides = ParseSetArguments(o.sets);
+    overrides.emplace_back("reference", std::string("none"));
+    overrides.emplace_back("controllers", std::string("[none]"));
+    s = LoadScenarioDocument(o.scenario).Build(overrides);
+    const Eigen::VectorXd guess = Eigen::Map<const Eigen::VectorXd>(o.impact_guess.data(), static_cast<Eigen::Index>(o.impact_guess.size()));
+    try {
+      c = SolveImpactConfiguration(*s.model, guess);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("--solve-impact-configuration: " + std::string(e.what()));
+    }
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hytrack check: " << e.what() << "\n";
+    return 2;
+  }
+  std::cout << "Model: " << s.model->Describe() << "\n";
+  if (!c.converged) {
+    std::cout << "no configuration on the constraint found near q = " << FormatVector(c.q) << " after " << c.iterations
+              << " Newton steps: g_N = " << FormatShortest(c.gap) << ", W = " << FormatVector(c.W.transpose())
+              << " (W vanishes or the steps stalled; try another guess)\n";
+    return 1;
+  }
+  std::cout << "q* = " << FormatVector(c.q) << ": g_N(q*) = " << FormatShortest(c.gap) << " after " << c.iterations
+            << " Newton steps, |q* - guess| = " << FormatShortest((c.q - Eigen::Map<const Eigen::VectorXd>(o.impact_guess.data(), c.q.size())).norm())
+            << "\nW(q*) = " << FormatVector(c.W.transpose()) << ": a pre-impact velocity v_pre needs W v_pre < 0, e.g. -W^T / |W| = "
+            << FormatVector((-c.W.transpose() / c.W.norm()).array() + 0.0) << " times a speed\n"
+            << "in the scenario: reference: {q_impact: " << FormatVector(c.q) << ", v_pre: ..., period: ...}\n";
+  return 0;
+}
+
 }  // namespace
 
 CLI::App* AddCheckCommand(CLI::App& app, CheckOptions* o) {
@@ -193,10 +230,15 @@ CLI::App* AddCheckCommand(CLI::App& app, CheckOptions* o) {
       "(12), and Assumption 1 for the reference over the horizon.");
   cmd->add_option("FILE", o->scenario, "YAML scenario file (default: the paper's example)")->check(CLI::ExistingFile);
   cmd->add_option("--set", o->sets, "KEY=VALUE: override a scenario key (repeatable)");
+  cmd->add_option("--solve-impact-configuration", o->impact_guess,
+                  "Q1,...,QN: find q* on the constraint (g_N(q*) = 0) near this guess, for reference.q_impact, "
+                  "instead of the checks (the scenario's reference is not needed)")
+      ->delimiter(',');
   return cmd;
 }
 
 int RunCheck(const CheckOptions& o) {
+  if (!o.impact_guess.empty()) return SolveImpact(o);
   Scenario s;
   try {
     s = LoadScenarioDocument(o.scenario).Build(ParseSetArguments(o.sets));  // valid by construction

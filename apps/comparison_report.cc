@@ -3,10 +3,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 
 #include "hytrack/controllers/controller_registry.h"
+#include "hytrack/models/urdf_arm.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/solver/hybrid_arc.h"
 
@@ -168,6 +170,19 @@ json ScenarioJson(const Scenario& s) {
                 {"restitution", model.restitution()},
                 {"describe", model.Describe()},
                 {"units", units}};
+  if (const auto* urdf = dynamic_cast<const UrdfArm*>(&model)) {
+    // What reconstructs the arm: the file and the keys of its scenario section.
+    const UrdfArmOptions& o = urdf->options();
+    j["model"]["urdf"] = {{"file", std::filesystem::absolute(o.path).lexically_normal().string()},
+                          {"robot", urdf->robot()},
+                          {"base_link", o.base_link},
+                          {"tip_link", o.tip_link},
+                          {"constraint_link", o.constraint_link.empty() ? o.tip_link : o.constraint_link},
+                          {"axis", std::string(1, "xyz"[o.axis])},
+                          {"offset", o.offset},
+                          {"gravity", {o.gravity.x(), o.gravity.y(), o.gravity.z()}},
+                          {"joints", urdf->JointNames()}};
+  }
   if (s.reference) {
     j["reference"] = {{"source", ToString(s.reference_source)},
                       {"describe", s.reference->Describe()},

@@ -197,6 +197,36 @@ double UrdfArm::CalcGapBias(const ConstVectorRef& q, const ConstVectorRef& v) co
   return jdot_qdot.vel(options_.axis);
 }
 
+std::string UrdfArm::CoordinateUnit(int i) const {
+  int k = 0;
+  for (const KDL::Segment& segment : kdl_->chain.segments) {
+    const KDL::Joint& j = segment.getJoint();
+    if (j.getType() == KDL::Joint::None) continue;
+    if (k++ == i) {
+      switch (j.getType()) {
+        case KDL::Joint::TransAxis:
+        case KDL::Joint::TransX:
+        case KDL::Joint::TransY:
+        case KDL::Joint::TransZ:
+          return "m";
+        default:
+          return "rad";
+      }
+    }
+  }
+  return "";
+}
+
+const std::string& UrdfArm::robot() const { return kdl_->robot; }
+
+std::vector<std::string> UrdfArm::JointNames() const {
+  std::vector<std::string> names;
+  for (const KDL::Segment& segment : kdl_->chain.segments) {
+    if (segment.getJoint().getType() != KDL::Joint::None) names.push_back(segment.getJoint().getName());
+  }
+  return names;
+}
+
 std::string UrdfArm::Describe() const {
   return "urdf(" + options_.path + ", robot '" + kdl_->robot + "', " + std::to_string(num_dofs()) + " joints, constraint on " +
          "xyz"[options_.axis] + " of '" + (options_.constraint_link.empty() ? options_.tip_link : options_.constraint_link) +

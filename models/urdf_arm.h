@@ -2,6 +2,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -49,7 +50,15 @@ class UrdfArm final : public MechanicalModel {
   void CalcGapJacobian(const ConstVectorRef& q, Eigen::RowVectorXd* W) const override;
   double CalcGapBias(const ConstVectorRef& q, const ConstVectorRef& v) const override;
   double restitution() const override { return options_.restitution; }
+  /// rad for a revolute or continuous joint, m for a prismatic one.
+  std::string CoordinateUnit(int i) const override;
   std::string Describe() const override;
+
+  const UrdfArmOptions& options() const { return options_; }
+  /// The robot's name in the URDF.
+  const std::string& robot() const;
+  /// The names of the joints that are the coordinates q1…qn, base to tip.
+  std::vector<std::string> JointNames() const;
 
  private:
   struct Kdl;  // the chains and solvers (KDL types stay out of this header)

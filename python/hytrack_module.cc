@@ -27,6 +27,7 @@
 #include "hytrack/models/standard_force.h"
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/comparison.h"
+#include "hytrack/models/impact_configuration.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep.h"
 #include "comparison_output.h"
@@ -484,4 +485,31 @@ finish.)doc");
         },
         py::arg("P"), py::arg("kp"), py::arg("kd"),
         "Theorem 2's conditions: P = P^T > 0 and the LMI (13) for gains kp, kd.");
+  m.def("impact_configuration",
+        [](const std::vector<double>& guess, const std::optional<std::string>& file, const std::optional<std::string>& text,
+           const std::optional<py::dict>& scenario, const std::map<std::string, py::object>& set) {
+          // The model alone: the scenario's reference (its q_impact may be what is sought) and
+          // laws are not built.
+          std::vector<ScenarioOverride> overrides = Overrides(set);
+          overrides.emplace_back("reference", std::string("none"));
+          overrides.emplace_back("controllers", std::string("[none]"));
+          const Scenario s = Document(file, text, scenario).Build(overrides);
+          const ImpactConfiguration c = SolveImpactConfiguration(
+              *s.model, Eigen::Map<const Eigen::VectorXd>(guess.data(), static_cast<Eigen::Index>(guess.size())));
+          const auto array = [](const double* x, Eigen::Index n) {
+            return py::array_t<double>(static_cast<py::ssize_t>(n), x);
+          };
+          py::dict d;
+          d["q"] = array(c.q.data(), c.q.size());
+          d["gap"] = c.gap;
+          d["W"] = array(c.W.data(), c.W.size());
+          d["iterations"] = c.iterations;
+          d["converged"] = c.converged;
+          return d;
+        },
+        py::arg("guess"), py::kw_only(), py::arg("file") = py::none(), py::arg("text") = py::none(),
+        py::arg("scenario") = py::none(), py::arg("set") = std::map<std::string, py::object>{},
+        "q* on the constraint, g_N(q*) = 0, near `guess` for the scenario's model (Newton's minimum-norm "
+        "steps; the reference is not needed): {q, gap, W, iterations, converged}. As `hytrack check "
+        "--solve-impact-configuration`; q* is a reference's q_impact.");
 }

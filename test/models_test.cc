@@ -15,6 +15,7 @@
 
 #include "hytrack/models/callable_mechanical_model.h"
 #include "hytrack/models/expression_mechanical_model.h"
+#include "hytrack/models/impact_configuration.h"
 #include "hytrack/models/impact_law.h"
 #include "hytrack/models/linear_mechanical_model.h"
 #include "hytrack/models/periodic_impacting_reference.h"
@@ -182,6 +183,36 @@ TEST(ImpactLaw, ContactForceIsThePapersForOneDofAndKeepsTheArmOnTheFloor) {
   const VectorXd a = Acceleration(arm, 0.0, q, v, (VectorXd(2) << 1.0, -2.0).finished(), true, &lambda);
   EXPECT_NEAR(W.dot(a) + arm.CalcGapBias(q, v), 0.0, 1e-12);
   EXPECT_DOUBLE_EQ(lambda, ContactForce(arm, 0.0, q, v, (VectorXd(2) << 1.0, -2.0).finished()));
+}
+
+// For a plane g_N = wᵀq − c, the minimum-norm Newton step is the orthogonal projection.
+TEST(ImpactConfiguration, IsTheOrthogonalProjectionOntoAPlane) {
+  LinearMechanicalParameters p;
+  p.M = MatrixXd::Identity(3, 3);
+  p.w = (VectorXd(3) << 1.0, -2.0, 0.5).finished();
+  p.c = 0.3;
+  const LinearMechanicalModel model(p);
+  const VectorXd guess = (VectorXd(3) << 0.7, 0.1, -0.4).finished();
+  const ImpactConfiguration c = SolveImpactConfiguration(model, guess);
+  ASSERT_TRUE(c.converged);
+  const VectorXd projection = guess - (p.w.dot(guess) - p.c) / p.w.squaredNorm() * p.w;
+  EXPECT_LE((c.q - projection).norm(), 1e-15);
+  EXPECT_LE(std::fabs(c.gap), 1e-12);
+  EXPECT_THROW(SolveImpactConfiguration(model, VectorXd::Zero(2)), std::invalid_argument);
+}
+
+// On the arm's curved constraint (the tip's height) q* lies on it, and near it q* − guess is
+// normal to it (first-order nearest point).
+TEST(ImpactConfiguration, LandsOnTheArmsFloorAlongItsNormal) {
+  const PlanarArm arm;
+  for (const VectorXd& guess : {(VectorXd(2) << 0.6, -1.0).finished(), (VectorXd(2) << 0.3, -0.55).finished(),
+                                (VectorXd(2) << -0.2, 0.5).finished()}) {
+    const ImpactConfiguration c = SolveImpactConfiguration(arm, guess);
+    ASSERT_TRUE(c.converged) << guess.transpose();
+    EXPECT_LE(std::fabs(arm.CalcGap(c.q)), 1e-12);
+    const VectorXd d = c.q - guess, n = c.W.transpose() / c.W.norm();
+    EXPECT_GE(std::fabs(d.dot(n)), (1.0 - 0.05) * d.norm()) << guess.transpose();
+  }
 }
 
 TEST(ImpactLaw, RefusesAMassMatrixThatIsNotPositiveDefiniteAndAZeroGradient) {

@@ -214,6 +214,24 @@ TEST(NDofCommand, SetTakesListsAndItsRefusalsSaySo) {
 
 namespace {
 
+// The q* it prints lies on the floor: a scenario built from it is accepted as a reference.
+TEST(NDofCommand, CheckSolvesForAnImpactConfigurationOnTheConstraint) {
+  const CliRun r = Hytrack("check " + kExamples + "arm-floor.yaml --solve-impact-configuration 0.6,-1.0");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::size_t at = r.output.find("q* = [");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const std::string q = r.output.substr(at + 5, r.output.find(']', at) - at - 4);
+  const fs::path file = Temp("solved.yaml"), out = Temp("solved");
+  std::ofstream(file) << "model: {type: planar_arm}\nreference: {q_impact: " << q << ", v_pre: [-2, 0], period: 0.5}\n";
+  const CliRun run = Hytrack("simulate " + file.string() + " --t-end 1 --no-plots --out " + out.string());
+  EXPECT_EQ(run.code, 0) << q << "\n" << run.output;
+  const CliRun wrong = Hytrack("check " + kExamples + "arm-floor.yaml --solve-impact-configuration 0.6");
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_NE(wrong.output.find("--solve-impact-configuration: guess = [0.6]. Violated constraint: 2 finite numbers"), std::string::npos)
+      << wrong.output;
+  fs::remove_all(out);
+}
+
 TEST(NDofCommand, CheckReportsAssumptionOneForTheGeneratedReference) {
   const CliRun r = Hytrack("check " + kExamples + "arm-floor.yaml");
   // As for 1 DOF, only the mirror law fails: its ε = 1 is not the arm's 0.7. Law (12) holds

@@ -686,3 +686,14 @@ def test_set_takes_what_the_scenario_file_takes_and_its_errors_say_set():
         hytrack.run(file=arm, set={"model.restitution": 1.5})
     with pytest.raises(ValueError, match=r"gains.kp = \[1, 2, 3\]. Violated constraint: .*for the model's n = 2"):
         hytrack.run(file=arm, set={"gains.kp": [1, 2, 3]})
+
+
+def test_impact_configuration_lies_on_the_constraint_and_makes_a_reference():
+    arm = os.path.join(EXAMPLES, "arm-floor.yaml")
+    c = hytrack.impact_configuration([0.6, -1.0], file=arm)
+    assert c["converged"] and abs(c["gap"]) <= 1e-12
+    l1 = l2 = 0.5  # the tip's height l1 sin q1 + l2 sin(q1 + q2) is zero
+    assert abs(l1 * np.sin(c["q"][0]) + l2 * np.sin(c["q"][0] + c["q"][1])) <= 1e-12
+    out = hytrack.run(text="model: {type: planar_arm}\nreference: {q_impact: %s, v_pre: [-2, 0], period: 0.5}\n"
+                      % list(c["q"]), set={"t_end": 1})
+    assert out["runs"]["pd"]["summary"]["status"] == "reached_end"
