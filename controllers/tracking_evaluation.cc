@@ -23,6 +23,8 @@ bool TrackingEvaluationOptions::IsValid(std::string* error) const {
           Violation(kStruct, "rate_fit_start", FormatShortest(rate_fit_start),
                     "0 <= rate_fit_start < 1", error)) &&
          CheckNonNegative(kStruct, "lyapunov_floor", lyapunov_floor, error) &&
+         (rate_fit_bins >= 3 ||
+          Violation(kStruct, "rate_fit_bins", std::to_string(rate_fit_bins), "rate_fit_bins >= 3", error)) &&
          CheckNonNegative(kStruct, "ultimate_window", ultimate_window, error) &&
          CheckNonNegative(kStruct, "horizon_tolerance", horizon_tolerance, error) &&
          (list_cap >= 1 ||

@@ -35,10 +35,15 @@ struct TrackingEvaluationOptions {
   /// Converged when d_ε at the end ≤ converged_ratio · max(1, d_ε at the start) and the plant
   /// is not stuck at the end, with the run having reached its end.
   double converged_ratio = 1e-3;
-  /// The decay rate of d_ε is fitted (least squares on log d_ε) over grid rows with
-  /// t ≥ t0 + rate_fit_start · (t_end − t0), t_end the requested horizon
-  /// (SimulationResult::requested_end), so that a streamed run can sum as it goes.
+  /// The decay rate of d_ε is fitted over the grid rows of the window
+  /// [t0 + rate_fit_start · (t_end − t0), t_end], t_end the requested horizon
+  /// (SimulationResult::requested_end): the window in rate_fit_bins equal bins, the largest d_ε
+  /// of each (its envelope), and the Theil–Sen slope (the median of the slopes between every
+  /// two bins) of their logarithms. Robust to the bumps that impact-time mismatches put on d_ε,
+  /// and kept as a streamed run goes (a few numbers, no series).
   double rate_fit_start = 0.5;
+  /// Bins of the rate fit's window, ≥ 3.
+  int rate_fit_bins = 20;
   /// Relative rises of V are measured only where V ≥ lyapunov_floor · V(t0): below it V is at
   /// the level of the integration error.
   double lyapunov_floor = 1e-14;
@@ -62,7 +67,7 @@ struct TrackingEvaluationOptions {
   /// Fit TrackingEvaluation::observed_rate for every run. False fits it only when the verdict
   /// needs it (a run that reached t_end neither converged nor stuck), NaN otherwise: a sweep,
   /// whose rows report the verdict and time_to_converge but no rate. The rows of the last
-  /// ultimate_window then cost no square root and no logarithm each (the same numbers to the bit).
+  /// ultimate_window then cost no square root each (the same numbers to the bit).
   bool always_fit_rate = true;
   /// Impacts of either copy later than t_end − horizon_tolerance · max(1 s, t_end − t0) are at
   /// the horizon: they are in the arc and the event log but not in the impact lists, counts and
@@ -105,7 +110,7 @@ struct TrackingEvaluation {
   double d_eps_ultimate = 0.0;
   double ultimate_window = 0.0;       ///< the window it was measured over [s]
   bool ideal_implementation = true;   ///< as in the options
-  double observed_rate = 0.0;  ///< fitted exponential decay rate of d_ε [1/s]; NaN if unfit
+  double observed_rate = 0.0;  ///< decay rate of d_ε's envelope [1/s] (TrackingEvaluationOptions::rate_fit_start); NaN if unfit
   // The lists keep their first TrackingEvaluationOptions::list_cap entries; the counts are exact.
   std::vector<double> reference_impacts;
   std::vector<double> plant_impacts;
@@ -142,8 +147,9 @@ struct TrackingEvaluation {
   /// `converged` alone reads a slow law as a small basin):
   ///  - "converged": the criterion above holds at the end;
   ///  - "converging": it does not yet, but the run reached its end off the constraint and d_ε
-  ///    decays (fitted rate > 0 and d_ε(end) < d_ε(0)); time_to_converge says when the fitted
-  ///    rate would meet the criterion;
+  ///    decays: the fitted envelope at least halves over the fit window (rate · window ≥ ln 2)
+  ///    and d_ε(end) < d_ε(0); time_to_converge says when the fitted rate would meet the
+  ///    criterion;
   ///  - "stuck": the plant rests on the constraint at the end (d_ε cannot decay there);
   ///  - "not_converging": reached the end with d_ε not decaying;
   ///  - "ended_early": the run stopped before t_end (the status says why);

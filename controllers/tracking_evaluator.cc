@@ -22,6 +22,8 @@ TrackingEvaluator::TrackingEvaluator(const TrackingYardstick& yardstick, const T
     : yardstick_(yardstick),
       options_((ThrowIfInvalid(options), options)),
       fit_from_(t0 + options.rate_fit_start * (t_end - t0)),
+      fit_to_(t_end),
+      fit_bins_(static_cast<std::size_t>(options.rate_fit_bins), 0.0),
       horizon_from_(t_end - options.horizon_tolerance * std::max(1.0, t_end - t0)),
       late_from_(t_end - options.ultimate_window),
       deferred_(!options.keep_series && !options.always_fit_rate) {
@@ -106,9 +108,9 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   const bool grid = s.kind == SampleKind::kGrid;
   if (late) {
     late_rows_.push_back(LateRow{s.t, squared, grid});
-    if (!deferred_ && grid) AddToFit(s.t, last_.d_eps);
+    if (grid) AddToFit(s.t, squared);
   } else {
-    if (grid) AddToFit(s.t, last_.d_eps);
+    if (grid) AddToFit(s.t, squared);
     // A row older than ultimate_window before this one can never be in the final window.
     while (!window_max_.empty() && window_max_.back().second <= last_.d_eps) window_max_.pop_back();
     window_max_.emplace_back(s.t, last_.d_eps);
@@ -121,15 +123,40 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   ++ev_.rows;
 }
 
-// The least-squares sums of log d_ε against t (d ≈ C e^{−rate t}) over the fit window.
-void TrackingEvaluator::AddToFit(double t, double d_eps) {
-  if (t < fit_from_ || !(d_eps > 0.0)) return;
-  const double y = std::log(d_eps);
-  fit_n_ += 1;
-  fit_t_ += t;
-  fit_y_ += y;
-  fit_tt_ += t * t;
-  fit_ty_ += t * y;
+// The largest d_ε² of each bin of the fit window: the envelope of d_ε, which decays at d_ε's
+// rate whatever its dips at impact-time mismatches.
+void TrackingEvaluator::AddToFit(double t, double squared) {
+  if (t < fit_from_ || !(squared > 0.0) || !(fit_to_ > fit_from_)) return;
+  const double bins = static_cast<double>(fit_bins_.size());
+  const std::size_t k = static_cast<std::size_t>(std::min(bins - 1.0, std::floor((t - fit_from_) / (fit_to_ - fit_from_) * bins)));
+  fit_bins_[k] = std::max(fit_bins_[k], squared);
+}
+
+// The Theil–Sen slope of log(envelope) against the bins' centres: the median of the slopes
+// between every two bins. A bump (an impact-time mismatch, a late rise) moves the slopes of its
+// own bin only, so up to about 29 % of the bins can be off without moving the median much.
+// NaN with fewer than three bins that have rows.
+double TrackingEvaluator::FitRate() const {
+  const double width = (fit_to_ - fit_from_) / static_cast<double>(fit_bins_.size());
+  std::vector<std::pair<double, double>> points;
+  for (std::size_t k = 0; k < fit_bins_.size(); ++k) {
+    if (fit_bins_[k] > 0.0) points.emplace_back(fit_from_ + (static_cast<double>(k) + 0.5) * width, 0.5 * std::log(fit_bins_[k]));
+  }
+  if (points.size() < 3) return kNaN;
+  std::vector<double> slopes;
+  slopes.reserve(points.size() * (points.size() - 1) / 2);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    for (std::size_t j = i + 1; j < points.size(); ++j) {
+      slopes.push_back((points[j].second - points[i].second) / (points[j].first - points[i].first));
+    }
+  }
+  const std::size_t mid = slopes.size() / 2;
+  std::nth_element(slopes.begin(), slopes.begin() + static_cast<std::ptrdiff_t>(mid), slopes.end());
+  double median = slopes[mid];
+  if (slopes.size() % 2 == 0) {
+    median = 0.5 * (median + *std::max_element(slopes.begin(), slopes.begin() + static_cast<std::ptrdiff_t>(mid)));
+  }
+  return -median;
 }
 
 // The largest d_ε of the late rows at or after `from`: the root of the largest square (sqrt is
@@ -311,15 +338,7 @@ TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
   ev_.converged = ev_.rows > 0 && result.ReachedEnd() && !ev_.StuckAtEnd() && ev_.d_eps_final <= target;
   const bool rate_decides = !ev_.converged && ev_.rows > 0 && result.ReachedEnd() && !ev_.StuckAtEnd();
   ev_.observed_rate = kNaN;
-  if (options_.always_fit_rate || rate_decides) {
-    if (deferred_) {
-      for (const LateRow& row : late_rows_) {  // in row order, after the earlier rows' sums
-        if (row.grid) AddToFit(row.t, std::sqrt(row.squared));
-      }
-    }
-    const double den = fit_n_ * fit_tt_ - fit_t_ * fit_t_;
-    ev_.observed_rate = (fit_n_ < 3 || den <= 0.0) ? kNaN : -(fit_n_ * fit_ty_ - fit_t_ * fit_y_) / den;
-  }
+  if (options_.always_fit_rate || rate_decides) ev_.observed_rate = FitRate();
   ev_.time_to_converge = kNaN;
   if (ev_.converged) {
     ev_.verdict = "converged";
@@ -327,7 +346,9 @@ TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
     ev_.verdict = "ended_early";
   } else if (ev_.StuckAtEnd()) {
     ev_.verdict = "stuck";
-  } else if (std::isfinite(ev_.observed_rate) && ev_.observed_rate > 0.0 && ev_.d_eps_final < ev_.d_eps_initial) {
+  } else if (std::isfinite(ev_.observed_rate) && ev_.observed_rate * (fit_to_ - fit_from_) >= std::log(2.0) &&
+             ev_.d_eps_final < ev_.d_eps_initial) {
+    // Decaying: the fitted envelope at least halves over the fit window.
     ev_.verdict = "converging";
     ev_.time_to_converge = result.end_time + std::log(ev_.d_eps_final / target) / ev_.observed_rate;
   } else {

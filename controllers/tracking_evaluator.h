@@ -91,16 +91,18 @@ class TrackingEvaluator : public ArcObserver {
   bool previous_has_reference_ = false;
   double previous_v_ = 0.0;
   double floor_ = 0.0;  // options.lyapunov_floor · V(t0)
-  double fit_n_ = 0.0, fit_t_ = 0.0, fit_y_ = 0.0, fit_tt_ = 0.0, fit_ty_ = 0.0;
+  // The rate fit's window [fit_from_, fit_to_] in rate_fit_bins bins, each with the largest
+  // d_ε² of its grid rows (0: none yet).
+  const double fit_to_;
+  std::vector<double> fit_bins_;
   // d_ε over the trailing ultimate_window: a decreasing deque of (t, d_ε), front the max, for
   // the rows before t_end − ultimate_window. The rows after it (late_from_), which are in the
   // final window whenever the run reaches t_end, are kept as they come, without comparisons,
   // and Finish takes the max over both of the rows in the final window.
   std::deque<std::pair<double, double>> window_max_;
   const double late_from_;
-  // A late row keeps d_ε²: its root is taken when asked (last(), LateMax); with `deferred_` (no
-  // series kept, always_fit_rate false) the row's logarithm for the fit too, at Finish in row
-  // order (the same sums to the bit).
+  // A late row keeps d_ε²: with `deferred_` (no series kept, always_fit_rate false) its root is
+  // taken only when asked (last(), LateMax).
   struct LateRow {
     double t = 0.0;
     double squared = 0.0;
@@ -108,7 +110,8 @@ class TrackingEvaluator : public ArcObserver {
   };
   const bool deferred_;
   std::vector<LateRow> late_rows_;
-  void AddToFit(double t, double d_eps);
+  void AddToFit(double t, double squared);
+  double FitRate() const;
   double LateMax(double from) const;
 
   // Impacts.

@@ -122,7 +122,7 @@ struct PointRunner {
         SimulatorOptions solver = s.solver;
         solver.output_dt = options.output_dt;
         ControllerSpec spec = Spec(name);
-        // d_eps_ultimate needs d_ε over the last window: a grid there only (300 rows).
+        // d_eps_ultimate needs d_ε over the last window (300 rows), the rate fit over its window.
         TrackingEvaluationOptions streamed;
         streamed.keep_series = false;
         streamed.lyapunov = false;         // no rise of V is in a sweep row
@@ -131,6 +131,9 @@ struct PointRunner {
         if (solver.output_dt <= 0.0) {
           solver.output_dt = evaluation.ultimate_window / 300.0;
           solver.output_from = s.t_end - evaluation.ultimate_window;
+          // The rate fit's window, which starts earlier: 4 rows per bin of it.
+          const double fit_window = (1.0 - evaluation.rate_fit_start) * (s.t_end - s.t0);
+          solver.output_dt_before = fit_window / (4.0 * evaluation.rate_fit_bins);
         }
         solver.record_inputs = false;  // the rows serve d_ε only
         for (std::size_t a = 0; a < values.size(); ++a) spec.parameters[grid.axes()[a].key] = values[a];

@@ -2,12 +2,15 @@
 // equals the corresponding single run.
 
 #include <cmath>
+#include <map>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "hytrack/models/validation.h"
 #include "hytrack/scenario/comparison.h"
 #include "hytrack/scenario/sweep.h"
 
@@ -128,6 +131,46 @@ TEST(Sweep, RejectsBadOptionsAndPropagatesSinkFailures) {
   o.threads = 2;
   EXPECT_THROW(RunSweep(doc, o, [](const SweepRow&) { throw std::runtime_error("disk full"); }),
                std::runtime_error);
+}
+
+}  // namespace
+}  // namespace hytrack
+
+namespace hytrack {
+namespace {
+
+// The verdict at t_end is what a run three times as long shows: "converged" or "converging" at
+// 20 s exactly when the run to 60 s converges. At ε = 0.8 (G = 9.81, launch speed 4, the closed
+// form) the mirror law's d_ε falls a hundredfold over the fit window with bumps where the impact
+// times mismatch; the fit of its envelope reads through them.
+TEST(SweepVerdict, AgreesWithARunThreeTimesAsLong) {
+  const ScenarioDocument doc = ScenarioDocument::FromText(
+      "plant: {restitution: 0.8, force: '-9.81'}\n"
+      "bouncing_ball: {gravity: 9.81, restitution: 0.8, launch_speed: 4}\n"
+      "reference: {source: analytic}\n"
+      "controllers: [pd, ideal, dissipative]\n",
+      "<eps 0.8>");
+  std::mt19937 seed(7);
+  std::uniform_real_distribution<double> position(0.0, 5.0), velocity(-5.0, 15.0);
+  int decided = 0;
+  for (int k = 0; k < 30; ++k) {
+    const double x1 = position(seed), x2 = velocity(seed);
+    std::map<std::string, std::string> verdict[2];
+    for (int h = 0; h < 2; ++h) {
+      SweepOptions o;
+      o.axes = {SweepAxis::Parse("x1_0=" + FormatShortest(x1)), SweepAxis::Parse("x2_0=" + FormatShortest(x2)),
+                SweepAxis::Parse(std::string("t_end=") + (h == 0 ? "20" : "60"))};
+      for (const SweepRow& r : Collect(doc, o)) verdict[h][r.controller] = r.verdict;
+    }
+    for (const auto& [law, at_20] : verdict[0]) {
+      const std::string& at_60 = verdict[1][law];
+      const bool says = at_20 == "converged" || at_20 == "converging";
+      EXPECT_EQ(says, at_60 == "converged") << law << " from (" << x1 << ", " << x2 << "): " << at_20 << " at 20 s, "
+                                             << at_60 << " at 60 s";
+      decided += at_20 == "converging";
+    }
+  }
+  EXPECT_GT(decided, 0);  // the rate decided some verdicts
 }
 
 }  // namespace
