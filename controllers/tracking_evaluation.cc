@@ -56,6 +56,20 @@ TrackingEvaluation EvaluateTracking(const SimulationResult& result, const Tracki
 }
 
 std::string TrackingEvaluation::Narrative(const SimulationResult& result) const {
+  std::string story = TrackingNarrative(result);
+  if (result.reference_impact_drift > kReferenceDriftLimit) {
+    std::ostringstream s;
+    s.precision(3);
+    s << " The integrated reference's impacts drifted up to " << result.reference_impact_drift
+      << " s from the closed form's (more than " << kReferenceDriftLimit
+      << " s), and the errors are measured against it: --reference analytic (reference.source: analytic) tracks "
+         "the closed form.";
+    story += s.str();
+  }
+  return story;
+}
+
+std::string TrackingEvaluation::TrackingNarrative(const SimulationResult& result) const {
   std::ostringstream s;
   s.precision(3);
   if (result.status == SimulationStatus::kInterrupted) {

@@ -162,8 +162,19 @@ struct TrackingEvaluation {
 
   /// The plant rests on the constraint at the end of the run.
   bool StuckAtEnd() const { return sticking_count > 0 && last_sticking.open(); }
-  /// One sentence saying what happened, e.g. that the plant came to rest at t = … .
+  /// One sentence saying what happened, e.g. that the plant came to rest at t = … ; and a
+  /// second when the integrated reference's impacts drifted from the closed form's by more
+  /// than kReferenceDriftLimit (SimulationResult::reference_impact_drift), which the errors then
+  /// measure against as well.
   std::string Narrative(const SimulationResult& result) const;
+
+  /// The drift of the integrated reference's impact times from the closed form's that the
+  /// narrative reports [s]: a thousandth of a second, well above the drift of a run that tracks
+  /// (the paper's example: 3e-8 s over 30 s) and below the mismatches it would hide.
+  static constexpr double kReferenceDriftLimit = 1e-3;
+
+ private:
+  std::string TrackingNarrative(const SimulationResult& result) const;
 };
 
 /// Evaluates `result` with `yardstick`, so that every law is measured the same way: feeds

@@ -253,5 +253,22 @@ TEST(NewUser, MatlabExportHoldsWhatTheCsvsHold) {
   fs::remove_all(out);
 }
 
+// Over 60 s the integrated reference that reference spreading extends drifts 0.13 s from the
+// closed form; the narrative says so and names the remedy, and with it the law converges.
+TEST(NewUser, NarrativeSaysWhenTheIntegratedReferenceDrifts) {
+  const fs::path out = Temp("drift");
+  CliRun r = Hytrack("compare --t-end 60 --controllers reference-spreading --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("The integrated reference's impacts drifted up to 0.127 s from the closed form's (more than 0.001 s)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("--reference analytic"), std::string::npos) << r.output;
+  r = Hytrack("compare --t-end 60 --controllers reference-spreading --reference analytic --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("drifted"), std::string::npos) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(Read(out / "summary.json"))["controllers"][0]["verdict"], "converged") << r.output;
+  fs::remove_all(out);
+}
+
 }  // namespace
 }  // namespace hytrack
