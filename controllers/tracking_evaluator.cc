@@ -24,6 +24,7 @@ TrackingEvaluator::TrackingEvaluator(const TrackingYardstick& yardstick, const T
       fit_from_(t0 + options.rate_fit_start * (t_end - t0)),
       fit_to_(t_end),
       fit_bins_(static_cast<std::size_t>(options.rate_fit_bins), 0.0),
+      fit_grid_bins_(fit_bins_),
       horizon_from_(t_end - options.horizon_tolerance * std::max(1.0, t_end - t0)),
       late_from_(t_end - options.ultimate_window),
       deferred_(!options.keep_series && !options.always_fit_rate) {
@@ -108,9 +109,9 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   const bool grid = s.kind == SampleKind::kGrid;
   if (late) {
     late_rows_.push_back(LateRow{s.t, squared, grid});
-    if (grid) AddToFit(s.t, squared);
+    AddToFit(s.t, squared, grid);
   } else {
-    if (grid) AddToFit(s.t, squared);
+    AddToFit(s.t, squared, grid);
     // A row older than ultimate_window before this one can never be in the final window.
     while (!window_max_.empty() && window_max_.back().second <= last_.d_eps) window_max_.pop_back();
     window_max_.emplace_back(s.t, last_.d_eps);
@@ -124,12 +125,15 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
 }
 
 // The largest d_ε² of each bin of the fit window: the envelope of d_ε, which decays at d_ε's
-// rate whatever its dips at impact-time mismatches.
-void TrackingEvaluator::AddToFit(double t, double squared) {
+// rate whatever its dips at impact-time mismatches. The rows at the jumps have a bin set of
+// their own: they do not depend on the output grid, so that a sweep's rows (which record no
+// grid there) and a single run give the same rate.
+void TrackingEvaluator::AddToFit(double t, double squared, bool grid) {
   if (t < fit_from_ || !(squared > 0.0) || !(fit_to_ > fit_from_)) return;
-  const double bins = static_cast<double>(fit_bins_.size());
-  const std::size_t k = static_cast<std::size_t>(std::min(bins - 1.0, std::floor((t - fit_from_) / (fit_to_ - fit_from_) * bins)));
-  fit_bins_[k] = std::max(fit_bins_[k], squared);
+  std::vector<double>& bins = grid ? fit_grid_bins_ : fit_bins_;
+  const double n = static_cast<double>(bins.size());
+  const std::size_t k = static_cast<std::size_t>(std::min(n - 1.0, std::floor((t - fit_from_) / (fit_to_ - fit_from_) * n)));
+  bins[k] = std::max(bins[k], squared);
 }
 
 // The Theil–Sen slope of log(envelope) against the bins' centres: the median of the slopes
@@ -137,10 +141,18 @@ void TrackingEvaluator::AddToFit(double t, double squared) {
 // own bin only, so up to about 29 % of the bins can be off without moving the median much.
 // NaN with fewer than three bins that have rows.
 double TrackingEvaluator::FitRate() const {
-  const double width = (fit_to_ - fit_from_) / static_cast<double>(fit_bins_.size());
+  // The jumps' bins, or the grid's where fewer than three bins have a jump (few or no impacts).
+  // Bins below the integration's noise floor, 1e-8 · max(1, d_ε(0)) (d_ε is resolved to about
+  // 1e-9 at rtol = atol = 1e-10), say nothing about the decay and are left out.
+  const double floor = 1e-8 * std::max(1.0, ev_.d_eps_initial), floor2 = floor * floor;
+  const auto filled = [floor2](const std::vector<double>& bins) {
+    return std::count_if(bins.begin(), bins.end(), [floor2](double b) { return b > floor2; });
+  };
+  const std::vector<double>& bins = filled(fit_bins_) >= 3 ? fit_bins_ : fit_grid_bins_;
+  const double width = (fit_to_ - fit_from_) / static_cast<double>(bins.size());
   std::vector<std::pair<double, double>> points;
-  for (std::size_t k = 0; k < fit_bins_.size(); ++k) {
-    if (fit_bins_[k] > 0.0) points.emplace_back(fit_from_ + (static_cast<double>(k) + 0.5) * width, 0.5 * std::log(fit_bins_[k]));
+  for (std::size_t k = 0; k < bins.size(); ++k) {
+    if (bins[k] > floor2) points.emplace_back(fit_from_ + (static_cast<double>(k) + 0.5) * width, 0.5 * std::log(bins[k]));
   }
   if (points.size() < 3) return kNaN;
   std::vector<double> slopes;

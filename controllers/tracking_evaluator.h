@@ -92,9 +92,9 @@ class TrackingEvaluator : public ArcObserver {
   double previous_v_ = 0.0;
   double floor_ = 0.0;  // options.lyapunov_floor · V(t0)
   // The rate fit's window [fit_from_, fit_to_] in rate_fit_bins bins, each with the largest
-  // d_ε² of its grid rows (0: none yet).
+  // d_ε² of its rows at the jumps and, apart, of its grid rows (0: none yet).
   const double fit_to_;
-  std::vector<double> fit_bins_;
+  std::vector<double> fit_bins_, fit_grid_bins_;
   // d_ε over the trailing ultimate_window: a decreasing deque of (t, d_ε), front the max, for
   // the rows before t_end − ultimate_window. The rows after it (late_from_), which are in the
   // final window whenever the run reaches t_end, are kept as they come, without comparisons,
@@ -110,7 +110,7 @@ class TrackingEvaluator : public ArcObserver {
   };
   const bool deferred_;
   std::vector<LateRow> late_rows_;
-  void AddToFit(double t, double squared);
+  void AddToFit(double t, double squared, bool grid);
   double FitRate() const;
   double LateMax(double from) const;
 

@@ -131,9 +131,7 @@ struct PointRunner {
         if (solver.output_dt <= 0.0) {
           solver.output_dt = evaluation.ultimate_window / 300.0;
           solver.output_from = s.t_end - evaluation.ultimate_window;
-          // The rate fit's window, which starts earlier: 4 rows per bin of it.
-          const double fit_window = (1.0 - evaluation.rate_fit_start) * (s.t_end - s.t0);
-          solver.output_dt_before = fit_window / (4.0 * evaluation.rate_fit_bins);
+          // The rate fit's window starts earlier: there its bins take the rows at the jumps.
         }
         solver.record_inputs = false;  // the rows serve d_ε only
         for (std::size_t a = 0; a < values.size(); ++a) spec.parameters[grid.axes()[a].key] = values[a];

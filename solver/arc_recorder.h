@@ -122,11 +122,7 @@ class ArcRecorder {
     if (options_.output_dt <= 0.0) return;
     const double end = problem_.t_end + Coincidence(problem_.t_end);
     for (;;) {
-      // The coarse grid before output_from, then the grid.
-      const bool coarse = options_.output_dt_before > 0.0 &&
-                          problem_.t0 + static_cast<double>(next_coarse_) * options_.output_dt_before < options_.output_from;
-      const double tg = problem_.t0 + (coarse ? static_cast<double>(next_coarse_) * options_.output_dt_before
-                                              : static_cast<double>(next_grid_) * options_.output_dt);
+      const double tg = problem_.t0 + static_cast<double>(next_grid_) * options_.output_dt;
       if (tg > t || tg > end) return;
       if (integrator != nullptr) {
         if (!integrator->Dense(tg, dense_.data())) {
@@ -137,7 +133,7 @@ class ArcRecorder {
       } else {
         Record(tg, j_r, j_x, c, SampleKind::kGrid);
       }
-      ++(coarse ? next_coarse_ : next_grid_);
+      ++next_grid_;
     }
   }
   /// The grid records the state at t (output_dt > 0 and t ≥ output_from): no start row needed.
@@ -152,7 +148,6 @@ class ArcRecorder {
   ArcObserver* const observer_;
   SimulationResult* const result_;
   long next_grid_ = 0;
-  long next_coarse_ = 1;  // the coarse grid starts after the start row
   bool recorded_ = false;       // a row has been recorded ...
   double last_recorded_ = 0.0;  // ... at this time
   ArcSample row_;

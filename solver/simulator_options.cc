@@ -50,7 +50,6 @@ bool SimulatorOptions::IsValid(std::string* error) const {
       !CheckNonNegative(kStruct, "max_step", max_step, error) ||
       !CheckNonNegative(kStruct, "min_step", min_step, error) ||
       !CheckNonNegative(kStruct, "output_dt", output_dt, error) ||
-      !CheckNonNegative(kStruct, "output_dt_before", output_dt_before, error) ||
       !CheckPositive(kStruct, "zeno_height", zeno_height, error) ||
       !CheckPositive(kStruct, "chattering_window", chattering_window, error) ||
       !CheckPositive(kStruct, "smoothing_width", smoothing_width, error) ||

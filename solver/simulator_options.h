@@ -60,10 +60,6 @@ struct SimulatorOptions {
   /// Grid rows only from this time on [s] (−infinity: from t0). Sweeps use it to keep just the
   /// window that d_eps_ultimate is measured on.
   double output_from = -std::numeric_limits<double>::infinity();
-  /// With output_from: a coarser grid before it as well, rows at t0 + k·output_dt_before <
-  /// output_from [s]; 0: none. Sweeps use it for the rate fit's window, which starts earlier
-  /// than d_eps_ultimate's.
-  double output_dt_before = 0.0;
   /// Record u and λ in each row (they cost an evaluation of the law); sweeps, which read only the
   /// states, turn it off and get u = λ = 0 in their rows.
   bool record_inputs = true;
