@@ -35,14 +35,16 @@ struct TrackingEvaluationOptions {
   /// Converged when d_ε at the end ≤ converged_ratio · max(1, d_ε at the start) and the plant
   /// is not stuck at the end, with the run having reached its end.
   double converged_ratio = 1e-3;
-  /// The decay rate of d_ε is fitted over the grid rows of the window
-  /// [t0 + rate_fit_start · (t_end − t0), t_end], t_end the requested horizon
-  /// (SimulationResult::requested_end): the window in rate_fit_bins equal bins, the largest d_ε
-  /// of each (its envelope), and the Theil–Sen slope (the median of the slopes between every
-  /// two bins) of their logarithms. Robust to the bumps that impact-time mismatches put on d_ε,
-  /// and kept as a streamed run goes (a few numbers, no series).
+  /// The decay rate of d_ε is fitted over the window [t0 + rate_fit_start · (t_end − t0),
+  /// t_end], t_end the requested horizon (SimulationResult::requested_end): the Theil–Sen slope
+  /// (the median of the slopes between every two rows) of log d_ε over the rows at the jumps in
+  /// it, which do not depend on the output grid; robust to the bumps that impact-time
+  /// mismatches put on d_ε. A run with fewer than three jumps there uses the largest d_ε of its
+  /// grid rows in each of rate_fit_bins bins. Rows below 1e-8 · max(1, d_ε(0)), the
+  /// integration's noise floor, are left out. At most 128 rows are kept (every k-th of a long
+  /// run's), so a streamed run keeps a few numbers, no series.
   double rate_fit_start = 0.5;
-  /// Bins of the rate fit's window, ≥ 3.
+  /// Bins of the rate fit's grid rows (for runs with few jumps), ≥ 3.
   int rate_fit_bins = 20;
   /// Relative rises of V are measured only where V ≥ lyapunov_floor · V(t0): below it V is at
   /// the level of the integration error.
@@ -110,7 +112,7 @@ struct TrackingEvaluation {
   double d_eps_ultimate = 0.0;
   double ultimate_window = 0.0;       ///< the window it was measured over [s]
   bool ideal_implementation = true;   ///< as in the options
-  double observed_rate = 0.0;  ///< decay rate of d_ε's envelope [1/s] (TrackingEvaluationOptions::rate_fit_start); NaN if unfit
+  double observed_rate = 0.0;  ///< decay rate of d_ε [1/s] (TrackingEvaluationOptions::rate_fit_start); NaN if unfit
   // The lists keep their first TrackingEvaluationOptions::list_cap entries; the counts are exact.
   std::vector<double> reference_impacts;
   std::vector<double> plant_impacts;
@@ -147,7 +149,7 @@ struct TrackingEvaluation {
   /// `converged` alone reads a slow law as a small basin):
   ///  - "converged": the criterion above holds at the end;
   ///  - "converging": it does not yet, but the run reached its end off the constraint and d_ε
-  ///    decays: the fitted envelope at least halves over the fit window (rate · window ≥ ln 2)
+  ///    decays: at the fitted rate it at least halves over the fit window (rate · window ≥ ln 2)
   ///    and d_ε(end) < d_ε(0); time_to_converge says when the fitted rate would meet the
   ///    criterion;
   ///  - "stuck": the plant rests on the constraint at the end (d_ε cannot decay there);

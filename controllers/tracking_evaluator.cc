@@ -23,8 +23,7 @@ TrackingEvaluator::TrackingEvaluator(const TrackingYardstick& yardstick, const T
       options_((ThrowIfInvalid(options), options)),
       fit_from_(t0 + options.rate_fit_start * (t_end - t0)),
       fit_to_(t_end),
-      fit_bins_(static_cast<std::size_t>(options.rate_fit_bins), 0.0),
-      fit_grid_bins_(fit_bins_),
+      fit_grid_bins_(static_cast<std::size_t>(options.rate_fit_bins), {0.0, 0.0}),
       horizon_from_(t_end - options.horizon_tolerance * std::max(1.0, t_end - t0)),
       late_from_(t_end - options.ultimate_window),
       deferred_(!options.keep_series && !options.always_fit_rate) {
@@ -124,44 +123,55 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   ++ev_.rows;
 }
 
-// The largest d_ε² of each bin of the fit window: the envelope of d_ε, which decays at d_ε's
-// rate whatever its dips at impact-time mismatches. The rows at the jumps have a bin set of
-// their own: they do not depend on the output grid, so that a sweep's rows (which record no
-// grid there) and a single run give the same rate.
+// The fit's rows: those at the jumps, which do not depend on the output grid (a sweep's rows,
+// which record no grid there, and a single run give the same rate), every `fit_stride_`-th of
+// them so that at most 2 kFitRows are kept however long the run; and, for a run with too few
+// jumps, the largest d_ε² of the grid rows in each of rate_fit_bins bins.
 void TrackingEvaluator::AddToFit(double t, double squared, bool grid) {
   if (t < fit_from_ || !(squared > 0.0) || !(fit_to_ > fit_from_)) return;
-  std::vector<double>& bins = grid ? fit_grid_bins_ : fit_bins_;
-  const double n = static_cast<double>(bins.size());
-  const std::size_t k = static_cast<std::size_t>(std::min(n - 1.0, std::floor((t - fit_from_) / (fit_to_ - fit_from_) * n)));
-  bins[k] = std::max(bins[k], squared);
+  if (grid) {
+    const double n = static_cast<double>(fit_grid_bins_.size());
+    const std::size_t k = static_cast<std::size_t>(std::min(n - 1.0, std::floor((t - fit_from_) / (fit_to_ - fit_from_) * n)));
+    if (squared > fit_grid_bins_[k].second) fit_grid_bins_[k] = {t, squared};
+    return;
+  }
+  if (fit_seen_++ % fit_stride_ != 0) return;
+  fit_rows_.emplace_back(t, squared);
+  if (fit_rows_.size() == 2 * kFitRows) {  // keep every other row, and from now on every 2·stride-th
+    for (std::size_t k = 0; 2 * k < fit_rows_.size(); ++k) fit_rows_[k] = fit_rows_[2 * k];
+    fit_rows_.resize(kFitRows);
+    fit_stride_ *= 2;
+  }
 }
 
-// The Theil–Sen slope of log(envelope) against the bins' centres: the median of the slopes
-// between every two bins. A bump (an impact-time mismatch, a late rise) moves the slopes of its
-// own bin only, so up to about 29 % of the bins can be off without moving the median much.
-// NaN with fewer than three bins that have rows.
+// The Theil–Sen slope of log d_ε against t over the fit's rows: the median of the slopes between
+// every two of them. The bumps that impact-time mismatches put on d_ε (a late impact opens a gap
+// that the next one closes) move a minority of the slopes, so the median reads through them
+// where a least-squares line would not (up to about 29 % of the rows can be off). Rows below the
+// integration's noise floor, 1e-8 · max(1, d_ε(0)) (d_ε is resolved to about 1e-9 at
+// rtol = atol = 1e-10), say nothing about the decay and are left out. NaN with fewer than three.
 double TrackingEvaluator::FitRate() const {
-  // The jumps' bins, or the grid's where fewer than three bins have a jump (few or no impacts).
-  // Bins below the integration's noise floor, 1e-8 · max(1, d_ε(0)) (d_ε is resolved to about
-  // 1e-9 at rtol = atol = 1e-10), say nothing about the decay and are left out.
-  const double floor = 1e-8 * std::max(1.0, ev_.d_eps_initial), floor2 = floor * floor;
-  const auto filled = [floor2](const std::vector<double>& bins) {
-    return std::count_if(bins.begin(), bins.end(), [floor2](double b) { return b > floor2; });
-  };
-  const std::vector<double>& bins = filled(fit_bins_) >= 3 ? fit_bins_ : fit_grid_bins_;
-  const double width = (fit_to_ - fit_from_) / static_cast<double>(bins.size());
+  const double floor = 1e-8 * std::max(1.0, ev_.d_eps_initial);
   std::vector<std::pair<double, double>> points;
-  for (std::size_t k = 0; k < bins.size(); ++k) {
-    if (bins[k] > floor2) points.emplace_back(fit_from_ + (static_cast<double>(k) + 0.5) * width, 0.5 * std::log(bins[k]));
+  auto add = [&](double t, double squared) {
+    if (squared > floor * floor) points.emplace_back(t, 0.5 * std::log(squared));
+  };
+  for (const auto& [t, squared] : fit_rows_) add(t, squared);
+  if (points.size() < 3) {  // few jumps: the grid's envelope
+    points.clear();
+    for (const auto& [t, squared] : fit_grid_bins_) add(t, squared);
   }
   if (points.size() < 3) return kNaN;
   std::vector<double> slopes;
   slopes.reserve(points.size() * (points.size() - 1) / 2);
   for (std::size_t i = 0; i < points.size(); ++i) {
     for (std::size_t j = i + 1; j < points.size(); ++j) {
-      slopes.push_back((points[j].second - points[i].second) / (points[j].first - points[i].first));
+      if (points[j].first > points[i].first) {
+        slopes.push_back((points[j].second - points[i].second) / (points[j].first - points[i].first));
+      }
     }
   }
+  if (slopes.empty()) return kNaN;
   const std::size_t mid = slopes.size() / 2;
   std::nth_element(slopes.begin(), slopes.begin() + static_cast<std::ptrdiff_t>(mid), slopes.end());
   double median = slopes[mid];
@@ -360,7 +370,7 @@ TrackingEvaluation TrackingEvaluator::Finish(const SimulationResult& result) {
     ev_.verdict = "stuck";
   } else if (std::isfinite(ev_.observed_rate) && ev_.observed_rate * (fit_to_ - fit_from_) >= std::log(2.0) &&
              ev_.d_eps_final < ev_.d_eps_initial) {
-    // Decaying: the fitted envelope at least halves over the fit window.
+    // Decaying: at the fitted rate d_ε at least halves over the fit window.
     ev_.verdict = "converging";
     ev_.time_to_converge = result.end_time + std::log(ev_.d_eps_final / target) / ev_.observed_rate;
   } else {

@@ -91,10 +91,14 @@ class TrackingEvaluator : public ArcObserver {
   bool previous_has_reference_ = false;
   double previous_v_ = 0.0;
   double floor_ = 0.0;  // options.lyapunov_floor · V(t0)
-  // The rate fit's window [fit_from_, fit_to_] in rate_fit_bins bins, each with the largest
-  // d_ε² of its rows at the jumps and, apart, of its grid rows (0: none yet).
+  // The rate fit over [fit_from_, fit_to_]: (t, d_ε²) of the rows at the jumps, every
+  // fit_stride_-th of them (at most 2 kFitRows); and per bin of the grid rows the one with the
+  // largest d_ε² ((0, 0): none yet).
+  static constexpr std::size_t kFitRows = 64;
   const double fit_to_;
-  std::vector<double> fit_bins_, fit_grid_bins_;
+  std::vector<std::pair<double, double>> fit_rows_;
+  long fit_seen_ = 0, fit_stride_ = 1;
+  std::vector<std::pair<double, double>> fit_grid_bins_;
   // d_ε over the trailing ultimate_window: a decreasing deque of (t, d_ε), front the max, for
   // the rows before t_end − ultimate_window. The rows after it (late_from_), which are in the
   // final window whenever the run reaches t_end, are kept as they come, without comparisons,
