@@ -87,6 +87,22 @@ void WritePlotData(const std::filesystem::path& dir, const std::string& law, lon
     for (int i = 1; i <= n; ++i) out << " " << prefix << i;
   }
   out << " g_N e_euclid d_eps V\n";
+  // <law>.jumps.dat: the rows on either side of every jump, one two-point segment each, drawn
+  // as dashed connectors so that a jump, and a narrow peak between two, stays visible.
+  const std::filesystem::path jumps_path = dir / (law + ".jumps.dat");
+  std::ofstream jumps_out(TemporaryPathFor(jumps_path));
+  if (!jumps_out) throw std::runtime_error("cannot write " + jumps_path.string());
+  jumps_out << "# the rows before and after each jump, as " << law << ".fig.dat's columns\n";
+  const auto write_row = [&pick](std::ostream& o, const std::vector<std::string>& cells) {
+    for (std::size_t k = 0; k < pick.size(); ++k) {
+      o << (k ? " " : "");
+      const int c = pick[k];
+      const std::string cell = c >= 0 && static_cast<std::size_t>(c) < cells.size() ? cells[static_cast<std::size_t>(c)] : "";
+      o << (cell.empty() ? "NaN" : cell);
+    }
+    o << "\n";
+  };
+  std::vector<std::string> previous_cells;
   std::string previous_jumps;
   long index = 0;
   bool break_pending = false;
@@ -95,6 +111,12 @@ void WritePlotData(const std::filesystem::path& dir, const std::string& law, lon
     const std::string jumps = (jr >= 0 ? cells[static_cast<std::size_t>(jr)] : "") + "/" +
                               (jx >= 0 ? cells[static_cast<std::size_t>(jx)] : "");
     const bool jump = index > 0 && jumps != previous_jumps;
+    if (jump) {
+      write_row(jumps_out, previous_cells);
+      write_row(jumps_out, cells);
+      jumps_out << "\n";
+    }
+    previous_cells = cells;
     // Every jump breaks the line; with every row plotted (stride 1) the rows at the jump too.
     const bool keep = (jump && stride == 1) || index % stride == 0;
     break_pending = break_pending || jump;
@@ -103,17 +125,14 @@ void WritePlotData(const std::filesystem::path& dir, const std::string& law, lon
     if (!keep) continue;
     if (break_pending) out << "\n";
     break_pending = false;
-    for (std::size_t k = 0; k < pick.size(); ++k) {
-      out << (k ? " " : "");
-      const int c = pick[k];
-      const std::string cell = c >= 0 && static_cast<std::size_t>(c) < cells.size() ? cells[static_cast<std::size_t>(c)] : "";
-      out << (cell.empty() ? "NaN" : cell);
-    }
-    out << "\n";
+    write_row(out, cells);
   }
   out.close();
+  jumps_out.close();
   if (!out) throw std::runtime_error("cannot write " + path.string());
+  if (!jumps_out) throw std::runtime_error("cannot write " + jumps_path.string());
   CommitTemporary(path);
+  CommitTemporary(jumps_path);
 }
 
 // "[m]" for a unit, "" without one.
@@ -121,6 +140,14 @@ std::string Unit(const std::string& unit) { return unit.empty() ? "" : " [" + un
 std::string RateUnit(const std::string& unit) { return unit.empty() ? "" : " [" + unit + "/s]"; }
 
 std::string Data(const std::string& law) { return "'" + law + ".fig.dat'"; }
+
+// The dashed connectors of a law's jumps, in its colour: ", <law>.jumps.dat using 1:COLUMN …"
+// (only positive values where `log`).
+std::string Jumps(const std::string& law, std::size_t index, int column, bool log = false) {
+  const std::string y = log ? "($" + std::to_string(column) + " > 0 ? $" + std::to_string(column) + " : 1/0)"
+                            : std::to_string(column);
+  return ", \\\n       '" + law + ".jumps.dat' using 1:" + y + " with lines lw 1 dt 2 " + Colour(index) + " notitle";
+}
 
 const ControllerRun* FigureTwoRun(const std::vector<ControllerRun>& runs) {
   for (const ControllerRun& r : runs) {
@@ -135,7 +162,8 @@ std::string LogPanel(const std::vector<ControllerRun>& runs, int column, const s
   s << "  set logscale y\n  set format y '10^{%T}'\n  set xlabel 't [s]'\n  set ylabel '" << ylabel << "'\n  plot ";
   for (std::size_t i = 0; i < runs.size(); ++i) {
     s << (i ? ", \\\n       " : "") << Data(runs[i].spec.name) << " using 1:($" << column << " > 0 ? $" << column
-      << " : 1/0) with lines lw 1.5 " << Colour(i) << " title '" << runs[i].spec.name << "' noenhanced";
+      << " : 1/0) with lines lw 1.5 " << Colour(i) << " title '" << runs[i].spec.name << "' noenhanced"
+      << Jumps(runs[i].spec.name, i, column, true);
   }
   s << "\n  unset logscale y\n  set format y\n";
   return s.str();
@@ -276,7 +304,7 @@ std::string FigureWriter::Write(const Scenario& scenario, const std::vector<Cont
         }
         for (std::size_t r = 0; r < runs.size(); ++r) {
           s << (any ? ", \\\n       " : "") << Data(runs[r].spec.name) << " using 1:" << column << " with lines lw 1.2 "
-            << Colour(r) << " title '" << runs[r].spec.name << "' noenhanced";
+            << Colour(r) << " title '" << runs[r].spec.name << "' noenhanced" << Jumps(runs[r].spec.name, r, column);
           any = true;
         }
         s << "\n";
@@ -350,25 +378,26 @@ std::string FigureWriter::Write(const Scenario& scenario, const std::vector<Cont
   if (n == 1 && reference && scenario.model_type == "plant" && fig2 != nullptr) {
     const std::string src = Data(fig2->spec.name);
     const std::string title = "law '" + fig2->spec.name + "'";
+    const std::size_t index = static_cast<std::size_t>(fig2 - runs.data());
     std::ostringstream s2, s3;
     s2 << Preamble("fig2", 1000, 700) << "  set multiplot layout 2,1 title \"Reference r and plant x under " << title
        << " (Figure 2)\" noenhanced\n  set key top right\n"
        << "  set ylabel 'position [m]'\n  set xlabel 't [s]'\n"
        << "  plot " << src << " using 1:" << c.rq(0) << " with lines lw 2 lc rgb 'black' title 'r_1', " << src << " using 1:"
-       << c.q(0) << " with lines lw 1.5 " << Colour(static_cast<std::size_t>(fig2 - runs.data())) << " title 'x_1'\n"
+       << c.q(0) << " with lines lw 1.5 " << Colour(index) << " title 'x_1'" << Jumps(fig2->spec.name, index, c.q(0)) << "\n"
        << "  set ylabel 'velocity [m/s]'\n  set xlabel 't [s]'\n"
        << "  plot " << src << " using 1:" << c.rv(0) << " with lines lw 2 lc rgb 'black' title 'r_2', " << src << " using 1:"
-       << c.v(0) << " with lines lw 1.5 " << Colour(static_cast<std::size_t>(fig2 - runs.data())) << " title 'x_2'\n"
+       << c.v(0) << " with lines lw 1.5 " << Colour(index) << " title 'x_2'" << Jumps(fig2->spec.name, index, c.v(0)) << "\n"
        << "  unset multiplot\n}\n";
-    const std::string colour = Colour(static_cast<std::size_t>(fig2 - runs.data()));
+    const std::string colour = Colour(index);
     s3 << Preamble("fig3", 1000, 700) << "  set multiplot layout 2,1 title \"Tracking errors under " << title
        << " (Figure 3)\" noenhanced\n  set key top right\n  set logscale y\n  set format y '10^{%T}'\n"
        << "  set xlabel 't [s]'\n  set ylabel '|x - r| (m and m/s)'\n"
        << "  plot " << src << " using 1:($" << c.euclid() << " > 0 ? $" << c.euclid() << " : 1/0) with lines lw 1.5 "
-       << colour << " title 'a) |x - r|'\n"
+       << colour << " title 'a) |x - r|'" << Jumps(fig2->spec.name, index, c.euclid(), true) << "\n"
        << "  set ylabel 'd_{/Symbol e}(r, x) (m and m/s)'\n"
        << "  plot " << src << " using 1:($" << c.d_eps() << " > 0 ? $" << c.d_eps() << " : 1/0) with lines lw 1.5 "
-       << colour << " title 'b) d_{/Symbol e}'\n"
+       << colour << " title 'b) d_{/Symbol e}'" << Jumps(fig2->spec.name, index, c.d_eps(), true) << "\n"
        << "  unset multiplot\n  unset logscale y\n  set format y\n}\n";
     WriteFileAtomically(dir_ / "fig2.gp", s2.str());
     WriteFileAtomically(dir_ / "fig3.gp", s3.str());
