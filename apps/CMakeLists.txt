@@ -6,8 +6,8 @@ option(HYTRACK_WITH_MPI "Split `hytrack sweep` across MPI ranks (needs OpenMPI)"
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 
-# summary.json, the CSVs, the figures and results.mat: shared by the command line and the
-# Python module (run(out=)).
+# summary.json, the CSVs, the figures, results.mat and a sweep's files: shared by the command
+# line and the Python module (run(out=), sweep(out=)).
 add_library(hytrack_report STATIC
   comparison_report.cc
   atomic_file.cc
@@ -18,6 +18,7 @@ add_library(hytrack_report STATIC
   figure_writer.cc
   mat_file_writer.cc
   comparison_output.cc
+  sweep_output.cc
 )
 target_include_directories(hytrack_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hytrack_report PUBLIC hytrack nlohmann_json::nlohmann_json PRIVATE PkgConfig::MATIO)
@@ -30,7 +31,6 @@ add_library(hytrack_app STATIC
   simulate_command.cc
   check_command.cc
   keys_command.cc
-  sweep_output.cc
   sweep_session.cc
   sweep_command.cc
   sweep_merge_command.cc

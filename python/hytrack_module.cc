@@ -36,6 +36,7 @@
 #include "python_callables.h"
 #include "python_law.h"
 #include "staged_directory.h"
+#include "sweep_output.h"
 
 namespace py = pybind11;
 
@@ -285,7 +286,8 @@ std::vector<SweepRow> CollectRows(const ScenarioDocument& doc, const SweepOption
 py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::string>& text,
                const std::optional<py::dict>& scenario, const std::map<std::string, std::vector<double>>& axes,
                const py::object& controllers, int threads, const std::optional<py::dict>& laws,
-               const std::map<std::string, py::object>& set, const std::optional<py::dict>& model) {
+               const std::map<std::string, py::object>& set, const std::optional<py::dict>& model,
+               const std::optional<std::string>& out, bool plots) {
   ScenarioDocument doc = DocumentWithModel(file, text, scenario, model);
   SweepOptions o;
   py::dict reads;
@@ -340,6 +342,27 @@ py::dict Sweep(const std::optional<std::string>& file, const std::optional<std::
            "']), so its rows do not change along the swept key " + a.key +
            ": give its callables a `params` argument and use it");
     }
+  }
+  if (out) {  // what `hytrack sweep --out DIR` writes: sweep.csv and the heat maps
+    SweepDefinition definition;
+    definition.axes = grid.axes();
+    for (const ControllerSpec& c : base.controllers) definition.controllers.push_back(c.name);
+    std::vector<std::string> units;
+    for (int i = 0; i < base.num_dofs(); ++i) units.push_back(base.model->CoordinateUnit(i));
+    app::StagedDirectory staged(*out);
+    app::SweepOutput output(staged.path(), definition, true, units);
+    const std::size_t per_point = definition.controllers.size();
+    std::string point;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      point += SweepCsvLine(rows[i]);
+      if ((i + 1) % per_point == 0) {
+        output.Add(point);
+        point.clear();
+      }
+    }
+    const std::string note = output.Finish(plots);
+    staged.Commit();
+    if (!note.empty()) warn(note);
   }
   return SweepColumns(grid, rows);
 }
@@ -423,6 +446,7 @@ Ctrl-C during a run raises KeyboardInterrupt (checked every 4096 integrator step
         py::arg("scenario") = py::none(), py::arg("axes") = std::map<std::string, std::vector<double>>{},
         py::arg("controllers") = py::none(), py::arg("threads") = 1, py::arg("laws") = py::none(),
         py::arg("set") = std::map<std::string, py::object>{}, py::arg("model") = py::none(),
+        py::arg("out") = py::none(), py::arg("plots") = true,
         R"doc(Run a sweep: axes maps an initial state (q1_0, v1_0, ...; x1_0 and x2_0 for the
 paper's plant; x0.q.K) or any numeric scenario key to (lo, hi, n), inclusive; set= fixes keys at
 every point (numbers or words: {"gains.P": "synthesize"}). Returns sweep.csv's columns in its
@@ -435,7 +459,8 @@ saturated_fraction, message. controllers=, laws= and model= as in run(); a Pytho
 callables get each point's values in params, and a swept gain a Python law never reads is
 warned about. A sweep of a Python law or model runs on one thread (each call holds the GIL),
 with a warning when threads > 1. Ctrl-C raises KeyboardInterrupt once the points running
-finish.)doc");
+finish. out=DIR writes what `hytrack sweep --out DIR` writes (sweep.csv, and over two axes the
+heat maps roa_<law> or map_<law>, drawn unless plots=False).)doc");
 
   m.def("lyapunov_functions",
         [](double r1, double r2, double x1, double x2, const std::vector<std::vector<double>>& P, double eps) {

@@ -478,7 +478,7 @@ def test_an_n_dof_sweep_from_python_equals_the_command_line(tmp_path):
     src = os.environ.get("HYTRACK_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
     arm = os.path.join(src, "examples", "scenarios", "arm-floor.yaml")
     axes = {"x0.q.0": (0.5, 0.7, 3), "x0.q.1": (-1.3, -1.1, 3)}
-    py = hytrack.sweep(file=arm, axes=axes, threads=2)
+    py = hytrack.sweep(file=arm, axes=axes, threads=2, out=str(tmp_path / "py"), plots=False)
     assert list(py)[:2] == ["q1_0", "q2_0"]
     assert len(py["status"]) == 27  # 9 points x the scenario's 3 laws
     assert list(py["controller"][:3]) == ["pd", "dissipative", "ideal"]
@@ -487,6 +487,9 @@ def test_an_n_dof_sweep_from_python_equals_the_command_line(tmp_path):
         pytest.skip("the hytrack command line is not built next to the module")
     subprocess.run([cli, "sweep", "--scenario", arm, "--set", "x0.q.0=0.5:0.7:3", "--set", "x0.q.1=-1.3:-1.1:3",
                     "--no-plots", "--out", str(tmp_path / "s")], check=True, capture_output=True)
+    # out= writes what the command line writes: sweep.csv and the heat maps' data and scripts.
+    for name in ["sweep.csv", "roa_pd.dat", "roa_pd.gp", "roa_ideal.dat", "roa_dissipative.gp"]:
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "s" / name).read_bytes(), name
     rows = list(csv.DictReader(open(tmp_path / "s" / "sweep.csv")))
     assert [r["status"] for r in rows] == list(py["status"])
     assert np.array_equal([float(r["e_euclid_final"]) for r in rows], py["e_euclid_final"], equal_nan=True)
