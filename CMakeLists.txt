@@ -124,7 +124,9 @@ target_link_libraries(hytrack PRIVATE yaml-cpp muparser::muparser)
 # no CMake module of theirs).
 find_library(HYTRACK_KDL_LIBRARY orocos-kdl REQUIRED)
 find_library(HYTRACK_URDFDOM_LIBRARY urdfdom_model REQUIRED)
-target_link_libraries(hytrack PRIVATE ${HYTRACK_KDL_LIBRARY} ${HYTRACK_URDFDOM_LIBRARY})
+# console_bridge (urdfdom's logger, a dependency of liburdfdom-dev): its messages become ours.
+find_library(HYTRACK_CONSOLE_BRIDGE_LIBRARY console_bridge REQUIRED)
+target_link_libraries(hytrack PRIVATE ${HYTRACK_KDL_LIBRARY} ${HYTRACK_URDFDOM_LIBRARY} ${HYTRACK_CONSOLE_BRIDGE_LIBRARY})
 find_package(Threads REQUIRED)
 target_link_libraries(hytrack PUBLIC Threads::Threads)
 target_compile_options(hytrack PRIVATE ${HYTRACK_WARNINGS})

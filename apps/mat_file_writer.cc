@@ -1,6 +1,7 @@
 #include "mat_file_writer.h"
 
 #include <cctype>
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -17,7 +18,8 @@
 namespace hytrack::app {
 namespace {
 
-// One column of a CSV: numbers when every cell is one (an empty cell is NaN), else text.
+// One column of a CSV: numbers when every cell is one (an empty cell is NaN) and one is not
+// empty, else text.
 struct Column {
   std::string name;
   std::vector<double> numbers;
@@ -74,6 +76,10 @@ std::vector<Column> ReadCsv(const std::filesystem::path& path) {
       }
     }
   }
+  // A column of empty cells only (a sweep's messages when every run went well) is text.
+  for (Column& c : columns) {
+    if (c.numeric && std::all_of(c.text.begin(), c.text.end(), [](const std::string& t) { return t.empty(); })) c.numeric = false;
+  }
   if (mode_at < columns.size()) columns.insert(columns.begin() + static_cast<long>(mode_at) + 1, sliding);
   return columns;
 }
@@ -125,6 +131,23 @@ std::string MatFileWriter::VariableName(const std::string& law) {
   }
   if (name.empty() || !std::isalpha(static_cast<unsigned char>(name[0]))) name = "law_" + name;
   return name;
+}
+
+void MatFileWriter::WriteSweep(const std::filesystem::path& dir) {
+  const std::filesystem::path path = dir / "sweep.mat";
+  std::vector<Column> columns = ReadCsv(dir / "sweep.csv");
+  for (Column& c : columns) c.name = VariableName(c.name);
+  const std::filesystem::path temporary = TemporaryPathFor(path);
+  mat_t* mat = Mat_CreateVer(temporary.c_str(), nullptr, MAT_FT_MAT5);
+  if (mat == nullptr) throw std::runtime_error("cannot create " + path.string());
+  MatVar sweep = Struct("sweep", columns, {});
+  bool ok = Mat_VarWrite(mat, sweep.get(), MAT_COMPRESSION_ZLIB) == 0;
+  ok = Mat_Close(mat) == 0 && ok;
+  if (!ok) {
+    std::filesystem::remove(temporary);
+    throw std::runtime_error("cannot write " + path.string());
+  }
+  CommitTemporary(path);
 }
 
 void MatFileWriter::Write(const std::string& summary_json) const {

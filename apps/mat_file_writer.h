@@ -26,6 +26,12 @@ class MatFileWriter {
   ///         written.
   void Write(const std::string& summary_json) const;
 
+  /// Writes dir/sweep.mat from dir/sweep.csv: the struct `sweep` with one field per column
+  /// (numbers as N×1 doubles, controller, status, verdict, theorem_two and message as cell
+  /// arrays of strings; a field's name is its column's with '.' and other characters that
+  /// MATLAB refuses as '_'). @throws std::runtime_error as Write().
+  static void WriteSweep(const std::filesystem::path& dir);
+
   /// The MATLAB variable name of a law.
   static std::string VariableName(const std::string& law);
 

@@ -56,6 +56,11 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions* o) {
                   "seconds between progress lines when stderr is not a terminal")
       ->capture_default_str();
   cmd->add_flag("--no-plots", o->no_plots, "write the heat-map scripts and data but do not render");
+  cmd->add_option("--format", o->formats,
+                  "comma-separated output formats: csv (always written), mat (MATLAB: sweep.csv's columns in "
+                  "sweep.mat)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"csv", "mat"}));
   cmd->add_flag("--resume", o->resume,
                 "continue the sweep recorded in the journal OUT.journal (killed, interrupted or preempted):\n"
                 "only the points it lacks run; refused when the sweep's definition changed");

@@ -20,6 +20,7 @@ struct SweepCommandOptions {
   int threads = 1;
   std::string out = "out/sweep";
   bool no_plots = false;
+  std::vector<std::string> formats;  ///< csv (always), mat: sweep.mat as well
   bool allow_unverified = false;
   bool resume = false;             ///< continue the journal <out>.journal
   std::string part;                ///< "K/N": the K-th of N shares of the grid; empty = all

@@ -15,6 +15,7 @@
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep_journal.h"
 #include "interrupt_guard.h"
+#include "mat_file_writer.h"
 #include "progress_meter.h"
 #include "staged_directory.h"
 #include "sweep_output.h"
@@ -71,6 +72,7 @@ int WriteOutput(const SweepCommandOptions& o, const SweepDefinition& definition,
     std::string note;
     if (note_for) note += note_for(output.reference_failures(), output.rows());
     note += output.Finish(!o.no_plots);
+    if (std::find(o.formats.begin(), o.formats.end(), "mat") != o.formats.end()) MatFileWriter::WriteSweep(staged.path());
     if (!whole) WriteFileAtomically(staged.path() / "part.yaml", definition.Serialize());
     staged.Commit();
     journal.Remove();

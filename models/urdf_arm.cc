@@ -13,6 +13,7 @@
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/jntarrayvel.hpp>
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include "hytrack/models/validation.h"
@@ -55,6 +56,34 @@ KDL::RigidBodyInertia ToKdl(const urdf::Inertial* i) {
   return origin * about_com;
 }
 
+// urdfdom's parse with its console_bridge messages collected instead of printed: the first error
+// becomes the reason in hytrack's own message. console_bridge's handler is process-wide, hence
+// the lock.
+class ParseMessages final : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) first_error = text;
+  }
+  std::string first_error;
+};
+
+urdf::ModelInterfaceSharedPtr ParseUrdf(const std::string& xml, std::string* why) {
+  static std::mutex mutex;
+  const std::lock_guard<std::mutex> lock(mutex);
+  ParseMessages messages;
+  console_bridge::useOutputHandler(&messages);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (...) {
+    console_bridge::restorePreviousOutputHandler();
+    throw;
+  }
+  console_bridge::restorePreviousOutputHandler();
+  *why = messages.first_error;
+  return model;
+}
+
 }  // namespace
 
 struct UrdfArm::Kdl {
@@ -87,8 +116,11 @@ UrdfArm::UrdfArm(const UrdfArmOptions& options) : options_(options), kdl_(std::m
   std::ifstream in(file);
   if (!in) throw std::invalid_argument(file + ": cannot be read (missing or not permitted)");
   const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
-  if (!model) throw std::invalid_argument(file + ": not a valid URDF (urdfdom could not parse it)");
+  std::string why;
+  const urdf::ModelInterfaceSharedPtr model = ParseUrdf(xml, &why);
+  if (!model) {
+    throw std::invalid_argument(file + ": not a valid URDF (" + (why.empty() ? "urdfdom could not parse it" : "urdfdom: " + why) + ")");
+  }
   kdl_->robot = model->getName();
   auto link = [&](const std::string& name, const char* what) {
     urdf::LinkConstSharedPtr l = model->getLink(name);

@@ -187,6 +187,23 @@ TEST(NDofCommand, BadNDofInputIsNamedAndNothingIsWritten) {
   }
 }
 
+// urdfdom's own log lines ("Error: ... at line 461 in ./urdf_parser/src/joint.cpp") become the
+// reason in hytrack's message.
+TEST(NDofCommand, ABrokenUrdfIsRefusedWithUrdfdomsReasonOnly) {
+  const fs::path urdf = Temp("broken.urdf"), file = Temp("broken-urdf.yaml"), never = Temp("never-urdf");
+  std::ofstream(urdf) << "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='revolute'>"
+                         "<parent link='a'/><child link='b'/></joint></robot>";
+  std::ofstream(file) << "model: {type: urdf, file: " << urdf.string() << ", tip_link: b}\nreference: {q_impact: [0.6], v_pre: [-2]}\n";
+  const CliRun r = Hytrack("simulate " + file.string() + " --no-plots --out " + never.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find(":1: model.file = '" + urdf.string() + "'. Violated constraint: " + urdf.string() +
+                          ": not a valid URDF (urdfdom: Joint [j] is of type REVOLUTE but it does not specify limits)."),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("urdf_parser/src"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(never));
+}
+
 TEST(NDofCommand, SetTakesListsAndItsRefusalsSaySo) {
   const fs::path out = Temp("set-lists");
   // A list is a gain's diagonal, a list of rows its matrix, as in the file.

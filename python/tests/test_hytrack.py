@@ -700,3 +700,24 @@ def test_impact_configuration_lies_on_the_constraint_and_makes_a_reference():
     out = hytrack.run(text="model: {type: planar_arm}\nreference: {q_impact: %s, v_pre: [-2, 0], period: 0.5}\n"
                       % list(c["q"]), set={"t_end": 1})
     assert out["runs"]["pd"]["summary"]["status"] == "reached_end"
+
+
+def test_sweep_format_mat_holds_sweep_csv(tmp_path):
+    import csv, subprocess
+    import scipy.io
+    cli = os.path.join(os.path.dirname(hytrack.__file__), "..", "apps", "hytrack")
+    if not os.path.exists(cli):
+        pytest.skip("the hytrack command line is not built next to the module")
+    subprocess.run([cli, "sweep", "--x1", "1:3:3", "--set", "gains.kd=0.4:0.6:2", "--format", "mat", "--no-plots",
+                    "--out", str(tmp_path / "s")], check=True, capture_output=True)
+    rows = list(csv.DictReader(open(tmp_path / "s" / "sweep.csv")))
+    mat = scipy.io.loadmat(tmp_path / "s" / "sweep.mat", squeeze_me=True, struct_as_record=False)["sweep"]
+    assert list(mat._fieldnames) == [name.replace(".", "_") for name in rows[0]]
+    for column in rows[0]:
+        field = getattr(mat, column.replace(".", "_"))
+        if column in ("controller", "status", "verdict", "theorem_two", "message"):
+            # scipy reads an empty string of a cell array as an empty array
+            text = ["" if isinstance(x, np.ndarray) and x.size == 0 else str(x) for x in field]
+            assert text == [r[column] for r in rows], column
+        else:
+            assert np.array_equal(field, [float(r[column]) for r in rows], equal_nan=True), column
