@@ -22,9 +22,9 @@ TrackingEvaluator::TrackingEvaluator(const TrackingYardstick& yardstick, const T
     : yardstick_(yardstick),
       options_((ThrowIfInvalid(options), options)),
       fit_from_(t0 + options.rate_fit_start * (t_end - t0)),
+      horizon_from_(t_end - options.horizon_tolerance * std::max(1.0, t_end - t0)),
       fit_to_(t_end),
       fit_grid_bins_(static_cast<std::size_t>(options.rate_fit_bins), {0.0, 0.0}),
-      horizon_from_(t_end - options.horizon_tolerance * std::max(1.0, t_end - t0)),
       late_from_(t_end - options.ultimate_window),
       deferred_(!options.keep_series && !options.always_fit_rate) {
   if (deferred_) late_rows_.reserve(512);  // a sweep's last window: 300 grid rows and the jumps'

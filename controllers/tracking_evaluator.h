@@ -79,7 +79,7 @@ class TrackingEvaluator : public ArcObserver {
 
   const TrackingYardstick yardstick_;
   const TrackingEvaluationOptions options_;
-  const double fit_from_;  // grid rows at or after it enter the decay-rate fit
+  const double fit_from_;  // rows at or after it enter the decay-rate fit
   const double horizon_from_;  // impacts after it are at the horizon (not counted)
   TrackingEvaluation ev_;
   mutable RowMeasures last_;     // |x − r| (and a late row's d_ε) only when kept or asked for

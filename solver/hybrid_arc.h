@@ -98,7 +98,10 @@ struct HybridEvent {
   int j_x = 0;
   /// Kind-specific: an impact's normal velocity γ⁻ = W v⁻ before it (the plant's for kPlant and
   /// kBoth, the reference's for kReference); the accumulation time t∞ (kZeno) and the start of
-  /// contact (kStick); the time itself for kBreakpoint and kLiftOff; 0 otherwise.
+  /// contact (kStick); the time itself for kBreakpoint and kLiftOff; the index i of the
+  /// switching function s_i whose sign changed (kModeSwitch; −1 for a switch the law's impact
+  /// history makes, as reference spreading's detection) or whose surface it is (kSlidingStart,
+  /// kSlidingEnd).
   double value = 0.0;
   SlidingInfo sliding;  ///< kSlidingStart and kSlidingEnd only
 };

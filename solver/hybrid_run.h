@@ -154,7 +154,7 @@ class HybridRun {
   Copies c_, pre_, side_;
   std::vector<double> segment_key_;
   // Scratch signs of BeginSegment and of the events that call it (one each: they nest).
-  std::vector<int> segment_signs_, exit_signs_, switch_signs_, plus_signs_, minus_signs_, sliding_signs_,
+  std::vector<int> segment_signs_, exit_signs_, switch_signs_, plus_signs_, minus_signs_, sliding_signs_, stop_signs_,
       impact_signs_, sample_signs_;
   std::vector<double> ahead_, f_old_, f_new_;
   bool stop_in_root_ = false;  // HandleRoots took a breakpoint in the window (TakeStopBeforeRoot)

@@ -165,7 +165,12 @@ void HybridRun<N>::HandleSwitchingRoots() {
   }
   const int old_mode = phase_.mode;
   phase_.mode = new_mode;
-  LogEvent(EventKind::kModeSwitch, EventCopy::kNone, c_, old_mode, 0.0);
+  // The event's value: the switching function whose sign changed (the first, if several did).
+  int crossed = -1;
+  for (std::size_t i = 0; i < signs.size() && i < phase_.signs.size() && crossed < 0; ++i) {
+    if (signs[i] != phase_.signs[i]) crossed = static_cast<int>(i);
+  }
+  LogEvent(EventKind::kModeSwitch, EventCopy::kNone, c_, old_mode, crossed);
   ++event_count_;
   if (!CountSwitch()) return;
   CheckEventLimit();
@@ -214,7 +219,7 @@ void HybridRun<N>::EnterSliding(int i, int mode_positive, int mode_negative, con
   phase_.sliding = SlidingSurface{i, mode_positive, mode_negative};
   phase_.mode = mode_positive;
   const SlidingInfo info = internal::MakeSlidingInfo(phase_.sliding, rates, "");
-  LogEvent(EventKind::kSlidingStart, EventCopy::kNone, c_, mode_before, 0.0, &info);
+  LogEvent(EventKind::kSlidingStart, EventCopy::kNone, c_, mode_before, i, &info);
   ++event_count_;
   if (!CountSwitch()) return;
   CheckEventLimit();
@@ -228,7 +233,7 @@ template <int N>
 void HybridRun<N>::EndSliding(const char* reason, const SurfaceRates& rates) {
   const SlidingInfo info = internal::MakeSlidingInfo(phase_.sliding, rates, reason);
   phase_.sliding = SlidingSurface();
-  LogEvent(EventKind::kSlidingEnd, EventCopy::kNone, c_, phase_.mode, 0.0, &info);
+  LogEvent(EventKind::kSlidingEnd, EventCopy::kNone, c_, phase_.mode, info.function, &info);
 }
 
 // A root in the stop window (StopWindow) lies δ = t_ − stop_time_ ≤ 64 ulp past the breakpoint,
@@ -293,7 +298,7 @@ void HybridRun<N>::ProcessStopAt(double t) {
     if (mode != phase_.mode) {
       const int old_mode = phase_.mode;
       phase_.mode = mode;
-      LogEvent(EventKind::kModeSwitch, EventCopy::kNone, c_, old_mode, 0.0);
+      LogEvent(EventKind::kModeSwitch, EventCopy::kNone, c_, old_mode, -1.0);  // by the history, not a function
       ++event_count_;
       CheckEventLimit();
     }
