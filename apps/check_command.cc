@@ -191,12 +191,13 @@ void CheckReference(const Scenario& s, std::vector<std::string>* failed) {
 int SolveImpact(const CheckOptions& o) {
   Scenario s;
   ImpactConfiguration c;
+  const Eigen::VectorXd guess =
+      Eigen::Map<const Eigen::VectorXd>(o.impact_guess.data(), static_cast<Eigen::Index>(o.impact_guess.size()));
   try {
     std::vector<ScenarioOverride> overrides = ParseSetArguments(o.sets);
     overrides.emplace_back("reference", std::string("none"));
     overrides.emplace_back("controllers", std::string("[none]"));
     s = LoadScenarioDocument(o.scenario).Build(overrides);
-    const Eigen::VectorXd guess = Eigen::Map<const Eigen::VectorXd>(o.impact_guess.data(), static_cast<Eigen::Index>(o.impact_guess.size()));
     try {
       c = SolveImpactConfiguration(*s.model, guess);
     } catch (const std::invalid_argument& e) {
@@ -214,7 +215,7 @@ int SolveImpact(const CheckOptions& o) {
     return 1;
   }
   std::cout << "q* = " << FormatVector(c.q) << ": g_N(q*) = " << FormatShortest(c.gap) << " after " << c.iterations
-            << " Newton steps, |q* - guess| = " << FormatShortest((c.q - Eigen::Map<const Eigen::VectorXd>(o.impact_guess.data(), c.q.size())).norm())
+            << " Newton steps, |q* - guess| = " << FormatShortest((c.q - guess).norm())
             << "\nW(q*) = " << FormatVector(c.W.transpose()) << ": a pre-impact velocity v_pre needs W v_pre < 0, e.g. -W^T / |W| = "
             << FormatVector((-c.W.transpose() / c.W.norm()).array() + 0.0) << " times a speed\n"
             << "in the scenario: reference: {q_impact: " << FormatVector(c.q) << ", v_pre: ..., period: ...}\n";

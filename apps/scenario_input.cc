@@ -58,10 +58,10 @@ std::vector<GainViolation> GainViolations(const Scenario& scenario) {
     std::ostringstream v;
     v << "law '" << c.name << "' (k_p = " << FormatMatrix(c.gains.kp) << ", k_d = " << FormatMatrix(c.gains.kd)
       << "): " << report->FailedCondition();
-    // The Lyapunov equation's P satisfies the flow conditions for any Hurwitz gains; the jump
-    // condition depends on the gains and the impact map as well.
-    const bool flow_holds = report->flow_max_eigenvalue < 0.0 && report->flow_c_max_eigenvalue < 0.0;
-    violations.push_back({v.str(), flow_holds ? "Choose P or the gains that satisfy it (gains.P, gains.Q, gains.kp, "
+    // The Lyapunov equation's P satisfies the LMI (13) for any Hurwitz gains; mode c's flow
+    // condition and the jump condition depend on the gains and the impact map as well.
+    const bool lmi_holds = report->p_min_eigenvalue > 0.0 && report->flow_max_eigenvalue < 0.0;
+    violations.push_back({v.str(), lmi_holds ? "Choose P or the gains that satisfy it (gains.P, gains.Q, gains.kp, "
                                                 "gains.kd; `hytrack check` shows every condition)"
                                               : "Synthesize P (gains.P: synthesize in the scenario, or --set "
                                                 "gains.P=synthesize) or choose other gains"});

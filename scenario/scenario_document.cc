@@ -67,15 +67,15 @@ void ApplyOverride(YAML::Node& root, const ScenarioOverride& o, const std::strin
     x0[o.key == "x1_0" ? 0 : 1] = value;
     return;
   }
+  if (o.key == "controllers") {  // the whole list, as YAML text: [pd, {name: hybrid-pd, window: 0.1}]
+    root["controllers"] = Reader(source).ControllerList(value);
+    return;
+  }
   YAML::Node parsed;
   try {
     parsed = Reader::OverrideValue(value);
   } catch (const YAML::Exception& e) {
     fail("a number, a word, or a YAML list or map (" + e.msg + ")");
-  }
-  if (o.key == "controllers") {  // the whole list, as YAML text: [pd, {name: hybrid-pd, window: 0.1}]
-    root["controllers"] = Reader(source).ControllerList(value);
-    return;
   }
   if (parts[0] == "controllers") {
     if (parts.size() != 2 && parts.size() != 3) fail("controllers (a list), controllers.FIELD or controllers.NAME.FIELD");

@@ -122,7 +122,8 @@ struct PointRunner {
         SimulatorOptions solver = s.solver;
         solver.output_dt = options.output_dt;
         ControllerSpec spec = Spec(name);
-        // d_eps_ultimate needs d_ε over the last window (300 rows), the rate fit over its window.
+        // d_eps_ultimate needs d_ε over the last window (300 rows); the rate fit reads the rows at
+        // the jumps, which come without a grid.
         TrackingEvaluationOptions streamed;
         streamed.keep_series = false;
         streamed.lyapunov = false;         // no rise of V is in a sweep row
@@ -131,7 +132,6 @@ struct PointRunner {
         if (solver.output_dt <= 0.0) {
           solver.output_dt = evaluation.ultimate_window / 300.0;
           solver.output_from = s.t_end - evaluation.ultimate_window;
-          // The rate fit's window starts earlier: there its bins take the rows at the jumps.
         }
         solver.record_inputs = false;  // the rows serve d_ε only
         for (std::size_t a = 0; a < values.size(); ++a) spec.parameters[grid.axes()[a].key] = values[a];

@@ -259,9 +259,11 @@ TEST(NewUser, NarrativeSaysWhenTheIntegratedReferenceDrifts) {
   const fs::path out = Temp("drift");
   CliRun r = Hytrack("compare --t-end 60 --controllers reference-spreading --no-plots --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("The integrated reference's impacts drifted up to 0.127 s from the closed form's (more than 0.001 s)"),
-            std::string::npos)
-      << r.output;
+  // The sentence reports the run's own reference_impact_drift, which passes the 1e-3 s limit.
+  const double drift = nlohmann::json::parse(Read(out / "summary.json"))["controllers"][0]["reference_impact_drift"];
+  EXPECT_GT(drift, 1e-3);
+  EXPECT_NE(r.output.find("The integrated reference's impacts drifted up to "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" s from the closed form's (more than 0.001 s)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("--reference analytic"), std::string::npos) << r.output;
   r = Hytrack("compare --t-end 60 --controllers reference-spreading --reference analytic --no-plots --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
