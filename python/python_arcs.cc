@@ -20,12 +20,12 @@ namespace {
 
 // An N × k block of the arc, one row per sample.
 py::array_t<double> Block(const std::vector<ArcSample>& samples, Eigen::Index k,
-                          const std::function<const Eigen::VectorXd&(const ArcSample&)>& part) {
+                          const std::function<ConstVectorRef(const ArcSample&)>& part) {
   const auto rows = static_cast<py::ssize_t>(samples.size());
   py::array_t<double> a({rows, static_cast<py::ssize_t>(k)});
   auto view = a.mutable_unchecked<2>();
   for (py::ssize_t r = 0; r < rows; ++r) {
-    const Eigen::VectorXd& x = part(samples[static_cast<std::size_t>(r)]);
+    const ConstVectorRef x = part(samples[static_cast<std::size_t>(r)]);
     for (Eigen::Index i = 0; i < k; ++i) view(r, i) = i < x.size() ? x(i) : 0.0;
   }
   return a;
@@ -38,7 +38,7 @@ py::array_t<T> Per(const std::vector<ArcSample>& samples, const std::function<T(
   return a;
 }
 
-py::list List(const Eigen::VectorXd& x) {
+py::list List(const ConstVectorRef& x) {
   py::list l;
   for (Eigen::Index i = 0; i < x.size(); ++i) l.append(x(i));
   return l;
@@ -73,12 +73,12 @@ py::dict RunToDict(const Scenario& scenario, const ControllerRun& run) {
   if (layout.reference) arc["j_r"] = Per<int>(s, [](const ArcSample& a) { return a.j_r; });
   arc["j_x"] = Per<int>(s, [](const ArcSample& a) { return a.j_x; });
   if (layout.reference) {
-    arc["r_q"] = Block(s, layout.n, [](const ArcSample& a) -> const Eigen::VectorXd& { return a.r_q; });
-    arc["r_v"] = Block(s, layout.n, [](const ArcSample& a) -> const Eigen::VectorXd& { return a.r_v; });
+    arc["r_q"] = Block(s, layout.n, [](const ArcSample& a) -> ConstVectorRef { return a.r_q; });
+    arc["r_v"] = Block(s, layout.n, [](const ArcSample& a) -> ConstVectorRef { return a.r_v; });
   }
-  arc["q"] = Block(s, layout.n, [](const ArcSample& a) -> const Eigen::VectorXd& { return a.q; });
-  arc["v"] = Block(s, layout.n, [](const ArcSample& a) -> const Eigen::VectorXd& { return a.v; });
-  arc["u"] = Block(s, layout.m, [](const ArcSample& a) -> const Eigen::VectorXd& { return a.u; });
+  arc["q"] = Block(s, layout.n, [](const ArcSample& a) -> ConstVectorRef { return a.q; });
+  arc["v"] = Block(s, layout.n, [](const ArcSample& a) -> ConstVectorRef { return a.v; });
+  arc["u"] = Block(s, layout.m, [](const ArcSample& a) -> ConstVectorRef { return a.u; });
   arc["lambda"] = Per<double>(s, [](const ArcSample& a) { return a.lambda; });
   arc["g_N"] = Per<double>(s, [](const ArcSample& a) { return a.gap; });
   arc["contact"] = Per<int>(s, [](const ArcSample& a) { return a.contact ? 1 : 0; });

@@ -38,14 +38,15 @@ class ArcRecorder {
       next_grid_ = static_cast<long>(std::ceil((options_.output_from - problem_.t0) / options_.output_dt));
     }
     dense_.resize(static_cast<std::size_t>(model.Size()));
-    const int n = model.n();
-    row_.q.resize(n);
-    row_.v.resize(n);
-    row_.u = Eigen::VectorXd::Zero(model.num_inputs());
-    if (model.has_reference()) {
-      row_.r_q.resize(n);
-      row_.r_v.resize(n);
+    row_ = ArcSample(model.n(), model.num_inputs(), model.has_reference());
+    if (observer_ == nullptr) {
+      // Room for the grid and a few dozen events' rows, so that the arc rarely grows by moving.
+      double rows = 64.0;
+      if (options_.output_dt > 0.0) rows += (problem_.t_end - problem_.t0) / options_.output_dt;
+      result_->arc.samples.reserve(static_cast<std::size_t>(std::min(rows, 1e6)));
+      result_->arc.events.reserve(32);
     }
+    event_ = HybridEvent(model.n(), model.has_reference());
   }
 
   /// A row at hybrid time (t, j_r, j_x) of the copies c in the model's current phase: its mode
@@ -55,8 +56,9 @@ class ArcRecorder {
   void Record(double t, int j_r, int j_x, Copies* c, SampleKind kind) {
     const SegmentPhase<N>& phase = model_.phase();
     // Filled in place: the recorder's own row for an observer, else a new row of the arc.
-    ArcSample& s = observer_ != nullptr ? row_ : result_->arc.samples.emplace_back();
-    if (s.u.size() != model_.num_inputs()) s.u = Eigen::VectorXd::Zero(model_.num_inputs());
+    ArcSample& s = observer_ != nullptr
+                       ? row_
+                       : result_->arc.samples.emplace_back(model_.n(), model_.num_inputs(), model_.has_reference());
     s.t = t;
     s.j_r = j_r;
     s.j_x = j_x;
@@ -109,7 +111,9 @@ class ArcRecorder {
   /// The next entry of the event log, to be filled in place and then passed to Commit(): the
   /// recorder's own (whose vectors keep their storage) with an observer, else a new entry of the
   /// arc. Either way nothing is copied.
-  HybridEvent& NewEvent() { return observer_ != nullptr ? event_ : result_->arc.events.emplace_back(); }
+  HybridEvent& NewEvent() {
+    return observer_ != nullptr ? event_ : result_->arc.events.emplace_back(model_.n(), model_.has_reference());
+  }
   /// Hands the entry NewEvent() gave to the observer (nothing to do for the arc).
   void Commit() {
     if (observer_ != nullptr) observer_->OnEvent(event_);

@@ -14,6 +14,20 @@ namespace hytrack {
 
 template <int N>
 void ClosedLoopModel<N>::Acceleration(const Copies& c, const Vec& q, const Vec& v, const Terms& x, const Input& u, Vec* a, double* lambda) {
+  if constexpr (N == 1) {
+    if (plant_force_ != nullptr) {  // the plant (1): M = 1, W = 1, g_N = x1, so the steps below in scalars
+      double force = u(0) - x.h(0);
+      double l = 0.0;
+      if (phase_.contact) {
+        const double alpha = phase_.exact ? 0.0 : contact_stabilization_;
+        l = (-2.0 * alpha * c.v(0) - alpha * alpha * c.q(0)) - force;
+        force += l;
+      }
+      if (lambda != nullptr) *lambda = l;
+      (*a)(0) = force;
+      return;
+    }
+  }
   if (identity_input_) {
     force_ = u - x.h;
   } else {
@@ -66,16 +80,9 @@ double ClosedLoopModel<N>::NormalAcceleration(double t, Copies* c) {
 
 template <int N>
 double ClosedLoopModel<N>::ContactForce(double t, Copies* c, Input* u) {
-  ReferenceAcceleration(t, c);
-  LawState(*c, &law_q_, &law_v_);
-  Terms x;
-  PlantTerms(t, law_q_, law_v_, &x);
-  Input applied = Input::Zero(m_);
-  Control(t, *c, law_q_, law_v_, x, &applied);
-  Vec a = Vec::Zero(n_);
   double lambda = 0.0;
-  Acceleration(*c, law_q_, law_v_, x, applied, &a, &lambda);
-  if (u != nullptr) *u = applied;
+  if (u != nullptr && u->size() != m_) u->setZero(m_);
+  Derivatives(t, c, &rates_a_, &lambda, u);  // the field comes with it (FieldOfLastRates)
   return lambda;
 }
 
@@ -132,11 +139,19 @@ int ClosedLoopModel<N>::WriteField(double t, const Copies& c, const Vec& a, cons
   Eigen::Map<Vec>(ydot + po, n_) = c.v;
   Eigen::Map<Vec>(ydot + po + n_, n_) = a;
   if (basis_ != nullptr) basis_->Derivative(y + BasisOffset(), ydot + BasisOffset());
-  if (!a.allFinite() || (integrated_ && !c.r_a.allFinite())) {
-    error_ = "the right-hand side is not finite at " + Describe(t, c);
-    return -1;
-  }
+  if (!a.allFinite() || (integrated_ && !c.r_a.allFinite())) return FieldNotFinite(t, c);
   return 0;
+}
+
+template <int N>
+void ClosedLoopModel<N>::ThrowNotPositiveDefinite(const Vec& q) {
+  throw std::runtime_error("M(q) is not positive definite at q = " + FormatVector(q));
+}
+
+template <int N>
+int ClosedLoopModel<N>::FieldNotFinite(double t, const Copies& c) {
+  error_ = "the right-hand side is not finite at " + Describe(t, c);
+  return -1;
 }
 
 template <int N>
@@ -245,6 +260,13 @@ void ClosedLoopModel<N>::LawState(const Copies& c, Vec* q, Vec* v) {
   *q = c.q;
   *v = c.v;
   if (!phase_.contact) return;
+  if constexpr (N == 1) {
+    if (plant_force_ != nullptr) {  // the plant (1): the projection below with M = 1, W = 1, g_N = x1
+      (*v)(0) -= c.v(0);
+      (*q)(0) -= c.q(0);
+      return;
+    }
+  }
   const Vec* minv_wt = &minv_wt_;
   double wmw = wmw_;
   if (!(linear_constraint_ && constant_mass_)) {
@@ -270,25 +292,26 @@ void ClosedLoopModel<N>::LawControl(double t, const Copies& c, const Vec& q, con
   }
   const LawInput in = MakeLawInput(t, c, q, v, x);
   law_->Control(in, mode, *u);
-  if (!u->allFinite()) {
-    // Name what is not finite: the model's terms or the reference's, else the law itself.
-    const std::string at = " at t = " + FormatShortest(t) + ", q = " + FormatVector(q) + ", v = " + FormatVector(v);
-    if (!x.h.allFinite() || !x.M->allFinite()) {
-      throw std::runtime_error("the model's M(q), h(t, q, v) is not finite" + at + " (h = " + FormatVector(x.h) + ")");
-    }
-    if (has_reference_ && (!c.r_q.allFinite() || !c.r_v.allFinite() || !c.r_a.allFinite())) {
-      throw std::runtime_error("the reference is not finite" + at + " (r_q = " + FormatVector(c.r_q) +
-                               ", r_v = " + FormatVector(c.r_v) + ", r_a = " + FormatVector(c.r_a) + ")");
-    }
-    throw std::runtime_error("law '" + law_->Name() + "' returned u = " + FormatVector(*u) + at);
-  }
+  if (!u->allFinite()) ThrowNotFinite(t, c, q, v, x, *u);
 }
 
 template <int N>
-void ClosedLoopModel<N>::RequestedControl(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, Input* u) {
-  if (smooth_ && num_switching_ > 0) return SmoothControl(t, c, q, v, x, u);
+void ClosedLoopModel<N>::ThrowNotFinite(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, const Input& u) const {
+  // Name what is not finite: the model's terms or the reference's, else the law itself.
+  const std::string at = " at t = " + FormatShortest(t) + ", q = " + FormatVector(q) + ", v = " + FormatVector(v);
+  if (!x.h.allFinite() || !x.M->allFinite()) {
+    throw std::runtime_error("the model's M(q), h(t, q, v) is not finite" + at + " (h = " + FormatVector(x.h) + ")");
+  }
+  if (has_reference_ && (!c.r_q.allFinite() || !c.r_v.allFinite() || !c.r_a.allFinite())) {
+    throw std::runtime_error("the reference is not finite" + at + " (r_q = " + FormatVector(c.r_q) +
+                             ", r_v = " + FormatVector(c.r_v) + ", r_a = " + FormatVector(c.r_a) + ")");
+  }
+  throw std::runtime_error("law '" + law_->Name() + "' returned u = " + FormatVector(u) + at);
+}
+
+template <int N>
+void ClosedLoopModel<N>::SlidingControl(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, Input* u) {
   const SlidingSurface& sliding = phase_.sliding;
-  if (!sliding.active()) return LawControl(t, c, q, v, x, phase_.mode, u);
   SurfaceRates rates;
   RatesAcross(t, c, q, v, x, sliding.function, sliding.mode_positive, sliding.mode_negative, &rates);
   SwitchingFunctions(t, c, q, v, x);

@@ -173,7 +173,7 @@ class ClosedLoopModel {
   }
 
   /// The reference's part of Unpack alone (its flight and piece from the phase).
-  void UnpackReference(double t, const double* y, Copies* c);
+  [[gnu::always_inline]] inline void UnpackReference(double t, const double* y, Copies* c);
 
   /// Writes the copies into the integrator's state (the time basis is the caller's).
   void Pack(const Copies& c, double* y) const {
@@ -188,10 +188,10 @@ class ClosedLoopModel {
 
   /// c->r_a: the integrated copy's M(r)⁻¹(u_ff − h(t, r)) on the segment's pieces, the closed
   /// form's own or its model acceleration, the time basis's; NaN without a reference.
-  void ReferenceAcceleration(double t, Copies* c);
+  [[gnu::always_inline]] inline void ReferenceAcceleration(double t, Copies* c);
 
   /// M(q) (cached when constant) and h(t, q, v) on the segment's piece.
-  void PlantTerms(double t, const Vec& q, const Vec& v, Terms* x) {
+  [[gnu::always_inline]] void PlantTerms(double t, const Vec& q, const Vec& v, Terms* x) {
     if (plant_force_ != nullptr) {  // the 1-DOF plant (1): M = 1, h = −f(t, x) on the segment's piece
       x->M = &mass_;
       x->h(0) = -plant_force_->Value(t, q(0), v(0), phase_.model_piece);
@@ -212,11 +212,11 @@ class ClosedLoopModel {
   /// linear constraint; for n = 1 exactly (0, 0) as in (2)). A law's switching functions can
   /// vanish identically there (law (12)'s V_c − V_a at x = 0), and the drift's sign must not
   /// decide them.
-  void LawState(const Copies& c, Vec* q, Vec* v);
+  [[gnu::always_inline]] inline void LawState(const Copies& c, Vec* q, Vec* v);
 
   /// The law's input in `mode` at (t, copies, the plant's terms), before saturation: the law's
   /// own u, or 0 without a law.
-  void LawControl(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, int mode, Input* u);
+  [[gnu::always_inline]] inline void LawControl(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, int mode, Input* u);
 
   /// The law's input for `in` (the plant's state already the law's).
   LawInput MakeLawInput(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x) const {
@@ -233,7 +233,11 @@ class ClosedLoopModel {
 
   /// u in the segment's phase before saturation: the frozen mode's law, Filippov's equivalent
   /// control while sliding, or the blend of SwitchingRule::kSmooth (not when sampled).
-  void RequestedControl(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, Input* u);
+  void RequestedControl(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, Input* u) {
+    if (smooth_ && num_switching_ > 0) return SmoothControl(t, c, q, v, x, u);
+    if (!phase_.sliding.active()) return LawControl(t, c, q, v, x, phase_.mode, u);
+    SlidingControl(t, c, q, v, x, u);
+  }
 
   /// u in the segment's phase, as applied: the held input when sampled, else the requested
   /// input saturated.
@@ -249,13 +253,14 @@ class ClosedLoopModel {
   /// The plant's acceleration under u at the terms x (at the law's state q, v in contact) and,
   /// in contact, the stabilised contact force λ = (−2αγ − α² g_N − W M⁻¹(B u − h) − Ẇ v)/(W M⁻¹Wᵀ)
   /// from c's drift (α = 0 on an exact segment, whose flow keeps g_N and γ).
-  void Acceleration(const Copies& c, const Vec& q, const Vec& v, const Terms& x, const Input& u, Vec* a, double* lambda);
+  [[gnu::always_inline]] inline void Acceleration(const Copies& c, const Vec& q, const Vec& v, const Terms& x, const Input& u, Vec* a, double* lambda);
 
   /// The normal acceleration γ̇ = W a + Ẇ v of the free flow (no contact force) under the
   /// phase's input at (t, c): the impact accumulation rule's.
   double NormalAcceleration(double t, Copies* c);
 
-  /// The contact force λ at (t, c) in the segment's phase (0 off contact), with u.
+  /// The contact force λ at (t, c) in the segment's phase (0 off contact), with u; it evaluates
+  /// the field at c (FieldOfLastRates).
   double ContactForce(double t, Copies* c, Input* u = nullptr);
 
   /// The segment's field at the copies c: c->r_a (the reference's v̇), *a (the plant's v̇), the
@@ -316,7 +321,8 @@ class ClosedLoopModel {
   /// given; s stays valid until the next call.
   bool SwitchingValuesAndRates(double t, Copies* c, const std::vector<double>** s, std::vector<double>* s_dot);
 
-  /// ẏ at c's state from the field the last SwitchingValuesAndRates(t, c) computed: what
+  /// ẏ at c's state from the field the last SwitchingValuesAndRates(t, c) or ContactForce(t, c)
+  /// computed: what
   /// RightHandSide(t, y) gives for the y that c was unpacked from, without a second evaluation.
   /// 0, or −1 with the reason in error().
   int FieldOfLastRates(double t, const Copies& c, const double* y, double* ydot);
@@ -376,12 +382,17 @@ class ClosedLoopModel {
     model_.CalcMassMatrix(q, &m_ws_);
     *M = m_ws_;
     llt->compute(*M);
-    if (llt->info() != Eigen::Success) {
-      throw std::runtime_error("M(q) is not positive definite at q = " + FormatVector(q) + "");
-    }
+    if (llt->info() != Eigen::Success) ThrowNotPositiveDefinite(q);
   }
 
   void SmoothControl(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, Input* u);
+  // Utkin's equivalent control on the phase's sliding surface.
+  void SlidingControl(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x, Input* u);
+  // The error paths, out of line so that the evaluations they guard stay small.
+  [[noreturn, gnu::cold]] void ThrowNotFinite(double t, const Copies& c, const Vec& q, const Vec& v, const Terms& x,
+                                   const Input& u) const;
+  [[gnu::cold]] int FieldNotFinite(double t, const Copies& c);
+  [[noreturn, gnu::cold]] static void ThrowNotPositiveDefinite(const Vec& q);
 
   const HybridProblem& problem_;
   FrozenPieceModel model_;

@@ -1,6 +1,51 @@
 #include "hytrack/solver/hybrid_arc.h"
 
+#include <new>
+#include <utility>
+
 namespace hytrack {
+
+ExtendedState::ExtendedState(int n, bool reference) : storage_((reference ? 4 : 2) * n) {
+  storage_.setZero();  // (malloc and a fill: calloc is slower for these small blocks)
+  Bind(reference ? n : 0, n);
+}
+
+ExtendedState::ExtendedState(const ExtendedState& other) : storage_(other.storage_) {
+  Bind(other.r_q.size(), other.q.size());
+}
+
+ExtendedState::ExtendedState(ExtendedState&& other) noexcept : storage_(std::move(other.storage_)) {
+  Bind(other.r_q.size(), other.q.size());  // the storage moved with its entries where they were
+  other.storage_.resize(0);
+  other.Bind(0, 0);
+}
+
+ExtendedState& ExtendedState::operator=(const ExtendedState& other) {
+  if (this != &other) {
+    storage_ = other.storage_;
+    Bind(other.r_q.size(), other.q.size());
+  }
+  return *this;
+}
+
+ExtendedState& ExtendedState::operator=(ExtendedState&& other) noexcept {
+  if (this != &other) {
+    storage_ = std::move(other.storage_);
+    Bind(other.r_q.size(), other.q.size());
+    other.storage_.resize(0);
+    other.Bind(0, 0);
+  }
+  return *this;
+}
+
+void ExtendedState::Bind(Eigen::Index n_reference, Eigen::Index n) {
+  // Placement new re-points an Eigen::Map (Eigen's documented way to change what it views).
+  double* const p = storage_.data();
+  new (&r_q) Eigen::Map<Eigen::VectorXd>(n_reference > 0 ? p : nullptr, n_reference);
+  new (&r_v) Eigen::Map<Eigen::VectorXd>(n_reference > 0 ? p + n_reference : nullptr, n_reference);
+  new (&q) Eigen::Map<Eigen::VectorXd>(n > 0 ? p + 2 * n_reference : nullptr, n);
+  new (&v) Eigen::Map<Eigen::VectorXd>(n > 0 ? p + 2 * n_reference + n : nullptr, n);
+}
 
 std::string ToString(EventKind kind) {
   switch (kind) {

@@ -21,15 +21,44 @@ enum class SampleKind {
   kStart,     ///< the initial point, recorded as such when there is no output grid
 };
 
-/// One row of the hybrid arc at hybrid time (t, j_r, j_x).
-struct ArcSample {
+/// The state of both copies of (6) at one time: the reference's (empty without one) and the
+/// plant's. A run records thousands of them, so the four vectors are views of one allocation:
+/// a state is sized when it is made, ExtendedState(n, reference), and its vectors keep that size
+/// (assigning a vector of another size to one is an error). Copies view their own storage.
+class ExtendedState {
+ public:
+  ExtendedState() = default;
+  /// r_q, r_v of n entries (none unless `reference`) and q, v of n entries, all zero.
+  ExtendedState(int n, bool reference);
+  ExtendedState(const ExtendedState& other);
+  ExtendedState(ExtendedState&& other) noexcept;
+  ExtendedState& operator=(const ExtendedState& other);
+  ExtendedState& operator=(ExtendedState&& other) noexcept;
+  ~ExtendedState() = default;
+
+  /// The reference's position and velocity (n each; empty when the run has no reference).
+  Eigen::Map<Eigen::VectorXd> r_q{nullptr, 0}, r_v{nullptr, 0};
+  /// The plant's position and velocity (n each): for the paper's plant x1 = q(0), x2 = v(0).
+  Eigen::Map<Eigen::VectorXd> q{nullptr, 0}, v{nullptr, 0};
+
+  bool has_reference() const { return r_q.size() > 0; }
+
+ private:
+  void Bind(Eigen::Index n_reference, Eigen::Index n);  // points the views into storage_
+
+  Eigen::VectorXd storage_;  // r_q, r_v, q, v back to back
+};
+
+/// One row of the hybrid arc at hybrid time (t, j_r, j_x): both copies' states and what the
+/// closed loop does there.
+struct ArcSample : ExtendedState {
+  ArcSample() = default;
+  /// A row for n coordinates and m inputs (the reference's entries only with `reference`).
+  ArcSample(int n, int m, bool reference) : ExtendedState(n, reference), u(Eigen::VectorXd::Zero(m)) {}
+
   double t = 0.0;
   int j_r = 0;  ///< reference jumps so far
   int j_x = 0;  ///< plant jumps so far
-  /// The reference's position and velocity (n each; empty when the run has no reference).
-  Eigen::VectorXd r_q, r_v;
-  /// The plant's position and velocity (n each): for the paper's plant x1 = q(0), x2 = v(0).
-  Eigen::VectorXd q, v;
   /// The input applied (one entry per input), after saturation.
   Eigen::VectorXd u;
   double lambda = 0.0;   ///< the contact force on the plant, nonzero only in persistent contact
@@ -42,13 +71,6 @@ struct ArcSample {
   SampleKind kind = SampleKind::kGrid;
 
   bool sliding() const { return sliding_mode >= 0; }
-  bool has_reference() const { return r_q.size() > 0; }
-};
-
-/// The state of both copies of (6) at an event: the reference's (empty without one) and the
-/// plant's.
-struct ExtendedState {
-  Eigen::VectorXd r_q, r_v, q, v;
 };
 
 /// What happened at a HybridEvent.
@@ -87,6 +109,10 @@ struct SlidingInfo {
 
 /// One entry of the event log.
 struct HybridEvent {
+  HybridEvent() = default;
+  /// An entry whose states are sized for n coordinates (ExtendedState(n, reference)).
+  HybridEvent(int n, bool reference) : pre(n, reference), post(n, reference) {}
+
   double t = 0.0;
   EventKind kind = EventKind::kImpact;
   EventCopy copy = EventCopy::kNone;

@@ -179,7 +179,10 @@ class SegmentEventSet {
     std::fill(g, g + layout_.Size(), 1.0);
     if (model_.integrated()) g[RootLayout::kReference] = model_.Gap(c->r_q);
     if (!phase.contact) g[RootLayout::kPlant] = model_.Gap(c->q);
-    if (phase.contact) g[RootLayout::kLiftOff] = model_.ContactForce(t, c);
+    if (phase.contact) {
+      g[RootLayout::kLiftOff] = model_.ContactForce(t, c);
+      field_from_rates_ = c == &copies_;  // the field was evaluated at the state Evaluate unpacked
+    }
     const int k = model_.NumSwitching();
     if (k > 0 && !model_.smooth()) {
       const std::vector<double>* s = nullptr;
