@@ -1,50 +1,71 @@
 #include "hytrack/solver/hybrid_arc.h"
 
+#include <algorithm>
 #include <new>
 #include <utility>
 
 namespace hytrack {
 
-ExtendedState::ExtendedState(int n, bool reference) : storage_((reference ? 4 : 2) * n) {
-  storage_.setZero();  // (malloc and a fill: calloc is slower for these small blocks)
-  Bind(reference ? n : 0, n);
+ExtendedState::ExtendedState(int n, bool reference) {
+  const Eigen::Index n_reference = reference ? n : 0;
+  Allocate(2 * n_reference + 2 * n);
+  Bind(n_reference, n);
 }
 
-ExtendedState::ExtendedState(const ExtendedState& other) : storage_(other.storage_) {
-  Bind(other.r_q.size(), other.q.size());
-}
+ExtendedState::ExtendedState(const ExtendedState& other) { *this = other; }
 
-ExtendedState::ExtendedState(ExtendedState&& other) noexcept : storage_(std::move(other.storage_)) {
-  Bind(other.r_q.size(), other.q.size());  // the storage moved with its entries where they were
-  other.storage_.resize(0);
-  other.Bind(0, 0);
-}
+ExtendedState::ExtendedState(ExtendedState&& other) noexcept { *this = std::move(other); }
 
 ExtendedState& ExtendedState::operator=(const ExtendedState& other) {
   if (this != &other) {
-    storage_ = other.storage_;
-    Bind(other.r_q.size(), other.q.size());
+    const Eigen::Index n_reference = other.r_q.size(), n = other.q.size(), size = 2 * n_reference + 2 * n;
+    if (size > kInline) {
+      heap_ = other.heap_;
+    } else {
+      heap_.resize(0);
+      std::copy(other.inline_, other.inline_ + size, inline_);
+    }
+    Bind(n_reference, n);
   }
   return *this;
 }
 
 ExtendedState& ExtendedState::operator=(ExtendedState&& other) noexcept {
   if (this != &other) {
-    storage_ = std::move(other.storage_);
-    Bind(other.r_q.size(), other.q.size());
-    other.storage_.resize(0);
-    other.Bind(0, 0);
+    const Eigen::Index n_reference = other.r_q.size(), n = other.q.size(), size = 2 * n_reference + 2 * n;
+    if (size > kInline) {
+      heap_ = std::move(other.heap_);
+    } else {
+      heap_.resize(0);
+      std::copy(other.inline_, other.inline_ + size, inline_);
+    }
+    Bind(n_reference, n);
+    other.Reset();
   }
   return *this;
 }
 
+void ExtendedState::Allocate(Eigen::Index size) {
+  if (size > kInline) {
+    heap_.setZero(size);
+  } else {
+    heap_.resize(0);
+    std::fill(inline_, inline_ + kInline, 0.0);
+  }
+}
+
 void ExtendedState::Bind(Eigen::Index n_reference, Eigen::Index n) {
   // Placement new re-points an Eigen::Map (Eigen's documented way to change what it views).
-  double* const p = storage_.data();
+  double* const p = 2 * n_reference + 2 * n > kInline ? heap_.data() : inline_;
   new (&r_q) Eigen::Map<Eigen::VectorXd>(n_reference > 0 ? p : nullptr, n_reference);
   new (&r_v) Eigen::Map<Eigen::VectorXd>(n_reference > 0 ? p + n_reference : nullptr, n_reference);
   new (&q) Eigen::Map<Eigen::VectorXd>(n > 0 ? p + 2 * n_reference : nullptr, n);
   new (&v) Eigen::Map<Eigen::VectorXd>(n > 0 ? p + 2 * n_reference + n : nullptr, n);
+}
+
+void ExtendedState::Reset() {
+  heap_.resize(0);
+  Bind(0, 0);
 }
 
 std::string ToString(EventKind kind) {

@@ -22,9 +22,10 @@ enum class SampleKind {
 };
 
 /// The state of both copies of (6) at one time: the reference's (empty without one) and the
-/// plant's. A run records thousands of them, so the four vectors are views of one allocation:
-/// a state is sized when it is made, ExtendedState(n, reference), and its vectors keep that size
-/// (assigning a vector of another size to one is an error). Copies view their own storage.
+/// plant's. A run records thousands of them, so the four vectors are views of one block, held
+/// inline for n ≤ 2 and allocated once otherwise: a state is sized when it is made,
+/// ExtendedState(n, reference), and its vectors keep that size (assigning a vector of another
+/// size to one is an error). Copies view their own storage.
 class ExtendedState {
  public:
   ExtendedState() = default;
@@ -44,9 +45,15 @@ class ExtendedState {
   bool has_reference() const { return r_q.size() > 0; }
 
  private:
-  void Bind(Eigen::Index n_reference, Eigen::Index n);  // points the views into storage_
+  static constexpr Eigen::Index kInline = 8;  // 4 n entries for n ≤ 2
 
-  Eigen::VectorXd storage_;  // r_q, r_v, q, v back to back
+  void Allocate(Eigen::Index size);                      // storage for `size` entries, zero
+  void Bind(Eigen::Index n_reference, Eigen::Index n);  // points the views into the storage
+  void Reset();                                          // empty, as a moved-from state is
+
+  // r_q, r_v, q, v back to back: in inline_ when they fit, else in heap_.
+  double inline_[kInline] = {};
+  Eigen::VectorXd heap_;
 };
 
 /// One row of the hybrid arc at hybrid time (t, j_r, j_x): both copies' states and what the
