@@ -44,7 +44,7 @@ class ArcRecorder {
       double rows = 64.0;
       if (options_.output_dt > 0.0) rows += (problem_.t_end - problem_.t0) / options_.output_dt;
       result_->arc.samples.reserve(static_cast<std::size_t>(std::min(rows, 1e6)));
-      result_->arc.events.reserve(32);
+      result_->arc.events.reserve(64);
     }
     event_ = HybridEvent(model.n(), model.has_reference());
   }

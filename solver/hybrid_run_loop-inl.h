@@ -310,8 +310,9 @@ void HybridRun<N>::BeginSegment(const std::vector<int>* forced_signs) {
   // with the current time are processed here, without an integrator step.
   bool stopped = stop_in_root_;  // a breakpoint taken with the root that ended the last segment
   stop_in_root_ = false;
+  double stop = kInf;
   while (!done_) {
-    const double stop = stop_time_ - t_ <= Coincidence(t_) ? stop_time_ : NextStopTime();
+    stop = stop_time_ - t_ <= Coincidence(t_) ? stop_time_ : NextStopTime();
     if (stop - t_ > Coincidence(t_)) break;
     t_ = std::max(t_, stop);
     stop_time_ = kInf;  // consumed
@@ -320,7 +321,7 @@ void HybridRun<N>::BeginSegment(const std::vector<int>* forced_signs) {
     stopped = true;
   }
   if (done_) return;
-  stop_time_ = NextStopTime();
+  stop_time_ = stop;  // the loop leaves on NextStopTime() at t_
   FreezePieces();
   if (phase_.sliding.active() && stopped) {
     // A breakpoint changed the fields: slide on while the surface still attracts, else leave
