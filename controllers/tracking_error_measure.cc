@@ -105,15 +105,7 @@ double TrackingErrorMeasure::JumpInvarianceDefect(const Eigen::VectorXd& q_star,
 
 double TrackingErrorMeasure::SquaredDistance(const ConstVectorRef& r_q, const ConstVectorRef& r_v,
                                              const ConstVectorRef& x_q, const ConstVectorRef& x_v) const {
-  if (scalar_) {  // (5) with M_ε of (4) on the gap and the normal velocity
-    const double gr = w_ * r_q(0) - c_, gx = w_ * x_q(0) - c_;
-    double vr = w_ * r_v(0), vx = w_ * x_v(0);
-    if (vr > 0.0) vr *= inverse_epsilon_;
-    if (vx > 0.0) vx *= inverse_epsilon_;
-    const double minus = (gx - gr) * (gx - gr) + (vx - vr) * (vx - vr);
-    const double plus = (gx + gr) * (gx + gr) + (vx + vr) * (vx + vr);
-    return std::min(minus, plus);
-  }
+  if (scalar_) return SquaredDistanceOfScalars(r_q(0), r_v(0), x_q(0), x_v(0));
   const Eigen::VectorXd px = Coordinates(x_q, x_v), pr = Coordinates(r_q, r_v);
   return std::min((px - pr).squaredNorm(), (px - Mirror(pr)).squaredNorm());  // (5) in n DOF
 }

@@ -21,6 +21,7 @@
 /// d_ε is (5); for n = 1 with a linear constraint the measure is computed in scalars. For a
 /// `linear` model P(q) = P* everywhere.
 
+#include <algorithm>
 #include <memory>
 
 #include <Eigen/Core>
@@ -50,6 +51,21 @@ class TrackingErrorMeasure {
                          const ConstVectorRef& x_v) const;
   double epsilon() const { return epsilon_; }
   const MechanicalModel& model() const { return *model_; }
+
+  /// Whether the model has n = 1 and a linear constraint, where SquaredDistanceOfScalars()
+  /// gives SquaredDistance() from the four coordinates without vector arguments.
+  bool scalar() const { return scalar_; }
+  /// SquaredDistance() for scalar(): (5) with M_ε of (4) on the gap g_N = w q − c and the
+  /// normal velocity γ = w v.
+  double SquaredDistanceOfScalars(double r_q, double r_v, double x_q, double x_v) const {
+    const double gr = w_ * r_q - c_, gx = w_ * x_q - c_;
+    double vr = w_ * r_v, vx = w_ * x_v;
+    if (vr > 0.0) vr *= inverse_epsilon_;
+    if (vx > 0.0) vx *= inverse_epsilon_;
+    const double minus = (gx - gr) * (gx - gr) + (vx - vr) * (vx - vr);
+    const double plus = (gx + gr) * (gx + gr) + (vx + vr) * (vx + vr);
+    return std::min(minus, plus);
+  }
 
   /// The numerical check of the invariance (hytrack check): at `samples` seeded random states
   /// near q* moved onto the constraint (Newton steps along Wᵀ) with a normal velocity into it,

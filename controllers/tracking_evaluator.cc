@@ -38,7 +38,15 @@ TrackingEvaluator::TrackingEvaluator(const TrackingYardstick& yardstick, const T
 }
 
 double TrackingEvaluator::SquaredDistance(const ArcSample& s) const {
-  return yardstick_.distance->SquaredDistance(s.r_q, s.r_v, s.q, s.v);  // (5)
+  const TrackingErrorMeasure& d = *yardstick_.distance;
+  if (d.scalar()) return d.SquaredDistanceOfScalars(s.r_q(0), s.r_v(0), s.q(0), s.v(0));  // (5), n = 1
+  return d.SquaredDistance(s.r_q, s.r_v, s.q, s.v);                                      // (5)
+}
+
+double TrackingEvaluator::Lyapunov(const ArcSample& s) const {
+  const DissipativeTrackingLaw& law = *yardstick_.lyapunov;
+  if (law.scalar()) return law.TheoremTwoLyapunovOfScalars(s.r_q(0), s.r_v(0), s.q(0), s.v(0));
+  return law.TheoremTwoLyapunov(s.r_q, s.r_v, s.q, s.v);
 }
 
 double TrackingEvaluator::Euclidean(const ArcSample& s) const {
@@ -80,9 +88,7 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   const bool late = s.t >= late_from_;
   d_eps_stale_ = late && deferred_ && ev_.rows > 0;  // its root when asked (last(), Finish)
   if (!d_eps_stale_) last_.d_eps = std::sqrt(squared);
-  last_.lyapunov = options_.lyapunov && yardstick_.lyapunov
-                       ? yardstick_.lyapunov->TheoremTwoLyapunov(s.r_q, s.r_v, s.q, s.v)
-                       : 0.0;
+  last_.lyapunov = options_.lyapunov && yardstick_.lyapunov ? Lyapunov(s) : 0.0;
   if (options_.keep_series) {
     ev_.euclidean_error.push_back(last_.euclidean);
     ev_.d_eps.push_back(last_.d_eps);

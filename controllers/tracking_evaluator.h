@@ -75,6 +75,7 @@ class TrackingEvaluator : public ArcObserver {
   }
 
   double SquaredDistance(const ArcSample& s) const;
+  double Lyapunov(const ArcSample& s) const;  // Theorem 2's V
   double Euclidean(const ArcSample& s) const;
 
   const TrackingYardstick yardstick_;

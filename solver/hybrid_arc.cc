@@ -12,11 +12,11 @@ ExtendedState::ExtendedState(int n, bool reference) {
   Bind(n_reference, n);
 }
 
-ExtendedState::ExtendedState(const ExtendedState& other) { *this = other; }
+ExtendedState::ExtendedState(const ExtendedState& other) { Assign(other); }
 
 ExtendedState::ExtendedState(ExtendedState&& other) noexcept { *this = std::move(other); }
 
-ExtendedState& ExtendedState::operator=(const ExtendedState& other) {
+ExtendedState& ExtendedState::Assign(const ExtendedState& other) {
   if (this != &other) {
     const Eigen::Index n_reference = other.r_q.size(), n = other.q.size(), size = 2 * n_reference + 2 * n;
     if (size > kInline) {

@@ -4,6 +4,7 @@
 /// The recorded hybrid arc of the extended system (6): samples on the hybrid time domain and the
 /// event log, for a model of any n. The paper's x1, x2 are q1, v1 (and r1, r2 are r_q1, r_v1).
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -33,7 +34,15 @@ class ExtendedState {
   ExtendedState(int n, bool reference);
   ExtendedState(const ExtendedState& other);
   ExtendedState(ExtendedState&& other) noexcept;
-  ExtendedState& operator=(const ExtendedState& other);
+  ExtendedState& operator=(const ExtendedState& other) {
+    if (this != &other && r_q.size() == other.r_q.size() && q.size() == other.q.size()) {
+      // The same sizes: the views stay, only the entries are copied (a row per step does this).
+      const Eigen::Index size = 2 * r_q.size() + 2 * q.size();
+      std::copy(other.data(), other.data() + size, data());
+      return *this;
+    }
+    return Assign(other);
+  }
   ExtendedState& operator=(ExtendedState&& other) noexcept;
   ~ExtendedState() = default;
 
@@ -47,6 +56,9 @@ class ExtendedState {
  private:
   static constexpr Eigen::Index kInline = 8;  // 4 n entries for n ≤ 2
 
+  ExtendedState& Assign(const ExtendedState& other);    // a copy of another size
+  double* data() { return 2 * r_q.size() + 2 * q.size() > kInline ? heap_.data() : inline_; }
+  const double* data() const { return 2 * r_q.size() + 2 * q.size() > kInline ? heap_.data() : inline_; }
   void Allocate(Eigen::Index size);                      // storage for `size` entries, zero
   void Bind(Eigen::Index n_reference, Eigen::Index n);  // points the views into the storage
   void Reset();                                          // empty, as a moved-from state is
