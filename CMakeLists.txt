@@ -73,6 +73,8 @@ add_library(hytrack
   models/mechanical_model.cc
   models/impact_law.cc
   models/impact_configuration.cc
+  models/lcp.cc
+  models/multi_contact_impact.cc
   models/one_dof_plant.cc
   models/one_dof_reference.cc
   models/linear_mechanical_model.cc

@@ -6,6 +6,7 @@ add_executable(hytrack_tests
   simulator_test.cc
   small_vector_operations_test.cc
   models_test.cc
+  multi_contact_impact_test.cc
   periodic_reference_test.cc
   simulator_models_test.cc
   simulator_robustness_test.cc
