@@ -75,6 +75,7 @@ add_library(hytrack
   models/impact_configuration.cc
   models/lcp.cc
   models/multi_contact_impact.cc
+  models/multi_contact_force.cc
   models/one_dof_plant.cc
   models/one_dof_reference.cc
   models/linear_mechanical_model.cc

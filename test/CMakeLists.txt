@@ -7,6 +7,7 @@ add_executable(hytrack_tests
   small_vector_operations_test.cc
   models_test.cc
   multi_contact_impact_test.cc
+  multi_contact_force_test.cc
   periodic_reference_test.cc
   simulator_models_test.cc
   simulator_robustness_test.cc
