@@ -39,7 +39,7 @@ struct MultiContactForceOutcome {
 /// The LCP is solvable when it is feasible (D is positive semidefinite); it is infeasible only
 /// for dependent contacts (y ≥ 0 with W_Aᵀ y = 0) whose biases disagree (yᵀ b < 0), which
 /// consistent kinematics do not produce. That case is reported (`solved` false), not guessed.
-/// @param gaps g (m), @param normal_velocity γ = W v (m), @param bias Ẇ v (m).
+/// `gaps` is g, `normal_velocity` γ = W v and `bias` Ẇ v (m entries each).
 /// @throws std::invalid_argument when the sizes disagree, M is not symmetric positive definite,
 /// an index is out of range or repeated, or α < 0.
 MultiContactForceOutcome SolveMultiContactForces(const Eigen::MatrixXd& M, const Eigen::MatrixXd& W,
