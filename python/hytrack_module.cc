@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <pybind11/functional.h>
+#include <pybind11/eigen.h>
 #include <pybind11/eval.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -28,6 +29,8 @@
 #include "hytrack/models/validation.h"
 #include "hytrack/scenario/comparison.h"
 #include "hytrack/models/impact_configuration.h"
+#include "hytrack/models/multi_contact_force.h"
+#include "hytrack/models/multi_contact_impact.h"
 #include "hytrack/scenario/scenario_document.h"
 #include "hytrack/scenario/sweep.h"
 #include "comparison_output.h"
@@ -537,4 +540,49 @@ heat maps roa_<law> or map_<law>, drawn unless plots=False).)doc");
         "q* on the constraint, g_N(q*) = 0, near `guess` for the scenario's model (Newton's minimum-norm "
         "steps; the reference is not needed): {q, gap, W, iterations, converged}. As `hytrack check "
         "--solve-impact-configuration`; q* is a reference's q_impact.");
+  m.def("multi_contact_impact",
+        [](const Eigen::MatrixXd& M, const Eigen::MatrixXd& W, const Eigen::VectorXd& gaps, const Eigen::VectorXd& v,
+           const Eigen::VectorXd& restitution) {
+          const MultiContactImpactOutcome o = ApplyMultiContactImpact(M, W, gaps, v, restitution);
+          py::dict d;
+          d["solved"] = o.solved;
+          d["message"] = o.message;
+          d["involved"] = o.involved;
+          d["impulse"] = o.impulse;
+          d["v_post"] = o.v_post;
+          d["normal_velocity_pre"] = o.normal_velocity_pre;
+          d["normal_velocity_post"] = o.normal_velocity_post;
+          d["energy_loss"] = o.energy_loss;
+          d["rank"] = o.rank;
+          return d;
+        },
+        py::arg("M"), py::arg("W"), py::arg("gaps"), py::arg("v"), py::arg("restitution"),
+        "The simultaneous impact of several frictionless constraints (the generalised Newton law as an LCP "
+        "in the impulses, solved exactly): M (n x n), W (m x n), the gaps g and restitutions (m), the "
+        "velocity v before (n). Returns {solved, message, involved, impulse, v_post, normal_velocity_pre, "
+        "normal_velocity_post, energy_loss, rank}. The simulator's models have one constraint; this is "
+        "the law alone.");
+  m.def("multi_contact_forces",
+        [](const Eigen::MatrixXd& M, const Eigen::MatrixXd& W, const Eigen::VectorXd& gaps,
+           const Eigen::VectorXd& normal_velocity, const Eigen::VectorXd& bias, const Eigen::VectorXd& force,
+           const std::vector<int>& in_contact, double stabilization) {
+          const MultiContactForceOutcome o =
+              SolveMultiContactForces(M, W, gaps, normal_velocity, bias, force, in_contact, stabilization);
+          py::dict d;
+          d["solved"] = o.solved;
+          d["message"] = o.message;
+          d["in_contact"] = o.in_contact;
+          d["lambda"] = o.lambda;
+          d["acceleration"] = o.acceleration;
+          d["normal_acceleration"] = o.normal_acceleration;
+          d["lifting"] = o.lifting;
+          d["rank"] = o.rank;
+          return d;
+        },
+        py::arg("M"), py::arg("W"), py::arg("gaps"), py::arg("normal_velocity"), py::arg("bias"), py::arg("force"),
+        py::arg("in_contact"), py::arg("stabilization") = 0.0,
+        "The contact forces of the constraints in_contact under the applied force f = B u - h (the LCP at "
+        "the acceleration level, solved exactly): M (n x n), W (m x n), the gaps, normal velocities W v "
+        "and biases (dW/dt) v (m). Returns {solved, message, in_contact, lambda, acceleration, "
+        "normal_acceleration, lifting, rank}; `lifting` holds the contacts that lift off.");
 }

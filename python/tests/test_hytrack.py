@@ -721,3 +721,21 @@ def test_sweep_format_mat_holds_sweep_csv(tmp_path):
             assert text == [r[column] for r in rows], column
         else:
             assert np.array_equal(field, [float(r[column]) for r in rows], equal_nan=True), column
+
+
+def test_a_ball_stack_bounces_as_one_body_and_a_level_rod_rests_on_both_ends():
+    # Two balls (3 kg below, 1 kg above) on a floor, falling together at 2 m/s: g1 = q1, g2 = q2 - q1.
+    out = hytrack.multi_contact_impact(np.diag([3.0, 1.0]), np.array([[1.0, 0.0], [-1.0, 1.0]]),
+                                       np.zeros(2), np.array([-2.0, -2.0]), np.array([0.7, 0.7]))
+    assert out["solved"] and out["involved"] == [0, 1]
+    assert np.allclose(out["v_post"], [1.4, 1.4], atol=1e-13)
+    assert np.allclose(out["impulse"], [13.6, 3.4], atol=1e-12)
+    # A uniform rod (2 kg, 1.2 m) resting level on both ends carries half its weight on each.
+    m, L = 2.0, 1.2
+    W = np.array([[0.0, 1.0, -L / 2], [0.0, 1.0, L / 2]])
+    f = hytrack.multi_contact_forces(np.diag([m, m, m * L * L / 12]), W, np.zeros(2), np.zeros(2), np.zeros(2),
+                                     np.array([0.0, -m * 9.81, 0.0]), [0, 1])
+    assert f["solved"] and f["lifting"] == []
+    assert np.allclose(f["lambda"], [m * 9.81 / 2] * 2, atol=1e-12)
+    with pytest.raises(ValueError, match=r"restitution\[1\] = 1.5"):
+        hytrack.multi_contact_impact(np.eye(2), np.eye(2), np.zeros(2), -np.ones(2), np.array([0.5, 1.5]))
