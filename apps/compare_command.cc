@@ -32,8 +32,9 @@ CLI::App* AddCompareCommand(CLI::App& app, CompareOptions* o) {
       "compare",
       "Run every controller on the same scenario (default: the paper's Section V bouncing ball),\n"
       "print a comparison, write summary.json, one CSV per controller and Figures 2-3.");
-  cmd->add_option("--scenario", o->scenario, "YAML scenario file (default: the paper's example)")
-      ->check(CLI::ExistingFile);
+  CLI::Option* file =
+      cmd->add_option("FILE", o->scenario, "YAML scenario file (default: the paper's example)")->check(CLI::ExistingFile);
+  cmd->add_option("--scenario", o->scenario, "the same as FILE")->check(CLI::ExistingFile)->excludes(file);
   AddRunOptions(cmd, o);
   return cmd;
 }

@@ -39,8 +39,9 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions* o) {
       "Run every controller over the Cartesian grid of initial states and scenario keys and write\n"
       "one summary row per run to DIR/sweep.csv, plus region-of-attraction heat maps.\n"
       "Under mpirun (when built with MPI) the points are split across the ranks.");
-  cmd->add_option("--scenario", o->scenario, "YAML scenario file (default: the paper's example)")
-      ->check(CLI::ExistingFile);
+  CLI::Option* file =
+      cmd->add_option("FILE", o->scenario, "YAML scenario file (default: the paper's example)")->check(CLI::ExistingFile);
+  cmd->add_option("--scenario", o->scenario, "the same as FILE")->check(CLI::ExistingFile)->excludes(file);
   cmd->add_option("--x1", o->x1, "LO:HI:N, the grid of x1(0) = q1(0) (inclusive; default: the scenario's x0)");
   cmd->add_option("--x2", o->x2, "LO:HI:N, the grid of x2(0) = v1(0) (inclusive; default: the scenario's x0)");
   cmd->add_option("--set", o->sets,

@@ -147,6 +147,27 @@ TEST(NewUser, SimulateTakesControllersHorizonAndMethod) {
   fs::remove_all(out);
 }
 
+// compare, sweep, simulate and check all take the scenario file as their positional FILE
+// (compare and sweep also as --scenario, not both).
+TEST(NewUser, EveryCommandTakesTheScenarioFileAsItsArgument) {
+  const std::string file = std::string(HYTRACK_SOURCE_DIR) + "/examples/scenarios/bouncing-mass.yaml";
+  const fs::path a = Temp("compare_file"), b = Temp("compare_flag"), c = Temp("sweep_file");
+  const CliRun positional = Hytrack("compare " + file + " --t-end 2 --no-plots --out " + a.string());
+  ASSERT_EQ(positional.code, 0) << positional.output;
+  const CliRun flag = Hytrack("compare --scenario " + file + " --t-end 2 --no-plots --out " + b.string());
+  ASSERT_EQ(flag.code, 0) << flag.output;
+  const nlohmann::json sa = nlohmann::json::parse(Read(a / "summary.json"));
+  const nlohmann::json sb = nlohmann::json::parse(Read(b / "summary.json"));
+  EXPECT_EQ(sa["scenario"], sb["scenario"]);
+  const CliRun sweep = Hytrack("sweep " + file + " --set t_end=2:2:1 -j1 --no-plots --out " + c.string());
+  ASSERT_EQ(sweep.code, 0) << sweep.output;
+  EXPECT_TRUE(fs::exists(c / "sweep.csv"));
+  const CliRun both = Hytrack("compare " + file + " --scenario " + file + " --no-plots --out " + a.string());
+  EXPECT_NE(both.code, 0);
+  EXPECT_NE(both.output.find("excludes"), std::string::npos) << both.output;
+  for (const fs::path& p : {a, b, c}) fs::remove_all(p);
+}
+
 // Defect 6: the reference of the paper's example impacts at t = 3k, so at t_end = 30 exactly;
 // whether the integrator puts that impact at 29.99999997 or past 30 depends on the law's steps.
 // Impacts within the horizon tolerance are counted for neither copy: every law lists the same
