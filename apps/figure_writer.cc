@@ -37,6 +37,13 @@ std::string Preamble(const std::string& figure, int width, int height) {
 // One colour per law in every figure: ColorBrewer's Dark2, readable on white and distinct in
 // grey; the reference is black.
 const char* const kColours[] = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d", "#666666"};
+// `text` as a gnuplot single-quoted string (a quote inside doubled, gnuplot's escape).
+std::string Quote(const std::string& text) {
+  std::string q = "'";
+  for (char c : text) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
+
 std::string Colour(std::size_t law) { return std::string("lc rgb '") + kColours[law % 8] + "'"; }
 const char* kReferenceStyle = "lc rgb 'black' lw 1.5 dt 2";
 
@@ -159,10 +166,10 @@ const ControllerRun* FigureTwoRun(const std::vector<ControllerRun>& runs) {
 // One log-scale panel of a column of every law's data.
 std::string LogPanel(const std::vector<ControllerRun>& runs, int column, const std::string& ylabel) {
   std::ostringstream s;
-  s << "  set logscale y\n  set format y '10^{%T}'\n  set xlabel 't [s]'\n  set ylabel '" << ylabel << "'\n  plot ";
+  s << "  set logscale y\n  set format y '10^{%T}'\n  set xlabel 't [s]'\n  set ylabel " << Quote(ylabel) << "\n  plot ";
   for (std::size_t i = 0; i < runs.size(); ++i) {
     s << (i ? ", \\\n       " : "") << Data(runs[i].spec.name) << " using 1:($" << column << " > 0 ? $" << column
-      << " : 1/0) with lines lw 1.5 " << Colour(i) << " title '" << runs[i].spec.name << "' noenhanced"
+      << " : 1/0) with lines lw 1.5 " << Colour(i) << " title " << Quote(runs[i].spec.name) << " noenhanced"
       << Jumps(runs[i].spec.name, i, column, true);
   }
   s << "\n  unset logscale y\n  set format y\n";
@@ -232,7 +239,7 @@ std::string FigureWriter::WriteHeatMaps(const std::vector<std::string>& controll
     s << Preamble(figure, 820, 680) << "  unset grid\n  set autoscale fix\n"
       << "  set title \"log_{10} d_{/Symbol e}(t_{end}) under law '" << c
       << "'\\ndot: converged, ring: still converging at t_{end}\" font \",10\"\n"
-      << "  set xlabel '" << labels.first << "' noenhanced\n  set ylabel '" << labels.second << "' noenhanced\n"
+      << "  set xlabel " << Quote(labels.first) << " noenhanced\n  set ylabel " << Quote(labels.second) << " noenhanced\n"
       << "  set cblabel 'log_{10} d_{/Symbol e}(t_{end}); blank: invalid point'\n"
       << kViridis << "  set cbrange [-12:2]  # the same scale for every law\n"
       << "  plot '" << figure << ".dat' using 1:2:3 with image notitle, \\\n"
@@ -254,14 +261,14 @@ std::string FigureWriter::WriteRobustness(const std::string& key, const std::str
     << "  set ylabel 'd_{/Symbol e} ultimate (max over the last period)'\n  plot ";
   for (std::size_t c = 0; c < controllers.size(); ++c) {
     s << (c ? ", " : "") << "'" << figure << ".dat' using 1:" << 2 + 2 * c << " with linespoints lw 2 " << Colour(c)
-      << " title '" << controllers[c] << "' noenhanced";
+      << " title " << Quote(controllers[c]) << " noenhanced";
   }
   s << "\n  unset key\n  unset logscale y\n  set format y '%g'\n  set yrange [-0.05:1.05]\n"
-    << "  set xlabel '" << label << "' noenhanced\n"
+    << "  set xlabel " << Quote(label) << " noenhanced\n"
     << "  set ylabel 'tracking fraction (d_{/Symbol e} ultimate <= 1 % of max(1, d_{/Symbol e}(0)))'\n  plot ";
   for (std::size_t c = 0; c < controllers.size(); ++c) {
     s << (c ? ", " : "") << "'" << figure << ".dat' using 1:" << 3 + 2 * c << " with linespoints lw 2 " << Colour(c)
-      << " title '" << controllers[c] << "' noenhanced";
+      << " title " << Quote(controllers[c]) << " noenhanced";
   }
   s << "\n  unset multiplot\n  set output\n}\n";
   WriteFileAtomically(dir_ / (figure + ".gp"), s.str());
@@ -304,7 +311,7 @@ std::string FigureWriter::Write(const Scenario& scenario, const std::vector<Cont
         }
         for (std::size_t r = 0; r < runs.size(); ++r) {
           s << (any ? ", \\\n       " : "") << Data(runs[r].spec.name) << " using 1:" << column << " with lines lw 1.2 "
-            << Colour(r) << " title '" << runs[r].spec.name << "' noenhanced" << Jumps(runs[r].spec.name, r, column);
+            << Colour(r) << " title " << Quote(runs[r].spec.name) << " noenhanced" << Jumps(runs[r].spec.name, r, column);
           any = true;
         }
         s << "\n";
@@ -321,14 +328,14 @@ std::string FigureWriter::Write(const Scenario& scenario, const std::vector<Cont
       << "  set xlabel 't [s]'\n  set ylabel 'g_N'\n  set key top right\n  plot ";
     for (std::size_t r = 0; r < runs.size(); ++r) {
       s << (r ? ", \\\n       " : "") << Data(runs[r].spec.name) << " using 1:" << c.gap() << " with lines lw 1.2 "
-        << Colour(r) << " title '" << runs[r].spec.name << "' noenhanced";
+        << Colour(r) << " title " << Quote(runs[r].spec.name) << " noenhanced";
     }
     s << "\n}\n";
     WriteFileAtomically(dir_ / "gap.gp", s.str());
     figures.push_back("gap");
   }
   // The errors mix positions and velocities, as (5) does: their units, when the coordinates share one.
-  std::string mixed = " (positions and velocities in the coordinates' units)";
+  std::string mixed = " (positions and velocities in the units of the coordinates)";
   if (std::all_of(units.begin(), units.end(), [&](const std::string& u) { return u == units[0]; }) && !units[0].empty()) {
     mixed = " (" + units[0] + " and " + units[0] + "/s" + (n == 1 && scenario.model_type == "plant" ? ", as in (5))" : ")");
   }
@@ -429,7 +436,7 @@ std::string FigureWriter::Write(const Scenario& scenario, const std::vector<Cont
      << (reference ? "  set multiplot layout 2,1 title 'Impact times of the reference and the plant'\n"
                    : "  set title 'Impact times of the plant'\n")
      << "  set ytics (";
-  for (size_t i = 0; i < runs.size(); ++i) si << (i ? ", " : "") << "'" << runs[i].spec.name << "' " << i;
+  for (size_t i = 0; i < runs.size(); ++i) si << (i ? ", " : "") << Quote(runs[i].spec.name) << " " << i;
   si << ")\n  set yrange [-0.5:" << runs.size() - 0.5 << "]\n  set xlabel 't [s]'\n  set key below horizontal\n";
   // The horizon as the x range of both panels: with few or no impacts (a short run) gnuplot
   // could not autoscale it, and with no mismatch the log panel gets a fixed range and a note.
@@ -448,7 +455,7 @@ std::string FigureWriter::Write(const Scenario& scenario, const std::vector<Cont
     for (size_t i = 0; i < runs.size(); ++i) {
       si << (i ? ", \\\n       " : "") << "'impact_times.csv' skip 1 using (($1 == " << i
          << " && strcol(3) eq 'reference' && strcol(6) eq '1') ? $4 : 1/0):(abs($5) > 0 ? abs($5) : 1/0) with linespoints "
-         << Colour(i) << " title '" << runs[i].spec.name << "' noenhanced";
+         << Colour(i) << " title " << Quote(runs[i].spec.name) << " noenhanced";
     }
     si << "\n  unset multiplot\n  unset logscale y\n  set format y\n  unset label 1\n  set autoscale\n";
   } else {

@@ -160,6 +160,26 @@ TEST(CompareCommand, FiguresRenderForAnNDofModel) {
   fs::remove_all(out);
 }
 
+// Every figure of every example scenario renders (a unit or label that gnuplot cannot read, as a
+// quote inside a quoted label, fails here).
+TEST(CompareCommand, EveryExampleScenarioRendersEveryFigure) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "no gnuplot";
+  for (const auto& entry : fs::directory_iterator(kExamples)) {
+    if (entry.path().extension() != ".yaml") continue;
+    const fs::path out = Temp("figures_" + entry.path().stem().string());
+    const CliRun r = Hytrack("simulate " + entry.path().string() + " --t-end 1 --out " + out.string());
+    ASSERT_EQ(r.code, 0) << entry.path() << "\n" << r.output;
+    EXPECT_EQ(r.output.find("gnuplot failed"), std::string::npos) << entry.path() << "\n" << r.output;
+    for (const auto& script : fs::directory_iterator(out)) {
+      if (script.path().extension() != ".gp") continue;
+      fs::path png = script.path();
+      png.replace_extension(".png");
+      EXPECT_TRUE(fs::exists(png)) << png;
+    }
+    fs::remove_all(out);
+  }
+}
+
 // An unnamed file is named by its stem; --set takes YAML values with colons (a list of laws
 // with options) and refuses only a range LO:HI:N, which belongs to the sweep.
 TEST(CompareCommand, NamesAFileByItsStemAndTakesYamlWithColons) {
