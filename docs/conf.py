@@ -35,6 +35,8 @@ nitpick_ignore_regex = [
     ("cpp:identifier", r".*"),
     ("std:ref", r"(class|struct|namespace).*|.*_8h(_1.*)?"),
     ("py:class", r"function"),
+    # pybind11's signatures of NumPy arguments: numpy.ndarray[numpy.float64[m, n]].
+    ("py:class", r"numpy\.(ndarray|float64)|[mn1]"),
 ]
 
 autodoc_default_options = {"members": True}
