@@ -194,10 +194,7 @@ int SolveImpact(const CheckOptions& o) {
   const Eigen::VectorXd guess =
       Eigen::Map<const Eigen::VectorXd>(o.impact_guess.data(), static_cast<Eigen::Index>(o.impact_guess.size()));
   try {
-    std::vector<ScenarioOverride> overrides = ParseSetArguments(o.sets);
-    overrides.emplace_back("reference", std::string("none"));
-    overrides.emplace_back("controllers", std::string("[none]"));
-    s = LoadScenarioDocument(o.scenario).Build(overrides);
+    s = LoadScenarioDocument(o.scenario).BuildModelAlone(ParseSetArguments(o.sets));
     try {
       c = SolveImpactConfiguration(*s.model, guess);
     } catch (const std::invalid_argument& e) {

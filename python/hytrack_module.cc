@@ -518,10 +518,7 @@ heat maps roa_<law> or map_<law>, drawn unless plots=False).)doc");
            const std::optional<py::dict>& scenario, const std::map<std::string, py::object>& set) {
           // The model alone: the scenario's reference (its q_impact may be what is sought) and
           // laws are not built.
-          std::vector<ScenarioOverride> overrides = Overrides(set);
-          overrides.emplace_back("reference", std::string("none"));
-          overrides.emplace_back("controllers", std::string("[none]"));
-          const Scenario s = Document(file, text, scenario).Build(overrides);
+          const Scenario s = Document(file, text, scenario).BuildModelAlone(Overrides(set));
           const ImpactConfiguration c = SolveImpactConfiguration(
               *s.model, Eigen::Map<const Eigen::VectorXd>(guess.data(), static_cast<Eigen::Index>(guess.size())));
           const auto array = [](const double* x, Eigen::Index n) {

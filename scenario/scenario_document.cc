@@ -177,6 +177,12 @@ ScenarioDocument ScenarioDocument::FromText(const std::string& text, const std::
 
 void ScenarioDocument::GiveModel(std::shared_ptr<const MechanicalModel> model) { impl_->model = std::move(model); }
 
+Scenario ScenarioDocument::BuildModelAlone(std::vector<ScenarioOverride> overrides) const {
+  overrides.emplace_back("reference", std::string("none"));
+  overrides.emplace_back("controllers", std::string("[none]"));
+  return Build(overrides);
+}
+
 Scenario ScenarioDocument::Build(const std::vector<ScenarioOverride>& overrides) const {
   YAML::Node root = overrides.empty() && impl_->fixed.empty() ? impl_->root : YAML::Clone(impl_->root);
   for (const ScenarioOverride& o : impl_->fixed) ApplyOverride(root, o, impl_->source);

@@ -67,6 +67,10 @@ class ScenarioDocument {
   /// @throws ScenarioFileError for an unknown key, a wrong type, an out-of-range value, an
   ///         expression that does not parse, or an override whose key cannot hold a number.
   Scenario Build(const std::vector<ScenarioOverride>& overrides = {}) const;
+  /// The document's model alone, as Build() with `overrides` and then `reference: none` and
+  /// `controllers: [none]`: for what needs only the model (an impact configuration sought for
+  /// the reference's q_impact, which the reference could not be built without).
+  Scenario BuildModelAlone(std::vector<ScenarioOverride> overrides = {}) const;
 
   /// The model a `model: {type: python}` file names, built by the caller (Python callables).
   void GiveModel(std::shared_ptr<const MechanicalModel> model);
