@@ -49,13 +49,22 @@ double TrackingEvaluator::Lyapunov(const ArcSample& s) const {
   return law.TheoremTwoLyapunov(s.r_q, s.r_v, s.q, s.v);
 }
 
-double TrackingEvaluator::Euclidean(const ArcSample& s) const {
+void TrackingEvaluator::Remember(const ArcSample& s) {
+  previous_.t = s.t;
+  previous_.j_r = s.j_r;
+  previous_.j_x = s.j_x;
+  previous_.kind = s.kind;
+  previous_.sliding = s.sliding();
+  previous_.state = s;
+}
+
+double TrackingEvaluator::Euclidean(const ExtendedState& s) const {
   return std::sqrt((s.q - s.r_q).squaredNorm() + (s.v - s.r_v).squaredNorm());
 }
 
 const RowMeasures& TrackingEvaluator::last() const {
   if (euclidean_stale_) {
-    last_.euclidean = previous_has_reference_ ? Euclidean(previous_) : kNaN;
+    last_.euclidean = previous_has_reference_ ? Euclidean(previous_.state) : kNaN;
     euclidean_stale_ = false;
   }
   if (d_eps_stale_) {
@@ -76,7 +85,7 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
     }
     if (ev_.rows == 0) ev_.d_eps_initial = ev_.e_euclid_initial = kNaN;
     ev_.d_eps_final = ev_.e_euclid_final = kNaN;
-    previous_ = s;
+    Remember(s);
     previous_has_reference_ = false;
     ++ev_.rows;
     return;
@@ -100,13 +109,13 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
     floor_ = options_.lyapunov_floor * last_.lyapunov;
   } else if (options_.lyapunov && previous_v_ >= floor_ && previous_v_ > 0.0) {
     // The relative rise of V from the previous row: across a jump, or along one flow interval.
-    const ArcSample& a = previous_;
+    const PreviousRow& a = previous_;
     const double rise = (last_.lyapunov - previous_v_) / previous_v_;
     if (a.kind == SampleKind::kPreJump && s.kind == SampleKind::kPostJump) {
       ev_.lyapunov_max_rise_jump = std::max(ev_.lyapunov_max_rise_jump, rise);
     } else if (a.j_r == s.j_r && a.j_x == s.j_x && s.t > a.t) {
       ev_.lyapunov_max_rise_flow = std::max(ev_.lyapunov_max_rise_flow, rise);
-      if (a.sliding() && s.sliding()) {
+      if (a.sliding && s.sliding()) {
         ev_.lyapunov_max_rise_sliding = std::max(ev_.lyapunov_max_rise_sliding, rise);
       }
     }
@@ -123,7 +132,7 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
     while (window_max_.front().first < s.t - options_.ultimate_window) window_max_.pop_front();
   }
   if (!d_eps_stale_) ev_.d_eps_final = last_.d_eps;
-  previous_ = s;
+  Remember(s);
   previous_has_reference_ = true;
   previous_v_ = last_.lyapunov;
   ++ev_.rows;

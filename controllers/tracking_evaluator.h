@@ -76,7 +76,7 @@ class TrackingEvaluator : public ArcObserver {
 
   double SquaredDistance(const ArcSample& s) const;
   double Lyapunov(const ArcSample& s) const;  // Theorem 2's V
-  double Euclidean(const ArcSample& s) const;
+  double Euclidean(const ExtendedState& s) const;
 
   const TrackingYardstick yardstick_;
   const TrackingEvaluationOptions options_;
@@ -88,7 +88,16 @@ class TrackingEvaluator : public ArcObserver {
   mutable bool d_eps_stale_ = false;
 
   // Rows (their count is ev_.rows).
-  ArcSample previous_;
+  // What the next row needs of the previous one.
+  struct PreviousRow {
+    double t = 0.0;
+    int j_r = 0, j_x = 0;
+    SampleKind kind = SampleKind::kGrid;
+    bool sliding = false;
+    ExtendedState state;
+  };
+  void Remember(const ArcSample& s);
+  PreviousRow previous_;
   bool previous_has_reference_ = false;
   double previous_v_ = 0.0;
   double floor_ = 0.0;  // options.lyapunov_floor · V(t0)
