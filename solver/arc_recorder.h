@@ -40,10 +40,11 @@ class ArcRecorder {
     dense_.resize(static_cast<std::size_t>(model.Size()));
     row_ = ArcSample(model.n(), model.num_inputs(), model.has_reference());
     if (observer_ == nullptr) {
-      // Room for the grid and a few dozen events' rows, so that the arc rarely grows by moving.
+      // Room for the grid and a few dozen events' rows, so that the arc rarely grows by moving;
+      // at most 65 536 rows (16 MB) up front, for a long run that may end early.
       double rows = 64.0;
       if (options_.output_dt > 0.0) rows += (problem_.t_end - problem_.t0) / options_.output_dt;
-      result_->arc.samples.reserve(static_cast<std::size_t>(std::min(rows, 1e6)));
+      result_->arc.samples.reserve(static_cast<std::size_t>(std::min(rows, 65536.0)));
       result_->arc.events.reserve(64);
     }
     event_ = HybridEvent(model.n(), model.has_reference());
