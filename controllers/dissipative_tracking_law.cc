@@ -128,14 +128,8 @@ Eigen::Vector3d DissipativeTrackingLaw::ScalarLyapunov(double rq, double rv, dou
   return Eigen::Vector3d(va, vb, vc);
 }
 
-double DissipativeTrackingLaw::TheoremTwoLyapunovOfScalars(double r_q, double r_v, double x_q, double x_v) const {
-  const Eigen::Vector3d v = ScalarLyapunov(r_q, r_v, x_q, x_v);
-  return std::min(v(0), w_star_ * r_v >= 0.0 ? v(1) : v(2));
-}
-
 double DissipativeTrackingLaw::TheoremTwoLyapunov(const ConstVectorRef& r_q, const ConstVectorRef& r_v,
                                                   const ConstVectorRef& x_q, const ConstVectorRef& x_v) const {
-  if (scalar_) return TheoremTwoLyapunovOfScalars(r_q(0), r_v(0), x_q(0), x_v(0));
   const Eigen::Vector3d v = LyapunovFunctions(r_q, r_v, x_q, x_v);
   const double gamma = scalar_ ? w_star_ * r_v(0) : impact_.w_star.dot(r_v);
   return std::min(v(0), gamma >= 0.0 ? v(1) : v(2));

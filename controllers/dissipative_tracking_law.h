@@ -99,10 +99,6 @@ class DissipativeTrackingLaw final : public TrackingLaw {
   /// γ_r ≥ 0 and min(V_a, V_c) when γ_r < 0.
   double TheoremTwoLyapunov(const ConstVectorRef& r_q, const ConstVectorRef& r_v, const ConstVectorRef& x_q,
                             const ConstVectorRef& x_v) const;
-  /// Whether n = 1, where TheoremTwoLyapunovOfScalars() gives TheoremTwoLyapunov() from the
-  /// four coordinates without vector arguments.
-  bool scalar() const { return scalar_; }
-  double TheoremTwoLyapunovOfScalars(double r_q, double r_v, double x_q, double x_v) const;
   /// The target (q̃, ṽ, ã) of `mode` for the reference (r_q, r_v, r_a).
   void Target(int mode, const ConstVectorRef& r_q, const ConstVectorRef& r_v, const ConstVectorRef& r_a,
               Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const;

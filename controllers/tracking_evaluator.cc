@@ -43,12 +43,6 @@ double TrackingEvaluator::SquaredDistance(const ArcSample& s) const {
   return d.SquaredDistance(s.r_q, s.r_v, s.q, s.v);                                      // (5)
 }
 
-double TrackingEvaluator::Lyapunov(const ArcSample& s) const {
-  const DissipativeTrackingLaw& law = *yardstick_.lyapunov;
-  if (law.scalar()) return law.TheoremTwoLyapunovOfScalars(s.r_q(0), s.r_v(0), s.q(0), s.v(0));
-  return law.TheoremTwoLyapunov(s.r_q, s.r_v, s.q, s.v);
-}
-
 void TrackingEvaluator::Remember(const ArcSample& s) {
   previous_.t = s.t;
   previous_.j_r = s.j_r;
@@ -97,7 +91,9 @@ void TrackingEvaluator::OnSample(const ArcSample& s) {
   const bool late = s.t >= late_from_;
   d_eps_stale_ = late && deferred_ && ev_.rows > 0;  // its root when asked (last(), Finish)
   if (!d_eps_stale_) last_.d_eps = std::sqrt(squared);
-  last_.lyapunov = options_.lyapunov && yardstick_.lyapunov ? Lyapunov(s) : 0.0;
+  last_.lyapunov = options_.lyapunov && yardstick_.lyapunov
+                       ? yardstick_.lyapunov->TheoremTwoLyapunov(s.r_q, s.r_v, s.q, s.v)
+                       : 0.0;
   if (options_.keep_series) {
     ev_.euclidean_error.push_back(last_.euclidean);
     ev_.d_eps.push_back(last_.d_eps);

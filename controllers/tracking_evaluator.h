@@ -75,7 +75,6 @@ class TrackingEvaluator : public ArcObserver {
   }
 
   double SquaredDistance(const ArcSample& s) const;
-  double Lyapunov(const ArcSample& s) const;  // Theorem 2's V
   double Euclidean(const ExtendedState& s) const;
 
   const TrackingYardstick yardstick_;

@@ -166,16 +166,6 @@ class ClosedLoopModel {
   /// Both copies at t from the integrator's state (the reference's acceleration is not
   /// computed: ReferenceAcceleration).
   void Unpack(double t, const double* y, Copies* c) {
-    if constexpr (N == 1) {
-      if (integrated_ && basis_ == nullptr && reference_flow_ == nullptr) {  // y = (r_q, r_v, q, v)
-        c->r_q(0) = y[0];
-        c->r_v(0) = y[1];
-        c->q(0) = y[2];
-        c->v(0) = y[3];
-        c->uff_from_basis = false;
-        return;
-      }
-    }
     const int po = PlantOffset();
     c->q = Eigen::Map<const Vec>(y + po, n_);
     c->v = Eigen::Map<const Vec>(y + po + n_, n_);

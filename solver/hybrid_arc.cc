@@ -32,14 +32,12 @@ ExtendedState& ExtendedState::Assign(const ExtendedState& other) {
 
 ExtendedState& ExtendedState::operator=(ExtendedState&& other) noexcept {
   if (this != &other) {
-    const Eigen::Index n_reference = other.r_q.size(), n = other.q.size(), size = 2 * n_reference + 2 * n;
-    if (size > kInline) {
-      heap_ = std::move(other.heap_);
+    if (2 * other.r_q.size() + 2 * other.q.size() > kInline) {
+      heap_ = std::move(other.heap_);  // the block moves with its entries where they were
+      Bind(other.r_q.size(), other.q.size());
     } else {
-      heap_.resize(0);
-      std::copy(other.inline_, other.inline_ + size, inline_);
+      Assign(other);  // inline: a copy, which allocates nothing
     }
-    Bind(n_reference, n);
     other.Reset();
   }
   return *this;

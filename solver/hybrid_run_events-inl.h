@@ -18,6 +18,18 @@
 #include "hytrack/solver/root_layout.h"
 
 namespace hytrack {
+namespace internal {
+
+// A mode switch's event value: the index of the first switching function whose sign differs
+// between `before` and `after`, −1 when none does.
+inline int FirstChangedSign(const std::vector<int>& before, const std::vector<int>& after) {
+  for (std::size_t i = 0; i < before.size() && i < after.size(); ++i) {
+    if (before[i] != after[i]) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+}  // namespace internal
 
 template <int N>
 void HybridRun<N>::HandleRoots(double t) {
@@ -165,12 +177,7 @@ void HybridRun<N>::HandleSwitchingRoots() {
   }
   const int old_mode = phase_.mode;
   phase_.mode = new_mode;
-  // The event's value: the switching function whose sign changed (the first, if several did).
-  int crossed = -1;
-  for (std::size_t i = 0; i < signs.size() && i < phase_.signs.size() && crossed < 0; ++i) {
-    if (signs[i] != phase_.signs[i]) crossed = static_cast<int>(i);
-  }
-  LogEvent(EventKind::kModeSwitch, EventCopy::kNone, c_, old_mode, crossed);
+  LogEvent(EventKind::kModeSwitch, EventCopy::kNone, c_, old_mode, internal::FirstChangedSign(signs, phase_.signs));
   ++event_count_;
   if (!CountSwitch()) return;
   CheckEventLimit();

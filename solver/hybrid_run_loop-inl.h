@@ -337,7 +337,7 @@ void HybridRun<N>::BeginSegment(const std::vector<int>* forced_signs) {
     }
   }
   const int mode_before = phase_.mode;
-  stop_signs_ = phase_.signs;  // for the value of a switch at the stop
+  if (stopped) stop_signs_ = phase_.signs;  // for the value of a switch at the stop
   if (forced) {
     phase_.signs = signs;
     phase_.mode = law_ != nullptr ? law_->NextMode(num_switching_ > 0 ? phase_.signs.data() : nullptr, phase_.mode) : 0;
@@ -347,11 +347,7 @@ void HybridRun<N>::BeginSegment(const std::vector<int>* forced_signs) {
   if (stopped && !forced && mode_before >= 0 && phase_.mode != mode_before && !done_) {
     // A switching function that crosses exactly at a stop (law (12)'s s_0 = r2 at the apex
     // breakpoint of (14)) changes the mode here, not at a root: logged as the switch it is.
-    int crossed = -1;  // the switching function whose sign changed (the first, if several did)
-    for (std::size_t i = 0; i < stop_signs_.size() && i < phase_.signs.size() && crossed < 0; ++i) {
-      if (stop_signs_[i] != phase_.signs[i]) crossed = static_cast<int>(i);
-    }
-    LogEvent(EventKind::kModeSwitch, EventCopy::kNone, c_, mode_before, crossed);
+    LogEvent(EventKind::kModeSwitch, EventCopy::kNone, c_, mode_before, internal::FirstChangedSign(stop_signs_, phase_.signs));
     ++event_count_;
     CheckEventLimit();
   }
